@@ -54,6 +54,7 @@ from .comfort import comfort_metrics, spectral_metrics, spectral_rms, weighted_r
 from .comfort import weighting as weighting_tf
 from .exceptions import ParameterError
 from .excitation import RandomProfile
+from .executors import Executor, resolve_executor
 from .model.coupled import CoupledModel
 
 __all__ = [
@@ -755,6 +756,43 @@ def _sample_std(values: NDArray[np.float64]) -> float:
     return float(np.std(values, ddof=1)) if values.size > 1 else 0.0
 
 
+@dataclass(frozen=True, eq=False)
+class _MonteCarloRun:
+    """One Monte Carlo record: a picklable task ``(controller index, speed, discard, profile)
+    -> (metrics, contact loss after the discard)``, shipped once to each worker."""
+
+    model: CoupledModel
+    controllers: tuple[Any, ...]
+    duration: float
+    contact: str
+    integrator: str
+    dt: float | None
+    names: tuple[str, ...]
+
+    def __call__(self, job: tuple[int, float, float, RandomProfile]):
+        from .simulate import simulate
+
+        index, speed, t_cut, profile = job
+        result = simulate(
+            self.model,
+            profile,
+            speed=speed,
+            duration=self.duration,
+            contact=self.contact,
+            integrator=self.integrator,
+            dt=self.dt,
+            controller=self.controllers[index],
+        )
+        start = int(np.searchsorted(result.time, t_cut - 1e-12))
+        if result.time.size - start < 2:
+            raise ParameterError(
+                f"`duration` - `discard` = {self.duration - t_cut:g} s leaves fewer than 2 "
+                "samples"
+            )
+        metrics = _record_metrics(result, self.names, start, self.model)
+        return metrics, _loss_after(result.contact_loss, float(result.time[start]))
+
+
 def montecarlo(
     model: CoupledModel,
     profile_factory: RandomProfile | ProfileFactory,
@@ -768,6 +806,9 @@ def montecarlo(
     outputs: Sequence[str] = DEFAULT_OUTPUTS,
     integrator: str = "newmark",
     dt: float | None = None,
+    workers: int = 1,
+    executor: Executor | str | None = None,
+    scheduler: Any = None,
 ) -> MonteCarloResult:
     """Ride metrics from time-domain runs over several realisations of a random track.
 
@@ -794,6 +835,12 @@ def montecarlo(
         :data:`rrvctl.simulate.INTEGRATORS` key.
     dt : float, optional
         Time step [s]; default automatic.
+    workers : int
+        Local processes running the seeds (1: serial); the result does not depend on it.
+    executor : Executor or {"serial", "processes", "dask"}, optional
+        Where the runs go (:func:`rrvctl.executors.resolve_executor`).
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler address ``"tcp://host:port"`` (or client).
 
     Returns
     -------
@@ -816,63 +863,70 @@ def montecarlo(
     included; the contact forces less the static wheel loads, as in the linear model).
     Contact loss is counted over the analysed record only.
     """
-    from .simulate import simulate
+    plan = _MonteCarloPlan.of(model, profile_factory, speed, seeds, duration, discard, outputs)
+    run = _MonteCarloRun(model, (controller,), plan.duration, contact, integrator, dt, plan.names)
+    with resolve_executor(executor, workers=workers, scheduler=scheduler) as pool:
+        done = pool.map(run, plan.jobs(0))
+    return plan.result(model, done, controller, contact, integrator)
 
-    factory = _factory(profile_factory)
-    v = _positive("speed", speed, "m/s")
-    t_end = _positive("duration", duration, "s")
-    seed_list = _seeds(seeds)
-    names = _outputs(outputs)
-    profiles = [_profile(factory(s), "profile_factory(seed)") for s in seed_list]
-    if discard is None:
-        t_cut = default_discard(model, profiles[0], v)
-    else:
-        t_cut = _positive("discard", discard, "s", allow_zero=True)
-    if t_cut >= t_end:
-        raise ParameterError(
-            f"`duration` must be > `discard` [s] (the start-up time dropped); got "
-            f"{t_end:g} <= {t_cut:g}"
-        )
-    per_seed, losses = [], []
-    for prof in profiles:
-        result = simulate(
-            model,
-            prof,
-            speed=v,
-            duration=t_end,
-            contact=contact,
-            integrator=integrator,
-            dt=dt,
-            controller=controller,
-        )
-        start = int(np.searchsorted(result.time, t_cut - 1e-12))
-        if result.time.size - start < 2:
+
+@dataclass(frozen=True, eq=False)
+class _MonteCarloPlan:
+    """The checked arguments of one Monte Carlo set: seeds, profiles, discard."""
+
+    speed: float
+    duration: float
+    seeds: tuple[int, ...]
+    names: tuple[str, ...]
+    profiles: tuple[RandomProfile, ...]
+    discard: float
+
+    @classmethod
+    def of(cls, model, profile_factory, speed, seeds, duration, discard, outputs):
+        factory = _factory(profile_factory)
+        v = _positive("speed", speed, "m/s")
+        t_end = _positive("duration", duration, "s")
+        seed_list = _seeds(seeds)
+        names = _outputs(outputs)
+        profiles = tuple(_profile(factory(s), "profile_factory(seed)") for s in seed_list)
+        if discard is None:
+            t_cut = default_discard(model, profiles[0], v)
+        else:
+            t_cut = _positive("discard", discard, "s", allow_zero=True)
+        if t_cut >= t_end:
             raise ParameterError(
-                f"`duration` - `discard` = {t_end - t_cut:g} s leaves fewer than 2 samples"
+                f"`duration` must be > `discard` [s] (the start-up time dropped); got "
+                f"{t_end:g} <= {t_cut:g}"
             )
-        per_seed.append(_record_metrics(result, names, start, model))
-        losses.append(_loss_after(result.contact_loss, float(result.time[start])))
-    provenance = {
-        "method": "montecarlo",
-        "preset": model.params.name,
-        "track": model.track_kind,
-        "profile": {k: val for k, val in profiles[0].describe().items() if k != "seed"},
-        "controller": _describe(controller),
-        "integrator": integrator,
-        "version": __version__,
-    }
-    return MonteCarloResult(
-        seeds=seed_list,
-        per_seed=tuple(per_seed),
-        mean=_aggregate(per_seed, np.mean),
-        std=_aggregate(per_seed, _sample_std),
-        contact_loss_s=np.array(losses),
-        speed=v,
-        duration=t_end,
-        discard=t_cut,
-        contact=contact,
-        provenance=provenance,
-    )
+        return cls(v, t_end, seed_list, names, profiles, t_cut)
+
+    def jobs(self, index: int) -> list[tuple[int, float, float, RandomProfile]]:
+        """The :class:`_MonteCarloRun` items, for controller ``index``."""
+        return [(index, self.speed, self.discard, prof) for prof in self.profiles]
+
+    def result(self, model, done, controller, contact, integrator) -> MonteCarloResult:
+        per_seed = [metrics for metrics, _ in done]
+        provenance = {
+            "method": "montecarlo",
+            "preset": model.params.name,
+            "track": model.track_kind,
+            "profile": {k: val for k, val in self.profiles[0].describe().items() if k != "seed"},
+            "controller": _describe(controller),
+            "integrator": integrator,
+            "version": __version__,
+        }
+        return MonteCarloResult(
+            seeds=self.seeds,
+            per_seed=tuple(per_seed),
+            mean=_aggregate(per_seed, np.mean),
+            std=_aggregate(per_seed, _sample_std),
+            contact_loss_s=np.array([loss for _, loss in done]),
+            speed=self.speed,
+            duration=self.duration,
+            discard=self.discard,
+            contact=contact,
+            provenance=provenance,
+        )
 
 
 # --------------------------------------------------------------------------------------------
@@ -991,6 +1045,9 @@ def speed_sweep(
     seeds: int | Sequence[int] = 3,
     duration: float = 20.0,
     contact: str = "nonlinear",
+    workers: int = 1,
+    executor: Executor | str | None = None,
+    scheduler: Any = None,
 ) -> SpeedSweep:
     """Ride metrics against speed for several controllers.
 
@@ -1011,6 +1068,9 @@ def speed_sweep(
         As in :func:`spectral_response`.
     seeds, duration, contact
         Monte Carlo only (see :func:`montecarlo`).
+    workers, executor, scheduler
+        Where the Monte Carlo records run (see :func:`montecarlo`): all controllers, speeds
+        and seeds go to the executor at once. The result does not depend on it.
 
     Returns
     -------
@@ -1045,20 +1105,21 @@ def speed_sweep(
                 for s in v
             )
     else:
+        # every (controller, speed, seed) record in one map: the executor sees them all
         spread = {}
-        for label, ctrl in zip(labels, controllers.values(), strict=True):
+        ctrls = tuple(controllers.values())
+        plans = [
+            _MonteCarloPlan.of(model, factory, float(s), seeds, duration, None, outputs) for s in v
+        ]
+        first = plans[0]
+        run = _MonteCarloRun(model, ctrls, first.duration, contact, "newmark", None, first.names)
+        jobs = [job for i in range(len(ctrls)) for plan in plans for job in plan.jobs(i)]
+        with resolve_executor(executor, workers=workers, scheduler=scheduler) as pool:
+            done = iter(pool.map(run, jobs))
+        for label, ctrl in zip(labels, ctrls, strict=True):
             runs = [
-                montecarlo(
-                    model,
-                    factory,
-                    float(s),
-                    seeds=seeds,
-                    duration=duration,
-                    controller=ctrl,
-                    contact=contact,
-                    outputs=outputs,
-                )
-                for s in v
+                plan.result(model, [next(done) for _ in plan.seeds], ctrl, contact, "newmark")
+                for plan in plans
             ]
             metrics[label] = tuple(r.mean for r in runs)
             spread[label] = tuple(r.std for r in runs)

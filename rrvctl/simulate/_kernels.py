@@ -32,20 +32,82 @@ def csr_matvec(indptr, indices, data, x, out):
 
 
 @numba.njit(**_JIT)
-def band_solve(lb, b, out):
-    """Solve ``L L^T x = b`` with ``L`` in lower band storage ``lb[i - j, j] = L[i, j]``."""
+def _dense_to_csr(matrix):
+    """CSR triplet of the non-zeros of a small dense matrix (the contact rows)."""
+    rows, cols = matrix.shape
+    ptr = np.zeros(rows + 1, dtype=np.int64)
+    for i in range(rows):
+        ptr[i + 1] = ptr[i] + np.count_nonzero(matrix[i])
+    idx = np.zeros(ptr[-1], dtype=np.int64)
+    val = np.zeros(ptr[-1])
+    k = 0
+    for i in range(rows):
+        for j in range(cols):
+            if matrix[i, j] != 0.0:
+                idx[k] = j
+                val[k] = matrix[i, j]
+                k += 1
+    return ptr, idx, val
+
+
+_W = 8
+"""Band width the triangular sweeps are compiled for (a compile-time trip count); wider bands
+take the generic loops."""
+
+
+@numba.njit(**_JIT)
+def band_rows(lb):
+    """Row layouts of a lower band Cholesky factor ``lb[i - j, j] = L[i, j]`` for
+    :func:`band_solve`, ``w = max(_W, bw)`` columns: ``fwd[i, w - d] = L[i, i - d]`` and
+    ``back[i, d - 1] = L[i + d, i]`` for ``d = 1 .. bw``, and the reciprocal diagonal."""
     bw = lb.shape[0] - 1
-    n = b.size
+    n = lb.shape[1]
+    w = max(_W, bw)
+    fwd = np.zeros((n, w))
+    back = np.zeros((n, w))
+    inv = np.zeros(n)
     for i in range(n):
-        s = b[i]
+        inv[i] = 1.0 / lb[0, i]
         for k in range(max(0, i - bw), i):
-            s -= lb[i - k, k] * out[k]
-        out[i] = s / lb[0, i]
-    for i in range(n - 1, -1, -1):
-        s = out[i]
+            fwd[i, w - (i - k)] = lb[i - k, k]
         for k in range(i + 1, min(n, i + bw + 1)):
-            s -= lb[k - i, i] * out[k]
-        out[i] = s / lb[0, i]
+            back[i, k - i - 1] = lb[k - i, i]
+    return fwd, back, inv
+
+
+@numba.njit(**_JIT)
+def band_solve(fwd, back, inv, b, xp):
+    """Solve ``L L^T x = b`` with ``L`` in the layouts of :func:`band_rows`.
+
+    ``x[i]`` is written to ``xp[w + i]``; ``xp`` has ``n + 2 w`` entries whose first and last
+    ``w`` stay zero (so every row runs the same ``w`` terms). Each row sums its older terms
+    first and the previous row's last: the recurrence, the critical path of a time step, then
+    waits on one multiply-add per row.
+    """
+    n = b.size
+    w = fwd.shape[1]
+    if w == _W:
+        for i in range(n):
+            acc = b[i]
+            for k in range(_W - 1):
+                acc -= fwd[i, k] * xp[i + k]
+            xp[_W + i] = (acc - fwd[i, _W - 1] * xp[_W + i - 1]) * inv[i]
+        for i in range(n - 1, -1, -1):
+            acc = xp[_W + i]
+            for k in range(_W - 1, 0, -1):
+                acc -= back[i, k] * xp[_W + i + 1 + k]
+            xp[_W + i] = (acc - back[i, 0] * xp[_W + i + 1]) * inv[i]
+        return
+    for i in range(n):
+        acc = b[i]
+        for k in range(w - 1):
+            acc -= fwd[i, k] * xp[i + k]
+        xp[w + i] = (acc - fwd[i, w - 1] * xp[w + i - 1]) * inv[i]
+    for i in range(n - 1, -1, -1):
+        acc = xp[w + i]
+        for k in range(w - 1, 0, -1):
+            acc -= back[i, k] * xp[w + i + 1 + k]
+        xp[w + i] = (acc - back[i, 0] * xp[w + i + 1]) * inv[i]
 
 
 @numba.njit(**_JIT)
@@ -77,9 +139,14 @@ def contact_law(delta, delta0, p0, k_h, g, linear, force, stiffness):
 @numba.njit(**_JIT)
 def _merit(delta, d, s_inv, p0, g, delta0, k_h, linear):
     """Convex potential whose minimum solves the implicit contact equations."""
-    e = delta - d
-    phi = 0.5 * (e @ (s_inv @ e))
-    for i in range(delta.size):
+    n = delta.size
+    phi = 0.0
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += s_inv[i, j] * (delta[j] - d[j])
+        phi += 0.5 * (delta[i] - d[i]) * s
+    for i in range(n):
         if linear:
             phi += 0.5 * k_h[i] * (delta[i] - delta0[i]) ** 2
         else:
@@ -90,25 +157,64 @@ def _merit(delta, d, s_inv, p0, g, delta0, k_h, linear):
 
 
 @numba.njit(**_JIT)
-def solve_contact(d, s_inv, delta0, p0, k_h, g, linear, delta, force, stiffness, tol):
+def _spd_solve(jac, rhs, out):
+    """``out = jac^-1 rhs`` for a small symmetric positive definite ``jac`` (Cholesky, in
+    place on ``jac``): no allocation and no LAPACK call, which dominate at size 4."""
+    n = rhs.size
+    for j in range(n):
+        s = jac[j, j]
+        for k in range(j):
+            s -= jac[j, k] * jac[j, k]
+        jac[j, j] = np.sqrt(s)
+        for i in range(j + 1, n):
+            s = jac[i, j]
+            for k in range(j):
+                s -= jac[i, k] * jac[j, k]
+            jac[i, j] = s / jac[j, j]
+    for i in range(n):
+        s = rhs[i]
+        for k in range(i):
+            s -= jac[i, k] * out[k]
+        out[i] = s / jac[i, i]
+    for i in range(n - 1, -1, -1):
+        s = out[i]
+        for k in range(i + 1, n):
+            s -= jac[k, i] * out[k]
+        out[i] = s / jac[i, i]
+
+
+@numba.njit(**_JIT)
+def solve_contact(d, s_inv, delta0, p0, k_h, g, linear, delta, force, stiffness, tol, work):
     """Compressions ``delta`` with ``S^-1 (delta - d) + P(delta) - P0 = 0``.
 
     Damped Newton on the convex potential ``1/2 (delta-d)^T S^-1 (delta-d) + sum U(delta_i)``,
-    from the ``delta`` passed in (the previous step's). Returns the iterations, or -1.
+    from the ``delta`` passed in (the previous step's). ``work`` is scratch of shape
+    ``(n + 4, n)``. Returns the iterations, or -1.
     """
     n = d.size
-    jac = np.empty((n, n))
+    jac = work[:n]
+    grad = work[n]
+    step = work[n + 1]
+    trial = work[n + 2]
     for iteration in range(60):
         contact_law(delta, delta0, p0, k_h, g, linear, force, stiffness)
-        grad = s_inv @ (delta - d) + force
         for i in range(n):
+            s = force[i]
             for j in range(n):
+                s += s_inv[i, j] * (delta[j] - d[j])
                 jac[i, j] = s_inv[i, j]
+            grad[i] = -s
             jac[i, i] += stiffness[i]
-        step = np.linalg.solve(jac, -grad)
-        size = np.max(np.abs(step))
+        # s_inv + diag(stiffness >= 0) is symmetric positive definite
+        _spd_solve(jac, grad, step)
+        size = 0.0
+        slope = 0.0
+        for i in range(n):
+            size = max(size, abs(step[i]))
+            slope -= grad[i] * step[i]  # grad . step with grad = -grad[i]
         if size <= tol:
-            delta += step
+            for i in range(n):
+                delta[i] += step[i]
             contact_law(delta, delta0, p0, k_h, g, linear, force, stiffness)
             return iteration + 1
         phi = _merit(delta, d, s_inv, p0, g, delta0, k_h, linear)
@@ -117,12 +223,14 @@ def solve_contact(d, s_inv, delta0, p0, k_h, g, linear, delta, force, stiffness,
         slack = 1e-12 * (abs(phi) + 1.0)
         alpha = 1.0
         for _ in range(40):
-            trial = delta + alpha * step
-            target = phi + 1e-4 * alpha * (grad @ step) + slack
+            for i in range(n):
+                trial[i] = delta[i] + alpha * step[i]
+            target = phi + 1e-4 * alpha * slope + slack
             if _merit(trial, d, s_inv, p0, g, delta0, k_h, linear) <= target:
                 break
             alpha *= 0.5
-        delta += alpha * step
+        for i in range(n):
+            delta[i] += alpha * step[i]
     return -1
 
 
@@ -286,14 +394,21 @@ def run_newmark(
     extra = np.zeros(12)
     tmp = np.zeros(n)
     tmp2 = np.zeros(n)
+    cv = np.zeros(n)
     rhs = np.zeros(n)
-    ylin = np.zeros(n)
     n_meas = meas_ptr.size - 1
     meas = np.zeros(n_meas)
     xc = np.zeros(ctrl_a.shape[0])
     cmd = np.zeros(2)
     f_act = np.zeros(2)
     delta = delta0 + bmat @ y + eta[:, 0]
+    d = np.zeros(4)
+    work = np.zeros((8, 4))
+    b_ptr, b_idx, b_val = _dense_to_csr(bmat)
+    k_fwd, k_back, k_inv = band_rows(keff_band)
+    k_w = k_fwd.shape[1]
+    k_pad = np.zeros(n + 2 * k_w)
+    ylin = k_pad[k_w : k_w + n]
     force = np.zeros(4)
     stiffness = np.zeros(4)
     contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
@@ -315,13 +430,17 @@ def run_newmark(
             tmp[i] = a0 * y[i] + a2 * v[i] + a3 * a[i]
             tmp2[i] = a1 * y[i] + a4 * v[i] + a5 * a[i]
         csr_matvec(m_ptr, m_idx, m_val, tmp, rhs)
-        csr_matvec(c_ptr, c_idx, c_val, tmp2, ylin)
+        csr_matvec(c_ptr, c_idx, c_val, tmp2, cv)
         for i in range(n):
-            rhs[i] += ylin[i] + f_a[i, 0] * f_act[0] + f_a[i, 1] * f_act[1]
-        band_solve(keff_band, rhs, ylin)
-        d = delta0 + bmat @ ylin + eta[:, step + 1]
+            rhs[i] += cv[i] + f_a[i, 0] * f_act[0] + f_a[i, 1] * f_act[1]
+        band_solve(k_fwd, k_back, k_inv, rhs, k_pad)  # ylin: a view into k_pad
+        for w in range(4):
+            s = delta0[w] + eta[w, step + 1]
+            for k in range(b_ptr[w], b_ptr[w + 1]):
+                s += b_val[k] * ylin[b_idx[k]]
+            d[w] = s
         iterations = solve_contact(
-            d, s_inv, delta0, p0, k_h, hertz_g, linear, delta, force, stiffness, contact_tol
+            d, s_inv, delta0, p0, k_h, hertz_g, linear, delta, force, stiffness, contact_tol, work
         )
         if iterations < 0:
             return rows, peaks, sumsq, 2, step + 1, -1, loss_time, n_intervals
@@ -416,6 +535,9 @@ def run_zhai(
     yva = np.zeros(n_out)
     extra = np.zeros(12)
     a_prev = a.copy()
+    m_fwd, m_back, m_inv = band_rows(m_band)
+    m_w = m_fwd.shape[1]
+    m_pad = np.zeros(n + 2 * m_w)
     kx = np.zeros(n)
     cv = np.zeros(n)
     rhs = np.zeros(n)
@@ -465,7 +587,9 @@ def run_zhai(
                     + bmat[3, i] * force[3]
                 )
             )
-        band_solve(m_band, rhs, a)
+        band_solve(m_fwd, m_back, m_inv, rhs, m_pad)
+        for i in range(n):
+            a[i] = m_pad[m_w + i]
         _extras(p0, force, eta[:, step + 1], f_act, cmd, extra)
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0

@@ -476,9 +476,19 @@ def _solve_ivp(prepared, eta, dt, n_steps, linear, controller, record_every, max
     m_inv_b = lu.solve(prepared.contact.T)
     timepts = np.arange(n_steps + 1) * dt
     g = model.hertz_constant
+    # The Jacobian's constant part, built once; each call adds the rank-4 contact term. (The
+    # consistent FE mass makes M^-1 K full: no sparse Jacobian exists in these coordinates.)
+    jac_linear = np.zeros((2 * n, 2 * n))
+    jac_linear[:n, n:] = np.eye(n)
+    jac_linear[n:, :n] = -m_inv_k
+    jac_linear[n:, n:] = -m_inv_c
 
     def eta_at(t: float) -> NDArray[np.float64]:
-        return np.array([np.interp(t, timepts, eta[w]) for w in range(4)])
+        """Linear interpolation of the wheel inputs on their uniform grid."""
+        u = min(max(t / dt, 0.0), float(n_steps))
+        k = min(int(u), n_steps - 1)
+        w = u - k
+        return (1.0 - w) * eta[:, k] + w * eta[:, k + 1]
 
     def law(delta):
         if linear:
@@ -494,10 +504,8 @@ def _solve_ivp(prepared, eta, dt, n_steps, linear, controller, record_every, max
     def jac(t, x):
         y = x[:n]
         _, k = law(prepared.delta0 + prepared.contact @ y + eta_at(t))
-        out = np.zeros((2 * n, 2 * n))
-        out[:n, n:] = np.eye(n)
-        out[n:, :n] = -m_inv_k - (m_inv_b * k) @ prepared.contact
-        out[n:, n:] = -m_inv_c
+        out = jac_linear.copy()
+        out[n:, :n] -= (m_inv_b * k) @ prepared.contact
         return out
 
     x0 = np.zeros(2 * n)

@@ -100,7 +100,9 @@ def _reduced_plant(model: CoupledModel, *, dt: float, f_max: float | None) -> Re
     )
 
 
-@numba.njit(cache=True, nogil=True)
+# Re-association lets the compiler vectorise the dot products of each step (otherwise chains
+# of dependent adds); without the no-NaN flags, so the divergence test below still works.
+@numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def _loop(
     a_lo,
     a_di,
@@ -189,14 +191,20 @@ def _loop(
 
 
 def closed_loop_response(
-    plant: ReducedPlant, controller: Any, eta: NDArray[np.float64], *, limit: float = 1.0
+    plant: ReducedPlant,
+    controller: Any,
+    eta: NDArray[np.float64],
+    *,
+    limit: float = 1.0,
+    discrete: tuple | None = None,
 ) -> tuple[NDArray[np.float64], int]:
     """Outputs of the sampled closed loop for wheel inputs ``eta`` (4, n) at ``plant.dt``.
 
     Returns the array ``(carbody.z, carbody.pitch, carbody.acc_z, carbody.acc_pitch,
     actuator.front, actuator.rear)`` x n and a status (0 completed, 1 diverged: ``|z|`` beyond
     ``limit`` [m]). ``controller`` is any :class:`rrvctl.simulate.Controller` measuring
-    ``carbody.z`` and ``carbody.pitch``.
+    ``carbody.z`` and ``carbody.pitch``; ``discrete`` its ``discretize(plant.dt)`` when the
+    caller has it already.
     """
     if controller is None:
         ac, bc = np.zeros((0, 0)), np.zeros((0, 2))
@@ -209,7 +217,7 @@ def closed_loop_response(
             )
         ac, bc, cc, dc = (
             np.ascontiguousarray(np.atleast_2d(m), dtype=float)
-            for m in controller.discretize(plant.dt)
+            for m in (discrete if discrete is not None else controller.discretize(plant.dt))
         )
         ac = ac.reshape(-1, ac.shape[-1]) if ac.size else np.zeros((0, 0))
         bc = bc.reshape(ac.shape[0], 2)
@@ -321,8 +329,10 @@ class TuningProblem:
             f+ = L f + (1 - L) (C_c x_c + D_c C_m x),  x+ = A x + B_u f+,
             x_c+ = A_c x_c + B_c C_m x
         """
-        controller = self.controller(gains)
-        ac, bc, cc, dc = (np.atleast_2d(m) for m in controller.discretize(self.plant.dt))
+        return self._spectral_radius(self.controller(gains).discretize(self.plant.dt))
+
+    def _spectral_radius(self, discrete: tuple) -> float:
+        ac, bc, cc, dc = (np.atleast_2d(m) for m in discrete)
         p = self.plant
         c_m = p.c[:2]
         tau = self.actuator_time_constant
@@ -345,15 +355,19 @@ class TuningProblem:
         return float(np.max(np.abs(np.linalg.eigvals(a_cl))))
 
     def cost_of(self, gains: PIDGains) -> float:
-        """``CF = MO + int e dt`` of the channel's error [m or rad, times s for the integral].
+        """``CF = MO + int |e| dt`` of the channel's error (``int e dt`` if ``integral="signed"``).
+
+        MO is in m or rad, the integral in m s or rad s.
 
         An unstable closed loop or a diverging response costs ``penalty``. Unstable means a
         spectral radius above ``1 + 1e-9``: the rail's undamped pinned-pinned modes sit on the
         unit circle to round-off in the full-order plant, whatever the gains.
         """
-        if self.spectral_radius(gains) > 1.0 + 1e-9:
+        controller = self.controller(gains)
+        discrete = controller.discretize(self.plant.dt)  # once, for both uses
+        if self._spectral_radius(discrete) > 1.0 + 1e-9:
             return self.penalty
-        out, status = self.response(gains)
+        out, status = closed_loop_response(self.plant, controller, self.eta, discrete=discrete)
         if status != 0:
             return self.penalty
         e = -out[0 if self.channel == "u1" else 1]

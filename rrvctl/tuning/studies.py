@@ -24,8 +24,7 @@ changes the costs at round-off (1e-9 relative) and so, eventually, a GA's path: 
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -37,9 +36,9 @@ from .._version import __version__
 from ..controllers import PIDGains
 from ..exceptions import ParameterError
 from ..excitation import Excitation, surface_irregularity
+from ..executors import Executor, resolve_executor
 from ..model import build_model
 from ..parameters import Parameters
-from ._pool import local_pool
 from .ga import run_ga, run_nsga2
 from .problem import CHANNELS, ReducedPlant, TuningProblem, reduced_plant
 from .tune import (
@@ -146,41 +145,9 @@ def _check_fixed(fixed: Any) -> PIDGains | None:
     return fixed
 
 
-@dataclass(frozen=True)
-class _Parallel:
-    """How a study evaluates: a caller's ``map``, the builtin map, or local processes."""
-
-    workers: int = 1
-    map: Callable | None = None
-
-    @classmethod
-    def of(cls, workers: Any, map_: Any) -> _Parallel:
-        if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
-            raise ParameterError(f"`workers` must be an integer >= 1; got {workers!r}")
-        if map_ is not None:
-            if workers != 1:
-                raise ParameterError(
-                    f"give `workers` or `map`, not both; got workers={workers} and map={map_!r}"
-                )
-            if not callable(map_):
-                raise ParameterError(
-                    f"`map` must be a map-like callable, map(f, items); got {map_!r}"
-                )
-        return cls(workers=int(workers), map=map_)
-
-    @contextlib.contextmanager
-    def evaluator(self, function: Callable) -> Iterator[tuple[Callable, Callable]]:
-        """``(function or a handle on it, map)`` for the runs on one problem.
-
-        With ``workers > 1``, one pool per problem (fork where the platform has it, as
-        :func:`~rrvctl.tuning.tune.tune`) with the problem installed in each worker.
-        """
-        with threadpool_limits(1):  # small matrices: no BLAS threads
-            if self.map is not None:
-                yield function, self.map
-                return
-            with local_pool(self.workers, function) as pair:
-                yield pair
+def _executor(workers: Any, map_: Any, executor: Any, scheduler: Any) -> Executor:
+    """Where a study evaluates (:func:`rrvctl.executors.resolve_executor`); a context manager."""
+    return resolve_executor(executor, workers=workers, scheduler=scheduler, map=map_)
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,7 +157,7 @@ class _Setup:
     plant: ReducedPlant
     eta: NDArray[np.float64]
     settings: TuneSettings
-    parallel: _Parallel
+    parallel: Executor
     progress: bool
 
     @classmethod
@@ -199,7 +166,7 @@ class _Setup:
         params: Parameters,
         settings: TuneSettings,
         excitation: Excitation | None,
-        parallel: _Parallel,
+        parallel: Executor,
         progress: bool,
     ) -> _Setup:
         excitation = excitation or surface_irregularity()
@@ -224,7 +191,8 @@ class _Setup:
         """
         lower, upper = self.settings.bounds()
         results = []
-        with self.parallel.evaluator(problem) as (cost, mapper):
+        # small matrices: no BLAS threads; the problem shipped once
+        with threadpool_limits(1), self.parallel.bind(problem) as (cost, mapper):
             for fraction, seed in jobs:
                 ga = run_ga(
                     cost,
@@ -620,6 +588,8 @@ def crossover_study(
     fixed: PIDGains | None = None,
     workers: int = 1,
     map: Callable | None = None,
+    executor: Executor | str | None = None,
+    scheduler: Any = None,
     progress: bool = False,
 ) -> CrossoverStudy:
     """Best cost of one channel against the crossover fraction, over several seeds (Fig. 10).
@@ -649,6 +619,10 @@ def crossover_study(
         Processes evaluating each generation (1: serial); the result does not depend on it.
     map : callable, optional
         A map-like used instead of ``workers`` (then ``workers`` must stay 1).
+    executor : Executor or {"serial", "processes", "dask"}, optional
+        Where the evaluations run (:func:`rrvctl.executors.resolve_executor`).
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler address ``"tcp://host:port"`` (or client).
     progress : bool
         Progress bar of each GA run.
 
@@ -661,12 +635,12 @@ def crossover_study(
     seed_list = _check_seeds(seeds)
     settings = _check_settings(settings)
     fixed = _check_fixed(fixed)
-    parallel = _Parallel.of(workers, map)
-    setup = _Setup.build(params, settings, excitation, parallel, progress)
-    held = setup.held_gains(channel, fixed, seed_list[0])
-    flat = setup.runs(
-        setup.problem(channel, held), [(f, s) for f in fraction_list for s in seed_list]
-    )
+    with _executor(workers, map, executor, scheduler) as parallel:
+        setup = _Setup.build(params, settings, excitation, parallel, progress)
+        held = setup.held_gains(channel, fixed, seed_list[0])
+        flat = setup.runs(
+            setup.problem(channel, held), [(f, s) for f in fraction_list for s in seed_list]
+        )
     n_s = len(seed_list)
     runs = tuple(tuple(flat[i * n_s : (i + 1) * n_s]) for i in range(len(fraction_list)))
     return CrossoverStudy(
@@ -688,6 +662,8 @@ def seed_study(
     excitation: Excitation | None = None,
     workers: int = 1,
     map: Callable | None = None,
+    executor: Executor | str | None = None,
+    scheduler: Any = None,
     progress: bool = False,
 ) -> SeedStudy:
     """The whole tuning (``u1`` then ``u2``) with several seeds: spread of the best costs.
@@ -706,6 +682,10 @@ def seed_study(
         Processes evaluating each generation (1: serial); the result does not depend on it.
     map : callable, optional
         A map-like used instead of ``workers`` (then ``workers`` must stay 1).
+    executor : Executor or {"serial", "processes", "dask"}, optional
+        Where the evaluations run (:func:`rrvctl.executors.resolve_executor`).
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler address ``"tcp://host:port"`` (or client).
     progress : bool
         Progress bar of each GA run.
 
@@ -721,17 +701,17 @@ def seed_study(
     """
     seed_list = _check_seeds(seeds)
     settings = _check_settings(settings)
-    parallel = _Parallel.of(workers, map)
-    setup = _Setup.build(params, settings, excitation, parallel, progress)
     fractions = settings.crossover_fractions
-    u1 = setup.runs(setup.problem("u1", None), [(fractions["u1"], s) for s in seed_list])
-    if settings.sequential:  # u2 with each seed's u1 gains held: one problem per seed (as tune)
-        u2 = [
-            setup.runs(setup.problem("u2", run.gains), [(fractions["u2"], seed)])[0]
-            for run, seed in zip(u1, seed_list, strict=True)
-        ]
-    else:
-        u2 = setup.runs(setup.problem("u2", None), [(fractions["u2"], s) for s in seed_list])
+    with _executor(workers, map, executor, scheduler) as parallel:
+        setup = _Setup.build(params, settings, excitation, parallel, progress)
+        u1 = setup.runs(setup.problem("u1", None), [(fractions["u1"], s) for s in seed_list])
+        if settings.sequential:  # u2 with each seed's u1 gains held: one problem per seed
+            u2 = [
+                setup.runs(setup.problem("u2", run.gains), [(fractions["u2"], seed)])[0]
+                for run, seed in zip(u1, seed_list, strict=True)
+            ]
+        else:
+            u2 = setup.runs(setup.problem("u2", None), [(fractions["u2"], s) for s in seed_list])
     return SeedStudy(
         seeds=seed_list,
         channels={"u1": tuple(u1), "u2": tuple(u2)},
@@ -752,6 +732,8 @@ def pareto_front(
     fixed: PIDGains | None = None,
     workers: int = 1,
     map: Callable | None = None,
+    executor: Executor | str | None = None,
+    scheduler: Any = None,
     progress: bool = False,
 ) -> ParetoFront:
     """Pareto front of peak car-body acceleration against peak actuator force (NSGA-II).
@@ -780,6 +762,10 @@ def pareto_front(
         Processes evaluating each generation (1: serial); the result does not depend on it.
     map : callable, optional
         A map-like used instead of ``workers`` (then ``workers`` must stay 1).
+    executor : Executor or {"serial", "processes", "dask"}, optional
+        Where the evaluations run (:func:`rrvctl.executors.resolve_executor`).
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler address ``"tcp://host:port"`` (or client).
     progress : bool
         Progress bars.
 
@@ -810,23 +796,23 @@ def pareto_front(
         )
     settings = _check_settings(settings)
     fixed = _check_fixed(fixed)
-    parallel = _Parallel.of(workers, map)
-    setup = _Setup.build(params, settings, excitation, parallel, progress)
-    held = setup.held_gains(channel, fixed, seed)
-    objectives = ComfortForceObjectives(setup.problem(channel, held))
     lower, upper = settings.bounds()
-    with parallel.evaluator(objectives) as (costs, mapper):
-        result = run_nsga2(
-            costs,
-            lower,
-            upper,
-            population_size=population_size,
-            generations=generations,
-            seed=seed,
-            map=mapper,
-            penalty=settings.ga.penalty,
-            progress=progress,
-        )
+    with _executor(workers, map, executor, scheduler) as parallel:
+        setup = _Setup.build(params, settings, excitation, parallel, progress)
+        held = setup.held_gains(channel, fixed, seed)
+        objectives = ComfortForceObjectives(setup.problem(channel, held))
+        with threadpool_limits(1), parallel.bind(objectives) as (costs, mapper):
+            result = run_nsga2(
+                costs,
+                lower,
+                upper,
+                population_size=population_size,
+                generations=generations,
+                seed=seed,
+                map=mapper,
+                penalty=settings.ga.penalty,
+                progress=progress,
+            )
     acc, force = result.objectives[:, 0], result.objectives[:, 1]
     keep = (acc < settings.ga.penalty) & (force < settings.ga.penalty)
     x, acc, force = result.x[keep], acc[keep], force[keep]

@@ -8,7 +8,6 @@ simulator, passive against active, and reports both.
 
 from __future__ import annotations
 
-import contextlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -21,11 +20,11 @@ from .._version import __version__
 from ..controllers import PID, PIDGains, PIDSuspension
 from ..exceptions import ParameterError
 from ..excitation import Excitation, surface_irregularity
+from ..executors import Executor, resolve_executor
 from ..metrics import percent_reduction, settling_time
 from ..model import build_model
 from ..model.coupled import CoupledModel
 from ..parameters import Parameters
-from ._pool import local_pool
 from .ga import GAResult, GASettings, run_ga
 from .problem import CHANNELS, TuningProblem, reduced_plant
 
@@ -313,6 +312,8 @@ def tune(
     seed: int = 0,
     workers: int = 1,
     map: Callable | None = None,
+    executor: Executor | str | None = None,
+    scheduler: Any = None,
     checkpoint: str | Path | None = None,
     resume: bool = False,
     progress: bool = False,
@@ -334,7 +335,12 @@ def tune(
     workers : int
         Processes evaluating each generation (1: serial). Results do not depend on it.
     map : callable, optional
-        Any map-like (a Dask client's, a pool's) used instead of ``workers``.
+        Any map-like (a pool's) used instead of ``workers``.
+    executor : Executor or {"serial", "processes", "dask"}, optional
+        Where the evaluations run (:func:`rrvctl.executors.resolve_executor`); the problem
+        is shipped to the workers once per channel.
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler address ``"tcp://host:port"`` (or client): evaluate on that cluster.
     checkpoint : path, optional
         Base name of the per-channel checkpoint files (``<name>.u1.json`` ...).
     resume : bool
@@ -364,34 +370,32 @@ def tune(
     seeds = _channel_seeds(seed)
     found: dict[str, PIDGains] = dict(fixed or {})
     results: dict[str, ChannelResult] = {}
-    for channel in CHANNELS:
-        if channel not in channels:
-            continue
-        other = "u2" if channel == "u1" else "u1"
-        held = found.get(other) if (settings.sequential or other in (fixed or {})) else None
-        problem = build_problem(plant, eta, channel, held, settings)
-        ga_settings = replace(settings.ga, crossover_fraction=settings.crossover_fractions[channel])
-        path = None if checkpoint is None else Path(f"{checkpoint}.{channel}.json")
-        with contextlib.ExitStack() as stack:
-            stack.enter_context(threadpool_limits(1))  # small matrices: no BLAS threads
-            if map is not None:
-                cost, mapper = problem, map
-            else:
-                cost, mapper = stack.enter_context(local_pool(workers, problem))
-            ga = run_ga(
-                cost,
-                lower,
-                upper,
-                ga_settings,
-                seed=seeds[channel],
-                map=mapper,
-                checkpoint=path,
-                resume=resume and path is not None and path.exists(),
-                progress=progress,
-            )
-        gains = problem.gains(ga.x)
-        found[channel] = gains
-        results[channel] = ChannelResult(gains=gains, cost=float(ga.cost), ga=ga)
+    pool = resolve_executor(executor, workers=workers, scheduler=scheduler, map=map)
+    with pool, threadpool_limits(1):  # small matrices: no BLAS threads
+        for channel in CHANNELS:
+            if channel not in channels:
+                continue
+            other = "u2" if channel == "u1" else "u1"
+            held = found.get(other) if (settings.sequential or other in (fixed or {})) else None
+            problem = build_problem(plant, eta, channel, held, settings)
+            fraction = settings.crossover_fractions[channel]
+            ga_settings = replace(settings.ga, crossover_fraction=fraction)
+            path = None if checkpoint is None else Path(f"{checkpoint}.{channel}.json")
+            with pool.bind(problem) as (cost, mapper):  # the problem shipped once
+                ga = run_ga(
+                    cost,
+                    lower,
+                    upper,
+                    ga_settings,
+                    seed=seeds[channel],
+                    map=mapper,
+                    checkpoint=path,
+                    resume=resume and path is not None and path.exists(),
+                    progress=progress,
+                )
+            gains = problem.gains(ga.x)
+            found[channel] = gains
+            results[channel] = ChannelResult(gains=gains, cost=float(ga.cost), ga=ga)
     tau = settings.derivative_time_constant
     zero = PIDGains(0.0, 0.0, 0.0)
     controller = PIDSuspension(

@@ -1,0 +1,56 @@
+"""rrvctl.bench and ``rrvctl bench``: the schema of the quick benchmark (never its timings)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+
+import pytest
+
+from rrvctl.bench import TARGETS, format_table
+from rrvctl.cli import main
+
+CASES = ["nonlinear_simulation", "ga_evaluation", "paper_ga", "scaling", "frequency_response"]
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "bench.json"
+    stdout = io.StringIO()
+    with contextlib.redirect_stdout(stdout):
+        code = main(["bench", "--quick", "--json", "--out", str(out)])
+    assert code == 0
+    printed = json.loads(stdout.getvalue())
+    assert json.loads(out.read_text()) == printed
+    return printed
+
+
+def test_cases_in_order_with_the_common_keys(quick):
+    assert [c["name"] for c in quick["cases"]] == CASES
+    for case in quick["cases"]:
+        for key in ("seconds", "baseline_seconds", "speedup", "error", "targets", "met"):
+            assert key in case, (case["name"], key)
+        assert case["seconds"] > 0 and case["baseline_seconds"] > 0
+        assert case["speedup"] == pytest.approx(case["baseline_seconds"] / case["seconds"])
+        assert case["targets"] == TARGETS[case["name"]]
+        assert set(case["met"]) <= set(case["targets"])
+
+
+def test_case_figures(quick):
+    sim, ga_eval, paper, scaling, frf = quick["cases"]
+    assert sim["realtime_factor"] == pytest.approx(sim["simulated_s"] / sim["seconds"])
+    assert sim["error"] >= 0.0 and sim["baseline_extrapolated"] is True
+    assert ga_eval["error"] < 0.01  # the reduced cost within 1 % of the full-order one
+    assert paper["identical"] is True and paper["error"] == 0.0
+    assert [p["n_sleepers"] for p in scaling["points"]] == [20, 40, 80]
+    assert isinstance(scaling["scaling_exponent"], float)
+    assert frf["error"] < 1e-6
+    assert quick["memory"]["peak_rss_mb"] > 0 and quick["memory"]["records"] > 0
+
+
+def test_table_shows_targets(quick):
+    text = format_table(quick)
+    for name in CASES:
+        assert name in text
+    assert ">= 30" in text and "<= 1.1" in text

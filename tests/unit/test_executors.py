@@ -1,0 +1,140 @@
+"""rrvctl.executors: one interface, the same results from serial, processes and Dask."""
+
+from __future__ import annotations
+
+import logging
+import warnings
+
+import numpy as np
+import pytest
+
+from rrvctl import build_model, load_preset
+from rrvctl.exceptions import ParameterError
+from rrvctl.excitation import RandomProfile
+from rrvctl.executors import (
+    MapExecutor,
+    ProcessExecutor,
+    SerialExecutor,
+    resolve_executor,
+)
+from rrvctl.stochastic import montecarlo
+from rrvctl.tuning import GASettings
+from rrvctl.tuning.tune import TuneSettings, tune
+
+
+def _square(x: float) -> float:
+    return x * x
+
+
+@pytest.fixture(scope="module")
+def params():
+    return load_preset()
+
+
+@pytest.fixture(scope="module")
+def small_settings():
+    return TuneSettings(
+        duration=1.0, ga=GASettings(population_size=8, generations=3, mutation="adaptive_feasible")
+    )
+
+
+@pytest.fixture(scope="module")
+def dask_client():
+    """A LocalCluster of two single-threaded workers, started and closed by the test."""
+    distributed = pytest.importorskip("distributed")
+    for name in ("distributed", "tornado", "bokeh"):
+        logging.getLogger(name).setLevel(logging.ERROR)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cluster = distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=False,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+        client = distributed.Client(cluster, set_as_default=False)
+    yield client
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        client.close()
+        cluster.close()
+
+
+def test_map_keeps_input_order():
+    items = list(range(17))
+    expected = [x * x for x in items]
+    assert SerialExecutor().map(_square, items) == expected
+    with ProcessExecutor(2) as pool:
+        assert pool.map(_square, items) == expected
+    assert MapExecutor(map).map(_square, items) == expected
+    assert SerialExecutor().map(_square, []) == []
+
+
+def test_resolve_executor_choices():
+    assert isinstance(resolve_executor(workers=1), SerialExecutor)
+    assert isinstance(resolve_executor(workers=2), ProcessExecutor)
+    assert resolve_executor("processes", workers=3).workers == 3
+    assert isinstance(resolve_executor(map=map), MapExecutor)
+    mine = SerialExecutor()
+    with resolve_executor(mine) as chosen:
+        assert chosen.map(_square, [3]) == [9]
+
+
+def test_resolve_executor_rejects_bad_input():
+    with pytest.raises(ParameterError, match=r"give `workers` or `map`, not both"):
+        resolve_executor(workers=2, map=map)
+    with pytest.raises(ParameterError, match=r"`executor` must be one of serial, processes"):
+        resolve_executor("threads")
+    with pytest.raises(ParameterError, match=r"`workers` must be an integer >= 1; got 0"):
+        resolve_executor(workers=0)
+    with pytest.raises(ParameterError, match=r"needs `scheduler`"):
+        resolve_executor("dask")
+    with pytest.raises(ParameterError, match=r"give one of `executor`, `scheduler`, `map`"):
+        resolve_executor("serial", map=map)
+
+
+def test_unreachable_scheduler_is_a_parameter_error():
+    pytest.importorskip("distributed")
+    from rrvctl.executors import DaskExecutor
+
+    with pytest.raises(ParameterError, match=r"no Dask scheduler reachable"):
+        DaskExecutor("tcp://127.0.0.1:1", timeout=1.0)
+
+
+def test_dask_map_keeps_input_order(dask_client):
+    with resolve_executor(scheduler=dask_client) as pool:
+        assert pool.workers == 2
+        assert pool.map(_square, list(range(11))) == [x * x for x in range(11)]
+    assert dask_client.status == "running"  # a caller's client is left open
+
+
+def test_tune_identical_on_every_executor(params, small_settings, dask_client):
+    def run(**where):
+        result = tune(params, settings=small_settings, seed=3, check=False, **where)
+        return [
+            (ch.gains, ch.cost, ch.ga.history.tolist(), ch.ga.population.tolist())
+            for ch in result.channels.values()
+        ]
+
+    serial = run(workers=1)
+    assert run(workers=2) == serial
+    assert run(executor="processes", workers=2) == serial
+    assert run(scheduler=dask_client) == serial
+
+
+def test_montecarlo_identical_on_every_executor(dask_client):
+    model = build_model(load_preset())
+    profile = RandomProfile.fra(5, seed=0)
+
+    def table(**where):
+        result = montecarlo(
+            model, profile, 10.0, seeds=3, duration=0.4, discard=0.1, dt=1e-4, **where
+        )
+        return np.array(
+            [[s.rms, s.weighted_rms, *s.output_rms.values()] for s in result.per_seed]
+        )
+
+    serial = table()
+    np.testing.assert_array_equal(table(workers=2), serial)
+    np.testing.assert_array_equal(table(scheduler=dask_client), serial)
