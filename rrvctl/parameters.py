@@ -26,6 +26,7 @@ from .exceptions import ParameterError
 
 __all__ = [
     "STANDARD_GRAVITY",
+    "TRACK_STIFFNESSES",
     "Contact",
     "Parameters",
     "Rail",
@@ -36,6 +37,7 @@ __all__ = [
     "from_dict",
     "hertz_constant",
     "replace_path",
+    "scale_track_stiffness",
     "to_dict",
 ]
 
@@ -528,3 +530,39 @@ def replace_path(params: Any, path: str, value: Any) -> Any:
                 raise ParameterError(f"unknown parameter `{path}`") from None
             raise
     return dataclasses.replace(params, **{head: value})
+
+
+TRACK_STIFFNESSES = (
+    "track.rail.youngs_modulus",
+    "track.pad.stiffness",
+    "track.ballast.stiffness",
+    "track.ballast_shear.stiffness",
+    "track.subgrade.stiffness",
+)
+"""Every stiffness of the track: rail bending (through ``E``), pad, ballast, shear, subgrade."""
+
+
+def scale_track_stiffness(params: Parameters, factor: float) -> Parameters:
+    """Copy of ``params`` with every track stiffness of :data:`TRACK_STIFFNESSES` times ``factor``.
+
+    The paper's first verification (Section 4, Fig. 5) gives the track "a great number for the
+    stiffness": as ``factor`` grows the coupled model tends to the rigid-track 10-DOF model,
+    which keeps only the Hertz spring under each wheel. Masses and dampers are unchanged.
+
+    Parameters
+    ----------
+    params : Parameters
+    factor : float
+        Multiplier of the stiffnesses, > 0 [-].
+
+    Returns
+    -------
+    Parameters
+    """
+    factor = _positive("factor", factor, "-")
+    for path in TRACK_STIFFNESSES:
+        node: Any = params
+        for key in path.split("."):
+            node = getattr(node, key)
+        params = replace_path(params, path, node * factor)
+    return params

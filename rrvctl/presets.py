@@ -15,9 +15,17 @@ from pathlib import Path
 from typing import Any
 
 from .exceptions import ParameterError
-from .parameters import Parameters, from_dict
+from .excitation import WheelFlat
+from .parameters import Contact, Parameters, from_dict, hertz_constant, replace_path
 
-__all__ = ["DEFAULT_PRESET", "PresetInfo", "list_presets", "load_preset"]
+__all__ = [
+    "DEFAULT_PRESET",
+    "PresetInfo",
+    "WheelFlatCase",
+    "list_presets",
+    "load_preset",
+    "newton_clark",
+]
 
 DEFAULT_PRESET = "talebitooti2017_road_rail"
 """The preset used when none is named: the paper's road-rail vehicle (an estimate)."""
@@ -129,3 +137,74 @@ def load_preset(name: str = DEFAULT_PRESET, *, track: str | None = None) -> Para
         return from_dict(data)
     except ParameterError as err:
         raise ParameterError(f"{path.name}: {err}") from None
+
+
+# --------------------------------------------------------------------------------------------
+# verification cases built on the presets
+
+
+@dataclass(frozen=True)
+class WheelFlatCase:
+    """A wheel-flat impact case: the vehicle and track, the flat and the speed.
+
+    Parameters
+    ----------
+    params : Parameters
+    flat : WheelFlat
+    speed : float
+        Vehicle speed [m/s].
+    static_load : float
+        Static wheel load the case is built for [N].
+    citation : str
+        Where the inputs come from.
+    """
+
+    params: Parameters
+    flat: WheelFlat
+    speed: float
+    static_load: float
+    citation: str
+
+
+NEWTON_CLARK_LOAD = 82e3
+"""Static wheel load of Newton & Clark's wheel-flat tests [N]."""
+
+
+def newton_clark() -> WheelFlatCase:
+    """Newton & Clark's wheel-flat test, the paper's Fig. 7 comparison (physics.md section 5).
+
+    The inputs are the ones open codes reproduce: 82 kN static wheel load, 500 kg unsprung mass
+    per wheel, 117 km/h, and a 50 mm long, 0.3 mm deep cosine (rounded, haversine) flat on the
+    leading wheel. Newton & Clark's vehicle is not given, so the Zhai 2009 coach on the Zhai 2004
+    track carries it: its wheelset mass becomes 500 kg and its car-body mass is set so that the
+    determinate static load ``(M_c/4 + M_b/2 + M_w) g`` is 82 kN; the Hertz constant is the
+    new-tread one of a 0.46 m wheel. The flat's equivalent radius ``L^2 / (16 d) = 0.521 m``
+    gives the stated depth ``d = 0.3 mm`` for ``L = 50 mm``.
+
+    Returns
+    -------
+    WheelFlatCase
+    """
+    params = load_preset("zhai2009_double_deck_coach")
+    g = params.gravity
+    m_w = 500.0  # unsprung mass per wheel [kg]
+    params = replace_path(params, "vehicle.wheelset_mass", m_w)
+    # (M_c/4 + M_b/2 + M_w) g = P0  ->  M_c = 4 (P0/g - M_w - M_b/2)
+    m_c = 4.0 * (NEWTON_CLARK_LOAD / g - m_w - params.vehicle.bogie.mass / 2.0)
+    params = replace_path(params, "vehicle.carbody.mass", m_c)
+    params = replace_path(
+        params, "contact", Contact(formula=None, hertz_constant=hertz_constant(0.46))
+    )
+    length, depth = 0.05, 3e-4  # [m]
+    flat = WheelFlat(
+        length=length, wheel=1, shape="rounded", wheel_radius=length**2 / (16 * depth), start=0.5
+    )
+    return WheelFlatCase(
+        params=params,
+        flat=flat,
+        speed=117 / 3.6,
+        static_load=NEWTON_CLARK_LOAD,
+        citation="Newton, S.G., Clark, R.A. (1979). An investigation into the dynamic effects on "
+        "the track of wheelflats on railway vehicles. J. Mech. Eng. Sci. 21; inputs as "
+        "reproduced in open codes.",
+    )

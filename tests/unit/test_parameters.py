@@ -20,9 +20,10 @@ from rrvctl.parameters import (
     hertz_constant,
     minimum_sleepers,
     replace_path,
+    scale_track_stiffness,
     to_dict,
 )
-from rrvctl.presets import DEFAULT_PRESET, list_presets, load_preset
+from rrvctl.presets import DEFAULT_PRESET, list_presets, load_preset, newton_clark
 
 from ..conftest import VEHICLE_PRESETS
 
@@ -171,3 +172,25 @@ def test_valid_values_are_accepted_unchanged(mass, inertia, k, c):
 def test_parameters_need_track_and_vehicle(params):
     with pytest.raises(TypeError):
         Parameters(vehicle=params.vehicle)  # type: ignore[call-arg]
+
+
+def test_scale_track_stiffness_scales_the_five_stiffnesses_only(params):
+    stiff = scale_track_stiffness(params, 10.0)
+    track, base = stiff.track, params.track
+    assert track.rail.youngs_modulus == pytest.approx(10 * base.rail.youngs_modulus)
+    for name in ("pad", "ballast", "ballast_shear", "subgrade"):
+        assert getattr(track, name).stiffness == pytest.approx(10 * getattr(base, name).stiffness)
+        assert getattr(track, name).damping == getattr(base, name).damping
+    assert (track.sleeper_mass, track.ballast_mass) == (base.sleeper_mass, base.ballast_mass)
+    assert stiff.vehicle == params.vehicle
+    with pytest.raises(ParameterError, match="`factor` must be > 0"):
+        scale_track_stiffness(params, 0.0)
+
+
+def test_newton_clark_case_gives_the_82_kn_wheel_load():
+    case = newton_clark()
+    v = case.params.vehicle
+    p0 = (v.carbody.mass / 4 + v.bogie.mass / 2 + v.wheelset_mass) * case.params.gravity
+    assert p0 == pytest.approx(82e3, rel=1e-12) and v.wheelset_mass == 500.0
+    assert case.flat.depth == pytest.approx(3e-4) and case.flat.length == 0.05
+    assert case.speed == pytest.approx(117 / 3.6)

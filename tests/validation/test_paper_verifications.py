@@ -8,8 +8,9 @@ wheel load, 500 kg unsprung mass per wheel, 117 km/h, a 50 mm long, 0.3 mm deep 
 Expected from the paper: the contact force falls to zero as the flat arrives, then an impact
 several times the static load, with oscillations of the order of 10 ms. Obtained here (Zhai 2009
 coach with the Newton & Clark wheel load, Zhai 2004 track): ~0.3 ms out of contact, a peak of
-about 232 kN (2.8 x P0), a ~1 kHz ringing that decays within 10 ms and a dominant oscillation
-near 75 Hz (13 ms). Newton & Clark's measured peak is in their figures only, not quoted in any
+about 232 kN (2.8 x P0), a ~1.6 kHz ringing that dies out within ~6 ms and a dominant
+oscillation near 62 Hz (16 ms; the largest spectral peak, 20 Hz - 3 kHz, of the 60 ms after the
+impact). Newton & Clark's measured peak is in their figures only, not quoted in any
 source found, so it is not asserted.
 
 Fig. 8 - rigid-track vs coupled car-body response to the surface irregularity. The paper reports
@@ -22,49 +23,30 @@ slightly higher), while the wheel-rail force is larger on the rigid track (the p
 import numpy as np
 import pytest
 
-from rrvctl.excitation import WheelFlat, surface_irregularity
+from rrvctl.excitation import surface_irregularity
 from rrvctl.model import build_model
-from rrvctl.parameters import Contact, hertz_constant, replace_path
-from rrvctl.presets import load_preset
+from rrvctl.parameters import scale_track_stiffness
+from rrvctl.presets import newton_clark
 from rrvctl.simulate import simulate
-
-from .test_stiff_track_limit import stiffened
 
 
 def test_fig5_high_stiffness_track_equals_the_rigid_track_model(params, rigid_model):
     excitation = surface_irregularity()
     rigid = simulate(rigid_model, excitation, speed=7.5, duration=3.0, dt=1e-4)
-    stiff = simulate(
-        build_model(stiffened(params, 1e3)), excitation, speed=7.5, duration=3.0, dt=1e-4
-    )
+    stiff_model = build_model(scale_track_stiffness(params, 1e3))
+    stiff = simulate(stiff_model, excitation, speed=7.5, duration=3.0, dt=1e-4)
     for name in ("carbody.z", "carbody.acc_z", "carbody.acc_pitch"):
         np.testing.assert_allclose(stiff[name], rigid[name], atol=1e-3 * rigid.peak[name])
 
 
-def newton_clark():
-    params = load_preset("zhai2009_double_deck_coach")
-    g = params.gravity
-    bogie = params.vehicle.bogie.mass
-    params = replace_path(params, "vehicle.wheelset_mass", 500.0)
-    # (M_c/4 + M_b/2 + M_w) g = 82 kN
-    params = replace_path(params, "vehicle.carbody.mass", 4 * (82e3 / g - 500.0 - bogie / 2))
-    params = replace_path(
-        params, "contact", Contact(formula=None, hertz_constant=hertz_constant(0.46))
-    )
-    # A haversine flat of depth L^2 / (16 R): 0.3 mm over 50 mm on R = 0.521 m
-    flat = WheelFlat(
-        length=0.05, wheel=1, shape="rounded", wheel_radius=0.05**2 / (16 * 3e-4), start=0.5
-    )
-    return params, flat
-
-
 def test_figs6_7_wheel_flat_impact():
-    params, flat = newton_clark()
-    model = build_model(params)
+    case = newton_clark()
+    model = build_model(case.params)
     p0 = model.equilibrium.wheel_loads[0]
     assert p0 == pytest.approx(82e3)
-    assert flat.depth == pytest.approx(3e-4)
-    result = simulate(model, flat, speed=117 / 3.6, duration=0.08, dt=1e-5)
+    assert case.flat.depth == pytest.approx(3e-4)
+    assert case.speed == pytest.approx(117 / 3.6)
+    result = simulate(model, case.flat, speed=case.speed, duration=0.08, dt=1e-5)
     force, time = result["contact1.force"], result.time
     (start, end), *_ = result.contact_loss[0]
     impact = int(np.argmax(force))

@@ -16,26 +16,9 @@ import pytest
 
 from rrvctl.modal import modal_analysis
 from rrvctl.model import build_model
-from rrvctl.parameters import replace_path
+from rrvctl.parameters import scale_track_stiffness as stiffened
 
-STIFFNESSES = (
-    "track.rail.youngs_modulus",
-    "track.pad.stiffness",
-    "track.ballast.stiffness",
-    "track.ballast_shear.stiffness",
-    "track.subgrade.stiffness",
-)
 LABELS = ("carbody.bounce", "carbody.pitch", "bogie1.bounce", "bogie1.pitch")
-
-
-def stiffened(params, factor):
-    for path in STIFFNESSES:
-        head, leaf = path.rsplit(".", 1)
-        node = params
-        for key in head.split("."):
-            node = getattr(node, key)
-        params = replace_path(params, path, getattr(node, leaf) * factor)
-    return params
 
 
 def vehicle_frequencies(model):

@@ -1,0 +1,286 @@
+"""The report of ``rrvctl reproduce``: Markdown and a self-contained HTML page.
+
+Both are rendered directly from the :class:`~rrvctl.reproduce.runner.Report` (no Markdown
+library): a header with the settings and versions, then per study its title, summary, the
+paper / linear / nonlinear table, further tables and figures (linked as ``figures/<name>``).
+The HTML page needs nothing but its ``figures/`` folder.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+import re
+from typing import TYPE_CHECKING, Any
+
+from .._version import __version__
+from ._study import Comparison, StudyResult, Table
+
+if TYPE_CHECKING:
+    from .runner import Report, StudyRecord
+
+__all__ = ["COMPARISON_HEADER", "format_value", "render_html", "render_markdown"]
+
+TITLE = "rrvctl reproduce: Talebitooti & Bayat (2017), active suspension of a road-rail vehicle"
+COMPARISON_HEADER = ("Quantity", "Unit", "Paper", "Linear", "Nonlinear", "Note")
+MISSING = "—"
+
+
+def format_value(value: Any) -> str:
+    """A number as a table cell: 4 significant digits, exponent form only when very large or
+    small, whole numbers without a decimal point, :data:`MISSING` for None."""
+    if value is None:
+        return MISSING
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if not isinstance(value, int | float):
+        return str(value)
+    value = float(value)
+    if not math.isfinite(value):
+        return str(value)
+    if value == 0.0:
+        return "0"
+    magnitude = abs(value)
+    if value.is_integer() and magnitude < 1e6:
+        return str(int(value))
+    if magnitude >= 1e6 or magnitude < 1e-3:
+        return f"{value:.3e}"
+    return f"{value:.4g}"
+
+
+def _unit(unit: str) -> str:
+    return unit or "-"
+
+
+def _comparison_cells(c: Comparison) -> tuple[str, ...]:
+    return (
+        c.quantity,
+        _unit(c.unit),
+        format_value(c.paper),
+        format_value(c.linear),
+        format_value(c.nonlinear),
+        c.note,
+    )
+
+
+def _versions_text(versions: dict[str, str]) -> str:
+    return ", ".join(f"{name} {version}" for name, version in versions.items())
+
+
+def _header_rows(report: Report) -> list[tuple[str, str]]:
+    computed = sum(not r.cached for r in report.studies.values())
+    cached = len(report.studies) - computed
+    return [
+        (
+            "preset",
+            report.preset
+            if report.preset == report.params_name
+            else f"{report.preset} ({report.params_name})",
+        ),
+        ("seed", str(report.seed)),
+        ("mode", "quick (fewer generations, coarser sweeps)" if report.quick else "full"),
+        (
+            "run time",
+            f"{report.run_time_s:.1f} s ({computed} studies computed, {cached} from the cache; "
+            f"{report.workers} workers)",
+        ),
+        ("date", report.date),
+        ("platform", report.platform),
+        ("versions", _versions_text(report.versions)),
+    ]
+
+
+def _provenance(record: StudyRecord) -> str:
+    if record.cached:
+        return f"From the cache (computed in {record.compute_seconds:.1f} s)."
+    return f"Computed in {record.seconds:.1f} s."
+
+
+# --------------------------------------------------------------------------------------------
+# Markdown
+
+
+def _md_cell(text: str) -> str:
+    return " ".join(str(text).split()).replace("|", "\\|")
+
+
+def _md_table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> list[str]:
+    lines = ["| " + " | ".join(_md_cell(h) for h in header) + " |"]
+    lines.append("|" + "|".join("---" for _ in header) + "|")
+    lines += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in rows]
+    return lines
+
+
+def _md_study(record: StudyRecord) -> list[str]:
+    r: StudyResult = record.result
+    lines = [f'<a id="{r.key}"></a>', "", f"## {r.title}", "", r.summary.strip(), ""]
+    if r.comparisons:
+        lines += _md_table(COMPARISON_HEADER, [_comparison_cells(c) for c in r.comparisons])
+        lines.append("")
+    for table in r.tables:
+        lines += [f"**{table.title}**", ""]
+        lines += _md_table(table.header, list(table.rows))
+        lines.append("")
+    for name in r.figures:
+        lines += [f"![{r.title}: {name}](figures/{name})", ""]
+    lines += [f"*{_provenance(record)}*", ""]
+    return lines
+
+
+def render_markdown(report: Report) -> str:
+    """``report.md``: header, contents, then every study."""
+    lines = [f"# {TITLE}", ""]
+    lines += _md_table(("", ""), _header_rows(report))
+    lines += [
+        "",
+        "Every table gives the paper's value (where its text states one), this project's linear "
+        "model (the contact linearised at the static equilibrium) and its nonlinear simulator "
+        "(Hertz contact with loss of contact) side by side; the notes explain large "
+        f"differences. {MISSING}: no value (the paper gives none, or it does not apply).",
+        "",
+        "## Contents",
+        "",
+    ]
+    lines += [f"- [{rec.result.title}](#{key})" for key, rec in report.studies.items()]
+    lines.append("")
+    for record in report.studies.values():
+        lines += _md_study(record)
+    lines.append(f"*Generated by rrvctl {__version__}.*")
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------------------------
+# HTML
+
+_CSS = """
+body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; max-width: 72rem;
+       margin: 2rem auto; padding: 0 1rem; line-height: 1.45; color: #1d1d1f; }
+h1 { font-size: 1.6rem; } h2 { margin-top: 2.5rem; border-bottom: 1px solid #ddd; }
+table { border-collapse: collapse; margin: 0.8rem 0 1.2rem; font-size: 0.9rem; }
+th, td { border: 1px solid #d0d0d0; padding: 0.3rem 0.55rem; vertical-align: top; }
+th { background: #f3f3f3; text-align: left; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.note { max-width: 32rem; color: #444; }
+table.header th { width: 8rem; }
+figure { margin: 1rem 0; } figure img { max-width: 100%; border: 1px solid #eee; }
+figcaption { font-size: 0.85rem; color: #555; }
+code { background: #f3f3f3; padding: 0 0.2rem; border-radius: 3px; }
+p.provenance { font-size: 0.85rem; color: #666; font-style: italic; }
+"""
+
+_CODE = re.compile(r"`([^`]+)`")
+_BOLD = re.compile(r"\*\*(?=\S)(.+?)(?<=\S)\*\*")
+_EM = re.compile(r"(?<![\w*])\*(?=\S)(.+?)(?<=\S)\*(?![\w*])")
+_LINK = re.compile(r"\[([^\]]+)\]\(([^)\s]+)\)")
+
+
+def _inline(text: str) -> str:
+    """Escape ``text`` and render inline Markdown: ```code```, ``**bold**``, ``*em*``,
+    ``[text](url)``."""
+    parts = _CODE.split(text)
+    out = []
+    for i, part in enumerate(parts):
+        if i % 2:
+            out.append(f"<code>{html.escape(part)}</code>")
+            continue
+        part = html.escape(part, quote=False)
+        part = _LINK.sub(lambda m: f'<a href="{m[2].replace(chr(34), "&quot;")}">{m[1]}</a>', part)
+        part = _BOLD.sub(r"<strong>\1</strong>", part)
+        part = _EM.sub(r"<em>\1</em>", part)
+        out.append(part)
+    return "".join(out)
+
+
+def markdown_blocks_to_html(text: str) -> str:
+    """The subset of Markdown the summaries use: paragraphs, ``- `` lists, inline markup."""
+    blocks = []
+    for block in re.split(r"\n\s*\n", text.strip()):
+        lines = [line.strip() for line in block.splitlines() if line.strip()]
+        if not lines:
+            continue
+        if all(line.startswith(("- ", "* ")) for line in lines):
+            items = "".join(f"<li>{_inline(line[2:])}</li>" for line in lines)
+            blocks.append(f"<ul>{items}</ul>")
+        else:
+            blocks.append(f"<p>{_inline(' '.join(lines))}</p>")
+    return "\n".join(blocks)
+
+
+def _html_table(
+    header: tuple[str, ...],
+    rows: list[tuple[str, ...]],
+    *,
+    numeric: tuple[int, ...] = (),
+    note: int | None = None,
+    css: str = "",
+) -> str:
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
+    body = []
+    for row in rows:
+        cells = []
+        for i, cell in enumerate(row):
+            cls = ' class="num"' if i in numeric else ' class="note"' if i == note else ""
+            cells.append(f"<td{cls}>{html.escape(str(cell))}</td>")
+        body.append("<tr>" + "".join(cells) + "</tr>")
+    klass = f' class="{css}"' if css else ""
+    return f"<table{klass}><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+
+
+def _html_free_table(table: Table) -> str:
+    return f"<h3>{html.escape(table.title)}</h3>\n" + _html_table(table.header, list(table.rows))
+
+
+def _html_study(record: StudyRecord) -> str:
+    r = record.result
+    parts = [
+        f'<section id="{html.escape(r.key)}">',
+        f"<h2>{html.escape(r.title)}</h2>",
+        markdown_blocks_to_html(r.summary),
+    ]
+    if r.comparisons:
+        parts.append(
+            _html_table(
+                COMPARISON_HEADER,
+                [_comparison_cells(c) for c in r.comparisons],
+                numeric=(2, 3, 4),
+                note=5,
+            )
+        )
+    parts += [_html_free_table(t) for t in r.tables]
+    for name in r.figures:
+        src = html.escape(f"figures/{name}")
+        parts.append(
+            f'<figure><a href="{src}"><img src="{src}" alt="{html.escape(r.title)}"></a>'
+            f"<figcaption>{html.escape(name)}</figcaption></figure>"
+        )
+    parts.append(f'<p class="provenance">{html.escape(_provenance(record))}</p>')
+    parts.append("</section>")
+    return "\n".join(parts)
+
+
+def render_html(report: Report) -> str:
+    """``report.html``: the same content as :func:`render_markdown`, one page, inline CSS."""
+    header = "".join(
+        f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
+        for k, v in _header_rows(report)
+    )
+    contents = "".join(
+        f'<li><a href="#{html.escape(key)}">{html.escape(rec.result.title)}</a></li>'
+        for key, rec in report.studies.items()
+    )
+    studies = "\n".join(_html_study(rec) for rec in report.studies.values())
+    return (
+        "<!DOCTYPE html>\n"
+        '<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
+        f"<title>{html.escape(TITLE)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"
+        f"<h1>{html.escape(TITLE)}</h1>\n"
+        f'<table class="header"><tbody>{header}</tbody></table>\n'
+        "<p>Every table gives the paper's value (where its text states one), this project's "
+        "linear model (the contact linearised at the static equilibrium) and its nonlinear "
+        "simulator (Hertz contact with loss of contact) side by side; the notes explain large "
+        f"differences. {MISSING}: no value (the paper gives none, or it does not apply).</p>\n"
+        f"<h2>Contents</h2>\n<ul>{contents}</ul>\n{studies}\n"
+        f'<p class="provenance">Generated by rrvctl {html.escape(__version__)}.</p>\n'
+        "</body>\n</html>\n"
+    )

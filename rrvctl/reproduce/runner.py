@@ -1,0 +1,499 @@
+"""Run every study of the paper, cache each result by its inputs, and write the report.
+
+:func:`reproduce` runs the studies of :func:`registered_studies` in order (a study after those
+it ``requires``), each on the same :class:`~rrvctl.reproduce._study.Context`. A finished study
+is kept in ``out_dir/.cache/<key>.json`` under a SHA-256 of its inputs; a rerun with the same
+inputs reuses it, as long as its figures are still there. The report files (``report.md``,
+``report.html``, ``results.json``) are written only once every study has finished, each
+through a temporary file and a rename: an interrupted run leaves the previous report as it was
+and the finished studies cached.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import json
+import math
+import os
+import platform
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from .._version import __version__
+from ..exceptions import ParameterError
+from ..parameters import Parameters, to_dict
+from ..presets import DEFAULT_PRESET, load_preset
+from ._study import Context, Study, StudyResult
+
+__all__ = ["CACHE_DIR", "FIGURES_DIR", "Report", "StudyRecord", "registered_studies", "reproduce"]
+
+FIGURES_DIR = "figures"
+CACHE_DIR = ".cache"
+REPORT_FILES = ("report.md", "report.html", "results.json")
+
+VERSION_PACKAGES = ("rrvctl", "numpy", "scipy", "control", "deap", "matplotlib", "numba", "tqdm")
+"""Distributions whose versions the report records (with Python's)."""
+
+
+def registered_studies() -> tuple[Study, ...]:
+    """Every study of ``rrvctl reproduce``, in report order: the paper's model verification
+    (Figs. 3-8), then the control studies (Figs. 10-14, Tables 2-3 and beyond)."""
+    from . import studies_control, studies_paper
+
+    return tuple(studies_paper.STUDIES) + tuple(studies_control.STUDIES)
+
+
+# --------------------------------------------------------------------------------------------
+# results
+
+
+@dataclass(frozen=True)
+class StudyRecord:
+    """One study of a run: its result and how it was obtained.
+
+    Parameters
+    ----------
+    result : StudyResult
+    cached : bool
+        Served from the cache (not recomputed in this run).
+    seconds : float
+        Wall time spent on it in this run [s].
+    compute_seconds : float
+        Wall time it took when it was computed [s] (equals ``seconds`` unless cached).
+    input_hash : str
+        SHA-256 of its inputs (the cache key).
+    """
+
+    result: StudyResult
+    cached: bool
+    seconds: float
+    compute_seconds: float
+    input_hash: str
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            **self.result.as_dict(),
+            "cached": self.cached,
+            "seconds": self.seconds,
+            "compute_seconds": self.compute_seconds,
+            "input_hash": self.input_hash,
+        }
+
+
+@dataclass(frozen=True)
+class Report:
+    """What :func:`reproduce` returns: the run's settings and every study's record.
+
+    Parameters
+    ----------
+    out_dir : Path
+        Folder of ``report.md``, ``report.html``, ``results.json`` and ``figures/``.
+    preset : str
+        The preset name or file given.
+    params_name : str
+        Name of the parameter set it loaded.
+    seed : int
+    quick : bool
+    workers : int
+    versions : dict of str to str
+        Python and package versions.
+    run_time_s : float
+        Wall time of the run [s].
+    date : str
+        UTC time the run finished, ISO 8601.
+    platform : str
+    studies : dict of str to StudyRecord
+        By key, in report order.
+    """
+
+    out_dir: Path
+    preset: str
+    params_name: str
+    seed: int
+    quick: bool
+    workers: int
+    versions: dict[str, str]
+    run_time_s: float
+    date: str
+    platform: str
+    studies: dict[str, StudyRecord] = field(default_factory=dict)
+
+    @property
+    def report_md(self) -> Path:
+        return self.out_dir / "report.md"
+
+    @property
+    def report_html(self) -> Path:
+        return self.out_dir / "report.html"
+
+    @property
+    def results_json(self) -> Path:
+        return self.out_dir / "results.json"
+
+    @property
+    def figures_dir(self) -> Path:
+        return self.out_dir / FIGURES_DIR
+
+    def as_dict(self) -> dict[str, Any]:
+        """The content of ``results.json``."""
+        return {
+            "rrvctl": __version__,
+            "preset": self.preset,
+            "params_name": self.params_name,
+            "seed": self.seed,
+            "quick": self.quick,
+            "workers": self.workers,
+            "versions": dict(self.versions),
+            "run_time_s": self.run_time_s,
+            "date": self.date,
+            "platform": self.platform,
+            "studies": {key: record.as_dict() for key, record in self.studies.items()},
+        }
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of Python and of :data:`VERSION_PACKAGES` (``"not installed"`` if missing)."""
+    versions = {"python": platform.python_version()}
+    for name in VERSION_PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = __version__ if name == "rrvctl" else "not installed"
+    return versions
+
+
+# --------------------------------------------------------------------------------------------
+# files
+
+
+def _default_file_mode() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+_FILE_MODE = _default_file_mode()
+
+
+def atomic_write_text(path: Path, text: str) -> Path:
+    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
+    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as out:
+            out.write(text)
+        os.chmod(tmp, _FILE_MODE)  # mkstemp makes it private; a report is for sharing
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def _prepare_out_dir(out_dir: Path) -> None:
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ParameterError(f"`out` must be a folder; {str(out_dir)!r} is an existing file")
+    try:
+        for sub in (out_dir, out_dir / FIGURES_DIR, out_dir / CACHE_DIR):
+            sub.mkdir(parents=True, exist_ok=True)
+        handle, probe = tempfile.mkstemp(dir=out_dir, prefix=".write-test.")
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as err:
+        reason = err.strerror or type(err).__name__
+        raise ParameterError(f"`out` folder {str(out_dir)!r} cannot be written: {reason}") from None
+
+
+# --------------------------------------------------------------------------------------------
+# selection, hashing, cache
+
+
+def _select(registry: Sequence[Study], keys: Iterable[str] | None) -> list[Study]:
+    """The studies to run in a valid order: those asked for, the ones they require, registry
+    order otherwise."""
+    by_key: dict[str, Study] = {}
+    for study in registry:
+        if study.key in by_key:
+            raise ParameterError(f"study key {study.key!r} is registered twice")
+        by_key[study.key] = study
+    if keys is None:
+        wanted = list(by_key)
+    else:
+        wanted = [keys] if isinstance(keys, str) else list(keys)
+        for key in wanted:
+            if key not in by_key:
+                raise ParameterError(
+                    f"`studies` must name registered studies ({', '.join(by_key)}); got {key!r}"
+                )
+    ordered: list[Study] = []
+    state: dict[str, str] = {}
+
+    def visit(key: str, chain: tuple[str, ...]) -> None:
+        if state.get(key) == "done":
+            return
+        if state.get(key) == "visiting":
+            raise ParameterError(f"studies require each other in a cycle: {' -> '.join(chain)}")
+        if key not in by_key:
+            raise ParameterError(f"study {chain[-2]!r} requires {key!r}, which is not registered")
+        state[key] = "visiting"
+        for upstream in by_key[key].requires:
+            visit(upstream, (*chain, upstream))
+        state[key] = "done"
+        ordered.append(by_key[key])
+
+    wanted_set = set(wanted)
+    for key in by_key:  # registry order, not the order the keys were given in
+        if key in wanted_set:
+            visit(key, (key,))
+    return ordered
+
+
+def _source_hash(func: Callable[..., Any]) -> str:
+    """SHA-256 of the source file defining ``func`` (a study's code is one of its inputs)."""
+    try:
+        path = inspect.getsourcefile(inspect.unwrap(func))
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest() if path else ""
+    except (OSError, TypeError):
+        return ""
+
+
+def input_hash(
+    study: Study, params: Parameters, *, quick: bool, seed: int, upstream: dict[str, str]
+) -> str:
+    """The cache key of ``study``: SHA-256 of everything its result depends on.
+
+    Parameters
+    ----------
+    study : Study
+    params : Parameters
+    quick : bool
+    seed : int
+    upstream : dict of str to str
+        Input hashes of the studies it requires, by key.
+
+    Notes
+    -----
+    The key covers the study's key, every parameter (``to_dict(params)``), ``quick``,
+    ``seed``, the rrvctl version, the required studies' hashes and the source of the module
+    defining the study. Not ``workers``: results do not depend on it.
+    """
+    payload = {
+        "key": study.key,
+        "params": to_dict(params),
+        "quick": bool(quick),
+        "seed": int(seed),
+        "rrvctl": __version__,
+        "upstream": {key: upstream[key] for key in study.requires},
+        "code": _source_hash(study.run),
+    }
+    text = json.dumps(payload, sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _plain(value: Any) -> Any:
+    """JSON-ready copy: numpy scalars and arrays as Python numbers and lists, tuples as lists,
+    non-finite floats as None (strict JSON has no NaN)."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if hasattr(value, "tolist") and not isinstance(value, str):  # numpy scalar or array
+        return _plain(value.tolist())
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    return value
+
+
+def to_json(payload: Any) -> str:
+    """Strict JSON text of ``payload`` (see :func:`_plain`)."""
+    return json.dumps(_plain(payload), indent=1, allow_nan=False)
+
+
+def _cache_path(out_dir: Path, key: str) -> Path:
+    return out_dir / CACHE_DIR / f"{key}.json"
+
+
+def _load_cached(out_dir: Path, key: str, digest: str) -> tuple[StudyResult, float] | None:
+    """The cached result of ``key`` if it has hash ``digest`` and all its figures exist."""
+    path = _cache_path(out_dir, key)
+    try:
+        entry = json.loads(path.read_text(encoding="utf-8"))
+        if entry.get("input_hash") != digest:
+            return None
+        result = StudyResult.from_dict(entry["result"])
+        seconds = float(entry["compute_seconds"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if result.key != key:
+        return None
+    if not all((out_dir / FIGURES_DIR / name).is_file() for name in result.figures):
+        return None
+    return result, seconds
+
+
+def _store(
+    out_dir: Path, key: str, digest: str, result: StudyResult, seconds: float
+) -> StudyResult:
+    """Cache ``result``; return it as read back (so fresh and cached results are alike)."""
+    entry = {"input_hash": digest, "compute_seconds": seconds, "result": result.as_dict()}
+    text = to_json(entry)
+    atomic_write_text(_cache_path(out_dir, key), text)
+    return StudyResult.from_dict(json.loads(text)["result"])
+
+
+# --------------------------------------------------------------------------------------------
+# the run
+
+
+def _show_progress(progress: bool | None) -> bool:
+    if progress is not None:
+        return bool(progress)
+    isatty = getattr(sys.stderr, "isatty", None)
+    return bool(isatty and isatty()) and not os.environ.get("CI")
+
+
+def _check_int(name: str, value: Any, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ParameterError(f"`{name}` must be an integer >= {low}; got {value!r}")
+    if value < low:
+        raise ParameterError(f"`{name}` must be an integer >= {low}; got {value}")
+    return value
+
+
+def reproduce(
+    out_dir: str | os.PathLike = "rrvctl-report",
+    *,
+    preset: str | Parameters = DEFAULT_PRESET,
+    quick: bool = False,
+    seed: int = 0,
+    workers: int = 1,
+    progress: bool | None = None,
+    studies: Iterable[str] | None = None,
+) -> Report:
+    """Run the paper's studies and write ``report.md``, ``report.html``, ``results.json``.
+
+    Parameters
+    ----------
+    out_dir : str or path
+        Output folder (created if needed): the report files, ``figures/*.png`` and the cache
+        ``.cache/``.
+    preset : str or Parameters
+        Vehicle preset name or ``.toml`` file (or a parameter set).
+    quick : bool
+        Fewer GA generations and coarser sweeps: a few minutes on 2 cores.
+    seed : int
+        Seed of every random choice (GA, random track), >= 0.
+    workers : int
+        Processes for the GA and the sweeps, >= 1; the results do not depend on it.
+    progress : bool, optional
+        Progress bars on stderr; default: when stderr is a terminal and ``CI`` is not set.
+    studies : iterable of str, optional
+        Keys of the studies to run (with the studies they require); default all of
+        :func:`registered_studies`.
+
+    Returns
+    -------
+    Report
+
+    Raises
+    ------
+    ParameterError
+        Unknown preset or study, ``workers < 1``, ``seed < 0``, an ``out_dir`` that is a file
+        or cannot be written. Raised before anything is written.
+
+    Notes
+    -----
+    Each finished study is cached in ``out_dir/.cache/<key>.json`` under
+    :func:`input_hash`; a cached result is reused only if its figures exist. The three report
+    files are written after the last study, each atomically.
+    """
+    from .report import render_html, render_markdown
+
+    started = time.perf_counter()
+    seed = _check_int("seed", seed, 0)
+    workers = _check_int("workers", workers, 1)
+    if not isinstance(quick, bool):
+        raise ParameterError(f"`quick` must be True or False; got {quick!r}")
+    if isinstance(preset, Parameters):
+        params, preset_label = preset, preset.name
+    else:
+        params, preset_label = load_preset(str(preset)), str(preset)
+    selected = _select(registered_studies(), studies)
+    out = Path(out_dir)
+    _prepare_out_dir(out)
+
+    show = _show_progress(progress)
+    hashes: dict[str, str] = {}
+    results: dict[str, StudyResult] = {}
+    records: dict[str, StudyRecord] = {}
+    from tqdm import tqdm
+
+    with tqdm(
+        total=len(selected), desc="reproduce", unit="study", disable=not show, leave=True
+    ) as bar:
+        for study in selected:
+            bar.set_postfix_str(study.key)
+            tick = time.perf_counter()
+            digest = input_hash(study, params, quick=quick, seed=seed, upstream=hashes)
+            hashes[study.key] = digest
+            cached = _load_cached(out, study.key, digest)
+            if cached is not None:
+                result, compute_seconds = cached
+                seconds = time.perf_counter() - tick
+            else:
+                _cache_path(out, study.key).unlink(missing_ok=True)  # its figures change now
+                context = Context(
+                    params=params,
+                    preset=preset_label,
+                    quick=quick,
+                    seed=seed,
+                    workers=workers,
+                    figures_dir=out / FIGURES_DIR,
+                    progress=show,
+                    upstream={key: results[key] for key in study.requires},
+                )
+                result = study.run(context)
+                if result.key != study.key:
+                    raise RuntimeError(
+                        f"study {study.key!r} returned a result with key {result.key!r}"
+                    )
+                seconds = compute_seconds = time.perf_counter() - tick
+                result = _store(out, study.key, digest, result, seconds)
+            results[study.key] = result
+            records[study.key] = StudyRecord(
+                result=result,
+                cached=cached is not None,
+                seconds=seconds,
+                compute_seconds=compute_seconds,
+                input_hash=digest,
+            )
+            bar.update(1)
+
+    report = Report(
+        out_dir=out,
+        preset=preset_label,
+        params_name=params.name,
+        seed=seed,
+        quick=quick,
+        workers=workers,
+        versions=package_versions(),
+        run_time_s=time.perf_counter() - started,
+        date=datetime.now(UTC).isoformat(timespec="seconds"),
+        platform=platform.platform(),
+        studies=records,
+    )
+    texts = {
+        "results.json": to_json(report.as_dict()) + "\n",
+        "report.md": render_markdown(report),
+        "report.html": render_html(report),
+    }
+    for name in REPORT_FILES:
+        atomic_write_text(out / name, texts[name])
+    return report

@@ -1,0 +1,113 @@
+"""The control studies of ``rrvctl reproduce``: registry, helpers and plots (fast; the studies
+themselves run in tests/test_reproduce.py)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from rrvctl import build_model, load_preset, modal_analysis
+from rrvctl.controllers import PID, PIDGains, PIDSuspension
+from rrvctl.linear import linearize
+from rrvctl.reproduce import studies_control as sc
+from rrvctl.reproduce._study import StudyResult
+from rrvctl.simulate import SimulationResult
+
+
+def test_studies_are_registered_in_order_after_the_ga():
+    keys = [s.key for s in sc.STUDIES]
+    assert keys == [
+        "fig10_11_ga",
+        "fig12_active_passive",
+        "fig13_14_table3",
+        "bode_passive_active",
+        "closed_loop_poles",
+        "controller_comparison",
+        "comfort_speed_sweep",
+    ]
+    assert sc.STUDIES[0].requires == ()
+    assert all(s.requires == ("fig10_11_ga",) for s in sc.STUDIES[1:])
+
+
+def test_tune_settings_are_the_papers_unless_quick():
+    full, quick = sc.tune_settings(False), sc.tune_settings(True)
+    assert full.ga.population_size == 20 and full.ga.generations == 100
+    assert full.crossover_fractions == {"u1": 0.8, "u2": 0.4}
+    assert quick.ga.generations == sc.QUICK_GENERATIONS < 100
+    assert quick.ga.population_size == 20
+
+
+def test_tuned_controller_survives_json():
+    """The downstream studies rebuild exactly the controller the GA study tuned."""
+    controller = PIDSuspension(
+        bounce=PID(PIDGains(8.123456789e7, 2.3e4, 7.7e5), derivative_time_constant=1e-3),
+        pitch=PID(PIDGains(7.9e7, 9.1e4, 8.2e5), derivative_time_constant=1e-3),
+        sample_time=1e-3,
+    )
+    data = {
+        "gains": {"u1": controller.bounce.gains.as_dict(), "u2": controller.pitch.gains.as_dict()},
+        "controller": sc._controller_data(controller),
+    }
+    result = StudyResult("fig10_11_ga", "t", "s", data=json.loads(json.dumps(data)))
+    rebuilt = sc.tuned_controller(StudyResult.from_dict(json.loads(json.dumps(result.as_dict()))))
+    assert rebuilt == controller
+
+
+def test_harmonic_track_ramps_in_and_keeps_its_amplitude():
+    track = sc._HarmonicTrack(2e-3, 1.5, ramp=3.0)
+    s = np.array([-1.0, 0.0, 1.5 / 4 + 3.0 * 2])
+    eta = track.profile(s)
+    assert eta[0] == 0.0 and eta[1] == 0.0
+    assert eta[2] == pytest.approx(2e-3, rel=1e-12)
+    assert track.shortest_length() == 1.5
+
+
+def _result(time, signals):
+    return SimulationResult(
+        time=time,
+        signals=signals,
+        peak={k: float(np.max(np.abs(v))) for k, v in signals.items()},
+        rms={},
+        contact_loss=[[]] * 4,
+        contact_loss_s=[0.0] * 4,
+        success=True,
+        message="completed",
+        provenance={"contact": "linear"},
+    )
+
+
+def test_harmonic_amplitude_ignores_the_transient_and_the_offset():
+    t = np.linspace(0.0, 10.0, 20001)
+    y = 0.3 * np.sin(2 * np.pi * 2.0 * t + 0.4) + 0.05 + np.exp(-5 * t)
+    run = _result(t, {"carbody.acc_z": y})
+    assert sc._harmonic_amplitude(run, "carbody.acc_z", 2.0, 4.0) == pytest.approx(0.3, rel=1e-4)
+
+
+def test_channel_cost_is_eq_11_on_the_displacement():
+    t = np.linspace(0.0, 1.0, 1001)
+    z = -0.002 * np.sin(np.pi * t)
+    run = _result(t, {"carbody.z": z})
+    expected = 0.002 + 0.002 * 2 / np.pi  # max |e| + int |e| dt
+    assert sc._channel_cost(run, "u1", "absolute") == pytest.approx(expected, rel=1e-5)
+
+
+def test_labelled_poles_match_the_modal_analysis():
+    model = build_model(load_preset(), track="rigid")
+    poles = sc._labelled_poles(model, linearize(model).A)
+    modes = modal_analysis(model)
+    for label in ("carbody.bounce", "carbody.pitch", "bogie1.bounce"):
+        p = sc._mode_of(poles, label)
+        assert abs(p) / (2 * np.pi) == pytest.approx(modes.find(label).freq_hz, rel=1e-9)
+
+
+def test_the_new_plots_draw(tmp_path):
+    from rrvctl.plots import new_figure, plot_frequency_magnitude, plot_poles, save_figure
+
+    fig, axes = new_figure(1, 2)
+    freq = np.geomspace(0.1, 10.0, 50)
+    plot_frequency_magnitude(
+        freq, {"a": 1 / (1 + 1j * freq)}, ax=axes[0, 0], points={"x": (freq[:2], [1.0, 0.9])}
+    )
+    artists = plot_poles({"p": np.array([-1 + 6j, -2 - 3j])}, ax=axes[0, 1], freq_limit=2.0)
+    assert len(artists) == 2  # the imaginary axis and one set of poles (upper half only)
+    assert save_figure(fig, tmp_path / "f.png").stat().st_size > 0
