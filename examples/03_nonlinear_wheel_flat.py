@@ -5,6 +5,8 @@
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.8
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -15,8 +17,9 @@
 # # 3. A wheel flat: linear against nonlinear contact
 #
 # A wheel flat is a short chord ground on the tread by a locked, sliding wheel. As the flat turns
-# under the wheel the wheel centre drops by up to `d = L^2 / (16 R)` and then hits the rail. Here
-# a freshly ground ("new") 60 mm flat on the leading wheel runs at 20 m/s, once with the
+# under the wheel the wheel centre drops, by up to `d = L^2 / (8 R)` (the chord's sagitta) for a
+# freshly ground flat and `L^2 / (16 R)` once its edges have worn round, and then hits the rail.
+# Here a freshly ground ("new") 60 mm flat on the leading wheel runs at 20 m/s, once with the
 # linearised contact (a spring at the static tangent stiffness, which can pull) and once with the
 # nonlinear Hertz contact `P = (delta / G)^(3/2)`, which cannot pull and stiffens as it is
 # compressed.
@@ -38,7 +41,7 @@ QUICK = os.environ.get("RRVCTL_EXAMPLES_QUICK") == "1"
 params = rrvctl.load_preset()
 model = rrvctl.build_model(params)
 flat = WheelFlat(length=0.06, shape="new", wheel_radius=params.vehicle.wheel_radius)
-depth = 0.06**2 / (16 * params.vehicle.wheel_radius)
+depth = 0.06**2 / (8 * params.vehicle.wheel_radius)  # new flat: the chord's sagitta
 static = model.equilibrium.wheel_loads[0]
 print(f"flat depth {depth * 1e3:.2f} mm, static wheel load {static / 1e3:.1f} kN")
 

@@ -40,6 +40,16 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer; got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0; got {value}")
+    return value
+
+
 def _positive_float(text: str) -> float:
     try:
         value = float(text)
@@ -353,7 +363,8 @@ def cmd_tune(args: argparse.Namespace) -> None:
         channels=channels,
         settings=settings,
         seed=args.seed,
-        workers=args.workers,
+        workers=1 if args.scheduler else args.workers,
+        scheduler=args.scheduler,
         checkpoint=args.checkpoint,
         resume=args.resume,
         progress=not args.json and sys.stderr.isatty(),
@@ -482,6 +493,8 @@ def cmd_comfort(args: argparse.Namespace) -> None:
             duration=args.duration,
             controller=controller,
             contact=args.contact,
+            workers=1 if args.scheduler else args.workers,
+            scheduler=args.scheduler,
         )
         payload["montecarlo"] = runs.as_dict()
 
@@ -528,8 +541,46 @@ def cmd_comfort(args: argparse.Namespace) -> None:
     _emit(args, payload, text)
 
 
+def cmd_reproduce(args: argparse.Namespace) -> None:
+    from .reproduce import reproduce
+
+    report = reproduce(
+        args.out_dir,
+        preset=args.preset,
+        quick=args.quick,
+        seed=args.seed,
+        workers=args.workers,
+    )
+    cached = sum(r.cached for r in report.studies.values())
+    sys.stdout.write(
+        f"rrvctl reproduce: {len(report.studies)} studies ({cached} from the cache) in "
+        f"{report.run_time_s:.0f} s\nreport: {report.report_md}\n        {report.report_html}\n"
+        f"        {report.results_json}\n"
+    )
+
+
+def cmd_bench(args: argparse.Namespace) -> None:
+    from .bench import format_table, run_benchmark
+
+    result = run_benchmark(quick=args.quick, workers=args.workers, scheduler=args.scheduler)
+    if args.bench_out:
+        with open(args.bench_out, "w") as handle:
+            json.dump(result, handle, indent=2)
+            handle.write("\n")
+    _emit(args, result, format_table)
+
+
 # --------------------------------------------------------------------------------------------
 # parser
+
+
+def _scheduler_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="run on this Dask distributed cluster instead of local processes (needs "
+        "rrvctl[dask]; the result does not depend on it)",
+    )
 
 
 def _control_arguments(p: argparse.ArgumentParser) -> None:
@@ -656,6 +707,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="continue from --checkpoint")
     p.add_argument("--speed", type=_positive_float, default=7.5, help="[m/s] (default 7.5)")
     p.add_argument("--duration", type=_positive_float, default=3.0, help="[s] (default 3)")
+    _scheduler_argument(p)
     p.set_defaults(func=cmd_tune)
 
     p = sub.add_parser("comfort", help="ride comfort on a random track: spectral, Monte Carlo")
@@ -688,8 +740,54 @@ def build_parser() -> argparse.ArgumentParser:
         default="nonlinear",
         help="contact law of the Monte Carlo runs (default nonlinear)",
     )
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=1,
+        help="processes running the Monte Carlo seeds (default 1; the result does not depend "
+        "on it)",
+    )
+    _scheduler_argument(p)
     _control_arguments(p)
     p.set_defaults(func=cmd_comfort)
+
+    p = sub.add_parser(
+        "reproduce", help="every study of the paper: report.md, report.html, results.json"
+    )
+    p.add_argument(
+        "--out",
+        dest="out_dir",
+        metavar="DIR",
+        default="rrvctl-report",
+        help="output folder (default ./rrvctl-report); finished studies are cached in it",
+    )
+    p.add_argument(
+        "--quick", action="store_true", help="fewer GA generations, coarser sweeps (minutes)"
+    )
+    p.add_argument(
+        "--preset",
+        default=DEFAULT_PRESET,
+        help=f"vehicle preset name or .toml file (default {DEFAULT_PRESET})",
+    )
+    p.add_argument("--seed", type=_non_negative_int, default=0, help="seed of every random choice")
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=max(1, os.cpu_count() or 1),
+        help="processes for the GA and the sweeps (default: all cores; the results do not "
+        "depend on it)",
+    )
+    p.set_defaults(func=cmd_reproduce)
+
+    p = sub.add_parser("bench", help="performance benchmark: each case against its baseline")
+    p.add_argument("--json", action="store_true", help="print JSON to stdout")
+    p.add_argument("--quick", action="store_true", help="short windows, a small GA (a minute)")
+    p.add_argument("--out", dest="bench_out", metavar="FILE.json", help="also write the JSON")
+    p.add_argument(
+        "--workers", type=_positive_int, default=2, help="processes of the parallel GA case"
+    )
+    _scheduler_argument(p)
+    p.set_defaults(func=cmd_bench)
     return parser
 
 

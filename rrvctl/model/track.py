@@ -80,6 +80,8 @@ class TrackMatrices:
         DOF index of each node's ``w`` and ``w'``; -1 where constrained.
     element_length : float
         [m]
+    sleeper_dofs, ballast_dofs : ndarray of int
+        DOF index of each sleeper's and each ballast block's displacement, in sleeper order.
     """
 
     mass: sp.csr_array
