@@ -7,11 +7,12 @@ Every function takes ``ax=None`` (or ``axes``), draws, and returns the artists i
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from ._io import atomic_path
 
 __all__ = [
     "new_figure",
@@ -64,24 +65,15 @@ def new_figure(
 
 
 def save_figure(fig: Any, path: str | os.PathLike, *, dpi: int = 150) -> Path:
-    """Write ``fig`` to ``path`` atomically (a temporary file, then a rename).
+    """Write ``fig`` to ``path`` atomically (see :func:`rrvctl._io.atomic_path`).
 
-    An interrupted or failed save never leaves a half-written image behind.
+    An interrupted or failed save never leaves a half-written image behind. The format comes
+    from the extension of ``path`` (PNG if it has none).
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     suffix = path.suffix or ".png"
-    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=suffix)
-    os.close(handle)
-    try:
+    with atomic_path(path, suffix=suffix) as tmp:
         fig.savefig(tmp, dpi=dpi, format=suffix.lstrip("."))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; as a plain open() would
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path
 
 

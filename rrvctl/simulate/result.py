@@ -6,7 +6,6 @@ import csv
 import io
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -14,23 +13,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._io import atomic_path
 from ..exceptions import ParameterError
 
 __all__ = ["SimulationResult"]
-
-
-def _atomic_write(path: Path, write) -> Path:
-    """Write through a temporary file in the same folder, then rename: never half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(handle)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,12 +96,10 @@ class SimulationResult:
                 "rms": self.rms,
             }
         )
-
-        def write(tmp: str) -> None:
-            with open(tmp, "wb") as handle:
-                np.savez_compressed(handle, meta=np.array(meta), **arrays)
-
-        return _atomic_write(path, write)
+        # Through a handle, so that numpy writes ``path`` as named (no ``.npz`` appended).
+        with atomic_path(path) as tmp, open(tmp, "wb") as handle:
+            np.savez_compressed(handle, meta=np.array(meta), **arrays)
+        return path
 
     @classmethod
     def from_npz(cls, path: str | os.PathLike) -> SimulationResult:
@@ -144,13 +128,10 @@ class SimulationResult:
         writer.writerow(["time", *self.signals])
         columns = np.column_stack([self.time, *self.signals.values()])
         writer.writerows(columns.tolist())
-
-        def write(tmp: str) -> None:
-            with open(tmp, "w", newline="") as handle:
-                handle.write(f"# rrvctl simulation; provenance: {json.dumps(self.provenance)}\n")
-                handle.write(buffer.getvalue())
-
-        return _atomic_write(path, write)
+        with atomic_path(path) as tmp, open(tmp, "w", newline="") as handle:
+            handle.write(f"# rrvctl simulation; provenance: {json.dumps(self.provenance)}\n")
+            handle.write(buffer.getvalue())
+        return path
 
     def plot(self, names: list[str] | None = None, *, axes=None, label: str | None = None):
         """Time histories; see :func:`rrvctl.plots.plot_time_histories`."""

@@ -40,7 +40,6 @@ import json
 import math
 import os
 import random
-import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,6 +50,7 @@ from deap import base, tools
 from numpy.typing import ArrayLike, NDArray
 from tqdm import tqdm
 
+from .._io import write_text_atomic
 from .._version import __version__
 from ..exceptions import ParameterError, RrvctlError
 
@@ -683,18 +683,8 @@ def _write_checkpoint(
         "step": state.step,
         "random_state": [version, list(internal), gauss_next],
     }
-    # Atomic: a crash leaves either the previous checkpoint or this one, never half a file.
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as file:
-            json.dump(payload, file)
-            file.flush()
-            os.fsync(file.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    # Atomic and flushed to disk: a crash leaves the previous checkpoint or this one, in full.
+    write_text_atomic(path, json.dumps(payload), fsync=True)
 
 
 def _read_checkpoint(

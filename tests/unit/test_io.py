@@ -1,0 +1,167 @@
+"""Atomic writes: whole file or nothing, the permissions of a plain open(), parents created."""
+
+import os
+import stat
+
+import numpy as np
+import pytest
+
+from rrvctl._io import atomic_path, write_text_atomic
+from rrvctl.plots import new_figure, save_figure
+from rrvctl.simulate import SimulationResult
+
+posix_modes = pytest.mark.skipif(os.name != "posix", reason="POSIX permission bits")
+
+
+@pytest.fixture(params=[0o022, 0o077], ids=["umask022", "umask077"])
+def umask(request):
+    """Run the test under a known umask, then restore the caller's."""
+    previous = os.umask(request.param)
+    yield request.param
+    os.umask(previous)
+
+
+def _mode(path):
+    return stat.S_IMODE(path.stat().st_mode)
+
+
+def _plain_open_mode(tmp_path):
+    """The mode ``open(..., "w")`` gives a new file under the current umask."""
+    probe = tmp_path / "probe"
+    with open(probe, "w"):
+        pass
+    mode = _mode(probe)
+    probe.unlink()
+    return mode
+
+
+@posix_modes
+def test_written_file_is_whole_with_the_mode_of_a_plain_open(tmp_path, umask):
+    expected = 0o666 & ~umask
+    assert _plain_open_mode(tmp_path) == expected
+    target = tmp_path / "report.md"
+    assert write_text_atomic(target, "# Report\nμ = 0.3\n") == target
+    assert target.read_text(encoding="utf-8") == "# Report\nμ = 0.3\n"
+    assert _mode(target) == expected
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report.md"]
+
+
+@posix_modes
+def test_replacing_a_file_gives_it_fresh_default_permissions(tmp_path, umask):
+    target = tmp_path / "results.json"
+    target.write_text("old")
+    target.chmod(0o600)
+    write_text_atomic(target, "new")
+    assert target.read_text() == "new"
+    assert _mode(target) == 0o666 & ~umask
+
+
+@pytest.mark.parametrize("error", [RuntimeError, KeyboardInterrupt])
+def test_failure_leaves_the_target_unchanged_and_no_temporary_file(tmp_path, error):
+    target = tmp_path / "checkpoint.json"
+    target.write_text("previous, complete")
+    with pytest.raises(error, match="interrupted"):
+        with atomic_path(target) as tmp:
+            tmp.write_text("half a fi")
+            raise error("interrupted")
+    assert target.read_text() == "previous, complete"
+    assert [p.name for p in tmp_path.iterdir()] == ["checkpoint.json"]
+
+
+def test_failure_does_not_create_a_missing_target(tmp_path):
+    target = tmp_path / "figure.png"
+    with pytest.raises(ValueError, match="bad format"):
+        with atomic_path(target, suffix=".png"):
+            raise ValueError("bad format")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_parent_folders_are_created(tmp_path):
+    target = tmp_path / "a" / "b" / "c.txt"
+    write_text_atomic(target, "deep")
+    assert target.read_text() == "deep"
+    assert sorted(p.name for p in target.parent.iterdir()) == ["c.txt"]
+
+
+def test_temporary_file_is_hidden_next_to_the_target_with_the_suffix(tmp_path):
+    target = tmp_path / "run.npz"
+    with atomic_path(target, suffix=".npz") as tmp:
+        assert tmp.parent == tmp_path
+        assert tmp.name.startswith(".run.npz.")
+        assert tmp.name.endswith(".npz")
+        assert tmp.is_file() and tmp.stat().st_size == 0
+        assert not target.exists()  # nothing is renamed before the block ends
+        np.savez(tmp, time=np.arange(3.0))  # name ends in .npz: numpy appends nothing
+    with np.load(target) as data:
+        np.testing.assert_array_equal(data["time"], [0.0, 1.0, 2.0])
+    assert [p.name for p in tmp_path.iterdir()] == ["run.npz"]
+
+
+def test_temporary_names_do_not_collide(tmp_path):
+    target = tmp_path / "same.txt"
+    with atomic_path(target) as first, atomic_path(target) as second:
+        assert first != second
+        first.write_text("first")
+        second.write_text("second")
+    assert target.read_text() == "first"  # the outer block ends last and wins
+    assert [p.name for p in tmp_path.iterdir()] == ["same.txt"]
+
+
+def test_fsync_flushes_the_temporary_file_before_the_rename(tmp_path, monkeypatch):
+    target = tmp_path / "checkpoint.json"
+    synced = []
+    real_fsync = os.fsync
+
+    def fsync(fd):
+        synced.append(target.exists())
+        real_fsync(fd)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    write_text_atomic(target, "{}", fsync=True)
+    assert synced == [False]
+    write_text_atomic(tmp_path / "report.md", "text")
+    assert synced == [False]  # not asked for, not done
+
+
+def _result():
+    time = np.linspace(0.0, 1.0, 5)
+    return SimulationResult(
+        time=time,
+        signals={"carbody.z": np.sin(time)},
+        peak={"carbody.z": 1.0},
+        rms={"carbody.z": 0.5},
+        contact_loss=[[]],
+        contact_loss_s=[0.0],
+        success=True,
+        message="ok",
+        provenance={"preset": "test"},
+    )
+
+
+@posix_modes
+@pytest.mark.parametrize(
+    "name, write",
+    [
+        ("figure.png", lambda path: save_figure(new_figure()[0], path, dpi=20)),
+        ("figure", lambda path: save_figure(new_figure()[0], path, dpi=20)),
+        ("run.npz", lambda path: _result().to_npz(path)),
+        ("run", lambda path: _result().to_npz(path)),
+        ("run.csv", lambda path: _result().to_csv(path)),
+    ],
+    ids=["save_figure-png", "save_figure-bare", "to_npz", "to_npz-bare", "to_csv"],
+)
+def test_package_writers_are_atomic_and_shareable(tmp_path, umask, name, write):
+    target = tmp_path / "out" / name
+    assert write(target) == target
+    assert sorted(p.name for p in target.parent.iterdir()) == [name]  # as named, nothing else
+    assert _mode(target) == 0o666 & ~umask
+
+
+def test_results_and_figures_read_back(tmp_path):
+    result = _result()
+    back = SimulationResult.from_npz(result.to_npz(tmp_path / "run"))
+    np.testing.assert_array_equal(back["carbody.z"], result["carbody.z"])
+    save_figure(new_figure()[0], tmp_path / "figure", dpi=20)
+    assert (tmp_path / "figure").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # no suffix: PNG
+    save_figure(new_figure()[0], tmp_path / "figure.svg")
+    assert b"<svg" in (tmp_path / "figure.svg").read_bytes()[:500]
