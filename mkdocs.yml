@@ -38,6 +38,8 @@ nav:
       - controllers: api/controllers.md
       - tuning: api/tuning.md
       - executors: api/executors.md
+      - reproduce: api/reproduce.md
+      - bench: api/bench.md
       - metrics, comfort: api/metrics.md
       - stochastic: api/stochastic.md
       - plots, signals, exceptions: api/plots.md

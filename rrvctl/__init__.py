@@ -21,6 +21,7 @@ _LAZY = {
     "linearize": ".linear",
     "actuator_mixer": ".linear",
     "modal_analysis": ".modal",
+    "label_poles": ".modal",
     "frequency_response": ".frequency",
     "receptance": ".frequency",
     "simulate": ".simulate",

@@ -549,7 +549,8 @@ def cmd_reproduce(args: argparse.Namespace) -> None:
         preset=args.preset,
         quick=args.quick,
         seed=args.seed,
-        workers=args.workers,
+        workers=1 if args.scheduler else args.workers,
+        scheduler=args.scheduler,
     )
     cached = sum(r.cached for r in report.studies.values())
     sys.stdout.write(
@@ -560,13 +561,12 @@ def cmd_reproduce(args: argparse.Namespace) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> None:
+    from ._io import write_text_atomic
     from .bench import format_table, run_benchmark
 
     result = run_benchmark(quick=args.quick, workers=args.workers, scheduler=args.scheduler)
     if args.bench_out:
-        with open(args.bench_out, "w") as handle:
-            json.dump(result, handle, indent=2)
-            handle.write("\n")
+        write_text_atomic(args.bench_out, json.dumps(result, indent=2) + "\n")
     _emit(args, result, format_table)
 
 
@@ -670,7 +670,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--irregularity",
         required=True,
         metavar="SPEC",
-        help="dip:length=1,depth=0.005 | bump:... | joint:length=,depth= | flat:length=[,wheel=K]"
+        help="dip:length=1,depth=0.005 | bump:... | joint:length=,depth= | "
+        "sine:wavelength=W,amplitude=A[,start=0][,ramp_length=2W] | flat:length=[,wheel=K]"
         "[,shape=rounded|new] | fra:class=K[,seed=S] | german:low|high[,seed=S] | file:PATH.csv",
     )
     p.add_argument("--speed", type=_positive_float, required=True, help="[m/s]")
@@ -777,6 +778,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="processes for the GA and the sweeps (default: all cores; the results do not "
         "depend on it)",
     )
+    _scheduler_argument(p)
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("bench", help="performance benchmark: each case against its baseline")

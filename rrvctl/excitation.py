@@ -24,8 +24,8 @@ Conventions
 
 Kinds (the names of :func:`parse_spec` and of :meth:`Excitation.describe`): ``dip``
 (:class:`CosineDip`), ``bump`` (:class:`CosineBump`), ``joint`` (:class:`DippedJoint`),
-``fra`` and ``german`` (:class:`RandomProfile`), ``file`` (:class:`MeasuredProfile`) and
-``flat`` (:class:`WheelFlat`).
+``sine`` (:class:`HarmonicProfile`), ``fra`` and ``german`` (:class:`RandomProfile`), ``file``
+(:class:`MeasuredProfile`) and ``flat`` (:class:`WheelFlat`).
 """
 
 from __future__ import annotations
@@ -63,6 +63,7 @@ __all__ = [
     "Excitation",
     "FRASpectrum",
     "GermanSpectrum",
+    "HarmonicProfile",
     "MeasuredProfile",
     "RandomProfile",
     "TrackProfile",
@@ -72,7 +73,7 @@ __all__ = [
     "surface_irregularity",
 ]
 
-EXCITATION_KINDS = ("bump", "dip", "file", "flat", "fra", "german", "joint")
+EXCITATION_KINDS = ("bump", "dip", "file", "flat", "fra", "german", "joint", "sine")
 """The kinds :func:`parse_spec` understands."""
 
 _CHUNK = 1 << 16  # points evaluated at a time (bounds the temporaries of the vectorised code)
@@ -130,6 +131,15 @@ def _raised_cosine(s: ArrayLike, start: float, length: float) -> NDArray[np.floa
     """``(1 - cos(2 pi (s - start) / length)) / 2`` on ``[start, start + length]``, else 0."""
     xi = (np.asarray(s, dtype=float) - start) / length
     return np.where((xi >= 0.0) & (xi <= 1.0), 0.5 * (1.0 - np.cos(2.0 * np.pi * xi)), 0.0)
+
+
+def _ramp_in(s: ArrayLike, length: float) -> NDArray[np.float64]:
+    """``(1 - cos(pi s / length)) / 2`` on ``[0, length]``, 1 beyond, 0 for ``s < 0``: from 0
+    with zero slope to 1 with zero slope. ``length = 0``: a step at ``s = 0``."""
+    s = np.asarray(s, dtype=float)
+    if length == 0.0:
+        return (s >= 0.0).astype(float)
+    return 0.5 * (1.0 - np.cos(np.pi * np.clip(s / length, 0.0, 1.0)))
 
 
 def _triangle(s: ArrayLike, start: float, length: float) -> NDArray[np.float64]:
@@ -350,6 +360,66 @@ class DippedJoint(TrackProfile):
         """Rail-top height [m] at ``s`` [m]: in ``[-depth, 0]``."""
         unit = _raised_cosine if self.shape == "cosine" else _triangle
         return -self.depth * unit(s, self.start, self.length)
+
+
+@dataclass(frozen=True)
+class HarmonicProfile(TrackProfile):
+    """Harmonic rail profile, ramped in: ``eta = amplitude w(s - start) sin(2 pi (s - start) /
+    wavelength)`` for ``s >= start``, zero before.
+
+    At the speed ``V`` each wheel sees a sine of frequency ``V / wavelength`` [Hz] once past the
+    ramp: the input of a time-domain check of a frequency response.
+
+    Parameters
+    ----------
+    wavelength : float
+        Wavelength, > 0 [m].
+    amplitude : float
+        Amplitude, > 0 [m] (the profile spans ``[-amplitude, amplitude]``).
+    start : float
+        Distance of the start of the profile ahead of the leading wheel at ``t = 0``, >= 0 [m]
+        (default 0: the leading wheel starts on it).
+    ramp_length : float, optional
+        The amplitude rises as ``w(x) = (1 - cos(pi x / ramp_length)) / 2`` over the first
+        ``ramp_length`` metres (as :class:`RandomProfile` ramps in), so the profile starts from
+        zero with zero slope and the transient is small; >= 0 [m], 0 disables the ramp (the
+        profile then starts with a kink). Default: two wavelengths. After construction it is
+        always a number.
+
+    Notes
+    -----
+    Past the ramp the steady response of a linear model is ``|H(j omega)| amplitude`` at
+    ``omega = 2 pi V / wavelength`` [rad/s], per wheel with the delays of
+    :meth:`TrackProfile.exact_delays`. Wait until the trailing wheel is past the ramp
+    (``(start + ramp_length + x_1 - x_4) / V``) and the transient has died out before reading
+    an amplitude.
+    """
+
+    wavelength: float
+    amplitude: float
+    start: float = 0.0
+    ramp_length: float | None = None
+
+    name: ClassVar[str] = "sine"
+
+    def __post_init__(self) -> None:
+        _check_lengths(
+            self, {"wavelength": "positive", "amplitude": "positive", "start": "non_negative"}
+        )
+        ramp = 2.0 * self.wavelength if self.ramp_length is None else self.ramp_length
+        object.__setattr__(self, "ramp_length", _non_negative("sine.ramp_length", ramp, "m"))
+
+    def shortest_length(self) -> float:
+        """The wavelength, or twice the ramp length if shorter [m]."""
+        ramp = float(self.ramp_length or 0.0)
+        return min(self.wavelength, 2.0 * ramp) if ramp > 0.0 else self.wavelength
+
+    def profile(self, s: ArrayLike) -> NDArray[np.float64]:
+        """Rail-top height [m] at ``s`` [m]: in ``[-amplitude, amplitude]``."""
+        x = np.asarray(s, dtype=float) - self.start
+        ramp = float(self.ramp_length or 0.0)
+        out = self.amplitude * _ramp_in(x, ramp) * np.sin(2.0 * np.pi * x / self.wavelength)
+        return np.where(x >= 0.0, out, 0.0)
 
 
 def surface_irregularity() -> CosineDip:
@@ -741,9 +811,7 @@ class RandomProfile(TrackProfile):
         return step, np.append(values, values[0]), np.append(slopes, slopes[0])
 
     def _ramp(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
-        if self.ramp_length == 0.0:
-            return (s >= 0.0).astype(float)
-        return 0.5 * (1.0 - np.cos(np.pi * np.clip(s / self.ramp_length, 0.0, 1.0)))
+        return _ramp_in(s, self.ramp_length)
 
     def _interpolate(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
         """Cubic Hermite interpolation of the periodic grid at ``s >= 0``."""
@@ -1118,11 +1186,19 @@ _SPEC_KEYS: Mapping[str, Mapping[str, tuple[str, _Converter]]] = MappingProxyTyp
             "wheel": ("wheel", _spec_int),
             "shape": ("shape", _spec_str),
         },
+        "sine": {k: (k, _spec_float) for k in ("wavelength", "amplitude", "start", "ramp_length")},
         "fra": {"class": ("track_class", _spec_int), **_RANDOM_KEYS},
         "german": {"level": ("level", _spec_str), **_RANDOM_KEYS},
     }
 )
-_REQUIRED = MappingProxyType({"fra": ("class", "track_class"), "german": ("level", "level")})
+# kind -> the spec keys it needs, with their keyword arguments
+_REQUIRED: Mapping[str, tuple[tuple[str, str], ...]] = MappingProxyType(
+    {
+        "fra": (("class", "track_class"),),
+        "german": (("level", "level"),),
+        "sine": (("wavelength", "wavelength"), ("amplitude", "amplitude")),
+    }
+)
 
 
 def parse_spec(spec: str, *, wheel_radius: float = 0.42) -> Excitation:
@@ -1136,12 +1212,14 @@ def parse_spec(spec: str, *, wheel_radius: float = 0.42) -> Excitation:
             dip:length=1,depth=0.005[,start=1]
             bump:length=1,height=0.005[,start=1]
             joint:length=1,depth=0.003[,shape=cosine|triangular][,start=1]
+            sine:wavelength=W,amplitude=A[,start=0][,ramp_length=2W]
             flat:length=0.05[,wheel=K][,shape=rounded|new][,start=0.5]
             fra:class=K[,seed=S]
             german:low|high[,seed=S]          (or german:level=low)
             file:PATH.csv
 
-        Lengths in metres. Omitted keys take the defaults of the classes; ``fra`` and
+        Lengths in metres. Omitted keys take the defaults of the classes (``sine`` needs
+        ``wavelength`` and ``amplitude``, see :class:`HarmonicProfile`); ``fra`` and
         ``german`` also accept ``wavelength_min``, ``wavelength_max``, ``n_components`` and
         ``ramp_length`` (see :class:`RandomProfile`).
     wheel_radius : float
@@ -1193,10 +1271,11 @@ def parse_spec(spec: str, *, wheel_radius: float = 0.42) -> Excitation:
         if argument in kwargs:
             raise ParameterError(f"key `{kind}.{key}` given twice in {spec!r}")
         kwargs[argument] = convert(f"{kind}.{key}", value)
-    if kind in _REQUIRED:
-        key, argument = _REQUIRED[kind]
+    for key, argument in _REQUIRED.get(kind, ()):
         if argument not in kwargs:
             raise ParameterError(f"`{kind}` spec needs `{kind}.{key}`; got {spec!r}")
+    if kind in ("fra", "german"):
+        argument = _REQUIRED[kind][0][1]
         return getattr(RandomProfile, kind)(kwargs.pop(argument), **kwargs)
     if kind == "flat":
         return WheelFlat(wheel_radius=wheel_radius, **kwargs)
@@ -1204,5 +1283,6 @@ def parse_spec(spec: str, *, wheel_radius: float = 0.42) -> Excitation:
         "dip": CosineDip,
         "bump": CosineBump,
         "joint": DippedJoint,
+        "sine": HarmonicProfile,
     }
     return builders[kind](**kwargs)

@@ -237,6 +237,21 @@ def _import_distributed():
     return distributed
 
 
+def _check_address(address: str) -> None:
+    """Reject a malformed scheduler address before a Client is made of it: a Client that fails
+    on its address is left half-built and blocks the interpreter's exit for 20 s."""
+    from distributed.comm import get_address_host_port, parse_address
+    from distributed.comm.registry import get_backend
+
+    try:
+        scheme, _ = parse_address(address)
+        get_backend(scheme)
+        if scheme in ("tcp", "tls", "ws", "wss"):
+            get_address_host_port(address)
+    except ValueError as err:
+        raise ParameterError(f"`scheduler` {address!r}: {err}") from None
+
+
 class DaskExecutor(Executor):
     """A Dask distributed cluster.
 
@@ -264,6 +279,7 @@ class DaskExecutor(Executor):
         self._owned = isinstance(client, str)
         if self._owned:
             address = client
+            _check_address(address)
             try:
                 client = distributed.Client(address, timeout=timeout, set_as_default=False)
             except (OSError, TimeoutError) as err:

@@ -7,21 +7,47 @@ mode of damping ratio 1). Each mode is labelled by the group of DOFs that holds 
 of its kinetic energy ``phi_g^H M_gg phi_g``: ``carbody.bounce``, ``carbody.pitch``,
 ``bogie1.bounce``, ``bogie1.pitch``, ``bogie2.*``, ``wheelset1.bounce`` ... and, on the elastic
 track, ``track.rail``, ``track.sleeper``, ``track.ballast``.
+
+:func:`modal_analysis` analyses the passive model; :func:`label_poles` labels the poles of any
+state matrix that extends it, a closed loop from :func:`rrvctl.controllers.closed_loop` for
+instance, the same way.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
+from threadpoolctl import threadpool_limits
 
+from .exceptions import ParameterError
 from .model.coupled import CoupledModel
 
-__all__ = ["ModalAnalysis", "Mode", "modal_analysis"]
+if TYPE_CHECKING:
+    from control import StateSpace
+
+__all__ = ["VEHICLE_MODES", "ModalAnalysis", "Mode", "label_poles", "modal_analysis"]
+
+VEHICLE_MODES = (
+    "carbody.bounce",
+    "carbody.pitch",
+    "bogie1.bounce",
+    "bogie2.bounce",
+    "bogie1.pitch",
+    "bogie2.pitch",
+    "wheelset1.bounce",
+    "wheelset2.bounce",
+    "wheelset3.bounce",
+    "wheelset4.bounce",
+)
+"""The labels of the vehicle's ten modes (the rigid-track model has exactly these), in the
+order of frequency of the default preset; the elastic track adds ``track.rail``,
+``track.sleeper`` and ``track.ballast``."""
 
 _VEHICLE_GROUPS = (
     ("carbody.bounce", [0]),
@@ -143,27 +169,33 @@ def _label(share: dict[str, float], used: set[str]) -> str:
     return free[0] if free else best
 
 
-def modal_analysis(model: CoupledModel) -> ModalAnalysis:
-    """Natural frequencies, damping ratios and labels of all modes of the linearised model.
-
-    Parameters
-    ----------
-    model : CoupledModel
-
-    Returns
-    -------
-    ModalAnalysis
-        One entry per complex-conjugate pair (positive imaginary part) and per real pole,
-        sorted by natural frequency.
-    """
+def _state_matrix(model: CoupledModel, system: object) -> NDArray[np.float64]:
+    """The square state matrix of ``system`` (a StateSpace or an array), checked against
+    ``model``."""
+    a = getattr(system, "A", system)
+    try:
+        a = np.asarray(a, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"`system` must be a StateSpace or a square state matrix; got {type(system).__name__}"
+        ) from None
     n = model.n_dof
-    mass = sp.csc_array(model.mass)
-    lu = spla.splu(mass)
-    a = np.zeros((2 * n, 2 * n))
-    a[:n, n:] = np.eye(n)
-    a[n:, :n] = -lu.solve(model.linear_stiffness.toarray())
-    a[n:, n:] = -lu.solve(model.damping.toarray())
-    eigenvalues, vectors = sla.eig(a)
+    if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] < 2 * n:
+        raise ParameterError(
+            f"`system` must have a square state matrix of at least 2 n_dof = {2 * n} states, "
+            f"the first 2 n_dof being (q, q') of the model; got shape {a.shape}"
+        )
+    if not np.all(np.isfinite(a)):
+        raise ParameterError("`system` state matrix must be finite; got a NaN or inf")
+    return a
+
+
+def _modes(
+    model: CoupledModel, eigenvalues: NDArray[np.complex128], vectors: NDArray[np.complex128]
+) -> ModalAnalysis:
+    """Label each eigenvalue (upper half plane) by the kinetic energy of the first ``n_dof``
+    components of its eigenvector, in order of ``|lambda|``."""
+    n = model.n_dof
     m_dense = model.mass.toarray()
     groups = _groups(model)
     raw = []
@@ -194,3 +226,80 @@ def modal_analysis(model: CoupledModel) -> ModalAnalysis:
             )
         )
     return ModalAnalysis(tuple(modes), n, model.track_kind)
+
+
+def modal_analysis(model: CoupledModel) -> ModalAnalysis:
+    """Natural frequencies, damping ratios and labels of all modes of the linearised model.
+
+    Parameters
+    ----------
+    model : CoupledModel
+
+    Returns
+    -------
+    ModalAnalysis
+        One entry per complex-conjugate pair (positive imaginary part) and per real pole,
+        sorted by natural frequency.
+
+    See Also
+    --------
+    label_poles : the same for a closed loop (or any state matrix extending the model's).
+    """
+    n = model.n_dof
+    mass = sp.csc_array(model.mass)
+    lu = spla.splu(mass)
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -lu.solve(model.linear_stiffness.toarray())
+    a[n:, n:] = -lu.solve(model.damping.toarray())
+    eigenvalues, vectors = sla.eig(a)
+    return _modes(model, eigenvalues, vectors)
+
+
+def label_poles(model: CoupledModel, system: StateSpace | ArrayLike) -> ModalAnalysis:
+    """Poles of a state-space system built on ``model``, labelled as :func:`modal_analysis`
+    labels the modes.
+
+    Each pole (one per complex pair, and every real pole) is labelled by the DOF group holding
+    most of the kinetic energy ``phi_g^H M_gg phi_g`` of its eigenvector restricted to the
+    model's ``n_dof`` displacements (the first ``n_dof`` states); the states beyond ``2 n_dof``
+    (a controller's integrators and filters, an actuator lag) carry no kinetic energy and do not
+    enter the label.
+
+    Parameters
+    ----------
+    model : CoupledModel
+        The model whose DOFs the first states are.
+    system : control.StateSpace or array_like, shape (n_states, n_states)
+        A system whose first ``2 n_dof`` states are ``(q, q')`` of ``model`` in the order of
+        :attr:`~rrvctl.model.coupled.CoupledModel.dof_names` [m, rad, m/s, rad/s], as
+        :func:`rrvctl.linear.linearize` builds them and
+        :func:`rrvctl.controllers.closed_loop` keeps them; or its state matrix ``A`` [1/s].
+        ``n_states >= 2 n_dof``.
+
+    Returns
+    -------
+    ModalAnalysis
+        One entry per pole in the closed upper half plane, sorted by ``|lambda|``:
+        ``eigenvalue`` [rad/s], ``freq_hz = |lambda| / 2 pi`` [Hz], ``damping_ratio``
+        ``-Re(lambda) / |lambda|`` [-] (negative for an unstable pole), ``label`` and
+        ``energy_share``. The open-loop system ``linearize(model)`` gives the modes of
+        :func:`modal_analysis`.
+
+    Raises
+    ------
+    ParameterError
+        ``system`` is not square, has fewer than ``2 n_dof`` states or is not finite.
+
+    Notes
+    -----
+    The eigen-decomposition runs with single-threaded BLAS, so the poles do not depend on the
+    machine's thread count (multithreaded LAPACK changes their last bits). Where the loop
+    moves a body's motion into another mode, the label follows the energy: a car body held by
+    a stiff loop may leave no pole labelled ``carbody.bounce``, only real poles or bogie modes
+    carrying it.
+    """
+    a = _state_matrix(model, system)
+    with threadpool_limits(1):
+        eigenvalues, vectors = sla.eig(a)
+    return _modes(model, eigenvalues, vectors)

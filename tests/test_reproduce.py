@@ -7,7 +7,9 @@ stand-in studies through the API, so they cost nothing.
 
 import html
 import json
+import logging
 import time
+import warnings
 
 import pytest
 
@@ -54,6 +56,7 @@ def test_results_json_header(quick_run):
     _, results, _ = quick_run
     assert results["preset"] == "talebitooti2017_road_rail"
     assert results["seed"] == 0 and results["quick"] is True
+    assert results["workers"] == 2 and results["scheduler"] is None
     assert results["run_time_s"] > 0
     assert {"python", "rrvctl", "numpy", "scipy", "control", "deap", "matplotlib", "numba"} <= set(
         results["versions"]
@@ -205,6 +208,49 @@ def test_cache_is_keyed_by_seed_and_quick_not_workers(tmp_path, stand_ins):
     assert calls == ["a"]
 
 
+def test_cache_key_ignores_where_the_studies_ran(tmp_path, stand_ins):
+    """A run on a Dask cluster reuses what a local run cached, and the other way round; a
+    study computed there sees the scheduler in its context (and ``workers`` 1)."""
+    distributed = pytest.importorskip("distributed")
+    registry, calls = stand_ins
+    seen = []
+
+    def where(context):
+        seen.append((context.workers, context.scheduler))
+        return StudyResult("where", "Where", "ran", (Comparison("x", "", None, 1.0, 1.0),))
+
+    registry.append(Study("where", where))
+    out = tmp_path / "r"
+    reproduce(out, studies=["a"], workers=2, progress=False)
+    calls.clear()
+    for name in ("distributed", "tornado", "bokeh"):
+        logging.getLogger(name).setLevel(logging.ERROR)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cluster = distributed.LocalCluster(
+            n_workers=1,
+            threads_per_worker=1,
+            processes=False,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+    try:
+        address = cluster.scheduler_address
+        report = reproduce(out, studies=["b", "where"], scheduler=address, progress=False)
+    finally:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            cluster.close()
+    assert calls == ["b"] and report.studies["a"].cached and not report.studies["b"].cached
+    assert seen == [(1, address)]
+    assert report.scheduler == address
+    assert json.loads(report.results_json.read_text())["scheduler"] == address
+    assert f"on the Dask cluster at {address}" in report.report_md.read_text()
+    calls.clear()
+    report = reproduce(out, studies=["b", "where"], workers=3, progress=False)
+    assert calls == [] and len(seen) == 1 and all(r.cached for r in report.studies.values())
+
+
 def test_upstream_hash_enters_the_key(params):
     a, b = Study("a", _stand_in("a")), Study("b", _stand_in("b"), requires=("a",))
     h1 = input_hash(b, params, quick=True, seed=0, upstream={"a": "1"})
@@ -267,6 +313,12 @@ def test_api_rejects_bad_input_before_writing(tmp_path, stand_ins):
         ({"seed": -1}, "`seed`"),
         ({"preset": "nope"}, "`preset`"),
         ({"studies": ["nope"]}, "`studies`"),
+        ({"scheduler": "nonsense"}, "`scheduler` 'nonsense'"),
+        ({"scheduler": 8786}, "`scheduler` must be an address 'tcp://host:port'; got 8786"),
+        (
+            {"scheduler": "tcp://127.0.0.1:8786", "workers": 2},
+            "give `workers` or `scheduler`, not both",
+        ),
     ):
         with pytest.raises(ParameterError, match=match):
             reproduce(out, progress=False, **kwargs)
@@ -280,6 +332,7 @@ def test_api_rejects_bad_input_before_writing(tmp_path, stand_ins):
         (["--workers", "0"], "--workers"),
         (["--seed", "-1"], "--seed"),
         (["--seed", "x"], "--seed"),
+        (["--scheduler", "nonsense"], "`scheduler` 'nonsense'"),
     ],
 )
 def test_cli_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, argv, message):

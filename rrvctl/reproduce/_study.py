@@ -144,11 +144,16 @@ class Context:
     seed : int
         Seed of every random choice (GA, random track).
     workers : int
-        Processes for the GA and the sweeps.
+        Processes for the GA and the sweeps (1 when ``scheduler`` is set).
     figures_dir : Path
         Where the study writes its figures.
     progress : bool
         Show progress bars (on a terminal, not in CI).
+    scheduler : str, optional
+        Address ``"tcp://host:port"`` of a Dask scheduler: the GA and the sweeps run on that
+        cluster instead of ``workers`` local processes. Pass both on to the public API
+        (``workers=context.workers, scheduler=context.scheduler``); results do not depend on
+        either.
     upstream : dict
         Results of the studies named in the study's ``requires``, by key.
     """
@@ -160,6 +165,7 @@ class Context:
     workers: int
     figures_dir: Path
     progress: bool = False
+    scheduler: str | None = None
     upstream: dict[str, StudyResult] = field(default_factory=dict)
 
 

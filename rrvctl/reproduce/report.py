@@ -82,7 +82,11 @@ def _header_rows(report: Report) -> list[tuple[str, str]]:
         (
             "run time",
             f"{report.run_time_s:.1f} s ({computed} studies computed, {cached} from the cache; "
-            f"{report.workers} workers)",
+            + (
+                f"on the Dask cluster at {report.scheduler})"
+                if report.scheduler
+                else f"{report.workers} workers)"
+            ),
         ),
         ("date", report.date),
         ("platform", report.platform),

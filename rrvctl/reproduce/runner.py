@@ -27,6 +27,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from .._io import write_text_atomic
 from .._version import __version__
 from ..exceptions import ParameterError
 from ..parameters import Parameters, to_dict
@@ -112,6 +113,8 @@ class Report:
     platform : str
     studies : dict of str to StudyRecord
         By key, in report order.
+    scheduler : str or None
+        The Dask scheduler the studies ran on (None: ``workers`` local processes).
     """
 
     out_dir: Path
@@ -125,6 +128,7 @@ class Report:
     date: str
     platform: str
     studies: dict[str, StudyRecord] = field(default_factory=dict)
+    scheduler: str | None = None
 
     @property
     def report_md(self) -> Path:
@@ -151,6 +155,7 @@ class Report:
             "seed": self.seed,
             "quick": self.quick,
             "workers": self.workers,
+            "scheduler": self.scheduler,
             "versions": dict(self.versions),
             "run_time_s": self.run_time_s,
             "date": self.date,
@@ -172,29 +177,6 @@ def package_versions() -> dict[str, str]:
 
 # --------------------------------------------------------------------------------------------
 # files
-
-
-def _default_file_mode() -> int:
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
-
-
-_FILE_MODE = _default_file_mode()
-
-
-def atomic_write_text(path: Path, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
-    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as out:
-            out.write(text)
-        os.chmod(tmp, _FILE_MODE)  # mkstemp makes it private; a report is for sharing
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
 
 
 def _prepare_out_dir(out_dir: Path) -> None:
@@ -282,7 +264,8 @@ def input_hash(
     -----
     The key covers the study's key, every parameter (``to_dict(params)``), ``quick``,
     ``seed``, the rrvctl version, the required studies' hashes and the source of the module
-    defining the study. Not ``workers``: results do not depend on it.
+    defining the study. Not ``workers`` nor ``scheduler``: results do not depend on where
+    they ran.
     """
     payload = {
         "key": study.key,
@@ -344,7 +327,7 @@ def _store(
     """Cache ``result``; return it as read back (so fresh and cached results are alike)."""
     entry = {"input_hash": digest, "compute_seconds": seconds, "result": result.as_dict()}
     text = to_json(entry)
-    atomic_write_text(_cache_path(out_dir, key), text)
+    write_text_atomic(_cache_path(out_dir, key), text)
     return StudyResult.from_dict(json.loads(text)["result"])
 
 
@@ -367,6 +350,20 @@ def _check_int(name: str, value: Any, low: int) -> int:
     return value
 
 
+def _check_scheduler(scheduler: Any, workers: int) -> str | None:
+    """``scheduler`` checked by connecting to it once (and closing): a bad address, or one
+    given with ``workers`` > 1, fails before anything is written."""
+    if scheduler is None:
+        return None
+    if not isinstance(scheduler, str):
+        raise ParameterError(f"`scheduler` must be an address 'tcp://host:port'; got {scheduler!r}")
+    from ..executors import resolve_executor
+
+    with resolve_executor(workers=workers, scheduler=scheduler):
+        pass
+    return scheduler
+
+
 def reproduce(
     out_dir: str | os.PathLike = "rrvctl-report",
     *,
@@ -374,6 +371,7 @@ def reproduce(
     quick: bool = False,
     seed: int = 0,
     workers: int = 1,
+    scheduler: str | None = None,
     progress: bool | None = None,
     studies: Iterable[str] | None = None,
 ) -> Report:
@@ -392,6 +390,11 @@ def reproduce(
         Seed of every random choice (GA, random track), >= 0.
     workers : int
         Processes for the GA and the sweeps, >= 1; the results do not depend on it.
+    scheduler : str, optional
+        Address ``"tcp://host:port"`` of a Dask scheduler: run the GA and the sweeps on that
+        cluster (needs ``rrvctl[dask]``; ``workers`` must then stay 1). The results do not
+        depend on it and it does not enter the cache key: a run on a cluster reuses the
+        studies a local run cached, and the other way round.
     progress : bool, optional
         Progress bars on stderr; default: when stderr is a terminal and ``CI`` is not set.
     studies : iterable of str, optional
@@ -406,7 +409,8 @@ def reproduce(
     ------
     ParameterError
         Unknown preset or study, ``workers < 1``, ``seed < 0``, an ``out_dir`` that is a file
-        or cannot be written. Raised before anything is written.
+        or cannot be written, a ``scheduler`` that cannot be reached (or Dask not installed),
+        ``scheduler`` with ``workers`` > 1. Raised before anything is written.
 
     Notes
     -----
@@ -426,6 +430,7 @@ def reproduce(
     else:
         params, preset_label = load_preset(str(preset)), str(preset)
     selected = _select(registered_studies(), studies)
+    scheduler = _check_scheduler(scheduler, workers)
     out = Path(out_dir)
     _prepare_out_dir(out)
 
@@ -457,6 +462,7 @@ def reproduce(
                     workers=workers,
                     figures_dir=out / FIGURES_DIR,
                     progress=show,
+                    scheduler=scheduler,
                     upstream={key: results[key] for key in study.requires},
                 )
                 result = study.run(context)
@@ -488,6 +494,7 @@ def reproduce(
         date=datetime.now(UTC).isoformat(timespec="seconds"),
         platform=platform.platform(),
         studies=records,
+        scheduler=scheduler,
     )
     texts = {
         "results.json": to_json(report.as_dict()) + "\n",
@@ -495,5 +502,5 @@ def reproduce(
         "report.html": render_html(report),
     }
     for name in REPORT_FILES:
-        atomic_write_text(out / name, texts[name])
+        write_text_atomic(out / name, texts[name])
     return report

@@ -18,10 +18,10 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
 from ..analysis import closed_loop_frequency_response, loop_margins
@@ -34,10 +34,11 @@ from ..controllers import (
     closed_loop,
     lqr_suspension,
 )
-from ..excitation import RandomProfile, TrackProfile, surface_irregularity
+from ..excitation import HarmonicProfile, RandomProfile, surface_irregularity
 from ..executors import resolve_executor
 from ..linear import linearize
 from ..metrics import iae, max_overshoot, percent_reduction
+from ..modal import VEHICLE_MODES, label_poles
 from ..model import build_model
 from ..model.coupled import CoupledModel
 from ..simulate import SimulationResult, simulate, simulate_both
@@ -208,12 +209,10 @@ def _channel_cost(result: SimulationResult, channel: str, integral: str) -> floa
     return max_overshoot(y) - float(np.trapezoid(y, result.time))
 
 
-def _eigen(a: NDArray[np.float64], vectors: bool = False):
-    """Eigenvalues (and vectors) of a dense state matrix, single-threaded BLAS (reproducible)."""
-    import scipy.linalg as sla
-
+def _eigen(a: NDArray[np.float64]) -> NDArray[np.complex128]:
+    """Eigenvalues of a dense state matrix, single-threaded BLAS (reproducible)."""
     with threadpool_limits(1):
-        return sla.eig(a) if vectors else np.linalg.eigvals(a)
+        return np.linalg.eigvals(a)
 
 
 def _pole_data(p: complex) -> dict[str, float]:
@@ -295,6 +294,7 @@ def fig10_11_ga(context: Context) -> StudyResult:
         settings=settings,
         seed=context.seed,
         workers=context.workers,
+        scheduler=context.scheduler,
         progress=context.progress,
         check=False,
     )
@@ -327,6 +327,7 @@ def fig10_11_ga(context: Context) -> StudyResult:
             # u2 is searched with the tuned u1 in the loop, as in the tuning itself
             fixed=result.channels["u1"].gains if channel == "u2" else None,
             workers=context.workers,
+            scheduler=context.scheduler,
             progress=context.progress,
         )
 
@@ -928,30 +929,6 @@ def fig13_14_table3(context: Context) -> StudyResult:
 # bode_passive_active
 
 
-@dataclass(frozen=True)
-class _HarmonicTrack(TrackProfile):
-    """A harmonic rail profile ``a sin(2 pi s / wavelength)`` for ``s >= 0``, ramped in.
-
-    The amplitude rises as ``(1 - cos(pi s / ramp))/2`` over the first ``ramp`` metres, so the
-    wheels start smoothly and the transient is small.
-    """
-
-    amplitude: float
-    wavelength: float
-    ramp: float
-
-    name: ClassVar[str] = "harmonic"
-
-    def profile(self, s: ArrayLike) -> NDArray[np.float64]:
-        s = np.asarray(s, dtype=float)
-        ramp = np.where(s < self.ramp, 0.5 * (1.0 - np.cos(np.pi * s / self.ramp)), 1.0)
-        out = self.amplitude * ramp * np.sin(2 * np.pi * s / self.wavelength)
-        return np.where(s >= 0.0, out, 0.0)
-
-    def shortest_length(self) -> float:
-        return self.wavelength
-
-
 def _harmonic_amplitude(result: SimulationResult, name: str, freq: float, start: float) -> float:
     """Amplitude of the ``freq`` [Hz] component of a signal after ``start`` [s], least squares
     over a whole number of periods."""
@@ -977,10 +954,10 @@ class _SineRun:
     def __call__(self, item: tuple[float, Any, str]) -> dict[str, float]:
         freq, controller, law = item
         wavelength = self.speed / freq
-        track = _HarmonicTrack(SINE_AMPLITUDE, wavelength, ramp=2.0 * wavelength)
+        track = HarmonicProfile(wavelength, SINE_AMPLITUDE, ramp_length=2.0 * wavelength)
         x = self.model.params.vehicle.wheel_positions
         # all four wheels past the ramp, then the transient, then the analysed periods
-        start = (2.0 * wavelength + x[0] - x[-1]) / self.speed + self.settle
+        start = (track.ramp_length + x[0] - x[-1]) / self.speed + self.settle
         result = simulate(
             self.model,
             track,
@@ -1023,7 +1000,7 @@ def bode_passive_active(context: Context) -> StudyResult:
     check_freqs = (1.0, 6.0) if context.quick else (0.7, 1.0, 2.0, 6.0, 10.0)
     runner = _SineRun(model, speed, settle=3.0, periods=4 if context.quick else 8)
     items = [(f, ctrl, law) for f in check_freqs for ctrl in (None, controller) for law in LAWS]
-    with resolve_executor(workers=context.workers) as executor:
+    with resolve_executor(workers=context.workers, scheduler=context.scheduler) as executor:
         amplitudes = executor.map(runner, items)
     check = {}
     for (f, ctrl, law), amp in zip(items, amplitudes, strict=True):
@@ -1241,48 +1218,10 @@ def bode_passive_active(context: Context) -> StudyResult:
 # closed_loop_poles
 
 
-VEHICLE_MODES = (
-    "carbody.bounce",
-    "carbody.pitch",
-    "bogie1.bounce",
-    "bogie2.bounce",
-    "bogie1.pitch",
-    "bogie2.pitch",
-    "wheelset1.bounce",
-    "wheelset2.bounce",
-    "wheelset3.bounce",
-    "wheelset4.bounce",
-)
-
-
-def _labelled_poles(model: CoupledModel, a: NDArray[np.float64]) -> list[tuple[complex, str]]:
-    """Poles (upper half plane) of a state matrix whose first states are ``(q, q')`` of
-    ``model``, each labelled by the DOF group holding most of its kinetic energy, as
-    :func:`rrvctl.modal.modal_analysis` labels the open-loop modes."""
-    from ..modal import _groups, _label
-
-    values, vectors = _eigen(a, vectors=True)
-    n = model.n_dof
-    keep = values.imag >= 0.0
-    values, phi = values[keep], vectors[:n, keep]
-    mass = model.mass.toarray()
-    groups = _groups(model)
-    energy = np.array(
-        [
-            np.real(np.sum(np.conj(phi[idx]) * (mass[np.ix_(idx, idx)] @ phi[idx]), axis=0))
-            for _, idx in groups
-        ]
-    )
-    energy /= np.where(energy.sum(axis=0) > 0, energy.sum(axis=0), 1.0)
-    order = np.argsort(np.abs(values))
-    used: set[str] = set()
-    out = []
-    for j in order:
-        share = {label: float(energy[g, j]) for g, (label, _) in enumerate(groups)}
-        label = _label(share, used)
-        used.add(label)
-        out.append((complex(values[j]), label))
-    return out
+def _labelled_poles(model: CoupledModel, system: Any) -> list[tuple[complex, str]]:
+    """``(pole, label)`` of a system built on ``model`` (upper half plane, by ``|pole|``),
+    labelled as the open-loop modes are (:func:`rrvctl.modal.label_poles`)."""
+    return [(mode.eigenvalue, mode.label) for mode in label_poles(model, system)]
 
 
 def _oscillatory(p: complex) -> bool:
@@ -1313,9 +1252,9 @@ def closed_loop_poles(context: Context) -> StudyResult:
     )
     paper_label = "PID (paper's Table 2 gains)"
     sets = {
-        "passive (open loop)": _labelled_poles(model, plant.A),
-        "PID (tuned)": _labelled_poles(model, closed_loop(plant, controller).A),
-        paper_label: _labelled_poles(model, closed_loop(plant, paper).A),
+        "passive (open loop)": _labelled_poles(model, plant),
+        "PID (tuned)": _labelled_poles(model, closed_loop(plant, controller)),
+        paper_label: _labelled_poles(model, closed_loop(plant, paper)),
     }
     vehicle = set(VEHICLE_MODES)
 
@@ -1682,7 +1621,8 @@ def comfort_speed_sweep(context: Context) -> StudyResult:
 
     Spectral sweep of the linear model (:func:`rrvctl.stochastic.speed_sweep`) against Monte
     Carlo runs of the nonlinear simulator (:func:`rrvctl.stochastic.montecarlo`, one cell per
-    controller and speed, in parallel over ``context.workers``) on an FRA class-4 random track.
+    controller and speed, in parallel over ``context.workers`` or ``context.scheduler``) on an
+    FRA class-4 random track.
     """
     ga = context.upstream[GA_KEY]
     speed_v, _ = _run_conditions(ga)
@@ -1699,7 +1639,7 @@ def comfort_speed_sweep(context: Context) -> StudyResult:
     spectral = speed_sweep(model, profile, spectral_speeds, controllers, method="spectral")
     runner = _MonteCarloRun(model, profile, controllers, seeds, record)
     items = [(label, float(v)) for label in controllers for v in mc_speeds]
-    with resolve_executor(workers=context.workers) as executor:
+    with resolve_executor(workers=context.workers, scheduler=context.scheduler) as executor:
         cells = executor.map(runner, items)
     mc = {item: cell for item, cell in zip(items, cells, strict=True)}
     labels = tuple(controllers)

@@ -216,7 +216,25 @@ def evaluate_controller(
 
 @dataclass(frozen=True)
 class TuneResult:
-    """Everything :func:`tune` found."""
+    """Everything :func:`tune` found.
+
+    Attributes
+    ----------
+    channels : dict of str to ChannelResult
+        The GA run and the best gains of each tuned channel.
+    controller : PIDSuspension
+        The tuned controller (a channel not tuned keeps its ``fixed`` gains or stays passive).
+    closed_loop_max_pole_real : float
+        Largest real part of the continuous closed-loop poles on the full linear model [1/s].
+    closed_loop_poles : tuple of complex
+        Those in the upper half plane among the 40 poles of lowest ``|lambda|`` [rad/s].
+    evaluation : dict of str to PassiveActive
+        ``{"linear": ..., "nonlinear": ...}``: passive against active on the full models;
+        empty when :func:`tune` ran with ``check=False``.
+    settings : TuneSettings
+    seed : int
+    preset : str
+    """
 
     channels: dict[str, ChannelResult]
     controller: PIDSuspension
@@ -228,8 +246,14 @@ class TuneResult:
     preset: str
 
     def as_dict(self) -> dict[str, Any]:
-        """The JSON of ``rrvctl tune`` (keys are part of the interface)."""
-        linear, nonlinear = self.evaluation["linear"], self.evaluation["nonlinear"]
+        """The JSON of ``rrvctl tune`` (keys are part of the interface).
+
+        Without the check on the full models (``tune(..., check=False)``) the keys of the check,
+        ``reduction_pct``, ``settling_time_s``, ``linear_check`` and ``nonlinear_check``, are
+        there with the value None.
+        """
+        linear = self.evaluation.get("linear")
+        nonlinear = self.evaluation.get("nonlinear")
         return {
             "preset": self.preset,
             "seed": self.seed,
@@ -245,13 +269,10 @@ class TuneResult:
                 }
                 for p in self.closed_loop_poles
             ],
-            "reduction_pct": linear.reduction_pct(),
-            "settling_time_s": {
-                "passive": linear.settling_time_s()["passive"],
-                "active": linear.settling_time_s()["active"],
-            },
-            "linear_check": linear.as_dict(),
-            "nonlinear_check": nonlinear.as_dict(),
+            "reduction_pct": None if linear is None else linear.reduction_pct(),
+            "settling_time_s": None if linear is None else linear.settling_time_s(),
+            "linear_check": None if linear is None else linear.as_dict(),
+            "nonlinear_check": None if nonlinear is None else nonlinear.as_dict(),
             "settings": {
                 "speed_m_per_s": self.settings.speed,
                 "duration_s": self.settings.duration,

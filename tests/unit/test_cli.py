@@ -165,6 +165,7 @@ def test_simulate_flat_reports_contact_loss(capsys):
     [
         (["--irregularity", "dip:length=-1"], "`dip.length` must be > 0"),
         (["--irregularity", "wave:length=1"], "unknown"),
+        (["--irregularity", "sine:wavelength=2"], "`sine` spec needs `sine.amplitude`"),
         (["--irregularity", "dip", "--integrator", "euler"], "`integrator` must be one of"),
         (["--irregularity", "dip", "--integrator", "zhai", "--dt", "1e-4"], "stability limit"),
         (["--irregularity", "dip", "--out", "x.txt"], "`--out` must end in .npz or .csv"),

@@ -21,6 +21,7 @@ from rrvctl.excitation import (
     Excitation,
     FRASpectrum,
     GermanSpectrum,
+    HarmonicProfile,
     MeasuredProfile,
     RandomProfile,
     TrackProfile,
@@ -648,6 +649,73 @@ def test_measured_profile_validation(distance, height, match):
 
 
 # --------------------------------------------------------------------------------------------
+# harmonic profile
+
+
+def test_harmonic_profile_value_and_zero_before_start():
+    sine = HarmonicProfile(wavelength=2.0, amplitude=0.003, start=1.5, ramp_length=4.0)
+    s = np.array([-3.0, 0.0, 1.0, 1.5, 1.5 + 4.0 + 0.5, 1.5 + 4.0 + 1.5, 20.0])
+    x = s - 1.5
+    expected = np.where(x >= 4.0, 0.003 * np.sin(np.pi * x), 0.0)
+    np.testing.assert_allclose(sine.profile(s), expected, rtol=0, atol=1e-15)
+    assert sine.profile(6.0) == pytest.approx(0.003, rel=1e-12)  # a crest past the ramp
+    assert sine.profile(np.zeros((2, 3))).shape == (2, 3)
+    steady = sine.profile(np.linspace(5.5, 25.5, 20001))
+    assert np.max(np.abs(steady)) == pytest.approx(0.003, rel=1e-6)
+
+
+def test_harmonic_profile_ramps_in_smoothly():
+    """Inside the ramp the amplitude is ``(1 - cos(pi x / ramp_length)) / 2`` times the sine:
+    zero value and zero slope at the start, the full sine at the end of the ramp."""
+    sine = HarmonicProfile(1.0, 0.002, ramp_length=3.0)
+    x = np.linspace(0.0, 3.0, 301)
+    w = 0.5 * (1.0 - np.cos(np.pi * x / 3.0))
+    np.testing.assert_allclose(sine.profile(x), 0.002 * w * np.sin(2 * np.pi * x), atol=1e-15)
+    h = 1e-6
+    assert abs(sine.profile(h) - sine.profile(-h)) / (2 * h) < 1e-9  # no kink at the start
+    assert sine.profile(3.25) == pytest.approx(0.002, rel=1e-12)
+    # the default ramp is two wavelengths, kept in the description
+    assert HarmonicProfile(1.5, 0.002).ramp_length == 3.0
+    assert HarmonicProfile(1.5, 0.002).describe() == {
+        "kind": "sine",
+        "wavelength": 1.5,
+        "amplitude": 0.002,
+        "start": 0.0,
+        "ramp_length": 3.0,
+    }
+    # no ramp: the sine from the start, a kink there
+    bare = HarmonicProfile(1.0, 0.002, ramp_length=0.0)
+    assert bare.profile(0.25) == pytest.approx(0.002, rel=1e-12) and bare.profile(-0.1) == 0.0
+
+
+def test_harmonic_profile_under_the_wheels_and_its_length_scale():
+    sine = HarmonicProfile(2.0, 0.001)
+    t = np.linspace(0.0, 8.0, 81)
+    eta = sine.wheel_inputs(t, 5.0, WHEELS)
+    np.testing.assert_allclose(eta[3], sine.profile(5.0 * t - 20.5), rtol=0, atol=1e-15)
+    assert sine.shortest_length() == 2.0
+    assert HarmonicProfile(2.0, 0.001, ramp_length=0.25).shortest_length() == 0.5
+    assert HarmonicProfile(2.0, 0.001, ramp_length=0.0).shortest_length() == 2.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"wavelength": 0.0, "amplitude": 0.001}, r"`sine.wavelength` must be > 0 \[m\]; got 0"),
+        ({"wavelength": 1.0, "amplitude": -1e-3}, r"`sine.amplitude` must be > 0 \[m\]"),
+        ({"wavelength": 1.0, "amplitude": 1e-3, "start": -1.0}, r"`sine.start` must be >= 0"),
+        (
+            {"wavelength": 1.0, "amplitude": 1e-3, "ramp_length": -2.0},
+            r"`sine.ramp_length` must be >= 0 \[m\]; got -2",
+        ),
+    ],
+)
+def test_harmonic_profile_validation(kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        HarmonicProfile(**kwargs)
+
+
+# --------------------------------------------------------------------------------------------
 # command-line specs
 
 
@@ -668,6 +736,11 @@ def test_measured_profile_validation(distance, height, match):
             "fra:class=5,seed=1,n_components=1024,ramp_length=2",
             RandomProfile.fra(5, seed=1, n_components=1024, ramp_length=2.0),
         ),
+        ("sine:wavelength=2,amplitude=0.001", HarmonicProfile(2.0, 0.001)),
+        (
+            "sine:amplitude=0.002,wavelength=0.5,start=1,ramp_length=0",
+            HarmonicProfile(0.5, 0.002, start=1.0, ramp_length=0.0),
+        ),
         ("german:low,seed=2", RandomProfile.german("low", seed=2)),
         ("german:level=high,seed=3", RandomProfile.german("high", seed=3)),
         (
@@ -685,6 +758,7 @@ def test_parse_spec_round_trip_from_describe():
         CosineDip(1.5, 0.004, 2.0),
         CosineBump(0.3, 0.001, 0.0),
         DippedJoint(0.8, 0.0035, "triangular", 4.0),
+        HarmonicProfile(1.25, 0.002, 0.5, 3.0),
         WheelFlat(0.07, 4, "new", 0.42, 0.1),
     ]:
         info = {k: v for k, v in exc.describe().items() if k not in ("kind", "wheel_radius")}
@@ -711,7 +785,7 @@ def test_parse_spec_file(tmp_path):
         (
             "wave:length=1",
             r"unknown excitation kind `wave`.*valid kinds: bump, dip, file, flat, "
-            r"fra, german, joint",
+            r"fra, german, joint, sine",
         ),
         ("dip:width=1", r"unknown key `dip.width`; valid keys: depth, length, start"),
         ("bump:depth=0.001", r"unknown key `bump.depth`; valid keys: height, length, start"),
@@ -727,6 +801,15 @@ def test_parse_spec_file(tmp_path):
         ("flat:shape=square", r"`flat.shape` must be one of rounded, new"),
         ("flat:length=1", r"`flat.length` must be < 2 `flat.wheel_radius`"),
         ("joint:shape=round", r"`joint.shape` must be one of cosine, triangular"),
+        ("sine:wavelength=2", r"`sine` spec needs `sine.amplitude`; got 'sine:wavelength=2'"),
+        ("sine:amplitude=0.001", r"`sine` spec needs `sine.wavelength`"),
+        ("sine", r"`sine` spec needs `sine.wavelength`"),
+        ("sine:wavelength=2,amplitude=x", r"`sine.amplitude` must be a number; got 'x'"),
+        ("sine:wavelength=-2,amplitude=0.001", r"`sine.wavelength` must be > 0 \[m\]; got -2"),
+        (
+            "sine:wavelength=2,amplitude=0.001,phase=1",
+            r"unknown key `sine.phase`; valid keys: amplitude, ramp_length, start, wavelength",
+        ),
         ("fra:seed=1", r"`fra` spec needs `fra.class`"),
         ("fra:class=9", r"`fra.track_class` must be one of 1, 2, 3, 4, 5, 6; got 9"),
         ("fra:class=four", r"`fra.class` must be an integer; got 'four'"),
@@ -747,4 +830,13 @@ def test_parse_spec_errors(spec, match):
 def test_parse_spec_not_a_string():
     with pytest.raises(ParameterError, match=r"excitation spec must be a string; got 3"):
         parse_spec(3)  # type: ignore[arg-type]
-    assert set(EXCITATION_KINDS) == {"dip", "bump", "joint", "flat", "fra", "german", "file"}
+    assert set(EXCITATION_KINDS) == {
+        "dip",
+        "bump",
+        "joint",
+        "sine",
+        "flat",
+        "fra",
+        "german",
+        "file",
+    }

@@ -102,6 +102,24 @@ def test_unreachable_scheduler_is_a_parameter_error():
         DaskExecutor("tcp://127.0.0.1:1", timeout=1.0)
 
 
+@pytest.mark.parametrize(
+    ("address", "match"),
+    [
+        ("nonsense", r"`scheduler` 'nonsense': missing port number"),
+        ("tcp://localhost", r"missing port number"),
+        ("foo://host:1", r"unknown address scheme 'foo'"),
+        ("tcp://host:port", r"`scheduler` 'tcp://host:port'"),
+    ],
+)
+def test_malformed_scheduler_address_is_a_parameter_error(address, match):
+    """Checked before a Client is made (a Client failing on its address blocks the exit)."""
+    pytest.importorskip("distributed")
+    from rrvctl.executors import DaskExecutor
+
+    with pytest.raises(ParameterError, match=match):
+        DaskExecutor(address)
+
+
 def test_dask_map_keeps_input_order(dask_client):
     with resolve_executor(scheduler=dask_client) as pool:
         assert pool.workers == 2

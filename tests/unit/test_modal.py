@@ -1,8 +1,12 @@
 """Modal analysis: stability, labels and the ranges published for such vehicles."""
 
+import numpy as np
 import pytest
 
-from rrvctl.modal import modal_analysis
+from rrvctl.controllers import PAPER_GAINS, PIDSuspension, closed_loop
+from rrvctl.exceptions import ParameterError
+from rrvctl.linear import linearize
+from rrvctl.modal import VEHICLE_MODES, label_poles, modal_analysis
 from rrvctl.model import build_model
 from rrvctl.presets import load_preset
 
@@ -48,18 +52,7 @@ def test_all_modes_stable(analysis):
 
 
 def test_each_vehicle_mode_labelled_once_in_range(analysis):
-    for label in (
-        "carbody.bounce",
-        "carbody.pitch",
-        "bogie1.bounce",
-        "bogie2.bounce",
-        "bogie1.pitch",
-        "bogie2.pitch",
-        "wheelset1.bounce",
-        "wheelset2.bounce",
-        "wheelset3.bounce",
-        "wheelset4.bounce",
-    ):
+    for label in VEHICLE_MODES:
         analysis.find(label)
     for label, (low, high) in RANGES.items():
         # Underdamped modes only: heavily damped suspensions (the Zhai coach) add real
@@ -95,17 +88,58 @@ def test_labels_of_the_default_preset(model):
 def test_rigid_track_has_ten_modes(rigid_model):
     modes = modal_analysis(rigid_model)
     assert len(modes) == 10
-    assert sorted({m.label for m in modes}) == sorted(
-        [
-            "carbody.bounce",
-            "carbody.pitch",
-            "bogie1.bounce",
-            "bogie2.bounce",
-            "bogie1.pitch",
-            "bogie2.pitch",
-            "wheelset1.bounce",
-            "wheelset2.bounce",
-            "wheelset3.bounce",
-            "wheelset4.bounce",
-        ]
+    assert sorted(m.label for m in modes) == sorted(VEHICLE_MODES)
+
+
+@pytest.mark.parametrize("track", ["rigid", "elastic"])
+def test_label_poles_of_the_open_loop_are_the_modal_analysis(track, rigid_model, model):
+    """The poles of ``linearize(model)`` (its first states are (q, q')) get the labels,
+    frequencies and damping of :func:`modal_analysis`, pole for pole."""
+    model = rigid_model if track == "rigid" else model
+    modes = modal_analysis(model)
+    system = linearize(model)
+    poles = label_poles(model, system)
+    assert [p.label for p in poles] == [m.label for m in modes]
+    np.testing.assert_allclose(
+        [p.eigenvalue for p in poles], [m.eigenvalue for m in modes], rtol=1e-9, atol=1e-9
     )
+    np.testing.assert_allclose(
+        [p.damping_ratio for p in poles], [m.damping_ratio for m in modes], rtol=0, atol=1e-9
+    )
+    assert poles.n_dof == model.n_dof and poles.track_kind == model.track_kind
+    if track == "rigid":  # the state matrix alone gives the same
+        same = label_poles(model, system.A)
+        assert [p.eigenvalue for p in same] == [p.eigenvalue for p in poles]
+
+
+def test_label_poles_of_a_closed_loop(rigid_model):
+    """Controller states (PID integrators and filters) add poles but do not enter the labels:
+    every vehicle mode keeps a label, and the paper's Table 2 gains, which destabilise this
+    vehicle, show as a pole of negative damping ratio."""
+    plant = linearize(rigid_model, outputs=["carbody.z", "carbody.pitch"])
+    paper = PIDSuspension.from_gains(PAPER_GAINS["u1"], PAPER_GAINS["u2"], sample_time=1e-3)
+    loop = closed_loop(plant, paper)
+    poles = label_poles(rigid_model, loop)
+    n_poles = sum(1 if p.eigenvalue.imag == 0 else 2 for p in poles)
+    assert n_poles == loop.nstates > 2 * rigid_model.n_dof
+    assert {p.label for p in poles} <= set(VEHICLE_MODES)
+    assert poles.max_real_part == pytest.approx(np.max(np.linalg.eigvals(loop.A).real), rel=1e-9)
+    assert poles.max_real_part > 0 and min(p.damping_ratio for p in poles) < 0
+    wheelset = poles.find("wheelset1.bounce")  # far above the loop: barely moved
+    assert wheelset.freq_hz == pytest.approx(
+        modal_analysis(rigid_model).find("wheelset1.bounce").freq_hz, rel=0.05
+    )
+
+
+@pytest.mark.parametrize(
+    ("system", "match"),
+    [
+        (np.zeros((19, 19)), r"at least 2 n_dof = 20 states.*got shape \(19, 19\)"),
+        (np.zeros((20, 21)), r"square state matrix.*got shape \(20, 21\)"),
+        (np.full((20, 20), np.nan), r"`system` state matrix must be finite"),
+        ("A", r"`system` must be a StateSpace or a square state matrix; got str"),
+    ],
+)
+def test_label_poles_rejects_a_bad_system(rigid_model, system, match):
+    with pytest.raises(ParameterError, match=match):
+        label_poles(rigid_model, system)

@@ -53,15 +53,6 @@ def test_tuned_controller_survives_json():
     assert rebuilt == controller
 
 
-def test_harmonic_track_ramps_in_and_keeps_its_amplitude():
-    track = sc._HarmonicTrack(2e-3, 1.5, ramp=3.0)
-    s = np.array([-1.0, 0.0, 1.5 / 4 + 3.0 * 2])
-    eta = track.profile(s)
-    assert eta[0] == 0.0 and eta[1] == 0.0
-    assert eta[2] == pytest.approx(2e-3, rel=1e-12)
-    assert track.shortest_length() == 1.5
-
-
 def _result(time, signals):
     return SimulationResult(
         time=time,

@@ -111,6 +111,20 @@ def test_tune_result_json_keys(params):
     assert {"peak", "reduction_pct", "settling_time_s", "contact_loss_s"} <= set(
         data["nonlinear_check"]
     )
+    unchecked = replace(result, evaluation={}).as_dict()  # as tune(..., check=False) returns
+    assert set(unchecked) == set(data)
+
+
+def test_tune_result_json_without_the_check(params):
+    """``check=False`` skips the runs on the full models: their keys stay, with the value None,
+    and the rest is the checked run's."""
+    result = tune(params, settings=SMALL, seed=1, check=False)
+    assert result.evaluation == {}
+    data = json.loads(json.dumps(result.as_dict()))
+    for key in ("reduction_pct", "settling_time_s", "linear_check", "nonlinear_check"):
+        assert data[key] is None
+    assert set(data["channels"]) == {"u1", "u2"} and data["closed_loop_poles"]
+    assert data["closed_loop_max_pole_real"] < 1e-6
 
 
 def test_bad_settings():
