@@ -410,7 +410,7 @@ import numpy as np
 import rrvctl
 from rrvctl.excitation import RandomProfile
 from rrvctl.simulate import simulate
-from rrvctl.simulate.core import choose_time_step
+from rrvctl.simulate.core import CHUNK_STEPS, choose_time_step
 
 PAGE = os.sysconf("SC_PAGE_SIZE") / 2**20
 
@@ -452,7 +452,7 @@ print(json.dumps({"simulated_s": duration, "seconds": seconds, "dt_s": dt,
                   "peak_rss_mb": max(samples), "run_mb": max(samples) - before,
                   "process_max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                   "recorded_signals_mb": recorded,
-                  "wheel_inputs_mb": 4 * 8 * (round(duration / dt) + 1) / 2**20}))
+                  "wheel_inputs_mb": 4 * 8 * (min(round(duration / dt), CHUNK_STEPS) + 1) / 2**20}))
 """
 
 
@@ -581,6 +581,6 @@ def format_table(result: dict[str, Any]) -> str:
         f"{mem['records']} records every {mem['output_dt_s'] * 1e3:.3g} ms: peak RSS "
         f"{mem['peak_rss_mb']:.0f} MB, of which {mem['run_mb']:.0f} MB for the run (recorded "
         f"signals {mem['recorded_signals_mb']:.0f} MB, wheel inputs {mem['wheel_inputs_mb']:.0f} "
-        "MB)"
+        "MB, one chunk of steps at a time)"
     )
     return "\n".join(lines) + "\n"

@@ -802,6 +802,9 @@ def _check_ranges(args: argparse.Namespace) -> None:
     plot = getattr(args, "plot", None)
     if plot and not plot.lower().endswith((".png", ".pdf", ".svg")):
         raise ParameterError(f"`--plot` must end in .png, .pdf or .svg; got {plot!r}")
+    bench_out = getattr(args, "bench_out", None)
+    if bench_out and not bench_out.lower().endswith(".json"):  # checked before a long run
+        raise ParameterError(f"`--out` must end in .json; got {bench_out!r}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -9,8 +9,20 @@ model), a discrete linear controller in the loop (zero-order hold at the step) a
 actuator with saturation. Sparse matrices arrive as CSR triplets; ``K_eff`` (Newmark) and ``M``
 (Zhai) as lower band Cholesky factors of the bandwidth-reduced (RCM) ordering.
 
-Status codes: 0 success, 1 divergence (a displacement beyond the limit or not finite), 2 the
-contact iteration did not converge.
+Each call runs the steps ``k0 .. k1 - 1`` of a run with the wheel inputs ``eta[:, j]`` of steps
+``k0 + j``, ``j = 0 .. k1 - k0``, so the run streams its inputs in chunks and its memory does not
+grow with the duration. Everything a step leaves for the next lives in in/out arrays the caller
+keeps across chunks: ``y, v, a``, ``carry`` (the controller state, the held command, the
+actuator forces and the integrator's own: Newmark's compressions, Zhai's previous
+acceleration), ``loss`` (the contact-loss state and intervals), the record buffer ``rows`` and
+the running ``peaks`` and sums of squares. The call with ``k0 = 0`` records the initial state;
+a run over chunks does the same floating-point operations in the same order as one call over
+all steps, so its results are bit-identical. The caller closes the loss intervals still open at
+the end (:func:`_close_loss`).
+
+Status codes (the first of the returned ``(status, steps_done, fail_dof)``): 0 success,
+1 divergence (a displacement beyond the limit or not finite), 2 the contact iteration did not
+converge.
 """
 
 from __future__ import annotations
@@ -331,9 +343,27 @@ def _track_loss(force_total, t, in_loss, loss_start, intervals, n_intervals, los
 
 
 @numba.njit(**_JIT)
+def _start(
+    y, v, a, eta0, delta0, bmat, p0, k_h, hertz_g, linear, delta, f_act, cmd, out, peaks, sumsq
+):
+    """Contact forces and record 0 at the initial state (the first chunk only)."""
+    n = y.size
+    force = np.zeros(4)
+    stiffness = np.zeros(4)
+    delta[:] = delta0 + bmat @ y + eta0
+    contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
+    extra = np.zeros(12)
+    yva = np.zeros(peaks.size)
+    _extras(p0, force, eta0, f_act, cmd, extra)
+    out_ptr, out_idx, out_val, rows = out
+    _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, 0, peaks, sumsq, True)
+
+
+@numba.njit(**_JIT)
 def run_newmark(
     dt,
-    n_steps,
+    k0,
+    k1,
     m_ptr,
     m_idx,
     m_val,
@@ -370,12 +400,20 @@ def run_newmark(
     max_disp,
     control_every,
     contact_tol,
-    intervals,
+    carry,
+    loss,
+    rows,
+    peaks,
+    sumsq,
 ):
     """Newmark average acceleration (gamma = 1/2, beta = 1/4), contact solved each step.
 
     ``y_{n+1} = K_eff^-1 r - G (P - P0)``, ``G = K_eff^-1 B^T``: only the four contact forces
     are unknown, found from ``delta = d - S (P(delta) - P0)`` with ``S = B G``.
+
+    Runs steps ``k0 .. k1 - 1`` (see the module notes on chunks); ``carry = (xc, cmd, f_act,
+    delta)`` holds the controller state, the held command, the actuator forces and the
+    compressions (the Newton warm start).
     """
     n = y.size
     beta, gamma = 0.25, 0.5
@@ -385,11 +423,9 @@ def run_newmark(
     a3 = 1.0 / (2.0 * beta) - 1.0
     a4 = gamma / beta - 1.0
     a5 = dt * (gamma / (2.0 * beta) - 1.0)
+    xc, cmd, f_act, delta = carry
+    in_loss, loss_start, intervals, n_intervals, loss_time = loss
     n_out = out_ptr.size - 1 + 12
-    n_rec = n_steps // record_every + 1
-    rows = np.zeros((n_out, n_rec))
-    peaks = np.zeros(n_out)
-    sumsq = np.zeros(n_out)
     yva = np.zeros(n_out)
     extra = np.zeros(12)
     tmp = np.zeros(n)
@@ -398,10 +434,6 @@ def run_newmark(
     rhs = np.zeros(n)
     n_meas = meas_ptr.size - 1
     meas = np.zeros(n_meas)
-    xc = np.zeros(ctrl_a.shape[0])
-    cmd = np.zeros(2)
-    f_act = np.zeros(2)
-    delta = delta0 + bmat @ y + eta[:, 0]
     d = np.zeros(4)
     work = np.zeros((8, 4))
     b_ptr, b_idx, b_val = _dense_to_csr(bmat)
@@ -411,16 +443,29 @@ def run_newmark(
     ylin = k_pad[k_w : k_w + n]
     force = np.zeros(4)
     stiffness = np.zeros(4)
-    contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
-    in_loss = np.zeros(4, dtype=np.bool_)
-    loss_start = np.zeros(4)
-    n_intervals = np.zeros(4, dtype=np.int64)
-    loss_time = np.zeros(4)
 
-    _extras(p0, force, eta[:, 0], f_act, cmd, extra)
-    _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, 0, peaks, sumsq, True)
-    for step in range(n_steps):
+    if k0 == 0:
+        _start(
+            y,
+            v,
+            a,
+            eta[:, 0],
+            delta0,
+            bmat,
+            p0,
+            k_h,
+            hertz_g,
+            linear,
+            delta,
+            f_act,
+            cmd,
+            (out_ptr, out_idx, out_val, rows),
+            peaks,
+            sumsq,
+        )
+    for step in range(k0, k1):
         t_next = (step + 1) * dt
+        col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
         # controller on the measurements of the current step, held for its sample time
         if n_meas > 0 and step % control_every == 0:
             _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
@@ -435,7 +480,7 @@ def run_newmark(
             rhs[i] += cv[i] + f_a[i, 0] * f_act[0] + f_a[i, 1] * f_act[1]
         band_solve(k_fwd, k_back, k_inv, rhs, k_pad)  # ylin: a view into k_pad
         for w in range(4):
-            s = delta0[w] + eta[w, step + 1]
+            s = delta0[w] + eta[w, col]
             for k in range(b_ptr[w], b_ptr[w + 1]):
                 s += b_val[k] * ylin[b_idx[k]]
             d[w] = s
@@ -443,7 +488,7 @@ def run_newmark(
             d, s_inv, delta0, p0, k_h, hertz_g, linear, delta, force, stiffness, contact_tol, work
         )
         if iterations < 0:
-            return rows, peaks, sumsq, 2, step + 1, -1, loss_time, n_intervals
+            return 2, step + 1, -1
         for i in range(n):
             y_new = ylin[i] - (
                 gmat[i, 0] * force[0]
@@ -457,8 +502,8 @@ def run_newmark(
             y[i] = y_new
         worst = _diverged(y, max_disp)
         if worst >= 0:
-            return rows, peaks, sumsq, 1, step + 1, worst, loss_time, n_intervals
-        _extras(p0, force, eta[:, step + 1], f_act, cmd, extra)
+            return 1, step + 1, worst
+        _extras(p0, force, eta[:, col], f_act, cmd, extra)
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0
         _record(
@@ -477,14 +522,14 @@ def run_newmark(
             sumsq,
             record,
         )
-    _close_loss(in_loss, loss_start, intervals, n_intervals, n_steps * dt)
-    return rows, peaks, sumsq, 0, n_steps, -1, loss_time, n_intervals
+    return 0, k1, -1
 
 
 @numba.njit(**_JIT)
 def run_zhai(
     dt,
-    n_steps,
+    k0,
+    k1,
     k_ptr,
     k_idx,
     k_val,
@@ -518,23 +563,28 @@ def run_zhai(
     a,
     max_disp,
     control_every,
-    intervals,
+    carry,
+    loss,
+    rows,
+    peaks,
+    sumsq,
 ):
     """Zhai's explicit two-step method (Int. J. Numer. Meth. Eng. 39, 1996), psi = phi = 1/2.
 
     ``X+ = X + V dt + (1/2 + psi) A dt^2 - psi A- dt^2``,
     ``V+ = V + (1 + phi) A dt - phi A- dt``, then ``A+ = M^-1 F(X+, V+)``; on the first step
     ``psi = phi = 0``.
+
+    Runs steps ``k0 .. k1 - 1`` (see the module notes on chunks); ``carry = (xc, cmd, f_act,
+    a_prev)`` holds the controller state, the held command, the actuator forces and the
+    previous step's acceleration.
     """
     n = y.size
+    xc, cmd, f_act, a_prev = carry
+    in_loss, loss_start, intervals, n_intervals, loss_time = loss
     n_out = out_ptr.size - 1 + 12
-    n_rec = n_steps // record_every + 1
-    rows = np.zeros((n_out, n_rec))
-    peaks = np.zeros(n_out)
-    sumsq = np.zeros(n_out)
     yva = np.zeros(n_out)
     extra = np.zeros(12)
-    a_prev = a.copy()
     m_fwd, m_back, m_inv = band_rows(m_band)
     m_w = m_fwd.shape[1]
     m_pad = np.zeros(n + 2 * m_w)
@@ -543,22 +593,31 @@ def run_zhai(
     rhs = np.zeros(n)
     n_meas = meas_ptr.size - 1
     meas = np.zeros(n_meas)
-    xc = np.zeros(ctrl_a.shape[0])
-    cmd = np.zeros(2)
-    f_act = np.zeros(2)
     force = np.zeros(4)
     stiffness = np.zeros(4)
-    delta = delta0 + bmat @ y + eta[:, 0]
-    contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
-    in_loss = np.zeros(4, dtype=np.bool_)
-    loss_start = np.zeros(4)
-    n_intervals = np.zeros(4, dtype=np.int64)
-    loss_time = np.zeros(4)
 
-    _extras(p0, force, eta[:, 0], f_act, cmd, extra)
-    _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, 0, peaks, sumsq, True)
-    for step in range(n_steps):
+    if k0 == 0:
+        _start(
+            y,
+            v,
+            a,
+            eta[:, 0],
+            delta0,
+            bmat,
+            p0,
+            k_h,
+            hertz_g,
+            linear,
+            np.zeros(4),
+            f_act,
+            cmd,
+            (out_ptr, out_idx, out_val, rows),
+            peaks,
+            sumsq,
+        )
+    for step in range(k0, k1):
         t_next = (step + 1) * dt
+        col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
         if n_meas > 0 and step % control_every == 0:
             _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
             _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, lag, f_act, cmd)
@@ -569,8 +628,8 @@ def run_zhai(
             a_prev[i] = a[i]
         worst = _diverged(y, max_disp)
         if worst >= 0:
-            return rows, peaks, sumsq, 1, step + 1, worst, loss_time, n_intervals
-        delta = delta0 + bmat @ y + eta[:, step + 1]
+            return 1, step + 1, worst
+        delta = delta0 + bmat @ y + eta[:, col]
         contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
         csr_matvec(k_ptr, k_idx, k_val, y, kx)
         csr_matvec(c_ptr, c_idx, c_val, v, cv)
@@ -590,7 +649,7 @@ def run_zhai(
         band_solve(m_fwd, m_back, m_inv, rhs, m_pad)
         for i in range(n):
             a[i] = m_pad[m_w + i]
-        _extras(p0, force, eta[:, step + 1], f_act, cmd, extra)
+        _extras(p0, force, eta[:, col], f_act, cmd, extra)
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0
         _record(
@@ -609,5 +668,4 @@ def run_zhai(
             sumsq,
             record,
         )
-    _close_loss(in_loss, loss_start, intervals, n_intervals, n_steps * dt)
-    return rows, peaks, sumsq, 0, n_steps, -1, loss_time, n_intervals
+    return 0, k1, -1

@@ -41,6 +41,9 @@ __all__ = [
 CONTACT_LAWS = ("nonlinear", "linear")
 MAX_RECORDS = 200_000
 MAX_LOSS_INTERVALS = 10_000
+CHUNK_STEPS = 2**16
+"""Steps per kernel call: the wheel inputs are made one chunk at a time (32 bytes a step, 2 MB a
+chunk), so a run's memory does not grow with its duration beyond the decimated records."""
 
 
 @runtime_checkable
@@ -311,16 +314,27 @@ class _Run:
     intervals: list[list[tuple[float, float]]]
 
 
-def _eta_grid(excitation, model, speed, dt, n_steps) -> NDArray[np.float64]:
-    timepts = np.arange(n_steps + 1) * dt
-    if excitation is None:
-        return np.zeros((4, n_steps + 1))
-    eta = np.asarray(
-        excitation.wheel_inputs(timepts, speed, model.params.vehicle.wheel_positions), dtype=float
-    )
-    if eta.shape != (4, n_steps + 1) or not np.all(np.isfinite(eta)):
-        raise ParameterError("the excitation must give finite wheel inputs of shape (4, n)")
-    return np.ascontiguousarray(eta)
+class _WheelInputs:
+    """The wheel inputs ``eta`` [m] of a run on its step grid ``t_k = k dt``, made on demand."""
+
+    def __init__(self, excitation, model: CoupledModel, speed: float, dt: float, n_steps: int):
+        self.excitation = excitation
+        self.wheel_positions = model.params.vehicle.wheel_positions
+        self.speed = speed
+        self.dt = dt
+        self.n_steps = n_steps
+
+    def grid(self, k0: int, k1: int) -> NDArray[np.float64]:
+        """``eta`` at steps ``k0 .. k1`` inclusive, shape ``(4, k1 - k0 + 1)``."""
+        if self.excitation is None:
+            return np.zeros((4, k1 - k0 + 1))
+        timepts = np.arange(k0, k1 + 1) * self.dt
+        eta = np.asarray(
+            self.excitation.wheel_inputs(timepts, self.speed, self.wheel_positions), dtype=float
+        )
+        if eta.shape != (4, timepts.size) or not np.all(np.isfinite(eta)):
+            raise ParameterError("the excitation must give finite wheel inputs of shape (4, n)")
+        return np.ascontiguousarray(eta)
 
 
 def _initial_acceleration(prepared: _Prepared, eta0, linear: bool) -> NDArray[np.float64]:
@@ -335,7 +349,8 @@ def _initial_acceleration(prepared: _Prepared, eta0, linear: bool) -> NDArray[np
     return spla.splu(sp.csc_array(prepared.mass)).solve(-prepared.contact.T @ dp)
 
 
-def _kernel_run(kind, prepared, eta, dt, n_steps, linear, controller, record_every, max_disp):
+def _kernel_run(kind, prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp):
+    """Run a compiled kernel over chunks of :data:`CHUNK_STEPS` steps, carrying its state."""
     from . import _kernels
 
     n = prepared.model.n_dof
@@ -344,18 +359,38 @@ def _kernel_run(kind, prepared, eta, dt, n_steps, linear, controller, record_eve
         prepared, controller, dt * every
     )
     out = prepared.rows
+    chunk = max(1, int(CHUNK_STEPS))
+    eta = inputs.grid(0, min(chunk, n_steps))
     y = np.zeros(n)
     v = np.zeros(n)
     a = _initial_acceleration(prepared, eta[:, 0], linear)
+    # state carried across chunks: controller state, held command, actuator forces, and the
+    # integrator's own (Newmark: compressions; Zhai: previous acceleration)
+    carry = (
+        np.zeros(ctrl_a.shape[0]),
+        np.zeros(2),
+        np.zeros(2),
+        np.zeros(4) if kind == "newmark" else a.copy(),
+    )
     intervals = np.zeros((4, MAX_LOSS_INTERVALS, 2))
-    common_tail = (
+    in_loss = np.zeros(4, dtype=np.bool_)
+    loss_start = np.zeros(4)
+    n_intervals = np.zeros(4, dtype=np.int64)
+    loss_time = np.zeros(4)
+    loss = (in_loss, loss_start, intervals, n_intervals, loss_time)
+    n_out = out.shape[0] + len(EXTRA_SIGNALS)
+    rows = np.zeros((n_out, n_steps // record_every + 1))
+    peaks = np.zeros(n_out)
+    sumsq = np.zeros(n_out)
+    contact_data = (
         prepared.contact,
         prepared.delta0,
         prepared.p0,
         prepared.k_h,
         prepared.model.hertz_constant,
         linear,
-        eta,
+    )
+    loop_data = (
         prepared.actuators,
         ctrl_a,
         ctrl_b,
@@ -388,9 +423,8 @@ def _kernel_run(kind, prepared, eta, dt, n_steps, linear, controller, record_eve
         s_inv = np.linalg.inv(0.5 * (s_mat + s_mat.T))
         # Compressions converge to 1e-8 of the static one (a force error ~1e-6 of P0).
         tol = 1e-8 * float(np.max(prepared.delta0))
-        result = _kernels.run_newmark(
-            dt,
-            n_steps,
+        kernel = _kernels.run_newmark
+        matrices = (
             m.indptr.astype(np.int64),
             m.indices.astype(np.int64),
             m.data,
@@ -400,30 +434,37 @@ def _kernel_run(kind, prepared, eta, dt, n_steps, linear, controller, record_eve
             band,
             gmat,
             s_inv,
-            *common_tail,
-            tol,
-            intervals,
         )
+        tail = (tol, carry, loss, rows, peaks, sumsq)
     else:
-        band = _cholesky_band(m)
-        result = _kernels.run_zhai(
-            dt,
-            n_steps,
+        kernel = _kernels.run_zhai
+        matrices = (
             k.indptr.astype(np.int64),
             k.indices.astype(np.int64),
             k.data,
             c.indptr.astype(np.int64),
             c.indices.astype(np.int64),
             c.data,
-            band,
-            *common_tail,
-            intervals,
+            _cholesky_band(m),
         )
-    rows, peaks, sumsq, status, steps_done, fail_dof, loss_time, n_intervals = result
+        tail = (carry, loss, rows, peaks, sumsq)
+    k0 = 0
+    while True:
+        k1 = min(k0 + chunk, n_steps)
+        if k0 > 0:
+            eta = inputs.grid(k0, k1)
+        status, steps_done, fail_dof = kernel(
+            dt, k0, k1, *matrices, *contact_data, eta, *loop_data, *tail
+        )
+        if status != 0 or k1 >= n_steps:
+            break
+        k0 = k1
+    if status == 0:
+        _kernels._close_loss(in_loss, loss_start, intervals, n_intervals, n_steps * dt)
     n_taken = steps_done + 1
     n_rec = min(rows.shape[1], steps_done // record_every + 1)
     time = np.arange(n_rec) * dt * record_every
-    loss = [
+    loss_intervals = [
         [
             tuple(map(float, intervals[w, i]))
             for i in range(min(int(n_intervals[w]), MAX_LOSS_INTERVALS))
@@ -439,17 +480,17 @@ def _kernel_run(kind, prepared, eta, dt, n_steps, linear, controller, record_eve
         fail_step=int(steps_done),
         fail_dof=int(prepared.perm[fail_dof]) if fail_dof >= 0 else -1,
         loss_time=loss_time,
-        intervals=loss,
+        intervals=loss_intervals,
     )
 
 
-def _newmark(prepared, eta, dt, n_steps, linear, controller, record_every, max_disp, options):
+def _newmark(prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options):
     return _kernel_run(
-        "newmark", prepared, eta, dt, n_steps, linear, controller, record_every, max_disp
+        "newmark", prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp
     )
 
 
-def _zhai(prepared, eta, dt, n_steps, linear, controller, record_every, max_disp, options):
+def _zhai(prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options):
     limit = explicit_step_limit(prepared.model)
     if dt > limit:
         raise ParameterError(
@@ -458,12 +499,16 @@ def _zhai(prepared, eta, dt, n_steps, linear, controller, record_every, max_disp
             "integrator"
         )
     return _kernel_run(
-        "zhai", prepared, eta, dt, n_steps, linear, controller, record_every, max_disp
+        "zhai", prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp
     )
 
 
-def _solve_ivp(prepared, eta, dt, n_steps, linear, controller, record_every, max_disp, options):
-    """Reference path: scipy's ``solve_ivp`` (Radau by default) on the first-order system."""
+def _solve_ivp(prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options):
+    """Reference path: scipy's ``solve_ivp`` (Radau by default) on the first-order system.
+
+    Unlike the compiled kernels it makes the wheel inputs of the whole run at once (32 bytes a
+    step, interpolated between steps): a reference for cross-checks on short runs.
+    """
     from scipy.integrate import solve_ivp
 
     if controller is not None:
@@ -475,6 +520,7 @@ def _solve_ivp(prepared, eta, dt, n_steps, linear, controller, record_every, max
     m_inv_c = lu.solve(prepared.damping.toarray())
     m_inv_b = lu.solve(prepared.contact.T)
     timepts = np.arange(n_steps + 1) * dt
+    eta = inputs.grid(0, n_steps)
     g = model.hertz_constant
     # The Jacobian's constant part, built once; each call adds the rank-4 contact term. (The
     # consistent FE mass makes M^-1 K full: no sparse Jacobian exists in these coordinates.)
@@ -653,10 +699,10 @@ def simulate(
                 f"`output_dt` must be a multiple of `dt` = {dt:.6g} s; got {output_dt:.6g}"
             )
     prepared = _prepare(model)
-    eta = _eta_grid(excitation, model, speed, dt, n_steps)
+    inputs = _WheelInputs(excitation, model, speed, dt, n_steps)
     run = INTEGRATORS[integrator](
         prepared,
-        eta,
+        inputs,
         dt,
         n_steps,
         contact == "linear",

@@ -54,3 +54,10 @@ def test_table_shows_targets(quick):
     for name in CASES:
         assert name in text
     assert ">= 30" in text and "<= 1.1" in text
+
+
+def test_bad_out_is_refused_before_the_run(tmp_path, capsys):
+    out = tmp_path / "bench.txt"
+    assert main(["bench", "--quick", "--out", str(out)]) == 2
+    assert "`--out` must end in .json" in capsys.readouterr().err
+    assert not out.exists()

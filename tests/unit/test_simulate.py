@@ -6,10 +6,11 @@ import control as ct
 import numpy as np
 import pytest
 
+from rrvctl.controllers import PAPER_GAINS, PIDSuspension
 from rrvctl.exceptions import ParameterError, SimulationError
 from rrvctl.excitation import CosineDip, WheelFlat
 from rrvctl.linear import linearize
-from rrvctl.simulate import INTEGRATORS, SimulationResult, simulate, simulate_both
+from rrvctl.simulate import INTEGRATORS, SimulationResult, core, simulate, simulate_both
 
 DIP = CosineDip(length=1.0, depth=0.005, start=1.0)
 
@@ -158,3 +159,62 @@ def test_recording_interval(model):
     result = simulate(model, DIP, speed=7.5, duration=0.1, dt=1e-4, output_dt=1e-3)
     assert result.time.size == 101
     assert result.time[1] == pytest.approx(1e-3)
+
+
+FLAT = WheelFlat(length=0.06, wheel=1, shape="new", wheel_radius=0.42, start=0.3)
+CHUNKED_CASES = {
+    "newmark-passive-dip": {"excitation": DIP, "duration": 0.3, "dt": 1e-4, "output_dt": 3e-4},
+    "zhai-passive-dip": {"excitation": DIP, "duration": 0.08, "integrator": "zhai"},
+    "newmark-pid-dip": {
+        "excitation": DIP,
+        "duration": 0.3,
+        "dt": 1e-4,
+        "output_dt": 3e-4,
+        "controller": PIDSuspension.from_gains(
+            **PAPER_GAINS, force_limit=2e3, actuator_time_constant=5e-3, sample_time=1e-3
+        ),
+    },
+    "zhai-pid-dip": {
+        "excitation": DIP,
+        "duration": 0.08,
+        "integrator": "zhai",
+        "controller": PIDSuspension.from_gains(**PAPER_GAINS, actuator_time_constant=5e-3),
+    },
+    "newmark-flat": {"excitation": FLAT, "speed": 20.0, "duration": 0.1},
+    "zhai-flat": {"excitation": FLAT, "speed": 20.0, "duration": 0.1, "integrator": "zhai"},
+    "newmark-diverges": {"excitation": DIP, "duration": 5.0, "controller": SkyhookTest(-5e6)},
+}
+
+
+@pytest.mark.parametrize("case", sorted(CHUNKED_CASES))
+def test_chunked_run_is_bit_identical_to_one_call(model, monkeypatch, case):
+    """The kernels stream the wheel inputs in chunks of CHUNK_STEPS steps, carrying their whole
+    state: small chunks (97 steps, not a multiple of the record or controller interval; on the
+    flat, a size that ends a chunk inside a loss of contact) give the one-call run exactly
+    (the same operations in the same order): every signal, peak, rms, contact loss and the
+    failure."""
+    kwargs = {"speed": 7.5, "raise_on_failure": False, **CHUNKED_CASES[case]}
+    excitation = kwargs.pop("excitation")
+    monkeypatch.setattr(core, "CHUNK_STEPS", 10**9)
+    whole = simulate(model, excitation, **kwargs)
+    dt = whole.provenance["dt_s"]
+    chunk = 97
+    if excitation is FLAT:
+        first, last = (round(t / dt) for t in whole.contact_loss[0][0])
+        chunk = (first + last) // 2
+        assert first < chunk < last
+    assert chunk < kwargs["duration"] / dt / 3
+    monkeypatch.setattr(core, "CHUNK_STEPS", chunk)
+    chunked = simulate(model, excitation, **kwargs)
+    assert (chunked.success, chunked.message) == (whole.success, whole.message)
+    assert np.array_equal(chunked.time, whole.time)
+    assert list(chunked.signals) == list(whole.signals)
+    for name, values in whole.signals.items():
+        assert np.array_equal(chunked[name], values), name
+    assert chunked.peak == whole.peak and chunked.rms == whole.rms
+    assert chunked.contact_loss == whole.contact_loss
+    assert chunked.contact_loss_s == whole.contact_loss_s
+    if case.endswith("diverges"):
+        assert not whole.success and "diverged" in whole.message
+        t_fail = float(whole.message.split("t = ")[1].split(" s")[0])
+        assert t_fail / dt > 3 * chunk  # fails in a later chunk
