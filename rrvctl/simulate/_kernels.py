@@ -6,8 +6,11 @@ Both integrate, in deviations ``y`` from the static equilibrium,
 
 with ``P`` the Hertz law (or its linearisation ``P0 + k_H (delta - delta0)`` for the linear
 model), a discrete linear controller in the loop (zero-order hold at the step) and a first-order
-actuator with saturation. Sparse matrices arrive as CSR triplets; ``K_eff`` (Newmark) and ``M``
-(Zhai) as lower band Cholesky factors of the bandwidth-reduced (RCM) ordering.
+actuator with saturation. Sparse matrices arrive as CSR triplets (Newmark's ``M`` and ``C`` on
+one pattern, :func:`merge_ell`); ``K_eff`` (Newmark) and ``M`` (Zhai) as lower band Cholesky
+factors of the bandwidth-reduced (RCM) ordering. The triangular sweeps are compiled with
+floating-point contraction (fused multiply-adds: round-off differs in the last bits, and the
+recurrences wait on one instruction per row instead of two).
 
 Each call runs the steps ``k0 .. k1 - 1`` of a run with the wheel inputs ``eta[:, j]`` of steps
 ``k0 + j``, ``j = 0 .. k1 - k0``, so the run streams its inputs in chunks and its memory does not
@@ -44,6 +47,63 @@ def csr_matvec(indptr, indices, data, x, out):
 
 
 @numba.njit(**_JIT)
+def merge_ell(a_ptr, a_idx, a_val, b_ptr, b_idx, b_val):
+    """Two CSR matrices (sorted indices) on the union of their non-zero patterns, in ELL
+    layout: ``(idx, a, b)`` of shape ``(n, width)``, ``width`` the longest row.
+
+    Explicit zeros are dropped, each row keeps the column order and short rows are padded with
+    zero terms, so ``sum_m a[i, m] x[idx[i, m]]`` adds the non-zero terms of ``A x`` in the
+    order of its CSR product; every row runs the same trip count (no branch mispredicted on
+    the row lengths).
+    """
+    n = a_ptr.size - 1
+    cap = a_ptr[n] + b_ptr[n]
+    ptr = np.zeros(n + 1, dtype=np.int64)
+    idx = np.zeros(cap, dtype=np.int64)
+    va = np.zeros(cap)
+    vb = np.zeros(cap)
+    k = 0
+    for i in range(n):
+        p, q = a_ptr[i], b_ptr[i]
+        while p < a_ptr[i + 1] or q < b_ptr[i + 1]:
+            ja = a_idx[p] if p < a_ptr[i + 1] else -1
+            jb = b_idx[q] if q < b_ptr[i + 1] else -1
+            if jb < 0 or (ja >= 0 and ja < jb):
+                j, x, y = ja, a_val[p], 0.0
+                p += 1
+            elif ja < 0 or jb < ja:
+                j, x, y = jb, 0.0, b_val[q]
+                q += 1
+            else:
+                j, x, y = ja, a_val[p], b_val[q]
+                p += 1
+                q += 1
+            if x != 0.0 or y != 0.0:
+                idx[k] = j
+                va[k] = x
+                vb[k] = y
+                k += 1
+        ptr[i + 1] = k
+    width = 0
+    for i in range(n):
+        width = max(width, ptr[i + 1] - ptr[i])
+    # rows padded to one width with zero terms (on the row's own column): a fixed trip count
+    ell_idx = np.zeros((n, width), dtype=np.int64)
+    ell_a = np.zeros((n, width))
+    ell_b = np.zeros((n, width))
+    for i in range(n):
+        for m in range(width):
+            k = ptr[i] + m
+            if k < ptr[i + 1]:
+                ell_idx[i, m] = idx[k]
+                ell_a[i, m] = va[k]
+                ell_b[i, m] = vb[k]
+            else:
+                ell_idx[i, m] = i
+    return ell_idx, ell_a, ell_b
+
+
+@numba.njit(**_JIT)
 def _dense_to_csr(matrix):
     """CSR triplet of the non-zeros of a small dense matrix (the contact rows)."""
     rows, cols = matrix.shape
@@ -62,19 +122,27 @@ def _dense_to_csr(matrix):
     return ptr, idx, val
 
 
-_W = 8
-"""Band width the triangular sweeps are compiled for (a compile-time trip count); wider bands
-take the generic loops."""
+_WIDTHS = (6, 8, 12, 16)
+"""Band widths the triangular sweeps are compiled for (compile-time trip counts): a band of
+``bw`` takes the first of these that holds it (padded with zeros, which add exactly nothing),
+wider ones the generic loops. RCM gives 6 up to ~40 sleepers, 8 up to ~160, 12 at 320."""
+
+_INLINE = {**_JIT, "inline": "always"}
+_SWEEP = {**_JIT, "fastmath": {"contract"}}
 
 
 @numba.njit(**_JIT)
 def band_rows(lb):
     """Row layouts of a lower band Cholesky factor ``lb[i - j, j] = L[i, j]`` for
-    :func:`band_solve`, ``w = max(_W, bw)`` columns: ``fwd[i, w - d] = L[i, i - d]`` and
-    ``back[i, d - 1] = L[i + d, i]`` for ``d = 1 .. bw``, and the reciprocal diagonal."""
+    :func:`band_solve`, ``w`` columns (the first of :data:`_WIDTHS` at least ``bw``, else
+    ``bw``): ``fwd[i, w - d] = L[i, i - d]`` and ``back[i, d - 1] = L[i + d, i]`` for
+    ``d = 1 .. bw``, and the reciprocal diagonal."""
     bw = lb.shape[0] - 1
     n = lb.shape[1]
-    w = max(_W, bw)
+    w = bw
+    for width in _WIDTHS[::-1]:
+        if bw <= width:
+            w = width
     fwd = np.zeros((n, w))
     back = np.zeros((n, w))
     inv = np.zeros(n)
@@ -87,39 +155,99 @@ def band_rows(lb):
     return fwd, back, inv
 
 
-@numba.njit(**_JIT)
-def band_solve(fwd, back, inv, b, xp):
-    """Solve ``L L^T x = b`` with ``L`` in the layouts of :func:`band_rows`.
+@numba.njit(**_INLINE)
+def _forward_row(w, i, acc, fwd, inv, xp):
+    """Row ``i`` of the forward sweep from ``acc = b[i]``: older terms first, the previous
+    row's last, so the recurrence (the critical path of a time step) waits on one multiply-add
+    per row. Inlined, a literal ``w`` is a compile-time trip count."""
+    for k in range(w - 1):
+        acc -= fwd[i, k] * xp[i + k]
+    xp[w + i] = (acc - fwd[i, w - 1] * xp[w + i - 1]) * inv[i]
 
-    ``x[i]`` is written to ``xp[w + i]``; ``xp`` has ``n + 2 w`` entries whose first and last
-    ``w`` stay zero (so every row runs the same ``w`` terms). Each row sums its older terms
-    first and the previous row's last: the recurrence, the critical path of a time step, then
-    waits on one multiply-add per row.
-    """
-    n = b.size
-    w = fwd.shape[1]
-    if w == _W:
-        for i in range(n):
-            acc = b[i]
-            for k in range(_W - 1):
-                acc -= fwd[i, k] * xp[i + k]
-            xp[_W + i] = (acc - fwd[i, _W - 1] * xp[_W + i - 1]) * inv[i]
-        for i in range(n - 1, -1, -1):
-            acc = xp[_W + i]
-            for k in range(_W - 1, 0, -1):
-                acc -= back[i, k] * xp[_W + i + 1 + k]
-            xp[_W + i] = (acc - back[i, 0] * xp[_W + i + 1]) * inv[i]
-        return
-    for i in range(n):
-        acc = b[i]
-        for k in range(w - 1):
-            acc -= fwd[i, k] * xp[i + k]
-        xp[w + i] = (acc - fwd[i, w - 1] * xp[w + i - 1]) * inv[i]
-    for i in range(n - 1, -1, -1):
+
+@numba.njit(**_INLINE)
+def _back_sweep(w, back, inv, xp):
+    for i in range(inv.size - 1, -1, -1):
         acc = xp[w + i]
         for k in range(w - 1, 0, -1):
             acc -= back[i, k] * xp[w + i + 1 + k]
         xp[w + i] = (acc - back[i, 0] * xp[w + i + 1]) * inv[i]
+
+
+@numba.njit(**_SWEEP)
+def band_back(back, inv, xp):
+    """The backward sweep of :func:`band_solve` (``L^T x = z``), in place on ``xp``."""
+    w = back.shape[1]
+    if w == 6:
+        _back_sweep(6, back, inv, xp)
+    elif w == 8:
+        _back_sweep(8, back, inv, xp)
+    elif w == 12:
+        _back_sweep(12, back, inv, xp)
+    elif w == 16:
+        _back_sweep(16, back, inv, xp)
+    else:
+        _back_sweep(w, back, inv, xp)
+
+
+@numba.njit(**_INLINE)
+def _forward_sweep(w, fwd, inv, b, xp):
+    for i in range(b.size):
+        _forward_row(w, i, b[i], fwd, inv, xp)
+
+
+@numba.njit(**_SWEEP)
+def band_solve(fwd, back, inv, b, xp):
+    """Solve ``L L^T x = b`` with ``L`` in the layouts of :func:`band_rows`.
+
+    ``x[i]`` is written to ``xp[w + i]``; ``xp`` has ``n + 2 w`` entries whose first and last
+    ``w`` stay zero (so every row runs the same ``w`` terms).
+    """
+    w = fwd.shape[1]
+    if w == 6:
+        _forward_sweep(6, fwd, inv, b, xp)
+    elif w == 8:
+        _forward_sweep(8, fwd, inv, b, xp)
+    elif w == 12:
+        _forward_sweep(12, fwd, inv, b, xp)
+    elif w == 16:
+        _forward_sweep(16, fwd, inv, b, xp)
+    else:
+        _forward_sweep(w, fwd, inv, b, xp)
+    band_back(back, inv, xp)
+
+
+@numba.njit(**_INLINE)
+def _rhs_forward_sweep(w, mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_act, fwd, inv, xp):
+    f0 = f_act[0]
+    f1 = f_act[1]
+    for i in range(tmp.size):
+        s_m = 0.0
+        s_c = 0.0
+        for k in range(mc_idx.shape[1]):
+            j = mc_idx[i, k]
+            s_m += mc_m[i, k] * tmp[j]
+            s_c += mc_c[i, k] * tmp2[j]
+        _forward_row(w, i, s_m + (s_c + f_a[i, 0] * f0 + f_a[i, 1] * f1), fwd, inv, xp)
+
+
+@numba.njit(**_SWEEP)
+def rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_act, fwd, inv, xp):
+    """Newmark's right-hand side ``M tmp + C tmp2 + F_a f_act`` (``M``, ``C`` in the layout
+    of :func:`merge_ell`) fused with the forward sweep of :func:`band_solve`: the same
+    operations in the same order as the products, then the sweep, but each row's products do
+    not depend on the recurrence, so they run in its shadow."""
+    w = fwd.shape[1]
+    if w == 6:
+        _rhs_forward_sweep(6, mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_act, fwd, inv, xp)
+    elif w == 8:
+        _rhs_forward_sweep(8, mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_act, fwd, inv, xp)
+    elif w == 12:
+        _rhs_forward_sweep(12, mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_act, fwd, inv, xp)
+    elif w == 16:
+        _rhs_forward_sweep(16, mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_act, fwd, inv, xp)
+    else:
+        _rhs_forward_sweep(w, mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_act, fwd, inv, xp)
 
 
 @numba.njit(**_JIT)
@@ -158,12 +286,13 @@ def _merit(delta, d, s_inv, p0, g, delta0, k_h, linear):
         for j in range(n):
             s += s_inv[i, j] * (delta[j] - d[j])
         phi += 0.5 * (delta[i] - d[i]) * s
+    g15 = g * np.sqrt(g)  # g^1.5 and delta^2.5 by square roots: pow costs several times more
     for i in range(n):
         if linear:
             phi += 0.5 * k_h[i] * (delta[i] - delta0[i]) ** 2
         else:
             if delta[i] > 0.0:
-                phi += 0.4 * delta[i] ** 2.5 / g**1.5
+                phi += 0.4 * delta[i] * delta[i] * np.sqrt(delta[i]) / g15
             phi -= p0[i] * delta[i]
     return phi
 
@@ -364,12 +493,9 @@ def run_newmark(
     dt,
     k0,
     k1,
-    m_ptr,
-    m_idx,
-    m_val,
-    c_ptr,
-    c_idx,
-    c_val,
+    mc_idx,
+    mc_m,
+    mc_c,
     keff_band,
     gmat,
     s_inv,
@@ -409,7 +535,9 @@ def run_newmark(
     """Newmark average acceleration (gamma = 1/2, beta = 1/4), contact solved each step.
 
     ``y_{n+1} = K_eff^-1 r - G (P - P0)``, ``G = K_eff^-1 B^T``: only the four contact forces
-    are unknown, found from ``delta = d - S (P(delta) - P0)`` with ``S = B G``.
+    are unknown, found from ``delta = d - S (P(delta) - P0)`` with ``S = B G``. The products
+    ``M (a0 y + a2 v + a3 a)`` and ``C (a1 y + a4 v + a5 a)`` run inside the forward sweep
+    (:func:`rhs_forward`), their vectors made in the previous step's update loop.
 
     Runs steps ``k0 .. k1 - 1`` (see the module notes on chunks); ``carry = (xc, cmd, f_act,
     delta)`` holds the controller state, the held command, the actuator forces and the
@@ -428,10 +556,8 @@ def run_newmark(
     n_out = out_ptr.size - 1 + 12
     yva = np.zeros(n_out)
     extra = np.zeros(12)
-    tmp = np.zeros(n)
-    tmp2 = np.zeros(n)
-    cv = np.zeros(n)
-    rhs = np.zeros(n)
+    tmp = a0 * y + a2 * v + a3 * a  # the next step's M and C products act on these
+    tmp2 = a1 * y + a4 * v + a5 * a
     n_meas = meas_ptr.size - 1
     meas = np.zeros(n_meas)
     d = np.zeros(4)
@@ -470,15 +596,10 @@ def run_newmark(
         if n_meas > 0 and step % control_every == 0:
             _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
             _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, lag, f_act, cmd)
-        # r = F_a f + M (a0 y + a2 v + a3 a) + C (a1 y + a4 v + a5 a)
-        for i in range(n):
-            tmp[i] = a0 * y[i] + a2 * v[i] + a3 * a[i]
-            tmp2[i] = a1 * y[i] + a4 * v[i] + a5 * a[i]
-        csr_matvec(m_ptr, m_idx, m_val, tmp, rhs)
-        csr_matvec(c_ptr, c_idx, c_val, tmp2, cv)
-        for i in range(n):
-            rhs[i] += cv[i] + f_a[i, 0] * f_act[0] + f_a[i, 1] * f_act[1]
-        band_solve(k_fwd, k_back, k_inv, rhs, k_pad)  # ylin: a view into k_pad
+        # K_eff ylin = r = F_a f + M (a0 y + a2 v + a3 a) + C (a1 y + a4 v + a5 a), the product
+        # fused with the forward sweep; tmp, tmp2 were made with y, v, a
+        rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_act, k_fwd, k_inv, k_pad)
+        band_back(k_back, k_inv, k_pad)  # ylin: a view into k_pad
         for w in range(4):
             s = delta0[w] + eta[w, col]
             for k in range(b_ptr[w], b_ptr[w + 1]):
@@ -497,9 +618,12 @@ def run_newmark(
                 + gmat[i, 3] * force[3]
             )
             a_new = a0 * (y_new - y[i]) - a2 * v[i] - a3 * a[i]
-            v[i] += dt * ((1.0 - gamma) * a[i] + gamma * a_new)
+            v_new = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a_new)
+            v[i] = v_new
             a[i] = a_new
             y[i] = y_new
+            tmp[i] = a0 * y_new + a2 * v_new + a3 * a_new
+            tmp2[i] = a1 * y_new + a4 * v_new + a5 * a_new
         worst = _diverged(y, max_disp)
         if worst >= 0:
             return 1, step + 1, worst

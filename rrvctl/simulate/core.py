@@ -424,13 +424,20 @@ def _kernel_run(kind, prepared, inputs, dt, n_steps, linear, controller, record_
         # Compressions converge to 1e-8 of the static one (a force error ~1e-6 of P0).
         tol = 1e-8 * float(np.max(prepared.delta0))
         kernel = _kernels.run_newmark
+        m_s, c_s = sp.csr_array(m).copy(), sp.csr_array(c).copy()
+        m_s.sort_indices()
+        c_s.sort_indices()
+        # M and C on one pattern: the kernel makes both products in one pass
+        mc = _kernels.merge_ell(
+            m_s.indptr.astype(np.int64),
+            m_s.indices.astype(np.int64),
+            m_s.data.astype(float),
+            c_s.indptr.astype(np.int64),
+            c_s.indices.astype(np.int64),
+            c_s.data.astype(float),
+        )
         matrices = (
-            m.indptr.astype(np.int64),
-            m.indices.astype(np.int64),
-            m.data,
-            c.indptr.astype(np.int64),
-            c.indices.astype(np.int64),
-            c.data,
+            *mc,
             band,
             gmat,
             s_inv,
