@@ -1,4 +1,8 @@
-"""Shared fixtures: presets and models are built once per session (they are immutable)."""
+"""Shared fixtures: presets and models are built once per session (they are immutable); one Dask
+LocalCluster serves every test of the Dask path."""
+
+import logging
+import warnings
 
 import pytest
 
@@ -25,3 +29,24 @@ def model(params):
 @pytest.fixture(scope="session")
 def rigid_model(params):
     return build_model(params, track="rigid")
+
+
+@pytest.fixture(scope="session")
+def dask_cluster():
+    """A LocalCluster of two single-threaded workers, started and closed by the tests."""
+    distributed = pytest.importorskip("distributed")
+    for name in ("distributed", "tornado", "bokeh"):
+        logging.getLogger(name).setLevel(logging.ERROR)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cluster = distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=False,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+    yield cluster
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cluster.close()

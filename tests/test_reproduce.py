@@ -7,9 +7,7 @@ stand-in studies through the API, so they cost nothing.
 
 import html
 import json
-import logging
 import time
-import warnings
 
 import pytest
 
@@ -208,10 +206,9 @@ def test_cache_is_keyed_by_seed_and_quick_not_workers(tmp_path, stand_ins):
     assert calls == ["a"]
 
 
-def test_cache_key_ignores_where_the_studies_ran(tmp_path, stand_ins):
+def test_cache_key_ignores_where_the_studies_ran(tmp_path, stand_ins, dask_cluster):
     """A run on a Dask cluster reuses what a local run cached, and the other way round; a
     study computed there sees the scheduler in its context (and ``workers`` 1)."""
-    distributed = pytest.importorskip("distributed")
     registry, calls = stand_ins
     seen = []
 
@@ -223,24 +220,8 @@ def test_cache_key_ignores_where_the_studies_ran(tmp_path, stand_ins):
     out = tmp_path / "r"
     reproduce(out, studies=["a"], workers=2, progress=False)
     calls.clear()
-    for name in ("distributed", "tornado", "bokeh"):
-        logging.getLogger(name).setLevel(logging.ERROR)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        cluster = distributed.LocalCluster(
-            n_workers=1,
-            threads_per_worker=1,
-            processes=False,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
-    try:
-        address = cluster.scheduler_address
-        report = reproduce(out, studies=["b", "where"], scheduler=address, progress=False)
-    finally:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            cluster.close()
+    address = dask_cluster.scheduler_address
+    report = reproduce(out, studies=["b", "where"], scheduler=address, progress=False)
     assert calls == ["b"] and report.studies["a"].cached and not report.studies["b"].cached
     assert seen == [(1, address)]
     assert report.scheduler == address

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import logging
 import warnings
 
 import numpy as np
@@ -39,26 +38,15 @@ def small_settings():
 
 
 @pytest.fixture(scope="module")
-def dask_client():
-    """A LocalCluster of two single-threaded workers, started and closed by the test."""
-    distributed = pytest.importorskip("distributed")
-    for name in ("distributed", "tornado", "bokeh"):
-        logging.getLogger(name).setLevel(logging.ERROR)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        cluster = distributed.LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=False,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
-        client = distributed.Client(cluster, set_as_default=False)
+def dask_client(dask_cluster):
+    """A client of the shared LocalCluster (tests/conftest.py)."""
+    import distributed
+
+    client = distributed.Client(dask_cluster, set_as_default=False)
     yield client
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         client.close()
-        cluster.close()
 
 
 def test_map_keeps_input_order():
