@@ -113,6 +113,7 @@ def cmd_modes(args: argparse.Namespace) -> None:
         "track": args.track,
         "n_sleepers": params.track.n_sleepers if args.track == "elastic" else 0,
         "n_dof": model.n_dof,
+        "stability": analysis.stability().as_dict(),
         "modes": modes,
     }
 
@@ -126,6 +127,7 @@ def cmd_modes(args: argparse.Namespace) -> None:
         lines += [
             f"{m['label']:<20}{m['freq_hz']:>12.3f}{m['damping_ratio']:>14.3f}" for m in shown
         ]
+        lines.append(f"stability: {analysis.stability().summary()}")
         return "\n".join(lines) + "\n"
 
     _emit(args, payload, text)
@@ -378,7 +380,7 @@ def cmd_tune(args: argparse.Namespace) -> None:
                 f"  {name}: Kp = {ch['kp']:.4g}, Ki = {ch['ki']:.4g}, Kd = {ch['kd']:.4g}, "
                 f"cost {ch['cost']:.4g} after {ch['n_evaluations']} evaluations"
             )
-        lines.append(f"closed-loop max pole real part: {p['closed_loop_max_pole_real']:.3g} 1/s")
+        lines.append(f"closed loop: {result.stability.summary()}")
         for law in ("linear_check", "nonlinear_check"):
             red = p[law]["reduction_pct"]
             lines.append(

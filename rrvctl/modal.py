@@ -16,7 +16,7 @@ instance, the same way.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.linalg as sla
@@ -27,6 +27,7 @@ from threadpoolctl import threadpool_limits
 
 from .exceptions import ParameterError
 from .model.coupled import CoupledModel
+from .stability import Stability, classify_stability
 
 if TYPE_CHECKING:
     from control import StateSpace
@@ -121,8 +122,19 @@ class ModalAnalysis:
 
     @property
     def max_real_part(self) -> float:
-        """Largest real part of the eigenvalues [1/s]."""
+        """Largest real part of the eigenvalues [1/s], round-off included (see
+        :attr:`stability` for the classification)."""
         return max(mode.eigenvalue.real for mode in self.modes)
+
+    def stability(self, **options: Any) -> Stability:
+        """Stable, marginal or unstable, with the undamped modes by label.
+
+        Parameters
+        ----------
+        **options
+            ``rtol``, ``atol`` of :func:`rrvctl.stability.classify_stability`.
+        """
+        return classify_stability(self, **options)
 
 
 def _groups(model: CoupledModel) -> list[tuple[str, NDArray[np.int64]]]:

@@ -56,6 +56,7 @@ from .exceptions import ParameterError
 from .excitation import RandomProfile
 from .executors import Executor, resolve_executor
 from .model.coupled import CoupledModel
+from .stability import classify_stability
 
 __all__ = [
     "COMFORT_OUTPUT",
@@ -497,9 +498,6 @@ def _describe(controller: Any) -> Any:
     return "passive" if controller is None else controller.describe()
 
 
-_STABILITY_RTOL = 1e-8  # Re(lambda) up to 1e-8 of the spectral radius counts as zero (rounding)
-
-
 def check_closed_loop_stable(model: CoupledModel, controller: Any, *, label: str = "") -> float:
     """Raise unless the continuous closed loop of ``model`` and ``controller`` is stable.
 
@@ -524,8 +522,9 @@ def check_closed_loop_stable(model: CoupledModel, controller: Any, *, label: str
     Raises
     ------
     ParameterError
-        If a pole has a real part above ``1e-8`` of the largest pole magnitude; the message
-        gives the pole.
+        If :func:`rrvctl.stability.classify_stability` finds the loop unstable (a marginal
+        loop, the rail's undamped modes on the imaginary axis, passes); the message gives the
+        pole.
     """
     if controller is None:
         return -math.inf
@@ -537,15 +536,16 @@ def check_closed_loop_stable(model: CoupledModel, controller: Any, *, label: str
     loop = closed_loop(linearize(model), controller)
     with threadpool_limits(1):  # a ~500-state dense problem: BLAS threads only contend
         poles = np.linalg.eigvals(loop.A)
-    worst = poles[int(np.argmax(poles.real))]
-    if worst.real > _STABILITY_RTOL * float(np.max(np.abs(poles))):
+    stability = classify_stability(poles)
+    if stability.is_unstable:
+        worst = max(stability.unstable, key=lambda p: p.pole.real).pole
         name = f" {label!r}" if label else ""
         raise ParameterError(
             f"`controller`{name} gives an unstable closed loop (pole at "
             f"{worst.real:.4g} {'+' if worst.imag >= 0 else '-'} {abs(worst.imag):.4g}j 1/s): "
             "no stationary response to a random track"
         )
-    return float(worst.real)
+    return stability.figure
 
 
 def spectral_response(

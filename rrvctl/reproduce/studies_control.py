@@ -42,6 +42,7 @@ from ..modal import VEHICLE_MODES, label_poles
 from ..model import build_model
 from ..model.coupled import CoupledModel
 from ..simulate import SimulationResult, simulate, simulate_both
+from ..stability import Stability, classify_stability
 from ..stochastic import (
     MonteCarloResult,
     SpeedSweep,
@@ -207,6 +208,13 @@ def _channel_cost(result: SimulationResult, channel: str, integral: str) -> floa
     if integral == "absolute":
         return max_overshoot(y) + iae(result.time, y)
     return max_overshoot(y) - float(np.trapezoid(y, result.time))
+
+
+def _stable_cell(stability: Stability) -> str:
+    """The "stable" cell of a controller table: yes, marginal (undamped modes) or NO."""
+    if stability.kind == "marginal":
+        return f"marginal ({len(stability.marginal)} undamped)"
+    return "yes" if stability.is_stable else "NO"
 
 
 def _eigen(a: NDArray[np.float64]) -> NDArray[np.complex128]:
@@ -1447,8 +1455,8 @@ def controller_comparison(context: Context) -> StudyResult:
         for label, ctrl in controllers.items()
     }
     plant = linearize(model)  # every output: each controller picks its measurements
-    stable = {
-        label: float(np.max(_eigen(closed_loop(plant, ctrl).A).real))
+    stability = {
+        label: classify_stability(_eigen(closed_loop(plant, ctrl).A))
         for label, ctrl in controllers.items()
         if ctrl is not None
     }
@@ -1481,7 +1489,7 @@ def controller_comparison(context: Context) -> StudyResult:
             (
                 label,
                 *(f"{values[m][1]:.4g}" for m in metrics),
-                "-" if label == "passive" else ("yes" if stable[label] < 1e-6 else "NO"),
+                "-" if label == "passive" else _stable_cell(stability[label]),
                 f"{_loss(pair['nonlinear']):.3g}",
             )
         )
@@ -1536,10 +1544,10 @@ def controller_comparison(context: Context) -> StudyResult:
         f"tuned on displacement alone, reaches {red['PID (tuned)']:.0f} % with "
         f"{force['PID (tuned)'] / 1e3:.2g} kN. "
         + (
-            "All loops are stable on the coupled model"
-            if all(v < 1e-6 for v in stable.values())
+            "No loop is unstable on the coupled model"
+            if not any(v.is_unstable for v in stability.values())
             else "Unstable on the coupled model: "
-            + ", ".join(label for label, v in stable.items() if v >= 1e-6)
+            + ", ".join(label for label, v in stability.items() if v.is_unstable)
         )
         + f"; linear and nonlinear contact agree within {100 * law_gap:.2g} % on these "
         "measures"
@@ -1561,7 +1569,8 @@ def controller_comparison(context: Context) -> StudyResult:
             "controllers": {
                 label: (None if c is None else c.describe()) for label, c in controllers.items()
             },
-            "closed_loop_max_pole_real": stable,
+            "closed_loop_max_pole_real": {label: v.figure for label, v in stability.items()},
+            "stability": {label: v.as_dict() for label, v in stability.items()},
             "runs": {
                 label: {law: pair[law].summary(list(_SUMMARY)) for law in LAWS}
                 for label, pair in runs.items()

@@ -25,6 +25,7 @@ from ..metrics import percent_reduction, settling_time
 from ..model import build_model
 from ..model.coupled import CoupledModel
 from ..parameters import Parameters
+from ..stability import Stability, classify_stability
 from .ga import GAResult, GASettings, run_ga
 from .problem import CHANNELS, TuningProblem, reduced_plant
 
@@ -225,9 +226,14 @@ class TuneResult:
     controller : PIDSuspension
         The tuned controller (a channel not tuned keeps its ``fixed`` gains or stays passive).
     closed_loop_max_pole_real : float
-        Largest real part of the continuous closed-loop poles on the full linear model [1/s].
+        Largest real part of the continuous closed-loop poles on the full linear model [1/s],
+        round-off included (``stability.figure``).
     closed_loop_poles : tuple of complex
         Those in the upper half plane among the 40 poles of lowest ``|lambda|`` [rad/s].
+    stability : Stability
+        The continuous closed loop on the full linear model classified by
+        :func:`rrvctl.stability.classify_stability`: ``"marginal"`` when only the rail's
+        undamped modes sit on the imaginary axis, with those modes named.
     evaluation : dict of str to PassiveActive
         ``{"linear": ..., "nonlinear": ...}``: passive against active on the full models;
         empty when :func:`tune` ran with ``check=False``.
@@ -244,6 +250,7 @@ class TuneResult:
     settings: TuneSettings
     seed: int
     preset: str
+    stability: Stability | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON of ``rrvctl tune`` (keys are part of the interface).
@@ -260,6 +267,7 @@ class TuneResult:
             "version": __version__,
             "channels": {name: result.as_dict() for name, result in self.channels.items()},
             "closed_loop_max_pole_real": self.closed_loop_max_pole_real,
+            "stability": None if self.stability is None else self.stability.as_dict(),
             "closed_loop_poles": [
                 {
                     "real": p.real,
@@ -427,6 +435,7 @@ def tune(
         force_limit=settings.force_limit,
     )
     poles = _closed_loop_poles(model, controller)
+    stability = _closed_loop_stability(model, controller)
     evaluation = (
         evaluate_controller(
             model,
@@ -441,7 +450,7 @@ def tune(
     return TuneResult(
         channels=results,
         controller=controller,
-        closed_loop_max_pole_real=float(np.max(poles.real)),
+        closed_loop_max_pole_real=stability.figure,
         closed_loop_poles=tuple(
             complex(p) for p in poles[np.argsort(np.abs(poles))][:40] if p.imag >= 0
         ),
@@ -449,7 +458,18 @@ def tune(
         settings=settings,
         seed=seed,
         preset=params.name,
+        stability=stability,
     )
+
+
+def _closed_loop_stability(model: CoupledModel, controller: PIDSuspension) -> Stability:
+    """The continuous closed loop on the full linear model, classified, its poles labelled."""
+    from ..controllers import closed_loop
+    from ..linear import linearize
+    from ..modal import label_poles
+
+    plant = linearize(model, outputs=["carbody.z", "carbody.pitch"])
+    return classify_stability(label_poles(model, closed_loop(plant, controller)))
 
 
 def _closed_loop_poles(model: CoupledModel, controller: PIDSuspension) -> np.ndarray:

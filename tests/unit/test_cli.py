@@ -27,7 +27,10 @@ def test_modes_json_keys_and_order(capsys):
     code, out, _ = run(capsys, "modes", "--json")
     assert code == 0
     data = json.loads(out)
-    assert set(data) == {"preset", "track", "n_sleepers", "n_dof", "modes"}
+    assert set(data) == {"preset", "track", "n_sleepers", "n_dof", "stability", "modes"}
+    # the rail's undamped pinned-pinned modes: marginal, never unstable
+    assert data["stability"]["kind"] in ("stable", "marginal")
+    assert {m["label"] for m in data["stability"]["marginal_modes"]} <= {"track.rail"}
     assert data["n_sleepers"] == 40 and data["track"] == "elastic"
     freqs = [m["freq_hz"] for m in data["modes"]]
     assert freqs == sorted(freqs)
@@ -197,6 +200,7 @@ def test_tune_json_and_simulate_with_the_gains(capsys, tmp_path):
         assert {"kp", "ki", "kd", "cost", "n_evaluations", "history"} <= set(channel)
     assert {
         "closed_loop_max_pole_real",
+        "stability",
         "reduction_pct",
         "settling_time_s",
         "nonlinear_check",

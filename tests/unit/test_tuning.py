@@ -104,7 +104,9 @@ def test_tune_result_json_keys(params):
     assert set(data["reduction_pct"]) == {"carbody.acc_z", "carbody.acc_pitch"}
     assert set(data["settling_time_s"]) == {"passive", "active"}
     assert set(data["settling_time_s"]["active"]) == {"carbody.acc_z", "carbody.acc_pitch"}
-    assert data["closed_loop_max_pole_real"] < 1e-6
+    assert data["stability"]["kind"] in ("stable", "marginal")
+    assert {m["label"] for m in data["stability"]["marginal_modes"]} <= {"track.rail"}
+    assert data["stability"]["figure"] == data["closed_loop_max_pole_real"]
     poles = data["closed_loop_poles"]
     assert poles and all(p["imag"] >= 0 for p in poles)
     assert poles == sorted(poles, key=lambda p: p["freq_hz"])
@@ -124,7 +126,7 @@ def test_tune_result_json_without_the_check(params):
     for key in ("reduction_pct", "settling_time_s", "linear_check", "nonlinear_check"):
         assert data[key] is None
     assert set(data["channels"]) == {"u1", "u2"} and data["closed_loop_poles"]
-    assert data["closed_loop_max_pole_real"] < 1e-6
+    assert data["stability"]["kind"] in ("stable", "marginal")
 
 
 def test_bad_settings():
