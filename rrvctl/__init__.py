@@ -12,7 +12,7 @@ from typing import Any
 from ._version import __version__
 from .exceptions import ParameterError, RrvctlError, SimulationError
 from .parameters import Contact, Parameters, Rail, RigidBody, SpringDamper, Track, Vehicle
-from .presets import DEFAULT_PRESET, list_presets, load_preset
+from .presets import DEFAULT_PRESET, list_presets, load_preset, load_track
 
 # Public names served lazily: name -> module
 _LAZY = {
@@ -61,6 +61,7 @@ __all__ = [
     "__version__",
     "list_presets",
     "load_preset",
+    "load_track",
     *_LAZY,
 ]
 

@@ -19,7 +19,7 @@ import numpy as np
 from . import __version__
 from .exceptions import ParameterError, RrvctlError
 from .parameters import Parameters, replace_path
-from .presets import DEFAULT_PRESET, list_presets, load_preset
+from .presets import DEFAULT_PRESET, list_presets, load_preset, load_track
 
 EXIT_USAGE = 2
 
@@ -170,17 +170,24 @@ def cmd_static(args: argparse.Namespace) -> None:
 
 
 def cmd_receptance(args: argparse.Namespace) -> None:
+    import dataclasses
+    from pathlib import Path
+
     from .frequency import receptance
 
-    params = _params(args)
+    # the track alone: a track file, or the track a vehicle preset names
+    source = args.track_preset or args.preset
+    track = load_track(source)
+    if args.sleepers is not None:
+        track = dataclasses.replace(track, n_sleepers=args.sleepers)
     freq = np.geomspace(args.fmin, args.fmax, args.n)
-    result = receptance(params, freq, at=args.at)
+    result = receptance(track, freq, at=args.at)
     if args.plot:
         from .plots import plot_receptance, save_figure
 
         artists = plot_receptance(result)
         save_figure(artists[0].figure, args.plot)
-    payload = {"preset": params.name, **result.as_dict()}
+    payload = {"preset": Path(source).stem, **result.as_dict()}
 
     def text(p: dict) -> str:
         mag = np.asarray(p["magnitude_m_per_n"])
@@ -616,11 +623,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"rrvctl {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    def common(p: argparse.ArgumentParser, *, track: bool = True, sleepers: bool = True) -> None:
+    def common(
+        p: argparse.ArgumentParser, *, track: bool = True, sleepers: bool = True, what="vehicle"
+    ) -> None:
         p.add_argument(
             "--preset",
             default=DEFAULT_PRESET,
-            help=f"vehicle preset name or .toml file (default {DEFAULT_PRESET})",
+            help=f"{what} preset name or .toml file (default {DEFAULT_PRESET})",
         )
         p.add_argument("--track-preset", help="track preset or .toml file replacing the preset's")
         if sleepers:
@@ -644,7 +653,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_static)
 
     p = sub.add_parser("receptance", help="direct receptance of the track alone at the rail top")
-    common(p, track=False)
+    common(p, track=False, what="track (or vehicle, for the track it names)")
     p.add_argument("--at", choices=("sleeper", "midspan"), default="sleeper")
     p.add_argument("--fmin", type=_positive_float, default=5.0, help="[Hz]")
     p.add_argument("--fmax", type=_positive_float, default=3000.0, help="[Hz]")

@@ -26,7 +26,7 @@ from .exceptions import ParameterError
 from .linear import ACTUATOR_INPUTS, IRREGULARITY_INPUTS, linear_outputs
 from .model.coupled import CoupledModel
 from .model.track import track_matrices
-from .parameters import Parameters
+from .parameters import Parameters, Track
 from .signals import canonical_name, control_names
 
 __all__ = [
@@ -176,7 +176,7 @@ class Receptance:
 
 
 def receptance(
-    params: Parameters,
+    params: Parameters | Track,
     freq_hz: ArrayLike | None = None,
     *,
     at: str = "sleeper",
@@ -185,8 +185,9 @@ def receptance(
 
     Parameters
     ----------
-    params : Parameters
-        Only ``params.track`` is used.
+    params : Parameters or Track
+        The track alone (:func:`rrvctl.presets.load_track` reads a track file), or a full
+        parameter set of which only ``params.track`` is used.
     freq_hz : array_like, optional
         Frequencies [Hz]; default 400 points log-spaced over 5 Hz - 3 kHz.
     at : {"sleeper", "midspan"}
@@ -201,10 +202,10 @@ def receptance(
     freq_hz = np.geomspace(5.0, 3000.0, 400) if freq_hz is None else np.asarray(freq_hz, float)
     if freq_hz.ndim != 1 or np.any(~np.isfinite(freq_hz)) or np.any(freq_hz <= 0):
         raise ParameterError("`freq_hz` must be a 1-D array of finite frequencies > 0 [Hz]")
-    track = params.track
+    track = params if isinstance(params, Track) else params.track
     matrices = track_matrices(track)
-    centre = (track.n_sleepers + 1) // 2
-    x = centre * track.sleeper_spacing + (0.5 * track.sleeper_spacing if at == "midspan" else 0.0)
+    centre = track.sleeper_positions[(track.n_sleepers - 1) // 2]
+    x = centre + (0.5 * track.sleeper_spacing if at == "midspan" else 0.0)
     b = matrices.rail_interpolation(x)
     k = sp.csc_array(matrices.stiffness, dtype=complex)
     c = sp.csc_array(matrices.damping, dtype=complex)

@@ -39,6 +39,7 @@ __all__ = [
     "replace_path",
     "scale_track_stiffness",
     "to_dict",
+    "track_from_dict",
 ]
 
 STANDARD_GRAVITY = 9.81
@@ -208,12 +209,13 @@ class Vehicle:
 # --------------------------------------------------------------------------------------------
 # track
 
-BOUNDARY_CONDITIONS = ("pinned", "clamped")
+BOUNDARY_CONDITIONS = ("pinned", "clamped", "free")
 
 
 @dataclass(frozen=True)
 class Track:
-    """Discretely supported ballasted track of one rail (Zhai's five-parameter model).
+    """Discretely supported track of one rail: Zhai's five-parameter ballasted track, or a
+    two-layer track (rail on pads, sleepers on an elastic support, no ballast mass).
 
     Parameters
     ----------
@@ -224,21 +226,26 @@ class Track:
     sleeper_mass : float
         Half sleeper (one rail's share) [kg].
     ballast : SpringDamper
-        Ballast under one half sleeper [N/m, N s/m].
+        Ballast under one half sleeper [N/m, N s/m]; on a two-layer track, the whole support
+        of the sleeper to the ground.
     ballast_mass : float
-        Vibrating ballast mass under one half sleeper [kg].
-    ballast_shear : SpringDamper
-        Shear coupling between adjacent ballast masses [N/m, N s/m].
-    subgrade : SpringDamper
-        Subgrade under one ballast mass [N/m, N s/m].
+        Vibrating ballast mass under one half sleeper [kg]; 0 makes the two-layer track (no
+        ballast degrees of freedom; then ``subgrade`` and ``ballast_shear`` must be omitted).
     sleeper_spacing : float
         Distance between sleepers ``d`` [m].
+    ballast_shear : SpringDamper or None
+        Shear coupling between adjacent ballast masses [N/m, N s/m]; None: none.
+    subgrade : SpringDamper or None
+        Subgrade under one ballast mass [N/m, N s/m]; required with a ballast mass.
     n_sleepers : int
         Number of sleepers ``N`` (the paper uses 40).
-    boundary : {"pinned", "clamped"}
-        Condition at both rail ends, one sleeper spacing beyond the outer sleepers.
+    boundary : {"pinned", "clamped", "free"}
+        Condition at both rail ends: pinned (``w = 0``), clamped (also ``w' = 0``) or free.
+    end_distance : float or None
+        Distance from each outer sleeper to its rail end [m], >= 0; None: one sleeper spacing
+        (the paper's mesh).
     elements_per_span : int
-        Hermite beam elements between adjacent supports (1 is the paper's sleeper-node mesh;
+        Beam elements between adjacent supports (1 is the paper's sleeper-node mesh;
         2 resolves the rail deflection under a wheel standing between sleepers).
     """
 
@@ -247,11 +254,12 @@ class Track:
     sleeper_mass: float
     ballast: SpringDamper
     ballast_mass: float
-    ballast_shear: SpringDamper
-    subgrade: SpringDamper
     sleeper_spacing: float
+    ballast_shear: SpringDamper | None = None
+    subgrade: SpringDamper | None = None
     n_sleepers: int = 40
     boundary: str = "pinned"
+    end_distance: float | None = None
     elements_per_span: int = 2
 
     def __post_init__(self) -> None:
@@ -260,7 +268,7 @@ class Track:
             "track.",
             {
                 "sleeper_mass": ("positive", "kg"),
-                "ballast_mass": ("positive", "kg"),
+                "ballast_mass": ("non_negative", "kg"),
                 "sleeper_spacing": ("positive", "m"),
             },
         )
@@ -279,16 +287,38 @@ class Track:
                 f"`track.boundary` must be one of {', '.join(BOUNDARY_CONDITIONS)}; "
                 f"got {self.boundary!r}"
             )
+        if self.end_distance is None:
+            object.__setattr__(self, "end_distance", self.sleeper_spacing)
+        _check_fields(self, "track.", {"end_distance": ("non_negative", "m")})
+        if self.ballast_mass > 0.0 and self.subgrade is None:
+            raise ParameterError(
+                "`track.subgrade` is required with a ballast mass (it carries the ballast "
+                f"to the ground); got none with `track.ballast_mass` = {self.ballast_mass:g} kg"
+            )
+        if self.ballast_mass == 0.0:
+            for name in ("subgrade", "ballast_shear"):
+                if getattr(self, name) is not None:
+                    raise ParameterError(
+                        f"`track.{name}` must be omitted on a two-layer track "
+                        "(`track.ballast_mass` = 0: the ballast spring is the whole support "
+                        "of the sleeper, with no ballast mass to couple); got a value"
+                    )
+
+    @property
+    def two_layer(self) -> bool:
+        """True without a ballast mass: rail, pads, sleepers on their support."""
+        return self.ballast_mass == 0.0
 
     @property
     def length(self) -> float:
-        """Rail length between the fixed ends, ``(N + 1) d`` [m]."""
-        return (self.n_sleepers + 1) * self.sleeper_spacing
+        """Rail length, ``(N - 1) d + 2 e`` with ``e`` the end distance [m]."""
+        return (self.n_sleepers - 1) * self.sleeper_spacing + 2.0 * self.end_distance
 
     @property
     def sleeper_positions(self) -> list[float]:
-        """Positions of the sleepers along the rail, ``k d`` for ``k = 1..N`` [m]."""
-        return [k * self.sleeper_spacing for k in range(1, self.n_sleepers + 1)]
+        """Positions of the sleepers along the rail, ``e + (k - 1) d`` for ``k = 1..N`` [m]."""
+        e, d = self.end_distance, self.sleeper_spacing
+        return [e + (k - 1) * d for k in range(1, self.n_sleepers + 1)]
 
 
 # --------------------------------------------------------------------------------------------
@@ -427,11 +457,11 @@ SUPPORT_MARGIN = 1
 def minimum_sleepers(vehicle: Vehicle, sleeper_spacing: float, offset: float = 0.0) -> int:
     """Smallest sleeper count with :data:`SUPPORT_MARGIN` sleepers beyond each outer wheel.
 
-    The vehicle stands at the track centre (shifted by ``offset`` [m]); the rail spans
-    ``(N + 1) d`` between its fixed ends.
+    The vehicle stands at the track centre (shifted by ``offset`` [m]); the outer sleepers are
+    ``(N - 1) d / 2`` from it, whatever the distance from them to the rail ends.
     """
     reach = vehicle.length_over_wheels / 2.0 + abs(offset)
-    # Need (N + 1) d / 2 >= reach + (margin + 1) d  ->  N >= 2 reach / d + 2 margin + 1
+    # Need (N - 1) d / 2 >= reach + margin d  ->  N >= 2 reach / d + 2 margin + 1
     return max(2, math.ceil(2.0 * reach / sleeper_spacing - 1e-9) + 2 * SUPPORT_MARGIN + 1)
 
 
@@ -457,6 +487,8 @@ _NESTED = {
 
 
 def _build(cls: type, data: Any, path: str) -> Any:
+    if isinstance(data, cls):  # built already (a track read from its own file)
+        return data
     if not isinstance(data, dict):
         raise ParameterError(f"`{path or 'parameters'}` must be a table; got {data!r}")
     known = {f.name for f in fields(cls)}
@@ -496,6 +528,14 @@ def from_dict(data: dict[str, Any]) -> Parameters:
     Unknown keys raise :class:`~rrvctl.exceptions.ParameterError` naming the key path.
     """
     return _build(Parameters, data, "")
+
+
+def track_from_dict(data: dict[str, Any]) -> Track:
+    """Build a :class:`Track` from the ``[track]`` table of a TOML file (nested dictionaries).
+
+    Errors name the key path from ``track``.
+    """
+    return _build(Track, data, "track")
 
 
 def to_dict(params: Any) -> dict[str, Any]:
@@ -564,5 +604,8 @@ def scale_track_stiffness(params: Parameters, factor: float) -> Parameters:
         node: Any = params
         for key in path.split("."):
             node = getattr(node, key)
-        params = replace_path(params, path, node * factor)
+            if node is None:  # a layer the track does not have
+                break
+        else:
+            params = replace_path(params, path, node * factor)
     return params

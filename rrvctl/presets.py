@@ -16,14 +16,24 @@ from typing import Any
 
 from .exceptions import ParameterError
 from .excitation import WheelFlat
-from .parameters import Contact, Parameters, from_dict, hertz_constant, replace_path
+from .parameters import (
+    Contact,
+    Parameters,
+    Track,
+    from_dict,
+    hertz_constant,
+    replace_path,
+    track_from_dict,
+)
 
 __all__ = [
     "DEFAULT_PRESET",
     "PresetInfo",
     "WheelFlatCase",
+    "is_track_file",
     "list_presets",
     "load_preset",
+    "load_track",
     "newton_clark",
 ]
 
@@ -95,6 +105,50 @@ def list_presets() -> list[PresetInfo]:
     return sorted(infos, key=lambda info: (info.kind != "vehicle", info.name))
 
 
+def _track_of(path: Path, data: dict[str, Any]) -> Track:
+    """The track of a file's ``[track]`` table; errors name the file and the key."""
+    if "track" not in data:
+        raise ParameterError(f"{path.name}: no [track] table")
+    try:
+        return track_from_dict(data["track"])
+    except ParameterError as err:
+        raise ParameterError(f"{path.name}: {err}") from None
+
+
+def load_track(name: str) -> Track:
+    """Load the track of a track preset, or the ``[track]`` table of any parameter file.
+
+    Parameters
+    ----------
+    name : str
+        A track preset name (see :func:`list_presets`) or a path to a ``.toml`` file with a
+        ``[track]`` table (a track file, or a vehicle file carrying its own track).
+
+    Returns
+    -------
+    Track
+
+    Raises
+    ------
+    ParameterError
+        Unknown preset, no ``[track]`` table, unknown keys or values that break a rule; the
+        message names the file and the key path.
+    """
+    path = _resolve(name)
+    data = _read(path)
+    if "track" not in data and data.get("preset", {}).get("track"):
+        return load_track(data["preset"]["track"])  # a vehicle file naming its track
+    return _track_of(path, data)
+
+
+def is_track_file(name: str) -> bool:
+    """True if ``name`` is a track preset or a TOML file with a ``[track]`` table and no
+    ``[vehicle]`` table."""
+    data = _read(_resolve(name))
+    kind = data.get("preset", {}).get("kind")
+    return kind == "track" or (kind is None and "track" in data and "vehicle" not in data)
+
+
 def load_preset(name: str = DEFAULT_PRESET, *, track: str | None = None) -> Parameters:
     """Load a complete parameter set.
 
@@ -112,7 +166,12 @@ def load_preset(name: str = DEFAULT_PRESET, *, track: str | None = None) -> Para
     Raises
     ------
     ParameterError
-        Unknown preset, unknown keys (named by their path) or values that break a rule.
+        Unknown preset, unknown keys or values that break a rule. The message names the file
+        that holds the key (the track file for the track's keys) and the key path.
+
+    See Also
+    --------
+    load_track : the track alone, from a track file (what the receptance needs).
     """
     path = _resolve(name)
     data = _read(path)
@@ -120,23 +179,26 @@ def load_preset(name: str = DEFAULT_PRESET, *, track: str | None = None) -> Para
     if meta.get("kind", "vehicle") == "track":
         raise ParameterError(
             f"`preset` {name!r} is a track preset; name a vehicle preset and pass this one as "
-            "the track"
+            "the track (or load it alone with load_track)"
         )
     track_name = track or meta.get("track")
     if track is not None or "track" not in data:
         if track_name is None:
             raise ParameterError(f"{path.name}: no [track] table and no `preset.track` named")
-        track_data = _read(_resolve(track_name))
-        if "track" not in track_data:
-            raise ParameterError(f"`track` preset {track_name!r} has no [track] table")
-        data["track"] = track_data["track"]
+        track_path = _resolve(track_name)
+        data["track"] = _track_of(track_path, _read(track_path))
+    else:
+        track_path = path
+        data["track"] = _track_of(path, data)
     data["name"] = meta.get("name", path.stem)
     data["citation"] = " ".join(meta.get("citation", "").split())
     data["notes"] = meta.get("notes", "").strip()
     try:
         return from_dict(data)
     except ParameterError as err:
-        raise ParameterError(f"{path.name}: {err}") from None
+        # the one rule across both files, the sleeper count, is the track file's key
+        where = track_path if str(err).startswith("`track.") else path
+        raise ParameterError(f"{where.name}: {err}") from None
 
 
 # --------------------------------------------------------------------------------------------

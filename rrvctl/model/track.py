@@ -2,13 +2,16 @@
 
 Layers, top down: an Euler-Bernoulli rail of Hermite cubic elements with consistent mass; a rail
 pad (spring-damper) at each sleeper; the half sleeper (mass); the ballast spring-damper; the
-ballast mass, coupled to its neighbours by a shear spring-damper; the subgrade spring-damper to
-ground. The rail spans ``(N + 1) d`` between fixed ends (pinned: ``w = 0``; clamped: also
-``w' = 0``), sleeper ``k`` at ``x = k d``.
+ballast mass, coupled to its neighbours by a shear spring-damper (optional); the subgrade
+spring-damper to ground. A two-layer track (no ballast mass) stops at the ballast spring, which
+then carries the sleeper to the ground. Sleeper ``k`` (1..N) lies at ``x = e + (k - 1) d``
+with ``e`` the end distance; the rail spans ``(N - 1) d + 2 e``, its ends pinned (``w = 0``),
+clamped (also ``w' = 0``) or free. The bays have ``elements_per_span`` elements of length
+``h = d / elements_per_span``; each end segment the fewest equal elements no longer than ``h``.
 
 Track degrees of freedom, after the vehicle's: the free rail nodal values
 ``rail.w[j]`` [m] (upward) and ``rail.rot[j]`` [rad] (``dw/dx``), then ``sleeper.z[k]`` and
-``ballast.z[k]`` [m], k = 1..N.
+(on the ballasted track) ``ballast.z[k]`` [m], k = 1..N.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from numpy.typing import NDArray
 from ..exceptions import ParameterError
 from ..parameters import Track
 
-__all__ = ["TrackMatrices", "beam_element", "hermite_shape", "track_matrices"]
+__all__ = ["TrackMatrices", "beam_element", "hermite_shape", "rail_mesh", "track_matrices"]
 
 
 def beam_element(
@@ -75,13 +78,16 @@ class TrackMatrices:
     mass, damping, stiffness : scipy.sparse.csr_array, shape (n, n)
     dof_names : tuple of str
     node_x : ndarray
-        Positions of all rail nodes, constrained ones included [m].
+        Positions of all rail nodes, constrained ones included [m], increasing.
     node_dofs : ndarray of int, shape (n_nodes, 2)
         DOF index of each node's ``w`` and ``w'``; -1 where constrained.
     element_length : float
-        [m]
+        Length of the elements in the sleeper bays [m] (the end segments may differ).
     sleeper_dofs, ballast_dofs : ndarray of int
-        DOF index of each sleeper's and each ballast block's displacement, in sleeper order.
+        DOF index of each sleeper's and each ballast block's displacement, in sleeper order
+        (``ballast_dofs`` empty on a two-layer track).
+    sleeper_nodes : ndarray of int
+        Rail node above each sleeper.
     """
 
     mass: sp.csr_array
@@ -93,6 +99,7 @@ class TrackMatrices:
     element_length: float
     sleeper_dofs: NDArray[np.int64]
     ballast_dofs: NDArray[np.int64]
+    sleeper_nodes: NDArray[np.int64]
 
     @property
     def n_dof(self) -> int:
@@ -108,8 +115,9 @@ class TrackMatrices:
         length = self.node_x[-1]
         if not 0.0 < x < length:
             raise ParameterError(f"rail position must lie in (0, {length:g}) [m]; got {x:g}")
-        h = self.element_length
-        element = min(int(x // h), len(self.node_x) - 2)
+        element = int(np.searchsorted(self.node_x, x, side="right")) - 1
+        element = min(max(element, 0), len(self.node_x) - 2)
+        h = float(self.node_x[element + 1] - self.node_x[element])
         xi = (x - self.node_x[element]) / h
         shape = hermite_shape(xi, h)
         row = np.zeros(self.n_dof)
@@ -120,16 +128,33 @@ class TrackMatrices:
         return row
 
 
+def rail_mesh(track: Track) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Node positions [m] of the rail mesh and the node above each sleeper.
+
+    See the module docstring: ``elements_per_span`` elements per bay, each end segment the
+    fewest equal elements no longer than the bay elements.
+    """
+    d, per_span = track.sleeper_spacing, track.elements_per_span
+    h = d / per_span
+    e = float(track.end_distance)
+    n_end = int(np.ceil(e / h - 1e-9)) if e > 0.0 else 0
+    bays = e + np.arange((track.n_sleepers - 1) * per_span + 1) * h
+    left = np.linspace(0.0, e, n_end + 1)[:-1]
+    right = bays[-1] + np.linspace(0.0, e, n_end + 1)[1:]
+    node_x = np.concatenate([left, bays, right])
+    sleeper_nodes = n_end + per_span * np.arange(track.n_sleepers, dtype=np.int64)
+    return node_x, sleeper_nodes
+
+
 def track_matrices(track: Track) -> TrackMatrices:
     """Assemble the track of ``track`` parameters (see the module docstring for the layout)."""
     n_sleepers = track.n_sleepers
-    per_span = track.elements_per_span
-    h = track.sleeper_spacing / per_span
-    n_elements = (n_sleepers + 1) * per_span
-    n_nodes = n_elements + 1
-    node_x = np.arange(n_nodes) * h
+    node_x, sleeper_nodes = rail_mesh(track)
+    n_nodes = node_x.size
 
-    constrained = {(0, 0), (n_nodes - 1, 0)}
+    constrained: set[tuple[int, int]] = set()
+    if track.boundary in ("pinned", "clamped"):
+        constrained |= {(0, 0), (n_nodes - 1, 0)}
     if track.boundary == "clamped":
         constrained |= {(0, 1), (n_nodes - 1, 1)}
     node_dofs = -np.ones((n_nodes, 2), dtype=np.int64)
@@ -141,8 +166,11 @@ def track_matrices(track: Track) -> TrackMatrices:
                 names.append(f"rail.{label}[{j}]")
     sleeper_dofs = np.arange(n_sleepers) + len(names)
     names += [f"sleeper.z[{k}]" for k in range(1, n_sleepers + 1)]
-    ballast_dofs = np.arange(n_sleepers) + len(names)
-    names += [f"ballast.z[{k}]" for k in range(1, n_sleepers + 1)]
+    if track.two_layer:
+        ballast_dofs = np.zeros(0, dtype=np.int64)
+    else:
+        ballast_dofs = np.arange(n_sleepers) + len(names)
+        names += [f"ballast.z[{k}]" for k in range(1, n_sleepers + 1)]
     n = len(names)
 
     rows: dict[str, list] = {"K": [], "C": [], "M": []}
@@ -155,8 +183,14 @@ def track_matrices(track: Track) -> TrackMatrices:
                 if db >= 0 and block[a][b] != 0.0:
                     rows[kind].append((da, db, block[a][b]))
 
-    k_e, m_e = beam_element(track.rail.bending_stiffness, track.rail.mass_per_length, h)
-    for e in range(n_elements):
+    elements: dict[float, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+    for e in range(n_nodes - 1):
+        h_e = round(float(node_x[e + 1] - node_x[e]), 12)
+        if h_e not in elements:
+            elements[h_e] = beam_element(
+                track.rail.bending_stiffness, track.rail.mass_per_length, h_e
+            )
+        k_e, m_e = elements[h_e]
         dofs = node_dofs[e : e + 2].ravel()
         add("K", dofs, k_e)
         add("M", dofs, m_e)
@@ -172,14 +206,18 @@ def track_matrices(track: Track) -> TrackMatrices:
         add("C", pair, [[damping, -damping], [-damping, damping]])
 
     for k in range(n_sleepers):
-        rail_w = int(node_dofs[(k + 1) * per_span, 0])
-        sleeper, ballast = int(sleeper_dofs[k]), int(ballast_dofs[k])
+        rail_w = int(node_dofs[sleeper_nodes[k], 0])
+        sleeper = int(sleeper_dofs[k])
         link(rail_w, sleeper, track.pad.stiffness, track.pad.damping)
-        link(sleeper, ballast, track.ballast.stiffness, track.ballast.damping)
-        link(ballast, None, track.subgrade.stiffness, track.subgrade.damping)
-        if k + 1 < n_sleepers:
-            link(ballast, int(ballast_dofs[k + 1]), *_pair(track.ballast_shear))
         add("M", [sleeper], [[track.sleeper_mass]])
+        if track.two_layer:
+            link(sleeper, None, track.ballast.stiffness, track.ballast.damping)
+            continue
+        ballast = int(ballast_dofs[k])
+        link(sleeper, ballast, track.ballast.stiffness, track.ballast.damping)
+        link(ballast, None, *_pair(track.subgrade))
+        if k + 1 < n_sleepers and track.ballast_shear is not None:
+            link(ballast, int(ballast_dofs[k + 1]), *_pair(track.ballast_shear))
         add("M", [ballast], [[track.ballast_mass]])
 
     def build(kind: str) -> sp.csr_array:
@@ -195,9 +233,10 @@ def track_matrices(track: Track) -> TrackMatrices:
         dof_names=tuple(names),
         node_x=node_x,
         node_dofs=node_dofs,
-        element_length=h,
+        element_length=track.sleeper_spacing / track.elements_per_span,
         sleeper_dofs=sleeper_dofs,
         ballast_dofs=ballast_dofs,
+        sleeper_nodes=sleeper_nodes,
     )
 
 
