@@ -19,14 +19,17 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+from ._validation import integer as _integer
 from ._validation import non_negative as _non_negative
 from ._validation import number as _number
 from ._validation import positive as _positive
 from .exceptions import ParameterError
 
 __all__ = [
+    "ACTUATOR_ORDERS",
     "STANDARD_GRAVITY",
     "TRACK_STIFFNESSES",
+    "ActuatorParameters",
     "Contact",
     "Parameters",
     "Rail",
@@ -398,6 +401,105 @@ class Contact:
 
 
 # --------------------------------------------------------------------------------------------
+# actuator
+
+ACTUATOR_ORDERS = (0, 1, 2)
+"""Actuator models: 0 an ideal force (the paper's assumption), 1 a first-order lag, 2 a
+second-order servo."""
+
+
+@dataclass(frozen=True)
+class ActuatorParameters:
+    """The secondary actuator of one bogie side and the digital controller's timing.
+
+    The force ``f`` follows the command ``u`` through a servo loop:
+
+    - ``order = 1``: ``tau f' + f = u`` with ``tau = 1 / (2 pi bandwidth_hz)``;
+    - ``order = 2``: ``f'' + 2 zeta omega f' + omega^2 f = omega^2 u``,
+      ``omega = 2 pi bandwidth_hz``, ``zeta = damping_ratio``;
+    - ``order = 0``: ``f = u`` (an ideal force: the paper's assumption, not a built part).
+
+    The command is computed every ``sample_time`` from the measurements of that sample and
+    applied ``computation_delay_samples`` samples later, held in between (zero-order hold).
+
+    Parameters
+    ----------
+    order : {0, 1, 2}
+        Servo model (see above).
+    bandwidth_hz : float
+        Corner frequency (order 1) or natural frequency (order 2, about the -3 dB bandwidth for
+        ``damping_ratio`` near 0.7) of the force loop, > 0 [Hz].
+    damping_ratio : float
+        ``zeta`` of the second-order servo, > 0 [-].
+    force_limit : float
+        Saturation of each actuator's force command, > 0 [N].
+    stroke_limit : float
+        Free travel of the secondary suspension either way from its static position, > 0 [m];
+        beyond it the bump stop engages.
+    bump_stop_stiffness : float
+        Stiffness of the bump stop, >= 0 [N/m]: in the nonlinear simulator a spring of this
+        rate acts across the secondary suspension on the part of the stroke beyond
+        ``stroke_limit`` (0: no bump stop).
+    sample_time : float
+        Controller sample time, > 0 [s].
+    computation_delay_samples : int
+        Samples between a measurement and the application of the command it produces, >= 0.
+
+    Notes
+    -----
+    Secondary vertical actuators are electro-hydraulic or electro-mechanical (ball-screw)
+    servos whose useful force bandwidth is of the order of 10 Hz: well above the car-body
+    modes (1-2 Hz) that an active secondary suspension controls, below the bogie modes
+    (Goodall & Mei, "Active suspensions", ch. 11 of Iwnicki (ed.), Handbook of Railway Vehicle
+    Dynamics, CRC 2006; Fu et al., "Active suspension in railway vehicles: a literature
+    survey", Railway Engineering Science 28, 2020). The values of a preset state the choice.
+    """
+
+    order: int = 2
+    bandwidth_hz: float = 10.0
+    damping_ratio: float = 0.7
+    force_limit: float = 10.0e3
+    stroke_limit: float = 0.05
+    bump_stop_stiffness: float = 5.0e6
+    sample_time: float = 1.0e-3
+    computation_delay_samples: int = 1
+
+    def __post_init__(self) -> None:
+        order = _integer("actuator.order", self.order)
+        if order not in ACTUATOR_ORDERS:
+            raise ParameterError(f"`actuator.order` must be one of 0, 1, 2; got {order}")
+        object.__setattr__(self, "order", order)
+        _check_fields(
+            self,
+            "actuator.",
+            {
+                "bandwidth_hz": ("positive", "Hz"),
+                "damping_ratio": ("positive", "-"),
+                "force_limit": ("positive", "N"),
+                "stroke_limit": ("positive", "m"),
+                "bump_stop_stiffness": ("non_negative", "N/m"),
+                "sample_time": ("positive", "s"),
+            },
+        )
+        delay = _integer("actuator.computation_delay_samples", self.computation_delay_samples)
+        if delay < 0:
+            raise ParameterError(
+                f"`actuator.computation_delay_samples` must be >= 0; got {delay}"
+            )
+        object.__setattr__(self, "computation_delay_samples", delay)
+
+    @property
+    def time_constant(self) -> float:
+        """``1 / (2 pi bandwidth_hz)`` [s] (the lag of the first-order model)."""
+        return 1.0 / (2.0 * math.pi * self.bandwidth_hz)
+
+    @property
+    def delay(self) -> float:
+        """Computation delay ``computation_delay_samples * sample_time`` [s]."""
+        return self.computation_delay_samples * self.sample_time
+
+
+# --------------------------------------------------------------------------------------------
 # the whole set
 
 
@@ -410,6 +512,8 @@ class Parameters:
     vehicle : Vehicle
     track : Track
     contact : Contact
+    actuator : ActuatorParameters
+        The secondary actuators and the controller's timing (the ``[actuator]`` table).
     name : str
         Preset name (provenance of results).
     citation : str
@@ -425,6 +529,7 @@ class Parameters:
     vehicle: Vehicle
     track: Track
     contact: Contact = field(default_factory=Contact)
+    actuator: ActuatorParameters = field(default_factory=ActuatorParameters)
     name: str = "custom"
     citation: str = ""
     notes: str = ""
@@ -469,7 +574,12 @@ def minimum_sleepers(vehicle: Vehicle, sleeper_spacing: float, offset: float = 0
 # dictionaries and TOML
 
 _NESTED = {
-    Parameters: {"vehicle": Vehicle, "track": Track, "contact": Contact},
+    Parameters: {
+        "vehicle": Vehicle,
+        "track": Track,
+        "contact": Contact,
+        "actuator": ActuatorParameters,
+    },
     Vehicle: {
         "carbody": RigidBody,
         "bogie": RigidBody,

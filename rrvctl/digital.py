@@ -1,0 +1,862 @@
+"""The digital loop exactly as it runs: sampled plant, actuator, delay and discrete controller.
+
+One computation of the sampled-data loop serves every path (tuning, analysis, Bode, comfort,
+the simulator's check): the continuous vehicle-track plant (modal reduction of
+:func:`rrvctl.linear.linearize`) in series with the actuator servo
+(:func:`rrvctl.actuator.actuator_matrices`) is sampled **together** with a zero-order hold on
+the command; the computation delay is a chain of held commands; the controller is a discrete
+state space. A first-order lag applied to the command and then treated as a held force is not
+the same system (it drops the force's evolution within the sample) and can hide instability.
+
+API
+---
+- :func:`sampled_plant` -> :class:`SampledPlant`: ``system`` is a discrete python-control
+  ``StateSpace`` (``dt`` = the controller's sample time) with inputs
+  ``contact1.irregularity`` ... ``contact4.irregularity`` [m] (held over each sample),
+  ``noise.acc_front`` ... ``noise.stroke_rear`` (unit-variance sensor noise,
+  :data:`rrvctl.sensors.NOISE_INPUTS`) and the commands ``actuator.u1``, ``actuator.u2`` [N]
+  (bounce and pitch: front = u1 + u2, rear = u1 - u2); outputs the measurements
+  ``sensor.acc_front``, ``sensor.acc_rear`` [m/s^2], ``sensor.stroke_front``,
+  ``sensor.stroke_rear`` [m], then :data:`PERFORMANCE_OUTPUTS`.
+- :func:`discrete_controller`: any rrvctl controller, or a discrete ``StateSpace``, as a
+  discrete ``StateSpace`` from its measurements to ``actuator.u1``, ``actuator.u2``.
+- :func:`sampled_closed_loop`: the closed loop from the irregularities (optionally the noise)
+  to the performance outputs and the commands.
+- :func:`sampled_stability`, :func:`sampled_spectral_radius`: the closed loop's poles.
+- :func:`sampled_margins`: per channel (``u1``, ``u2``) gain, phase and delay margins and the
+  sensitivity peak of the loop broken at that command with the other channel closed.
+
+(python-control spells every name with an underscore: ``actuator_u1``, ``sensor_acc_front``.)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import control as ct
+import numpy as np
+import scipy.linalg as sla
+import scipy.optimize as so
+from numpy.typing import NDArray
+from threadpoolctl import threadpool_limits
+
+from ._validation import positive as _positive
+from .actuator import actuator_matrices
+from .exceptions import ParameterError
+from .linear import IRREGULARITY_INPUTS, MIXING, linearize
+from .parameters import ActuatorParameters
+from .reduction import modal_reduction
+from .sensors import MEASUREMENTS, NOISE_INPUTS, SensorSet
+from .signals import control_name, control_names
+
+__all__ = [
+    "CHANNELS",
+    "COMMAND_INPUTS",
+    "PERFORMANCE_OUTPUTS",
+    "DiscreteController",
+    "SampledPlant",
+    "closed_loop_matrices",
+    "discrete_controller",
+    "loop_transfer",
+    "sampled_closed_loop",
+    "sampled_margins",
+    "sampled_plant",
+    "sampled_spectral_radius",
+    "sampled_stability",
+]
+
+CHANNELS = ("u1", "u2")
+COMMAND_INPUTS = ("actuator.u1", "actuator.u2")
+FORCE_COMMANDS = ("actuator.front", "actuator.rear")
+PERFORMANCE_OUTPUTS = (
+    "carbody.acc_z",
+    "carbody.acc_pitch",
+    "carbody.acc_front",
+    "carbody.acc_rear",
+    "secondary1.stroke",
+    "secondary2.stroke",
+    "actuator.front",
+    "actuator.rear",
+    "carbody.z",
+    "carbody.pitch",
+    "carbody.vel_z",
+    "carbody.vel_pitch",
+    "contact1.force",
+    "contact2.force",
+    "contact3.force",
+    "contact4.force",
+)
+"""Performance outputs of the sampled plant after the measurements: car-body bounce and pitch
+acceleration [m/s^2, rad/s^2], the car-body vertical acceleration above the front and rear
+bogie [m/s^2], the secondary strokes [m], the actuator forces [N], the car-body displacement
+and velocity (true values, for the paper's formulation) [m, rad, m/s, rad/s] and the dynamic
+wheel-rail forces [N]."""
+
+_LINEAR_OUTPUTS = (
+    "carbody.z",
+    "carbody.pitch",
+    "carbody.vel_z",
+    "carbody.vel_pitch",
+    "carbody.acc_z",
+    "carbody.acc_pitch",
+    "secondary1.stroke",
+    "secondary2.stroke",
+    "contact1.force",
+    "contact2.force",
+    "contact3.force",
+    "contact4.force",
+)
+
+
+@dataclass(frozen=True, eq=False)
+class SampledPlant:
+    """The exact sampled plant ``s+ = A s + B w``, ``y = C s + D w`` (see the module notes).
+
+    Attributes
+    ----------
+    system : control.StateSpace
+        Discrete, ``dt`` [s]; inputs :attr:`inputs`, outputs :attr:`outputs` (python-control
+        spelling).
+    a, b, c, d : ndarray
+        The same matrices (contiguous float64) for fast loops.
+    dt : float
+        Sample time [s].
+    actuator : ActuatorParameters
+    sensors : SensorSet
+    f_max : float or None
+        Modal truncation frequency [Hz] (None: full order).
+    n_plant, n_actuator, n_delay : int
+        State counts of the vehicle-track modes, the actuator servos and the delay chain; the
+        state is ``(plant modes, actuator states, delayed commands)``.
+    inputs, outputs : tuple of str
+        Dotted names.
+    """
+
+    system: ct.StateSpace
+    a: NDArray[np.float64]
+    b: NDArray[np.float64]
+    c: NDArray[np.float64]
+    d: NDArray[np.float64]
+    dt: float
+    actuator: ActuatorParameters
+    sensors: SensorSet
+    f_max: float | None
+    n_plant: int
+    n_actuator: int
+    n_delay: int
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    l1: float
+    _index: dict[str, int] = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        self._index.update({name: i for i, name in enumerate(self.outputs)})
+        self._index.update({control_name(name): i for i, name in enumerate(self.outputs)})
+
+    @property
+    def n_states(self) -> int:
+        """Number of states."""
+        return self.a.shape[0]
+
+    def output_index(self, name: str) -> int:
+        """Row of the output ``name`` (either spelling)."""
+        try:
+            return self._index[name]
+        except KeyError:
+            raise ParameterError(
+                f"{name!r} is not an output of the sampled plant; outputs: "
+                f"{', '.join(self.outputs)}"
+            ) from None
+
+    def input_slice(self, kind: str) -> slice:
+        """Columns of ``"irregularity"`` (4), ``"noise"`` (4) or ``"command"`` (2) inputs."""
+        return {"irregularity": slice(0, 4), "noise": slice(4, 8), "command": slice(8, 10)}[kind]
+
+
+def sampled_plant(
+    model: Any,
+    *,
+    actuator: ActuatorParameters | None = None,
+    sensors: SensorSet | None = None,
+    dt: float | None = None,
+    f_max: float | None = 100.0,
+) -> SampledPlant:
+    """Plant and actuator sampled together exactly (zero-order hold on the command).
+
+    Parameters
+    ----------
+    model : CoupledModel
+        From :func:`rrvctl.model.build_model`.
+    actuator : ActuatorParameters, optional
+        Default ``model.params.actuator`` (the preset's ``[actuator]``).
+    sensors : SensorSet, optional
+        Default :class:`~rrvctl.sensors.SensorSet` ``()`` (no noise).
+    dt : float, optional
+        Sample time [s]; default ``actuator.sample_time``.
+    f_max : float or None
+        Keep the plant modes up to ``f_max`` [Hz] (modal truncation with static correction,
+        :func:`rrvctl.reduction.modal_reduction`); None keeps the full order.
+
+    Returns
+    -------
+    SampledPlant
+
+    Notes
+    -----
+    With ``x`` the plant state, ``x_a`` the actuator states and ``c = MIXING (u1, u2)`` the
+    applied (front, rear) commands, the continuous augmented system is::
+
+        [x; x_a]' = [[A, B_f C_a], [0, A_a]] [x; x_a] + [B_eta; 0] eta + [B_f D_a; B_a] c
+
+    sampled as one with ``exp([[A_aug, B_aug], [0, 0]] dt)``; the irregularities are held over
+    the sample like the command (at 1 kHz the hold of a track input is well resolved). With
+    ``computation_delay_samples = d`` the command ``u[k]`` computed from the measurements of
+    sample ``k`` is applied over ``[t_{k+d}, t_{k+d+1})``: the states ``w_1 .. w_d`` hold the
+    ``d`` previous commands. Built with single-threaded BLAS (deterministic eigenvectors).
+    """
+    actuator = model.params.actuator if actuator is None else actuator
+    if not isinstance(actuator, ActuatorParameters):
+        raise ParameterError(f"`actuator` must be ActuatorParameters; got {actuator!r}")
+    sensors = SensorSet() if sensors is None else sensors
+    if not isinstance(sensors, SensorSet):
+        raise ParameterError(f"`sensors` must be a SensorSet; got {sensors!r}")
+    dt = actuator.sample_time if dt is None else _positive("dt", dt, "s")
+    with threadpool_limits(1):
+        return _sampled_plant(model, actuator, sensors, dt, f_max)
+
+
+def _sampled_plant(model, actuator, sensors, dt, f_max) -> SampledPlant:
+    sys = linearize(model, outputs=list(_LINEAR_OUTPUTS))
+    red = sys if f_max is None else modal_reduction(sys, f_max=f_max)
+    a_p = np.asarray(red.A, dtype=float)
+    b_p = np.asarray(red.B, dtype=float)
+    c_p = np.asarray(red.C, dtype=float)
+    d_p = np.asarray(red.D, dtype=float)
+    l1 = float(model.params.vehicle.bogie_semi_spacing)
+    names = list(_LINEAR_OUTPUTS)
+    row = {n: c_p[names.index(n)] for n in names}
+    drow = {n: d_p[names.index(n)] for n in names}
+    for side, sign in (("front", 1.0), ("rear", -1.0)):
+        row[f"carbody.acc_{side}"] = row["carbody.acc_z"] + sign * l1 * row["carbody.acc_pitch"]
+        drow[f"carbody.acc_{side}"] = drow["carbody.acc_z"] + sign * l1 * drow["carbody.acc_pitch"]
+    sensor_of = {
+        "sensor.acc_front": "carbody.acc_front",
+        "sensor.acc_rear": "carbody.acc_rear",
+        "sensor.stroke_front": "secondary1.stroke",
+        "sensor.stroke_rear": "secondary2.stroke",
+    }
+    n_p = a_p.shape[0]
+    a1, b1, c1, d1 = actuator_matrices(actuator)
+    n1 = a1.shape[0]
+    a_a, b_a = np.kron(np.eye(2), a1), np.kron(np.eye(2), b1)
+    c_a, d_a = np.kron(np.eye(2), c1), np.kron(np.eye(2), d1)
+    n_a = 2 * n1
+    n_x = n_p + n_a
+    b_eta, b_f = b_p[:, :4], b_p[:, 4:]
+    a_aug = np.zeros((n_x, n_x))
+    a_aug[:n_p, :n_p] = a_p
+    a_aug[:n_p, n_p:] = b_f @ c_a
+    a_aug[n_p:, n_p:] = a_a
+    b_aug = np.zeros((n_x, 6))
+    b_aug[:n_p, :4] = b_eta
+    b_aug[:n_p, 4:] = b_f @ d_a
+    b_aug[n_p:, 4:] = b_a
+    block = np.zeros((n_x + 6, n_x + 6))
+    block[:n_x, :n_x] = a_aug
+    block[:n_x, n_x:] = b_aug
+    phi = sla.expm(block * dt)
+    ad, bd = phi[:n_x, :n_x], phi[:n_x, n_x:]
+    g_eta, g_c = bd[:, :4], bd[:, 4:] @ MIXING  # command columns in (u1, u2)
+
+    out_names = list(MEASUREMENTS) + list(PERFORMANCE_OUTPUTS)
+    n_y = len(out_names)
+    c_x = np.zeros((n_y, n_x))
+    d_eta = np.zeros((n_y, 4))
+    d_c = np.zeros((n_y, 2))  # from the applied command (u1, u2)
+    d_noise = np.zeros((n_y, 4))
+    for r, name in enumerate(out_names):
+        if name in ("actuator.front", "actuator.rear"):
+            j = 0 if name == "actuator.front" else 1
+            c_x[r, n_p:] = c_a[j]
+            d_c[r] = (d_a @ MIXING)[j]
+            continue
+        src = sensor_of.get(name, name)
+        dr = drow[src]
+        c_x[r, :n_p] = row[src]
+        c_x[r, n_p:] = dr[4:] @ c_a
+        d_eta[r] = dr[:4]
+        d_c[r] = dr[4:] @ d_a @ MIXING
+    d_noise[:4] = np.diag(sensors.noise_levels)
+
+    n_d = 2 * actuator.computation_delay_samples
+    n = n_x + n_d
+    a = np.zeros((n, n))
+    b = np.zeros((n, 10))
+    c = np.zeros((n_y, n))
+    d = np.zeros((n_y, 10))
+    a[:n_x, :n_x] = ad
+    b[:n_x, :4] = g_eta
+    c[:, :n_x] = c_x
+    d[:, :4] = d_eta
+    d[:, 4:8] = d_noise
+    if n_d:
+        last = slice(n - 2, n)
+        a[:n_x, last] = g_c
+        c[:, last] = d_c
+        b[n_x : n_x + 2, 8:] = np.eye(2)
+        for k in range(1, n_d // 2):
+            a[n_x + 2 * k : n_x + 2 * k + 2, n_x + 2 * k - 2 : n_x + 2 * k] = np.eye(2)
+    else:
+        b[:n_x, 8:] = g_c
+        d[:, 8:] = d_c
+    inputs = tuple(IRREGULARITY_INPUTS) + NOISE_INPUTS + COMMAND_INPUTS
+    states = (
+        [f"mode[{k}]" for k in range(n_p)]
+        + [f"actuator.{side}[{k}]" for side in ("front", "rear") for k in range(n1)]
+        + [f"delay.{u}[{k}]" for k in range(1, n_d // 2 + 1) for u in ("u1", "u2")]
+    )
+    a, b, c, d = (np.ascontiguousarray(m) for m in (a, b, c, d))
+    system = ct.ss(
+        a,
+        b,
+        c,
+        d,
+        dt,
+        inputs=control_names(inputs),
+        outputs=control_names(out_names),
+        states=control_names(states),
+        name=f"{model.params.name}_sampled",
+    )
+    return SampledPlant(
+        system=system,
+        a=a,
+        b=b,
+        c=c,
+        d=d,
+        dt=float(dt),
+        actuator=actuator,
+        sensors=sensors,
+        f_max=f_max,
+        n_plant=n_p,
+        n_actuator=n_a,
+        n_delay=n_d,
+        inputs=inputs,
+        outputs=tuple(out_names),
+        l1=l1,
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# controllers as discrete systems
+
+
+def _dotted(name: str) -> str:
+    """``sensor_acc_front`` -> ``sensor.acc_front`` (the first underscore is the separator)."""
+    if "." in name or "_" not in name:
+        return name
+    body, _, quantity = name.partition("_")
+    return f"{body}.{quantity}"
+
+
+@dataclass(frozen=True, eq=False)
+class DiscreteController:
+    """A digital controller given as a discrete state space (the exportable form).
+
+    It also implements the simulator's :class:`rrvctl.simulate.Controller` protocol, so the
+    same design runs in the nonlinear simulator (sampled at ``system.dt``).
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        Discrete (``dt`` > 0 [s]); inputs the measured signals (names of sampled-plant or
+        simulator signals, either spelling, e.g. ``sensor_acc_front``), outputs
+        ``actuator_u1``, ``actuator_u2`` (bounce and pitch commands [N]) or
+        ``actuator_front``, ``actuator_rear``.
+    force_limit : float, optional
+        Saturation of each actuator command in the simulator [N] (default: the actuator's).
+    description : mapping, optional
+        Extra JSON-friendly fields for :meth:`describe` (e.g. the design's gains).
+    """
+
+    system: ct.StateSpace
+    force_limit: float | None = None
+    description: Mapping[str, Any] = field(default_factory=dict)
+
+    actuator_time_constant = None
+
+    def __post_init__(self) -> None:
+        sys = self.system
+        if not isinstance(sys, ct.StateSpace) or sys.dt in (0, None, True):
+            raise ParameterError(
+                "`DiscreteController.system` must be a discrete control.StateSpace with dt > 0"
+            )
+        outs = [_dotted(o) for o in sys.output_labels]
+        if outs not in (list(COMMAND_INPUTS), list(FORCE_COMMANDS)):
+            raise ParameterError(
+                "`DiscreteController.system` outputs must be actuator_u1, actuator_u2 (or "
+                f"actuator_front, actuator_rear); got {', '.join(sys.output_labels)}"
+            )
+
+    @property
+    def dt(self) -> float:
+        """Sample time [s]."""
+        return float(self.system.dt)
+
+    @property
+    def sample_time(self) -> float:
+        """Sample time [s] (the simulator samples the controller at this interval)."""
+        return self.dt
+
+    @property
+    def measurements(self) -> tuple[str, ...]:
+        """The measured signals (dotted names)."""
+        return tuple(_dotted(i) for i in self.system.input_labels)
+
+    def _bounce_pitch(self) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        sys = self.system
+        a, b, c, d = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+        if _dotted(sys.output_labels[0]) == "actuator.front":
+            inv = np.linalg.inv(MIXING)
+            c, d = inv @ c, inv @ d
+        return a, b, c, d
+
+    def discretize(self, dt: float) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        """``(A, B, C, D)`` to the (front, rear) commands; ``dt`` must be :attr:`dt` [s]."""
+        dt = _positive("dt", dt, "s")
+        if not np.isclose(dt, self.dt, rtol=1e-9):
+            raise ParameterError(
+                f"`dt` = {dt:g} s differs from the controller's sample time {self.dt:g} s"
+            )
+        a, b, c, d = self._bounce_pitch()
+        return a, b, MIXING @ c, MIXING @ d
+
+    def as_dict(self) -> dict[str, Any]:
+        """``{"A", "B", "C", "D", "dt", "inputs", "outputs"}`` (outputs u1, u2; JSON lists)."""
+        a, b, c, d = self._bounce_pitch()
+        return {
+            "A": a.tolist(),
+            "B": b.tolist(),
+            "C": c.tolist(),
+            "D": d.tolist(),
+            "dt": self.dt,
+            "inputs": list(self.measurements),
+            "outputs": list(COMMAND_INPUTS),
+        }
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-friendly description (simulation provenance): the state space and extras."""
+        return {
+            "kind": "discrete",
+            **dict(self.description),
+            "force_limit_N": self.force_limit,
+            "sample_time_s": self.dt,
+            "state_space": self.as_dict(),
+        }
+
+
+def discrete_controller(controller: Any, dt: float) -> ct.StateSpace:
+    """A controller as a discrete ``StateSpace``: measurements -> ``actuator.u1``, ``u2``.
+
+    Parameters
+    ----------
+    controller : DiscreteController, control.StateSpace or rrvctl controller
+        A discrete ``StateSpace`` (outputs u1/u2 or front/rear), or anything with
+        ``measurements`` and ``discretize(dt)`` (:class:`~rrvctl.controllers.PIDSuspension`,
+        :class:`~rrvctl.controllers.Skyhook`, :class:`~rrvctl.controllers.LQRSuspension`),
+        whose outputs are the (front, rear) commands.
+    dt : float
+        Sample time [s].
+
+    Raises
+    ------
+    ParameterError
+        If the controller carries its own ``actuator_time_constant`` (the actuator belongs to
+        the plant: :func:`sampled_plant` ``actuator=``) or its sample time differs from ``dt``.
+    """
+    dt = _positive("dt", dt, "s")
+    if isinstance(controller, ct.StateSpace):
+        controller = DiscreteController(controller)
+    if isinstance(controller, DiscreteController):
+        a, b, c, d = controller._bounce_pitch()
+        if not np.isclose(controller.dt, dt, rtol=1e-9):
+            raise ParameterError(
+                f"the controller's dt = {controller.dt:g} s differs from the plant's {dt:g} s"
+            )
+        names = controller.measurements
+    else:
+        if getattr(controller, "actuator_time_constant", None):
+            raise ParameterError(
+                "the controller has its own `actuator_time_constant`: in the sampled loop the "
+                "actuator is part of the plant; build it with sampled_plant(actuator=...)"
+            )
+        sample = getattr(controller, "sample_time", None)
+        if sample and not np.isclose(sample, dt, rtol=1e-9):
+            raise ParameterError(
+                f"the controller's `sample_time` = {sample:g} s differs from the plant's "
+                f"dt = {dt:g} s"
+            )
+        if not callable(getattr(controller, "discretize", None)):
+            raise ParameterError(
+                "`controller` must be a discrete StateSpace or provide measurements and "
+                f"discretize(dt); got {type(controller).__name__}"
+            )
+        a, b, c, d = (np.atleast_2d(np.asarray(m, dtype=float)) for m in controller.discretize(dt))
+        names = tuple(controller.measurements)
+        n_c, n_m = (a.shape[0] if a.size else 0), len(names)
+        a, b = a.reshape(n_c, n_c), b.reshape(n_c, n_m)
+        inv = np.linalg.inv(MIXING)
+        c, d = inv @ c.reshape(2, n_c), inv @ d.reshape(2, n_m)
+    return ct.ss(
+        a,
+        b,
+        c,
+        d,
+        dt,
+        inputs=control_names(names),
+        outputs=control_names(COMMAND_INPUTS),
+        name="controller",
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# the closed loop
+
+
+def _controller_arrays(plant: SampledPlant, controller: Any):
+    """Controller matrices (outputs u1, u2) and the plant rows of its measurements."""
+    ctrl = discrete_controller(controller, plant.dt)
+    rows = [plant.output_index(_dotted(m)) for m in ctrl.input_labels]
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (ctrl.A, ctrl.B, ctrl.C, ctrl.D))
+    n_c, n_m = a.shape[0], len(rows)
+    return a.reshape(n_c, n_c), b.reshape(n_c, n_m), c.reshape(2, n_c), d.reshape(2, n_m), rows
+
+
+def closed_loop_matrices(
+    plant: SampledPlant,
+    controller: Any,
+    *,
+    inputs: Sequence[int] | None = None,
+    outputs: Sequence[int] | None = None,
+) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """``(A, B, C, D)`` of the sampled closed loop (the fast path of :func:`sampled_closed_loop`).
+
+    State ``(plant, controller)``; ``inputs`` are columns of the plant's external inputs (0-7:
+    irregularities then noise; default 0-3), ``outputs`` rows of the plant's outputs, plus
+    ``n_outputs`` and ``n_outputs + 1`` for the commands u1, u2 (default: the performance
+    outputs and the commands).
+    """
+    ac, bc, cc, dc, rows = _controller_arrays(plant, controller)
+    cm, dm = plant.c[rows], plant.d[rows]
+    com = plant.input_slice("command")
+    dmu = dm[:, com]
+    if np.any(dc @ dmu):
+        raise ParameterError(
+            "algebraic loop: a measurement responds at once to the command it produces (an "
+            "ideal actuator with no computation delay); model the actuator or the delay"
+        )
+    inputs = list(range(4)) if inputs is None else list(inputs)
+    n_y = plant.c.shape[0]
+    outputs = list(range(4, n_y + 2)) if outputs is None else list(outputs)
+    dme = dm[:, inputs]
+    bu = plant.b[:, com]
+    n, n_c = plant.n_states, ac.shape[0]
+    # u = Dc Cm s + Cc xc + Dc Dme e   (Dc Dmu = 0)
+    ku_s, ku_c, ku_e = dc @ cm, cc, dc @ dme
+    a = np.empty((n + n_c, n + n_c))
+    a[:n, :n] = plant.a + bu @ ku_s
+    a[:n, n:] = bu @ ku_c
+    a[n:, :n] = bc @ (cm + dmu @ ku_s)
+    a[n:, n:] = ac + bc @ dmu @ ku_c
+    b = np.vstack([plant.b[:, inputs] + bu @ ku_e, bc @ (dme + dmu @ ku_e)])
+    c_rows, d_rows = [], []
+    for r in outputs:
+        if r >= n_y:
+            j = r - n_y
+            c_rows.append(np.concatenate([ku_s[j], ku_c[j]]))
+            d_rows.append(ku_e[j])
+        else:
+            du = plant.d[r, com]
+            c_rows.append(np.concatenate([plant.c[r] + du @ ku_s, du @ ku_c]))
+            d_rows.append(plant.d[r, inputs] + du @ ku_e)
+    return (
+        a,
+        b,
+        np.array(c_rows).reshape(len(outputs), n + n_c),
+        np.array(d_rows).reshape(len(outputs), len(inputs)),
+    )
+
+
+def sampled_closed_loop(
+    plant: SampledPlant,
+    controller: Any,
+    *,
+    noise: bool = False,
+    outputs: Sequence[str] | None = None,
+    name: str = "sampled_loop",
+) -> ct.StateSpace:
+    """The sampled closed loop as a discrete ``StateSpace``.
+
+    Parameters
+    ----------
+    plant : SampledPlant
+    controller : DiscreteController, control.StateSpace or rrvctl controller
+        See :func:`discrete_controller`.
+    noise : bool
+        Add the sensor-noise inputs after the four irregularities.
+    outputs : sequence of str, optional
+        Default :data:`PERFORMANCE_OUTPUTS` then the commands ``actuator.u1``, ``actuator.u2``.
+    name : str
+
+    Returns
+    -------
+    control.StateSpace
+        Discrete (``plant.dt``); inputs ``contact1_irregularity`` ... (then ``noise_*``).
+    """
+    inputs = list(range(8 if noise else 4))
+    n_y = len(plant.outputs)
+    if outputs is None:
+        rows = list(range(4, n_y + 2))
+    else:
+        rows = [
+            n_y + COMMAND_INPUTS.index(_dotted(o))
+            if _dotted(o) in COMMAND_INPUTS
+            else plant.output_index(o)
+            for o in outputs
+        ]
+    a, b, c, d = closed_loop_matrices(plant, controller, inputs=inputs, outputs=rows)
+    names = [(list(plant.outputs) + list(COMMAND_INPUTS))[r] for r in rows]
+    return ct.ss(
+        a,
+        b,
+        c,
+        d,
+        plant.dt,
+        inputs=control_names([plant.inputs[i] for i in inputs]),
+        outputs=control_names(names),
+        name=name,
+    )
+
+
+def sampled_spectral_radius(plant: SampledPlant, controller: Any) -> float:
+    """Largest ``|z|`` of the sampled closed-loop poles (stable below 1)."""
+    a, _, _, _ = closed_loop_matrices(plant, controller, inputs=[], outputs=[])
+    return float(np.max(np.abs(np.linalg.eigvals(a)))) if a.size else 0.0
+
+
+STABILITY_TOLERANCE = 1e-9
+"""Relative band around the unit circle within which a pole counts as marginal."""
+
+
+def sampled_stability(
+    plant: SampledPlant, controller: Any, *, rtol: float = STABILITY_TOLERANCE
+) -> dict[str, Any]:
+    """Poles of the sampled closed loop and their verdict.
+
+    Returns
+    -------
+    dict
+        ``spectral_radius`` [-], ``classification`` (``"stable"``, ``"marginal"`` or
+        ``"unstable"``: a pole outside ``1 + rtol`` is unstable, one within ``rtol`` of the
+        unit circle marginal), ``dominant_pole`` (the z of largest modulus, as
+        ``[real, imag]``), ``growth_rate`` ``ln|z| / dt`` [1/s] and ``frequency_hz``
+        ``|arg z| / (2 pi dt)`` of that pole.
+    """
+    a, _, _, _ = closed_loop_matrices(plant, controller, inputs=[], outputs=[])
+    poles = np.linalg.eigvals(a)
+    k = int(np.argmax(np.abs(poles)))
+    z = complex(poles[k])
+    rho = abs(z)
+    verdict = _classify(poles, plant.dt, rtol)
+    return {
+        "spectral_radius": float(rho),
+        "classification": verdict,
+        "dominant_pole": [z.real, z.imag],
+        "growth_rate": float(np.log(rho) / plant.dt) if rho > 0 else float("-inf"),
+        "frequency_hz": float(abs(np.angle(z)) / (2 * np.pi * plant.dt)),
+    }
+
+
+def _classify(poles: NDArray, dt: float, rtol: float) -> str:
+    try:
+        from .stability import classify_stability
+    except ImportError:  # pragma: no cover - until the shared classifier exists
+        rho = float(np.max(np.abs(poles))) if poles.size else 0.0
+        if rho > 1.0 + rtol:
+            return "unstable"
+        return "marginal" if rho >= 1.0 - rtol else "stable"
+    return str(classify_stability(poles, dt=dt, rtol=rtol))
+
+
+# --------------------------------------------------------------------------------------------
+# margins
+
+
+@dataclass(frozen=True, eq=False)
+class _Loop:
+    """``G(z) = C (zI - A)^-1 B`` of one broken loop, diagonalised when that is safe."""
+
+    a: NDArray
+    b: NDArray
+    c: NDArray
+    dt: float
+    lam: NDArray | None
+    cv: NDArray | None
+    wb: NDArray | None
+
+    @classmethod
+    def make(cls, a, b, c, dt) -> _Loop:
+        lam, cv, wb = None, None, None
+        if a.size:
+            # balance first (D^-1 A D): the modal, actuator and delay states differ in scale
+            # by many decades, and the eigenvectors of the unbalanced matrix are ill-conditioned
+            a_bal, (scale, _) = sla.matrix_balance(a, permute=False, separate=True)
+            w, v = np.linalg.eig(a_bal)
+            if np.linalg.cond(v) < 1e8:
+                lam, cv = w, (c * scale) @ v
+                wb = np.linalg.solve(v, b / scale[:, None])
+        return cls(a, b, c, dt, lam, cv, wb)
+
+    def __call__(self, omega: NDArray) -> NDArray:
+        """``L(e^{j omega dt}) = -G`` (negative-feedback convention) at ``omega`` [rad/s]."""
+        z = np.exp(1j * np.atleast_1d(omega) * self.dt)
+        if not self.a.size:
+            return np.zeros(z.shape, dtype=complex)
+        if self.lam is not None:
+            g = (self.cv[0] * self.wb[:, 0]) @ (1.0 / (z[None, :] - self.lam[:, None]))
+        else:
+            n = self.a.shape[0]
+            g = np.array(
+                [(self.c @ np.linalg.solve(zk * np.eye(n) - self.a, self.b))[0, 0] for zk in z]
+            )
+        return -g
+
+
+def loop_transfer(plant: SampledPlant, controller: Any, channel: str) -> _Loop:
+    """The loop transfer ``L(z)`` of one channel, broken at its command (others closed).
+
+    ``channel`` is ``"u1"`` (bounce) or ``"u2"`` (pitch). The returned callable gives
+    ``L(e^{j omega dt})`` at ``omega`` [rad/s] in the negative-feedback convention (the loop
+    closes as ``1 + L``).
+    """
+    if channel not in CHANNELS:
+        raise ParameterError(f"`channel` must be one of u1, u2; got {channel!r}")
+    j = CHANNELS.index(channel)
+    ac, bc, cc, dc, rows = _controller_arrays(plant, controller)
+    cm, dm = plant.c[rows], plant.d[rows]
+    com = plant.input_slice("command")
+    dmu = dm[:, com]
+    if np.any(dc @ dmu):
+        raise ParameterError(
+            "algebraic loop: a measurement responds at once to the command it produces"
+        )
+    bu = plant.b[:, com]
+    s = np.eye(2)
+    s[j, j] = 0.0  # the broken channel's output is not fed back
+    n, n_c = plant.n_states, ac.shape[0]
+    a = np.empty((n + n_c, n + n_c))
+    a[:n, :n] = plant.a + bu @ s @ dc @ cm
+    a[:n, n:] = bu @ s @ cc
+    a[n:, :n] = bc @ (cm + dmu @ s @ dc @ cm)
+    a[n:, n:] = ac + bc @ dmu @ s @ cc
+    e = np.zeros((2, 1))
+    e[j] = 1.0
+    b = np.vstack([bu @ e, bc @ dmu @ e])
+    c = np.concatenate([dc[j] @ cm, cc[j]])[None, :]
+    return _Loop.make(a, b, c, plant.dt)
+
+
+def _margins_of(loop: _Loop, n_grid: int = 4000) -> dict[str, float]:
+    nyquist = np.pi / loop.dt
+    omega = np.concatenate([np.geomspace(2 * np.pi * 1e-3, nyquist * 0.999, n_grid), [nyquist]])
+    resp = loop(omega)
+    mag = np.abs(resp)
+
+    def f_mag(w):
+        return float(np.abs(loop(np.array([w]))[0]) - 1.0)
+
+    def f_im(w):
+        return float(loop(np.array([w]))[0].imag)
+
+    # phase crossovers: L real and negative
+    gms, w180 = [], []
+    im = resp.imag
+    for i in np.flatnonzero(np.sign(im[:-1]) != np.sign(im[1:])):
+        w = so.brentq(f_im, omega[i], omega[i + 1], xtol=1e-12 * omega[i])
+        lw = loop(np.array([w]))[0]
+        if lw.real < 0:
+            gms.append(1.0 / abs(lw))
+            w180.append(w)
+    # real-axis endpoints (Nyquist) with negative real response
+    if resp[-1].real < 0 and abs(resp[-1].imag) <= 1e-9 * max(abs(resp[-1]), 1e-300):
+        gms.append(1.0 / abs(resp[-1]))
+        w180.append(omega[-1])
+    pms, wcs = [], []
+    for i in np.flatnonzero(np.sign(mag[:-1] - 1) != np.sign(mag[1:] - 1)):
+        w = so.brentq(f_mag, omega[i], omega[i + 1], xtol=1e-12 * omega[i])
+        lw = loop(np.array([w]))[0]
+        pms.append(float(np.remainder(np.angle(lw, deg=True), 360.0) - 180.0))
+        wcs.append(w)
+    # sensitivity peak: max |1/(1+L)|, refined around the grid maximum
+    dist = np.abs(resp + 1.0)
+    k = int(np.argmin(dist))
+    lo, hi = omega[max(k - 1, 0)], omega[min(k + 1, omega.size - 1)]
+    if hi > lo:
+        r = so.minimize_scalar(
+            lambda w: float(np.abs(loop(np.array([w]))[0] + 1.0)),
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": 1e-10 * hi},
+        )
+        d_min = min(float(r.fun), float(dist[k]))
+    else:
+        d_min = float(dist[k])
+    if gms:
+        gm_arr = np.array(gms)
+        i = int(np.argmin(np.abs(np.log(gm_arr))))
+        gm_db, w_gm = float(20 * np.log10(gm_arr[i])), float(w180[i])
+    else:
+        gm_db, w_gm = float("inf"), float("nan")
+    if pms:
+        pm_arr = np.array(pms)
+        i = int(np.argmin(np.abs(pm_arr)))
+        pm, w_pm = float(pm_arr[i]), float(wcs[i])
+        delays = [np.deg2rad(p) / w for p, w in zip(pms, wcs, strict=True)]
+        positive = [d for d in delays if d >= 0]
+        delay_margin = float(min(positive)) if len(positive) == len(delays) else 0.0
+    else:
+        pm, w_pm, delay_margin = float("inf"), float("nan"), float("inf")
+    return {
+        "gain_margin_db": gm_db,
+        "phase_margin_deg": pm,
+        "delay_margin_s": delay_margin,
+        "sensitivity_peak": float(1.0 / d_min) if d_min > 0 else float("inf"),
+        "gain_crossover_hz": w_pm / (2 * np.pi),
+        "phase_crossover_hz": w_gm / (2 * np.pi),
+    }
+
+
+def sampled_margins(
+    plant: SampledPlant, controller: Any, *, channels: Sequence[str] = CHANNELS
+) -> dict[str, dict[str, float]]:
+    """Stability margins of the sampled loop, per channel.
+
+    For each channel the loop is broken at its command (``actuator.u1`` bounce or
+    ``actuator.u2`` pitch) with the other channel closed, and ``L(z)`` (plant ZOH + actuator
+    + delay + discrete controller, negative-feedback convention) is evaluated on the unit
+    circle ``z = e^{j omega dt}``, ``0 < omega <= pi / dt``.
+
+    Returns
+    -------
+    dict
+        ``{"u1": {...}, "u2": {...}}`` with ``gain_margin_db`` (at the -180 deg crossing whose
+        margin is nearest 0 dB, as :func:`control.stability_margins`; negative when the loop
+        tolerates only a gain reduction; ``inf`` without a crossing), ``phase_margin_deg``
+        (smallest in size over the gain crossovers), ``delay_margin_s`` (the smallest extra
+        delay that destabilises, ``PM / omega_c`` over every crossover; 0 if a crossover has
+        a negative phase margin), ``sensitivity_peak`` ``Ms = max |1 / (1 + L)|``,
+        ``gain_crossover_hz`` and ``phase_crossover_hz``. Margins describe a loop that is
+        stable when closed: check :func:`sampled_stability` too.
+    """
+    return {ch: _margins_of(loop_transfer(plant, controller, ch)) for ch in channels}

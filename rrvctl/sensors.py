@@ -1,0 +1,333 @@
+"""What an active secondary suspension can measure, and the digital filters that use it.
+
+Measured signals (outputs of :func:`rrvctl.digital.sampled_plant`, inputs of the controllers):
+
+- ``sensor.acc_front``, ``sensor.acc_rear``: car-body accelerometers above the front and rear
+  bogie centres (``x = +l1, -l1``) [m/s^2], ``carbody.acc_z +- l1 carbody.acc_pitch``;
+- ``sensor.stroke_front``, ``sensor.stroke_rear``: displacement transducers across the front
+  and rear secondary suspensions (``secondary1.stroke``, ``secondary2.stroke``, extension
+  positive) [m].
+
+No sensor gives the absolute car-body displacement or velocity. The absolute velocity comes
+from a band-limited integration of the acceleration, ``s / (s + omega_c)^2`` (an integrator
+behind a second-order high-pass, so neither an accelerometer offset nor a steady
+acceleration, e.g. on a vertical curve, leaves a velocity: the car body follows the track's
+design geometry). :func:`complementary_velocity` blends it with the stroke rate below
+``omega_c`` (Li & Goodall, "Linear and non-linear skyhook damping control laws for active
+railway suspensions", Control Engineering Practice 7 (1999) 843-850).
+
+Every filter is exact zero-order-hold sampled (the measurements are sampled and held by the
+converter) and is a discrete python-control ``StateSpace`` with named signals, so it can be
+put in series with any channel controller (:func:`bounce_pitch_controller`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import NDArray
+
+from ._validation import non_negative as _non_negative
+from ._validation import positive as _positive
+from .exceptions import ParameterError
+from .signals import control_names
+
+__all__ = [
+    "ACCELEROMETERS",
+    "ESTIMATES",
+    "MEASUREMENTS",
+    "NOISE_INPUTS",
+    "STROKE_SENSORS",
+    "SensorSet",
+    "absolute_velocity_estimator",
+    "bounce_pitch_controller",
+    "complementary_velocity",
+    "stroke_estimator",
+    "zoh",
+]
+
+ACCELEROMETERS = ("sensor.acc_front", "sensor.acc_rear")
+STROKE_SENSORS = ("sensor.stroke_front", "sensor.stroke_rear")
+MEASUREMENTS = ACCELEROMETERS + STROKE_SENSORS
+"""The measured signals, in the order of the sampled plant's measurement outputs."""
+NOISE_INPUTS = ("noise.acc_front", "noise.acc_rear", "noise.stroke_front", "noise.stroke_rear")
+"""Sensor-noise inputs of the sampled plant: unit-variance white sequences, one per sample,
+scaled by the :class:`SensorSet` noise levels."""
+ESTIMATES = {
+    "velocity": ("estimate.vel_z", "estimate.vel_pitch"),
+    "stroke": ("estimate.stroke_z", "estimate.stroke_pitch"),
+}
+"""Output names of the estimators: bounce and pitch components of each kind."""
+COMMANDS = ("actuator.u1", "actuator.u2")
+
+
+@dataclass(frozen=True)
+class SensorSet:
+    """Car-body accelerometers above each bogie and secondary stroke sensors.
+
+    Parameters
+    ----------
+    highpass_hz : float
+        Corner ``f_c`` of the band-limited integration ``s / (s + omega_c)^2`` that makes the
+        absolute velocity from the acceleration, and of the complementary filter, > 0 [Hz].
+        Below it the car body follows the track geometry; keep it well below the car-body
+        modes (1-2 Hz).
+    acceleration_noise : float
+        Rms noise of each accelerometer sample, >= 0 [m/s^2].
+    stroke_noise : float
+        Rms noise of each stroke sample, >= 0 [m].
+
+    Notes
+    -----
+    Noise is white from sample to sample (a converter's quantisation and electronic noise),
+    uncorrelated between sensors; the sampled plant has one unit-variance input per sensor
+    (:data:`NOISE_INPUTS`) scaled by these levels.
+    """
+
+    highpass_hz: float = 0.2
+    acceleration_noise: float = 0.0
+    stroke_noise: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "highpass_hz", _positive("sensors.highpass_hz", self.highpass_hz, "Hz")
+        )
+        for name, unit in (("acceleration_noise", "m/s^2"), ("stroke_noise", "m")):
+            value = _non_negative(f"sensors.{name}", getattr(self, name), unit)
+            object.__setattr__(self, name, value)
+
+    @property
+    def noise_levels(self) -> NDArray[np.float64]:
+        """Rms noise of :data:`MEASUREMENTS`, in order [m/s^2, m/s^2, m, m]."""
+        a, s = self.acceleration_noise, self.stroke_noise
+        return np.array([a, a, s, s])
+
+
+def zoh(
+    a: NDArray, b: NDArray, c: NDArray, d: NDArray, dt: float
+) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """Exact zero-order-hold sampling ``exp([[A, B], [0, 0]] dt)`` of ``(A, B, C, D)``."""
+    dt = _positive("dt", dt, "s")
+    a, b = np.atleast_2d(np.asarray(a, dtype=float)), np.asarray(b, dtype=float)
+    n = a.shape[0] if a.size else 0
+    b = b.reshape(n, -1) if n else b.reshape(0, -1)
+    m = b.shape[1]
+    if n == 0:
+        return np.zeros((0, 0)), b, np.asarray(c, dtype=float), np.asarray(d, dtype=float)
+    block = np.zeros((n + m, n + m))
+    block[:n, :n] = a
+    block[:n, n:] = b
+    phi = sla.expm(block * dt)
+    return phi[:n, :n].copy(), phi[:n, n:].copy(), np.asarray(c, float), np.asarray(d, float)
+
+
+def _bounce_pitch(l1: float) -> NDArray[np.float64]:
+    """(front, rear) -> (bounce, pitch) of a pair at ``x = +-l1``: mean and difference/2 l1."""
+    return np.array([[0.5, 0.5], [0.5 / l1, -0.5 / l1]])
+
+
+def _filter_ss(
+    num: Sequence[float], den: Sequence[float], mix: NDArray, dt: float, inputs, outputs, name
+) -> ct.StateSpace:
+    """``num/den`` on each of the two mixed signals, sampled with ZOH, as a discrete system."""
+    tf = ct.tf(num, den)
+    one = ct.ss(tf)
+    a1, b1, c1, d1 = (np.asarray(m, dtype=float) for m in (one.A, one.B, one.C, one.D))
+    a = np.kron(np.eye(2), a1)
+    b = np.kron(np.eye(2), b1) @ mix
+    c = np.kron(np.eye(2), c1)
+    d = np.kron(np.eye(2), d1) @ mix
+    ad, bd, cd, dd = zoh(a, b, c, d, dt)
+    return ct.ss(
+        ad,
+        bd,
+        cd,
+        dd,
+        dt,
+        inputs=control_names(inputs),
+        outputs=control_names(outputs),
+        states=[f"{name}{k}" for k in range(ad.shape[0])],
+        name=name,
+    )
+
+
+def absolute_velocity_estimator(
+    sensors: SensorSet, *, l1: float, dt: float, name: str = "velocity_estimator"
+) -> ct.StateSpace:
+    """Car-body absolute bounce and pitch velocity from the two accelerometers.
+
+    ``estimate.vel_z = F(s) (acc_front + acc_rear) / 2``,
+    ``estimate.vel_pitch = F(s) (acc_front - acc_rear) / (2 l1)``, with the band-limited
+    integrator ``F(s) = s / (s + omega_c)^2`` (``omega_c = 2 pi highpass_hz``), ZOH sampled.
+
+    Parameters
+    ----------
+    sensors : SensorSet
+    l1 : float
+        Half the bogie spacing (the accelerometers' distance from the car-body centre) [m].
+    dt : float
+        Sample time [s].
+    name : str
+    """
+    l1 = _positive("l1", l1, "m")
+    w = 2.0 * np.pi * sensors.highpass_hz
+    return _filter_ss(
+        [1.0, 0.0],
+        [1.0, 2.0 * w, w * w],
+        _bounce_pitch(l1),
+        dt,
+        ACCELEROMETERS,
+        ESTIMATES["velocity"],
+        name,
+    )
+
+
+def stroke_estimator(*, l1: float, dt: float, name: str = "stroke_estimator") -> ct.StateSpace:
+    """Bounce and pitch components of the secondary stroke (static, no state).
+
+    ``estimate.stroke_z = (stroke_front + stroke_rear) / 2`` [m],
+    ``estimate.stroke_pitch = (stroke_front - stroke_rear) / (2 l1)`` [rad].
+    """
+    l1 = _positive("l1", l1, "m")
+    _positive("dt", dt, "s")
+    return ct.ss(
+        np.zeros((0, 0)),
+        np.zeros((0, 2)),
+        np.zeros((2, 0)),
+        _bounce_pitch(l1),
+        dt,
+        inputs=control_names(STROKE_SENSORS),
+        outputs=control_names(ESTIMATES["stroke"]),
+        name=name,
+    )
+
+
+def complementary_velocity(
+    sensors: SensorSet, *, l1: float, dt: float, name: str = "complementary_velocity"
+) -> ct.StateSpace:
+    """Complementary-filtered car-body velocity: absolute above ``f_c``, relative below.
+
+    ``v = H(s) v_abs + (1 - H(s)) v_rel`` with ``H(s) = s^2 / (s + omega_c)^2``, ``v_abs``
+    the integrated acceleration and ``v_rel`` the stroke rate, i.e. from the sensors::
+
+        v = s / (s + omega_c)^2 * a  +  s (2 omega_c s + omega_c^2) / (s + omega_c)^2 * stroke
+
+    for the bounce and pitch components (Li & Goodall 1999). Both terms vanish at DC: a steady
+    acceleration or stroke (a vertical curve, a gradient, a load change) asks no force, so a
+    skyhook on ``v`` lets the car body follow the track geometry, while above ``f_c`` it damps
+    the absolute motion. Inputs: the four :data:`MEASUREMENTS`; outputs
+    ``estimate.vel_z``, ``estimate.vel_pitch`` [m/s, rad/s].
+    """
+    l1 = _positive("l1", l1, "m")
+    w = 2.0 * np.pi * sensors.highpass_hz
+    den = [1.0, 2.0 * w, w * w]
+    mix = _bounce_pitch(l1)
+    acc = ct.ss(ct.tf([1.0, 0.0], den))
+    rel = ct.ss(ct.tf([2.0 * w, w * w, 0.0], den))
+    # one realisation per component: [a; stroke] -> v, a 4-state system per component
+    blocks = []
+    for sys in (acc, rel):
+        blocks.append(tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D)))
+    (aa, ba, ca, da), (ar, br, cr, dr) = blocks
+    a1 = sla.block_diag(aa, ar)
+    b1 = sla.block_diag(ba, br)  # inputs (a, stroke)
+    c1 = np.hstack([ca, cr])
+    d1 = np.hstack([da, dr])
+    # components: bounce uses (a_b, s_b), pitch (a_p, s_p); inputs (af, ar, sf, sr)
+    sel = np.zeros((4, 4))
+    sel[0:1, 0:2] = mix[0]  # a_b
+    sel[1:2, 2:4] = mix[0]  # s_b
+    sel[2:3, 0:2] = mix[1]  # a_p
+    sel[3:4, 2:4] = mix[1]  # s_p
+    a = sla.block_diag(a1, a1)
+    b = sla.block_diag(b1, b1) @ sel
+    c = sla.block_diag(c1, c1)
+    d = sla.block_diag(d1, d1) @ sel
+    ad, bd, cd, dd = zoh(a, b, c, d, dt)
+    return ct.ss(
+        ad,
+        bd,
+        cd,
+        dd,
+        dt,
+        inputs=control_names(MEASUREMENTS),
+        outputs=control_names(ESTIMATES["velocity"]),
+        states=[f"{name}{k}" for k in range(ad.shape[0])],
+        name=name,
+    )
+
+
+def bounce_pitch_controller(
+    estimator: ct.StateSpace,
+    bounce: ct.StateSpace | float,
+    pitch: ct.StateSpace | float,
+    *,
+    name: str = "controller",
+) -> ct.StateSpace:
+    """Series connection: an estimator's two outputs, then one SISO law per channel.
+
+    ``actuator.u1 = bounce(z) * estimator output 0``, ``actuator.u2 = pitch(z) * output 1``
+    (front = u1 + u2, rear = u1 - u2). Signs are the caller's: for negative feedback of a
+    velocity ``v`` the bounce law is ``-c`` (skyhook) or ``-C_PID(z)``.
+
+    Parameters
+    ----------
+    estimator : control.StateSpace
+        Discrete, two outputs (e.g. :func:`complementary_velocity`).
+    bounce, pitch : control.StateSpace or float
+        Discrete SISO laws with the estimator's ``dt``, or static gains [N per unit].
+    name : str
+
+    Returns
+    -------
+    control.StateSpace
+        Discrete; the estimator's inputs, outputs ``actuator_u1``, ``actuator_u2`` [N].
+    """
+    if not isinstance(estimator, ct.StateSpace) or estimator.dt in (0, None, True):
+        raise ParameterError("`estimator` must be a discrete control.StateSpace with a dt")
+    if estimator.noutputs != 2:
+        raise ParameterError(f"`estimator` must have 2 outputs; got {estimator.noutputs}")
+    dt = float(estimator.dt)
+    laws = []
+    for label, law in (("bounce", bounce), ("pitch", pitch)):
+        if isinstance(law, ct.StateSpace):
+            if law.ninputs != 1 or law.noutputs != 1:
+                raise ParameterError(f"`{label}` must be SISO")
+            if not np.isclose(float(law.dt or 0.0), dt, rtol=1e-9):
+                raise ParameterError(f"`{label}.dt` must be {dt:g} s; got {law.dt}")
+            laws.append(tuple(np.asarray(m, dtype=float) for m in (law.A, law.B, law.C, law.D)))
+        else:
+            gain = float(law)
+            laws.append((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[gain]])))
+    (a1, b1, c1, d1), (a2, b2, c2, d2) = laws
+    al = sla.block_diag(a1, a2).reshape(a1.shape[0] + a2.shape[0], -1)
+    bl = sla.block_diag(b1, b2).reshape(al.shape[0], 2)
+    cl = sla.block_diag(c1, c2).reshape(2, al.shape[0])
+    dl = sla.block_diag(d1, d2)
+    ae, be, ce, de = (
+        np.asarray(m, dtype=float) for m in (estimator.A, estimator.B, estimator.C, estimator.D)
+    )
+    ne, nl = ae.shape[0], al.shape[0]
+    a = np.zeros((ne + nl, ne + nl))
+    a[:ne, :ne] = ae
+    a[ne:, :ne] = bl @ ce
+    a[ne:, ne:] = al
+    b = np.vstack([be, bl @ de])
+    c = np.hstack([dl @ ce, cl])
+    d = dl @ de
+    states = list(estimator.state_labels) + [f"{name}_law{k}" for k in range(nl)]
+    return ct.ss(
+        a,
+        b,
+        c,
+        d,
+        dt,
+        inputs=list(estimator.input_labels),
+        outputs=control_names(COMMANDS),
+        states=states,
+        name=name,
+    )

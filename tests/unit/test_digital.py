@@ -1,0 +1,280 @@
+"""The exact sampled loop: plant + actuator ZOH, delay, margins, stability (rrvctl.digital)."""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+import pytest
+
+from rrvctl.actuator import IDEAL_ACTUATOR, actuator_system
+from rrvctl.controllers import PIDGains, PIDSuspension, Skyhook
+from rrvctl.digital import (
+    DiscreteController,
+    discrete_controller,
+    sampled_closed_loop,
+    sampled_margins,
+    sampled_plant,
+    sampled_spectral_radius,
+    sampled_stability,
+)
+from rrvctl.exceptions import ParameterError
+from rrvctl.linear import linearize
+from rrvctl.model import build_model
+from rrvctl.parameters import ActuatorParameters
+from rrvctl.presets import load_preset
+from rrvctl.reduction import modal_reduction
+
+DT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def params():
+    return load_preset()
+
+
+@pytest.fixture(scope="module")
+def rigid(params):
+    return build_model(params, track="rigid")
+
+
+@pytest.fixture(scope="module")
+def coupled(params):
+    return build_model(params)
+
+
+def _continuous_with_actuator(model, actuator, f_max):
+    """Reduced continuous plant in series with the continuous servo, by python-control."""
+    outputs = ["carbody.acc_z", "secondary1.stroke", "carbody.vel_z", "carbody.vel_pitch"]
+    red = modal_reduction(linearize(model, outputs=outputs), f_max=f_max)
+    act = actuator_system(actuator)
+    mixer = ct.ss(
+        [],
+        [],
+        [],
+        [[1.0, 1.0], [1.0, -1.0]],
+        inputs=["u1", "u2"],
+        outputs=["actuator_front_command", "actuator_rear_command"],
+        name="mix",
+    )
+    irr = [f"contact{i}_irregularity" for i in range(1, 5)]
+    return ct.interconnect(
+        [red, act, mixer],
+        connections=[
+            ["actuator.actuator_front_command", "mix.actuator_front_command"],
+            ["actuator.actuator_rear_command", "mix.actuator_rear_command"],
+            [f"{red.name}.actuator_front", "actuator.actuator_front"],
+            [f"{red.name}.actuator_rear", "actuator.actuator_rear"],
+        ],
+        inplist=[f"{red.name}.{i}" for i in irr] + ["mix.u1", "mix.u2"],
+        outlist=[
+            f"{red.name}.{o}"
+            for o in ["carbody_acc_z", "secondary1_stroke", "carbody_vel_z", "carbody_vel_pitch"]
+        ]
+        + ["actuator.actuator_front"],
+        inputs=[*irr, "u1", "u2"],
+        outputs=[
+            "carbody_acc_z",
+            "secondary1_stroke",
+            "carbody_vel_z",
+            "carbody_vel_pitch",
+            "actuator_front",
+        ],
+        name="cont",
+    )
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_zoh_of_augmented_plant_matches_sample_system(rigid, order):
+    act = ActuatorParameters(order=order, bandwidth_hz=8.0, computation_delay_samples=0)
+    plant = sampled_plant(rigid, actuator=act, f_max=60.0)
+    ref = ct.sample_system(_continuous_with_actuator(rigid, act, 60.0), DT, method="zoh")
+    names = ["carbody_acc_z", "secondary1_stroke", "actuator_front"]
+    rows = [list(plant.system.output_labels).index(n) for n in names]
+    cols = [0, 2, 8, 9]  # contact1, contact3, u1, u2
+    for f_hz in (0.5, 1.2, 8.0, 40.0, 300.0):
+        z = np.exp(2j * np.pi * f_hz * DT)
+        ours = plant.system(z)[np.ix_(rows, cols)]
+        theirs = ref(z)[np.ix_([0, 1, 4], [0, 2, 4, 5])]
+        np.testing.assert_allclose(ours, theirs, rtol=1e-7, atol=1e-9 * np.abs(theirs).max())
+
+
+@pytest.mark.parametrize("delay", [0, 1, 3])
+def test_first_order_actuator_step_is_the_closed_form(rigid, delay):
+    tau = 0.02
+    act = ActuatorParameters(
+        order=1, bandwidth_hz=1 / (2 * np.pi * tau), computation_delay_samples=delay
+    )
+    plant = sampled_plant(rigid, actuator=act, f_max=40.0)
+    n = 60
+    u = np.zeros((10, n))
+    u[8] = 1000.0  # u1 step of 1 kN: front = rear = 1 kN
+    resp = ct.forced_response(plant.system, timepts=np.arange(n) * DT, inputs=u)
+    front = resp.outputs[list(plant.system.output_labels).index("actuator_front")]
+    k = np.arange(n)
+    expected = np.where(k >= delay, 1000.0 * (1 - np.exp(-(k - delay) * DT / tau)), 0.0)
+    np.testing.assert_allclose(front, expected, rtol=1e-10, atol=1e-9)
+
+
+def test_second_order_actuator_has_unit_dc_gain_and_its_damping(rigid):
+    act = ActuatorParameters(order=2, bandwidth_hz=10.0, damping_ratio=0.7)
+    plant = sampled_plant(rigid, actuator=act, f_max=40.0)
+    i = list(plant.system.output_labels).index("actuator_front")
+    assert abs(plant.system(1.0)[i, 8] - 1.0) < 1e-9
+    # at the natural frequency a second-order servo lags 90 deg (and one sample of delay more)
+    z = np.exp(2j * np.pi * 10.0 * DT)
+    phase = np.angle(plant.system(z)[i, 8] * z, deg=True)
+    assert phase == pytest.approx(-90.0 - 0.5 * 360 * 10.0 * DT, abs=0.2)  # ZOH half sample
+
+
+def _independent_margins(model, actuator, controller, channel):
+    """ct.sample_system of plant + servo, z^-1 per delay sample, ct.stability_margins."""
+    cont = _continuous_with_actuator(model, actuator, 30.0)
+    pd = ct.sample_system(cont, DT, method="zoh", name="pd")
+    d = actuator.computation_delay_samples
+    delay = ct.ss(
+        np.kron(np.eye(2), np.eye(d, k=-1)),
+        np.kron(np.eye(2), np.eye(d, 1)),
+        np.kron(np.eye(2), np.eye(1, d, d - 1)),
+        np.zeros((2, 2)),
+        DT,
+        inputs=["c1", "c2"],
+        outputs=["u1", "u2"],
+        name="delay",
+    )
+    mix_inv = 0.5 * np.array([[1.0, 1.0], [1.0, -1.0]])
+    k = ct.ss(
+        [],
+        [],
+        [],
+        mix_inv @ controller.gain,
+        DT,
+        inputs=["carbody_vel_z", "carbody_vel_pitch"],
+        outputs=["c1", "c2"],
+        name="k",
+    )
+    j = ("u1", "u2").index(channel)
+    o = 1 - j
+    loop = ct.interconnect(
+        [pd, delay, k],
+        connections=[
+            [f"pd.u{o + 1}", f"delay.u{o + 1}"],
+            [f"delay.c{o + 1}", f"k.c{o + 1}"],
+            ["k.carbody_vel_z", "pd.carbody_vel_z"],
+            ["k.carbody_vel_pitch", "pd.carbody_vel_pitch"],
+            [f"pd.u{j + 1}", f"delay.u{j + 1}"],
+        ],
+        inplist=[f"delay.c{j + 1}"],
+        outlist=[f"k.c{j + 1}"],
+        check_unused=False,
+        dt=DT,
+    )
+    omega = np.geomspace(2 * np.pi * 1e-2, np.pi / DT * 0.999, 6000)
+    gm, pm, sm, *_ = ct.stability_margins(ct.frd(-loop, omega))
+    return gm, pm, sm
+
+
+@pytest.mark.parametrize("channel", ["u1", "u2"])
+def test_margins_match_python_control(rigid, channel):
+    act = ActuatorParameters(order=1, bandwidth_hz=10.0, computation_delay_samples=1)
+    sky = Skyhook(c_bounce=6e4, c_pitch=3e5, sample_time=DT)
+    plant = sampled_plant(rigid, actuator=act, f_max=30.0)
+    ours = sampled_margins(plant, sky)[channel]
+    gm, pm, sm = _independent_margins(rigid, act, sky, channel)
+    assert ours["gain_margin_db"] == pytest.approx(20 * np.log10(gm), abs=0.05)
+    assert ours["phase_margin_deg"] == pytest.approx(pm, abs=0.05)
+    assert ours["sensitivity_peak"] == pytest.approx(1 / sm, rel=2e-3)
+
+
+def test_tuned_ideal_gains_with_a_20ms_lag_are_unstable(coupled):
+    """The paper formulation's tuned bounce gains (at the search bounds) on a 20 ms lag: the
+    exact sampled loop grows (spectral radius about 1.0013), although a force-lag update
+    applied at once reports it stable."""
+    lag = ActuatorParameters(
+        order=1, bandwidth_hz=1 / (2 * np.pi * 0.02), computation_delay_samples=0
+    )
+    plant = sampled_plant(coupled, actuator=lag)
+    pid = PIDSuspension.from_gains(PIDGains(8.2e7, 1e6, 9.2e5), PIDGains(0, 0, 0), sample_time=DT)
+    verdict = sampled_stability(plant, pid)
+    assert verdict["classification"] == "unstable"
+    assert 1.0010 < verdict["spectral_radius"] < 1.0020
+    # with the ideal force the same gains are stable
+    ideal = sampled_plant(coupled, actuator=IDEAL_ACTUATOR)
+    assert sampled_spectral_radius(ideal, pid) < 1.0
+
+
+def test_one_sample_delay_costs_the_tuned_loop_its_margins(coupled):
+    """At the search-bound gains the continuous view gives an infinite gain margin; the
+    sampled loop with one sample of computation delay has about 6.6 dB and 36 deg."""
+    gains = PIDGains(1e8, 1e8, 1e6)
+    pid = PIDSuspension.from_gains(gains, gains, sample_time=DT)
+    delayed = sampled_plant(coupled, actuator=ActuatorParameters(order=0))
+    m = sampled_margins(delayed, pid)["u1"]
+    assert m["gain_margin_db"] == pytest.approx(6.6, abs=0.1)
+    assert m["phase_margin_deg"] == pytest.approx(36.3, abs=0.5)
+    # delay margin: one more sample of delay at the crossover frequency costs about this much
+    assert m["delay_margin_s"] == pytest.approx(
+        np.deg2rad(m["phase_margin_deg"]) / (2 * np.pi * m["gain_crossover_hz"]), rel=1e-9
+    )
+
+
+def test_closed_loop_is_the_interconnection_of_plant_and_controller(rigid):
+    plant = sampled_plant(rigid, f_max=40.0)
+    sky = Skyhook(c_bounce=5e4, c_pitch=2e5)
+    ours = sampled_closed_loop(plant, sky, outputs=["carbody.acc_z", "actuator.u1"])
+    ctrl = discrete_controller(sky, DT)
+    ref = ct.interconnect(
+        [plant.system, ctrl],
+        connections=[
+            [f"{plant.system.name}.actuator_u1", "controller.actuator_u1"],
+            [f"{plant.system.name}.actuator_u2", "controller.actuator_u2"],
+            ["controller.carbody_vel_z", f"{plant.system.name}.carbody_vel_z"],
+            ["controller.carbody_vel_pitch", f"{plant.system.name}.carbody_vel_pitch"],
+        ],
+        inplist=[f"{plant.system.name}.contact{i}_irregularity" for i in range(1, 5)],
+        outlist=[f"{plant.system.name}.carbody_acc_z", "controller.actuator_u1"],
+        check_unused=False,
+    )
+    for f_hz in (0.3, 1.1, 9.0, 70.0):
+        z = np.exp(2j * np.pi * f_hz * DT)
+        np.testing.assert_allclose(ours(z), ref(z), rtol=1e-9, atol=1e-12)
+
+
+def test_discrete_controller_export_round_trip(rigid):
+    sky = Skyhook(c_bounce=5e4, c_pitch=2e5)
+    sys = discrete_controller(sky, DT)
+    exported = DiscreteController(sys).as_dict()
+    again = ct.ss(exported["A"], exported["B"], exported["C"], exported["D"], exported["dt"])
+    np.testing.assert_allclose(again.D, [[-5e4, 0.0], [0.0, -2e5]])
+    assert exported["inputs"] == ["carbody.vel_z", "carbody.vel_pitch"]
+    assert exported["outputs"] == ["actuator.u1", "actuator.u2"]
+    # front/rear form for the simulator
+    _, _, _, d = DiscreteController(sys).discretize(DT)
+    np.testing.assert_allclose(d, sky.gain)
+
+
+def test_controller_with_its_own_lag_is_refused(rigid):
+    plant = sampled_plant(rigid, f_max=30.0)
+    with pytest.raises(ParameterError, match="actuator_time_constant"):
+        sampled_margins(plant, Skyhook(1e4, 1e4, actuator_time_constant=0.01))
+
+
+def test_algebraic_loop_is_refused(rigid):
+    plant = sampled_plant(rigid, actuator=IDEAL_ACTUATOR, f_max=30.0)
+    acc = PIDSuspension.from_gains((1e3, 0, 0), (1e3, 0, 0), measured="acceleration")
+    with pytest.raises(ParameterError, match="algebraic loop"):
+        sampled_stability(plant, acc)
+
+
+def test_actuator_parameters_validation():
+    with pytest.raises(ParameterError, match=r"`actuator.order` must be one of 0, 1, 2; got 3"):
+        ActuatorParameters(order=3)
+    with pytest.raises(ParameterError, match=r"`actuator.bandwidth_hz` must be > 0"):
+        ActuatorParameters(bandwidth_hz=0.0)
+    with pytest.raises(ParameterError, match="computation_delay_samples"):
+        ActuatorParameters(computation_delay_samples=-1)
+
+
+def test_preset_has_its_actuator(params):
+    assert params.actuator.order == 2
+    assert params.actuator.bandwidth_hz == 10.0
+    assert params.actuator.computation_delay_samples == 1
