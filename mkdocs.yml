@@ -41,7 +41,7 @@ nav:
       - reproduce: api/reproduce.md
       - bench: api/bench.md
       - metrics, comfort: api/metrics.md
-      - stochastic: api/stochastic.md
+      - stochastic, ridecost: api/stochastic.md
       - plots, signals, exceptions: api/plots.md
 
 hooks:

@@ -72,6 +72,7 @@ __all__ = [
     "default_discard",
     "frequency_grid",
     "montecarlo",
+    "profile_grid",
     "spectral_response",
     "speed_sweep",
     "temporal_psd",
@@ -321,8 +322,40 @@ def frequency_grid(
     ParameterError
         If the profile's band at this speed misses ``band``.
     """
+    return profile_grid(
+        profile,
+        speed,
+        wheelbase=_wheelbase(model),
+        band=band,
+        points_per_decade=points_per_decade,
+        points_per_ripple=points_per_ripple,
+    )
+
+
+def profile_grid(
+    profile: RandomProfile,
+    speed: float,
+    *,
+    wheelbase: float,
+    band: tuple[float, float] = DEFAULT_BAND,
+    points_per_decade: int = _POINTS_PER_DECADE,
+    points_per_ripple: int = _POINTS_PER_RIPPLE,
+) -> NDArray[np.float64]:
+    """The grid of :func:`frequency_grid` for a wheelbase given directly [Hz].
+
+    Parameters
+    ----------
+    profile : RandomProfile
+    speed : float
+        [m/s]
+    wheelbase : float
+        Leading to trailing wheel [m], > 0.
+    band, points_per_decade, points_per_ripple
+        As in :func:`frequency_grid`.
+    """
     profile = _profile(profile)
     v = _positive("speed", speed, "m/s")
+    base = _positive("wheelbase", wheelbase, "m")
     lo_band, hi_band = (_positive(f"band[{i}]", b, "Hz") for i, b in enumerate(band))
     for name, n in (
         ("points_per_decade", points_per_decade),
@@ -338,7 +371,7 @@ def frequency_grid(
             f"{v / profile.wavelength_min:.4g} Hz, misses `band` = {lo_band:g}-{hi_band:g} Hz"
         )
     ratio = 10.0 ** (1.0 / points_per_decade) - 1.0
-    step_max = v / (_wheelbase(model) * points_per_ripple)
+    step_max = v / (base * points_per_ripple)
     # f_{k+1} = f_k + min(ratio f_k, step_max): geometric up to f* = step_max / ratio, then linear
     f_star = step_max / ratio
     parts = []

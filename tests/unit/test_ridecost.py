@@ -1,0 +1,251 @@
+"""The ride cost of a sampled loop: fast modal integration against a brute-force reference, a
+discrete Lyapunov solution, the continuous spectral analysis, and the quasi-static expansion
+against a time-domain run."""
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+import scipy.signal
+
+from rrvctl.controllers import PIDGains, PIDSuspension
+from rrvctl.exceptions import ParameterError
+from rrvctl.excitation import RandomProfile
+from rrvctl.ridecost import (
+    DesignGeometry,
+    RideCost,
+    SpectralGrid,
+    quasi_static,
+    reference_ride_cost,
+)
+from rrvctl.stochastic import spectral_response
+from rrvctl.tuning.problem import PLANT_OUTPUTS, reduced_plant
+
+DT = 1e-3
+SPEEDS = (10.0, 25.0, 40.0)
+
+
+@pytest.fixture(scope="module")
+def plant(model):
+    return reduced_plant(model, dt=DT, f_max=100.0)
+
+
+def _passive(plant):
+    b = np.hstack([plant.b_eta, plant.b_u])
+    d = np.hstack([plant.d_eta, plant.d_u])
+    return plant.a, b, plant.c, d
+
+
+def _pid_loop(plant, gains=(1e6, 1e6, 1e5)):
+    """The sampled plant with a PID on ``carbody.z`` / ``pitch`` (command applied at once)."""
+    ctrl = PIDSuspension.from_gains(PIDGains(*gains), PIDGains(*(4 * g for g in gains)))
+    ac, bc, cc, dc = (np.atleast_2d(m) for m in ctrl.discretize(DT))
+    a, b_eta, b_u, c, d_eta = plant.a, plant.b_eta, plant.b_u, plant.c, plant.d_eta
+    cm, dm = c[:2], d_eta[:2]
+    n, nc = a.shape[0], ac.shape[0]
+    a_cl = np.block([[a + b_u @ dc @ cm, b_u @ cc], [bc @ cm, ac]])
+    b_cl = np.vstack([b_eta + b_u @ dc @ dm, bc @ dm])
+    c_cl = np.hstack([c + plant.d_u @ dc @ cm, plant.d_u @ cc])
+    d_cl = d_eta + plant.d_u @ dc @ dm
+    assert np.max(np.abs(np.linalg.eigvals(a_cl))) < 1.0
+    assert a_cl.shape == (n + nc, n + nc)
+    return a_cl, b_cl, c_cl, d_cl
+
+
+@pytest.fixture(scope="module")
+def profile():
+    return RandomProfile.german("low", seed=0)
+
+
+@pytest.mark.parametrize("loop", ["passive", "pid"])
+def test_fast_within_1e_4_of_brute_force_reference(params, plant, profile, loop):
+    """Default grid + eigendecomposition against direct solves on a grid 8x finer."""
+    sys = _passive(plant) if loop == "passive" else _pid_loop(plant)
+    wheels = params.vehicle.wheel_positions
+    grid = SpectralGrid.from_profile(profile, SPEEDS, wheel_positions=wheels, dt=DT)
+    fast = RideCost(grid, PLANT_OUTPUTS).evaluate(*sys)
+    assert fast.method == "modal"
+    ref = reference_ride_cost(
+        profile, SPEEDS, *sys, outputs=PLANT_OUTPUTS, wheel_positions=wheels, dt=DT
+    )
+    np.testing.assert_allclose(fast.mean_square, ref.mean_square, rtol=1e-4, atol=0.0)
+    # a real error would show: 2 % off the speed
+    moved = RideCost(
+        SpectralGrid.from_profile(
+            profile, [1.02 * v for v in SPEEDS], wheel_positions=wheels, dt=DT
+        ),
+        PLANT_OUTPUTS,
+    ).evaluate(*sys)
+    assert np.max(np.abs(moved.mean_square / ref.mean_square - 1.0)) > 1e-3
+
+
+def test_discrete_passive_matches_the_continuous_spectral_analysis(model, plant, profile):
+    """The ZOH-sampled modal plant at 1 ms against the full continuous model: within 0.2 %."""
+    grid = SpectralGrid.from_profile(
+        profile, SPEEDS, wheel_positions=model.params.vehicle.wheel_positions, dt=DT
+    )
+    fast = RideCost(grid, PLANT_OUTPUTS).evaluate(*_passive(plant))
+    for s, v in enumerate(SPEEDS):
+        cont = spectral_response(model, profile, v, outputs=("carbody.acc_z", "carbody.acc_pitch"))
+        for name in ("carbody.acc_z", "carbody.acc_pitch"):
+            for kind, weighting in (("rms", None), ("wb", "wb"), ("wk", "wk")):
+                assert fast.rms(name, kind)[s] == pytest.approx(cont.rms(name, weighting), rel=2e-3)
+
+
+def _lyapunov_case(rng):
+    """A small stable discrete system with 4 inputs, whole-sample delays, AR(1) input."""
+    n = 6
+    q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    a = q @ np.diag(rng.uniform(-0.9, 0.95, n)) @ q.T
+    b = rng.normal(size=(n, 4))
+    c = rng.normal(size=(2, n))
+    d = rng.normal(size=(2, 4))
+    return a, b, c, d
+
+
+def test_matches_discrete_lyapunov_with_whole_sample_delays():
+    """Frequency integration vs the covariance of the system augmented with a delay line, the
+    AR(1) shaping filter of the input and a discrete weighting filter: exact to rounding."""
+    rng = np.random.default_rng(3)
+    a, b, c, d = _lyapunov_case(rng)
+    lags = np.array([0, 3, 7, 10])
+    alpha, sigma2, dt = 0.8, 2.0, 0.01
+    wb, wa = scipy.signal.butter(2, 0.3)  # the weighting: a discrete low pass
+    f = np.linspace(0.0, 0.5 / dt, 4001)
+    z = np.exp(2j * np.pi * f * dt)
+    g_eta = 2.0 * dt * sigma2 / np.abs(z - alpha) ** 2
+    w2 = np.abs(np.polyval(wb, z) / np.polyval(wa, z)) ** 2
+    grid = SpectralGrid.from_spectra(
+        [f], [g_eta], [lags * dt], speeds=[1.0], dt=dt,
+        weightings={"rms": np.ones_like, "w": lambda x: w2}, rule="trapezoid",
+    )  # fmt: skip
+    resp = RideCost(grid, ("y1", "y2")).evaluate(a, b, c, d)
+
+    # augmented state: eta(k), eta(k-1) ... eta(k-10), x, weighting-filter state
+    n, n_d = a.shape[0], lags.max()
+    sel = np.zeros((4, n_d + 1))
+    sel[np.arange(4), lags] = 1.0  # inputs = eta(k - lag_i)
+    a_eta = np.zeros((n_d + 1, n_d + 1))
+    a_eta[0, 0] = alpha
+    a_eta[1:, :-1] = np.eye(n_d)
+    aw, bw, cw, dw = scipy.signal.tf2ss(wb, wa)
+    nw = aw.shape[0]
+    big_a = np.zeros((n_d + 1 + n + 2 * nw,) * 2)
+    i_x = slice(n_d + 1, n_d + 1 + n)
+    big_a[: n_d + 1, : n_d + 1] = a_eta
+    big_a[i_x, : n_d + 1] = b @ sel
+    big_a[i_x, i_x] = a
+    y_rows = np.hstack([d @ sel, c, np.zeros((2, 2 * nw))])  # y = C x + D u
+    for k in range(2):  # one weighting filter per output
+        iw = slice(n_d + 1 + n + k * nw, n_d + 1 + n + (k + 1) * nw)
+        big_a[iw] += bw @ y_rows[[k]]
+        big_a[iw, iw] += aw
+    big_b = np.zeros((big_a.shape[0], 1))
+    big_b[0, 0] = 1.0
+    p = sla.solve_discrete_lyapunov(big_a, sigma2 * big_b @ big_b.T)
+    plain = np.diag(y_rows @ p @ y_rows.T)
+    weighted = []
+    for k in range(2):
+        row = dw[0, 0] * y_rows[k].copy()
+        iw = slice(n_d + 1 + n + k * nw, n_d + 1 + n + (k + 1) * nw)
+        row[iw] += cw[0]
+        weighted.append(row @ p @ row)
+    np.testing.assert_allclose(resp.mean_square[0, 0], plain, rtol=1e-9)
+    np.testing.assert_allclose(resp.mean_square[0, 1], weighted, rtol=1e-9)
+    # a one-sample error in one delay is visible
+    off = SpectralGrid.from_spectra(
+        [f], [g_eta], [(lags + np.array([0, 0, 0, 1])) * dt], speeds=[1.0], dt=dt,
+        weightings={"rms": np.ones_like}, rule="trapezoid",
+    )  # fmt: skip
+    moved = RideCost(off, ("y1", "y2")).evaluate(a, b, c, d)
+    assert np.max(np.abs(moved.mean_square[0, 0] / plain - 1.0)) > 1e-3
+
+
+def test_defective_a_falls_back_to_direct_solves():
+    """A Jordan block defeats the eigendecomposition; the direct path gives the same numbers
+    as the reference."""
+    a = np.array([[0.5, 1.0, 0.0], [0.0, 0.5, 1.0], [0.0, 0.0, 0.5]])
+    b = np.ones((3, 4))
+    c = np.array([[1.0, 0.0, 0.0]])
+    d = np.zeros((1, 4))
+    f = np.linspace(0.0, 50.0, 2001)
+    grid = SpectralGrid.from_spectra(
+        [f], [np.ones_like(f)], [np.zeros(4)], speeds=[1.0], dt=0.01,
+        weightings={"rms": np.ones_like}, rule="trapezoid",
+    )  # fmt: skip
+    resp = RideCost(grid, ("y",)).evaluate(a, b, c, d)
+    assert resp.method == "direct"
+    # first row of (z I - A)^-1 times the four unit inputs
+    w = np.exp(2j * np.pi * f * 0.01) - 0.5
+    h = 4.0 * (1.0 / w + 1.0 / w**2 + 1.0 / w**3)
+    weights = np.full(f.size, f[1] - f[0])
+    weights[[0, -1]] *= 0.5
+    assert resp.mean_square[0, 0, 0] == pytest.approx(np.sum(weights * np.abs(h) ** 2), rel=1e-10)
+
+
+def test_unstable_loop_is_refused(plant, params, profile):
+    a, b, c, d = _passive(plant)
+    grid = SpectralGrid.from_profile(
+        profile, SPEEDS, wheel_positions=params.vehicle.wheel_positions, dt=DT
+    )
+    with pytest.raises(ParameterError, match="spectral radius"):
+        RideCost(grid, PLANT_OUTPUTS).evaluate(
+            1.001 * a / np.max(np.abs(np.linalg.eigvals(a))), b, c, d
+        )
+
+
+def test_quasi_static_matches_a_time_domain_run(plant, params):
+    """Stroke-like outputs of the PID loop on a vertical curve and a gradient, steady state of
+    a dlsim run against F(0) u + F' u' + F'' u'' / 2."""
+    a, b, c, d = _pid_loop(plant)
+    x = np.asarray(params.vehicle.wheel_positions)
+    v, radius, grad = 20.0, 500.0, 0.02
+    qs = quasi_static(
+        a, b, c, d, outputs=PLANT_OUTPUTS, dt=DT, speeds=[v], wheel_positions=x,
+        geometry=DesignGeometry(vertical_curve_radius=radius, gradient=grad),
+    )  # fmt: skip
+    t = np.arange(30000) * DT  # 26 time constants of the slowest pole (0.88 1/s)
+    tau = (x[0] - x) / v
+    for shape in ("curve", "ramp"):
+        s = t[:, None] - tau[None, :]
+        eta = (v**2 * s**2 / (2 * radius)) if shape == "curve" else grad * v * s
+        eta = np.where(s > 0, eta, 0.0)
+        y = scipy.signal.dlsim((a, b, c, d, DT), eta)[1]
+        for k, name in enumerate(PLANT_OUTPUTS):
+            i = qs.outputs.index(name)
+            if shape == "curve":
+                u0, u1, u2 = eta[-1, 0], v**2 * t[-1] / radius, v**2 / radius
+            else:
+                u0, u1, u2 = eta[-1, 0], grad * v, 0.0
+            expect = qs.f0[0, i] * u0 + qs.f1[0, i] * u1 + 0.5 * qs.f2[0, i] * u2
+            scale = np.max(np.abs(y[:, k])) + 1e-30
+            assert y[-1, k] == pytest.approx(expect, abs=1e-6 * scale + 1e-12)
+    # the car-body height of a PID on absolute displacement does not follow the track
+    assert qs.f0[0, qs.outputs.index("carbody.z")] == pytest.approx(0.0, abs=1e-9)
+    passive = quasi_static(
+        *_passive(plant), outputs=PLANT_OUTPUTS, dt=DT, speeds=[v], wheel_positions=x
+    )
+    assert passive.f0[0, passive.outputs.index("carbody.z")] == pytest.approx(1.0, rel=1e-9)
+    assert passive.bound("carbody.z")[0] > 0.99
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 7, 10])
+def test_simpson_weights_are_scipy_simpson(n):
+    from scipy.integrate import simpson
+
+    from rrvctl.ridecost import _simpson_weights
+
+    rng = np.random.default_rng(n)
+    f = np.cumsum(rng.uniform(0.5, 1.5, n))
+    y = rng.normal(size=n)
+    assert _simpson_weights(f) @ y == pytest.approx(simpson(y, x=f), rel=1e-12)
+
+
+def test_bad_inputs(params, profile):
+    with pytest.raises(ParameterError, match="speeds"):
+        SpectralGrid.from_profile(
+            profile, [], wheel_positions=params.vehicle.wheel_positions, dt=DT
+        )
+    with pytest.raises(ParameterError, match="wheel_positions"):
+        SpectralGrid.from_profile(profile, [10.0], wheel_positions=[0.0, 1.0], dt=DT)
+    with pytest.raises(ParameterError, match="vertical_curve_radius"):
+        DesignGeometry(vertical_curve_radius=-1.0)
