@@ -295,8 +295,9 @@ def _output_path(path: str, law: str, both: bool) -> str:
     return f"{stem}.{law}.{suffix}"
 
 
-def _read_gains(path: str) -> dict[str, Any]:
-    """The ``channels`` of a ``rrvctl tune --json`` output (or ``{"u1": {...}, "u2": {...}}``)."""
+def _read_gains(path: str, params: Parameters, *, force: bool = False) -> dict[str, Any]:
+    """The ``channels`` of a ``rrvctl tune --json`` output (or ``{"u1": {...}, "u2": {...}}``),
+    refused when tuned for other parameters than ``params`` unless ``force`` (a warning)."""
     try:
         with open(path) as handle:
             data = json.load(handle)
@@ -304,6 +305,11 @@ def _read_gains(path: str) -> dict[str, Any]:
         raise ParameterError(f"`--gains` file {path!r} does not exist") from None
     except json.JSONDecodeError as err:
         raise ParameterError(f"`--gains` file {path!r} is not valid JSON: {err}") from None
+    from .tuning.tune import check_gains_provenance
+
+    warning = check_gains_provenance(data, params, source=f"`--gains` file {path!r}", force=force)
+    if warning:
+        print(f"rrvctl: warning: {warning}", file=sys.stderr)
     channels = data.get("channels", data) if isinstance(data, dict) else None
     if not isinstance(channels, dict) or not set(channels) <= {"u1", "u2"} or not channels:
         raise ParameterError(
@@ -330,7 +336,7 @@ def _controller(args: argparse.Namespace, params: Parameters):
         return None
     if args.control == "pid":
         gains = (
-            _read_gains(args.gains)
+            _read_gains(args.gains, params, force=args.force)
             if args.gains
             else {k: tuple(vars(v).values()) for k, v in PAPER_GAINS.items()}
         )
@@ -596,6 +602,11 @@ def _control_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--control", choices=("passive", "pid", "skyhook", "lqr"), default="passive")
     p.add_argument(
         "--gains", metavar="FILE.json", help="PID gains: the output of rrvctl tune --json"
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="apply --gains tuned for another preset or other parameters (with a warning)",
     )
     p.add_argument(
         "--sample-time",

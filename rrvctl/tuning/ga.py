@@ -40,7 +40,7 @@ import json
 import math
 import os
 import random
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -51,6 +51,7 @@ from numpy.typing import ArrayLike, NDArray
 from tqdm import tqdm
 
 from .._io import write_text_atomic
+from .._provenance import canonical, first_difference
 from .._version import __version__
 from ..exceptions import ParameterError, RrvctlError
 
@@ -661,12 +662,14 @@ def _write_checkpoint(
     seed: int,
     lower: NDArray[np.float64],
     upper: NDArray[np.float64],
+    context: dict[str, Any],
 ) -> None:
     version, internal, gauss_next = random.getstate()
     payload = {
         "format": _CHECKPOINT_FORMAT,
         "format_version": _CHECKPOINT_VERSION,
         "rrvctl_version": __version__,
+        "context": context,
         "settings": _settings_dict(settings),
         "seed": seed,
         "lower": lower.tolist(),
@@ -693,69 +696,204 @@ def _read_checkpoint(
     seed: Any,
     lower: NDArray[np.float64],
     upper: NDArray[np.float64],
+    context: dict[str, Any],
 ) -> tuple[_RunState, int, tuple[Any, ...]]:
+    where = f"`checkpoint` {str(path)!r}"
     if not path.is_file():
-        raise ParameterError(f"`checkpoint` {str(path)!r} does not exist; cannot resume")
+        raise ParameterError(f"{where} does not exist; cannot resume")
     try:
         payload = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as err:
-        raise ParameterError(f"`checkpoint` {str(path)!r} cannot be read: {err}") from None
+        raise ParameterError(f"{where} cannot be read: {err}") from None
     if not isinstance(payload, dict) or payload.get("format") != _CHECKPOINT_FORMAT:
-        raise ParameterError(f"`checkpoint` {str(path)!r} is not an rrvctl GA checkpoint")
+        raise ParameterError(f"{where} is not an rrvctl GA checkpoint")
     if payload.get("format_version") != _CHECKPOINT_VERSION:
         raise ParameterError(
-            f"`checkpoint` {str(path)!r} has format version {payload.get('format_version')!r}; "
+            f"{where} has format version {payload.get('format_version')!r}; "
             f"this rrvctl reads version {_CHECKPOINT_VERSION}"
         )
     try:
-        return _state_from_checkpoint(payload, settings, seed, lower, upper)
+        _check_made_for(where, payload, settings, seed, lower, upper, context)
+        return _state_from_checkpoint(where, payload, settings, lower, upper)
     except ParameterError:
         raise
-    except (KeyError, IndexError, TypeError, ValueError) as err:
-        raise ParameterError(
-            f"`checkpoint` {str(path)!r} is malformed ({type(err).__name__}: {err})"
-        ) from None
+    except (KeyError, IndexError, TypeError, ValueError, OverflowError) as err:
+        raise ParameterError(f"{where} is malformed ({type(err).__name__}: {err})") from None
 
 
-def _state_from_checkpoint(
+def _check_made_for(
+    where: str,
     payload: dict[str, Any],
     settings: GASettings,
     seed: Any,
     lower: NDArray[np.float64],
     upper: NDArray[np.float64],
-) -> tuple[_RunState, int, tuple[Any, ...]]:
+    context: dict[str, Any],
+) -> None:
+    """Refuse a checkpoint written for another run: context, settings, seed, bounds."""
+    advice = "resume with the inputs it was written for, or start afresh without resuming"
+    saved_context = payload.get("context", {})
+    if not isinstance(saved_context, dict):
+        raise ParameterError(f"{where}: `context` must be a table; got {saved_context!r}")
+    found = first_difference(saved_context, context)
+    if found is not None:
+        key, then, now = found
+        raise ParameterError(
+            f"{where} was written for another run: `{key}` is {then!r} there and {now!r} "
+            f"here; {advice}"
+        )
     saved = payload["settings"]
+    if not isinstance(saved, dict):
+        raise ParameterError(f"{where}: `settings` must be a table; got {saved!r}")
     current = _settings_dict(settings)
     for name in sorted(set(saved) | set(current)):
         if saved.get(name) != current.get(name):
             raise ParameterError(
                 f"`settings.{name}` differs from the checkpoint's: checkpoint "
-                f"{saved.get(name)!r}, now {current.get(name)!r}"
+                f"{saved.get(name)!r}, now {current.get(name)!r}; {advice}"
             )
-    if seed is not None and _normalise_seed(seed) != payload["seed"]:
+    saved_seed = payload["seed"]
+    if isinstance(saved_seed, bool) or not isinstance(saved_seed, int) or saved_seed < 0:
+        raise ParameterError(f"{where}: `seed` must be an integer >= 0; got {saved_seed!r}")
+    if seed is not None and _normalise_seed(seed) != saved_seed:
         raise ParameterError(
-            f"`seed` differs from the checkpoint's: checkpoint {payload['seed']}, now {seed!r}"
+            f"`seed` differs from the checkpoint's: checkpoint {saved_seed}, now {seed!r}; {advice}"
         )
     for name, bound in (("lower", lower), ("upper", upper)):
         if payload[name] != bound.tolist():
             raise ParameterError(
                 f"`{name}` differs from the checkpoint's: checkpoint {payload[name]}, "
-                f"now {bound.tolist()}"
+                f"now {bound.tolist()}; {advice}"
             )
-    state = _RunState(
-        generation=int(payload["generation"]),
-        population=np.array(payload["population"], dtype=float),
-        costs=np.array(payload["costs"], dtype=float),
-        history=[float(v) for v in payload["history"]],
-        mean_history=[float(v) for v in payload["mean_history"]],
-        n_evaluations=int(payload["n_evaluations"]),
-        n_penalised=int(payload["n_penalised"]),
-        best_x=np.array(payload["best_x"], dtype=float),
-        best_cost=float(payload["best_cost"]),
-        step=float(payload["step"]),
+
+
+def _checked_array(where: str, name: str, value: Any, shape: tuple[int, ...]) -> NDArray:
+    """``value`` as a float array of ``shape`` with finite entries, or a ParameterError."""
+    if isinstance(value, bool) or not isinstance(value, list | int | float):
+        raise ParameterError(f"{where}: `{name}` must be numbers; got {value!r:.80}")
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{where}: `{name}` must be numbers; got {value!r:.80}") from None
+    if array.shape != shape:
+        raise ParameterError(f"{where}: `{name}` must have shape {shape}; got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        bad = np.argwhere(~np.isfinite(array))[0]
+        index = "".join(f"[{i}]" for i in bad)
+        raise ParameterError(f"{where}: `{name}{index}` must be finite; got {array[tuple(bad)]}")
+    return array
+
+
+def _checked_int(where: str, name: str, value: Any, low: int, high: int | None = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ParameterError(f"{where}: `{name}` must be an integer; got {value!r}")
+    if value < low or (high is not None and value > high):
+        rule = f">= {low}" if high is None else f"in [{low}, {high}]"
+        raise ParameterError(f"{where}: `{name}` must be {rule}; got {value}")
+    return value
+
+
+def _checked_random_state(where: str, value: Any) -> tuple[Any, ...]:
+    """The :func:`random.getstate` tuple of a checkpoint, checked by a scratch generator."""
+    rule = (
+        "must be [3, 625 integers in [0, 2^32) with the last <= 624, null or a number]"
+        " (random.getstate)"
     )
-    version, internal, gauss_next = payload["random_state"]
-    return state, int(payload["seed"]), (version, tuple(internal), gauss_next)
+    if not isinstance(value, list) or len(value) != 3:
+        raise ParameterError(f"{where}: `random_state` {rule}; got {value!r:.80}")
+    version, internal, gauss_next = value
+    if (
+        version != 3
+        or not isinstance(internal, list)
+        or len(internal) != 625
+        or not all(isinstance(w, int) and not isinstance(w, bool) for w in internal)
+        or not all(0 <= w < 2**32 for w in internal)
+        or not 0 <= internal[-1] <= 624
+        or not (gauss_next is None or (isinstance(gauss_next, float) and math.isfinite(gauss_next)))
+    ):
+        raise ParameterError(f"{where}: `random_state` {rule}; got {value!r:.80}")
+    state = (version, tuple(internal), gauss_next)
+    try:
+        random.Random().setstate(state)
+    except (TypeError, ValueError, OverflowError) as err:
+        raise ParameterError(f"{where}: `random_state` {rule}: {err}") from None
+    return state
+
+
+def _state_from_checkpoint(
+    where: str,
+    payload: dict[str, Any],
+    settings: GASettings,
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+) -> tuple[_RunState, int, tuple[Any, ...]]:
+    """The run state of a checkpoint made for this run, every entry checked.
+
+    Shapes, finiteness, candidates inside the bounds, a generation count that agrees with the
+    histories and the evaluation counter, a best candidate that is the best of the population
+    when elites are kept, an adaptive step in its range, a well-formed :mod:`random` state.
+    """
+    n, n_var = settings.population_size, lower.size
+    generation = _checked_int(where, "generation", payload["generation"], 0, settings.generations)
+    population = _checked_array(where, "population", payload["population"], (n, n_var))
+    costs = _checked_array(where, "costs", payload["costs"], (n,))
+    history = _checked_array(where, "history", payload["history"], (generation,))
+    mean_history = _checked_array(where, "mean_history", payload["mean_history"], (generation,))
+    best_x = _checked_array(where, "best_x", payload["best_x"], (n_var,))
+    best_cost = float(_checked_array(where, "best_cost", payload["best_cost"], ()))
+    step = float(_checked_array(where, "step", payload["step"], ()))
+    rows = [(f"population[{i}]", row) for i, row in enumerate(population)]
+    for name, x in [("best_x", best_x), *rows]:
+        outside = np.flatnonzero((x < lower) | (x > upper))
+        if outside.size:
+            j = int(outside[0])
+            raise ParameterError(
+                f"{where}: `{name}[{j}]` must lie within the bounds [{lower[j]:g}, {upper[j]:g}]; "
+                f"got {x[j]:g}"
+            )
+    n_elite = settings.n_elite
+    expected = n + generation * (n - n_elite)  # elites are not re-evaluated
+    n_evaluations = _checked_int(where, "n_evaluations", payload["n_evaluations"], 0)
+    if n_evaluations != expected:
+        raise ParameterError(
+            f"{where}: `n_evaluations` must be {expected} after generation {generation} of "
+            f"{n} individuals with {n_elite} elites; got {n_evaluations}"
+        )
+    n_penalised = _checked_int(where, "n_penalised", payload["n_penalised"], 0, n_evaluations)
+    if generation and history[-1] != costs.min():
+        raise ParameterError(
+            f"{where}: `history[-1]` must be the best cost of the population ({costs.min():g}); "
+            f"got {history[-1]:g}"
+        )
+    if best_cost > costs.min() or (generation and best_cost > history.min()):
+        raise ParameterError(
+            f"{where}: `best_cost` must be the lowest cost evaluated; got {best_cost:g} above "
+            f"{min(costs.min(), history.min(initial=np.inf)):g}"
+        )
+    if n_elite and not (
+        best_cost == costs.min()
+        and np.any(np.all(population[costs == best_cost] == best_x, axis=1))
+    ):
+        raise ParameterError(
+            f"{where}: `best_x` and `best_cost` must be an individual of the population and its "
+            f"cost (elites are kept); got {best_x.tolist()} with cost {best_cost:g}"
+        )
+    if not _MIN_STEP <= step <= 1.0:
+        raise ParameterError(f"{where}: `step` must be in [{_MIN_STEP:.3g}, 1]; got {step:g}")
+    random_state = _checked_random_state(where, payload["random_state"])
+    state = _RunState(
+        generation=generation,
+        population=population,
+        costs=costs,
+        history=history.tolist(),
+        mean_history=mean_history.tolist(),
+        n_evaluations=n_evaluations,
+        n_penalised=n_penalised,
+        best_x=best_x,
+        best_cost=best_cost,
+        step=step,
+    )
+    return state, int(payload["seed"]), random_state
 
 
 # --------------------------------------------------------------------------------------------
@@ -831,6 +969,7 @@ def run_ga(
     resume: bool = False,
     progress: bool = False,
     callback: Callable[[GAState], Any] | None = None,
+    context: Mapping[str, Any] | None = None,
 ) -> GAResult:
     """Minimise ``cost`` within bounds with a genetic algorithm of MATLAB ``ga`` semantics.
 
@@ -855,17 +994,24 @@ def run_ga(
     checkpoint : path-like, optional
         JSON file rewritten atomically after the initial population and after every generation
         with all the state needed to continue (population, costs, histories, counters, adaptive
-        step, :mod:`random` state, settings, seed and bounds).
+        step, :mod:`random` state, settings, seed, bounds and ``context``).
     resume : bool
         Continue from ``checkpoint`` instead of starting afresh. The continued run gives exactly
         the result of an uninterrupted one. The checkpoint must have been written with the same
-        settings, bounds and seed (``seed=None`` takes the checkpoint's); the cost function is
-        the caller's responsibility.
+        ``context``, settings, bounds and seed (``seed=None`` takes the checkpoint's), and its
+        contents must be consistent: shapes, finite values, candidates inside the bounds,
+        histories and evaluation count that agree with its generation count, a well-formed
+        :mod:`random` state. A missing checkpoint is an error, not a fresh start.
     progress : bool
         Show a tqdm progress bar on stderr (only when stderr is a terminal).
     callback : callable, optional
         ``callback(state: GAState)`` after each generation (after its checkpoint is written);
         return True to stop the run. Its use of :mod:`random` does not disturb the run.
+    context : mapping, optional
+        What the run is made for, JSON-friendly (e.g. the problem's preset, a hash of its
+        parameters, the speed): written to the checkpoint and compared on ``resume``, since the
+        cost function itself cannot be compared. A checkpoint made for another context is
+        refused, naming the first key that differs.
 
     Returns
     -------
@@ -908,16 +1054,16 @@ def run_ga(
     if resume and path is None:
         raise ParameterError("`resume=True` needs a `checkpoint` path to resume from")
     wrapped = _PenalisedCost(cost, settings.penalty)
+    if context is not None and not isinstance(context, Mapping):
+        raise ParameterError(f"`context` must be a mapping or None; got {context!r}")
+    made_for = canonical(dict(context or {}))
 
     caller_random_state = random.getstate()
     try:
         if resume and path is not None:
-            state, seed_used, random_state = _read_checkpoint(path, settings, seed, lo, up)
-            if state.population.shape != (settings.population_size, lo.size):
-                raise ParameterError(
-                    f"`checkpoint` population has shape {state.population.shape}; expected "
-                    f"{(settings.population_size, lo.size)}"
-                )
+            state, seed_used, random_state = _read_checkpoint(
+                path, settings, seed, lo, up, made_for
+            )
             random.setstate(random_state)
         else:
             seed_used = _normalise_seed(seed)
@@ -942,7 +1088,7 @@ def run_ga(
                 step=1.0,
             )
             if path is not None:
-                _write_checkpoint(path, state, settings, seed_used, lo, up)
+                _write_checkpoint(path, state, settings, seed_used, lo, up, made_for)
 
         with tqdm(
             total=settings.generations,
@@ -958,7 +1104,7 @@ def run_ga(
                     break
                 _step(state, settings, lo, up, mapper, wrapped)
                 if path is not None:
-                    _write_checkpoint(path, state, settings, seed_used, lo, up)
+                    _write_checkpoint(path, state, settings, seed_used, lo, up, made_for)
                 bar.update(1)
                 bar.set_postfix(best=f"{state.best_cost:.6g}", refresh=False)
                 if callback is not None:

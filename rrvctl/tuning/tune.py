@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from .._provenance import content_hash, parameters_hash
 from .._version import __version__
 from ..controllers import PID, PIDGains, PIDSuspension
 from ..exceptions import ParameterError
@@ -37,6 +38,7 @@ __all__ = [
     "TuneResult",
     "TuneSettings",
     "build_problem",
+    "check_gains_provenance",
     "evaluate_controller",
     "tune",
 ]
@@ -240,6 +242,8 @@ class TuneResult:
     settings : TuneSettings
     seed : int
     preset : str
+    parameters_sha256 : str
+        Content hash of the tuned parameters (:func:`check_gains_provenance` compares it).
     """
 
     channels: dict[str, ChannelResult]
@@ -251,6 +255,7 @@ class TuneResult:
     seed: int
     preset: str
     stability: Stability | None = None
+    parameters_sha256: str = ""
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON of ``rrvctl tune`` (keys are part of the interface).
@@ -263,6 +268,7 @@ class TuneResult:
         nonlinear = self.evaluation.get("nonlinear")
         return {
             "preset": self.preset,
+            "parameters_sha256": self.parameters_sha256,
             "seed": self.seed,
             "version": __version__,
             "channels": {name: result.as_dict() for name, result in self.channels.items()},
@@ -371,9 +377,13 @@ def tune(
     scheduler : str or distributed.Client, optional
         A Dask scheduler address ``"tcp://host:port"`` (or client): evaluate on that cluster.
     checkpoint : path, optional
-        Base name of the per-channel checkpoint files (``<name>.u1.json`` ...).
+        Base name of the per-channel checkpoint files (``<name>.u1.json`` ...). Each records
+        what its run is made for (preset, parameters hash, channel, settings, excitation, the
+        gains held on the other channel) next to the GA's settings, seed and bounds.
     resume : bool
-        Continue from the checkpoints.
+        Continue from the checkpoints: the first tuned channel's must exist (a later one's may
+        be missing: the interrupted run had not reached it), and each is refused when made for
+        another run.
     progress : bool
         Progress bars.
     fixed : dict, optional
@@ -387,6 +397,8 @@ def tune(
     """
     settings = settings or TuneSettings()
     excitation = excitation or surface_irregularity()
+    if resume and checkpoint is None:
+        raise ParameterError("`resume=True` needs a `checkpoint` base name to resume from")
     unknown = [c for c in channels if c not in CHANNELS]
     if unknown or not channels:
         raise ParameterError(f"`channels` must be among u1, u2; got {list(channels)}")
@@ -397,6 +409,13 @@ def tune(
     )
     lower, upper = settings.bounds()
     seeds = _channel_seeds(seed)
+    made_for = {
+        "preset": params.name,
+        "parameters_sha256": parameters_hash(params),
+        "settings_sha256": content_hash(settings),
+        "excitation_sha256": content_hash(excitation),
+    }
+    first = next(c for c in CHANNELS if c in channels)
     found: dict[str, PIDGains] = dict(fixed or {})
     results: dict[str, ChannelResult] = {}
     pool = resolve_executor(executor, workers=workers, scheduler=scheduler, map=map)
@@ -419,8 +438,13 @@ def tune(
                     seed=seeds[channel],
                     map=mapper,
                     checkpoint=path,
-                    resume=resume and path is not None and path.exists(),
+                    resume=resume and (channel == first or path.exists()),
                     progress=progress,
+                    context={
+                        **made_for,
+                        "channel": channel,
+                        "held_gains": None if held is None else [held.kp, held.ki, held.kd],
+                    },
                 )
             gains = problem.gains(ga.x)
             found[channel] = gains
@@ -459,6 +483,7 @@ def tune(
         seed=seed,
         preset=params.name,
         stability=stability,
+        parameters_sha256=made_for["parameters_sha256"],
     )
 
 
@@ -470,6 +495,57 @@ def _closed_loop_stability(model: CoupledModel, controller: PIDSuspension) -> St
 
     plant = linearize(model, outputs=["carbody.z", "carbody.pitch"])
     return classify_stability(label_poles(model, closed_loop(plant, controller)))
+
+
+def check_gains_provenance(
+    payload: Any, params: Parameters, *, source: str = "gains", force: bool = False
+) -> str:
+    """Refuse gains tuned for other parameters than ``params``.
+
+    Parameters
+    ----------
+    payload : dict
+        A gains file's content: the output of ``rrvctl tune --json`` (:meth:`TuneResult.as_dict`)
+        carries ``preset`` and ``parameters_sha256``; hand-written gains (no ``preset``) are the
+        user's own and are not checked.
+    params : Parameters
+        What the gains are about to be applied to.
+    source : str
+        How to name the gains in the message (e.g. ``"`--gains` file 'g.json'"``).
+    force : bool
+        Apply them anyway: return the warning instead of raising.
+
+    Returns
+    -------
+    str
+        ``""`` when the gains were tuned for these parameters (or carry no provenance), else
+        (with ``force``) a one-line warning.
+
+    Raises
+    ------
+    ParameterError
+        Gains tuned for other parameters, without ``force``. Compared is the content hash of
+        the parameters (a renamed copy of a preset matches), or the preset name for files
+        written before the hash was recorded.
+    """
+    if not isinstance(payload, dict) or "preset" not in payload:
+        return ""
+    preset, saved = payload.get("preset"), payload.get("parameters_sha256")
+    now = parameters_hash(params)
+    if saved:
+        if saved == now:
+            return ""
+        what = (
+            f"tuned for the parameters of preset {preset!r} (sha256 {str(saved)[:12]}...), not "
+            f"these of {params.name!r} (sha256 {now[:12]}...)"
+        )
+    elif preset == params.name:
+        return ""
+    else:
+        what = f"tuned for preset {preset!r}, not {params.name!r}"
+    if not force:
+        raise ParameterError(f"{source} was {what}; pass --force to apply them anyway")
+    return f"{source} was {what}; applied anyway (--force)"
 
 
 def _closed_loop_poles(model: CoupledModel, controller: PIDSuspension) -> np.ndarray:

@@ -1,0 +1,242 @@
+"""What a GA checkpoint and a gains file were made for, and their contents, checked on use."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from rrvctl._provenance import canonical, content_hash, first_difference, parameters_hash
+from rrvctl.cli import main
+from rrvctl.exceptions import ParameterError
+from rrvctl.presets import load_preset
+from rrvctl.tuning import GASettings, run_ga
+from rrvctl.tuning.tune import TuneSettings, check_gains_provenance, tune
+
+CENTRE = np.array([1.0, -2.0, 0.5])
+LOWER, UPPER = [-5.0, -5.0, -5.0], [5.0, 5.0, 5.0]
+SETTINGS = GASettings(population_size=6, generations=4)
+CONTEXT = {"preset": "a", "speed": 7.5}
+TINY = TuneSettings(ga=GASettings(population_size=4, generations=1, mutation="adaptive_feasible"))
+
+
+def sphere(x: np.ndarray) -> float:
+    return float(np.sum((x - CENTRE) ** 2))
+
+
+@pytest.fixture
+def checkpoint(tmp_path):
+    """A finished 4-generation run's checkpoint and its result."""
+    path = tmp_path / "ga.json"
+    result = run_ga(sphere, LOWER, UPPER, SETTINGS, seed=3, checkpoint=path, context=CONTEXT)
+    return path, result
+
+
+def resume(path, **kwargs):
+    kwargs.setdefault("context", CONTEXT)
+    return run_ga(sphere, LOWER, UPPER, SETTINGS, checkpoint=path, resume=True, **kwargs)
+
+
+def edit(path, **changes):
+    payload = json.loads(path.read_text())
+    for key, value in changes.items():
+        payload[key] = value(payload[key]) if callable(value) else value
+    path.write_text(json.dumps(payload))
+
+
+# --------------------------------------------------------------------------------------------
+# hashes
+
+
+def test_content_hash_is_exact_and_canonical():
+    a = TuneSettings()
+    assert content_hash(a) == content_hash(TuneSettings())
+    assert content_hash(a) != content_hash(dataclasses.replace(a, speed=7.5 + 1e-12))
+    assert content_hash({"x": 1, "y": 2}) == content_hash({"y": 2, "x": 1})
+    assert content_hash(np.arange(3.0)) == content_hash([0.0, 1.0, 2.0])
+    # JSON round trip of the canonical form is exact (what a checkpoint stores)
+    text = json.dumps(canonical(a))
+    assert json.loads(text) == canonical(a)
+    assert first_difference(json.loads(text), canonical(dataclasses.replace(a, duration=2.0))) == (
+        "duration",
+        3.0,
+        2.0,
+    )
+
+
+def test_parameters_hash_ignores_the_name_only(params):
+    assert parameters_hash(dataclasses.replace(params, name="copy", notes="x")) == parameters_hash(
+        params
+    )
+    heavier = dataclasses.replace(params, gravity=params.gravity * (1 + 1e-9))
+    assert parameters_hash(heavier) != parameters_hash(params)
+    assert parameters_hash(load_preset("zhai2009_double_deck_coach")) != parameters_hash(params)
+
+
+# --------------------------------------------------------------------------------------------
+# GA checkpoints: made for this run
+
+
+def test_a_valid_checkpoint_resumes(checkpoint):
+    path, result = checkpoint
+    again = resume(path)
+    np.testing.assert_array_equal(again.x, result.x)
+    assert again.cost == result.cost
+
+
+def test_checkpoint_of_another_context_refused(checkpoint):
+    path, _ = checkpoint
+    with pytest.raises(ParameterError, match=r"written for another run: `preset` is 'a' there"):
+        resume(path, context={"preset": "b", "speed": 7.5})
+    with pytest.raises(ParameterError, match=r"`speed` is 7.5 there and 10.0 here"):
+        resume(path, context={"preset": "a", "speed": 10.0})
+    with pytest.raises(ParameterError, match=r"`settings.population_size` differs"):
+        run_ga(
+            sphere,
+            LOWER,
+            UPPER,
+            dataclasses.replace(SETTINGS, population_size=8),
+            checkpoint=path,
+            resume=True,
+            context=CONTEXT,
+        )
+
+
+# --------------------------------------------------------------------------------------------
+# GA checkpoints: contents
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"best_x": [9.0, 1.0, 1.0]}, r"`best_x\[0\]` must lie within the bounds \[-5, 5\]; got 9"),
+        (
+            {"population": lambda p: [*p[:2], [0.0, 6.0, 0.0], *p[3:]]},
+            r"`population\[2\]\[1\]` must lie within the bounds",
+        ),
+        (
+            {"population": lambda p: [*p[:1], [float("nan")] * 3, *p[2:]]},
+            r"`population\[1\]\[0\]` must be finite; got nan",
+        ),
+        ({"costs": lambda c: [*c[:-1], float("nan")]}, r"`costs\[5\]` must be finite"),
+        ({"population": lambda p: p[:-1]}, r"`population` must have shape \(6, 3\); got \(5, 3\)"),
+        ({"history": []}, r"`history` must have shape \(4,\); got \(0,\)"),
+        ({"generation": 9}, r"`generation` must be in \[0, 4\]; got 9"),
+        ({"generation": 3}, r"`history` must have shape \(3,\)"),
+        ({"n_evaluations": 7}, r"`n_evaluations` must be 26 after generation 4"),
+        ({"best_cost": -1.0}, r"`best_x` and `best_cost` must be an individual of the population"),
+        ({"best_cost": 1e3}, r"`best_cost` must be the lowest cost evaluated"),
+        ({"history": lambda h: [*h[:-1], h[-1] - 1]}, r"`history\[-1\]` must be the best cost"),
+        ({"step": 0.0}, r"`step` must be in"),
+        ({"random_state": [3, [0] * 3, None]}, r"`random_state` must be \[3, 625 integers"),
+        ({"random_state": "x"}, r"`random_state` must be"),
+        (
+            {"random_state": lambda r: [r[0], [*r[1][:-1], 700], r[2]]},
+            r"`random_state` must be",
+        ),
+        ({"seed": -1}, r"`seed` must be an integer >= 0; got -1"),
+        ({"context": [1]}, r"`context` must be a table"),
+    ],
+)
+def test_checkpoint_contents_validated(checkpoint, changes, message):
+    path, _ = checkpoint
+    edit(path, **changes)
+    with pytest.raises(ParameterError, match=message) as info:
+        resume(path)
+    assert str(path) in str(info.value) or "differs" in str(info.value)
+
+
+# --------------------------------------------------------------------------------------------
+# tune: checkpoints per channel made for the preset, settings and excitation
+
+
+def test_tune_checkpoint_of_another_preset_refused(params, tmp_path):
+    base = tmp_path / "run"
+    tune(params, channels=["u1"], settings=TINY, seed=1, checkpoint=base, check=False)
+    saved = json.loads((tmp_path / "run.u1.json").read_text())["context"]
+    assert saved["preset"] == params.name and saved["channel"] == "u1"
+    assert saved["parameters_sha256"] == parameters_hash(params)
+    other = load_preset("zhai2009_double_deck_coach")
+    with pytest.raises(ParameterError, match=r"`preset` is 'talebitooti2017_road_rail' there"):
+        tune(other, channels=["u1"], settings=TINY, seed=1, checkpoint=base, resume=True)
+    renamed = dataclasses.replace(params, name="renamed")
+    with pytest.raises(ParameterError, match=r"`preset` is"):
+        tune(renamed, channels=["u1"], settings=TINY, seed=1, checkpoint=base, resume=True)
+    faster = dataclasses.replace(TINY, speed=10.0)
+    with pytest.raises(ParameterError, match=r"`settings_sha256` is"):
+        tune(params, channels=["u1"], settings=faster, seed=1, checkpoint=base, resume=True)
+    with pytest.raises(ParameterError, match=r"`seed` differs|`context`|another run"):
+        tune(params, channels=["u1"], settings=TINY, seed=2, checkpoint=base, resume=True)
+
+
+def test_tune_resume_needs_the_checkpoint(params, tmp_path):
+    with pytest.raises(ParameterError, match=r"run.u1.json' does not exist; cannot resume"):
+        tune(params, settings=TINY, checkpoint=tmp_path / "run", resume=True, check=False)
+    with pytest.raises(ParameterError, match=r"`resume=True` needs a `checkpoint`"):
+        tune(params, settings=TINY, resume=True, check=False)
+
+
+# --------------------------------------------------------------------------------------------
+# gains files
+
+
+def test_check_gains_provenance(params):
+    mine = {"preset": params.name, "parameters_sha256": parameters_hash(params)}
+    assert check_gains_provenance(mine, params) == ""
+    assert check_gains_provenance({"u1": {"kp": 1, "ki": 1, "kd": 1}}, params) == ""
+    other = load_preset("zhai2009_double_deck_coach")
+    with pytest.raises(ParameterError, match=r"tuned for the parameters of preset 'talebitooti"):
+        check_gains_provenance(mine, other)
+    warning = check_gains_provenance(mine, other, force=True)
+    assert "applied anyway (--force)" in warning and "\n" not in warning
+    old = {"preset": params.name}  # written before the hash was recorded: the name decides
+    assert check_gains_provenance(old, params) == ""
+    with pytest.raises(ParameterError, match=r"tuned for preset 'talebitooti"):
+        check_gains_provenance(old, other)
+
+
+def _simulate(capsys, gains, *extra):
+    code = main(
+        [
+            "simulate",
+            "--preset",
+            "zhai2009_double_deck_coach",
+            "--irregularity",
+            "dip",
+            "--speed",
+            "7.5",
+            "--duration",
+            "0.2",
+            "--model",
+            "linear",
+            "--control",
+            "pid",
+            "--gains",
+            str(gains),
+            "--json",
+            *extra,
+        ]
+    )
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_cli_gains_of_another_preset_refused_without_force(capsys, tmp_path, params):
+    gains = tmp_path / "gains.json"
+    gains.write_text(
+        json.dumps(
+            {
+                "preset": params.name,
+                "parameters_sha256": parameters_hash(params),
+                "channels": {"u1": {"kp": 1e5, "ki": 1e4, "kd": 1e4}},
+            }
+        )
+    )
+    code, out, err = _simulate(capsys, gains)
+    assert code == 2 and out == "" and "Traceback" not in err
+    assert err.count("\n") == 1 and "pass --force to apply them anyway" in err
+    code, out, err = _simulate(capsys, gains, "--force")
+    assert code == 0 and json.loads(out)["linear"]["peak"]["actuator.front"] > 0
+    assert err.count("\n") == 1 and err.startswith("rrvctl: warning: `--gains` file")
