@@ -31,7 +31,7 @@ nav:
       - rrvctl: api/rrvctl.md
       - parameters, presets: api/parameters.md
       - model: api/model.md
-      - linear, modal, reduction: api/linear.md
+      - linear, modal, stability, reduction: api/linear.md
       - frequency, analysis: api/frequency.md
       - excitation: api/excitation.md
       - simulate: api/simulate.md

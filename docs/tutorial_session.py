@@ -97,7 +97,7 @@ for name, channel in result.channels.items():
         f"({channel.ga.n_evaluations} evaluations)"
     )
 print("upper bounds:", settings.upper)
-print(f"closed loop: max real part of the poles {result.closed_loop_max_pole_real:.2g} 1/s")
+print(f"closed loop: {result.stability.summary()}")
 # --- 9
 from rrvctl.tuning.tune import evaluate_controller
 

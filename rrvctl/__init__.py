@@ -22,6 +22,7 @@ _LAZY = {
     "actuator_mixer": ".linear",
     "modal_analysis": ".modal",
     "label_poles": ".modal",
+    "classify_stability": ".stability",
     "frequency_response": ".frequency",
     "receptance": ".frequency",
     "simulate": ".simulate",

@@ -119,11 +119,21 @@ class Rail:
         Second moment of area I about the horizontal axis [m^4].
     mass_per_length : float
         Mass per unit length [kg/m].
+    rayleigh_beta : float, optional
+        Stiffness-proportional (Rayleigh) damping of the rail bending, ``C_r = beta K_r``
+        [s]: a rail mode of angular frequency ``omega`` gets the damping ratio
+        ``beta omega / 2``. Default 0, as in Zhai's track model and the paper: the track's
+        damping is in the pads, ballast and subgrade, and the pinned-pinned rail modes (nodes
+        at the sleepers, so no pad moves) are undamped, classified marginal by
+        :func:`rrvctl.stability.classify_stability`. A loss factor ``eta`` at the
+        pinned-pinned frequency ``f_pp`` is ``beta = eta / (2 pi f_pp)``: ``eta = 0.02``
+        at 1.45 kHz gives ``beta = 2.2e-6`` s.
     """
 
     youngs_modulus: float
     second_moment: float
     mass_per_length: float
+    rayleigh_beta: float = 0.0
 
     def __post_init__(self) -> None:
         _check_fields(
@@ -133,6 +143,7 @@ class Rail:
                 "youngs_modulus": ("positive", "Pa"),
                 "second_moment": ("positive", "m^4"),
                 "mass_per_length": ("positive", "kg/m"),
+                "rayleigh_beta": ("non_negative", "s"),
             },
         )
 

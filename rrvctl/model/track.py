@@ -183,6 +183,7 @@ def track_matrices(track: Track) -> TrackMatrices:
                 if db >= 0 and block[a][b] != 0.0:
                     rows[kind].append((da, db, block[a][b]))
 
+    beta = track.rail.rayleigh_beta  # stiffness-proportional rail damping [s]
     elements: dict[float, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
     for e in range(n_nodes - 1):
         h_e = round(float(node_x[e + 1] - node_x[e]), 12)
@@ -194,6 +195,7 @@ def track_matrices(track: Track) -> TrackMatrices:
         dofs = node_dofs[e : e + 2].ravel()
         add("K", dofs, k_e)
         add("M", dofs, m_e)
+        add("C", dofs, beta * k_e)
 
     def link(dof_a: int, dof_b: int | None, stiffness: float, damping: float) -> None:
         """Spring-damper between two DOFs (``dof_b`` None: to ground)."""

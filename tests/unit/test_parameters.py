@@ -79,6 +79,7 @@ def test_round_trip_through_dict(params):
         ("track.rail.youngs_modulus", 0.0, r"`track.rail.youngs_modulus` must be > 0 \[Pa\]"),
         ("track.pad.stiffness", math.inf, r"`track.pad.stiffness` must be finite"),
         ("track.ballast_shear.damping", -5.0, r"`track.ballast_shear.damping` must be >= 0"),
+        ("track.rail.rayleigh_beta", -1e-6, r"`track.rail.rayleigh_beta` must be >= 0"),
         ("track.sleeper_mass", -125.5, r"`track.sleeper_mass` must be > 0 \[kg\]"),
         ("track.sleeper_spacing", 0.0, r"`track.sleeper_spacing` must be > 0 \[m\]"),
         ("track.n_sleepers", 2.5, r"`track.n_sleepers` must be an integer"),
