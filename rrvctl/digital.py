@@ -50,6 +50,7 @@ from .parameters import ActuatorParameters
 from .reduction import modal_reduction
 from .sensors import MEASUREMENTS, NOISE_INPUTS, SensorSet
 from .signals import control_name, control_names
+from .stability import DEFAULT_RTOL, classify_stability
 
 __all__ = [
     "CHANNELS",
@@ -645,8 +646,9 @@ def sampled_spectral_radius(plant: SampledPlant, controller: Any) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(a)))) if a.size else 0.0
 
 
-STABILITY_TOLERANCE = 1e-9
-"""Relative band around the unit circle within which a pole counts as marginal."""
+STABILITY_TOLERANCE = DEFAULT_RTOL
+"""Relative band around the unit circle within which a pole counts as marginal
+(:func:`rrvctl.stability.classify_stability`)."""
 
 
 def sampled_stability(
@@ -679,14 +681,7 @@ def sampled_stability(
 
 
 def _classify(poles: NDArray, dt: float, rtol: float) -> str:
-    try:
-        from .stability import classify_stability
-    except ImportError:  # pragma: no cover - until the shared classifier exists
-        rho = float(np.max(np.abs(poles))) if poles.size else 0.0
-        if rho > 1.0 + rtol:
-            return "unstable"
-        return "marginal" if rho >= 1.0 - rtol else "stable"
-    return str(classify_stability(poles, dt=dt, rtol=rtol))
+    return classify_stability(poles, dt=dt, rtol=rtol).kind
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,8 +1,9 @@
 """The paper's PID tuning problem: gains of one channel -> cost ``CF = MO + int |e| dt``.
 
 Each evaluation closes the loop on a reduced, sampled linear plant (modal truncation of the
-coupled model, :func:`rrvctl.reduction.modal_reduction`, discretised exactly with zero-order
-hold at the controller's sample time) and steps it through the paper's irregularity in a
+coupled model, :func:`rrvctl.reduction.modal_reduction`, in series with the actuator servo and
+its computation delay, sampled together exactly with zero-order hold at the controller's sample
+time: :func:`rrvctl.digital.sampled_plant`) and steps it through the paper's irregularity in a
 compiled loop: a few milliseconds, against about a second for python-control's
 ``forced_response`` on the full-order closed loop. The reduction order is chosen so the cost
 stays within 1 % of the full-order value (checked by the tests and the benchmark).
@@ -15,20 +16,20 @@ or the signed ``int e dt`` of the paper's printed Eq. (11).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numba
 import numpy as np
-import scipy.linalg as sla
 from numpy.typing import NDArray
-from threadpoolctl import threadpool_limits
 
+from ..actuator import IDEAL_ACTUATOR
 from ..controllers import PID, PIDGains, PIDSuspension
+from ..digital import sampled_plant
 from ..exceptions import ParameterError
-from ..linear import linearize
+from ..linear import MIXING
 from ..model.coupled import CoupledModel
-from ..reduction import modal_reduction
+from ..parameters import ActuatorParameters
 
 __all__ = [
     "CHANNELS",
@@ -36,20 +37,33 @@ __all__ = [
     "ReducedPlant",
     "TuningProblem",
     "closed_loop_response",
+    "lag_actuator",
     "reduced_plant",
 ]
 
 CHANNELS = ("u1", "u2")
 INTEGRAL_FORMS = ("absolute", "signed")
-PLANT_OUTPUTS = ("carbody.z", "carbody.pitch", "carbody.acc_z", "carbody.acc_pitch")
+PLANT_OUTPUTS = (
+    "carbody.z",
+    "carbody.pitch",
+    "carbody.acc_z",
+    "carbody.acc_pitch",
+    "actuator.front",
+    "actuator.rear",
+)
 
 
 @dataclass(frozen=True, eq=False)
 class ReducedPlant:
     """Sampled reduced plant ``x+ = A x + B_eta eta + B_u u``, ``y = C x + D_eta eta + D_u u``.
 
-    Outputs ``carbody.z``, ``carbody.pitch``, ``carbody.acc_z``, ``carbody.acc_pitch``; ``u`` is
-    (front, rear) [N], ``eta`` the four wheel irregularities [m].
+    The exact sampled plant of :func:`rrvctl.digital.sampled_plant` (vehicle-track modes,
+    actuator servo states, delayed commands) with the rows the paper's loop uses. Outputs
+    ``carbody.z``, ``carbody.pitch``, ``carbody.acc_z``, ``carbody.acc_pitch``,
+    ``actuator.front``, ``actuator.rear`` (the forces); ``u`` is the (front, rear) command
+    [N], ``eta`` the four wheel irregularities [m]. The first ``n_modal`` states are the modes
+    (``A`` tridiagonal there: 2x2 blocks); the others (actuator, delay) couple through dense
+    columns.
     """
 
     a: NDArray[np.float64]
@@ -60,43 +74,64 @@ class ReducedPlant:
     d_u: NDArray[np.float64]
     dt: float
     f_max: float | None
+    actuator: ActuatorParameters = IDEAL_ACTUATOR
+    n_modal: int = 0
 
 
-def reduced_plant(model: CoupledModel, *, dt: float, f_max: float | None = 100.0) -> ReducedPlant:
+def lag_actuator(time_constant: float | None, dt: float) -> ActuatorParameters:
+    """The actuator of the paper's formulation: ideal (``None``) or a first-order lag.
+
+    ``time_constant`` [s] is the lag ``tau`` of ``1 / (tau s + 1)``; no computation delay (the
+    paper's loop), sample time ``dt`` [s].
+    """
+    if time_constant is None:
+        return replace(IDEAL_ACTUATOR, sample_time=dt)
+    return ActuatorParameters(
+        order=1,
+        bandwidth_hz=1.0 / (2.0 * np.pi * time_constant),
+        computation_delay_samples=0,
+        sample_time=dt,
+    )
+
+
+def reduced_plant(
+    model: CoupledModel,
+    *,
+    dt: float,
+    f_max: float | None = 100.0,
+    actuator: ActuatorParameters | None = None,
+) -> ReducedPlant:
     """Reduce the linearised ``model`` to modes up to ``f_max`` [Hz] and sample it at ``dt`` [s].
 
     ``f_max=None`` keeps the full order (the reference the reduction is checked against).
+    ``actuator`` (default :data:`rrvctl.actuator.IDEAL_ACTUATOR`, the paper's ideal force
+    without computation delay) is sampled together with the plant.
 
     Built with single-threaded BLAS: the eigenvectors of a multithreaded LAPACK differ in the
     last bits with the thread count, which a GA run can amplify into different gains; one
     thread makes results the same on every machine (and is faster at this size).
     """
-    with threadpool_limits(1):
-        return _reduced_plant(model, dt=dt, f_max=f_max)
-
-
-def _reduced_plant(model: CoupledModel, *, dt: float, f_max: float | None) -> ReducedPlant:
-    sys = linearize(model, outputs=list(PLANT_OUTPUTS))
-    red = sys if f_max is None else modal_reduction(sys, f_max=f_max)
-    n, m = red.nstates, red.ninputs
-    block = np.zeros((n + m, n + m))
-    block[:n, :n] = red.A
-    block[:n, n:] = red.B
-    phi = sla.expm(block * dt)
-    ad, bd = phi[:n, :n].copy(), phi[:n, n:]
+    actuator = IDEAL_ACTUATOR if actuator is None else actuator
+    sampled = sampled_plant(model, actuator=actuator, dt=dt, f_max=f_max)
+    rows = [sampled.output_index(name) for name in PLANT_OUTPUTS]
+    com = sampled.input_slice("command")
+    to_u = np.linalg.inv(MIXING)  # (u1, u2) = MIXING^-1 (front, rear)
+    a = sampled.a.copy()
+    n_p = sampled.n_plant
     if f_max is not None:  # the modal A is block diagonal (2x2): so is expm(A dt)
-        band = np.abs(np.subtract.outer(np.arange(n), np.arange(n))) <= 1
-        ad[~band] = 0.0
-    d = np.asarray(red.D)
+        band = np.abs(np.subtract.outer(np.arange(n_p), np.arange(n_p))) <= 1
+        a[:n_p, :n_p][~band] = 0.0
     return ReducedPlant(
-        a=np.ascontiguousarray(ad),
-        b_eta=np.ascontiguousarray(bd[:, :4]),
-        b_u=np.ascontiguousarray(bd[:, 4:]),
-        c=np.ascontiguousarray(red.C),
-        d_eta=np.ascontiguousarray(d[:, :4]),
-        d_u=np.ascontiguousarray(d[:, 4:]),
+        a=np.ascontiguousarray(a),
+        b_eta=np.ascontiguousarray(sampled.b[:, :4]),
+        b_u=np.ascontiguousarray(sampled.b[:, com] @ to_u),
+        c=np.ascontiguousarray(sampled.c[rows]),
+        d_eta=np.ascontiguousarray(sampled.d[rows, :4]),
+        d_u=np.ascontiguousarray(sampled.d[rows][:, com] @ to_u),
         dt=dt,
         f_max=f_max,
+        actuator=actuator,
+        n_modal=n_p if f_max is not None else 0,
     )
 
 
@@ -108,7 +143,8 @@ def _loop(
     a_di,
     a_up,
     a,
-    banded,
+    n_band,
+    a_ext,
     b_eta,
     b_u,
     c,
@@ -120,24 +156,26 @@ def _loop(
     dc,
     eta,
     limit,
-    lag,
     force_limit,
 ):
     """Closed loop on measurements y[0:2] (z, pitch); ``eta`` is (n, 4). Outputs (6, n).
 
-    A modal plant has a tridiagonal state matrix (2x2 blocks): then only its three diagonals
-    are used (``banded``); otherwise the dense ``a``. No allocation inside the loop.
+    The first ``n_band`` states (the modes) have a tridiagonal state matrix (2x2 blocks):
+    only its three diagonals are used there, and the columns of the other states (actuator,
+    delayed commands) come from ``a_ext``; with ``n_band = 0`` the dense ``a``. The command
+    is saturated, then drives the exactly sampled plant (servo and delay are plant states).
+    No allocation inside the loop.
     """
     n_steps = eta.shape[0]
     n, n_out, n_c = b_eta.shape[0], c.shape[0], ac.shape[0]
+    n_e = n - n_band
     x = np.zeros(n)
     x_new = np.zeros(n)
     xc = np.zeros(n_c)
     xc_new = np.zeros(n_c)
-    out = np.zeros((n_out + 2, n_steps))
+    out = np.zeros((n_out, n_steps))
     y = np.zeros(n_out)
     meas = np.zeros(2)
-    force = np.zeros(2)
     command = np.zeros(2)
     for k in range(n_steps):
         for i in range(n_out):
@@ -161,24 +199,24 @@ def _loop(
             xc_new[i] = s
         for i in range(n_c):
             xc[i] = xc_new[i]
-        for j in range(2):  # saturation, then the first-order actuator (as the simulator)
-            if force_limit > 0.0:
+        if force_limit > 0.0:
+            for j in range(2):
                 command[j] = min(max(command[j], -force_limit), force_limit)
-            force[j] = lag * force[j] + (1.0 - lag) * command[j]
         for i in range(n_out):
-            out[i, k] = y[i] + d_u[i, 0] * force[0] + d_u[i, 1] * force[1]
-        out[n_out, k] = force[0]
-        out[n_out + 1, k] = force[1]
+            out[i, k] = y[i] + d_u[i, 0] * command[0] + d_u[i, 1] * command[1]
         for i in range(n):
-            s = b_u[i, 0] * force[0] + b_u[i, 1] * force[1]
+            s = b_u[i, 0] * command[0] + b_u[i, 1] * command[1]
             for w in range(4):
                 s += b_eta[i, w] * eta[k, w]
-            if banded:
-                s += a_di[i] * x[i]
-                if i > 0:
-                    s += a_lo[i] * x[i - 1]
-                if i < n - 1:
-                    s += a_up[i] * x[i + 1]
+            if n_band > 0:
+                if i < n_band:
+                    s += a_di[i] * x[i]
+                    if i > 0:
+                        s += a_lo[i] * x[i - 1]
+                    if i < n_band - 1:
+                        s += a_up[i] * x[i + 1]
+                for j in range(n_e):
+                    s += a_ext[i, j] * x[n_band + j]
             else:
                 for j in range(n):
                     s += a[i, j] * x[j]
@@ -204,7 +242,8 @@ def closed_loop_response(
     actuator.front, actuator.rear)`` x n and a status (0 completed, 1 diverged: ``|z|`` beyond
     ``limit`` [m]). ``controller`` is any :class:`rrvctl.simulate.Controller` measuring
     ``carbody.z`` and ``carbody.pitch``; ``discrete`` its ``discretize(plant.dt)`` when the
-    caller has it already.
+    caller has it already. The actuator is the plant's (``plant.actuator``); the command is
+    saturated at the controller's ``force_limit``.
     """
     if controller is None:
         ac, bc = np.zeros((0, 0)), np.zeros((0, 2))
@@ -215,27 +254,22 @@ def closed_loop_response(
                 "the reduced closed loop measures ('carbody.z', 'carbody.pitch'); the controller "
                 f"measures {controller.measurements}"
             )
-        ac, bc, cc, dc = (
-            np.ascontiguousarray(np.atleast_2d(m), dtype=float)
-            for m in (discrete if discrete is not None else controller.discretize(plant.dt))
+        ac, bc, cc, dc = _controller_matrices(
+            discrete if discrete is not None else controller.discretize(plant.dt)
         )
-        ac = ac.reshape(-1, ac.shape[-1]) if ac.size else np.zeros((0, 0))
-        bc = bc.reshape(ac.shape[0], 2)
-        cc = cc.reshape(2, ac.shape[0])
-    tau = getattr(controller, "actuator_time_constant", None) if controller is not None else None
-    lag = float(np.exp(-plant.dt / tau)) if tau else 0.0
     force_limit = getattr(controller, "force_limit", None) if controller is not None else None
     a = plant.a
     n = a.shape[0]
+    n_band = plant.n_modal
     lower = np.concatenate([[0.0], np.diag(a, -1)])
     upper = np.concatenate([np.diag(a, 1), [0.0]])
-    banded = n > 1 and not np.any(np.triu(a, 2)) and not np.any(np.tril(a, -2))
     return _loop(
         lower,
         np.ascontiguousarray(np.diag(a)),
         upper,
         a,
-        banded,
+        n_band,
+        np.ascontiguousarray(a[:, n_band:]) if n_band else np.zeros((n, 0)),
         plant.b_eta,
         plant.b_u,
         plant.c,
@@ -247,9 +281,15 @@ def closed_loop_response(
         dc,
         np.ascontiguousarray(eta.T),
         limit,
-        lag,
         float(force_limit or 0.0),
     )
+
+
+def _controller_matrices(discrete: tuple) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    ac, bc, cc, dc = (np.ascontiguousarray(np.atleast_2d(m), dtype=float) for m in discrete)
+    ac = ac.reshape(-1, ac.shape[-1]) if ac.size else np.zeros((0, 0))
+    n_c = ac.shape[0]
+    return ac, bc.reshape(n_c, 2), cc.reshape(2, n_c), dc.reshape(2, 2)
 
 
 @dataclass(frozen=True, eq=False)
@@ -272,7 +312,9 @@ class TuningProblem:
     derivative_time_constant : float
         PID derivative filter [s].
     actuator_time_constant : float, optional
-        First-order actuator lag [s] (None: ideal force, the paper's assumption).
+        First-order actuator lag [s] (None: ideal force, the paper's assumption). The lag is
+        part of the sampled plant (``reduced_plant(..., actuator=lag_actuator(tau, dt))``);
+        this field must agree with it and goes to the controller for the simulator.
     force_limit : float, optional
         Actuator saturation [N].
     penalty : float
@@ -296,6 +338,15 @@ class TuningProblem:
         if self.integral not in INTEGRAL_FORMS:
             raise ParameterError(
                 f"`integral` must be one of absolute, signed; got {self.integral!r}"
+            )
+        act, tau = self.plant.actuator, self.actuator_time_constant
+        if tau is not None and not (
+            act.order == 1 and np.isclose(act.time_constant, tau, rtol=1e-9)
+        ):
+            raise ParameterError(
+                f"`actuator_time_constant` = {tau:g} s but the plant's actuator is "
+                f"order {act.order}, {act.bandwidth_hz:g} Hz; build the plant with "
+                "reduced_plant(..., actuator=lag_actuator(tau, dt))"
             )
 
     def gains(self, x: NDArray[np.float64]) -> PIDGains:
@@ -324,34 +375,23 @@ class TuningProblem:
     def spectral_radius(self, gains: PIDGains) -> float:
         """Largest ``|eigenvalue|`` of the sampled closed loop (stable below 1).
 
-        States: plant ``x``, controller ``x_c`` and actuator force ``f`` (lag ``L``)::
+        States: the sampled plant ``x`` (modes, actuator, delayed commands) and the controller
+        ``x_c``, with the measurements ``m = C_m x`` (no feedthrough from the command)::
 
-            f+ = L f + (1 - L) (C_c x_c + D_c C_m x),  x+ = A x + B_u f+,
-            x_c+ = A_c x_c + B_c C_m x
+            x+ = (A + B_u D_c C_m) x + B_u C_c x_c,   x_c+ = A_c x_c + B_c C_m x
         """
         return self._spectral_radius(self.controller(gains).discretize(self.plant.dt))
 
     def _spectral_radius(self, discrete: tuple) -> float:
-        ac, bc, cc, dc = (np.atleast_2d(m) for m in discrete)
+        ac, bc, cc, dc = _controller_matrices(discrete)
         p = self.plant
         c_m = p.c[:2]
-        tau = self.actuator_time_constant
-        lag = float(np.exp(-p.dt / tau)) if tau else 0.0
-        n, n_c = p.a.shape[0], ac.shape[0] if np.size(ac) else 0
-        cc = cc.reshape(2, n_c)
-        bc = bc.reshape(n_c, 2)
-        f_x = (1 - lag) * dc @ c_m
-        f_c = (1 - lag) * cc
-        a_cl = np.zeros((n + n_c + 2, n + n_c + 2))
-        a_cl[:n, :n] = p.a + p.b_u @ f_x
-        a_cl[:n, n : n + n_c] = p.b_u @ f_c
-        a_cl[:n, n + n_c :] = lag * p.b_u
-        if n_c:
-            a_cl[n : n + n_c, :n] = bc @ c_m
-            a_cl[n : n + n_c, n : n + n_c] = ac.reshape(n_c, n_c)
-        a_cl[n + n_c :, :n] = f_x
-        a_cl[n + n_c :, n : n + n_c] = f_c
-        a_cl[n + n_c :, n + n_c :] = lag * np.eye(2)
+        n, n_c = p.a.shape[0], ac.shape[0]
+        a_cl = np.empty((n + n_c, n + n_c))
+        a_cl[:n, :n] = p.a + p.b_u @ dc @ c_m
+        a_cl[:n, n:] = p.b_u @ cc
+        a_cl[n:, :n] = bc @ c_m
+        a_cl[n:, n:] = ac
         return float(np.max(np.abs(np.linalg.eigvals(a_cl))))
 
     def cost_of(self, gains: PIDGains) -> float:

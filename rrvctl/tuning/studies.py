@@ -40,7 +40,7 @@ from ..executors import Executor, resolve_executor
 from ..model import build_model
 from ..parameters import Parameters
 from .ga import run_ga, run_nsga2
-from .problem import CHANNELS, ReducedPlant, TuningProblem, reduced_plant
+from .problem import CHANNELS, ReducedPlant, TuningProblem, lag_actuator, reduced_plant
 from .tune import (
     ChannelResult,
     TuneSettings,
@@ -171,7 +171,12 @@ class _Setup:
     ) -> _Setup:
         excitation = excitation or surface_irregularity()
         model = build_model(params)
-        plant = reduced_plant(model, dt=settings.sample_time, f_max=settings.f_max)
+        plant = reduced_plant(
+            model,
+            dt=settings.sample_time,
+            f_max=settings.f_max,
+            actuator=lag_actuator(settings.actuator_time_constant, settings.sample_time),
+        )
         eta = _wheel_midpoints(
             model, excitation, settings.speed, settings.sample_time, settings.duration
         )

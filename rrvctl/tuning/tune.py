@@ -28,7 +28,7 @@ from ..model.coupled import CoupledModel
 from ..parameters import Parameters
 from ..stability import Stability, classify_stability
 from .ga import GAResult, GASettings, run_ga
-from .problem import CHANNELS, TuningProblem, reduced_plant
+from .problem import CHANNELS, TuningProblem, lag_actuator, reduced_plant
 
 __all__ = [
     "PAPER_CROSSOVER_FRACTIONS",
@@ -403,7 +403,12 @@ def tune(
     if unknown or not channels:
         raise ParameterError(f"`channels` must be among u1, u2; got {list(channels)}")
     model = build_model(params)
-    plant = reduced_plant(model, dt=settings.sample_time, f_max=settings.f_max)
+    plant = reduced_plant(
+        model,
+        dt=settings.sample_time,
+        f_max=settings.f_max,
+        actuator=lag_actuator(settings.actuator_time_constant, settings.sample_time),
+    )
     eta = _wheel_midpoints(
         model, excitation, settings.speed, settings.sample_time, settings.duration
     )

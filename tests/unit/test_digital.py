@@ -278,3 +278,39 @@ def test_preset_has_its_actuator(params):
     assert params.actuator.order == 2
     assert params.actuator.bandwidth_hz == 10.0
     assert params.actuator.computation_delay_samples == 1
+
+
+def test_tuning_cost_penalises_the_20ms_lag_case(coupled):
+    """The GA's sampled loop is the exact one: the tuned ideal-actuator bounce gains with a
+    20 ms lag cost the penalty (the old force-lag update reported a decaying response)."""
+    from rrvctl.excitation import surface_irregularity
+    from rrvctl.tuning.problem import (
+        TuningProblem,
+        closed_loop_response,
+        lag_actuator,
+        reduced_plant,
+    )
+    from rrvctl.tuning.tune import _wheel_midpoints
+
+    eta = _wheel_midpoints(coupled, surface_irregularity(), 7.5, DT, 1.0)
+    gains = PIDGains(8.2e7, 1e6, 9.2e5)
+    lagged = reduced_plant(coupled, dt=DT, actuator=lag_actuator(0.02, DT))
+    problem = TuningProblem(plant=lagged, eta=eta, actuator_time_constant=0.02)
+    assert 1.0010 < problem.spectral_radius(gains) < 1.0020
+    assert problem.cost_of(gains) == problem.penalty
+    # the same radius as the sampled-loop analysis
+    pid = PIDSuspension.from_gains(gains, PIDGains(0, 0, 0), sample_time=DT)
+    plant = sampled_plant(coupled, actuator=lag_actuator(0.02, DT))
+    assert problem.spectral_radius(gains) == pytest.approx(
+        sampled_spectral_radius(plant, pid), rel=1e-9
+    )
+    ideal = TuningProblem(plant=reduced_plant(coupled, dt=DT), eta=eta)
+    assert ideal.cost_of(gains) < 1.0
+    # the loop's response grows at the dominant pole's rate
+    out, _ = closed_loop_response(
+        lagged, problem.controller(gains), np.zeros((4, 4000)) + 1e-3, limit=1e9
+    )
+    env = np.abs(out[0])
+    growth = np.log(env[3000:].max() / env[2000:3000].max()) / (1000 * DT)
+    rate = sampled_stability(plant, pid)["growth_rate"]
+    assert growth == pytest.approx(rate, rel=0.05)
