@@ -21,6 +21,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from .exceptions import ParameterError
+
 __all__ = ["atomic_path", "write_text_atomic"]
 
 _ATTEMPTS = 100  # unique names to try before giving up, as tempfile's TMP_MAX
@@ -86,6 +88,11 @@ def atomic_path(
             finally:
                 os.close(handle)
         os.replace(tmp, path)
+    except OSError as err:  # named by the target, not by the temporary file
+        tmp.unlink(missing_ok=True)
+        if err.filename in (None, str(tmp), tmp):
+            raise OSError(err.errno, err.strerror, str(path)) from err
+        raise
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -99,4 +106,176 @@ def write_text_atomic(
     with atomic_path(path, fsync=fsync) as tmp:
         with open(tmp, "w", encoding=encoding) as handle:
             handle.write(text)
+    return path
+
+
+# --------------------------------------------------------------------------------------------
+# reading input files: one place, one kind of error
+
+__all__ += ["INPUT_LIMIT_BYTES", "read_json", "read_text", "read_toml"]
+
+INPUT_LIMIT_BYTES = 256 * 2**20
+"""Largest input file read [bytes]: a measured profile of ~10 million rows fits; reading
+``/dev/zero`` or a wrong, huge file stops here instead of filling the memory."""
+
+
+def _describe(what: str, path: str | os.PathLike) -> str:
+    return f"{what} {str(path)!r}"
+
+
+def _read_bytes(path: str | os.PathLike, what: str) -> bytes:
+    """The bytes of ``path``; every failure a :class:`ParameterError` naming ``what`` and path."""
+    where = _describe(what, path)
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read(INPUT_LIMIT_BYTES + 1)
+    except FileNotFoundError:
+        parent = Path(path).parent
+        reason = "does not exist"
+        if not parent.is_dir():
+            reason += f" (no folder {str(parent)!r})"
+        raise ParameterError(f"{where} {reason}") from None
+    except IsADirectoryError:
+        raise ParameterError(f"{where} is a directory, not a file") from None
+    except PermissionError:
+        raise ParameterError(f"{where} cannot be read: permission denied") from None
+    except OSError as err:
+        raise ParameterError(f"{where} cannot be read: {err.strerror or err}") from None
+    if len(data) > INPUT_LIMIT_BYTES:
+        raise ParameterError(
+            f"{where} is larger than {INPUT_LIMIT_BYTES // 2**20} MiB, the limit of an input "
+            "file (is it the right file?)"
+        )
+    return data
+
+
+def read_text(path: str | os.PathLike, *, what: str, encoding: str = "utf-8") -> str:
+    """The text of an input file, decoded; every failure one clear :class:`ParameterError`.
+
+    Parameters
+    ----------
+    path : str or path-like
+    what : str
+        How the message names the file, e.g. ``"`--gains` file"`` or ``"preset file"``.
+    encoding : str, default ``"utf-8"``
+        ``"utf-8-sig"`` also accepts (and drops) a byte-order mark.
+
+    Raises
+    ------
+    rrvctl.exceptions.ParameterError
+        Missing, a directory, unreadable, larger than :data:`INPUT_LIMIT_BYTES`, binary (a NUL
+        byte) or not valid text in ``encoding`` (e.g. Latin-1): the message names ``what``,
+        the path and the first bad byte with its line.
+    """
+    data = _read_bytes(path, what)
+    where = _describe(what, path)
+    nul = data.find(b"\0")
+    if nul >= 0:
+        raise ParameterError(f"{where} is a binary file, not text (a NUL byte at offset {nul})")
+    try:
+        return data.decode(encoding)
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        raise ParameterError(
+            f"{where} is not {encoding.split('-sig')[0].upper()} text (byte "
+            f"0x{data[err.start]:02x} on line {line}); save it as UTF-8"
+        ) from None
+
+
+def read_json(path: str | os.PathLike, *, what: str) -> object:
+    """An input JSON file, parsed (see :func:`read_text` for the errors)."""
+    import json
+
+    text = read_text(path, what=what)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as err:
+        raise ParameterError(f"{_describe(what, path)} is not valid JSON: {err}") from None
+    except RecursionError:
+        raise ParameterError(f"{_describe(what, path)} is nested too deeply") from None
+
+
+def read_toml(path: str | os.PathLike, *, what: str) -> dict:
+    """An input TOML file, parsed (see :func:`read_text` for the errors)."""
+    import tomllib
+
+    text = read_text(path, what=what)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ParameterError(f"{_describe(what, path)} is not valid TOML: {err}") from None
+    except RecursionError:
+        raise ParameterError(f"{_describe(what, path)} is nested too deeply") from None
+
+
+# --------------------------------------------------------------------------------------------
+# output paths: format from the extension, checked writable before any work
+
+__all__ += ["OUTPUT_FORMATS", "check_output_path", "output_format"]
+
+OUTPUT_FORMATS = {
+    ".npz": "npz",
+    ".csv": "csv",
+    ".json": "json",
+    ".png": "png",
+    ".pdf": "pdf",
+    ".svg": "svg",
+}
+"""File extension (lower case) -> output format; the extension is matched case-insensitively."""
+
+
+def output_format(path: str | os.PathLike, allowed: tuple[str, ...], *, what: str) -> str:
+    """The format ``path`` names by its extension (case-insensitive), one of ``allowed``.
+
+    Raises
+    ------
+    rrvctl.exceptions.ParameterError
+        No extension, or one that is not among ``allowed``.
+    """
+    suffix = Path(path).suffix.lower()
+    fmt = OUTPUT_FORMATS.get(suffix)
+    if fmt not in allowed:
+        valid = ", ".join(f".{f}" for f in allowed)
+        got = f"{suffix!r}" if suffix else "no extension"
+        raise ParameterError(
+            f"{what} must end in {valid} (the format comes from the extension); got "
+            f"{str(path)!r} ({got})"
+        )
+    return fmt
+
+
+def check_output_path(path: str | os.PathLike, *, what: str) -> Path:
+    """Check, before any work, that ``path`` can be written atomically; return it.
+
+    The folder must exist and accept a new file (a probe file is created and removed at
+    once: the only test that is right for read-only mounts, ACLs and root alike); ``path`` must
+    not be a directory nor an existing special file (a device such as ``/dev/full``, a pipe),
+    which the atomic rename would replace.
+
+    Raises
+    ------
+    rrvctl.exceptions.ParameterError
+        Naming ``what``, the path and what is wrong.
+    """
+    path = Path(path)
+    where = _describe(what, path)
+    parent = path.parent
+    if path.is_dir():
+        raise ParameterError(f"{where} is an existing directory; give a file name")
+    if path.exists() and not path.is_file():
+        raise ParameterError(
+            f"{where} exists and is not a regular file (a device or a pipe); give a file name"
+        )
+    if not parent.exists():
+        raise ParameterError(f"{where}: the folder {str(parent)!r} does not exist")
+    if not parent.is_dir():
+        raise ParameterError(f"{where}: {str(parent)!r} is not a folder")
+    try:
+        probe = _create_temporary(path, ".probe")
+    except OSError as err:
+        reason = "permission denied" if isinstance(err, PermissionError) else err.strerror
+        raise ParameterError(
+            f"{where} cannot be written: the folder {str(parent)!r}: {reason or err}"
+        ) from None
+    probe.unlink(missing_ok=True)
     return path

@@ -1,63 +1,351 @@
-"""The ``rrvctl`` command line: a few lines per sub-command over the public API.
+"""The ``rrvctl`` command line: one function per sub-command over the public API.
 
-Bad usage or parameters print one line to stderr and exit with code 2; no traceback for user
-mistakes and no half-written output file.
+Layout, for whoever adds an option or a sub-command:
+
+- each sub-command is a :class:`Command` in :data:`COMMANDS`: a ``configure(parser)`` that adds
+  its options (mostly through the shared ``add_*`` helpers below, so that an option name means
+  one thing in every sub-command) and a ``run(args)`` of a few lines over the public API that
+  returns a JSON-able payload and its text rendering;
+- output files are declared with :func:`add_output_option`: their extension (case-insensitive)
+  names the format and :func:`main` checks each one writable before any work;
+- input files are read through :mod:`rrvctl._io` (one place, one kind of error).
+
+Errors: bad usage or parameters print one line ``rrvctl <command>: error: ...`` to stderr and
+exit with code 2; a run that fails (a diverging simulation, a write that fails at the end) prints
+one line of the same form and exits with code 1. No traceback for either, and no half-written
+output file. Progress goes to stderr: tqdm bars on a terminal, one log line per step otherwise.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import os
 import re
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from . import __version__
-from .exceptions import ParameterError, RrvctlError
+from .exceptions import ParameterError, RrvctlError, SimulationError
 from .parameters import Parameters, replace_path
 from .presets import DEFAULT_PRESET, list_presets, load_preset, load_track
 
+__all__ = ["COMMANDS", "EXIT_FAILURE", "EXIT_USAGE", "Command", "build_parser", "main"]
+
+EXIT_FAILURE = 1
+"""Exit code of a run that failed (divergence, a write that failed)."""
 EXIT_USAGE = 2
+"""Exit code of bad usage or a bad parameter, refused before any work."""
+
+INTEGRATOR_CHOICES = ("newmark", "zhai", "solve_ivp")
+"""Keys of :data:`rrvctl.simulate.INTEGRATORS` (spelt out: ``--help`` imports no solver)."""
+
+Payload = dict[str, Any]
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse's own errors: usage line + exit 2
-        self.print_usage(sys.stderr)
-        self.exit(EXIT_USAGE, f"rrvctl: error: {message}\n")
+    """argparse with rrvctl's one-line errors: ``rrvctl <command>: error: ...``, exit 2."""
+
+    def error(self, message: str) -> None:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+# --------------------------------------------------------------------------------------------
+# argument types (argparse ``type=``): each refuses with the rule and the value
+
+
+def _integer(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer; got {text!r}") from None
+
+
+def int_range(low: int, high: int | None = None, *, why: str = "") -> Callable[[str], int]:
+    """An argparse type: an integer in ``[low, high]``; ``why`` explains the upper limit."""
+
+    def parse(text: str) -> int:
+        value = _integer(text)
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be >= {low}; got {value}")
+        if high is not None and value > high:
+            reason = f" ({why})" if why else ""
+            raise argparse.ArgumentTypeError(f"must be <= {high}{reason}; got {value}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def float_range(
+    low: float,
+    high: float | None = None,
+    *,
+    unit: str,
+    low_open: bool = True,
+    why: str = "",
+) -> Callable[[str], float]:
+    """An argparse type: a finite number in ``(low, high]`` (``[low, high]`` if not ``low_open``)
+    in ``unit``; ``why`` explains the limits."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number [{unit}]; got {text!r}") from None
+        if not np.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be finite [{unit}]; got {text!r}")
+        reason = f" ({why})" if why else ""
+        if value < low or (low_open and value == low):
+            rule = ">" if low_open else ">="
+            raise argparse.ArgumentTypeError(f"must be {rule} {low:g} [{unit}]{reason}; got {text}")
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"must be <= {high:g} [{unit}]{reason}; got {text}")
+        return value
+
+    parse.__name__ = "number"
+    return parse
 
 
 def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer; got {text!r}") from None
+    value = _integer(text)
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be > 0; got {value}")
     return value
 
 
-def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer; got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0; got {value}")
-    return value
+# --------------------------------------------------------------------------------------------
+# shared options: one name, one meaning, in every sub-command
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number; got {text!r}") from None
-    if not np.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0; got {text!r}")
-    return value
+@dataclass(frozen=True)
+class OutputOption:
+    """An output-file option: its flag, ``args`` attribute and the formats it writes."""
+
+    flag: str
+    dest: str
+    formats: tuple[str, ...]
+
+
+def add_output_option(
+    p: argparse.ArgumentParser,
+    flag: str,
+    *,
+    formats: tuple[str, ...],
+    help: str,
+    dest: str | None = None,
+    metavar: str | None = None,
+) -> None:
+    """An output file whose extension (case-insensitive) names its format, one of ``formats``.
+
+    :func:`main` checks the extension and that the file can be written before the command
+    runs; the command finds the format in ``args.formats[dest]``.
+    """
+    dest = dest or flag.lstrip("-").replace("-", "_")
+    metavar = metavar or "FILE." + "|".join(formats).upper()
+    p.add_argument(flag, dest=dest, metavar=metavar, help=help)
+    outputs = [*(p.get_default("outputs") or ()), OutputOption(flag, dest, formats)]
+    p.set_defaults(outputs=outputs)
+
+
+def add_json(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print the result as JSON to stdout")
+
+
+def add_preset(
+    p: argparse.ArgumentParser, *, track_preset: bool = True, what: str = "vehicle"
+) -> None:
+    p.add_argument(
+        "--preset",
+        default=DEFAULT_PRESET,
+        metavar="NAME|FILE.toml",
+        help=f"{what} preset: a name from `rrvctl presets` or a .toml file (default "
+        f"{DEFAULT_PRESET})",
+    )
+    if track_preset:
+        p.add_argument(
+            "--track-preset",
+            metavar="NAME|FILE.toml",
+            help="track preset (name or .toml file) replacing the one the vehicle preset names",
+        )
+
+
+def add_sleepers(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--sleepers",
+        type=_positive_int,
+        metavar="N",
+        help="number of sleepers of the finite-element track (default the preset's)",
+    )
+
+
+def add_track(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--track",
+        choices=("elastic", "rigid"),
+        default="elastic",
+        help="track model under the vehicle: the finite-element track or rigid rails "
+        "(default elastic)",
+    )
+
+
+def add_model_options(p: argparse.ArgumentParser, *, track: bool = True) -> None:
+    """``--preset``, ``--track-preset``, ``--sleepers`` and (with ``track``) ``--track``."""
+    add_preset(p)
+    add_sleepers(p)
+    if track:
+        add_track(p)
+
+
+IRREGULARITY_SPECS = (
+    "dip:length=1,depth=0.005 | bump:length=,height= | joint:length=,depth=[,shape=cosine|"
+    "triangular] | sine:wavelength=W,amplitude=A[,start=0][,ramp_length=2W] | flat:length="
+    "[,wheel=K][,shape=rounded|new] | fra:class=K[,seed=S] | german:low|high[,seed=S] | "
+    "file:PATH.csv (distance [m], height [m])"
+)
+RANDOM_SPECS = "fra:class=K[,seed=S] | german:low|high[,seed=S]"
+
+
+def add_irregularity(p: argparse.ArgumentParser, *, random_only: bool = False) -> None:
+    p.add_argument(
+        "--irregularity",
+        required=True,
+        metavar="SPEC",
+        help=(
+            f"random track irregularity: {RANDOM_SPECS} (S: the first Monte Carlo seed, default 0)"
+            if random_only
+            else f"rail irregularity under the wheels: {IRREGULARITY_SPECS}"
+        ),
+    )
+
+
+def add_speed(p: argparse.ArgumentParser, *, default: float | None = None, note: str = "") -> None:
+    p.add_argument(
+        "--speed",
+        type=float_range(0.0, unit="m/s"),
+        required=default is None,
+        default=default,
+        metavar="V",
+        help=f"vehicle speed [m/s]{note}" + ("" if default is None else f" (default {default:g})"),
+    )
+
+
+def add_duration(p: argparse.ArgumentParser, *, default: float | None = None, what: str) -> None:
+    p.add_argument(
+        "--duration",
+        type=float_range(0.0, unit="s"),
+        required=default is None,
+        default=default,
+        metavar="T",
+        help=f"{what} [s]" + ("" if default is None else f" (default {default:g})"),
+    )
+
+
+def add_frequencies(p: argparse.ArgumentParser, *, fmin: float, fmax: float, n: int) -> None:
+    p.add_argument(
+        "--fmin",
+        type=float_range(0.0, unit="Hz"),
+        default=fmin,
+        metavar="HZ",
+        help=f"lowest frequency [Hz] (default {fmin:g})",
+    )
+    p.add_argument(
+        "--fmax",
+        type=float_range(0.0, unit="Hz"),
+        default=fmax,
+        metavar="HZ",
+        help=f"highest frequency [Hz] (default {fmax:g})",
+    )
+    p.add_argument(
+        "--n",
+        type=_positive_int,
+        default=n,
+        metavar="N",
+        help=f"number of frequencies, log-spaced (default {n})",
+    )
+
+
+def add_plot(p: argparse.ArgumentParser) -> None:
+    add_output_option(
+        p, "--plot", formats=("png", "pdf", "svg"), help="also write a figure (.png, .pdf, .svg)"
+    )
+
+
+def add_workers(p: argparse.ArgumentParser, *, default: int | None, what: str) -> None:
+    default_text = "all cores" if default is None else str(default)
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=max(1, os.cpu_count() or 1) if default is None else default,
+        metavar="N",
+        help=f"processes {what} (default {default_text}; the result does not depend on it)",
+    )
+
+
+def add_scheduler(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="run on this Dask distributed cluster instead of local processes (needs "
+        "rrvctl[dask]; the result does not depend on it)",
+    )
+
+
+def add_seed(p: argparse.ArgumentParser, *, what: str) -> None:
+    p.add_argument(
+        "--seed",
+        type=int_range(0),
+        default=0,
+        metavar="S",
+        help=f"seed of {what}, an integer >= 0 (default 0; the same seed gives the same result)",
+    )
+
+
+def add_control(p: argparse.ArgumentParser) -> None:
+    """``--control``, ``--gains``, ``--sample-time``, ``--skyhook``."""
+    p.add_argument(
+        "--control",
+        choices=("passive", "pid", "skyhook", "lqr"),
+        default="passive",
+        help="active suspension in the loop: none, the paper's PID (gains from --gains, "
+        "default the paper's Table 2), skyhook, or LQR on the rigid-track model "
+        "(default passive)",
+    )
+    p.add_argument(
+        "--gains",
+        metavar="FILE.json",
+        help="PID gains for --control pid: the output of `rrvctl tune --json`",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="apply --gains tuned for another preset or other parameters (with a warning)",
+    )
+    p.add_argument(
+        "--sample-time",
+        type=float_range(0.0, unit="s"),
+        default=1e-3,
+        metavar="S",
+        help="PID sample time [s], zero-order hold (default 1e-3)",
+    )
+    p.add_argument(
+        "--skyhook",
+        type=float_range(0.0, unit="N s/m, N s/rad"),
+        nargs=2,
+        default=(3e4, 1e5),
+        metavar=("C_BOUNCE", "C_PITCH"),
+        help="skyhook damping gains for --control skyhook [N s/m, N s m/rad] (default 3e4 1e5)",
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# shared steps of the sub-commands
 
 
 def _params(args: argparse.Namespace) -> Parameters:
@@ -67,19 +355,105 @@ def _params(args: argparse.Namespace) -> Parameters:
     return params
 
 
-def _emit(args: argparse.Namespace, payload: dict, text: Callable[[dict], str]) -> None:
-    if args.json:
-        json.dump(payload, sys.stdout, indent=2)
-        sys.stdout.write("\n")
-    else:
-        sys.stdout.write(text(payload))
+def _check_frequencies(args: argparse.Namespace) -> np.ndarray:
+    if args.fmin >= args.fmax:
+        raise ParameterError(f"`--fmin` must be < `--fmax`; got {args.fmin:g} >= {args.fmax:g}")
+    return np.geomspace(args.fmin, args.fmax, args.n)
+
+
+def _note(args: argparse.Namespace, text: str, *, kind: str = "note") -> None:
+    """One line on stderr that is neither an error nor progress: a note or a warning."""
+    print(f"rrvctl {args.command}: {kind}: {text}", file=sys.stderr)
+
+
+def _read_gains(
+    args: argparse.Namespace, params: Parameters
+) -> dict[str, tuple[float, float, float]]:
+    """The ``channels`` of a ``rrvctl tune --json`` output (or ``{"u1": {...}, "u2": {...}}``),
+    refused when tuned for other parameters than ``params`` unless ``--force`` (a warning)."""
+    from ._io import read_json
+    from ._validation import number
+    from .tuning.tune import check_gains_provenance
+
+    path = args.gains
+    data = read_json(path, what="`--gains` file")
+    warning = check_gains_provenance(
+        data, params, source=f"`--gains` file {path!r}", force=args.force
+    )
+    if warning:
+        _note(args, warning, kind="warning")
+    channels = data.get("channels", data) if isinstance(data, dict) else None
+    if not isinstance(channels, dict) or not set(channels) <= {"u1", "u2"} or not channels:
+        raise ParameterError(
+            f"`--gains` file {path!r} must hold `channels` with u1 and/or u2 gains (the output "
+            "of `rrvctl tune --json`)"
+        )
+    out = {}
+    for name, gains in channels.items():
+        if not isinstance(gains, dict) or not {"kp", "ki", "kd"} <= set(gains):
+            raise ParameterError(
+                f"`--gains` file {path!r}: channel {name} needs numbers kp, ki, kd"
+            )
+        try:
+            out[name] = tuple(number(f"{name}.{k}", gains[k]) for k in ("kp", "ki", "kd"))
+        except ParameterError as err:
+            raise ParameterError(f"`--gains` file {path!r}: {err}") from None
+    return out
+
+
+PAPER_GAINS_NOTE = (
+    "--control pid without --gains uses the paper's Table 2 gains, tuned on the paper's own "
+    "model; for gains tuned on this preset run `rrvctl tune --json > gains.json` and pass "
+    "--gains gains.json"
+)
+
+
+def _controller(args: argparse.Namespace, params: Parameters) -> Any:
+    from .controllers import PAPER_GAINS, PIDSuspension, Skyhook, lqr_suspension
+
+    if args.gains and args.control != "pid":
+        raise ParameterError("`--gains` goes with `--control pid`")
+    if args.control == "passive":
+        return None
+    if args.control == "pid":
+        if args.gains:
+            gains = _read_gains(args, params)
+        else:
+            _note(args, PAPER_GAINS_NOTE)
+            gains = {k: (v.kp, v.ki, v.kd) for k, v in PAPER_GAINS.items()}
+        zero = (0.0, 0.0, 0.0)
+        return PIDSuspension.from_gains(
+            gains.get("u1", zero), gains.get("u2", zero), sample_time=args.sample_time
+        )
+    if args.control == "skyhook":
+        return Skyhook(c_bounce=args.skyhook[0], c_pitch=args.skyhook[1])
+    from .linear import linearize
+    from .model import build_model
+
+    return lqr_suspension(linearize(build_model(params, track="rigid")))
+
+
+def _paper_gains_context(args: argparse.Namespace, err: RrvctlError) -> RrvctlError:
+    """``err`` with the reminder that the paper's gains ran, when they did."""
+    if getattr(args, "control", None) == "pid" and not args.gains:
+        return type(err)(
+            f"{err}; the paper's Table 2 gains were used (no --gains): tune this preset's with "
+            "`rrvctl tune --json > gains.json`, then --gains gains.json"
+        )
+    return err
 
 
 # --------------------------------------------------------------------------------------------
-# sub-commands
+# sub-commands: configure(parser) and run(args) -> (payload, text)
+
+Result = tuple[Payload, Callable[[Payload], str]]
 
 
-def cmd_presets(args: argparse.Namespace) -> None:
+def configure_presets(p: argparse.ArgumentParser) -> None:
+    add_json(p)
+
+
+def run_presets(args: argparse.Namespace) -> Result:
     infos = list_presets()
     payload = {
         "default": DEFAULT_PRESET,
@@ -89,7 +463,7 @@ def cmd_presets(args: argparse.Namespace) -> None:
         ],
     }
 
-    def text(p: dict) -> str:
+    def text(p: Payload) -> str:
         lines = []
         for item in p["presets"]:
             mark = " (default)" if item["name"] == p["default"] else ""
@@ -97,27 +471,39 @@ def cmd_presets(args: argparse.Namespace) -> None:
             lines.append(f"{item['name']}{mark}  [{item['kind']}{track}]\n    {item['citation']}")
         return "\n".join(lines) + "\n"
 
-    _emit(args, payload, text)
+    return payload, text
 
 
-def cmd_modes(args: argparse.Namespace) -> None:
+def configure_modes(p: argparse.ArgumentParser) -> None:
+    add_model_options(p)
+    add_json(p)
+    p.add_argument("--all", action="store_true", help="list every mode, track modes included")
+    p.add_argument(
+        "--fmax",
+        type=float_range(0.0, unit="Hz"),
+        default=120.0,
+        metavar="HZ",
+        help="list the modes up to this frequency [Hz] (default 120; --json has them all)",
+    )
+
+
+def run_modes(args: argparse.Namespace) -> Result:
     from .modal import modal_analysis
     from .model import build_model
 
     params = _params(args)
     model = build_model(params, track=args.track)
     analysis = modal_analysis(model)
-    modes = [m.as_dict() for m in analysis.modes]
     payload = {
         "preset": params.name,
         "track": args.track,
         "n_sleepers": params.track.n_sleepers if args.track == "elastic" else 0,
         "n_dof": model.n_dof,
         "stability": analysis.stability().as_dict(),
-        "modes": modes,
+        "modes": [m.as_dict() for m in analysis.modes],
     }
 
-    def text(p: dict) -> str:
+    def text(p: Payload) -> str:
         shown = p["modes"] if args.all else [m for m in p["modes"] if m["freq_hz"] <= args.fmax]
         lines = [
             f"{p['preset']} on {p['track']} track: {p['n_dof']} DOF, {len(p['modes'])} modes "
@@ -130,10 +516,15 @@ def cmd_modes(args: argparse.Namespace) -> None:
         lines.append(f"stability: {analysis.stability().summary()}")
         return "\n".join(lines) + "\n"
 
-    _emit(args, payload, text)
+    return payload, text
 
 
-def cmd_static(args: argparse.Namespace) -> None:
+def configure_static(p: argparse.ArgumentParser) -> None:
+    add_model_options(p)
+    add_json(p)
+
+
+def run_static(args: argparse.Namespace) -> Result:
     from .model import build_model
 
     params = _params(args)
@@ -151,7 +542,7 @@ def cmd_static(args: argparse.Namespace) -> None:
         "displacements_m": {name: float(eq.q[i]) for i, name in enumerate(model.dof_names[:10])},
     }
 
-    def text(p: dict) -> str:
+    def text(p: Payload) -> str:
         lines = [
             f"{p['preset']} on {p['track']} track, static equilibrium "
             f"(half vehicle weight {p['total_weight_n'] / 1e3:.2f} kN)",
@@ -163,24 +554,42 @@ def cmd_static(args: argparse.Namespace) -> None:
                 f"{p['contact_compression_m'][i] * 1e6:>18.2f}"
                 f"{p['contact_stiffness_n_per_m'][i] / 1e6:>14.1f}"
             )
-        lines += [f"{name:<16}{value:>14.6g}" for name, value in p["displacements_m"].items()]
+        lines.append(f"{'displacement':<16}{'static':>14}  (z positive up, pitch nose-up)")
+        for name, value in p["displacements_m"].items():
+            unit = "mrad" if name.endswith("pitch") else "mm"
+            lines.append(f"{name:<16}{value * 1e3:>14.4f}  {unit}")
         return "\n".join(lines) + "\n"
 
-    _emit(args, payload, text)
+    return payload, text
 
 
-def cmd_receptance(args: argparse.Namespace) -> None:
+def configure_receptance(p: argparse.ArgumentParser) -> None:
+    add_preset(p, what="track (or vehicle, for the track it names)")
+    add_sleepers(p)
+    add_json(p)
+    p.add_argument(
+        "--at",
+        choices=("sleeper", "midspan"),
+        default="sleeper",
+        help="rail-top point near the track centre: over a sleeper or midway between two "
+        "(default sleeper)",
+    )
+    add_frequencies(p, fmin=5.0, fmax=3000.0, n=400)
+    add_plot(p)
+
+
+def run_receptance(args: argparse.Namespace) -> Result:
     import dataclasses
     from pathlib import Path
 
     from .frequency import receptance
 
+    freq = _check_frequencies(args)
     # the track alone: a track file, or the track a vehicle preset names
     source = args.track_preset or args.preset
     track = load_track(source)
     if args.sleepers is not None:
         track = dataclasses.replace(track, n_sleepers=args.sleepers)
-    freq = np.geomspace(args.fmin, args.fmax, args.n)
     result = receptance(track, freq, at=args.at)
     if args.plot:
         from .plots import plot_receptance, save_figure
@@ -189,7 +598,7 @@ def cmd_receptance(args: argparse.Namespace) -> None:
         save_figure(artists[0].figure, args.plot)
     payload = {"preset": Path(source).stem, **result.as_dict()}
 
-    def text(p: dict) -> str:
+    def text(p: Payload) -> str:
         mag = np.asarray(p["magnitude_m_per_n"])
         peak = int(np.argmax(mag))
         return (
@@ -198,16 +607,41 @@ def cmd_receptance(args: argparse.Namespace) -> None:
             f"receptance {mag[peak]:.3e} m/N at {p['freq_hz'][peak]:.1f} Hz\n"
         )
 
-    _emit(args, payload, text)
+    return payload, text
 
 
-def cmd_bode(args: argparse.Namespace) -> None:
-    from .frequency import frequency_response
+def configure_bode(p: argparse.ArgumentParser) -> None:
+    add_model_options(p)
+    add_json(p)
+    p.add_argument(
+        "--input",
+        required=True,
+        metavar="NAME",
+        help="input signal: contact1.irregularity .. contact4.irregularity, actuator.front, "
+        "actuator.rear, or track.profile (one profile under all wheels, delayed by the "
+        "wheelbase at --speed)",
+    )
+    p.add_argument(
+        "--output",
+        required=True,
+        metavar="NAME",
+        help="output signal, e.g. carbody.acc_z, carbody.pitch, contact1.force, "
+        "secondary1.stroke (either spelling, carbody.acc_z or carbody_acc_z)",
+    )
+    add_speed(p, default=7.5, note=", for the wheelbase delays of track.profile")
+    add_frequencies(p, fmin=0.1, fmax=100.0, n=500)
+    add_plot(p)
+    add_control(p)
+
+
+def run_bode(args: argparse.Namespace) -> Result:
+    from .frequency import PROFILE_INPUT, frequency_response
     from .model import build_model
+    from .signals import canonical_name, signal_unit
 
+    freq = _check_frequencies(args)
     params = _params(args)
     model = build_model(params, track=args.track)
-    freq = np.geomspace(args.fmin, args.fmax, args.n)
     omega = 2 * np.pi * freq
     resp = frequency_response(
         model, omega, inputs=[args.input], outputs=[args.output], speed=args.speed
@@ -217,8 +651,6 @@ def cmd_bode(args: argparse.Namespace) -> None:
     controller = _controller(args, params)
     if controller is not None:
         from .analysis import closed_loop_frequency_response
-        from .frequency import PROFILE_INPUT
-        from .signals import canonical_name
 
         name = canonical_name(
             args.input,
@@ -234,42 +666,73 @@ def cmd_bode(args: argparse.Namespace) -> None:
         )
         wheel = None if name == PROFILE_INPUT else int(name[len("contact")]) - 1
         curves[args.control] = active[:, 0] if wheel is None else active[:, 0, wheel]
+    unit = _grouped(f"{signal_unit(args.output)}/{signal_unit(args.input)}")
     if args.plot:
         from .plots import plot_bode, save_figure
 
         artists = plot_bode(
             freq,
             curves,
-            title=f"{params.name} ({args.track} track): {args.input} -> {args.output}",
+            title=f"{params.name} ({args.track} track): H = {args.output} / {args.input}",
             ylabel="|H|",
+            unit=unit,
         )
         save_figure(artists[0].figure, args.plot)
+
+    def curve(values: np.ndarray) -> Payload:
+        return {
+            "magnitude": np.abs(values).tolist(),
+            "phase_deg": np.degrees(np.unwrap(np.angle(values))).tolist(),
+        }
+
     payload = {
         "preset": params.name,
         "track": args.track,
         "input": args.input,
         "output": args.output,
+        "unit": unit,
         "freq_hz": freq.tolist(),
-        "magnitude": np.abs(h).tolist(),
-        "phase_deg": np.degrees(np.unwrap(np.angle(h))).tolist(),
+        **curve(h),
     }
     if controller is not None:
-        payload["active"] = {
-            "control": args.control,
-            "magnitude": np.abs(curves[args.control]).tolist(),
-            "phase_deg": np.degrees(np.unwrap(np.angle(curves[args.control]))).tolist(),
-        }
+        payload["active"] = {"control": args.control, **curve(curves[args.control])}
 
-    def text(p: dict) -> str:
-        mag = np.asarray(p["magnitude"])
-        peak = int(np.argmax(mag))
-        return (
-            f"{p['preset']} ({p['track']} track): {p['input']} -> {p['output']}\n"
-            f"peak |H| = {mag[peak]:.4g} at {p['freq_hz'][peak]:.3f} Hz; "
-            f"|H| at {p['freq_hz'][0]:g} Hz = {mag[0]:.4g}\n"
+    def text(p: Payload) -> str:
+        columns = {"passive": p}
+        if "active" in p:
+            columns[p["active"]["control"]] = p["active"]
+        f = np.asarray(p["freq_hz"])
+        rows: list[tuple[str, list[str]]] = [("", list(columns))]
+        peaks = [int(np.argmax(c["magnitude"])) for c in columns.values()]
+        mags = [c["magnitude"] for c in columns.values()]
+        rows.append(
+            (f"peak |H| [{p['unit']}]", [f"{m[i]:.4g}" for m, i in zip(mags, peaks, strict=True)])
         )
+        rows.append(("at [Hz]", [f"{f[i]:.3f}" for i in peaks]))
+        rows.append((f"|H| at {f[0]:g} Hz", [f"{c['magnitude'][0]:.4g}" for c in columns.values()]))
+        rows.append(
+            (f"|H| at {f[-1]:g} Hz", [f"{c['magnitude'][-1]:.4g}" for c in columns.values()])
+        )
+        if "active" in p:
+            passive, active = np.asarray(p["magnitude"]), np.asarray(p["active"]["magnitude"])
+            rows.append(
+                (
+                    "peak reduction [%]",
+                    ["", f"{100 * (1 - active.max() / passive.max()):.1f}"],
+                )
+            )
+        width = max(len(label) for label, _ in rows) + 2
+        lines = [f"{p['preset']} ({p['track']} track): {p['input']} -> {p['output']}"]
+        lines += [f"{label:<{width}}" + "".join(f"{c:>14}" for c in cells) for label, cells in rows]
+        return "\n".join(lines) + "\n"
 
-    _emit(args, payload, text)
+    return payload, text
+
+
+def _grouped(unit: str) -> str:
+    """``m/s^2/m`` -> ``(m/s^2)/m``: a compound unit over another, unambiguous."""
+    top, _, bottom = unit.rpartition("/")
+    return f"({top})/{bottom}" if "/" in top else unit
 
 
 SUMMARY_SIGNALS = (
@@ -288,76 +751,176 @@ SUMMARY_SIGNALS = (
 )
 
 
-def _output_path(path: str, law: str, both: bool) -> str:
+def _law_path(path: str, law: str, both: bool) -> str:
+    """``run.npz`` -> ``run.linear.npz`` when both contact laws are written."""
     if not both:
         return path
-    stem, _dot, suffix = path.rpartition(".")
-    return f"{stem}.{law}.{suffix}"
+    stem, dot, suffix = path.rpartition(".")
+    return f"{stem}.{law}.{suffix}" if dot else f"{path}.{law}"
 
 
-def _read_gains(path: str, params: Parameters, *, force: bool = False) -> dict[str, Any]:
-    """The ``channels`` of a ``rrvctl tune --json`` output (or ``{"u1": {...}, "u2": {...}}``),
-    refused when tuned for other parameters than ``params`` unless ``force`` (a warning)."""
-    try:
-        with open(path) as handle:
-            data = json.load(handle)
-    except FileNotFoundError:
-        raise ParameterError(f"`--gains` file {path!r} does not exist") from None
-    except json.JSONDecodeError as err:
-        raise ParameterError(f"`--gains` file {path!r} is not valid JSON: {err}") from None
-    from .tuning.tune import check_gains_provenance
+def configure_simulate(p: argparse.ArgumentParser) -> None:
+    add_model_options(p)
+    add_json(p)
+    add_irregularity(p)
+    add_speed(p)
+    add_duration(p, what="simulated time")
+    p.add_argument(
+        "--model",
+        choices=("linear", "nonlinear", "both"),
+        default="both",
+        help="wheel-rail contact law: linearised at equilibrium, nonlinear Hertz with loss of "
+        "contact, or both side by side (default both)",
+    )
+    p.add_argument(
+        "--integrator",
+        choices=INTEGRATOR_CHOICES,
+        default="newmark",
+        help="newmark: implicit average acceleration (default); zhai: explicit two-step, dt "
+        "below its stability limit; solve_ivp: scipy's Radau, a slow reference",
+    )
+    p.add_argument(
+        "--dt",
+        type=float_range(0.0, unit="s"),
+        metavar="S",
+        help="time step [s] (default: chosen from the model's highest frequency, the "
+        "excitation's wavelength and the controller's sample time)",
+    )
+    add_output_option(
+        p,
+        "--out",
+        formats=("npz", "csv"),
+        help="also write the time histories (.npz or .csv); with --model both, "
+        "FILE.linear.EXT and FILE.nonlinear.EXT",
+    )
+    add_plot(p)
+    add_control(p)
 
-    warning = check_gains_provenance(data, params, source=f"`--gains` file {path!r}", force=force)
-    if warning:
-        print(f"rrvctl: warning: {warning}", file=sys.stderr)
-    channels = data.get("channels", data) if isinstance(data, dict) else None
-    if not isinstance(channels, dict) or not set(channels) <= {"u1", "u2"} or not channels:
-        raise ParameterError(
-            f"`--gains` file {path!r} must hold `channels` with u1 and/or u2 gains (the output "
-            "of `rrvctl tune --json`)"
-        )
-    out = {}
-    for name, gains in channels.items():
-        try:
-            out[name] = tuple(float(gains[k]) for k in ("kp", "ki", "kd"))
-        except (KeyError, TypeError, ValueError):
-            raise ParameterError(
-                f"`--gains` file {path!r}: channel {name} needs numbers kp, ki, kd"
-            ) from None
-    return out
 
-
-def _controller(args: argparse.Namespace, params: Parameters):
-    from .controllers import PAPER_GAINS, PIDSuspension, Skyhook, lqr_suspension
-
-    if args.control == "passive":
-        if args.gains:
-            raise ParameterError("`--gains` goes with `--control pid`")
-        return None
-    if args.control == "pid":
-        gains = (
-            _read_gains(args.gains, params, force=args.force)
-            if args.gains
-            else {k: tuple(vars(v).values()) for k, v in PAPER_GAINS.items()}
-        )
-        zero = (0.0, 0.0, 0.0)
-        return PIDSuspension.from_gains(
-            gains.get("u1", zero), gains.get("u2", zero), sample_time=args.sample_time
-        )
-    if args.gains:
-        raise ParameterError("`--gains` goes with `--control pid`")
-    if args.control == "skyhook":
-        return Skyhook(c_bounce=args.skyhook[0], c_pitch=args.skyhook[1])
-    from .linear import linearize
+def run_simulate(args: argparse.Namespace) -> Result:
+    from ._io import check_output_path
+    from .excitation import parse_spec
     from .model import build_model
+    from .simulate import simulate
 
-    return lqr_suspension(linearize(build_model(params, track="rigid")))
+    laws = ["linear", "nonlinear"] if args.model == "both" else [args.model]
+    outputs = {law: _law_path(args.out, law, len(laws) > 1) for law in laws} if args.out else {}
+    for path in outputs.values():
+        check_output_path(path, what="`--out`")
+    params = _params(args)
+    excitation = parse_spec(args.irregularity, wheel_radius=params.vehicle.wheel_radius)
+    model = build_model(params, track=args.track)
+    controller = _controller(args, params)
+    try:
+        results = {
+            law: simulate(
+                model,
+                excitation,
+                speed=args.speed,
+                duration=args.duration,
+                contact=law,
+                integrator=args.integrator,
+                dt=args.dt,
+                controller=controller,
+            )
+            for law in laws
+        }
+    except SimulationError as err:
+        raise _paper_gains_context(args, err) from None
+    if args.plot:
+        from .plots import plot_time_histories, save_figure
+
+        artists = plot_time_histories(results)
+        artists[0].figure.suptitle(
+            f"{params.name}, {args.irregularity} at {args.speed:g} m/s ({args.track} track)"
+        )
+        save_figure(artists[0].figure, args.plot)
+    for law, path in outputs.items():
+        if args.formats["out"] == "csv":
+            results[law].to_csv(path)
+        else:
+            results[law].to_npz(path)
+    payload = {law: r.summary(list(SUMMARY_SIGNALS)) for law, r in results.items()}
+    for law, result in results.items():
+        payload[law]["dt_s"] = result.provenance["dt_s"]
+        payload[law]["integrator"] = result.provenance["integrator"]
+
+    def text(p: Payload) -> str:
+        rows = (
+            ("carbody.acc_z", "m/s^2", 1.0),
+            ("carbody.acc_pitch", "rad/s^2", 1.0),
+            ("contact1.force", "kN", 1e-3),
+        )
+        lines = [f"{params.name}, {args.irregularity} at {args.speed:g} m/s, {args.duration:g} s"]
+        lines.append(f"{'peak':<28}" + "".join(f"{law:>14}" for law in p))
+        for name, unit, scale in rows:
+            label = f"{name} [{unit}]"
+            lines.append(
+                f"{label:<28}" + "".join(f"{p[law]['peak'][name] * scale:>14.5g}" for law in p)
+            )
+        if "nonlinear" in p:
+            loss = ", ".join(f"{x * 1e3:.2f}" for x in p["nonlinear"]["contact_loss_s"])
+            lines.append(f"contact loss per wheel [ms]: {loss}")
+        return "\n".join(lines) + "\n"
+
+    return payload, text
 
 
-def cmd_tune(args: argparse.Namespace) -> None:
+def configure_tune(p: argparse.ArgumentParser) -> None:
+    add_model_options(p, track=False)
+    add_json(p)
+    p.add_argument(
+        "--channel",
+        choices=("u1", "u2", "both"),
+        default="both",
+        help="PID to tune: u1 (bounce, car-body displacement), u2 (pitch), or both, u1 "
+        "first (default both)",
+    )
+    p.add_argument(
+        "--population",
+        type=_positive_int,
+        default=20,
+        metavar="N",
+        help="GA population size (default 20, the paper's)",
+    )
+    p.add_argument(
+        "--generations",
+        type=_positive_int,
+        default=100,
+        metavar="N",
+        help="most GA generations; the stall test may stop earlier (default 100, the paper's)",
+    )
+    p.add_argument(
+        "--crossover-fraction",
+        type=float_range(0.0, 1.0, unit="-", low_open=False),
+        metavar="F",
+        help="crossover fraction of both channels, in [0, 1] (default the paper's 0.8 for u1, "
+        "0.4 for u2)",
+    )
+    add_seed(p, what="the GA runs")
+    add_workers(p, default=None, what="evaluating each generation")
+    p.add_argument(
+        "--checkpoint",
+        metavar="BASE",
+        help="GA checkpoint files BASE.u1.json and BASE.u2.json, rewritten after every generation",
+    )
+    p.add_argument("--resume", action="store_true", help="continue from the --checkpoint files")
+    add_speed(p, default=7.5)
+    add_duration(p, default=3.0, what="simulated time of each GA evaluation")
+    add_scheduler(p)
+
+
+def run_tune(args: argparse.Namespace) -> Result:
+    from ._io import check_output_path
     from .tuning import GASettings
     from .tuning.tune import TuneSettings, tune
 
+    if args.resume and not args.checkpoint:
+        raise ParameterError("`--resume` needs `--checkpoint FILE`")
+    channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
+    if args.checkpoint:
+        for channel in channels:
+            check_output_path(f"{args.checkpoint}.{channel}.json", what="`--checkpoint`")
     params = _params(args)
     fractions = {"u1": 0.8, "u2": 0.4}
     if args.crossover_fraction is not None:
@@ -370,9 +933,6 @@ def cmd_tune(args: argparse.Namespace) -> None:
     settings = TuneSettings(
         speed=args.speed, duration=args.duration, ga=ga, crossover_fractions=fractions
     )
-    if args.resume and not args.checkpoint:
-        raise ParameterError("`--resume` needs `--checkpoint FILE`")
-    channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
     result = tune(
         params,
         channels=channels,
@@ -382,11 +942,11 @@ def cmd_tune(args: argparse.Namespace) -> None:
         scheduler=args.scheduler,
         checkpoint=args.checkpoint,
         resume=args.resume,
-        progress=not args.json and sys.stderr.isatty(),
+        progress=_on_terminal(),
     )
     payload = result.as_dict()
 
-    def text(p: dict) -> str:
+    def text(p: Payload) -> str:
         lines = [f"{p['preset']}: PID gains tuned by the GA (seed {p['seed']})"]
         for name, ch in p["channels"].items():
             lines.append(
@@ -402,118 +962,95 @@ def cmd_tune(args: argparse.Namespace) -> None:
             )
         return "\n".join(lines) + "\n"
 
-    _emit(args, payload, text)
-
-
-def cmd_simulate(args: argparse.Namespace) -> None:
-    from .excitation import parse_spec
-    from .model import build_model
-    from .simulate import simulate
-
-    params = _params(args)
-    excitation = parse_spec(args.irregularity, wheel_radius=params.vehicle.wheel_radius)
-    model = build_model(params, track=args.track)
-    controller = _controller(args, params)
-    laws = ["linear", "nonlinear"] if args.model == "both" else [args.model]
-    results = {
-        law: simulate(
-            model,
-            excitation,
-            speed=args.speed,
-            duration=args.duration,
-            contact=law,
-            integrator=args.integrator,
-            dt=args.dt,
-            controller=controller,
-        )
-        for law in laws
-    }
-    if args.plot:
-        from .plots import plot_time_histories, save_figure
-
-        artists = plot_time_histories(results)
-        artists[0].figure.suptitle(
-            f"{params.name}, {args.irregularity} at {args.speed:g} m/s ({args.track} track)"
-        )
-        save_figure(artists[0].figure, args.plot)
-    if args.out:
-        for law, result in results.items():
-            path = _output_path(args.out, law, len(results) > 1)
-            if path.endswith(".csv"):
-                result.to_csv(path)
-            else:
-                result.to_npz(path)
-    payload = {law: r.summary(list(SUMMARY_SIGNALS)) for law, r in results.items()}
-    for law, result in results.items():
-        payload[law]["dt_s"] = result.provenance["dt_s"]
-        payload[law]["integrator"] = result.provenance["integrator"]
-
-    def text(p: dict) -> str:
-        names = ("carbody.acc_z", "carbody.acc_pitch", "contact1.force")
-        lines = [f"{params.name}, {args.irregularity} at {args.speed:g} m/s, {args.duration:g} s"]
-        lines.append(f"{'peak':<22}" + "".join(f"{law:>14}" for law in p))
-        for name in names:
-            lines.append(f"{name:<22}" + "".join(f"{p[law]['peak'][name]:>14.5g}" for law in p))
-        if "nonlinear" in p:
-            loss = ", ".join(f"{x * 1e3:.2f}" for x in p["nonlinear"]["contact_loss_s"])
-            lines.append(f"contact loss per wheel [ms]: {loss}")
-        return "\n".join(lines) + "\n"
-
-    _emit(args, payload, text)
+    return payload, text
 
 
 _SEED_KEY = re.compile(r"[:,]\s*seed\s*=", re.IGNORECASE)
 
 
-def _random_track(spec: str, wheel_radius: float):
-    """The ``--track`` of ``comfort``: a random profile (fra or german) only."""
+def _random_track(spec: str, wheel_radius: float) -> Any:
+    """The ``--irregularity`` of ``comfort``: a random profile (fra or german) only."""
     from .excitation import parse_spec
 
     if spec.partition(":")[0].strip().lower() not in ("fra", "german"):  # before any file read
         raise ParameterError(
-            "`--track` must be a random profile, fra:class=K[,seed=S] or "
-            f"german:low|high[,seed=S]; got {spec!r}"
+            f"`--irregularity` must be a random profile, {RANDOM_SPECS.replace(' | ', ' or ')}; "
+            f"got {spec!r}"
         )
     try:
         return parse_spec(spec, wheel_radius=wheel_radius)  # a RandomProfile for fra, german
     except ParameterError as err:
-        raise ParameterError(f"`--track` {spec!r}: {err}") from None
+        raise ParameterError(f"`--irregularity` {spec!r}: {err}") from None
 
 
-def cmd_comfort(args: argparse.Namespace) -> None:
+def configure_comfort(p: argparse.ArgumentParser) -> None:
+    add_model_options(p)
+    add_json(p)
+    add_irregularity(p, random_only=True)
+    add_speed(p)
+    p.add_argument(
+        "--method",
+        choices=("spectral", "montecarlo", "both"),
+        default="both",
+        help="spectral: output PSD of the linear model from the track PSD; montecarlo: "
+        "nonlinear time-domain runs on random profiles; both side by side (default both)",
+    )
+    p.add_argument(
+        "--seeds",
+        type=_positive_int,
+        default=3,
+        metavar="N",
+        help="number of Monte Carlo runs, seeds S, S+1, ... (default 3)",
+    )
+    add_duration(p, default=20.0, what="simulated time of each Monte Carlo run")
+    p.add_argument(
+        "--contact",
+        choices=("nonlinear", "linear"),
+        default="nonlinear",
+        help="contact law of the Monte Carlo runs (default nonlinear)",
+    )
+    add_workers(p, default=1, what="running the Monte Carlo seeds")
+    add_scheduler(p)
+    add_control(p)
+
+
+def run_comfort(args: argparse.Namespace) -> Result:
     from .model import build_model
     from .stochastic import montecarlo, spectral_response
 
     params = _params(args)
-    profile = _random_track(args.track, params.vehicle.wheel_radius)
-    model = build_model(params, track=args.track_model)
+    profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
+    model = build_model(params, track=args.track)
     controller = _controller(args, params)
-    payload: dict[str, Any] = {
+    payload: Payload = {
         "preset": params.name,
+        "irregularity": args.irregularity,
         "track": args.track,
-        "track_model": args.track_model,
         "speed_m_per_s": args.speed,
         "control": args.control,
     }
-    if args.method in ("spectral", "both"):
-        resp = spectral_response(model, profile, args.speed, controller=controller)
-        payload["spectral"] = resp.as_dict()
-    if args.method in ("montecarlo", "both"):
-        first = profile.seed if _SEED_KEY.search(args.track) else 0  # seed=S: the first seed
-        runs = montecarlo(
-            model,
-            profile,
-            args.speed,
-            seeds=range(first, first + args.seeds),
-            duration=args.duration,
-            controller=controller,
-            contact=args.contact,
-            workers=1 if args.scheduler else args.workers,
-            scheduler=args.scheduler,
-        )
-        payload["montecarlo"] = runs.as_dict()
+    try:
+        if args.method in ("spectral", "both"):
+            resp = spectral_response(model, profile, args.speed, controller=controller)
+            payload["spectral"] = resp.as_dict()
+        if args.method in ("montecarlo", "both"):
+            first = profile.seed if _SEED_KEY.search(args.irregularity) else 0
+            runs = montecarlo(
+                model,
+                profile,
+                args.speed,
+                seeds=range(first, first + args.seeds),
+                duration=args.duration,
+                controller=controller,
+                contact=args.contact,
+                workers=1 if args.scheduler else args.workers,
+                scheduler=args.scheduler,
+            )
+            payload["montecarlo"] = runs.as_dict()
+    except RrvctlError as err:
+        raise _paper_gains_context(args, err) from None
 
-    def text(p: dict) -> str:
+    def text(p: Payload) -> str:
         methods = [m for m in ("spectral", "montecarlo") if m in p]
         rows = [
             ("rms", "rms [m/s^2]"),
@@ -523,7 +1060,7 @@ def cmd_comfort(args: argparse.Namespace) -> None:
             ("nmv", "N_MV vertical [-]"),
         ]
         lines = [
-            f"{p['preset']} ({p['track_model']} track), {p['track']} at {p['speed_m_per_s']:g} "
+            f"{p['preset']} ({p['track']} track), {p['irregularity']} at {p['speed_m_per_s']:g} "
             f"m/s, {p['control']}: car-body vertical acceleration",
             f"{'':<26}" + "".join(f"{m:>20}" for m in methods),
         ]
@@ -553,14 +1090,33 @@ def cmd_comfort(args: argparse.Namespace) -> None:
             )
         return "\n".join(lines) + "\n"
 
-    _emit(args, payload, text)
+    return payload, text
 
 
-def cmd_reproduce(args: argparse.Namespace) -> None:
-    from .reproduce import reproduce
+def configure_reproduce(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        default="rrvctl-report",
+        help="output folder (default ./rrvctl-report); finished studies are cached in it",
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="fewer GA generations, coarser sweeps (about 1-2 minutes on 2 cores; the full run "
+        "about 10 minutes)",
+    )
+    add_preset(p, track_preset=False)
+    add_seed(p, what="every random choice (GA, random track)")
+    add_workers(p, default=None, what="for the GA and the sweeps")
+    add_scheduler(p)
+
+
+def run_reproduce(args: argparse.Namespace) -> Result:
+    from .reproduce import reproduce  # checks --out before any study
 
     report = reproduce(
-        args.out_dir,
+        args.out,
         preset=args.preset,
         quick=args.quick,
         seed=args.seed,
@@ -568,60 +1124,145 @@ def cmd_reproduce(args: argparse.Namespace) -> None:
         scheduler=args.scheduler,
     )
     cached = sum(r.cached for r in report.studies.values())
-    sys.stdout.write(
-        f"rrvctl reproduce: {len(report.studies)} studies ({cached} from the cache) in "
-        f"{report.run_time_s:.0f} s\nreport: {report.report_md}\n        {report.report_html}\n"
-        f"        {report.results_json}\n"
+    payload = {
+        "n_studies": len(report.studies),
+        "n_cached": cached,
+        "run_time_s": report.run_time_s,
+        "report_md": str(report.report_md),
+        "report_html": str(report.report_html),
+        "results_json": str(report.results_json),
+    }
+
+    def text(p: Payload) -> str:
+        return (
+            f"rrvctl reproduce: {p['n_studies']} studies ({p['n_cached']} from the cache) in "
+            f"{p['run_time_s']:.0f} s\nreport: {p['report_md']}\n        {p['report_html']}\n"
+            f"        {p['results_json']}\n"
+        )
+
+    return payload, text
+
+
+def configure_bench(p: argparse.ArgumentParser) -> None:
+    add_json(p)
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="short windows and a small GA (about 40 s on 2 cores instead of a few minutes)",
     )
+    add_output_option(p, "--out", formats=("json",), help="also write the result as JSON")
+    add_workers(p, default=2, what="of the parallel GA case")
+    add_scheduler(p)
 
 
-def cmd_bench(args: argparse.Namespace) -> None:
+def run_bench(args: argparse.Namespace) -> Result:
     from ._io import write_text_atomic
     from .bench import format_table, run_benchmark
 
     result = run_benchmark(quick=args.quick, workers=args.workers, scheduler=args.scheduler)
-    if args.bench_out:
-        write_text_atomic(args.bench_out, json.dumps(result, indent=2) + "\n")
-    _emit(args, result, format_table)
+    if args.out:
+        write_text_atomic(args.out, json.dumps(result, indent=2) + "\n")
+    return result, format_table
 
 
 # --------------------------------------------------------------------------------------------
-# parser
+# the parser
 
 
-def _scheduler_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--scheduler",
-        metavar="tcp://HOST:PORT",
-        help="run on this Dask distributed cluster instead of local processes (needs "
-        "rrvctl[dask]; the result does not depend on it)",
-    )
+@dataclass(frozen=True)
+class Command:
+    """A sub-command: its name, one-line summary, description, options and body."""
+
+    name: str
+    summary: str
+    description: str
+    configure: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], Result]
 
 
-def _control_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--control", choices=("passive", "pid", "skyhook", "lqr"), default="passive")
-    p.add_argument(
-        "--gains", metavar="FILE.json", help="PID gains: the output of rrvctl tune --json"
-    )
-    p.add_argument(
-        "--force",
-        action="store_true",
-        help="apply --gains tuned for another preset or other parameters (with a warning)",
-    )
-    p.add_argument(
-        "--sample-time",
-        type=_positive_float,
-        default=1e-3,
-        help="PID sample time in the time domain [s] (default 1e-3)",
-    )
-    p.add_argument(
-        "--skyhook",
-        type=_positive_float,
-        nargs=2,
-        default=(3e4, 1e5),
-        metavar=("C_BOUNCE", "C_PITCH"),
-        help="skyhook gains [N s/m, N s/rad]",
-    )
+COMMANDS: tuple[Command, ...] = (
+    Command(
+        "presets",
+        "list the shipped parameter presets",
+        "List the shipped vehicle and track presets with the published source of each.",
+        configure_presets,
+        run_presets,
+    ),
+    Command(
+        "modes",
+        "natural frequencies and damping of the coupled model",
+        "Modal analysis of the vehicle on the track (or on rigid rails): natural "
+        "frequencies [Hz] and damping ratios, each mode labelled by the body that dominates it.",
+        configure_modes,
+        run_modes,
+    ),
+    Command(
+        "static",
+        "static equilibrium under gravity (nonlinear contact)",
+        "Static equilibrium under gravity with the nonlinear Hertz contact: wheel loads, "
+        "contact compression and stiffness, and the displacement of each body.",
+        configure_static,
+        run_static,
+    ),
+    Command(
+        "receptance",
+        "direct receptance of the track alone at the rail top",
+        "Direct receptance |w/F| [m/N] of the track alone (no vehicle) at the rail top near the "
+        "track centre, over a sleeper or at midspan, and its static stiffness.",
+        configure_receptance,
+        run_receptance,
+    ),
+    Command(
+        "bode",
+        "frequency response between any named input and output",
+        "Frequency response H = output / input of the linearised coupled model between any "
+        "named input and output, passive and, with --control, active side by side.",
+        configure_bode,
+        run_bode,
+    ),
+    Command(
+        "simulate",
+        "time-domain run, linear and nonlinear contact",
+        "Time-domain run of the coupled model over a rail irregularity, with the linearised and "
+        "the nonlinear Hertz contact side by side, passive or with an active suspension.",
+        configure_simulate,
+        run_simulate,
+    ),
+    Command(
+        "tune",
+        "GA tuning of the PID active suspension (the paper's)",
+        "Tune the PID gains of the active secondary suspension with the paper's genetic "
+        "algorithm (u1 then u2), then check them on the full linear and nonlinear models. "
+        "The --json output is the --gains file of simulate, bode and comfort.",
+        configure_tune,
+        run_tune,
+    ),
+    Command(
+        "comfort",
+        "ride comfort on a random track: spectral, Monte Carlo",
+        "Ride comfort of the car body on a random track (ISO 2631-1, EN 12299, Sperling): the "
+        "spectral estimate of the linear model and Monte Carlo runs of the nonlinear simulator.",
+        configure_comfort,
+        run_comfort,
+    ),
+    Command(
+        "reproduce",
+        "every study of the paper: report.md, report.html, results.json",
+        "Run every study of the paper and beyond into a folder: report.md, report.html, "
+        "results.json and figures/. Finished studies are cached, so a run picks up where an "
+        "interrupted one stopped.",
+        configure_reproduce,
+        run_reproduce,
+    ),
+    Command(
+        "bench",
+        "performance benchmark: each case against its baseline",
+        "Performance benchmark: each case (time step, GA evaluation, frequency response, ...) "
+        "timed against its baseline, target against achieved.",
+        configure_bench,
+        run_bench,
+    ),
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -632,219 +1273,115 @@ def build_parser() -> argparse.ArgumentParser:
         "elastic track.",
     )
     parser.add_argument("--version", action="version", version=f"rrvctl {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
-    def common(
-        p: argparse.ArgumentParser, *, track: bool = True, sleepers: bool = True, what="vehicle"
-    ) -> None:
-        p.add_argument(
-            "--preset",
-            default=DEFAULT_PRESET,
-            help=f"{what} preset name or .toml file (default {DEFAULT_PRESET})",
-        )
-        p.add_argument("--track-preset", help="track preset or .toml file replacing the preset's")
-        if sleepers:
-            p.add_argument("--sleepers", type=_positive_int, help="number of sleepers N")
-        if track:
-            p.add_argument("--track", choices=("elastic", "rigid"), default="elastic")
-        p.add_argument("--json", action="store_true", help="print JSON to stdout")
-
-    p = sub.add_parser("presets", help="list the shipped parameter presets")
-    p.add_argument("--json", action="store_true", help="print JSON to stdout")
-    p.set_defaults(func=cmd_presets)
-
-    p = sub.add_parser("modes", help="natural frequencies and damping of the coupled model")
-    common(p)
-    p.add_argument("--all", action="store_true", help="list every mode, track modes included")
-    p.add_argument("--fmax", type=_positive_float, default=120.0, help="text listing up to [Hz]")
-    p.set_defaults(func=cmd_modes)
-
-    p = sub.add_parser("static", help="static equilibrium under gravity (nonlinear contact)")
-    common(p)
-    p.set_defaults(func=cmd_static)
-
-    p = sub.add_parser("receptance", help="direct receptance of the track alone at the rail top")
-    common(p, track=False, what="track (or vehicle, for the track it names)")
-    p.add_argument("--at", choices=("sleeper", "midspan"), default="sleeper")
-    p.add_argument("--fmin", type=_positive_float, default=5.0, help="[Hz]")
-    p.add_argument("--fmax", type=_positive_float, default=3000.0, help="[Hz]")
-    p.add_argument("--n", type=_positive_int, default=400, help="number of frequencies")
-    p.add_argument("--plot", metavar="FILE.png", help="write a figure")
-    p.set_defaults(func=cmd_receptance)
-
-    p = sub.add_parser("bode", help="frequency response between any named input and output")
-    common(p)
-    p.add_argument("--input", required=True, help="e.g. contact1.irregularity, track.profile")
-    p.add_argument("--output", required=True, help="e.g. carbody.acc_z, contact1.force")
-    p.add_argument(
-        "--speed", type=_positive_float, default=7.5, help="[m/s], for track.profile (default 7.5)"
+    sub = parser.add_subparsers(
+        dest="command", required=True, parser_class=_Parser, metavar="COMMAND"
     )
-    p.add_argument("--fmin", type=_positive_float, default=0.1, help="[Hz]")
-    p.add_argument("--fmax", type=_positive_float, default=100.0, help="[Hz]")
-    p.add_argument("--n", type=_positive_int, default=500, help="number of frequencies")
-    p.add_argument("--plot", metavar="FILE.png", help="write a figure")
-    _control_arguments(p)
-    p.set_defaults(func=cmd_bode)
-
-    p = sub.add_parser("simulate", help="time-domain run, linear and nonlinear contact")
-    common(p)
-    p.add_argument(
-        "--irregularity",
-        required=True,
-        metavar="SPEC",
-        help="dip:length=1,depth=0.005 | bump:... | joint:length=,depth= | "
-        "sine:wavelength=W,amplitude=A[,start=0][,ramp_length=2W] | flat:length=[,wheel=K]"
-        "[,shape=rounded|new] | fra:class=K[,seed=S] | german:low|high[,seed=S] | file:PATH.csv",
-    )
-    p.add_argument("--speed", type=_positive_float, required=True, help="[m/s]")
-    p.add_argument("--duration", type=_positive_float, required=True, help="[s]")
-    p.add_argument("--model", choices=("linear", "nonlinear", "both"), default="both")
-    p.add_argument("--integrator", default="newmark", help="newmark (default), zhai, solve_ivp")
-    p.add_argument("--dt", type=_positive_float, help="time step [s] (default automatic)")
-    p.add_argument("--out", metavar="FILE.npz", help="write the time histories (.npz or .csv)")
-    p.add_argument("--plot", metavar="FILE.png", help="write a figure")
-    _control_arguments(p)
-    p.set_defaults(func=cmd_simulate)
-
-    p = sub.add_parser("tune", help="GA tuning of the PID active suspension (the paper's)")
-    common(p, track=False)
-    p.add_argument("--channel", choices=("u1", "u2", "both"), default="both")
-    p.add_argument("--population", type=_positive_int, default=20)
-    p.add_argument("--generations", type=_positive_int, default=100)
-    p.add_argument(
-        "--crossover-fraction",
-        type=float,
-        help="for both channels (default the paper's 0.8 for u1, 0.4 for u2)",
-    )
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument(
-        "--workers",
-        type=_positive_int,
-        default=max(1, os.cpu_count() or 1),
-        help="processes evaluating each generation (default: all cores; the result does not "
-        "depend on it)",
-    )
-    p.add_argument(
-        "--checkpoint", metavar="FILE", help="checkpoint base name, one file per channel"
-    )
-    p.add_argument("--resume", action="store_true", help="continue from --checkpoint")
-    p.add_argument("--speed", type=_positive_float, default=7.5, help="[m/s] (default 7.5)")
-    p.add_argument("--duration", type=_positive_float, default=3.0, help="[s] (default 3)")
-    _scheduler_argument(p)
-    p.set_defaults(func=cmd_tune)
-
-    p = sub.add_parser("comfort", help="ride comfort on a random track: spectral, Monte Carlo")
-    common(p, track=False)
-    p.add_argument(
-        "--track",
-        required=True,
-        metavar="SPEC",
-        help="fra:class=K[,seed=S] | german:low|high[,seed=S] (S: first Monte Carlo seed, "
-        "default 0)",
-    )
-    p.add_argument(
-        "--track-model",
-        choices=("elastic", "rigid"),
-        default="elastic",
-        help="track model under the vehicle (default elastic)",
-    )
-    p.add_argument("--speed", type=_positive_float, required=True, help="[m/s]")
-    p.add_argument("--method", choices=("spectral", "montecarlo", "both"), default="both")
-    p.add_argument("--seeds", type=_positive_int, default=3, help="Monte Carlo runs (default 3)")
-    p.add_argument(
-        "--duration",
-        type=_positive_float,
-        default=20.0,
-        help="simulated time of each Monte Carlo run [s] (default 20)",
-    )
-    p.add_argument(
-        "--contact",
-        choices=("nonlinear", "linear"),
-        default="nonlinear",
-        help="contact law of the Monte Carlo runs (default nonlinear)",
-    )
-    p.add_argument(
-        "--workers",
-        type=_positive_int,
-        default=1,
-        help="processes running the Monte Carlo seeds (default 1; the result does not depend "
-        "on it)",
-    )
-    _scheduler_argument(p)
-    _control_arguments(p)
-    p.set_defaults(func=cmd_comfort)
-
-    p = sub.add_parser(
-        "reproduce", help="every study of the paper: report.md, report.html, results.json"
-    )
-    p.add_argument(
-        "--out",
-        dest="out_dir",
-        metavar="DIR",
-        default="rrvctl-report",
-        help="output folder (default ./rrvctl-report); finished studies are cached in it",
-    )
-    p.add_argument(
-        "--quick", action="store_true", help="fewer GA generations, coarser sweeps (minutes)"
-    )
-    p.add_argument(
-        "--preset",
-        default=DEFAULT_PRESET,
-        help=f"vehicle preset name or .toml file (default {DEFAULT_PRESET})",
-    )
-    p.add_argument("--seed", type=_non_negative_int, default=0, help="seed of every random choice")
-    p.add_argument(
-        "--workers",
-        type=_positive_int,
-        default=max(1, os.cpu_count() or 1),
-        help="processes for the GA and the sweeps (default: all cores; the results do not "
-        "depend on it)",
-    )
-    _scheduler_argument(p)
-    p.set_defaults(func=cmd_reproduce)
-
-    p = sub.add_parser("bench", help="performance benchmark: each case against its baseline")
-    p.add_argument("--json", action="store_true", help="print JSON to stdout")
-    p.add_argument("--quick", action="store_true", help="short windows, a small GA (a minute)")
-    p.add_argument("--out", dest="bench_out", metavar="FILE.json", help="also write the JSON")
-    p.add_argument(
-        "--workers", type=_positive_int, default=2, help="processes of the parallel GA case"
-    )
-    _scheduler_argument(p)
-    p.set_defaults(func=cmd_bench)
+    for command in COMMANDS:
+        p = sub.add_parser(command.name, help=command.summary, description=command.description)
+        p.set_defaults(run=command.run, outputs=[])
+        command.configure(p)
     return parser
 
 
-def _check_ranges(args: argparse.Namespace) -> None:
-    if hasattr(args, "fmin") and args.fmin >= args.fmax:
-        raise ParameterError(f"`--fmin` must be < `--fmax`; got {args.fmin:g} >= {args.fmax:g}")
-    out = getattr(args, "out", None)
-    if out and not out.lower().endswith((".npz", ".csv")):
-        raise ParameterError(f"`--out` must end in .npz or .csv; got {out!r}")
-    plot = getattr(args, "plot", None)
-    if plot and not plot.lower().endswith((".png", ".pdf", ".svg")):
-        raise ParameterError(f"`--plot` must end in .png, .pdf or .svg; got {plot!r}")
-    bench_out = getattr(args, "bench_out", None)
-    if bench_out and not bench_out.lower().endswith(".json"):  # checked before a long run
-        raise ParameterError(f"`--out` must end in .json; got {bench_out!r}")
+# --------------------------------------------------------------------------------------------
+# running
+
+
+def _on_terminal() -> bool:
+    isatty = getattr(sys.stderr, "isatty", None)
+    return bool(isatty and isatty())
+
+
+@contextmanager
+def _progress_log() -> Iterator[None]:
+    """Off a terminal (a log, CI), the library's progress records as lines on stderr."""
+    if _on_terminal():
+        yield
+        return
+    logger = logging.getLogger("rrvctl")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(asctime)s %(message)s", "%H:%M:%S"))
+    previous = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(previous)
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    from ._io import check_output_path, output_format
+
+    args.formats = {}
+    for option in args.outputs:
+        path = getattr(args, option.dest)
+        if path is None:
+            continue
+        what = f"`{option.flag}`"
+        args.formats[option.dest] = output_format(path, option.formats, what=what)
+        check_output_path(path, what=what)
+
+
+class _StdoutError(Exception):
+    """Standard output could not be written (``> /dev/full``, a closed descriptor)."""
+
+
+def _write_stdout(text: str) -> None:
+    try:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as err:
+        raise _StdoutError(err.strerror or str(err)) from None
+
+
+def _silence_stdout() -> None:
+    """After a failed write to stdout, point it at /dev/null: no second error at exit."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # not a real file (captured in a test)
+        pass
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``rrvctl`` console script; returns the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
-        _check_ranges(args)
-        args.func(args)
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:  # --help, --version, or a usage error already printed
+        return int(exit_.code or 0) if not isinstance(exit_.code, str) else EXIT_USAGE
+    prefix = f"rrvctl {args.command}: error:"
+    try:
+        _check_outputs(args)
+        with _progress_log():
+            payload, text = args.run(args)
+        as_json = getattr(args, "json", False)
+        _write_stdout(json.dumps(payload, indent=2) + "\n" if as_json else text(payload))
     except ParameterError as err:
-        print(f"rrvctl {args.command}: error: {err}", file=sys.stderr)
+        print(f"{prefix} {err}", file=sys.stderr)
         return EXIT_USAGE
     except RrvctlError as err:
-        print(f"rrvctl {args.command}: failed: {err}", file=sys.stderr)
-        return 1
+        print(f"{prefix} {err}", file=sys.stderr)
+        return EXIT_FAILURE
     except BrokenPipeError:  # e.g. `rrvctl modes --json | head`
-        sys.stderr.close()
+        _silence_stdout()
         return 0
+    except MemoryError:
+        print(f"{prefix} out of memory; try a smaller problem", file=sys.stderr)
+        return EXIT_FAILURE
+    except _StdoutError as err:
+        _silence_stdout()
+        print(f"{prefix} cannot write to standard output: {err}", file=sys.stderr)
+        return EXIT_FAILURE
+    except OSError as err:  # a write that failed after the checks (disk full, ...)
+        where = f" {str(err.filename)!r}" if err.filename else ""
+        print(f"{prefix} cannot write{where}: {err.strerror or err}", file=sys.stderr)
+        return EXIT_FAILURE
     return 0
 
 

@@ -43,6 +43,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._io import read_text
 from ._validation import choice as _choice
 from ._validation import integer as _integer
 from ._validation import non_negative as _non_negative
@@ -938,12 +939,7 @@ class MeasuredProfile(TrackProfile):
             fewer than 2 data rows.
         """
         where = str(path)
-        try:
-            text = Path(path).read_text(encoding="utf-8-sig")
-        except FileNotFoundError:
-            raise ParameterError(f"profile file {where}: not found") from None
-        except (OSError, UnicodeDecodeError) as err:
-            raise ParameterError(f"profile file {where}: cannot be read ({err})") from None
+        text = read_text(path, what="profile file", encoding="utf-8-sig")
         distance: list[float] = []
         height: list[float] = []
         previous_line = 0

@@ -105,6 +105,7 @@ def plot_bode(
     *,
     title: str = "",
     ylabel: str = "magnitude",
+    unit: str | None = None,
     axes: Any = None,
 ) -> list:
     """Bode plot (magnitude in dB, phase in degrees) of one or more complex responses.
@@ -116,6 +117,9 @@ def plot_bode(
     responses : dict of str to ndarray of complex
         Label -> response at ``freq_hz``.
     title, ylabel : str
+    unit : str, optional
+        Unit of the responses, e.g. ``"(m/s^2)/m"``: the magnitude axis reads
+        ``"<ylabel> [dB re 1 <unit>]"`` (``"<ylabel> [dB]"`` without it).
     axes : pair of matplotlib Axes, optional
     """
     if axes is None:
@@ -128,7 +132,7 @@ def plot_bode(
             freq_hz, 20 * np.log10(np.maximum(np.abs(h), 1e-300)), label=label
         )
         artists += phase_ax.semilogx(freq_hz, np.degrees(np.unwrap(np.angle(h))), label=label)
-    mag_ax.set_ylabel(f"{ylabel} [dB]")
+    mag_ax.set_ylabel(f"{ylabel} [dB re 1 {unit}]" if unit else f"{ylabel} [dB]")
     phase_ax.set_ylabel("phase [deg]")
     phase_ax.set_xlabel("frequency [Hz]")
     if title:

@@ -8,12 +8,12 @@ into one :class:`~rrvctl.parameters.Parameters`. A path to a user's TOML file wi
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from ._io import read_toml
 from .exceptions import ParameterError
 from .excitation import WheelFlat
 from .parameters import (
@@ -59,13 +59,7 @@ def _preset_dir() -> Path:
 
 
 def _read(path: Path) -> dict[str, Any]:
-    try:
-        with path.open("rb") as handle:
-            data = tomllib.load(handle)
-    except FileNotFoundError:
-        raise ParameterError(f"parameter file {str(path)!r} does not exist") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ParameterError(f"parameter file {str(path)!r} is not valid TOML: {err}") from None
+    data = read_toml(path, what="parameter file")
     meta = data.get("preset", {})
     if not isinstance(meta, dict):
         raise ParameterError(f"{path.name}: `preset` must be a table")

@@ -12,7 +12,7 @@ from collections.abc import Iterable
 
 from .exceptions import ParameterError
 
-__all__ = ["canonical_name", "control_name", "control_names"]
+__all__ = ["canonical_name", "control_name", "control_names", "signal_unit"]
 
 
 def control_name(name: str) -> str:
@@ -40,3 +40,41 @@ def canonical_name(name: str, valid: Iterable[str], *, what: str = "signal") -> 
         if control_name(candidate) == name:
             return candidate
     raise ParameterError(f"unknown {what} {name!r}; valid names: {', '.join(valid)}")
+
+
+_SI_UNITS = {
+    "z": "m",
+    "vel_z": "m/s",
+    "acc_z": "m/s^2",
+    "pitch": "rad",
+    "vel_pitch": "rad/s",
+    "acc_pitch": "rad/s^2",
+    "force": "N",
+    "stroke": "m",
+    "irregularity": "m",
+    "profile": "m",
+    "front": "N",
+    "rear": "N",
+}
+
+
+def signal_unit(name: str) -> str:
+    """The SI unit of a signal, from its quantity: ``"carbody.acc_z"`` -> ``"m/s^2"``.
+
+    Either spelling (``carbody.acc_z``, ``carbody_acc_z``); ``rail.w[12]`` is a displacement
+    [m], ``actuator.front`` a force [N].
+
+    Raises
+    ------
+    ParameterError
+        If the quantity is not one of rrvctl's signals.
+    """
+    _, dot, quantity = name.partition(".")
+    if not dot:  # python-control's spelling: the quantity after the body's name
+        _, _, quantity = name.partition("_")
+    if quantity.startswith("w[") or quantity == "w":
+        return "m"
+    unit = _SI_UNITS.get(quantity)
+    if unit is None:
+        raise ParameterError(f"no unit known for signal {name!r}")
+    return unit

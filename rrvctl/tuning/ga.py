@@ -37,6 +37,7 @@ from __future__ import annotations
 import builtins
 import dataclasses
 import json
+import logging
 import math
 import os
 import random
@@ -54,6 +55,8 @@ from .._io import write_text_atomic
 from .._provenance import canonical, first_difference
 from .._version import __version__
 from ..exceptions import ParameterError, RrvctlError
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "CROSSOVERS",
@@ -957,6 +960,17 @@ def _step(
     state.record()
 
 
+def _log_block(generation: int, generations: int, best: float | None) -> None:
+    """A progress record every tenth of the run (an INFO record of ``rrvctl.tuning.ga``).
+
+    The command line shows them when stderr is not a terminal, where tqdm draws nothing.
+    """
+    block = max(1, math.ceil(generations / 10))
+    if generation % block == 0 or generation == generations:
+        cost = "" if best is None else f", best cost {best:.6g}"
+        _log.info("GA: generation %d of at most %d%s", generation, generations, cost)
+
+
 def run_ga(
     cost: Callable[[NDArray[np.float64]], float],
     lower: ArrayLike,
@@ -1107,6 +1121,7 @@ def run_ga(
                     _write_checkpoint(path, state, settings, seed_used, lo, up, made_for)
                 bar.update(1)
                 bar.set_postfix(best=f"{state.best_cost:.6g}", refresh=False)
+                _log_block(state.generation, settings.generations, state.best_cost)
                 if callback is not None:
                     run_random_state = random.getstate()
                     try:
@@ -1356,6 +1371,7 @@ def run_nsga2(
                 evaluate(offspring)
                 population = tools.selNSGA2(population + offspring, mu)
                 bar.update(1)
+                _log_block(bar.n, n_gen, None)
     finally:
         random.setstate(caller_random_state)
 

@@ -8,6 +8,7 @@ simulator, passive against active, and reports both.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -29,6 +30,8 @@ from ..parameters import Parameters
 from ..stability import Stability, classify_stability
 from .ga import GAResult, GASettings, run_ga
 from .problem import CHANNELS, TuningProblem, lag_actuator, reduced_plant
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "PAPER_CROSSOVER_FRACTIONS",
@@ -434,6 +437,12 @@ def tune(
             fraction = settings.crossover_fractions[channel]
             ga_settings = replace(settings.ga, crossover_fraction=fraction)
             path = None if checkpoint is None else Path(f"{checkpoint}.{channel}.json")
+            _log.info(
+                "tune: channel %s, population %d, at most %d generations",
+                channel,
+                ga_settings.population_size,
+                ga_settings.generations,
+            )
             with pool.bind(problem) as (cost, mapper):  # the problem shipped once
                 ga = run_ga(
                     cost,

@@ -96,15 +96,14 @@ def test_bode_any_named_pair(capsys, tmp_path):
         (["bode", "--input", "foo", "--output", "carbody.acc_z"], "unknown input 'foo'"),
         (["bode", "--input", "actuator.front", "--output", "bar"], "unknown output 'bar'"),
         (["receptance", "--fmin", "100", "--fmax", "10"], "`--fmin` must be < `--fmax`"),
-        (["receptance", "--plot", "out.txt"], "`--plot` must end in"),
+        (["receptance", "--plot", "out.txt"], "`--plot` must end in .png, .pdf, .svg"),
         (["nothing"], "invalid choice"),
     ],
 )
 def test_bad_input_exits_2_with_a_message(capsys, tmp_path, argv, message):
-    with pytest.raises(SystemExit) as exit_info:
-        raise SystemExit(main(argv))
+    code = main(argv)
     _, err = capsys.readouterr()
-    assert exit_info.value.code == 2
+    assert code == 2 and len(err.splitlines()) == 1
     assert message in err
     assert "Traceback" not in err
 
@@ -169,9 +168,9 @@ def test_simulate_flat_reports_contact_loss(capsys):
         (["--irregularity", "dip:length=-1"], "`dip.length` must be > 0"),
         (["--irregularity", "wave:length=1"], "unknown"),
         (["--irregularity", "sine:wavelength=2"], "`sine` spec needs `sine.amplitude`"),
-        (["--irregularity", "dip", "--integrator", "euler"], "`integrator` must be one of"),
+        (["--irregularity", "dip", "--integrator", "euler"], "argument --integrator: invalid"),
         (["--irregularity", "dip", "--integrator", "zhai", "--dt", "1e-4"], "stability limit"),
-        (["--irregularity", "dip", "--out", "x.txt"], "`--out` must end in .npz or .csv"),
+        (["--irregularity", "dip", "--out", "x.txt"], "`--out` must end in .npz, .csv"),
         (["--irregularity", "file:/nonexistent.csv"], "nonexistent.csv"),
     ],
 )
@@ -192,8 +191,17 @@ def test_simulate_bad_input(capsys, tmp_path, argv, message):
 
 
 def test_tune_json_and_simulate_with_the_gains(capsys, tmp_path):
-    code, out, _ = run(capsys, "tune", "--population", "6", "--generations", "2", "--json")
+    code, out, err = run(capsys, "tune", "--population", "6", "--generations", "2", "--json")
     assert code == 0
+    # stderr is not a terminal here (captured): one progress line per GA block, per channel
+    progress = [line.split(" ", 1)[1] for line in err.splitlines()]
+    assert progress == [
+        "tune: channel u1, population 6, at most 2 generations",
+        *[line for line in progress[1:3] if line.startswith("GA: generation")],
+        "tune: channel u2, population 6, at most 2 generations",
+        *[line for line in progress[4:] if line.startswith("GA: generation")],
+    ]
+    assert len(progress) == 6 and progress[2].startswith("GA: generation 2 of at most 2, best")
     data = json.loads(out)
     assert set(data["channels"]) == {"u1", "u2"}
     for channel in data["channels"].values():
@@ -280,3 +288,102 @@ def test_control_and_tune_bad_input(capsys, tmp_path):
     assert code == 2 and "`--gains` goes with `--control pid`" in err
     code, _, err = run(capsys, "tune", "--resume")
     assert code == 2 and "`--resume` needs `--checkpoint FILE`" in err
+
+
+def test_bode_with_control_prints_passive_and_active_side_by_side(capsys, tmp_path):
+    gains = tmp_path / "gains.json"
+    gains.write_text(
+        json.dumps(
+            {
+                "channels": {
+                    "u1": {"kp": 1e5, "ki": 1e5, "kd": 1e4},
+                    "u2": {"kp": 1e5, "ki": 1e5, "kd": 1e5},
+                }
+            }
+        )
+    )
+    argv = ["bode", "--input", "track.profile", "--output", "carbody.acc_z", "--n", "80"]
+    code, out, _ = run(capsys, *argv, "--control", "pid", "--gains", str(gains))
+    assert code == 0
+    lines = out.splitlines()
+    assert lines[1].split() == ["passive", "pid"]
+    peak = next(line for line in lines if line.startswith("peak |H|"))
+    assert "[(m/s^2)/m]" in peak
+    passive_peak, active_peak = (float(v) for v in peak.split()[-2:])
+    code, out, _ = run(capsys, *argv, "--control", "pid", "--gains", str(gains), "--json")
+    data = json.loads(out)
+    assert passive_peak == pytest.approx(max(data["magnitude"]), rel=1e-3)
+    assert active_peak == pytest.approx(max(data["active"]["magnitude"]), rel=1e-3)
+    assert data["unit"] == "(m/s^2)/m"
+    low = float(next(line for line in lines if line.startswith("|H| at 0.1 Hz")).split()[-1])
+    assert low == pytest.approx(data["active"]["magnitude"][0], rel=1e-3)
+
+
+def test_bode_plot_labels_the_unit_of_h_and_shows_the_phase(tmp_path, monkeypatch):
+    import rrvctl.plots as plots
+
+    captured = {}
+    original = plots.save_figure
+
+    def spy(fig, path, **kwargs):
+        captured["labels"] = [ax.get_ylabel() for ax in fig.axes]
+        return original(fig, path, **kwargs)
+
+    monkeypatch.setattr(plots, "save_figure", spy)
+    png = tmp_path / "bode.PNG"
+    argv = ["bode", "--input", "contact1.irregularity", "--output", "contact1.force"]
+    code = main([*argv, "--n", "20", "--plot", str(png)])
+    assert code == 0 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert captured["labels"] == ["|H| [dB re 1 N/m]", "phase [deg]"]
+
+
+def test_simulate_pid_without_gains_says_the_paper_gains_are_used(capsys):
+    code, _, err = run(
+        capsys,
+        "simulate",
+        "--irregularity",
+        "dip",
+        "--speed",
+        "7.5",
+        "--duration",
+        "0.05",
+        "--model",
+        "linear",
+        "--control",
+        "pid",
+    )
+    assert code == 0, err
+    assert "paper's Table 2 gains" in err and "--gains" in err and len(err.splitlines()) == 1
+
+
+def test_static_text_gives_units(capsys):
+    code, out, _ = run(capsys, "static", "--track", "rigid")
+    assert code == 0
+    rows = {line.split()[0]: line.split() for line in out.splitlines()[2:]}
+    assert rows["carbody.z"][-1] == "mm" and rows["carbody.pitch"][-1] == "mrad"
+    code, js, _ = run(capsys, "static", "--track", "rigid", "--json")
+    z = json.loads(js)["displacements_m"]["carbody.z"]
+    assert float(rows["carbody.z"][1]) == pytest.approx(z * 1e3, abs=1e-4)
+
+
+def test_simulate_paper_gains_divergence_says_which_gains_ran(capsys):
+    code, _, err = run(
+        capsys,
+        "simulate",
+        "--irregularity",
+        "dip",
+        "--speed",
+        "7.5",
+        "--duration",
+        "3",
+        "--model",
+        "linear",
+        "--track",
+        "rigid",
+        "--control",
+        "pid",
+    )
+    note, error = err.splitlines()
+    assert code == 1 and note.startswith("rrvctl simulate: note: ")
+    assert error.startswith("rrvctl simulate: error: simulation diverged")
+    assert "the paper's Table 2 gains were used (no --gains)" in error

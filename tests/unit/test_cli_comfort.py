@@ -20,11 +20,11 @@ def test_comfort_json_both_methods(capsys):
     code, out, err = run(
         capsys,
         "comfort",
-        "--track",
+        "--irregularity",
         "fra:class=6,seed=7",
         "--speed",
         "10",
-        "--track-model",
+        "--track",
         "rigid",
         "--seeds",
         "1",
@@ -35,7 +35,11 @@ def test_comfort_json_both_methods(capsys):
     assert code == 0, err
     data = json.loads(out)
     assert {"spectral", "montecarlo"} <= set(data)
-    assert data["track"] == "fra:class=6,seed=7" and data["speed_m_per_s"] == 10.0
+    assert (
+        data["irregularity"] == "fra:class=6,seed=7"
+        and data["track"] == "rigid"
+        and data["speed_m_per_s"] == 10.0
+    )
     for method in ("spectral", "montecarlo"):
         assert METRIC_KEYS <= set(data[method])
         assert all(data[method][k] > 0 for k in METRIC_KEYS)
@@ -53,14 +57,14 @@ def test_comfort_json_both_methods(capsys):
 
 def test_comfort_spectral_text_and_controller(capsys):
     code, out, _ = run(
-        capsys, "comfort", "--track", "german:low", "--speed", "20", "--method", "spectral"
+        capsys, "comfort", "--irregularity", "german:low", "--speed", "20", "--method", "spectral"
     )
     assert code == 0
     assert "Sperling Wz" in out and "montecarlo" not in out.splitlines()[1]
     code, out, _ = run(
         capsys,
         "comfort",
-        "--track",
+        "--irregularity",
         "german:high",
         "--speed",
         "20",
@@ -80,11 +84,11 @@ def test_comfort_montecarlo_default_seeds(capsys):
     code, out, _ = run(
         capsys,
         "comfort",
-        "--track",
+        "--irregularity",
         "fra:class=6",
         "--speed",
         "20",
-        "--track-model",
+        "--track",
         "rigid",
         "--method",
         "montecarlo",
@@ -105,13 +109,22 @@ def test_comfort_montecarlo_default_seeds(capsys):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--track", "dip:length=1,depth=0.005"], "`--track` must be a random profile"),
-        (["--track", "file:track.csv"], "`--track` must be a random profile"),
-        (["--track", "wavy:x=1"], "`--track` must be a random profile"),
-        (["--track", "fra:class=6,depth=1"], "`--track` 'fra:class=6,depth=1': unknown key"),
-        (["--track", "fra:class=9"], "`--track` 'fra:class=9': `fra.track_class` must be"),
-        (["--track", "german:medium"], "`--track` 'german:medium': `german.level`"),
-        (["--track", "fra:class=6", "--control", "pid"], "gives an unstable closed loop"),
+        (
+            ["--irregularity", "dip:length=1,depth=0.005"],
+            "`--irregularity` must be a random profile",
+        ),
+        (["--irregularity", "file:track.csv"], "`--irregularity` must be a random profile"),
+        (["--irregularity", "wavy:x=1"], "`--irregularity` must be a random profile"),
+        (
+            ["--irregularity", "fra:class=6,depth=1"],
+            "`--irregularity` 'fra:class=6,depth=1': unknown key",
+        ),
+        (
+            ["--irregularity", "fra:class=9"],
+            "`--irregularity` 'fra:class=9': `fra.track_class` must be",
+        ),
+        (["--irregularity", "german:medium"], "`--irregularity` 'german:medium': `german.level`"),
+        (["--irregularity", "fra:class=6", "--control", "pid"], "gives an unstable closed loop"),
     ],
 )
 def test_comfort_bad_track_exits_2(capsys, argv, message):
@@ -123,15 +136,14 @@ def test_comfort_bad_track_exits_2(capsys, argv, message):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--track", "fra:class=6"], "the following arguments are required: --speed"),
-        (["--speed", "10"], "the following arguments are required: --track"),
-        (["--track", "fra:class=6", "--speed", "10", "--method", "exact"], "invalid choice"),
-        (["--track", "fra:class=6", "--speed", "10", "--seeds", "0"], "must be > 0"),
-        (["--track", "fra:class=6", "--speed", "-5"], "argument --speed"),
+        (["--irregularity", "fra:class=6"], "the following arguments are required: --speed"),
+        (["--speed", "10"], "the following arguments are required: --irregularity"),
+        (["--irregularity", "fra:class=6", "--speed", "10", "--method", "exact"], "invalid choice"),
+        (["--irregularity", "fra:class=6", "--speed", "10", "--seeds", "0"], "must be > 0"),
+        (["--irregularity", "fra:class=6", "--speed", "-5"], "argument --speed"),
     ],
 )
 def test_comfort_bad_usage_exits_2(capsys, argv, message):
-    with pytest.raises(SystemExit) as exit_info:
-        main(["comfort", *argv])
+    code = main(["comfort", *argv])
     _, err = capsys.readouterr()
-    assert exit_info.value.code == 2 and message in err
+    assert code == 2 and message in err and len(err.splitlines()) == 1

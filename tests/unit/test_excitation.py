@@ -626,10 +626,10 @@ def test_measured_profile_bad_files(tmp_path, text, match):
 
 
 def test_measured_profile_missing_file(tmp_path):
-    with pytest.raises(ParameterError, match=r"profile file .*missing\.csv: not found"):
+    with pytest.raises(ParameterError, match=r"profile file .*missing\.csv' does not exist"):
         MeasuredProfile.from_csv(tmp_path / "missing.csv")
-    with pytest.raises(ParameterError, match=r"profile file .*: cannot be read"):
-        MeasuredProfile.from_csv(tmp_path)  # a directory
+    with pytest.raises(ParameterError, match=r"profile file .* is a directory, not a file"):
+        MeasuredProfile.from_csv(tmp_path)
 
 
 @pytest.mark.parametrize(
@@ -775,7 +775,7 @@ def test_parse_spec_file(tmp_path):
     path = _write(tmp_path, "0,0\n1,0.001\n")
     profile = parse_spec(f"file:{path}")
     assert isinstance(profile, MeasuredProfile) and profile.source == str(path)
-    with pytest.raises(ParameterError, match=r"profile file .*nothere\.csv: not found"):
+    with pytest.raises(ParameterError, match=r"profile file .*nothere\.csv' does not exist"):
         parse_spec(f"file:{tmp_path / 'nothere.csv'}")
 
 

@@ -1,0 +1,109 @@
+"""The ``rrvctl`` parser itself: help on everything, one meaning per option name, one error form."""
+
+import argparse
+
+import pytest
+
+from rrvctl.cli import COMMANDS, INTEGRATOR_CHOICES, build_parser, main
+
+
+def _subparsers(parser):
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action
+    raise AssertionError("no sub-commands")
+
+
+def _options(parser):
+    """(option string, action) of every option but --help."""
+    for action in parser._actions:
+        if isinstance(action, argparse._HelpAction):
+            continue
+        for flag in action.option_strings:
+            yield flag, action
+
+
+SUBCOMMANDS = [c.name for c in COMMANDS]
+
+
+def test_every_subcommand_has_a_summary_and_a_description():
+    sub = _subparsers(build_parser())
+    summaries = {a.dest: a.help for a in sub._choices_actions}
+    assert set(sub.choices) == set(SUBCOMMANDS)
+    for name, parser in sub.choices.items():
+        assert summaries[name] and len(summaries[name]) > 15, name
+        assert parser.description and len(parser.description) > 40, name
+        assert parser.description != summaries[name], name
+
+
+@pytest.mark.parametrize("name", SUBCOMMANDS)
+def test_every_option_has_help_text(name):
+    parser = _subparsers(build_parser()).choices[name]
+    for flag, action in _options(parser):
+        assert action.help and action.help != argparse.SUPPRESS, f"{name} {flag}"
+        assert len(action.help) >= 15, f"{name} {flag}: {action.help!r}"
+        if action.choices:  # the choices are listed in the usage, and explained in the help
+            assert action.metavar is None, f"{name} {flag} hides its choices"
+
+
+def _meaning(action):
+    """What an option is, independently of its default and wording: its destination, kind,
+    value type, number of values and choices."""
+    kind = type(action).__name__
+    type_name = getattr(action.type, "__name__", None)
+    return (action.dest, kind, type_name, action.nargs, tuple(action.choices or ()))
+
+
+def test_no_option_name_means_two_things():
+    meanings: dict[str, dict[tuple, list[str]]] = {}
+    for name, parser in _subparsers(build_parser()).choices.items():
+        for flag, action in _options(parser):
+            meanings.setdefault(flag, {}).setdefault(_meaning(action), []).append(name)
+    clashes = {flag: m for flag, m in meanings.items() if len(m) > 1}
+    assert not clashes, clashes
+
+
+def test_track_is_the_track_model_and_irregularity_the_rail_input_everywhere():
+    for name, parser in _subparsers(build_parser()).choices.items():
+        options = dict(_options(parser))
+        if "--track" in options:
+            assert options["--track"].choices == ("elastic", "rigid"), name
+        assert "--track-model" not in options, name
+        if "--irregularity" in options:
+            assert "irregularity" in options["--irregularity"].help, name
+    comfort = _subparsers(build_parser()).choices["comfort"]
+    assert {"--track", "--irregularity"} <= dict(_options(comfort)).keys()
+
+
+def test_integrator_choices_are_the_simulators_table():
+    from rrvctl.simulate import INTEGRATORS
+
+    assert tuple(INTEGRATORS) == INTEGRATOR_CHOICES
+    simulate = _subparsers(build_parser()).choices["simulate"]
+    assert dict(_options(simulate))["--integrator"].choices == INTEGRATOR_CHOICES
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["simulate", "--speed", "-1", "--duration", "1", "--irregularity", "dip"],  # argparse
+        ["simulate", "--speed", "1", "--duration", "1", "--irregularity", "wave:x=1"],  # library
+        ["bode", "--input", "track.profile"],  # a required option missing
+        ["modes", "--preset", "nothing"],  # a preset
+    ],
+)
+def test_one_error_form_for_argparse_and_library_errors(capsys, argv):
+    code = main(argv)
+    out, err = capsys.readouterr()
+    assert code == 2 and out == ""
+    assert len(err.splitlines()) == 1
+    assert err.startswith(f"rrvctl {argv[0]}: error: ")
+
+
+def test_help_and_version_exit_0(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.startswith("rrvctl ")
+    for name in SUBCOMMANDS:
+        assert main([name, "--help"]) == 0
+        out = capsys.readouterr().out
+        assert out.startswith(f"usage: rrvctl {name}")
