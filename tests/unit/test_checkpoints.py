@@ -239,4 +239,4 @@ def test_cli_gains_of_another_preset_refused_without_force(capsys, tmp_path, par
     assert err.count("\n") == 1 and "pass --force to apply them anyway" in err
     code, out, err = _simulate(capsys, gains, "--force")
     assert code == 0 and json.loads(out)["linear"]["peak"]["actuator.front"] > 0
-    assert err.count("\n") == 1 and err.startswith("rrvctl: warning: `--gains` file")
+    assert err.count("\n") == 1 and err.startswith("rrvctl simulate: warning: `--gains` file")
