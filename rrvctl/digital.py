@@ -688,43 +688,165 @@ def _classify(poles: NDArray, dt: float, rtol: float) -> str:
 # margins
 
 
-@dataclass(frozen=True, eq=False)
-class _Loop:
-    """``G(z) = C (zI - A)^-1 B`` of one broken loop, diagonalised when that is safe."""
+class _Resolvent:
+    """``z -> (z I - A)^-1 B`` for arrays of ``z``: shape ``(n_z, n, m)``.
 
-    a: NDArray
-    b: NDArray
-    c: NDArray
-    dt: float
-    lam: NDArray | None
-    cv: NDArray | None
-    wb: NDArray | None
+    Diagonalised once (after balancing: the states differ in scale by decades) when the
+    eigenvectors are well conditioned; otherwise batched solves in chunks (a defective matrix,
+    e.g. a repeated filter pole).
+    """
 
-    @classmethod
-    def make(cls, a, b, c, dt) -> _Loop:
-        lam, cv, wb = None, None, None
-        if a.size:
-            # balance first (D^-1 A D): the modal, actuator and delay states differ in scale
-            # by many decades, and the eigenvectors of the unbalanced matrix are ill-conditioned
+    def __init__(self, a: NDArray, b: NDArray):
+        self.a, self.b = a, b
+        self.n, self.m = b.shape
+        self.w = None
+        if self.n:
             a_bal, (scale, _) = sla.matrix_balance(a, permute=False, separate=True)
             w, v = np.linalg.eig(a_bal)
             if np.linalg.cond(v) < 1e8:
-                lam, cv = w, (c * scale) @ v
-                wb = np.linalg.solve(v, b / scale[:, None])
-        return cls(a, b, c, dt, lam, cv, wb)
+                self.w = w
+                self.v = v * scale[:, None]
+                self.wb = np.linalg.solve(v, b / scale[:, None])
+
+    def __call__(self, z: NDArray, chunk: int = 256) -> NDArray:
+        if self.n == 0:
+            return np.zeros((z.size, 0, self.m), dtype=complex)
+        if self.w is not None:
+            x = self.wb[None, :, :] / (z[:, None, None] - self.w[None, :, None])
+            return self.v @ x
+        out = np.empty((z.size, self.n, self.m), dtype=complex)
+        eye = np.eye(self.n)
+        for k0 in range(0, z.size, chunk):
+            zk = z[k0 : k0 + chunk]
+            out[k0 : k0 + chunk] = np.linalg.solve(
+                zk[:, None, None] * eye - self.a[None], self.b[None]
+            )
+        return out
+
+
+class _LoopResponse:
+    """Frequency response of the sampled plant's measurements and of the controller.
+
+    ``T(z) = K(z) P(z)`` (2 x 2, command -> controller output) from which each channel's
+    broken loop follows. The plant's modes are 2x2 blocks (rotation-like, well conditioned):
+    their response is written in closed form, so no large solve is needed per frequency; the
+    actuator (<= 4 states) and the controller are solved directly.
+    """
+
+    def __init__(self, plant: SampledPlant, controller: Any):
+        ac, bc, cc, dc, rows = _controller_arrays(plant, controller)
+        cm, dm = plant.c[rows], plant.d[rows]
+        com = plant.input_slice("command")
+        if np.any(dc @ dm[:, com]):
+            raise ParameterError(
+                "algebraic loop: a measurement responds at once to the command it produces (an "
+                "ideal actuator with no computation delay); model the actuator or the delay"
+            )
+        self.dt = plant.dt
+        self.ctrl = (ac, bc, cc, dc)
+        n, n_p, n_a, n_d = plant.n_states, plant.n_plant, plant.n_actuator, plant.n_delay
+        n_x = n_p + n_a
+        self.delay = n_d // 2
+        if n_d:
+            gam, d_c = plant.a[:n_x, n - 2 :], cm[:, n - 2 :]
+        else:
+            gam, d_c = plant.b[:n_x, com], dm[:, com]
+        self.gam, self.d_c = gam, d_c
+        self.c_x = cm[:, :n_x]
+        self.n_p = n_p
+        phi = plant.a[:n_x, :n_x]
+        self.phi = phi
+        self.blocks = _mode_blocks(phi[:n_p, :n_p]) if plant.f_max is not None else None
+        if self.blocks is None:
+            self.full = _Resolvent(phi, gam)
+        else:
+            self.servo = _Resolvent(phi[n_p:, n_p:], gam[n_p:])
+        self.controller = _Resolvent(ac, bc)
+
+    def plant_response(self, z: NDArray) -> NDArray:
+        """``P(z)``: measurements x commands, shape ``(n_z, n_m, 2)``."""
+        n_p = self.n_p
+        c_app = z ** (-self.delay)  # the applied command is the delayed one
+        if self.blocks is None:
+            x = self.full(z)
+        else:
+            phi = self.phi
+            x_a = self.servo(z)  # (n_z, n_a, 2)
+            r = self.gam[None, :n_p, :] + phi[:n_p, n_p:] @ x_a
+            x_p = np.empty_like(r)
+            i1, i2, a, b, c, d, singles, s_val = self.blocks
+            zz = z[:, None, None]
+            det = (zz - a[None, :, None]) * (zz - d[None, :, None]) - (b * c)[None, :, None]
+            r1, r2 = r[:, i1, :], r[:, i2, :]
+            x_p[:, i1, :] = ((zz - d[None, :, None]) * r1 + b[None, :, None] * r2) / det
+            x_p[:, i2, :] = (c[None, :, None] * r1 + (zz - a[None, :, None]) * r2) / det
+            x_p[:, singles, :] = r[:, singles, :] / (zz - s_val[None, :, None])
+            x = np.concatenate([x_p, x_a], axis=1)
+        y = self.c_x @ x + self.d_c[None]
+        return y * c_app[:, None, None]
+
+    def controller_response(self, z: NDArray) -> NDArray:
+        """``K(z)``: commands x measurements, shape ``(n_z, 2, n_m)``."""
+        _, _, cc, dc = self.ctrl
+        xc = self.controller(z)
+        return cc @ xc + dc[None]
+
+    def loop_matrix(self, omega: NDArray) -> NDArray:
+        """``T = K P`` at ``omega`` [rad/s], shape ``(n, 2, 2)``."""
+        z = np.exp(1j * np.atleast_1d(np.asarray(omega, dtype=float)) * self.dt)
+        return self.controller_response(z) @ self.plant_response(z)
+
+
+def _mode_blocks(phi: NDArray):
+    """Index and entries of the 1x1 and 2x2 diagonal blocks of a block-diagonal ``phi``."""
+    n = phi.shape[0]
+    tol = 1e-12 * max(float(np.max(np.abs(phi))), 1e-300)
+    big = np.abs(phi) > tol
+    band = np.abs(np.subtract.outer(np.arange(n), np.arange(n))) <= 1
+    if np.any(big & ~band):
+        return None
+    i1, i2, singles = [], [], []
+    i = 0
+    while i < n:
+        if i + 1 < n and (big[i, i + 1] or big[i + 1, i]):
+            if i + 2 < n and (big[i + 1, i + 2] or big[i + 2, i + 1]):
+                return None
+            i1.append(i)
+            i2.append(i + 1)
+            i += 2
+        else:
+            singles.append(i)
+            i += 1
+    i1, i2, singles = np.array(i1, int), np.array(i2, int), np.array(singles, int)
+    return (
+        i1,
+        i2,
+        phi[i1, i1],
+        phi[i1, i2],
+        phi[i2, i1],
+        phi[i2, i2],
+        singles,
+        phi[singles, singles],
+    )
+
+
+class _Loop:
+    """``L(e^{j omega dt})`` of one channel broken at its command, the other closed."""
+
+    def __init__(self, response: _LoopResponse, channel: int, grid=None):
+        self.response = response
+        self.j = channel
+        self.dt = response.dt
+        self.grid = grid  # (omega, T) computed once for both channels
 
     def __call__(self, omega: NDArray) -> NDArray:
-        """``L(e^{j omega dt}) = -G`` (negative-feedback convention) at ``omega`` [rad/s]."""
-        z = np.exp(1j * np.atleast_1d(omega) * self.dt)
-        if not self.a.size:
-            return np.zeros(z.shape, dtype=complex)
-        if self.lam is not None:
-            g = (self.cv[0] * self.wb[:, 0]) @ (1.0 / (z[None, :] - self.lam[:, None]))
+        """``L = -G`` (negative-feedback convention) at ``omega`` [rad/s]."""
+        if self.grid is not None and omega is self.grid[0]:
+            t = self.grid[1]
         else:
-            n = self.a.shape[0]
-            g = np.array(
-                [(self.c @ np.linalg.solve(zk * np.eye(n) - self.a, self.b))[0, 0] for zk in z]
-            )
+            t = self.response.loop_matrix(omega)
+        j, o = self.j, 1 - self.j
+        g = t[:, j, j] + t[:, j, o] * t[:, o, j] / (1.0 - t[:, o, o])
         return -g
 
 
@@ -733,38 +855,24 @@ def loop_transfer(plant: SampledPlant, controller: Any, channel: str) -> _Loop:
 
     ``channel`` is ``"u1"`` (bounce) or ``"u2"`` (pitch). The returned callable gives
     ``L(e^{j omega dt})`` at ``omega`` [rad/s] in the negative-feedback convention (the loop
-    closes as ``1 + L``).
+    closes as ``1 + L``): with ``T(z) = K(z) P(z)`` the 2 x 2 transfer from the commands to
+    the controller's outputs, ``L_j = -(T_jj + T_jo T_oj / (1 - T_oo))``.
     """
     if channel not in CHANNELS:
         raise ParameterError(f"`channel` must be one of u1, u2; got {channel!r}")
-    j = CHANNELS.index(channel)
-    ac, bc, cc, dc, rows = _controller_arrays(plant, controller)
-    cm, dm = plant.c[rows], plant.d[rows]
-    com = plant.input_slice("command")
-    dmu = dm[:, com]
-    if np.any(dc @ dmu):
-        raise ParameterError(
-            "algebraic loop: a measurement responds at once to the command it produces"
-        )
-    bu = plant.b[:, com]
-    s = np.eye(2)
-    s[j, j] = 0.0  # the broken channel's output is not fed back
-    n, n_c = plant.n_states, ac.shape[0]
-    a = np.empty((n + n_c, n + n_c))
-    a[:n, :n] = plant.a + bu @ s @ dc @ cm
-    a[:n, n:] = bu @ s @ cc
-    a[n:, :n] = bc @ (cm + dmu @ s @ dc @ cm)
-    a[n:, n:] = ac + bc @ dmu @ s @ cc
-    e = np.zeros((2, 1))
-    e[j] = 1.0
-    b = np.vstack([bu @ e, bc @ dmu @ e])
-    c = np.concatenate([dc[j] @ cm, cc[j]])[None, :]
-    return _Loop.make(a, b, c, plant.dt)
+    return _Loop(_LoopResponse(plant, controller), CHANNELS.index(channel))
 
 
-def _margins_of(loop: _Loop, n_grid: int = 4000) -> dict[str, float]:
-    nyquist = np.pi / loop.dt
-    omega = np.concatenate([np.geomspace(2 * np.pi * 1e-3, nyquist * 0.999, n_grid), [nyquist]])
+N_GRID = 800
+
+
+def _grid(dt: float, n_grid: int = N_GRID) -> NDArray:
+    nyquist = np.pi / dt
+    return np.concatenate([np.geomspace(2 * np.pi * 1e-2, nyquist * 0.999, n_grid), [nyquist]])
+
+
+def _margins_of(loop: _Loop) -> dict[str, float]:
+    omega = loop.grid[0] if loop.grid is not None else _grid(loop.dt)
     resp = loop(omega)
     mag = np.abs(resp)
 
@@ -778,7 +886,7 @@ def _margins_of(loop: _Loop, n_grid: int = 4000) -> dict[str, float]:
     gms, w180 = [], []
     im = resp.imag
     for i in np.flatnonzero(np.sign(im[:-1]) != np.sign(im[1:])):
-        w = so.brentq(f_im, omega[i], omega[i + 1], xtol=1e-12 * omega[i])
+        w = so.brentq(f_im, omega[i], omega[i + 1], xtol=1e-9 * omega[i])
         lw = loop(np.array([w]))[0]
         if lw.real < 0:
             gms.append(1.0 / abs(lw))
@@ -789,7 +897,7 @@ def _margins_of(loop: _Loop, n_grid: int = 4000) -> dict[str, float]:
         w180.append(omega[-1])
     pms, wcs = [], []
     for i in np.flatnonzero(np.sign(mag[:-1] - 1) != np.sign(mag[1:] - 1)):
-        w = so.brentq(f_mag, omega[i], omega[i + 1], xtol=1e-12 * omega[i])
+        w = so.brentq(f_mag, omega[i], omega[i + 1], xtol=1e-9 * omega[i])
         lw = loop(np.array([w]))[0]
         pms.append(float(np.remainder(np.angle(lw, deg=True), 360.0) - 180.0))
         wcs.append(w)
@@ -802,7 +910,7 @@ def _margins_of(loop: _Loop, n_grid: int = 4000) -> dict[str, float]:
             lambda w: float(np.abs(loop(np.array([w]))[0] + 1.0)),
             bounds=(lo, hi),
             method="bounded",
-            options={"xatol": 1e-10 * hi},
+            options={"xatol": 1e-7 * hi},
         )
         d_min = min(float(r.fun), float(dist[k]))
     else:
@@ -817,9 +925,10 @@ def _margins_of(loop: _Loop, n_grid: int = 4000) -> dict[str, float]:
         pm_arr = np.array(pms)
         i = int(np.argmin(np.abs(pm_arr)))
         pm, w_pm = float(pm_arr[i]), float(wcs[i])
-        delays = [np.deg2rad(p) / w for p, w in zip(pms, wcs, strict=True)]
-        positive = [d for d in delays if d >= 0]
-        delay_margin = float(min(positive)) if len(positive) == len(delays) else 0.0
+        # the extra lag omega tau that brings the phase at a crossover to -180 deg (mod 360)
+        delay_margin = float(
+            min(np.deg2rad(np.remainder(p, 360.0)) / w for p, w in zip(pms, wcs, strict=True))
+        )
     else:
         pm, w_pm, delay_margin = float("inf"), float("nan"), float("inf")
     return {
@@ -849,9 +958,17 @@ def sampled_margins(
         margin is nearest 0 dB, as :func:`control.stability_margins`; negative when the loop
         tolerates only a gain reduction; ``inf`` without a crossing), ``phase_margin_deg``
         (smallest in size over the gain crossovers), ``delay_margin_s`` (the smallest extra
-        delay that destabilises, ``PM / omega_c`` over every crossover; 0 if a crossover has
-        a negative phase margin), ``sensitivity_peak`` ``Ms = max |1 / (1 + L)|``,
+        delay that destabilises, ``PM / omega_c`` over every crossover with PM taken in
+        ``[0, 360)`` deg), ``sensitivity_peak`` ``Ms = max |1 / (1 + L)|``,
         ``gain_crossover_hz`` and ``phase_crossover_hz``. Margins describe a loop that is
-        stable when closed: check :func:`sampled_stability` too.
+        stable when closed: check :func:`sampled_stability` too. The grid runs from 0.01 Hz
+        to the Nyquist frequency (800 points, log spaced), crossings refined by Brent's
+        method.
     """
-    return {ch: _margins_of(loop_transfer(plant, controller, ch)) for ch in channels}
+    for ch in channels:
+        if ch not in CHANNELS:
+            raise ParameterError(f"`channels` must be among u1, u2; got {ch!r}")
+    response = _LoopResponse(plant, controller)
+    omega = _grid(plant.dt)
+    grid = (omega, response.loop_matrix(omega))
+    return {ch: _margins_of(_Loop(response, CHANNELS.index(ch), grid)) for ch in channels}

@@ -304,14 +304,21 @@ def bounce_pitch_controller(
             gain = float(law)
             laws.append((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[gain]])))
     (a1, b1, c1, d1), (a2, b2, c2, d2) = laws
-    al = sla.block_diag(a1, a2).reshape(a1.shape[0] + a2.shape[0], -1)
-    bl = sla.block_diag(b1, b2).reshape(al.shape[0], 2)
-    cl = sla.block_diag(c1, c2).reshape(2, al.shape[0])
+    nl = a1.shape[0] + a2.shape[0]
+    al = np.zeros((nl, nl))
+    al[: a1.shape[0], : a1.shape[0]] = a1
+    al[a1.shape[0] :, a1.shape[0] :] = a2
+    bl = np.zeros((nl, 2))
+    bl[: a1.shape[0], 0:1] = b1
+    bl[a1.shape[0] :, 1:2] = b2
+    cl = np.zeros((2, nl))
+    cl[0:1, : a1.shape[0]] = c1
+    cl[1:2, a1.shape[0] :] = c2
     dl = sla.block_diag(d1, d2)
     ae, be, ce, de = (
         np.asarray(m, dtype=float) for m in (estimator.A, estimator.B, estimator.C, estimator.D)
     )
-    ne, nl = ae.shape[0], al.shape[0]
+    ne = ae.shape[0]
     a = np.zeros((ne + nl, ne + nl))
     a[:ne, :ne] = ae
     a[ne:, :ne] = bl @ ce
