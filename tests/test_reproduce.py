@@ -149,12 +149,16 @@ def _figure(context, name):
 
 
 def _stand_in(key, *, fail=False, calls=None):
-    def run(context):
+    """``(compute, render)`` of a small study."""
+
+    def compute(context):
         if calls is not None:
             calls.append(key)
         if fail:
             raise RuntimeError("interrupted")
-        up = {k: r.comparisons[0].linear for k, r in context.upstream.items()}
+        return {k: r.comparisons[0].linear for k, r in context.upstream.items()}
+
+    def render(up, context):
         return StudyResult(
             key=key,
             title=f"Study {key} <&>",
@@ -168,16 +172,16 @@ def _stand_in(key, *, fail=False, calls=None):
             data={"upstream": up, "quick": context.quick},
         )
 
-    return run
+    return compute, render
 
 
 @pytest.fixture
 def stand_ins(monkeypatch):
     calls = []
     registry = [
-        Study("a", _stand_in("a", calls=calls)),
-        Study("b", _stand_in("b", calls=calls), requires=("a",)),
-        Study("c", _stand_in("c", calls=calls)),
+        Study("a", *_stand_in("a", calls=calls)),
+        Study("b", *_stand_in("b", calls=calls), requires=("a",)),
+        Study("c", *_stand_in("c", calls=calls)),
     ]
     monkeypatch.setattr(runner_module, "registered_studies", lambda: tuple(registry))
     return registry, calls
@@ -216,7 +220,7 @@ def test_cache_key_ignores_where_the_studies_ran(tmp_path, stand_ins, dask_clust
         seen.append((context.workers, context.scheduler))
         return StudyResult("where", "Where", "ran", (Comparison("x", "", None, 1.0, 1.0),))
 
-    registry.append(Study("where", where))
+    registry.append(Study("where", where, lambda result, context: result))
     out = tmp_path / "r"
     reproduce(out, studies=["a"], workers=2, progress=False)
     calls.clear()
@@ -233,7 +237,7 @@ def test_cache_key_ignores_where_the_studies_ran(tmp_path, stand_ins, dask_clust
 
 
 def test_upstream_hash_enters_the_key(params):
-    a, b = Study("a", _stand_in("a")), Study("b", _stand_in("b"), requires=("a",))
+    a, b = Study("a", *_stand_in("a")), Study("b", *_stand_in("b"), requires=("a",))
     h1 = input_hash(b, params, quick=True, seed=0, upstream={"a": "1"})
     assert h1 == input_hash(b, params, quick=True, seed=0, upstream={"a": "1"})
     assert h1 != input_hash(b, params, quick=True, seed=0, upstream={"a": "2"})
@@ -249,7 +253,7 @@ def test_an_interrupted_run_keeps_the_old_report_and_the_finished_studies(
     out = tmp_path / "r"
     reproduce(out, studies=["a"], progress=False)
     old = {name: (out / name).read_text() for name in ("report.md", "report.html", "results.json")}
-    registry.append(Study("d", _stand_in("d", fail=True)))
+    registry.append(Study("d", *_stand_in("d", fail=True)))
     calls.clear()
     with pytest.raises(RuntimeError, match="interrupted"):
         reproduce(out, seed=5, progress=False)

@@ -4,13 +4,16 @@
 >>> report = reproduce("rrvctl-report", quick=True)   # doctest: +SKIP
 >>> report.studies["fig3_sleepers"].result.comparisons[0]   # doctest: +SKIP
 
-A study is a function ``study(context) -> StudyResult`` registered as a :class:`Study` in
-``studies_paper.STUDIES`` (the model verification, Figs. 3-8) or ``studies_control.STUDIES``
-(the active suspension, Figs. 10-14 and beyond); see :mod:`rrvctl.reproduce._study`.
+Each study is one module of :mod:`rrvctl.reproduce.studies` (the model verification, Figs.
+3-8, then the active suspension, Figs. 10-14 and beyond): a ``compute(context)`` returning a
+plain result object and a ``render(result, context)`` making its tables, figures and text,
+registered as a :class:`Study` (whose docstring says how to add one). :mod:`.runner` runs and
+caches them, :mod:`.report` writes the report.
 """
 
 from ._study import Comparison, Context, Study, StudyResult, Table
-from .runner import Report, StudyRecord, input_hash, registered_studies, reproduce
+from .report import Report, StudyRecord
+from .runner import input_hash, registered_studies, reproduce
 
 __all__ = [
     "Comparison",

@@ -1,10 +1,10 @@
 """What every study of ``rrvctl reproduce`` receives and returns.
 
-A study is a function ``study(context) -> StudyResult``. It computes on ``context.params``,
-draws its figures into ``context.figures_dir`` (through :func:`rrvctl.plots.save_figure`) and
-returns its numbers as plain JSON data. The runner caches each result by its inputs, so a study
-must depend on nothing but the context (and the results of the studies it names in
-``requires``).
+A study (:class:`Study`) is a ``compute(context)`` returning a plain result object and a
+``render(result, context)`` turning it into a :class:`StudyResult`: the comparisons, tables,
+text and figures of its section of the report. The runner caches each rendered result by its
+inputs, so a study must depend on nothing but the context (and the results of the studies it
+names in ``requires``). :class:`Study` says how to add one.
 """
 
 from __future__ import annotations
@@ -171,18 +171,67 @@ class Context:
 
 @dataclass(frozen=True)
 class Study:
-    """A registered study: its key, the function computing it, the studies it builds on.
+    """A registered study: its key, how it computes, how it renders, the studies it builds on.
+
+    A study is one module of :mod:`rrvctl.reproduce.studies` with two functions:
+
+    ``compute(context) -> result``
+        All the numerics: simulations, sweeps, tunings, poles. It returns a *plain result
+        object*, a frozen dataclass defined in the same module whose fields are numbers,
+        arrays and rrvctl's own result objects (:class:`~rrvctl.simulate.SimulationResult`,
+        :class:`~rrvctl.stochastic.SpeedSweep`, ...): no figure, no prose, nothing from
+        matplotlib, so that it can be tested on its own.
+    ``render(result, context) -> StudyResult``
+        Everything a reader sees: the paper / linear / nonlinear comparisons, the tables, the
+        summary text and the figures (drawn with :mod:`rrvctl.plots` into
+        ``context.figures_dir``, matplotlib imported inside the function). It computes nothing
+        that takes time.
+
+    The runner calls ``render(compute(context), context)``, caches the :class:`StudyResult`
+    and knows the study through this object only.
+
+    How to add a study
+    ------------------
+    1. Write ``rrvctl/reproduce/studies/<key>.py`` (copy the layout of a study of the same
+       kind, e.g. ``fig8_rigid_vs_coupled.py`` for passive simulations or
+       ``controller_comparison.py`` for one building on the tuned controller): a module
+       docstring saying what the study shows and on which sources it rests, the result
+       dataclass, ``compute``, ``render`` and at the end
+       ``STUDY = Study(KEY, compute, render, requires=(...))``.
+    2. Read what it needs from the context only: ``context.params`` (the preset),
+       ``context.quick`` (coarser grids, shorter runs), ``context.seed`` (every random choice),
+       ``context.workers`` / ``context.scheduler`` (pass both to the public API that takes
+       them), and ``context.upstream[key]`` for the :class:`StudyResult` of each study named
+       in ``requires`` (e.g. the tuned controller through
+       :func:`rrvctl.reproduce.studies._control.tuned_controller`). Nothing else may change
+       its numbers: the cache key is built from these inputs and the source of the module.
+    3. Add the module's ``STUDY`` to ``STUDIES`` in :mod:`rrvctl.reproduce.registry`, at the
+       place its section should take in the report.
+    4. Test ``compute`` on a small case in ``tests/unit/test_reproduce_<key>.py`` (closed
+       forms or limits, without matplotlib) and let ``tests/test_reproduce.py`` run it in the
+       quick report. Keep its quick mode to seconds.
+
+    Helpers shared by several studies live in the private modules ``studies/_*.py``; a
+    study's cache key covers the source of its own module and of the private modules it
+    imports.
 
     Parameters
     ----------
     key : str
-        Identifier (the :attr:`StudyResult.key` the function returns).
-    run : callable
-        ``run(context) -> StudyResult``.
+        Identifier (the :attr:`StudyResult.key` the renderer returns; also the module name).
+    compute : callable
+        ``compute(context) -> result``.
+    render : callable
+        ``render(result, context) -> StudyResult``.
     requires : tuple of str
-        Keys of the studies whose results ``run`` reads from ``context.upstream``.
+        Keys of the studies whose results ``compute`` reads from ``context.upstream``.
     """
 
     key: str
-    run: Callable[[Context], StudyResult]
+    compute: Callable[[Context], Any]
+    render: Callable[[Any, Context], StudyResult]
     requires: tuple[str, ...] = ()
+
+    def run(self, context: Context) -> StudyResult:
+        """``render(compute(context), context)``."""
+        return self.render(self.compute(context), context)

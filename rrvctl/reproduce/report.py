@@ -1,6 +1,6 @@
 """The report of ``rrvctl reproduce``: Markdown and a self-contained HTML page.
 
-Both are rendered directly from the :class:`~rrvctl.reproduce.runner.Report` (no Markdown
+Both are rendered directly from the :class:`Report` of a run (no Markdown
 library): a header with the settings and versions, then per study its title, summary, the
 paper / linear / nonlinear table, further tables and figures (linked as ``figures/<name>``).
 The HTML page needs nothing but its ``figures/`` folder.
@@ -11,15 +11,137 @@ from __future__ import annotations
 import html
 import math
 import re
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 from .._version import __version__
 from ._study import Comparison, StudyResult, Table
 
-if TYPE_CHECKING:
-    from .runner import Report, StudyRecord
+__all__ = [
+    "COMPARISON_HEADER",
+    "FIGURES_DIR",
+    "Report",
+    "StudyRecord",
+    "format_value",
+    "render_html",
+    "render_markdown",
+]
 
-__all__ = ["COMPARISON_HEADER", "format_value", "render_html", "render_markdown"]
+FIGURES_DIR = "figures"
+"""Folder of the figures inside the report folder."""
+
+# --------------------------------------------------------------------------------------------
+# the report of a run
+
+
+@dataclass(frozen=True)
+class StudyRecord:
+    """One study of a run: its result and how it was obtained.
+
+    Parameters
+    ----------
+    result : StudyResult
+    cached : bool
+        Served from the cache (not recomputed in this run).
+    seconds : float
+        Wall time spent on it in this run [s].
+    compute_seconds : float
+        Wall time it took when it was computed [s] (equals ``seconds`` unless cached).
+    input_hash : str
+        SHA-256 of its inputs (the cache key).
+    """
+
+    result: StudyResult
+    cached: bool
+    seconds: float
+    compute_seconds: float
+    input_hash: str
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            **self.result.as_dict(),
+            "cached": self.cached,
+            "seconds": self.seconds,
+            "compute_seconds": self.compute_seconds,
+            "input_hash": self.input_hash,
+        }
+
+
+@dataclass(frozen=True)
+class Report:
+    """What :func:`reproduce` returns: the run's settings and every study's record.
+
+    Parameters
+    ----------
+    out_dir : Path
+        Folder of ``report.md``, ``report.html``, ``results.json`` and ``figures/``.
+    preset : str
+        The preset name or file given.
+    params_name : str
+        Name of the parameter set it loaded.
+    seed : int
+    quick : bool
+    workers : int
+    versions : dict of str to str
+        Python and package versions.
+    run_time_s : float
+        Wall time of the run [s].
+    date : str
+        UTC time the run finished, ISO 8601.
+    platform : str
+    studies : dict of str to StudyRecord
+        By key, in report order.
+    scheduler : str or None
+        The Dask scheduler the studies ran on (None: ``workers`` local processes).
+    """
+
+    out_dir: Path
+    preset: str
+    params_name: str
+    seed: int
+    quick: bool
+    workers: int
+    versions: dict[str, str]
+    run_time_s: float
+    date: str
+    platform: str
+    studies: dict[str, StudyRecord] = field(default_factory=dict)
+    scheduler: str | None = None
+
+    @property
+    def report_md(self) -> Path:
+        return self.out_dir / "report.md"
+
+    @property
+    def report_html(self) -> Path:
+        return self.out_dir / "report.html"
+
+    @property
+    def results_json(self) -> Path:
+        return self.out_dir / "results.json"
+
+    @property
+    def figures_dir(self) -> Path:
+        return self.out_dir / FIGURES_DIR
+
+    def as_dict(self) -> dict[str, Any]:
+        """The content of ``results.json``."""
+        return {
+            "rrvctl": __version__,
+            "preset": self.preset,
+            "params_name": self.params_name,
+            "seed": self.seed,
+            "quick": self.quick,
+            "workers": self.workers,
+            "scheduler": self.scheduler,
+            "versions": dict(self.versions),
+            "run_time_s": self.run_time_s,
+            "date": self.date,
+            "platform": self.platform,
+            "studies": {key: record.as_dict() for key, record in self.studies.items()},
+        }
+
 
 TITLE = "rrvctl reproduce: Talebitooti & Bayat (2017), active suspension of a road-rail vehicle"
 COMPARISON_HEADER = ("Quantity", "Unit", "Paper", "Linear", "Nonlinear", "Note")

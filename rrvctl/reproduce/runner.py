@@ -11,6 +11,7 @@ and the finished studies cached.
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import inspect
 import json
@@ -20,11 +21,11 @@ import platform
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Sequence
 from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 from .._io import write_text_atomic
@@ -33,10 +34,10 @@ from ..exceptions import ParameterError
 from ..parameters import Parameters, to_dict
 from ..presets import DEFAULT_PRESET, load_preset
 from ._study import Context, Study, StudyResult
+from .report import FIGURES_DIR, Report, StudyRecord, render_html, render_markdown
 
 __all__ = ["CACHE_DIR", "FIGURES_DIR", "Report", "StudyRecord", "registered_studies", "reproduce"]
 
-FIGURES_DIR = "figures"
 CACHE_DIR = ".cache"
 REPORT_FILES = ("report.md", "report.html", "results.json")
 
@@ -46,122 +47,11 @@ VERSION_PACKAGES = ("rrvctl", "numpy", "scipy", "control", "deap", "matplotlib",
 
 def registered_studies() -> tuple[Study, ...]:
     """Every study of ``rrvctl reproduce``, in report order: the paper's model verification
-    (Figs. 3-8), then the control studies (Figs. 10-14, Tables 2-3 and beyond)."""
-    from . import studies_control, studies_paper
+    (Figs. 3-8), then the control studies (Figs. 10-14, Tables 2-3 and beyond): the
+    :data:`rrvctl.reproduce.registry.STUDIES`."""
+    from .registry import STUDIES
 
-    return tuple(studies_paper.STUDIES) + tuple(studies_control.STUDIES)
-
-
-# --------------------------------------------------------------------------------------------
-# results
-
-
-@dataclass(frozen=True)
-class StudyRecord:
-    """One study of a run: its result and how it was obtained.
-
-    Parameters
-    ----------
-    result : StudyResult
-    cached : bool
-        Served from the cache (not recomputed in this run).
-    seconds : float
-        Wall time spent on it in this run [s].
-    compute_seconds : float
-        Wall time it took when it was computed [s] (equals ``seconds`` unless cached).
-    input_hash : str
-        SHA-256 of its inputs (the cache key).
-    """
-
-    result: StudyResult
-    cached: bool
-    seconds: float
-    compute_seconds: float
-    input_hash: str
-
-    def as_dict(self) -> dict[str, Any]:
-        return {
-            **self.result.as_dict(),
-            "cached": self.cached,
-            "seconds": self.seconds,
-            "compute_seconds": self.compute_seconds,
-            "input_hash": self.input_hash,
-        }
-
-
-@dataclass(frozen=True)
-class Report:
-    """What :func:`reproduce` returns: the run's settings and every study's record.
-
-    Parameters
-    ----------
-    out_dir : Path
-        Folder of ``report.md``, ``report.html``, ``results.json`` and ``figures/``.
-    preset : str
-        The preset name or file given.
-    params_name : str
-        Name of the parameter set it loaded.
-    seed : int
-    quick : bool
-    workers : int
-    versions : dict of str to str
-        Python and package versions.
-    run_time_s : float
-        Wall time of the run [s].
-    date : str
-        UTC time the run finished, ISO 8601.
-    platform : str
-    studies : dict of str to StudyRecord
-        By key, in report order.
-    scheduler : str or None
-        The Dask scheduler the studies ran on (None: ``workers`` local processes).
-    """
-
-    out_dir: Path
-    preset: str
-    params_name: str
-    seed: int
-    quick: bool
-    workers: int
-    versions: dict[str, str]
-    run_time_s: float
-    date: str
-    platform: str
-    studies: dict[str, StudyRecord] = field(default_factory=dict)
-    scheduler: str | None = None
-
-    @property
-    def report_md(self) -> Path:
-        return self.out_dir / "report.md"
-
-    @property
-    def report_html(self) -> Path:
-        return self.out_dir / "report.html"
-
-    @property
-    def results_json(self) -> Path:
-        return self.out_dir / "results.json"
-
-    @property
-    def figures_dir(self) -> Path:
-        return self.out_dir / FIGURES_DIR
-
-    def as_dict(self) -> dict[str, Any]:
-        """The content of ``results.json``."""
-        return {
-            "rrvctl": __version__,
-            "preset": self.preset,
-            "params_name": self.params_name,
-            "seed": self.seed,
-            "quick": self.quick,
-            "workers": self.workers,
-            "scheduler": self.scheduler,
-            "versions": dict(self.versions),
-            "run_time_s": self.run_time_s,
-            "date": self.date,
-            "platform": self.platform,
-            "studies": {key: record.as_dict() for key, record in self.studies.items()},
-        }
+    return tuple(STUDIES)
 
 
 def package_versions() -> dict[str, str]:
@@ -237,13 +127,43 @@ def _select(registry: Sequence[Study], keys: Iterable[str] | None) -> list[Study
     return ordered
 
 
-def _source_hash(func: Callable[..., Any]) -> str:
-    """SHA-256 of the source file defining ``func`` (a study's code is one of its inputs)."""
+def _file_hash(path: str | None) -> str:
     try:
-        path = inspect.getsourcefile(inspect.unwrap(func))
         return hashlib.sha256(Path(path).read_bytes()).hexdigest() if path else ""
-    except (OSError, TypeError):
+    except OSError:
         return ""
+
+
+def _helper_modules(module: ModuleType) -> list[ModuleType]:
+    """The private sibling modules (``_name``) that ``module`` imports relatively."""
+    try:
+        tree = ast.parse(inspect.getsource(module))
+    except (OSError, TypeError, SyntaxError):
+        return []
+    package = module.__name__.rpartition(".")[0]
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module:
+            if node.module.startswith("_"):
+                helper = sys.modules.get(f"{package}.{node.module}")
+                if helper is not None and helper not in found:
+                    found.append(helper)
+    return found
+
+
+def study_source_hash(study: Study) -> str:
+    """SHA-256 of the code of ``study``: the source of the module defining its ``compute``
+    and of the private sibling modules it imports (a study's code is one of its inputs)."""
+    func = inspect.unwrap(study.compute)
+    module = sys.modules.get(getattr(func, "__module__", ""), None)
+    try:
+        path = inspect.getsourcefile(func)
+    except TypeError:
+        path = None
+    digests = [_file_hash(path)]
+    if module is not None:
+        digests += [_file_hash(getattr(m, "__file__", None)) for m in _helper_modules(module)]
+    return hashlib.sha256("".join(digests).encode()).hexdigest()
 
 
 def input_hash(
@@ -263,9 +183,9 @@ def input_hash(
     Notes
     -----
     The key covers the study's key, every parameter (``to_dict(params)``), ``quick``,
-    ``seed``, the rrvctl version, the required studies' hashes and the source of the module
-    defining the study. Not ``workers`` nor ``scheduler``: results do not depend on where
-    they ran.
+    ``seed``, the rrvctl version, the required studies' hashes and the source of the study's
+    module with the private helper modules it imports (:func:`study_source_hash`). Not
+    ``workers`` nor ``scheduler``: results do not depend on where they ran.
     """
     payload = {
         "key": study.key,
@@ -274,7 +194,7 @@ def input_hash(
         "seed": int(seed),
         "rrvctl": __version__,
         "upstream": {key: upstream[key] for key in study.requires},
-        "code": _source_hash(study.run),
+        "code": study_source_hash(study),
     }
     text = json.dumps(payload, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode()).hexdigest()
@@ -418,8 +338,6 @@ def reproduce(
     :func:`input_hash`; a cached result is reused only if its figures exist. The three report
     files are written after the last study, each atomically.
     """
-    from .report import render_html, render_markdown
-
     started = time.perf_counter()
     seed = _check_int("seed", seed, 0)
     workers = _check_int("workers", workers, 1)

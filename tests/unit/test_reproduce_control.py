@@ -9,13 +9,15 @@ import pytest
 from rrvctl import build_model, load_preset, modal_analysis
 from rrvctl.controllers import PID, PIDGains, PIDSuspension
 from rrvctl.linear import linearize
-from rrvctl.reproduce import studies_control as sc
 from rrvctl.reproduce._study import StudyResult
+from rrvctl.reproduce.registry import STUDIES
+from rrvctl.reproduce.studies import _control, bode_passive_active, closed_loop_poles
+from rrvctl.reproduce.studies import fig10_11_ga as ga_study
 from rrvctl.simulate import SimulationResult
 
 
 def test_studies_are_registered_in_order_after_the_ga():
-    keys = [s.key for s in sc.STUDIES]
+    keys = [s.key for s in STUDIES][4:]
     assert keys == [
         "fig10_11_ga",
         "fig12_active_passive",
@@ -25,15 +27,15 @@ def test_studies_are_registered_in_order_after_the_ga():
         "controller_comparison",
         "comfort_speed_sweep",
     ]
-    assert sc.STUDIES[0].requires == ()
-    assert all(s.requires == ("fig10_11_ga",) for s in sc.STUDIES[1:])
+    assert all(s.requires == () for s in STUDIES[:5])
+    assert all(s.requires == ("fig10_11_ga",) for s in STUDIES[5:])
 
 
 def test_tune_settings_are_the_papers_unless_quick():
-    full, quick = sc.tune_settings(False), sc.tune_settings(True)
+    full, quick = ga_study.tune_settings(False), ga_study.tune_settings(True)
     assert full.ga.population_size == 20 and full.ga.generations == 100
     assert full.crossover_fractions == {"u1": 0.8, "u2": 0.4}
-    assert quick.ga.generations == sc.QUICK_GENERATIONS < 100
+    assert quick.ga.generations == ga_study.QUICK_GENERATIONS < 100
     assert quick.ga.population_size == 20
 
 
@@ -46,10 +48,12 @@ def test_tuned_controller_survives_json():
     )
     data = {
         "gains": {"u1": controller.bounce.gains.as_dict(), "u2": controller.pitch.gains.as_dict()},
-        "controller": sc._controller_data(controller),
+        "controller": ga_study._controller_data(controller),
     }
     result = StudyResult("fig10_11_ga", "t", "s", data=json.loads(json.dumps(data)))
-    rebuilt = sc.tuned_controller(StudyResult.from_dict(json.loads(json.dumps(result.as_dict()))))
+    rebuilt = _control.tuned_controller(
+        StudyResult.from_dict(json.loads(json.dumps(result.as_dict())))
+    )
     assert rebuilt == controller
 
 
@@ -71,7 +75,9 @@ def test_harmonic_amplitude_ignores_the_transient_and_the_offset():
     t = np.linspace(0.0, 10.0, 20001)
     y = 0.3 * np.sin(2 * np.pi * 2.0 * t + 0.4) + 0.05 + np.exp(-5 * t)
     run = _result(t, {"carbody.acc_z": y})
-    assert sc._harmonic_amplitude(run, "carbody.acc_z", 2.0, 4.0) == pytest.approx(0.3, rel=1e-4)
+    assert bode_passive_active._harmonic_amplitude(run, "carbody.acc_z", 2.0, 4.0) == pytest.approx(
+        0.3, rel=1e-4
+    )
 
 
 def test_channel_cost_is_eq_11_on_the_displacement():
@@ -79,15 +85,15 @@ def test_channel_cost_is_eq_11_on_the_displacement():
     z = -0.002 * np.sin(np.pi * t)
     run = _result(t, {"carbody.z": z})
     expected = 0.002 + 0.002 * 2 / np.pi  # max |e| + int |e| dt
-    assert sc._channel_cost(run, "u1", "absolute") == pytest.approx(expected, rel=1e-5)
+    assert _control.channel_cost(run, "u1", "absolute") == pytest.approx(expected, rel=1e-5)
 
 
 def test_labelled_poles_match_the_modal_analysis():
     model = build_model(load_preset(), track="rigid")
-    poles = sc._labelled_poles(model, linearize(model).A)
+    poles = closed_loop_poles.labelled_poles(model, linearize(model).A)
     modes = modal_analysis(model)
     for label in ("carbody.bounce", "carbody.pitch", "bogie1.bounce"):
-        p = sc._mode_of(poles, label)
+        p = closed_loop_poles.mode_of(poles, label)
         assert abs(p) / (2 * np.pi) == pytest.approx(modes.find(label).freq_hz, rel=1e-9)
 
 

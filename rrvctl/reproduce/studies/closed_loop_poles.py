@@ -1,0 +1,244 @@
+"""Poles of the coupled model, open against closed loop: the vehicle modes without a
+controller, with the tuned PID and with the paper's Table 2 gains; their frequencies, damping and
+the stability margin (beyond the paper, which shows no poles)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ...controllers import PAPER_GAINS, PIDSuspension, closed_loop
+from ...linear import linearize
+from ...modal import VEHICLE_MODES, label_poles
+from ...model import build_model
+from ...model.coupled import CoupledModel
+from .._study import Comparison, Context, Study, StudyResult, Table
+from ._common import save
+from ._control import GA_KEY, pole_data, tuned_controller
+
+__all__ = ["KEY", "PAPER_LABEL", "STUDY", "PolesResult", "compute", "render"]
+
+KEY = "closed_loop_poles"
+PAPER_LABEL = "PID (paper's Table 2 gains)"
+
+
+def labelled_poles(model: CoupledModel, system: Any) -> list[tuple[complex, str]]:
+    """``(pole, label)`` of a system built on ``model`` (upper half plane, by ``|pole|``),
+    labelled as the open-loop modes are (:func:`rrvctl.modal.label_poles`)."""
+    return [(mode.eigenvalue, mode.label) for mode in label_poles(model, system)]
+
+
+def oscillatory(p: complex) -> bool:
+    """A complex pole (of a pair), not a real one."""
+    return p.imag > 1e-9 * max(1.0, abs(p))
+
+
+def mode_of(poles: list[tuple[complex, str]], label: str) -> complex | None:
+    """Lowest-frequency oscillatory pole with ``label`` (None if there is none)."""
+    for p, lab in poles:
+        if lab == label and oscillatory(p):
+            return p
+    return None
+
+
+@dataclass(frozen=True)
+class PolesResult:
+    """The poles of the study.
+
+    Parameters
+    ----------
+    sets : dict of str to list of (complex, str)
+        ``(pole [1/s], label)`` of the upper half plane by ``|pole|``, labelled as the
+        open-loop modes are: ``"passive (open loop)"``, ``"PID (tuned)"`` and
+        :data:`PAPER_LABEL`.
+    """
+
+    sets: dict[str, list[tuple[complex, str]]]
+
+
+def compute(context: Context) -> PolesResult:
+    """The open-loop poles and the closed-loop poles with the tuned and the paper's gains."""
+    ga = context.upstream[GA_KEY]
+    controller = tuned_controller(ga)
+    model = build_model(context.params)
+    plant = linearize(model, outputs=["carbody.z", "carbody.pitch"])
+    paper = PIDSuspension.from_gains(
+        PAPER_GAINS["u1"],
+        PAPER_GAINS["u2"],
+        derivative_time_constant=controller.bounce.derivative_time_constant,
+        sample_time=controller.sample_time,
+    )
+    paper_label = PAPER_LABEL
+    sets = {
+        "passive (open loop)": labelled_poles(model, plant),
+        "PID (tuned)": labelled_poles(model, closed_loop(plant, controller)),
+        paper_label: labelled_poles(model, closed_loop(plant, paper)),
+    }
+    return PolesResult(sets=sets)
+
+
+def render(result: PolesResult, context: Context) -> StudyResult:
+    """The table of modes, the comparisons, the pole maps and the text."""
+    sets = result.sets
+    paper_label = PAPER_LABEL
+    vehicle = set(VEHICLE_MODES)
+
+    def vehicle_max_real(poles: list[tuple[complex, str]]) -> float:
+        """Largest real part of the oscillatory vehicle poles [1/s]."""
+        return max(p.real for p, lab in poles if lab in vehicle and oscillatory(p))
+
+    def slowest_real(poles: list[tuple[complex, str]]) -> complex | None:
+        """The real pole nearest the origin (the integral action's, with a PID)."""
+        real = [p for p, _ in poles if not oscillatory(p)]
+        return min(real, key=lambda p: abs(p.real), default=None)
+
+    rows = []
+    for label in VEHICLE_MODES:
+        cells = []
+        for poles in sets.values():
+            p = mode_of(poles, label)
+            real = [q for q, lab in poles if lab == label and not oscillatory(q)]
+            if p is not None:
+                cells.append(f"{abs(p) / (2 * np.pi):.3g} Hz, zeta {-p.real / abs(p):.3f}")
+            elif real:
+                cells.append("real pole " + ", ".join(f"{q.real:.3g}" for q in real[:2]) + " 1/s")
+            else:
+                cells.append("-")
+        rows.append((label, *cells))
+    table = Table(
+        "Vehicle modes: natural frequency and damping ratio (each pole labelled by the body "
+        "holding most of its kinetic energy)",
+        ("mode", *sets),
+        tuple(rows),
+    )
+    comparisons = []
+    for label in ("carbody.bounce", "carbody.pitch", "bogie1.bounce", "bogie1.pitch"):
+        for what in ("frequency", "damping ratio"):
+            for set_label in ("passive (open loop)", "PID (tuned)"):
+                p = mode_of(sets[set_label], label)
+                value = None
+                if p is not None:
+                    value = abs(p) / (2 * np.pi) if what == "frequency" else -p.real / abs(p)
+                comparisons.append(
+                    Comparison(
+                        f"{label} {what}, {set_label}",
+                        "Hz" if what == "frequency" else "",
+                        None,
+                        value,
+                        None,
+                        "poles are a property of the linearised model (no nonlinear value); "
+                        "the paper gives none"
+                        + ("" if p is not None else "; no oscillatory pole carries this label"),
+                    )
+                )
+    margins = {label: -vehicle_max_real(poles) for label, poles in sets.items()}
+    for label, margin in margins.items():
+        comparisons.append(
+            Comparison(
+                f"stability margin of the oscillatory vehicle modes (-max real part), {label}",
+                "1/s",
+                None,
+                margin,
+                None,
+                "negative: unstable"
+                if margin < 0
+                else "the rail's undamped pinned-pinned modes sit on the imaginary axis "
+                "whatever the controller (no rail damping, as in the paper), so only the "
+                "vehicle modes are counted",
+            )
+        )
+    integral_pole = slowest_real(sets["PID (tuned)"])
+    if integral_pole is not None:
+        comparisons.append(
+            Comparison(
+                "slowest real pole, PID (tuned)",
+                "1/s",
+                None,
+                integral_pole.real,
+                None,
+                "the integral action (Ki / Kp small): a slow return of the car body to its "
+                "reference height, not a stability concern",
+            )
+        )
+
+    from ...plots import new_figure, plot_poles
+
+    styles = {
+        "passive (open loop)": {"marker": "x", "color": "0.3"},
+        "PID (tuned)": {"marker": "o", "mfc": "none", "color": "C0"},
+        paper_label: {"marker": "+", "color": "C3", "ms": 8},
+    }
+    poles = {label: np.array([p for p, _ in ps]) for label, ps in sets.items()}
+    fig, axes = new_figure(1, 2, width=12.0, height=5.0)
+    plot_poles(poles, ax=axes[0, 0], styles=styles, real_limits=(-150.0, 10.0), freq_limit=80.0)
+    axes[0, 0].set_title("vehicle modes and the lowest track modes")
+    plot_poles(poles, ax=axes[0, 1], styles=styles, real_limits=(-40.0, 10.0), freq_limit=12.0)
+    axes[0, 1].set_title("zoom: car body and bogies")
+    fig.suptitle("Poles of the coupled model, passive and with the PID in the loop")
+    figure = save(context, fig, "closed_loop_poles.png")
+
+    def describe(label: str) -> str:
+        p = mode_of(sets[label], "carbody.bounce")
+        q = mode_of(sets[label], "carbody.pitch")
+        parts = []
+        for name, x in (("bounce", p), ("pitch", q)):
+            if x is not None:
+                parts.append(
+                    f"car-body {name} {abs(x) / (2 * np.pi):.2f} Hz, zeta {-x.real / abs(x):.2f}"
+                )
+        return "; ".join(parts) or "no oscillatory pole labelled car body"
+
+    merged = mode_of(sets["PID (tuned)"], "carbody.bounce") is None
+    b_open = mode_of(sets["passive (open loop)"], "bogie1.bounce")
+    b_pid = mode_of(sets["PID (tuned)"], "bogie1.bounce")
+    bogie_text = (
+        "bogie bounce "
+        f"{abs(b_open) / (2 * np.pi):.2f} -> {abs(b_pid) / (2 * np.pi):.2f} Hz, zeta "
+        f"{-b_open.real / abs(b_open):.2f} -> {-b_pid.real / abs(b_pid):.2f}: the bogies carry "
+        "the actuator reaction"
+        if b_open is not None and b_pid is not None
+        else "the bogies carry the actuator reaction"
+    )
+    summary = (
+        f"Open loop: {describe('passive (open loop)')}. With the tuned PID: "
+        f"{describe('PID (tuned)')}. The PID on the absolute car-body displacement works as "
+        "a stiff, heavily damped spring to the inertial frame"
+        + (
+            ": the car body no longer has a mode of its own - its motion is held by the loop, "
+            f"what is left of it rides in the bogie modes ({bogie_text}) and in slow real poles "
+            "of the integral action"
+            if merged
+            else ": the car-body modes move up in frequency and into the left half plane"
+        )
+        + (
+            f" (the slowest at {integral_pole.real:.3g} 1/s, a time constant of "
+            f"{-1 / integral_pole.real:.3g} s)"
+            if integral_pole is not None and integral_pole.real < 0
+            else ""
+        )
+        + ". Stability margin of the oscillatory vehicle modes: passive "
+        f"{margins['passive (open loop)']:.3g} 1/s, tuned {margins['PID (tuned)']:.3g} 1/s, "
+        "paper's Table 2 gains "
+        f"{margins[paper_label]:.3g} 1/s "
+        "(negative: unstable on this estimated vehicle). The rail's undamped pinned-pinned "
+        "modes stay on the imaginary axis in every case (the track model has no rail damping, "
+        "like the paper's). The paper shows no poles."
+    )
+    data = {
+        label: [{**pole_data(p), "label": lab} for p, lab in ps if abs(p) < 2 * np.pi * 200]
+        for label, ps in sets.items()
+    }
+    return StudyResult(
+        key="closed_loop_poles",
+        title="Poles - open against closed loop",
+        summary=summary,
+        comparisons=tuple(comparisons),
+        tables=(table,),
+        figures=(figure,),
+        data={"poles_below_200_hz": data, "vehicle_stability_margin": margins},
+    )
+
+
+STUDY = Study(KEY, compute, render, requires=(GA_KEY,))
