@@ -500,7 +500,7 @@ def run_modes(args: argparse.Namespace) -> Result:
         "n_sleepers": params.track.n_sleepers if args.track == "elastic" else 0,
         "n_dof": model.n_dof,
         "stability": analysis.stability().as_dict(),
-        "modes": [m.as_dict() for m in analysis.modes],
+        "modes": [m.as_dict() for m in analysis.sorted_for_display()],
     }
 
     def text(p: Payload) -> str:
@@ -508,10 +508,11 @@ def run_modes(args: argparse.Namespace) -> Result:
         lines = [
             f"{p['preset']} on {p['track']} track: {p['n_dof']} DOF, {len(p['modes'])} modes "
             f"({len(shown)} shown{'' if args.all else f' up to {args.fmax:g} Hz; --all for all'})",
-            f"{'mode':<20}{'freq [Hz]':>12}{'damping [-]':>14}",
+            f"{'mode':<28}{'kind':<13}{'freq [Hz]':>10}{'damping [-]':>13}",
         ]
         lines += [
-            f"{m['label']:<20}{m['freq_hz']:>12.3f}{m['damping_ratio']:>14.3f}" for m in shown
+            f"{m['label']:<28}{m['kind']:<13}{m['freq_hz']:>10.3f}{m['damping_ratio']:>13.3f}"
+            for m in shown
         ]
         lines.append(f"stability: {analysis.stability().summary()}")
         return "\n".join(lines) + "\n"

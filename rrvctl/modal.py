@@ -8,6 +8,12 @@ of its kinetic energy ``phi_g^H M_gg phi_g``: ``carbody.bounce``, ``carbody.pitc
 ``bogie1.bounce``, ``bogie1.pitch``, ``bogie2.*``, ``wheelset1.bounce`` ... and, on the elastic
 track, ``track.rail``, ``track.sleeper``, ``track.ballast``.
 
+Each mode has a ``kind``: ``"oscillatory"`` (a complex pair), ``"overdamped"`` (a real pole; its
+label gets the suffix ``.overdamped``, so ``carbody.bounce`` is always an oscillating motion and
+``carbody.bounce.overdamped`` a real pole whose motion is the car body's bounce) or
+``"marginal"`` (on the imaginary axis to the tolerance of
+:func:`rrvctl.stability.classify_stability`: the rail's undamped pinned-pinned modes).
+
 :func:`modal_analysis` analyses the passive model; :func:`label_poles` labels the poles of any
 state matrix that extends it, a closed loop from :func:`rrvctl.controllers.closed_loop` for
 instance, the same way.
@@ -27,7 +33,7 @@ from threadpoolctl import threadpool_limits
 
 from .exceptions import ParameterError
 from .model.coupled import CoupledModel
-from .stability import Stability, classify_stability
+from .stability import Stability, classify_stability, pole_classes
 
 if TYPE_CHECKING:
     from control import StateSpace
@@ -80,6 +86,11 @@ class Mode:
         [rad/s]
     energy_share : dict of str to float
         Kinetic-energy fraction of each DOF group (sums to 1).
+    kind : {"oscillatory", "overdamped", "marginal"}
+        ``"oscillatory"``: a complex pole pair; ``"overdamped"``: a real pole (an overdamped
+        motion has two, e.g. a body on a damper stiffer than critical; labelled
+        ``"<body>.<motion>.overdamped"``); ``"marginal"``: a pole on the imaginary axis to the
+        tolerance of :func:`rrvctl.stability.classify_stability` (an undamped rail mode).
     """
 
     label: str
@@ -87,10 +98,16 @@ class Mode:
     damping_ratio: float
     eigenvalue: complex
     energy_share: dict[str, float]
+    kind: str = "oscillatory"
 
     def as_dict(self) -> dict:
-        """JSON-friendly ``{"label", "freq_hz", "damping_ratio"}``."""
-        return {"label": self.label, "freq_hz": self.freq_hz, "damping_ratio": self.damping_ratio}
+        """JSON-friendly ``{"label", "kind", "freq_hz", "damping_ratio"}``."""
+        return {
+            "label": self.label,
+            "kind": self.kind,
+            "freq_hz": self.freq_hz,
+            "damping_ratio": self.damping_ratio,
+        }
 
 
 @dataclass(frozen=True)
@@ -110,6 +127,10 @@ class ModalAnalysis:
     def find(self, label: str) -> Mode:
         """The lowest-frequency mode with this label.
 
+        An oscillating motion and an overdamped one of the same body carry different labels
+        (``"carbody.bounce"``, ``"carbody.bounce.overdamped"``): ``find("carbody.bounce")`` is
+        the oscillating mode.
+
         Raises
         ------
         KeyError
@@ -119,6 +140,11 @@ class ModalAnalysis:
             if mode.label == label:
                 return mode
         raise KeyError(f"no mode labelled {label!r}")
+
+    def sorted_for_display(self) -> tuple[Mode, ...]:
+        """The oscillatory and marginal modes by frequency, then the overdamped (real) poles by
+        frequency: the order of ``rrvctl modes``."""
+        return tuple(sorted(self.modes, key=lambda m: (m.kind == "overdamped", m.freq_hz)))
 
     @property
     def max_real_part(self) -> float:
@@ -135,6 +161,11 @@ class ModalAnalysis:
             ``rtol``, ``atol`` of :func:`rrvctl.stability.classify_stability`.
         """
         return classify_stability(self, **options)
+
+
+_REAL_POLE_RTOL = 1e-9
+"""A pole with ``Im <= 1e-9 |lambda|`` is real (a double real root computes as a pair split by
+rounding)."""
 
 
 def _groups(model: CoupledModel) -> list[tuple[str, NDArray[np.int64]]]:
@@ -222,19 +253,24 @@ def _modes(
         total = sum(energies.values()) or 1.0
         raw.append((complex(lam), {label: value / total for label, value in energies.items()}))
     raw.sort(key=lambda item: abs(item[0]))
-    used: set[str] = set()
+    classes = pole_classes([lam for lam, _ in raw])  # the tolerance of classify_stability
+    used: dict[bool, set[str]] = {True: set(), False: set()}
     modes = []
-    for lam, share in raw:
-        label = _label(share, used)
-        used.add(label)
+    for (lam, share), cls in zip(raw, classes, strict=True):
         magnitude = abs(lam)
+        oscillatory = lam.imag > _REAL_POLE_RTOL * magnitude
+        kind = "marginal" if cls == "marginal" else "oscillatory" if oscillatory else "overdamped"
+        family = kind != "overdamped"
+        label = _label(share, used[family])
+        used[family].add(label)
         modes.append(
             Mode(
-                label=label,
+                label=label if family else f"{label}.overdamped",
                 freq_hz=float(magnitude / (2 * np.pi)),
                 damping_ratio=float(-lam.real / magnitude) if magnitude > 0 else 1.0,
                 eigenvalue=lam,
                 energy_share=share,
+                kind=kind,
             )
         )
     return ModalAnalysis(tuple(modes), n, model.track_kind)

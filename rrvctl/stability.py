@@ -25,11 +25,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .exceptions import ParameterError
 
-__all__ = ["DEFAULT_RTOL", "PoleInfo", "Stability", "classify_stability"]
+__all__ = ["DEFAULT_RTOL", "PoleInfo", "Stability", "classify_stability", "pole_classes"]
 
 DEFAULT_RTOL = 1e-8
 """Default relative tolerance: a damping ratio below ``1e-8`` is no damping. Physical damping of
@@ -211,6 +211,50 @@ def _info(pole: complex, dt: float | None, label: str | None) -> PoleInfo:
     )
 
 
+def _classes(
+    poles: NDArray[np.complex128], dt: float | None, rtol: float, atol: float | None
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_], float]:
+    """Masks of the marginal and the unstable poles, and the absolute tolerance used."""
+    n = len(poles)
+    if dt is None:
+        scale = float(np.max(np.abs(poles))) if n else 0.0
+        atol_used = _ATOL_FACTOR * scale if atol is None else float(atol)
+        excess = poles.real  # > 0 beyond the boundary
+        tol = rtol * np.abs(poles) + atol_used
+    else:
+        atol_used = _ATOL_FACTOR if atol is None else float(atol)
+        excess = np.abs(poles) - 1.0
+        tol = np.full(n, rtol + atol_used)
+    on = np.abs(excess) <= tol
+    return on, (excess > tol) & ~on, atol_used
+
+
+def pole_classes(
+    poles: ArrayLike,
+    *,
+    dt: float | None = None,
+    rtol: float = DEFAULT_RTOL,
+    atol: float | None = None,
+) -> NDArray[np.str_]:
+    """``"stable"``, ``"marginal"`` or ``"unstable"`` for each pole, by the rule of
+    :func:`classify_stability` (the same tolerances).
+
+    Parameters
+    ----------
+    poles : array_like of complex, shape (n,)
+        ``s`` [rad/s] (continuous) or ``z`` [-] (``dt`` given).
+    dt, rtol, atol
+        As in :func:`classify_stability`.
+
+    Returns
+    -------
+    numpy.ndarray of str, shape (n,)
+    """
+    p = np.atleast_1d(np.asarray(poles, dtype=complex))
+    on, out, _ = _classes(p, dt, rtol, atol)
+    return np.where(on, "marginal", np.where(out, "unstable", "stable"))
+
+
 def classify_stability(
     poles_or_system: Any,
     *,
@@ -279,21 +323,13 @@ def classify_stability(
     if not np.all(np.isfinite(poles)):
         raise ParameterError("`poles_or_system` must have finite poles; got a NaN or inf")
     n = len(poles)
+    on, out, atol_used = _classes(poles, dt, rtol, atol)
     if dt is None:
-        scale = float(np.max(np.abs(poles))) if n else 0.0
-        atol_used = _ATOL_FACTOR * scale if atol is None else float(atol)
-        excess = poles.real  # > 0 beyond the boundary
-        tol = rtol * np.abs(poles) + atol_used
         figure = float(np.max(poles.real)) if n else -math.inf
         name = "max_real_part"
     else:
-        atol_used = _ATOL_FACTOR if atol is None else float(atol)
-        excess = np.abs(poles) - 1.0
-        tol = np.full(n, rtol + atol_used)
         figure = float(np.max(np.abs(poles))) if n else 0.0
         name = "spectral_radius"
-    on = np.abs(excess) <= tol
-    out = (excess > tol) & ~on
     damped = ~on & ~out
     if dt is None:
         damped_figure = float(np.max(poles.real[damped])) if damped.any() else -math.inf

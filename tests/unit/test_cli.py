@@ -32,10 +32,27 @@ def test_modes_json_keys_and_order(capsys):
     assert data["stability"]["kind"] in ("stable", "marginal")
     assert {m["label"] for m in data["stability"]["marginal_modes"]} <= {"track.rail"}
     assert data["n_sleepers"] == 40 and data["track"] == "elastic"
-    freqs = [m["freq_hz"] for m in data["modes"]]
-    assert freqs == sorted(freqs)
-    assert set(data["modes"][0]) == {"label", "freq_hz", "damping_ratio"}
+    # oscillatory and marginal modes by frequency, then the overdamped (real) poles
+    order = [(m["kind"] == "overdamped", m["freq_hz"]) for m in data["modes"]]
+    assert order == sorted(order)
+    assert set(data["modes"][0]) == {"label", "kind", "freq_hz", "damping_ratio"}
+    assert {m["kind"] for m in data["modes"]} <= {"oscillatory", "overdamped", "marginal"}
     assert data["modes"][0]["label"] == "carbody.bounce"
+
+
+def test_modes_of_the_zhai_coach_mark_the_overdamped_poles(capsys):
+    code, out, _ = run(capsys, "modes", "--json", "--preset", "zhai2009_double_deck_coach")
+    assert code == 0
+    modes = json.loads(out)["modes"]
+    bounce = next(m for m in modes if m["label"] == "carbody.bounce")
+    assert bounce["kind"] == "oscillatory" and abs(bounce["freq_hz"] - 1.617) < 0.005
+    assert modes[0] == bounce
+    real = next(m for m in modes if m["label"] == "carbody.bounce.overdamped")
+    assert real["kind"] == "overdamped" and real["damping_ratio"] == 1.0
+    code, out, _ = run(capsys, "modes", "--preset", "zhai2009_double_deck_coach")
+    lines = out.splitlines()
+    assert lines[2].split()[:2] == ["carbody.bounce", "oscillatory"]
+    assert "stability: marginal" in out
 
 
 def test_modes_rigid_and_sleepers(capsys):

@@ -32,39 +32,70 @@ def analysis(request):
 
 
 def test_all_modes_stable(analysis):
-    """No pole in the right half plane.
+    """No pole in the right half plane, and the classification says so.
 
     The rail's pinned-pinned modes have a node at every sleeper, so the pads cannot damp them
     and the rail itself has no damping (as in the paper): they sit on the imaginary axis
-    (damping ratio 0 to round-off, 1e-12 |lambda|). Every other mode is damped.
+    (damping ratio 0 to round-off, of either sign): kind ``marginal``, and the model is
+    marginal, never unstable. Every other mode is damped.
     """
     n_poles = sum(1 if m.eigenvalue.imag == 0 else 2 for m in analysis)
     assert n_poles == 2 * analysis.n_dof
-    undamped = []
-    for mode in analysis:
-        assert mode.eigenvalue.real < 1e-12 * max(abs(mode.eigenvalue), 1.0), mode
-        assert -1e-12 <= mode.damping_ratio <= 1.0 + 1e-9
-        if mode.damping_ratio < 1e-9:
-            undamped.append(mode)
+    stability = analysis.stability()
+    assert stability.kind == ("marginal" if analysis.track_kind == "elastic" else "stable")
+    assert not stability.unstable
+    undamped = [m for m in analysis if m.kind == "marginal"]
+    assert len(undamped) == len(stability.marginal)
     assert all(mode.label == "track.rail" and mode.freq_hz > 1000.0 for mode in undamped)
+    assert all(abs(m.damping_ratio) < 1e-8 for m in undamped)
+    for mode in analysis:
+        if mode.kind == "overdamped":
+            assert mode.eigenvalue.imag == 0 and mode.label.endswith(".overdamped")
+            assert mode.damping_ratio == 1.0
+        elif mode.kind == "oscillatory":
+            assert 1e-8 < mode.damping_ratio < 1.0 and not mode.label.endswith(".overdamped")
     vehicle = [m for m in analysis if not m.label.startswith("track.")]
     assert min(m.damping_ratio for m in vehicle) > 0.01
 
 
 def test_each_vehicle_mode_labelled_once_in_range(analysis):
+    """Each vehicle motion appears, oscillating (its own label) or overdamped (the label with
+    ``.overdamped``), and every oscillating one in the published range."""
     for label in VEHICLE_MODES:
-        analysis.find(label)
+        modes = [m for m in analysis if m.label in (label, f"{label}.overdamped")]
+        assert modes, label
     for label, (low, high) in RANGES.items():
-        # Underdamped modes only: heavily damped suspensions (the Zhai coach) add real
-        # poles that carry the same labels.
         # The Zhai coach's bogie (C1 = 3e4 N s/m on 850 kg, plus C2 = 1.087e5) is overdamped
         # in bounce: no oscillating bogie-bounce mode exists to check there.
-        modes = [m for m in analysis if m.label == label]
-        freqs = [m.freq_hz for m in modes if m.damping_ratio < 0.99]
-        if not freqs:
-            assert label.startswith("bogie") and all(m.damping_ratio >= 0.99 for m in modes)
+        try:
+            mode = analysis.find(label)
+        except KeyError:
+            assert label.startswith("bogie")
+            analysis.find(f"{label}.overdamped")
             continue
-        assert low <= min(freqs) <= high, (label, freqs)
+        assert mode.kind == "oscillatory"
+        assert low <= mode.freq_hz <= high, (label, mode)
+
+
+def test_oscillating_and_overdamped_car_body_modes_of_the_zhai_coach():
+    """The Zhai coach's heavy secondary damping gives the car body real poles (0.84, 0.89 Hz,
+    damping 1) below its oscillating bounce (1.62 Hz) and pitch (1.76 Hz): ``find`` returns the
+    oscillating modes, the real poles carry ``.overdamped``, and the display order lists the
+    oscillating modes first."""
+    analysis = modal_analysis(build_model(load_preset("zhai2009_double_deck_coach")))
+    bounce = analysis.find("carbody.bounce")
+    assert bounce.kind == "oscillatory" and bounce.freq_hz == pytest.approx(1.617, abs=0.005)
+    assert 0.5 < bounce.damping_ratio < 0.7
+    pitch = analysis.find("carbody.pitch")
+    assert pitch.kind == "oscillatory" and pitch.freq_hz == pytest.approx(1.762, abs=0.005)
+    real = analysis.find("carbody.bounce.overdamped")
+    assert real.kind == "overdamped" and real.freq_hz == pytest.approx(0.894, abs=0.005)
+    assert real.damping_ratio == 1.0 and real.eigenvalue.imag == 0.0
+    shown = analysis.sorted_for_display()
+    assert shown[0] is bounce and shown[1] is pitch
+    kinds = [m.kind for m in shown]
+    assert kinds == sorted(kinds, key=lambda k: k == "overdamped")
+    assert analysis.find("bogie1.bounce.overdamped").freq_hz > 30.0
 
 
 def test_labels_of_the_default_preset(model):
@@ -122,7 +153,8 @@ def test_label_poles_of_a_closed_loop(rigid_model):
     poles = label_poles(rigid_model, loop)
     n_poles = sum(1 if p.eigenvalue.imag == 0 else 2 for p in poles)
     assert n_poles == loop.nstates > 2 * rigid_model.n_dof
-    assert {p.label for p in poles} <= set(VEHICLE_MODES)
+    assert {p.label.removesuffix(".overdamped") for p in poles} <= set(VEHICLE_MODES)
+    assert poles.stability().kind == "unstable"
     assert poles.max_real_part == pytest.approx(np.max(np.linalg.eigvals(loop.A).real), rel=1e-9)
     assert poles.max_real_part > 0 and min(p.damping_ratio for p in poles) < 0
     wheelset = poles.find("wheelset1.bounce")  # far above the loop: barely moved

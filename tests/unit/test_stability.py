@@ -9,7 +9,7 @@ import pytest
 from rrvctl import build_model, load_preset
 from rrvctl.exceptions import ParameterError
 from rrvctl.modal import modal_analysis
-from rrvctl.stability import DEFAULT_RTOL, classify_stability
+from rrvctl.stability import DEFAULT_RTOL, classify_stability, pole_classes
 
 
 def _pair(re, im):
@@ -109,3 +109,13 @@ def test_rigid_track_is_stable():
     model = build_model(load_preset("talebitooti2017_road_rail"), track="rigid")
     s = modal_analysis(model).stability()
     assert s.kind == "stable" and not s.marginal
+
+
+def test_pole_classes_follow_the_classification():
+    poles = [-1.0 + 10j, 1e-15 + 6e3j, 6e-3 + 6e3j, 1e-13]
+    assert list(pole_classes(poles)) == ["stable", "marginal", "unstable", "marginal"]
+    assert list(pole_classes([0.5, 1.0 + 1e-12, 1.01], dt=1e-3)) == [
+        "stable",
+        "marginal",
+        "unstable",
+    ]

@@ -99,7 +99,7 @@ def render(result: PolesResult, context: Context) -> StudyResult:
         cells = []
         for poles in sets.values():
             p = mode_of(poles, label)
-            real = [q for q, lab in poles if lab == label and not oscillatory(q)]
+            real = [q for q, lab in poles if lab == f"{label}.overdamped"]
             if p is not None:
                 cells.append(f"{abs(p) / (2 * np.pi):.3g} Hz, zeta {-p.real / abs(p):.3f}")
             elif real:
