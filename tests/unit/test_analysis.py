@@ -49,19 +49,32 @@ def test_active_pid_lowers_the_low_frequency_response(model):
     assert np.max(active) < 0.5 * np.max(passive)
 
 
-def test_loop_margins_of_a_mild_pid(model):
+def _hand(params):
+    from ..validation import test_analytic_references as ref
+
+    return ref, ref.Hand.of(params)
+
+
+def test_loop_margins_of_a_mild_pid_on_the_elastic_track(model, params):
+    """Far below the track's modes the elastic track barely moves the loop: the margins are
+    the hand-computed rigid-track ones (tests/validation/test_analytic_references.py) within
+    0.2 % in crossover and 0.3 deg in phase (0.09 % and 0.12 deg found); a 10 % error in a
+    gain or the secondary suspension moves them by several times that."""
+    ref, hand = _hand(params)
     margins = loop_margins(model, MILD)
+    gains = {"u1": (1e6, 1e5, 3e4), "u2": (1e6, 1e5, 3e4)}
     for channel in ("u1", "u2"):
-        assert 10.0 < margins[channel]["phase_margin_deg"] < 90.0
-        assert 0.1 < margins[channel]["crossover_hz"] < 20.0
+        f_c, pm = ref._hand_margins(hand, channel, gains, MILD.bounce.derivative_time_constant)
+        assert margins[channel]["crossover_hz"] == pytest.approx(f_c, rel=2e-3)
+        assert margins[channel]["phase_margin_deg"] == pytest.approx(pm, abs=0.3)
 
 
-def test_step_analysis_passive_and_active(model):
+def test_step_analysis_passive_and_active(model, params):
+    ref, hand = _hand(params)
     passive = step_analysis(model)
     assert passive.info["final_value"] == pytest.approx(1.0, abs=1e-3)
-    # car-body bounce damping ratio 0.17: about 58 % overshoot for a second-order system;
-    # the primary stage and the pitch coupling add a little
-    assert 40.0 < passive.info["overshoot_pct"] < 80.0
+    # the hand-built rigid-track bounce chain gives 63.27 %; the elastic track adds 0.1 point
+    assert passive.info["overshoot_pct"] == pytest.approx(ref._hand_overshoot(hand), abs=0.3)
     active = step_analysis(model, MILD)
     # the integral action on the absolute height pulls the car body back from the lift
     assert abs(active.info["final_value"]) < 0.2

@@ -30,7 +30,8 @@ PAPER = {0.8: (65.0, 78.0), 1.0: (58.0, 73.0), 1.2: (53.0, 71.0)}
 @pytest.mark.slow
 def test_active_against_passive_at_three_speeds(params):
     result = tune(params, seed=0, workers=2, check=False)
-    assert result.closed_loop_max_pole_real < 1e-6
+    assert result.stability.kind in ("stable", "marginal")
+    assert {p.label for p in result.stability.marginal} <= {"track.rail"}
     model = build_model(params)
     reductions = {}
     for factor in PAPER:
