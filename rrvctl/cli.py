@@ -1349,8 +1349,28 @@ def _silence_stdout() -> None:
         pass
 
 
+def _interrupted(args: argparse.Namespace, argv: Sequence[str] | None, code: int) -> int:
+    """One line after SIGINT (code 130) or SIGTERM (143): how to resume, where one can."""
+    import shlex
+
+    words = list(sys.argv[1:] if argv is None else argv)
+    again = shlex.join(["rrvctl", *words, *([] if "--resume" in words else ["--resume"])])
+    if args.command == "tune" and getattr(args, "checkpoint", None):
+        hint = f"; resume with: {again}"
+    elif args.command == "tune":
+        hint = "; nothing saved (with --checkpoint FILE a run can be resumed)"
+    elif args.command == "reproduce":
+        hint = f"; resume with: {shlex.join(['rrvctl', *words])} (finished studies are cached)"
+    else:
+        hint = ""
+    print(f"rrvctl {args.command}: interrupted{hint}", file=sys.stderr)
+    return code
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``rrvctl`` console script; returns the exit code."""
+    from ._signals import EXIT_SIGINT, EXIT_SIGTERM, Terminated, handling_signals
+
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -1358,11 +1378,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exit_.code or 0) if not isinstance(exit_.code, str) else EXIT_USAGE
     prefix = f"rrvctl {args.command}: error:"
     try:
-        _check_outputs(args)
-        with _progress_log():
-            payload, text = args.run(args)
-        as_json = getattr(args, "json", False)
-        _write_stdout(json.dumps(payload, indent=2) + "\n" if as_json else text(payload))
+        with handling_signals():
+            _check_outputs(args)
+            with _progress_log():
+                payload, text = args.run(args)
+            as_json = getattr(args, "json", False)
+            _write_stdout(json.dumps(payload, indent=2) + "\n" if as_json else text(payload))
+    except KeyboardInterrupt:
+        return _interrupted(args, argv, EXIT_SIGINT)
+    except Terminated:
+        return _interrupted(args, argv, EXIT_SIGTERM)
     except ParameterError as err:
         print(f"{prefix} {err}", file=sys.stderr)
         return EXIT_USAGE

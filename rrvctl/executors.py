@@ -31,6 +31,7 @@ import builtins
 import contextlib
 import itertools
 import multiprocessing
+import multiprocessing.pool
 import os
 import random
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -40,6 +41,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from ._signals import blocked_for_fork, quiet_worker
 from .exceptions import ParameterError
 
 __all__ = [
@@ -146,7 +148,9 @@ _WORKER_FUNCTIONS: dict[str, Callable] = {}
 
 
 def _install(key: str, function: Callable) -> None:
-    """Pool initializer: keep ``function`` in the worker under ``key``, BLAS single-threaded."""
+    """Pool initializer: keep ``function`` in the worker under ``key``, BLAS single-threaded,
+    SIGINT ignored and SIGTERM the default (:func:`rrvctl._signals.quiet_worker`)."""
+    quiet_worker()
     threadpool_limits(1)
     _WORKER_FUNCTIONS[key] = function
 
@@ -178,6 +182,9 @@ class ProcessExecutor(Executor):
     wheel inputs, some 100 kB). Workers run their BLAS single-threaded: each evaluation works on
     matrices of a few dozen rows, and BLAS threads in two workers on two cores only fight each
     other (measured: the paper's GA three times slower). One worker runs in the calling process.
+    Workers ignore SIGINT (a Ctrl-C in a terminal reaches the whole process group: the parent
+    stops them); leaving :meth:`bind` by an exception, a Ctrl-C or a SIGTERM included, kills
+    them before the pool is terminated (:func:`_kill_workers`).
 
     Parameters
     ----------
@@ -208,13 +215,51 @@ class ProcessExecutor(Executor):
                 return
             context = multiprocessing.get_context(self.start_method)
             key = f"{os.getpid()}-{id(function)}"
-            with context.Pool(self.workers, initializer=_install, initargs=(key, function)) as pool:
+            with blocked_for_fork():  # no signal reaches a worker before its initializer
+                pool = context.Pool(self.workers, initializer=_install, initargs=(key, function))
+            try:
 
                 def map_(f: Callable, items: Iterable[Any]) -> list:
                     items = list(items)  # one chunk per worker: a GA evaluation is ~1 ms
                     return pool.map(f, items, chunksize=max(1, -(-len(items) // self.workers)))
 
                 yield _Installed(key), map_
+            except BaseException:  # an error, a Ctrl-C or a SIGTERM: stop the workers first
+                _kill_workers(pool)
+                raise
+            finally:
+                pool.terminate()
+
+
+def _kill_workers(pool: Any) -> None:
+    """Kill a pool's workers and free the queue locks they held, before ``pool.terminate()``.
+
+    ``Pool.terminate`` alone can hang when workers are busy: it sends SIGTERM to each worker,
+    and one killed while writing its result holds the result queue's lock for ever, which the
+    pool's task thread then waits on (seen in about one interrupted run in ten); a worker
+    killed by a signal sent to the whole process group while it waits for tasks holds the task
+    queue's lock, which ``terminate`` itself waits on. So: no replacement workers, every worker
+    killed and reaped, then the two locks only workers take released if a dead one held them.
+    Uses the pool's private attributes, stable since Python 3.3; without them it does nothing.
+    """
+    handler = getattr(pool, "_worker_handler", None)
+    if handler is not None:  # the thread that replaces exited workers: no more of them
+        handler._state = multiprocessing.pool.TERMINATE
+    for _ in range(2):  # again, for a worker started just before the flag was seen
+        for p in list(getattr(pool, "_pool", ())):
+            if p.exitcode is None:
+                p.kill()
+            p.join(timeout=5)
+        if handler is not None:
+            handler.join(timeout=1)
+    for queue, name in (
+        (getattr(pool, "_inqueue", None), "_rlock"),
+        (getattr(pool, "_outqueue", None), "_wlock"),
+    ):
+        lock = getattr(queue, name, None)
+        if lock is not None:
+            lock.acquire(False)  # free or held by a dead worker: released below either way
+            lock.release()
 
 
 # --------------------------------------------------------------------------------------------

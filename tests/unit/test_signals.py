@@ -1,0 +1,160 @@
+"""SIGINT and SIGTERM on the command line: one line, exit 130 / 143, workers stopped, no hang.
+
+The signals go to the whole process group, as a Ctrl-C in a terminal (or systemd's stop) sends
+them: the workers receive them too.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import select
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and groups")
+
+ROOT = Path(__file__).resolve().parents[2]
+TUNE = ["tune", "--workers", "2", "--population", "8", "--generations", "100000", "--channel", "u1"]
+"""A tuning that never ends by itself, on two worker processes."""
+
+
+def _env() -> dict[str, str]:
+    return {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+def _wait_for(path: Path, process: subprocess.Popen, timeout: float = 120.0) -> None:
+    """Until ``path`` exists: the first checkpoint, written once the workers have evaluated the
+    initial population."""
+    end = time.monotonic() + timeout
+    while not path.exists():
+        assert process.poll() is None, "the run ended before its first checkpoint"
+        assert time.monotonic() < end, "no checkpoint within the time limit"
+        time.sleep(0.02)
+
+
+def _group_gone(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def _kill_group(pgid: int) -> None:
+    if not _group_gone(pgid):
+        os.killpg(pgid, signal.SIGKILL)
+
+
+@pytest.mark.parametrize(
+    ("signum", "code"),
+    [(signal.SIGINT, 130), pytest.param(signal.SIGTERM, 143, marks=pytest.mark.slow)],
+)
+def test_signal_on_tune_with_two_workers(tmp_path, signum, code):
+    base = tmp_path / "run"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "rrvctl", *TUNE, "--checkpoint", str(base)],
+        env=_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
+    try:
+        _wait_for(tmp_path / "run.u1.json", process)
+        time.sleep(random.uniform(0.0, 0.2))  # inside a generation or between two
+        sent = time.monotonic()
+        os.killpg(process.pid, signum)
+        process.wait(timeout=5)
+        elapsed = time.monotonic() - sent
+        out, err = (stream.read().decode() for stream in (process.stdout, process.stderr))
+        time.sleep(0.1)
+        assert _group_gone(process.pid), "worker processes left behind"
+    finally:
+        _kill_group(process.pid)
+        process.stdout.close()
+        process.stderr.close()
+    assert process.returncode == code and elapsed < 5
+    assert out == ""
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith("rrvctl tune: interrupted; resume with: rrvctl tune --workers 2")
+    assert err.rstrip().endswith(f"--checkpoint {base} --resume")
+    # the checkpoint is a complete one (atomic writes) and nothing temporary is left
+    assert json.loads((tmp_path / "run.u1.json").read_text())["generation"] >= 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.u1.json"]
+
+
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_main_turns_a_signal_into_one_line_and_its_exit_code(monkeypatch, capsys, signum, code):
+    """In-process: the signal raises in the command, ``main`` prints one line and returns the
+    code; the handlers are restored afterwards."""
+    from rrvctl import cli
+
+    def interrupted(args):
+        os.kill(os.getpid(), signum)
+        time.sleep(5)  # interrupted at once
+        raise AssertionError("the signal did not interrupt the command")
+
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    monkeypatch.setattr(cli, "cmd_presets", interrupted)
+    start = time.monotonic()
+    assert cli.main(["presets"]) == code
+    assert time.monotonic() - start < 2
+    out, err = capsys.readouterr()
+    assert out == "" and err == "rrvctl presets: interrupted\n"
+    assert {s: signal.getsignal(s) for s in before} == before
+
+
+DRIVER = textwrap.dedent(
+    """
+    import sys, time
+    from rrvctl.cli import main
+    for i in range(int(sys.argv[1])):
+        code = main([*sys.argv[3:], "--checkpoint", f"{sys.argv[2]}/run{i}"])
+        print(i, code, time.monotonic(), flush=True)
+    """
+)
+
+
+@pytest.mark.slow
+def test_sigint_on_tune_with_two_workers_twenty_times_in_a_row(tmp_path):
+    """20 Ctrl-C in a row, each on a fresh pool of two busy workers: each run returns 130
+    within 5 s of the signal. One interpreter runs the 20 commands (``main`` in a loop), so the
+    test pays the start-up once; the interpreter's own exit is the test above."""
+    n = 20
+    process = subprocess.Popen(
+        [sys.executable, "-c", DRIVER, str(n), str(tmp_path), *TUNE],
+        env=_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
+    try:
+        for i in range(n):
+            _wait_for(tmp_path / f"run{i}.u1.json", process)
+            time.sleep(random.uniform(0.0, 0.2))
+            sent = time.monotonic()
+            os.killpg(process.pid, signal.SIGINT)
+            ready, _, _ = select.select([process.stdout], [], [], 5.0)
+            assert ready, f"run {i}: no exit within 5 s of SIGINT"
+            index, code, done = process.stdout.readline().split()
+            assert (int(index), int(code)) == (i, 130)
+            assert float(done) - sent < 5
+        process.wait(timeout=30)
+        err = process.stderr.read().decode()
+        time.sleep(0.1)
+        assert _group_gone(process.pid), "worker processes left behind"
+    finally:
+        _kill_group(process.pid)
+        process.stdout.close()
+        process.stderr.close()
+    assert process.returncode == 0
+    assert "Traceback" not in err
+    lines = err.splitlines()
+    assert len(lines) == n and all("rrvctl tune: interrupted; resume with:" in x for x in lines)
