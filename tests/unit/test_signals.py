@@ -82,9 +82,12 @@ def test_signal_on_tune_with_two_workers(tmp_path, signum, code):
         process.stderr.close()
     assert process.returncode == code and elapsed < 5
     assert out == ""
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    assert err.startswith("rrvctl tune: interrupted; resume with: rrvctl tune --workers 2")
-    assert err.rstrip().endswith(f"--checkpoint {base} --resume")
+    # progress lines (stderr is not a terminal), then the one line of the interruption
+    assert "Traceback" not in err and "Error" not in err, err
+    last = err.splitlines()[-1]
+    assert [x for x in err.splitlines() if "interrupted" in x] == [last]
+    assert last.startswith("rrvctl tune: interrupted; resume with: rrvctl tune --workers 2")
+    assert last.endswith(f"--checkpoint {base} --resume")
     # the checkpoint is a complete one (atomic writes) and nothing temporary is left
     assert json.loads((tmp_path / "run.u1.json").read_text())["generation"] >= 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.u1.json"]
@@ -102,7 +105,7 @@ def test_main_turns_a_signal_into_one_line_and_its_exit_code(monkeypatch, capsys
         raise AssertionError("the signal did not interrupt the command")
 
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    monkeypatch.setattr(cli, "cmd_presets", interrupted)
+    monkeypatch.setattr(cli, "_check_outputs", interrupted)  # the first step of every command
     start = time.monotonic()
     assert cli.main(["presets"]) == code
     assert time.monotonic() - start < 2
@@ -156,5 +159,7 @@ def test_sigint_on_tune_with_two_workers_twenty_times_in_a_row(tmp_path):
         process.stderr.close()
     assert process.returncode == 0
     assert "Traceback" not in err
-    lines = err.splitlines()
-    assert len(lines) == n and all("rrvctl tune: interrupted; resume with:" in x for x in lines)
+    lines = [x for x in err.splitlines() if "interrupted" in x]
+    assert len(lines) == n and all(
+        x.startswith("rrvctl tune: interrupted; resume with:") for x in lines
+    )
