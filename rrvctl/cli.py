@@ -113,6 +113,15 @@ def float_range(
     return parse
 
 
+def _speed_list(text: str) -> tuple[float, ...]:
+    """An argparse type: comma-separated speeds > 0 [m/s]."""
+    parse = float_range(0.0, unit="m/s")
+    items = [item.strip() for item in text.split(",")]
+    if not items or any(not item for item in items):
+        raise argparse.ArgumentTypeError(f"must be speeds V1,V2,... [m/s]; got {text!r}")
+    return tuple(parse(item) for item in items)
+
+
 def _positive_int(text: str) -> int:
     value = _integer(text)
     if value <= 0:
@@ -382,6 +391,12 @@ def _read_gains(
     )
     if warning:
         _note(args, warning, kind="warning")
+    if isinstance(data, dict) and data.get("formulation") == "engineering":
+        raise ParameterError(
+            f"`--gains` file {path!r} is an engineering design (a discrete controller on the "
+            "measured signals, its `controller_ss`), not gains of the paper's displacement "
+            "PID: --gains takes `rrvctl tune --formulation paper --json`"
+        )
     channels = data.get("channels", data) if isinstance(data, dict) else None
     if not isinstance(channels, dict) or not set(channels) <= {"u1", "u2"} or not channels:
         raise ParameterError(
@@ -871,6 +886,48 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
     add_model_options(p, track=False)
     add_json(p)
     p.add_argument(
+        "--formulation",
+        choices=("engineering", "paper"),
+        default="engineering",
+        help="engineering (default): PID on the complementary-filtered car-body velocity, the "
+        "preset's actuator and sensors in the exact sampled loop, Wb comfort over --speeds on "
+        "--irregularity with stroke, force and margin constraints; paper: the paper's PID on "
+        "the car-body displacement, ideal actuator, displacement cost on one dip",
+    )
+    p.add_argument(
+        "--actuator-bandwidth",
+        type=float_range(0.0, unit="Hz"),
+        metavar="HZ",
+        help="servo bandwidth of the actuator (default the preset's [actuator]); with "
+        "--formulation paper, a first-order lag of this bandwidth instead of the ideal force",
+    )
+    p.add_argument(
+        "--force-limit",
+        type=float_range(0.0, unit="N"),
+        metavar="N",
+        help="actuator force rating (default the preset's [actuator] force_limit)",
+    )
+    p.add_argument(
+        "--stroke-limit",
+        type=float_range(0.0, unit="m"),
+        metavar="M",
+        help="available secondary stroke (default the preset's [actuator] stroke_limit)",
+    )
+    p.add_argument(
+        "--irregularity",
+        metavar="SPEC",
+        default="fra:class=4",
+        help=f"design random track: {RANDOM_SPECS} (default fra:class=4; only its spectrum "
+        "is used)",
+    )
+    p.add_argument(
+        "--speeds",
+        type=_speed_list,
+        metavar="V1,V2,...",
+        default=(5.0, 10.0, 15.0, 20.0),
+        help="design speeds [m/s] (default 5,10,15,20)",
+    )
+    p.add_argument(
         "--channel",
         choices=("u1", "u2", "both"),
         default="both",
@@ -912,17 +969,24 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
 
 
 def run_tune(args: argparse.Namespace) -> Result:
+    import dataclasses
+
     from ._io import check_output_path
     from .tuning import GASettings
+    from .tuning.engineering import INFEASIBLE, EngineeringSettings
     from .tuning.tune import TuneSettings, tune
 
     if args.resume and not args.checkpoint:
         raise ParameterError("`--resume` needs `--checkpoint FILE`")
+    engineering = args.formulation == "engineering"
+    if engineering and (args.checkpoint or args.resume):
+        raise ParameterError("`--checkpoint` and `--resume` go with `--formulation paper`")
     channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
     if args.checkpoint:
         for channel in channels:
             check_output_path(f"{args.checkpoint}.{channel}.json", what="`--checkpoint`")
     params = _params(args)
+    profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
     fractions = {"u1": 0.8, "u2": 0.4}
     if args.crossover_fraction is not None:
         fractions = {"u1": args.crossover_fraction, "u2": args.crossover_fraction}
@@ -930,37 +994,108 @@ def run_tune(args: argparse.Namespace) -> Result:
         population_size=args.population,
         generations=args.generations,
         mutation="adaptive_feasible",
+        penalty=INFEASIBLE if engineering else GASettings().penalty,
     )
-    settings = TuneSettings(
-        speed=args.speed, duration=args.duration, ga=ga, crossover_fractions=fractions
+    actuator = params.actuator
+    if args.actuator_bandwidth is not None and engineering:
+        actuator = dataclasses.replace(actuator, bandwidth_hz=args.actuator_bandwidth)
+    design = EngineeringSettings(
+        speeds=args.speeds,
+        profile=profile,
+        actuator=actuator,
+        stroke_limit=args.stroke_limit,
+        force_limit=args.force_limit,
+        ga=ga if engineering else dataclasses.replace(ga, penalty=INFEASIBLE),
+        crossover_fractions=fractions,
     )
-    result = tune(
-        params,
-        channels=channels,
-        settings=settings,
-        seed=args.seed,
-        workers=1 if args.scheduler else args.workers,
-        scheduler=args.scheduler,
-        checkpoint=args.checkpoint,
-        resume=args.resume,
-        progress=_on_terminal(),
-    )
+    workers = 1 if args.scheduler else args.workers
+    if engineering:
+        result = tune(
+            params,
+            formulation="engineering",
+            engineering=design,
+            channels=channels,
+            seed=args.seed,
+            workers=workers,
+            scheduler=args.scheduler,
+            progress=_on_terminal(),
+        )
+    else:
+        lag = (
+            None if args.actuator_bandwidth is None else 1.0 / (2 * np.pi * args.actuator_bandwidth)
+        )
+        settings = TuneSettings(
+            speed=args.speed,
+            duration=args.duration,
+            ga=ga,
+            crossover_fractions=fractions,
+            actuator_time_constant=lag,
+            force_limit=args.force_limit,
+        )
+        result = tune(
+            params,
+            channels=channels,
+            settings=settings,
+            engineering=design,
+            seed=args.seed,
+            workers=workers,
+            scheduler=args.scheduler,
+            checkpoint=args.checkpoint,
+            resume=args.resume,
+            progress=_on_terminal(),
+        )
     payload = result.as_dict()
 
+    def design_lines(p: Payload) -> list[str]:
+        lines = []
+        radius = p["sampled_spectral_radius"]
+        lines.append(f"sampled loop: spectral radius {radius:.6g}")
+        margins = p.get("margins") or {}
+        for ch in ("u1", "u2"):
+            m = margins.get(ch) if isinstance(margins, dict) else None
+            if m:
+                lines.append(
+                    f"  {ch}: gain margin {m['gain_margin_db']:.3g} dB, phase margin "
+                    f"{m['phase_margin_deg']:.3g} deg, Ms {m['sensitivity_peak']:.3g}"
+                )
+        comfort = p.get("comfort") or {}
+        if comfort.get("active"):
+            lines.append("speed [m/s]  Wb front / rear, active vs passive [%]  3-sigma stroke "
+                         "[mm]  force peak [kN]")  # fmt: skip
+            red = comfort["reduction_pct"]
+            for i, v in enumerate(p["speeds_m_per_s"]):
+                lines.append(
+                    f"  {v:6.3g}      {-red['carbody.acc_front'][i]:+6.1f} / "
+                    f"{-red['carbody.acc_rear'][i]:+6.1f}              "
+                    f"{1e3 * p['stroke_3sigma_m'][i]:6.1f}            "
+                    f"{1e-3 * p['force_peak_n'][i]:6.2f}"
+                )
+        lines.append(
+            f"limits: stroke {1e3 * p['stroke_limit_m']:.3g} mm, force "
+            f"{1e-3 * p['force_limit_n']:.3g} kN; feasible: {p.get('feasible')}"
+        )
+        return lines
+
     def text(p: Payload) -> str:
-        lines = [f"{p['preset']}: PID gains tuned by the GA (seed {p['seed']})"]
+        lines = [
+            f"{p['preset']}: PID gains tuned by the GA, {p['formulation']} formulation "
+            f"(seed {p['seed']})"
+        ]
         for name, ch in p["channels"].items():
             lines.append(
                 f"  {name}: Kp = {ch['kp']:.4g}, Ki = {ch['ki']:.4g}, Kd = {ch['kd']:.4g}, "
-                f"cost {ch['cost']:.4g} after {ch['n_evaluations']} evaluations"
+                f"cost {ch['cost']:.4g} after {ch['n_evaluations']} evaluations, "
+                f"{ch['penalised']} penalised"
             )
-        lines.append(f"closed loop: {result.stability.summary()}")
-        for law in ("linear_check", "nonlinear_check"):
-            red = p[law]["reduction_pct"]
-            lines.append(
-                f"{law.split('_')[0]:>9}: peak reduction vertical {red['carbody.acc_z']:.1f} %, "
-                f"pitch {red['carbody.acc_pitch']:.1f} %"
-            )
+        if p["formulation"] == "paper":
+            lines.append(f"closed loop: {result.stability.summary()}")
+            for law in ("linear_check", "nonlinear_check"):
+                red = p[law]["reduction_pct"]
+                lines.append(
+                    f"{law.split('_')[0]:>9}: peak reduction vertical "
+                    f"{red['carbody.acc_z']:.1f} %, pitch {red['carbody.acc_pitch']:.1f} %"
+                )
+        lines.extend(design_lines(p))
         return "\n".join(lines) + "\n"
 
     return payload, text
@@ -1231,10 +1366,13 @@ COMMANDS: tuple[Command, ...] = (
     ),
     Command(
         "tune",
-        "GA tuning of the PID active suspension (the paper's)",
-        "Tune the PID gains of the active secondary suspension with the paper's genetic "
-        "algorithm (u1 then u2), then check them on the full linear and nonlinear models. "
-        "The --json output is the --gains file of simulate, bode and comfort.",
+        "GA tuning of the PID active suspension (engineering or the paper's formulation)",
+        "Tune the PID gains of the active secondary suspension with the genetic algorithm (u1 "
+        "then u2). The engineering formulation (default) designs for Wb comfort on random "
+        "track with the real actuator and sensors under stroke, force and margin constraints; "
+        "the paper's reproduces its displacement cost on the ideal plant and checks the gains "
+        "on the full linear and nonlinear models (its --json output is the --gains file of "
+        "simulate, bode and comfort).",
         configure_tune,
         run_tune,
     ),

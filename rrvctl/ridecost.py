@@ -32,7 +32,7 @@ the wheelbase ripple ``V / L``), so the wheelbase delays are exact: no Pade appr
 Fast evaluation. ``A = V diag(lambda) V^-1`` once per system; then
 ``H_i(z) = (C V) diag(1 / (z - lambda)) (V^-1 B_i) + D_i`` at every frequency of every speed
 is a pair of matrix products. The modal form is checked against a direct solve at three
-frequencies and replaced by direct solves if it is off by more than 1e-9 (relative), which
+frequencies and replaced by direct solves if it is off by more than 1e-7 (relative), which
 happens only for a nearly defective ``A``.
 
 Quasi-static stroke. For a polynomial input ``u(t)`` a stable discrete system settles to
@@ -71,7 +71,7 @@ KINDS = ("rms", "wb", "wk")
 """Metrics of every output: plain r.m.s., EN 12299 Wb-weighted, ISO 2631-1 Wk-weighted."""
 
 _WEIGHTING_NAMES = {"wb": "wb", "wk": "wk"}
-_MODAL_RTOL = 1e-9  # modal form against a direct solve, at the check frequencies
+_MODAL_RTOL = 1e-7  # modal form against a direct solve, at the check frequencies
 _REFERENCE_REFINEMENT = 8  # the reference grid is this many times finer in both spacings
 _CHUNK = 512  # frequencies per batched solve
 
@@ -686,6 +686,7 @@ def quasi_static(
     speeds: float | Sequence[float],
     wheel_positions: Sequence[float],
     geometry: DesignGeometry | None = None,
+    check_stability: bool = True,
 ) -> QuasiStatic:
     """Quasi-static response of a stable discrete system to the track's design geometry.
 
@@ -702,6 +703,9 @@ def quasi_static(
     wheel_positions : sequence of float
         Leading wheel first [m].
     geometry : DesignGeometry, optional
+    check_stability : bool
+        Check that ``A`` is asymptotically stable first (an eigenvalue problem); only a
+        caller that has checked it already should skip it.
 
     Returns
     -------
@@ -721,7 +725,8 @@ def quasi_static(
     a, b, c, d = _arrays(a, b, c, d, x.size)
     if c.shape[0] != len(outputs):
         raise ParameterError(f"`C` must have one row per output ({len(outputs)}); got {c.shape[0]}")
-    _stable_eig(a)
+    if check_stability:
+        _stable_eig(a)
     import scipy.linalg as sla
 
     lu = sla.lu_factor(np.eye(a.shape[0]) - a)

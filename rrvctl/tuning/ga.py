@@ -518,6 +518,8 @@ class _PenalisedCost:
             return self.penalty, True
         if not math.isfinite(value):
             return self.penalty, True
+        if value >= self.penalty:  # the cost's own penalty (unstable, infeasible): counted too
+            return value, True
         return value, False
 
 

@@ -34,6 +34,7 @@ from .problem import CHANNELS, TuningProblem, lag_actuator, reduced_plant
 _log = logging.getLogger(__name__)
 
 __all__ = [
+    "FORMULATIONS",
     "PAPER_CROSSOVER_FRACTIONS",
     "SETTLING_BANDS",
     "ChannelResult",
@@ -45,6 +46,10 @@ __all__ = [
     "evaluate_controller",
     "tune",
 ]
+
+FORMULATIONS = ("paper", "engineering")
+"""The tuning formulations: the paper's, and the engineering one
+(:mod:`rrvctl.tuning.engineering`)."""
 
 PAPER_CROSSOVER_FRACTIONS = {"u1": 0.8, "u2": 0.4}
 """Table 1 of the paper: crossover fraction of each actuator's GA."""
@@ -145,6 +150,7 @@ class ChannelResult:
             "cost": self.cost,
             "n_evaluations": self.ga.n_evaluations,
             "n_generations": self.ga.n_generations,
+            "penalised": self.ga.n_penalised,
             "history": [float(h) for h in self.ga.history],
             "mean_history": [float(h) for h in self.ga.mean_history],
             "seed": self.ga.seed,
@@ -247,6 +253,12 @@ class TuneResult:
     preset : str
     parameters_sha256 : str
         Content hash of the tuned parameters (:func:`check_gains_provenance` compares it).
+    report : dict, optional
+        :func:`rrvctl.tuning.engineering.loop_report` of the tuned PID in the sampled loop it
+        was tuned for (the paper's actuator: ideal unless a lag was set), judged against the
+        preset's real actuator limits and the engineering settings' random track and speeds.
+    controller_ss : dict, optional
+        Per channel, the discrete controller (``A, B, C, D, dt``, inputs, outputs).
     """
 
     channels: dict[str, ChannelResult]
@@ -259,6 +271,8 @@ class TuneResult:
     preset: str
     stability: Stability | None = None
     parameters_sha256: str = ""
+    report: dict[str, Any] | None = None
+    controller_ss: dict[str, dict[str, Any]] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON of ``rrvctl tune`` (keys are part of the interface).
@@ -269,12 +283,25 @@ class TuneResult:
         """
         linear = self.evaluation.get("linear")
         nonlinear = self.evaluation.get("nonlinear")
+        channels = {name: result.as_dict() for name, result in self.channels.items()}
+        for name, entry in channels.items():
+            entry["controller_ss"] = (self.controller_ss or {}).get(name)
+        report = dict(self.report or {})
         return {
+            "formulation": "paper",
             "preset": self.preset,
             "parameters_sha256": self.parameters_sha256,
             "seed": self.seed,
             "version": __version__,
-            "channels": {name: result.as_dict() for name, result in self.channels.items()},
+            "bounds": {
+                "lower": list(self.settings.lower),
+                "upper": list(self.settings.upper),
+                "log_space": self.settings.log_space,
+            },
+            "penalised": {name: r.ga.n_penalised for name, r in self.channels.items()},
+            "margins": report.pop("margins", None),
+            **report,
+            "channels": channels,
             "closed_loop_max_pole_real": self.closed_loop_max_pole_real,
             "stability": None if self.stability is None else self.stability.as_dict(),
             "closed_loop_poles": [
@@ -357,8 +384,10 @@ def tune(
     progress: bool = False,
     fixed: dict[str, PIDGains] | None = None,
     check: bool = True,
-) -> TuneResult:
-    """Tune the PID active suspension with the paper's GA.
+    formulation: str = "paper",
+    engineering: Any = None,
+) -> Any:
+    """Tune the PID active suspension with the GA, in the paper's or the engineering formulation.
 
     Parameters
     ----------
@@ -393,11 +422,32 @@ def tune(
         Gains of channels that are not tuned.
     check : bool
         Evaluate the result on the full linear and nonlinear models (default).
+    formulation : {"paper", "engineering"}
+        ``"paper"`` (default here; ``rrvctl tune`` defaults to the engineering one): the
+        paper's cost and ideal plant, :class:`TuneSettings`. ``"engineering"``:
+        :func:`rrvctl.tuning.engineering.tune_engineering` (``settings``, ``excitation``,
+        ``checkpoint``, ``resume`` and ``check`` do not apply).
+    engineering : EngineeringSettings, optional
+        The engineering formulation's settings; for the paper's, the random track, speeds and
+        geometry of the report of the tuned loop (``TuneResult.report``).
 
     Returns
     -------
-    TuneResult
+    TuneResult or EngineeringResult
     """
+    from .engineering import EngineeringSettings, loop_report, tune_engineering
+
+    if formulation not in FORMULATIONS:
+        raise ParameterError(
+            f"`formulation` must be one of {', '.join(FORMULATIONS)}; got {formulation!r}"
+        )
+    if engineering is not None and not isinstance(engineering, EngineeringSettings):
+        raise ParameterError(f"`engineering` must be EngineeringSettings; got {engineering!r}")
+    if formulation == "engineering":
+        return tune_engineering(
+            params, settings=engineering, channels=channels, seed=seed, workers=workers,
+            map=map, executor=executor, scheduler=scheduler, progress=progress, fixed=fixed,
+        )  # fmt: skip
     settings = settings or TuneSettings()
     excitation = excitation or surface_irregularity()
     if resume and checkpoint is None:
@@ -474,6 +524,7 @@ def tune(
     )
     poles = _closed_loop_poles(model, controller)
     stability = _closed_loop_stability(model, controller)
+    report, controller_ss = _paper_report(model, controller, settings, engineering, loop_report)
     evaluation = (
         evaluate_controller(
             model,
@@ -498,7 +549,40 @@ def tune(
         preset=params.name,
         stability=stability,
         parameters_sha256=made_for["parameters_sha256"],
+        report=report,
+        controller_ss=controller_ss,
     )
+
+
+def _paper_report(model, controller, settings, engineering, loop_report):
+    """The paper's tuned PID in its own sampled loop, judged as a design (see TuneResult)."""
+    from ..digital import DiscreteController, discrete_controller, sampled_plant
+    from .engineering import EngineeringSettings, _channel_ss
+
+    actuator = lag_actuator(settings.actuator_time_constant, settings.sample_time)
+    real = model.params.actuator
+    base = engineering or EngineeringSettings()
+    judged = replace(
+        base,
+        stroke_limit=base.stroke_limit or real.stroke_limit,
+        force_limit=base.force_limit or real.force_limit,
+    )
+    with threadpool_limits(1):
+        plant = sampled_plant(model, actuator=actuator, f_max=settings.f_max)
+        digital = replace(controller, actuator_time_constant=None, sample_time=None)
+        report = loop_report(
+            plant,
+            digital,
+            settings=judged,
+            wheel_positions=model.params.vehicle.wheel_positions,
+        )
+    exported = DiscreteController(discrete_controller(digital, plant.dt))
+    report["actuator"] = {
+        "order": actuator.order,
+        "bandwidth_hz": actuator.bandwidth_hz if actuator.order else None,
+        "computation_delay_samples": actuator.computation_delay_samples,
+    }
+    return report, {ch: _channel_ss(exported, ch) for ch in CHANNELS}
 
 
 def _closed_loop_stability(model: CoupledModel, controller: PIDSuspension) -> Stability:

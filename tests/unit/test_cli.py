@@ -208,7 +208,10 @@ def test_simulate_bad_input(capsys, tmp_path, argv, message):
 
 
 def test_tune_json_and_simulate_with_the_gains(capsys, tmp_path):
-    code, out, err = run(capsys, "tune", "--population", "6", "--generations", "2", "--json")
+    code, out, err = run(
+        capsys, "tune", "--formulation", "paper", "--population", "6", "--generations", "2",
+        "--json",
+    )  # fmt: skip
     assert code == 0
     # stderr is not a terminal here (captured): one progress line per GA block, per channel
     progress = [line.split(" ", 1)[1] for line in err.splitlines()]

@@ -18,8 +18,10 @@ from rrvctl.ridecost import (
     reference_ride_cost,
 )
 from rrvctl.stochastic import spectral_response
-from rrvctl.tuning.problem import PLANT_OUTPUTS, reduced_plant
+from rrvctl.tuning.problem import reduced_plant
 
+PLANT_OUTPUTS = ("carbody.z", "carbody.pitch", "carbody.acc_z", "carbody.acc_pitch")
+"""The first rows of the reduced plant's outputs."""
 DT = 1e-3
 SPEEDS = (10.0, 25.0, 40.0)
 
@@ -31,21 +33,22 @@ def plant(model):
 
 def _passive(plant):
     b = np.hstack([plant.b_eta, plant.b_u])
-    d = np.hstack([plant.d_eta, plant.d_u])
-    return plant.a, b, plant.c, d
+    d = np.hstack([plant.d_eta, plant.d_u])[:4]
+    return plant.a, b, plant.c[:4], d
 
 
 def _pid_loop(plant, gains=(1e6, 1e6, 1e5)):
     """The sampled plant with a PID on ``carbody.z`` / ``pitch`` (command applied at once)."""
     ctrl = PIDSuspension.from_gains(PIDGains(*gains), PIDGains(*(4 * g for g in gains)))
     ac, bc, cc, dc = (np.atleast_2d(m) for m in ctrl.discretize(DT))
-    a, b_eta, b_u, c, d_eta = plant.a, plant.b_eta, plant.b_u, plant.c, plant.d_eta
+    a, b_eta, b_u, c, d_eta = plant.a, plant.b_eta, plant.b_u, plant.c[:4], plant.d_eta[:4]
+    d_u = plant.d_u[:4]
     cm, dm = c[:2], d_eta[:2]
     n, nc = a.shape[0], ac.shape[0]
     a_cl = np.block([[a + b_u @ dc @ cm, b_u @ cc], [bc @ cm, ac]])
     b_cl = np.vstack([b_eta + b_u @ dc @ dm, bc @ dm])
-    c_cl = np.hstack([c + plant.d_u @ dc @ cm, plant.d_u @ cc])
-    d_cl = d_eta + plant.d_u @ dc @ dm
+    c_cl = np.hstack([c + d_u @ dc @ cm, d_u @ cc])
+    d_cl = d_eta + d_u @ dc @ dm
     assert np.max(np.abs(np.linalg.eigvals(a_cl))) < 1.0
     assert a_cl.shape == (n + nc, n + nc)
     return a_cl, b_cl, c_cl, d_cl

@@ -1,0 +1,1023 @@
+"""The engineering formulation of the PID tuning: comfort on random track, with constraints.
+
+Beside the paper's formulation (:mod:`rrvctl.tuning.problem`: PID on the absolute car-body
+displacement, an ideal force, a displacement cost on one dip), this one tunes a PID that can be
+built:
+
+* **Plant**: the exact sampled plant with the preset's actuator (servo bandwidth, one sample of
+  computation delay) and the car-body accelerometers and stroke sensors
+  (:func:`rrvctl.digital.sampled_plant`).
+* **Measured signal**: each channel's PID acts on the complementary-filtered absolute velocity
+  (as :func:`rrvctl.sensors.complementary_velocity`: the integrated accelerations above
+  ``highpass_hz``, the stroke rate below, Li & Goodall 1999; here with a Butterworth pair
+  ``s^2 + sqrt(2) w s + w^2`` instead of the double pole, whose Jordan block would make the
+  loop's state matrix defective) of the car-body bounce (``u1``) or pitch (``u2``)::
+
+      u = -(k_p v + k_i integral v + k_d s / (tau_d s + 1) v)
+
+  so ``k_p`` is a skyhook damping [N s/m], ``k_i`` a sky spring on the band-limited absolute
+  displacement [N/m] and ``k_d`` an inertance (acceleration feedback) [N s^2/m]; per rad for
+  ``u2``. Why the velocity and not a displacement estimate: an integral on any displacement
+  signal whose DC part is the stroke becomes a levelling loop that drives the filtered
+  displacement to zero, and on a vertical curve that costs ``V^2 / (R omega_c^2)`` of stroke
+  (0.13 m at 20 m/s on R = 2000 m): an integral that cannot be used. On the velocity the same
+  three gains give damping, a spring and a mass, each with a meaning, and the car body follows
+  the track's design geometry (no term has DC gain to the stroke).
+* **Cost**: the worst ratio over the design speeds of the EN 12299 Wb-weighted r.m.s.
+  acceleration, active over passive, on the design random track
+  (:class:`rrvctl.ridecost.RideCost`, no simulation): of the car-body bounce for ``u1``
+  (tuned first), of the two car-body ends above the bogies for ``u2`` (tuned with ``u1`` in
+  the loop; :data:`CHANNEL_SIGNALS`).
+* **Constraints**: 3-sigma secondary stroke and quasi-static stroke on the design geometry
+  (:class:`rrvctl.ridecost.DesignGeometry`) within the stroke limit; actuator force
+  ``3 sigma + quasi-static`` within the force rating; sampled-loop gain margin >= 6 dB and phase
+  margin >= 45 deg per channel (plant ZOH + actuator + delay + discrete controller, the other
+  channel closed); closed loop asymptotically stable.
+* **Constraint handling**: a penalty method with a constant offset, i.e. Deb's feasibility
+  rule (Deb 2000, as MATLAB ``ga``'s ``NonlinearConstraintAlgorithm = "penalty"``) with the
+  worst feasible cost bounded: a feasible candidate costs its comfort ratio (< ``INFEASIBLE``),
+  an infeasible one ``INFEASIBLE`` plus the sum of its normalised violations, an unstable one
+  ``UNSTABLE`` plus its spectral-radius excess. Every infeasible candidate is worse than every
+  feasible one, infeasible ones are ranked by how far they are from feasibility, and the GA
+  counts both as penalised (``GASettings.penalty = INFEASIBLE``). The augmented Lagrangian of
+  MATLAB's default needs a sub-problem solve per multiplier update: for a 20 x 100 run of a
+  3-gene problem the penalty rule is the one that fits.
+* **Passive damper**: the preset's secondary damper stays in parallel with the actuator (the
+  passive reference is the preset's vehicle): a failed actuator leaves the passive suspension,
+  and the comparison isolates what the active part adds. ``damper_scale`` < 1 softens it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import control as ct
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import NDArray
+
+from .._validation import positive as _positive
+from ..controllers import PIDGains
+from ..digital import (
+    COMMAND_INPUTS,
+    PERFORMANCE_OUTPUTS,
+    DiscreteController,
+    SampledPlant,
+    sampled_plant,
+)
+from ..exceptions import ParameterError
+from ..excitation import RandomProfile
+from ..parameters import ActuatorParameters
+from ..ridecost import DesignGeometry, RideCost, SpectralGrid, quasi_static
+from ..sensors import MEASUREMENTS, SensorSet, zoh
+from ..signals import control_names
+from .ga import GASettings
+
+_log = logging.getLogger("rrvctl.tuning.tune")
+
+__all__ = [
+    "CHANNEL_SIGNALS",
+    "COMFORT_SIGNALS",
+    "ENGINEERING_BOUNDS",
+    "INFEASIBLE",
+    "UNSTABLE",
+    "ControllerBasis",
+    "DesignEvaluation",
+    "EngineeringProblem",
+    "EngineeringResult",
+    "EngineeringSettings",
+    "bound_proximity",
+    "design_plant",
+    "engineering_controller",
+    "loop_report",
+    "tune_engineering",
+]
+
+ENGINEERING_BOUNDS = ((1e1, 1e1, 1e0), (1e9, 1e10, 1e8))
+"""Search box of ``(k_p, k_i, k_d)`` [N s/m, N/m, N s^2/m; per rad for u2], searched in log10.
+It brackets every gain of the paper's Table 2 (3.3e4-1.3e7 for k_p and k_d, 1.4e7-6.8e7 for
+k_i) by more than a decade each way, and the physical ranges of a skyhook damping
+(1e4-1e5 N s/m on a 10 t half car body), a sky spring (below the 2.8e5 N/m secondary spring)
+and an inertance (below the 1e4 kg car body) by several."""
+
+INFEASIBLE = 10.0
+"""Cost offset of a candidate that violates a constraint (feasible costs, comfort ratios, are
+far below it)."""
+
+UNSTABLE = 1.0e3
+"""Cost offset of a candidate whose sampled closed loop is not asymptotically stable."""
+
+COMFORT_SIGNALS = ("carbody.acc_front", "carbody.acc_rear")
+"""The accelerations that judge the design: the car body above each bogie."""
+
+CHANNEL_SIGNALS = {"u1": ("carbody.acc_z",), "u2": COMFORT_SIGNALS}
+"""Accelerations whose worst Wb-weighted r.m.s. ratio over the speeds is each channel's cost:
+the bounce for ``u1`` (tuned first, with ``u2`` off, as the paper), the two car-body ends for
+``u2`` (tuned with the tuned ``u1`` in the loop), so the final cost is the design's worst
+end at its worst speed."""
+
+REPORTED_SIGNALS = ("carbody.acc_z", "carbody.acc_pitch", *COMFORT_SIGNALS)
+STROKES = ("secondary1.stroke", "secondary2.stroke")
+FORCES = ("actuator.front", "actuator.rear")
+_OUTPUTS = tuple(PERFORMANCE_OUTPUTS[:8])  # accelerations, strokes, forces
+_MARGIN_GRID = 500  # log-spaced points of the fast margin estimate, 0.02 Hz to Nyquist
+
+
+def _default_profile() -> RandomProfile:
+    return RandomProfile.fra(4, seed=0)
+
+
+@dataclass(frozen=True)
+class EngineeringSettings:
+    """What the engineering formulation designs for.
+
+    Parameters
+    ----------
+    speeds : tuple of float
+        Design speeds [m/s] (default 5-20 m/s, 18-72 km/h, the rail speeds of a road-rail
+        vehicle; the paper's 7.5 m/s inside).
+    profile : RandomProfile
+        Design random track (default FRA class 4; only its PSD is used).
+    geometry : DesignGeometry
+        Vertical curve, gradient and level change of the quasi-static check.
+    actuator : ActuatorParameters, optional
+        Default: the preset's ``[actuator]``.
+    stroke_limit, force_limit : float, optional
+        [m], [N]; default the actuator's.
+    sensors : SensorSet
+        Accelerometer integration / complementary-filter corner and noise.
+    gain_margin_db, phase_margin_deg : float
+        Required sampled-loop margins per channel [dB, deg] (6 dB, 45 deg).
+    derivative_time_constant : float
+        ``tau_d`` of the inertance term [s] (5 ms: 32 Hz, above the 10 Hz actuator).
+    damper_scale : float
+        Factor on the preset's secondary damping in the active vehicle, in (0, 1] (1: the
+        passive damper stays as it is).
+    lower, upper : tuple of float
+        Search box of ``(k_p, k_i, k_d)`` (:data:`ENGINEERING_BOUNDS`).
+    f_max : float
+        Modes kept in the sampled plant [Hz].
+    ga : GASettings
+        20 x 100, MATLAB's adaptive-feasible mutation, penalty :data:`INFEASIBLE`.
+    crossover_fractions : dict
+        Per channel (the paper's 0.8 / 0.4).
+    margin_guard_db, margin_guard_deg : float
+        The GA requires this much more than the margins above (its fast margin estimate is
+        within a fraction of it of the exact :func:`rrvctl.digital.sampled_margins`, which
+        checks the result).
+    """
+
+    speeds: tuple[float, ...] = (5.0, 10.0, 15.0, 20.0)
+    profile: RandomProfile = field(default_factory=_default_profile)
+    geometry: DesignGeometry = field(default_factory=DesignGeometry)
+    actuator: ActuatorParameters | None = None
+    stroke_limit: float | None = None
+    force_limit: float | None = None
+    sensors: SensorSet = field(default_factory=SensorSet)
+    gain_margin_db: float = 6.0
+    phase_margin_deg: float = 45.0
+    derivative_time_constant: float = 5e-3
+    damper_scale: float = 1.0
+    lower: tuple[float, float, float] = ENGINEERING_BOUNDS[0]
+    upper: tuple[float, float, float] = ENGINEERING_BOUNDS[1]
+    f_max: float = 100.0
+    ga: GASettings = field(
+        default_factory=lambda: GASettings(mutation="adaptive_feasible", penalty=INFEASIBLE)
+    )
+    crossover_fractions: dict[str, float] = field(default_factory=lambda: {"u1": 0.8, "u2": 0.4})
+    margin_guard_db: float = 0.2
+    margin_guard_deg: float = 1.0
+
+    def __post_init__(self) -> None:
+        speeds = tuple(
+            _positive(f"speeds[{i}]", v, "m/s") for i, v in enumerate(np.atleast_1d(self.speeds))
+        )
+        if not speeds:
+            raise ParameterError("`speeds` must hold at least one speed [m/s]; got none")
+        object.__setattr__(self, "speeds", speeds)
+        if not isinstance(self.profile, RandomProfile):
+            raise ParameterError(
+                f"`profile` must be a RandomProfile (fra or german); got {self.profile!r}"
+            )
+        for name, unit in (("stroke_limit", "m"), ("force_limit", "N")):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _positive(name, getattr(self, name), unit))
+        _positive("derivative_time_constant", self.derivative_time_constant, "s")
+        if not 0.0 < float(self.damper_scale) <= 1.0:
+            raise ParameterError(f"`damper_scale` must be in (0, 1]; got {self.damper_scale!r}")
+        low, high = np.asarray(self.lower, float), np.asarray(self.upper, float)
+        if low.shape != (3,) or high.shape != (3,) or np.any(low <= 0) or np.any(high <= low):
+            raise ParameterError(
+                f"`lower` and `upper` must be 3 gains with 0 < lower < upper; got {self.lower}, "
+                f"{self.upper}"
+            )
+        if self.ga.penalty != INFEASIBLE:
+            raise ParameterError(
+                f"`ga.penalty` must be INFEASIBLE = {INFEASIBLE:g} (every infeasible candidate "
+                f"is counted as penalised); got {self.ga.penalty:g}"
+            )
+
+    def bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Search-space bounds, log10 of the gains."""
+        return np.log10(np.asarray(self.lower, float)), np.log10(np.asarray(self.upper, float))
+
+    def limits(self, actuator: ActuatorParameters) -> tuple[float, float]:
+        """``(stroke_limit [m], force_limit [N])`` with the actuator's as defaults."""
+        return (
+            self.stroke_limit if self.stroke_limit is not None else actuator.stroke_limit,
+            self.force_limit if self.force_limit is not None else actuator.force_limit,
+        )
+
+
+def _estimator_matrices(omega_c: float, tau: float) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """Continuous filter of one channel, inputs ``(acc, stroke)``, state ``(x1, x2, q)``.
+
+    ``z_hat = (acc + (sqrt(2) w s + w^2) stroke) / (s^2 + sqrt(2) w s + w^2)``: the
+    complementary displacement (``H z_abs + (1 - H) stroke`` with the Butterworth high pass
+    ``H = s^2 / (s^2 + sqrt(2) w s + w^2)``), in observable form ``x1 = z_hat``; its rate
+    ``v = x1' = c_v x + d_v (acc, stroke)`` is the complementary velocity; ``q`` follows ``v``
+    through ``1 / (tau s + 1)`` for the inertance term. Returns ``(A, B, c_v, d_v)``.
+    """
+    w, r2 = omega_c, math.sqrt(2.0)
+    a = np.array([[-r2 * w, 1.0, 0.0], [-(w**2), 0.0, 0.0], [0.0, 0.0, 0.0]])
+    b = np.array([[0.0, r2 * w], [1.0, w**2], [0.0, 0.0]])
+    cv, dv = a[0].copy(), b[0].copy()
+    a[2] = cv / tau  # q' = (v - q) / tau
+    a[2, 2] -= 1.0 / tau
+    b[2] = dv / tau
+    return a, b, cv, dv
+
+
+@dataclass(frozen=True, eq=False)
+class ControllerBasis:
+    """The gain-independent part of the engineering controller, sampled once.
+
+    Per channel the filter of :func:`_estimator_matrices` is sampled with a zero-order hold
+    on the measurements; the law ``u = -(k_p v + k_i z_hat + k_d (v - q) / tau)`` only sets
+    the output rows, which are linear in the gains, so a candidate costs no matrix exponential.
+
+    Parameters
+    ----------
+    a, b : ndarray
+        Sampled filter of both channels, ``(6, 6)`` and ``(6, 4)`` (inputs the four sensors).
+    c_terms, d_terms : ndarray, shape (2, 3, 6) and (2, 3, 4)
+        Per channel and gain (k_p, k_i, k_d), the output row and feedthrough of a unit gain.
+    dt, tau, highpass_hz, l1 : float
+    """
+
+    a: NDArray[np.float64]
+    b: NDArray[np.float64]
+    c_terms: NDArray[np.float64]
+    d_terms: NDArray[np.float64]
+    dt: float
+    tau: float
+    highpass_hz: float
+    l1: float
+
+    @classmethod
+    def make(cls, *, sensors: SensorSet, l1: float, dt: float, tau: float) -> ControllerBasis:
+        """Sample the filters of both channels (see the class notes)."""
+        omega_c = 2.0 * math.pi * sensors.highpass_hz
+        tau = _positive("derivative_time_constant", tau, "s")
+        l1 = _positive("l1", l1, "m")
+        a1, b1, cv, dv = _estimator_matrices(omega_c, tau)
+        mix = np.array([[0.5, 0.5], [0.5 / l1, -0.5 / l1]])  # (front, rear) -> (bounce, pitch)
+        sel = np.zeros((4, 4))  # sensors (acc_f, acc_r, stroke_f, stroke_r) -> channel inputs
+        sel[0, 0:2], sel[1, 2:4] = mix[0], mix[0]  # bounce (acc, stroke)
+        sel[2, 0:2], sel[3, 2:4] = mix[1], mix[1]  # pitch (acc, stroke)
+        a = sla.block_diag(a1, a1)
+        b = sla.block_diag(b1, b1) @ sel
+        ad, bd, _, _ = zoh(a, b, np.zeros((0, 6)), np.zeros((0, 4)), dt)
+        e1, eq = np.eye(3)[0], np.eye(3)[2]
+        rows = np.array([-cv, -e1, -(cv - eq) / tau])  # per gain, on the channel's state
+        feed = np.array([-dv, np.zeros(2), -dv / tau])  # per gain, on (acc, stroke)
+        c_terms = np.zeros((2, 3, 6))
+        d_terms = np.zeros((2, 3, 4))
+        for j in range(2):
+            c_terms[j, :, 3 * j : 3 * j + 3] = rows
+            d_terms[j] = feed @ sel[2 * j : 2 * j + 2]
+        return cls(ad, bd, c_terms, d_terms, float(dt), tau, sensors.highpass_hz, l1)
+
+    def matrices(self, u1: PIDGains, u2: PIDGains) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        """``(A, B, C, D)``: the four sensors -> ``(u1, u2)`` [N]."""
+        k = np.array([[u1.kp, u1.ki, u1.kd], [u2.kp, u2.ki, u2.kd]])
+        c = np.einsum("jg,jgn->jn", k, self.c_terms)
+        d = np.einsum("jg,jgm->jm", k, self.d_terms)
+        return self.a, self.b, c, d
+
+
+def engineering_controller(
+    u1: PIDGains,
+    u2: PIDGains,
+    *,
+    sensors: SensorSet,
+    l1: float,
+    dt: float,
+    derivative_time_constant: float = 5e-3,
+    force_limit: float | None = None,
+) -> DiscreteController:
+    """The engineering design as a discrete controller from the four sensors to u1, u2.
+
+    Per channel, the complementary velocity ``v`` of the car-body bounce (``u1``) or pitch
+    (``u2``) from the accelerometers above the bogies and the stroke sensors, and
+    ``u = -(k_p v + k_i integral v + k_d s / (tau_d s + 1) v)`` (:class:`ControllerBasis`),
+    the filters sampled with a zero-order hold on the measurements. ``k_i integral v`` is
+    ``k_i z_hat``, realised without a free integrator (the filter's zero at s = 0 cancels it),
+    so the loop keeps no pole at z = 1.
+
+    Parameters
+    ----------
+    u1, u2 : PIDGains
+        Bounce [N s/m, N/m, N s^2/m] and pitch [N s/rad, N/rad, N s^2/rad] gains.
+    sensors : SensorSet
+        Its ``highpass_hz`` is the complementary-filter corner.
+    l1 : float
+        Half bogie spacing [m]: bounce ``(f + r) / 2``, pitch ``(f - r) / (2 l1)``.
+    dt : float
+        Sample time [s].
+    derivative_time_constant : float
+        ``tau_d`` [s].
+    force_limit : float, optional
+        Saturation in the simulator [N].
+
+    Returns
+    -------
+    DiscreteController
+        Inputs ``sensor.acc_front``, ``sensor.acc_rear``, ``sensor.stroke_front``,
+        ``sensor.stroke_rear``; outputs ``actuator.u1``, ``actuator.u2``.
+    """
+    basis = ControllerBasis.make(sensors=sensors, l1=l1, dt=dt, tau=derivative_time_constant)
+    ad, bd, cd, dd = basis.matrices(u1, u2)
+    system = ct.ss(
+        ad,
+        bd,
+        cd,
+        dd,
+        dt,
+        inputs=control_names(MEASUREMENTS),
+        outputs=control_names(COMMAND_INPUTS),
+        states=[f"{ch}_{k}" for ch in ("u1", "u2") for k in ("zhat", "zhat_rate", "inertance")],
+        name="engineering_pid",
+    )
+    return DiscreteController(
+        system,
+        force_limit=force_limit,
+        description={
+            "design": "engineering",
+            "measured": "complementary-filtered absolute velocity (bounce, pitch)",
+            "u1": u1.as_dict(),
+            "u2": u2.as_dict(),
+            "derivative_time_constant_s": basis.tau,
+            "highpass_hz": sensors.highpass_hz,
+        },
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# fast margins for the GA (the exact ones: rrvctl.digital.sampled_margins)
+
+
+def _fast_margins(resp: NDArray[np.complex128]) -> tuple[float, float]:
+    """Gain margin [dB] and phase margin [deg] of ``L`` on a grid, crossings interpolated.
+
+    The same definitions as :func:`rrvctl.digital.sampled_margins` (the gain margin at the
+    -180 deg crossing nearest 0 dB, the phase margin smallest in size over the gain
+    crossovers), without the root refinement. ``resp`` is ``L`` on an increasing grid that
+    ends at the Nyquist frequency.
+    """
+    im, mag = resp.imag, np.abs(resp)
+    gms = []
+    for i in np.flatnonzero(np.sign(im[:-1]) != np.sign(im[1:])):
+        t = im[i] / (im[i] - im[i + 1])
+        re = resp[i].real + t * (resp[i + 1].real - resp[i].real)
+        if re < 0:
+            gms.append(-20.0 * math.log10(-re))
+    if resp[-1].real < 0 and abs(im[-1]) <= 1e-9 * max(mag[-1], 1e-300):
+        gms.append(-20.0 * math.log10(mag[-1]))
+    pms = []
+    for i in np.flatnonzero(np.sign(mag[:-1] - 1.0) != np.sign(mag[1:] - 1.0)):
+        t = (mag[i] - 1.0) / (mag[i] - mag[i + 1])
+        ph0, ph1 = np.angle(resp[i], deg=True), np.angle(resp[i + 1], deg=True)
+        ph1 = ph0 + ((ph1 - ph0 + 180.0) % 360.0 - 180.0)  # unwrap the step
+        ph = ph0 + t * (ph1 - ph0)
+        pms.append(float(np.remainder(ph, 360.0) - 180.0))
+    gm = min(gms, key=abs) if gms else math.inf
+    pm = min(pms, key=abs) if pms else math.inf
+    return gm, pm
+
+
+# --------------------------------------------------------------------------------------------
+# evaluation of a design
+
+
+@dataclass(frozen=True, eq=False)
+class DesignEvaluation:
+    """Everything the formulation computes for one pair of channel gains.
+
+    Attributes
+    ----------
+    speeds : tuple of float
+        [m/s]
+    passive_wb, active_wb : dict of str to ndarray
+        Wb-weighted r.m.s. per speed of ``carbody.acc_z`` [m/s^2], ``carbody.acc_pitch``
+        [rad/s^2] and the accelerations above the bogies [m/s^2] (active: None if unstable).
+    ratio : ndarray, shape (n_speeds,)
+        Worst ratio of the channel's signals (:data:`CHANNEL_SIGNALS`), active over
+        passive, per speed.
+    stroke_3sigma, stroke_quasi_static : ndarray, shape (n_speeds,)
+        Worst of the two secondary strokes [m].
+    force_rms, force_peak : ndarray, shape (n_speeds,)
+        Worst of the two actuators [N]; the peak is ``3 sigma`` plus the quasi-static force.
+    margins : dict
+        Per channel ``(gain_margin_db, phase_margin_deg)`` of the fast estimate.
+    spectral_radius : float
+    violations : dict of str to float
+        Normalised violation of each constraint (> 0 violated).
+    cost : float
+    """
+
+    speeds: tuple[float, ...]
+    passive_wb: dict[str, NDArray[np.float64]]
+    active_wb: dict[str, NDArray[np.float64]] | None
+    ratio: NDArray[np.float64] | None
+    stroke_3sigma: NDArray[np.float64] | None
+    stroke_quasi_static: NDArray[np.float64] | None
+    force_rms: NDArray[np.float64] | None
+    force_peak: NDArray[np.float64] | None
+    margins: dict[str, tuple[float, float]]
+    spectral_radius: float
+    violations: dict[str, float]
+    cost: float
+
+    @property
+    def feasible(self) -> bool:
+        """Stable and every constraint met."""
+        return self.cost < INFEASIBLE
+
+
+class EngineeringProblem:
+    """Cost of one channel's gains in the engineering formulation; a picklable GA callable.
+
+    Parameters
+    ----------
+    plant : SampledPlant
+        With the design's actuator and sensors (and softened damper if any).
+    settings : EngineeringSettings
+    wheel_positions : sequence of float
+        Leading wheel first [m] (``params.vehicle.wheel_positions``).
+    channel : {"u1", "u2"}
+    fixed : PIDGains or None
+        Gains of the other channel (None: that channel off).
+    passive : SampledPlant, optional
+        The passive reference (the preset's vehicle); default ``plant`` (same damper).
+    """
+
+    def __init__(
+        self,
+        plant: SampledPlant,
+        settings: EngineeringSettings,
+        *,
+        wheel_positions: Sequence[float],
+        channel: str = "u1",
+        fixed: PIDGains | None = None,
+        passive: SampledPlant | None = None,
+    ) -> None:
+        if channel not in ("u1", "u2"):
+            raise ParameterError(f"`channel` must be one of u1, u2; got {channel!r}")
+        self.plant = plant
+        self.settings = settings
+        self.channel = channel
+        self.fixed = fixed
+        self.stroke_limit, self.force_limit = settings.limits(plant.actuator)
+        self.wheel_positions = tuple(float(x) for x in wheel_positions)
+        grid = SpectralGrid.from_profile(
+            settings.profile,
+            settings.speeds,
+            wheel_positions=self.wheel_positions,
+            dt=plant.dt,
+            kinds=("rms", "wb"),
+        )
+        self.ride = RideCost(grid, _OUTPUTS)
+        self._rows = [plant.output_index(o) for o in _OUTPUTS]
+        ref = passive or plant
+        rows = [ref.output_index(o) for o in _OUTPUTS]
+        resp = self.ride.evaluate(ref.a, ref.b[:, :4], ref.c[rows], ref.d[rows][:, :4])
+        self.passive_wb = {name: resp.rms(name, "wb") for name in REPORTED_SIGNALS}
+        omega = np.concatenate(
+            [
+                np.geomspace(2 * np.pi * 0.02, np.pi / plant.dt * 0.999, _MARGIN_GRID),
+                [np.pi / plant.dt],
+            ]
+        )
+        self._z_margin = np.exp(1j * omega * plant.dt)
+        meas = [plant.output_index(name) for name in MEASUREMENTS]
+        com = plant.input_slice("command")
+        eye = np.eye(plant.n_states)
+        x = np.linalg.solve(
+            self._z_margin[:, None, None] * eye[None] - plant.a[None],
+            np.broadcast_to(plant.b[:, com], (omega.size, plant.n_states, 2)),
+        )
+        self._plant_margin = plant.c[meas][None] @ x + plant.d[meas][:, com][None]
+        self._zero = PIDGains(0.0, 0.0, 0.0)
+        self.basis = ControllerBasis.make(
+            sensors=plant.sensors, l1=plant.l1, dt=plant.dt, tau=settings.derivative_time_constant
+        )
+        self._meas = meas
+
+    def gains(self, x: NDArray[np.float64]) -> PIDGains:
+        """PID gains of a search point (``10**x``)."""
+        return PIDGains(*(float(v) for v in np.power(10.0, np.asarray(x, dtype=float))))
+
+    def pair(self, gains: PIDGains) -> tuple[PIDGains, PIDGains]:
+        """``(u1, u2)``: ``gains`` on this channel, the fixed ones (or zero) on the other."""
+        other = self.fixed or self._zero
+        return (gains, other) if self.channel == "u1" else (other, gains)
+
+    def controller(self, u1: PIDGains, u2: PIDGains) -> DiscreteController:
+        """The discrete controller of a pair of gains."""
+        return engineering_controller(
+            u1,
+            u2,
+            sensors=self.plant.sensors,
+            l1=self.plant.l1,
+            dt=self.plant.dt,
+            derivative_time_constant=self.settings.derivative_time_constant,
+            force_limit=self.force_limit,
+        )
+
+    def evaluate(self, u1: PIDGains, u2: PIDGains) -> DesignEvaluation:
+        """Comfort, stroke, force, margins and the cost of the pair ``(u1, u2)``."""
+        s = self.settings
+        ctrl = self.basis.matrices(u1, u2)
+        a, b, c, d = self.closed_loop(*ctrl)
+        try:
+            resp = self.ride.evaluate(a, b, c, d)
+        except ParameterError:  # not asymptotically stable: no stationary response
+            radius = float(np.max(np.abs(np.linalg.eigvals(a))))
+            return DesignEvaluation(
+                s.speeds, self.passive_wb, None, None, None, None, None, None, {}, radius,
+                {"stability": radius - 1.0}, UNSTABLE + 1e3 * max(radius - 1.0, 0.0),
+            )  # fmt: skip
+        radius = resp.spectral_radius
+        qs = quasi_static(
+            a, b, c, d, outputs=_OUTPUTS, dt=self.plant.dt, speeds=s.speeds,
+            wheel_positions=self.wheel_positions, geometry=s.geometry, check_stability=False,
+        )  # fmt: skip
+        active = {name: resp.rms(name, "wb") for name in REPORTED_SIGNALS}
+        ratio = np.max(
+            [active[n] / self.passive_wb[n] for n in CHANNEL_SIGNALS[self.channel]], axis=0
+        )
+        stroke3 = np.max([3.0 * resp.rms(n) for n in STROKES], axis=0)
+        stroke_qs = np.max([qs.bound(n) for n in STROKES], axis=0)
+        force_rms = np.max([resp.rms(n) for n in FORCES], axis=0)
+        force_peak = np.max([3.0 * resp.rms(n) + qs.bound(n) for n in FORCES], axis=0)
+        gm_req = s.gain_margin_db + s.margin_guard_db
+        pm_req = s.phase_margin_deg + s.margin_guard_deg
+        violations = {
+            "stroke_3sigma": float(np.max(stroke3)) / self.stroke_limit - 1.0,
+            "stroke_quasi_static": float(np.max(stroke_qs)) / self.stroke_limit - 1.0,
+            "force_peak": float(np.max(force_peak)) / self.force_limit - 1.0,
+        }
+        margins = self.fast_margins(*ctrl, active=(u1, u2))
+        for ch, (gm, pm) in margins.items():
+            violations[f"{ch}.gain_margin"] = (gm_req - gm) / gm_req
+            violations[f"{ch}.phase_margin"] = (pm_req - pm) / pm_req
+        excess = sum(max(v, 0.0) for v in violations.values())
+        cost = INFEASIBLE + excess if excess > 0.0 else float(np.max(ratio))
+        return DesignEvaluation(
+            s.speeds, self.passive_wb, active, ratio, stroke3, stroke_qs, force_rms, force_peak,
+            margins, radius, violations, cost,
+        )  # fmt: skip
+
+    def closed_loop(
+        self, ac: NDArray, bc: NDArray, cc: NDArray, dc: NDArray
+    ) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+        """The sampled closed loop from the irregularities to the performance outputs.
+
+        The formula of :func:`rrvctl.digital.closed_loop_matrices` on arrays (no
+        python-control objects: this runs for every candidate); the tests hold the two equal.
+        """
+        p = self.plant
+        cm, dm = p.c[self._meas], p.d[self._meas]
+        com = p.input_slice("command")
+        dme, bu = dm[:, :4], p.b[:, com]
+        if np.any(dc @ dm[:, com]):
+            raise ParameterError("algebraic loop: a measurement responds at once to the command")
+        n, n_c = p.n_states, ac.shape[0]
+        ku_s, ku_e = dc @ cm, dc @ dme  # u = Dc Cm s + Cc xc + Dc Dme eta
+        a = np.empty((n + n_c, n + n_c))
+        a[:n, :n] = p.a + bu @ ku_s
+        a[:n, n:] = bu @ cc
+        a[n:, :n] = bc @ cm
+        a[n:, n:] = ac
+        b = np.vstack([p.b[:, :4] + bu @ ku_e, bc @ dme])
+        du = p.d[self._rows][:, com]
+        c = np.hstack([p.c[self._rows] + du @ ku_s, du @ cc])
+        d = p.d[self._rows][:, :4] + du @ ku_e
+        return a, b, c, d
+
+    def fast_margins(
+        self, ac: NDArray, bc: NDArray, cc: NDArray, dc: NDArray, *, active: Sequence[PIDGains]
+    ) -> dict[str, tuple[float, float]]:
+        """Per channel with non-zero gains, ``(gain_margin_db, phase_margin_deg)`` on a grid.
+
+        ``L_j = -(G_jj + G_ji G_ij / (1 - G_ii))`` with ``G = K(z) P(z)`` the controller times
+        the plant from the commands to the measurements: the loop broken at command ``j`` with
+        the other channel closed, as :func:`rrvctl.digital.loop_transfer`; the plant's response
+        is computed once, the controller's (six states) per candidate.
+        """
+        n = ac.shape[0]
+        mats = self._z_margin[:, None, None] * np.eye(n)[None] - ac[None]
+        k = cc[None] @ np.linalg.solve(mats, np.broadcast_to(bc, (self._z_margin.size, *bc.shape)))
+        k = k + dc[None]
+        g = k @ self._plant_margin  # (m, 2, 2): command -> controller output
+        out = {}
+        for j, ch in enumerate(("u1", "u2")):
+            if not any((active[j].kp, active[j].ki, active[j].kd)):
+                continue
+            i = 1 - j
+            loop = -(g[:, j, j] + g[:, j, i] * g[:, i, j] / (1.0 - g[:, i, i]))
+            out[ch] = _fast_margins(loop)
+        return out
+
+    def cost_of(self, gains: PIDGains) -> float:
+        """The GA's cost of this channel's gains (module Notes)."""
+        return self.evaluate(*self.pair(gains)).cost
+
+    def __call__(self, x: NDArray[np.float64]) -> float:
+        return self.cost_of(self.gains(x))
+
+
+def design_plant(model: Any, settings: EngineeringSettings) -> tuple[SampledPlant, SampledPlant]:
+    """``(active, passive)`` sampled plants: with the design's actuator, and the preset's.
+
+    The active plant's secondary damping is scaled by ``damper_scale``; the passive one is the
+    preset's vehicle (same actuator states, no command).
+    """
+    from ..model import build_model
+
+    actuator = settings.actuator or model.params.actuator
+    passive = sampled_plant(
+        model, actuator=actuator, sensors=settings.sensors, f_max=settings.f_max
+    )
+    if settings.damper_scale == 1.0:
+        return passive, passive
+    params = model.params
+    secondary = params.vehicle.secondary
+    softened = dataclasses.replace(
+        params,
+        vehicle=dataclasses.replace(
+            params.vehicle,
+            secondary=dataclasses.replace(
+                secondary, damping=secondary.damping * settings.damper_scale
+            ),
+        ),
+    )
+    active = sampled_plant(
+        build_model(softened, track=model.track_kind),
+        actuator=actuator,
+        sensors=settings.sensors,
+        f_max=settings.f_max,
+    )
+    return active, passive
+
+
+# --------------------------------------------------------------------------------------------
+# the report of a loop and the engineering GA
+
+
+def _gains_list(gains: PIDGains) -> list[float]:
+    return [gains.kp, gains.ki, gains.kd]
+
+
+def _channel_ss(controller: DiscreteController, channel: str) -> dict[str, Any]:
+    """The part of a two-channel controller that computes ``channel``, as JSON lists.
+
+    The states feeding that output (a block-diagonal controller splits exactly; otherwise the
+    whole state is kept).
+    """
+    a, b, c, d = (np.atleast_2d(np.asarray(m, dtype=float)) for m in controller._bounce_pitch())
+    j = ("u1", "u2").index(channel)
+    n = a.shape[0] if a.size else 0
+    keep = np.ones(n, dtype=bool)
+    if n:
+        used = np.abs(c[j]) > 0
+        # the states reachable backwards from the output row through A
+        reach = used.copy()
+        for _ in range(n):
+            grown = reach | np.any(np.abs(a[reach]) > 0, axis=0)
+            if np.array_equal(grown, reach):
+                break
+            reach = grown
+        keep = reach
+    idx = np.flatnonzero(keep)
+    return {
+        "A": a[np.ix_(idx, idx)].tolist(),
+        "B": b[idx].tolist(),
+        "C": c[[j]][:, idx].tolist(),
+        "D": d[[j]].tolist(),
+        "dt": controller.dt,
+        "inputs": list(controller.measurements),
+        "outputs": [f"actuator.{channel}"],
+    }
+
+
+def loop_report(
+    plant: SampledPlant,
+    controller: Any,
+    *,
+    settings: EngineeringSettings,
+    wheel_positions: Sequence[float],
+    passive: SampledPlant | None = None,
+) -> dict[str, Any]:
+    """Margins, stability, comfort, stroke and force of a digital loop, as in the JSON.
+
+    Computed with the generic path of :mod:`rrvctl.digital` (``closed_loop_matrices``,
+    ``sampled_margins``, ``sampled_stability``) and :class:`rrvctl.ridecost.RideCost`, for any
+    controller the sampled plant takes.
+
+    Returns
+    -------
+    dict
+        ``margins`` per channel, ``sampled_spectral_radius``, ``sampled_stability``,
+        ``comfort`` (``passive`` / ``active`` Wb r.m.s. per speed and ``reduction_pct``),
+        ``stroke_3sigma_m``, ``gradient_stroke_m``, ``force_rms_n``, ``force_peak_n`` (per
+        speed, the worst side), ``stroke_limit_m``, ``force_limit_n``, ``speeds_m_per_s``,
+        ``feasible`` and the ``checks`` that decide it.
+    """
+    from ..digital import closed_loop_matrices, sampled_margins, sampled_stability
+
+    stroke_limit, force_limit = settings.limits(plant.actuator)
+    grid = SpectralGrid.from_profile(
+        settings.profile, settings.speeds, wheel_positions=wheel_positions, dt=plant.dt,
+        kinds=("rms", "wb"),
+    )  # fmt: skip
+    ride = RideCost(grid, _OUTPUTS)
+    ref = passive or plant
+    rows_p = [ref.output_index(o) for o in _OUTPUTS]
+    pas = ride.evaluate(ref.a, ref.b[:, :4], ref.c[rows_p], ref.d[rows_p][:, :4])
+    passive_wb = {n: pas.rms(n, "wb").tolist() for n in REPORTED_SIGNALS}
+    stability = sampled_stability(plant, controller)
+    report: dict[str, Any] = {
+        "speeds_m_per_s": list(settings.speeds),
+        "sampled_spectral_radius": stability["spectral_radius"],
+        "sampled_stability": stability,
+        "stroke_limit_m": stroke_limit,
+        "force_limit_n": force_limit,
+        "profile": {k: v for k, v in settings.profile.describe().items() if k != "seed"},
+        "geometry": settings.geometry.as_dict(),
+    }
+    try:
+        margins = sampled_margins(plant, controller)
+    except (ParameterError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+        margins = {"error": str(err)}
+    report["margins"] = margins
+    rows = [plant.output_index(o) for o in _OUTPUTS]
+    a, b, c, d = closed_loop_matrices(plant, controller, outputs=rows)
+    if stability["classification"] != "stable":
+        report.update(
+            comfort={"passive": passive_wb, "active": None, "reduction_pct": None},
+            stroke_3sigma_m=None, gradient_stroke_m=None, force_rms_n=None, force_peak_n=None,
+            feasible=False, checks={"stable": False},
+        )  # fmt: skip
+        return report
+    resp = ride.evaluate(a, b, c, d)
+    qs = quasi_static(
+        a, b, c, d, outputs=_OUTPUTS, dt=plant.dt, speeds=settings.speeds,
+        wheel_positions=wheel_positions, geometry=settings.geometry, check_stability=False,
+    )  # fmt: skip
+    active_wb = {n: resp.rms(n, "wb").tolist() for n in REPORTED_SIGNALS}
+    reduction = {
+        n: (100.0 * (1.0 - np.asarray(active_wb[n]) / np.asarray(passive_wb[n]))).tolist()
+        for n in REPORTED_SIGNALS
+    }
+    stroke3 = np.max([3.0 * resp.rms(n) for n in STROKES], axis=0)
+    stroke_qs = np.max([qs.bound(n) for n in STROKES], axis=0)
+    force_rms = np.max([resp.rms(n) for n in FORCES], axis=0)
+    force_peak = np.max([3.0 * resp.rms(n) + qs.bound(n) for n in FORCES], axis=0)
+    checks = {
+        "stable": True,
+        "stroke_3sigma": bool(np.all(stroke3 <= stroke_limit)),
+        "gradient_stroke": bool(np.all(stroke_qs <= stroke_limit)),
+        "force_peak": bool(np.all(force_peak <= force_limit)),
+    }
+    if "error" not in margins:
+        for ch, m in margins.items():
+            checks[f"{ch}.gain_margin"] = bool(m["gain_margin_db"] >= settings.gain_margin_db)
+            checks[f"{ch}.phase_margin"] = bool(m["phase_margin_deg"] >= settings.phase_margin_deg)
+    report.update(
+        comfort={"passive": passive_wb, "active": active_wb, "reduction_pct": reduction},
+        stroke_3sigma_m=stroke3.tolist(),
+        gradient_stroke_m=stroke_qs.tolist(),
+        force_rms_n=force_rms.tolist(),
+        force_peak_n=force_peak.tolist(),
+        feasible=all(checks.values()),
+        checks=checks,
+    )
+    return report
+
+
+def _relevant_gains(gains: PIDGains) -> bool:
+    return any((gains.kp, gains.ki, gains.kd))
+
+
+@dataclass(frozen=True, eq=False)
+class EngineeringResult:
+    """Everything :func:`tune_engineering` found.
+
+    Attributes
+    ----------
+    channels : dict of str to ChannelResult
+    controller : DiscreteController
+        The tuned design (sensors -> u1, u2).
+    report : dict
+        :func:`loop_report` of the design.
+    bound_proximity : dict
+        Per channel and gain, the distance to the lower and upper bounds [decades].
+    settings : EngineeringSettings
+    seed : int
+    preset : str
+    parameters_sha256 : str
+    """
+
+    channels: dict[str, Any]
+    controller: DiscreteController
+    report: dict[str, Any]
+    bound_proximity: dict[str, dict[str, dict[str, float]]]
+    settings: EngineeringSettings
+    seed: int
+    preset: str
+    parameters_sha256: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        """The JSON of ``rrvctl tune --formulation engineering`` (keys are an interface)."""
+        from .._version import __version__
+
+        s = self.settings
+        channels = {}
+        for name, result in self.channels.items():
+            entry = result.as_dict()
+            entry["controller_ss"] = _channel_ss(self.controller, name)
+            entry["bound_distance_decades"] = self.bound_proximity[name]
+            channels[name] = entry
+        margins = self.report["margins"]
+        return {
+            "formulation": "engineering",
+            "preset": self.preset,
+            "parameters_sha256": self.parameters_sha256,
+            "seed": self.seed,
+            "version": __version__,
+            "measured": "complementary-filtered absolute velocity, bounce (u1) and pitch (u2)",
+            "gain_units": {
+                "u1": {"kp": "N s/m", "ki": "N/m", "kd": "N s^2/m"},
+                "u2": {"kp": "N s/rad", "ki": "N/rad", "kd": "N s^2/rad"},
+            },
+            "bounds": {"lower": list(s.lower), "upper": list(s.upper), "log_space": True},
+            "channels": channels,
+            "controller_ss": self.controller.as_dict(),
+            "margins": {ch: margins.get(ch) for ch in ("u1", "u2")}
+            if "error" not in margins
+            else margins,
+            "penalised": {name: r.ga.n_penalised for name, r in self.channels.items()},
+            **{k: v for k, v in self.report.items() if k != "margins"},
+            "settings": {
+                "speeds_m_per_s": list(s.speeds),
+                "gain_margin_db": s.gain_margin_db,
+                "phase_margin_deg": s.phase_margin_deg,
+                "derivative_time_constant_s": s.derivative_time_constant,
+                "damper_scale": s.damper_scale,
+                "highpass_hz": s.sensors.highpass_hz,
+                "actuator": dataclasses.asdict(s.actuator) if s.actuator else None,
+                "population_size": s.ga.population_size,
+                "generations": s.ga.generations,
+                "crossover_fractions": dict(s.crossover_fractions),
+                "mutation": s.ga.mutation,
+                "constraint_handling": "penalty (Deb's feasibility rule, offset "
+                f"{INFEASIBLE:g} + normalised violations; unstable {UNSTABLE:g})",
+            },
+        }
+
+
+def bound_proximity(
+    gains: PIDGains, lower: Sequence[float], upper: Sequence[float]
+) -> dict[str, dict[str, float]]:
+    """Per gain, ``{"to_lower": decades, "to_upper": decades}`` inside the search box."""
+    out = {}
+    for k, (g, lo, hi) in enumerate(zip(_gains_list(gains), lower, upper, strict=True)):
+        name = ("kp", "ki", "kd")[k]
+        lg = math.log10(g) if g > 0 else -math.inf
+        out[name] = {"to_lower": lg - math.log10(lo), "to_upper": math.log10(hi) - lg}
+    return out
+
+
+def tune_engineering(
+    params: Any,
+    *,
+    settings: EngineeringSettings | None = None,
+    channels: Sequence[str] = ("u1", "u2"),
+    seed: int = 0,
+    workers: int = 1,
+    map: Any = None,
+    executor: Any = None,
+    scheduler: Any = None,
+    progress: bool = False,
+    fixed: dict[str, PIDGains] | None = None,
+) -> EngineeringResult:
+    """Tune the engineering design with the GA: ``u1`` then ``u2`` with ``u1`` in the loop.
+
+    Parameters
+    ----------
+    params : Parameters
+    settings : EngineeringSettings, optional
+    channels : sequence of {"u1", "u2"}
+    seed : int
+        Seeds both runs (``numpy.random.SeedSequence``, as :func:`rrvctl.tuning.tune.tune`).
+    workers, map, executor, scheduler
+        Where the evaluations run (:func:`rrvctl.executors.resolve_executor`).
+    progress : bool
+    fixed : dict, optional
+        Gains of a channel that is not tuned.
+
+    Returns
+    -------
+    EngineeringResult
+    """
+    from threadpoolctl import threadpool_limits
+
+    from .._provenance import parameters_hash
+    from ..executors import resolve_executor
+    from ..model import build_model
+    from .ga import run_ga
+    from .tune import ChannelResult, _channel_seeds
+
+    settings = settings or EngineeringSettings()
+    if not isinstance(settings, EngineeringSettings):
+        raise ParameterError(f"`settings` must be EngineeringSettings; got {settings!r}")
+    unknown = [c for c in channels if c not in ("u1", "u2")]
+    if unknown or not channels:
+        raise ParameterError(f"`channels` must be among u1, u2; got {list(channels)}")
+    model = build_model(params)
+    with threadpool_limits(1):
+        plant, passive = design_plant(model, settings)
+    wheels = params.vehicle.wheel_positions
+    lower, upper = settings.bounds()
+    seeds = _channel_seeds(seed)
+    found: dict[str, PIDGains] = dict(fixed or {})
+    results: dict[str, Any] = {}
+    pool = resolve_executor(executor, workers=workers, scheduler=scheduler, map=map)
+    with pool, threadpool_limits(1):
+        for channel in ("u1", "u2"):
+            if channel not in channels:
+                continue
+            other = "u2" if channel == "u1" else "u1"
+            problem = EngineeringProblem(
+                plant, settings, wheel_positions=wheels, channel=channel,
+                fixed=found.get(other), passive=passive,
+            )  # fmt: skip
+            ga_settings = dataclasses.replace(
+                settings.ga, crossover_fraction=settings.crossover_fractions[channel]
+            )
+            _log.info(
+                "tune: channel %s, population %d, at most %d generations",
+                channel,
+                ga_settings.population_size,
+                ga_settings.generations,
+            )
+            with pool.bind(problem) as (cost, mapper):
+                ga = run_ga(
+                    cost, lower, upper, ga_settings, seed=seeds[channel], map=mapper,
+                    progress=progress,
+                )  # fmt: skip
+            gains = problem.gains(ga.x)
+            found[channel] = gains
+            results[channel] = ChannelResult(gains=gains, cost=float(ga.cost), ga=ga)
+    zero = PIDGains(0.0, 0.0, 0.0)
+    _, force_limit = settings.limits(plant.actuator)
+    controller = engineering_controller(
+        found.get("u1", zero), found.get("u2", zero), sensors=plant.sensors, l1=plant.l1,
+        dt=plant.dt, derivative_time_constant=settings.derivative_time_constant,
+        force_limit=force_limit,
+    )  # fmt: skip
+    with threadpool_limits(1):
+        report = loop_report(
+            plant, controller, settings=settings, wheel_positions=wheels, passive=passive
+        )
+    return EngineeringResult(
+        channels=results,
+        controller=controller,
+        report=report,
+        bound_proximity={
+            ch: bound_proximity(g, settings.lower, settings.upper)
+            for ch, g in found.items()
+            if _relevant_gains(g)
+        },
+        settings=settings,
+        seed=seed,
+        preset=params.name,
+        parameters_sha256=parameters_hash(params),
+    )

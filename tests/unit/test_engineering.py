@@ -1,0 +1,236 @@
+"""The engineering formulation: its fast evaluation against the generic sampled-loop path, the
+margins of the exported controller against python-control alone, the GA's constraint
+handling and counting, the paper's gains with a lag reported unstable, and the design's
+must-shows (slow)."""
+
+import json
+
+import control as ct
+import numpy as np
+import pytest
+
+from rrvctl.cli import main
+from rrvctl.controllers import PIDGains, PIDSuspension
+from rrvctl.digital import closed_loop_matrices, sampled_margins
+from rrvctl.linear import linearize
+from rrvctl.tuning.engineering import (
+    ENGINEERING_BOUNDS,
+    INFEASIBLE,
+    UNSTABLE,
+    EngineeringProblem,
+    EngineeringSettings,
+    design_plant,
+    engineering_controller,
+    loop_report,
+    tune_engineering,
+)
+from rrvctl.tuning.ga import GASettings, run_ga
+from rrvctl.tuning.tune import TuneSettings, _paper_report
+
+U1 = PIDGains(2.0e5, 3.0e3, 5.0e3)  # a design near the GA's optimum (skyhook ~2e5 N s/m)
+U2 = PIDGains(6.0e5, 5.0e4, 1.0e4)
+
+
+@pytest.fixture(scope="module")
+def setup(model):
+    settings = EngineeringSettings()
+    plant, passive = design_plant(model, settings)
+    problem = EngineeringProblem(
+        plant, settings, wheel_positions=model.params.vehicle.wheel_positions, channel="u2",
+        fixed=U1, passive=passive,
+    )  # fmt: skip
+    return settings, plant, passive, problem
+
+
+def test_fast_closed_loop_is_the_digital_one(setup):
+    _, plant, _, problem = setup
+    ctrl = problem.controller(U1, U2)
+    fast = problem.closed_loop(*problem.basis.matrices(U1, U2))
+    generic = closed_loop_matrices(plant, ctrl, outputs=problem._rows)
+    for mine, ref in zip(fast, generic, strict=True):
+        np.testing.assert_allclose(mine, ref, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref)))
+
+
+def test_fast_margins_match_the_exact_sampled_margins(setup):
+    _, plant, _, problem = setup
+    fast = problem.fast_margins(*problem.basis.matrices(U1, U2), active=(U1, U2))
+    exact = sampled_margins(plant, problem.controller(U1, U2))
+    for ch in ("u1", "u2"):
+        assert fast[ch][0] == pytest.approx(exact[ch]["gain_margin_db"], abs=0.05)
+        assert fast[ch][1] == pytest.approx(exact[ch]["phase_margin_deg"], abs=0.2)
+
+
+def test_evaluation_agrees_with_the_loop_report(setup, model):
+    settings, plant, passive, problem = setup
+    ev = problem.evaluate(U1, U2)
+    report = loop_report(
+        plant, problem.controller(U1, U2), settings=settings,
+        wheel_positions=model.params.vehicle.wheel_positions, passive=passive,
+    )  # fmt: skip
+    np.testing.assert_allclose(ev.stroke_3sigma, report["stroke_3sigma_m"], rtol=1e-9)
+    np.testing.assert_allclose(ev.force_peak, report["force_peak_n"], rtol=1e-9)
+    ratio = np.max(
+        [
+            np.asarray(report["comfort"]["active"][n]) / np.asarray(report["comfort"]["passive"][n])
+            for n in ("carbody.acc_front", "carbody.acc_rear")
+        ],
+        axis=0,
+    )
+    np.testing.assert_allclose(ev.ratio, ratio, rtol=1e-9)
+    assert ev.feasible == report["feasible"]
+
+
+def test_constraint_handling_orders_feasible_infeasible_unstable(setup):
+    _, _, _, problem = setup
+    good = problem.evaluate(U1, U2)
+    assert good.feasible and good.cost < 1.0
+    # twice the pitch skyhook: beyond the force rating and the margins, still stable
+    strong = problem.evaluate(U1, PIDGains(1.2e6, 5.0e4, 1.0e4))
+    assert INFEASIBLE < strong.cost < UNSTABLE
+    assert strong.violations["force_peak"] > 0 and strong.violations["u2.phase_margin"] > 0
+    # a large inertance term destabilises the sampled loop
+    wild = problem.evaluate(U1, PIDGains(6.0e5, 5.0e4, 1.0e6))
+    assert wild.cost >= UNSTABLE and wild.active_wb is None
+
+
+def test_ga_counts_every_penalised_candidate():
+    """A cost returning its own penalty is counted, not only exceptions and non-finite values."""
+    seen = []
+
+    def cost(x):
+        value = 2.0 * INFEASIBLE if x[0] > 0.5 else float(x[0])
+        seen.append(value >= INFEASIBLE)
+        return value
+
+    ga = run_ga(cost, [0.0], [1.0], GASettings(generations=3, penalty=INFEASIBLE), seed=1)
+    assert ga.n_penalised == sum(seen) > 0
+    assert ga.n_evaluations == len(seen)
+
+
+def _sampled_plant_python_control(model, actuator, dt, l1):
+    """The plant with python-control alone: linearise, put the servo in series, mix, sample."""
+    sys = linearize(
+        model,
+        actuators="bounce_pitch",
+        outputs=["carbody.acc_z", "carbody.acc_pitch", "secondary1.stroke", "secondary2.stroke"],
+    )
+    w, zeta = 2 * np.pi * actuator.bandwidth_hz, actuator.damping_ratio
+    servo = ct.tf([w**2], [1.0, 2 * zeta * w, w**2])
+    mix = np.array([[1.0, 1.0], [1.0, -1.0]])
+    act = ct.append(ct.ss(servo), ct.ss(servo)) * ct.ss([], [], [], mix)  # (u1, u2) -> forces
+    meas = ct.ss([], [], [], np.array([[1, l1, 0, 0], [1, -l1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]))
+    forces = ct.ss(
+        sys.A, sys.B[:, 4:] @ np.linalg.inv(mix), sys.C, sys.D[:, 4:] @ np.linalg.inv(mix)
+    )
+    cont = meas * forces * act
+    disc = ct.sample_system(cont, dt, method="zoh")
+    delay = ct.ss(np.zeros((2, 2)), np.eye(2), np.eye(2), np.zeros((2, 2)), dt)  # one sample
+    return disc * delay
+
+
+def test_exported_controller_margins_against_python_control_alone(setup, model):
+    """Margins of the exported ``controller_ss`` (JSON) on a plant built with python-control
+    from ``rrvctl.linearize`` (full order, no modal reduction), loop broken at each channel with
+    the other closed, ``ct.stability_margins`` of the frequency response: >= 6 dB / 45 deg and
+    within 0.3 dB / 1 deg of rrvctl's."""
+    settings, plant, _, problem = setup
+    ctrl = problem.controller(U1, U2)
+    exported = json.loads(json.dumps(ctrl.as_dict()))
+    k = ct.ss(*(np.array(exported[m]) for m in "ABCD"), exported["dt"])
+    assert exported["inputs"] == [
+        "sensor.acc_front", "sensor.acc_rear", "sensor.stroke_front", "sensor.stroke_rear",
+    ]  # fmt: skip
+    pd = _sampled_plant_python_control(model, plant.actuator, plant.dt, plant.l1)
+    omega = np.concatenate(
+        [
+            np.geomspace(2 * np.pi * 0.05, 2 * np.pi * 200, 1500),
+            np.linspace(2 * np.pi * 201, np.pi / plant.dt * 0.999, 300),
+        ]
+    )
+    # the full-order plant's response by its eigendecomposition (python-control's own
+    # frequency_response solves a 500-state system per frequency: minutes)
+    lam, vec = np.linalg.eig(pd.A)
+    z = np.exp(1j * omega * plant.dt)
+    left, right = pd.C @ vec, np.linalg.solve(vec, pd.B)
+    p_resp = np.einsum("ok,mk,ki->moi", left, 1.0 / (z[:, None] - lam[None, :]), right) + pd.D
+    k_resp = np.transpose(k.frequency_response(omega).complex, (2, 0, 1))  # (m, 2, 4)
+    g = k_resp @ p_resp  # (m, 2, 2): command -> controller output
+    ours = sampled_margins(plant, ctrl)
+    for j, ch in enumerate(("u1", "u2")):
+        i = 1 - j
+        loop = -(g[:, j, j] + g[:, j, i] * g[:, i, j] / (1.0 - g[:, i, i]))
+        gm, pm, *_ = ct.stability_margins(ct.frd(loop, omega, dt=plant.dt))
+        gm_db = 20 * np.log10(gm)
+        assert gm_db >= settings.gain_margin_db and pm >= settings.phase_margin_deg
+        assert gm_db == pytest.approx(ours[ch]["gain_margin_db"], abs=0.3)
+        assert pm == pytest.approx(ours[ch]["phase_margin_deg"], abs=1.0)
+
+
+def test_paper_gains_with_a_20_ms_lag_are_reported_unstable(model):
+    """The ideal-actuator optimum (the corner of the paper's box) behind a 20 ms first-order
+    actuator: the sampled loop that ``tune`` reports is unstable; with the ideal force it is
+    stable."""
+    corner = PIDSuspension.from_gains(PIDGains(8.2e7, 1e8, 9.2e5), PIDGains(0.0, 0.0, 0.0))
+    lagged, _ = _paper_report(
+        model, corner, TuneSettings(actuator_time_constant=0.02), None, loop_report
+    )
+    assert lagged["sampled_stability"]["classification"] == "unstable"
+    assert lagged["sampled_spectral_radius"] > 1.0
+    ideal, _ = _paper_report(model, corner, TuneSettings(), None, loop_report)
+    assert ideal["sampled_stability"]["classification"] != "unstable"
+
+
+def test_engineering_controller_has_no_pole_on_the_unit_circle(setup):
+    _, plant, _, _ = setup
+    ctrl = engineering_controller(U1, U2, sensors=plant.sensors, l1=plant.l1, dt=plant.dt)
+    assert np.max(np.abs(np.linalg.eigvals(ctrl.system.A))) < 1.0 - 1e-4
+
+
+def test_cli_tune_engineering_json_contract(capsys):
+    code = main(["tune", "--population", "6", "--generations", "2", "--speeds", "5,15", "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["formulation"] == "engineering"
+    for key in (
+        "bounds", "margins", "sampled_spectral_radius", "comfort", "stroke_3sigma_m",
+        "gradient_stroke_m", "force_rms_n", "force_peak_n", "stroke_limit_m", "force_limit_n",
+        "penalised", "controller_ss",
+    ):  # fmt: skip
+        assert key in data, key
+    assert data["speeds_m_per_s"] == [5.0, 15.0]
+    assert set(data["comfort"]) >= {"passive", "active"}
+    for ch in ("u1", "u2"):
+        ss = data["channels"][ch]["controller_ss"]
+        assert set(ss) == {"A", "B", "C", "D", "dt", "inputs", "outputs"}
+        assert ss["outputs"] == [f"actuator.{ch}"]
+        assert set(data["margins"][ch]) >= {
+            "gain_margin_db", "phase_margin_deg", "delay_margin_s", "sensitivity_peak",
+        }  # fmt: skip
+        assert isinstance(data["penalised"][ch], int)
+    code = main(["tune", "--speeds", "5,-1"])
+    _, err = capsys.readouterr()
+    assert code == 2 and "--speeds" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_engineering_design_must_show(params):
+    """The default engineering GA (20 x 100): gains inside the box and away from the upper
+    bounds, Wb at the car-body ends >= 25 % below passive at every design speed, 3-sigma and
+    quasi-static stroke within the stroke limit, force peak within the rating, margins."""
+    result = tune_engineering(params, workers=2)
+    data = result.as_dict()
+    for ch in ("u1", "u2"):
+        for gain, dist in data["channels"][ch]["bound_distance_decades"].items():
+            assert dist["to_upper"] > 0.1, (ch, gain)
+            assert dist["to_lower"] >= 0.0, (ch, gain)
+        m = data["margins"][ch]
+        assert m["gain_margin_db"] >= 6.0 and m["phase_margin_deg"] >= 45.0
+    red = data["comfort"]["reduction_pct"]
+    for name in ("carbody.acc_front", "carbody.acc_rear"):
+        assert min(red[name]) >= 25.0, (name, red[name])
+    assert max(data["stroke_3sigma_m"]) <= data["stroke_limit_m"]
+    assert max(data["gradient_stroke_m"]) <= data["stroke_limit_m"]
+    assert max(data["force_peak_n"]) <= data["force_limit_n"]
+    assert data["feasible"]
+    assert data["bounds"]["lower"] == list(ENGINEERING_BOUNDS[0])
