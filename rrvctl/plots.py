@@ -143,23 +143,110 @@ def plot_bode(
     return artists
 
 
-_UNITS = {
-    "acc_z": "m/s$^2$",
-    "acc_pitch": "rad/s$^2$",
-    "force": "kN",
-    "stroke": "mm",
-    "z": "mm",
-    "pitch": "mrad",
-    "irregularity": "mm",
-    "front": "kN",
-    "rear": "kN",
+# --------------------------------------------------------------------------------------------
+# axis labels from signal names
+
+__all__ += ["add_caption", "signal_label", "signal_scale", "signal_words"]
+
+_QUANTITIES = {
+    # quantity: (words, display unit, scale from SI)
+    "z": ("vertical displacement", "mm", 1e3),
+    "vel_z": ("vertical velocity", "m/s", 1.0),
+    "acc_z": ("vertical acceleration", "m/s$^2$", 1.0),
+    "pitch": ("pitch angle", "mrad", 1e3),
+    "vel_pitch": ("pitch rate", "rad/s", 1.0),
+    "acc_pitch": ("pitch acceleration", "rad/s$^2$", 1.0),
+    "force": ("wheel-rail force", "kN", 1e-3),
+    "stroke": ("stroke", "mm", 1e3),
+    "irregularity": ("irregularity", "mm", 1e3),
+    "profile": ("track profile", "mm", 1e3),
+    "front": ("front actuator force", "kN", 1e-3),
+    "rear": ("rear actuator force", "kN", 1e-3),
+    "w": ("rail deflection", "mm", 1e3),
 }
-_SCALE = {"kN": 1e-3, "mm": 1e3, "mrad": 1e3}
 
 
-def _unit(name: str) -> str:
-    quantity = name.split(".", 1)[1] if "." in name else name
-    return _UNITS.get(quantity, _UNITS.get(quantity.rsplit("_", 1)[-1], ""))
+def _body_words(body: str) -> str:
+    """``carbody`` -> ``car-body``, ``bogie1`` -> ``bogie 1``, ``contact2`` -> ``wheel 2``."""
+    stem = body.rstrip("0123456789")
+    number = body[len(stem) :]
+    words = {
+        "carbody": "car-body",
+        "bogie": "bogie",
+        "wheelset": "wheelset",
+        "contact": "wheel",
+        "secondary": "secondary suspension",
+        "primary": "primary suspension",
+        "actuator": "",
+        "rail": "",
+        "track": "",
+    }.get(stem, stem)
+    return f"{words} {number}".strip() if number else words
+
+
+def _split(name: str) -> tuple[str, str, str]:
+    """(body, quantity, node) of a signal name in either spelling (``rail.w[12]``: node 12)."""
+    body, dot, quantity = name.partition(".")
+    if not dot:  # python-control's spelling: carbody_acc_z
+        body, _, quantity = name.partition("_")
+    node = ""
+    if "[" in quantity:
+        quantity, _, node = quantity.partition("[")
+        node = node.rstrip("]")
+    return body, quantity, node
+
+
+def signal_words(name: str) -> str:
+    """A signal in words: ``"carbody.acc_z"`` -> ``"car-body vertical acceleration"``,
+    ``"contact1.force"`` -> ``"wheel-rail force, wheel 1"``, ``"actuator.front"`` ->
+    ``"front actuator force"``, ``"rail.w[12]"`` -> ``"rail deflection at node 12"``; a name
+    it does not know, as it is."""
+    body, quantity, node = _split(name)
+    if quantity not in _QUANTITIES:
+        return name
+    words = _QUANTITIES[quantity][0]
+    where = _body_words(body)
+    if body.startswith("contact") and quantity in ("force", "irregularity"):
+        return f"{words}, {where}"
+    if node:
+        return f"{words} at node {node}"
+    return f"{where} {words}".strip()
+
+
+def signal_scale(name: str) -> float:
+    """Factor from the signal's SI unit to the unit its axis shows (1e3 for mm, 1e-3 for kN)."""
+    _, quantity, _ = _split(name)
+    return _QUANTITIES.get(quantity, ("", "", 1.0))[2]
+
+
+def _display_unit(name: str) -> str:
+    _, quantity, _ = _split(name)
+    return _QUANTITIES.get(quantity, ("", "", 1.0))[1]
+
+
+def signal_label(name: str, *, wrap: int | None = None) -> str:
+    """Axis label of a signal: words and the unit shown, e.g. ``"carbody.acc_z"`` ->
+    ``"car-body vertical acceleration [m/s$^2$]"``; plot ``result[name] * signal_scale(name)``.
+
+    ``wrap``: break the words into lines of about that many characters (the unit stays with
+    the last word), for the short y axes of stacked panels.
+    """
+    import textwrap
+
+    unit = _display_unit(name)
+    words = signal_words(name)
+    label = f"{words} [{unit}]" if unit else words
+    if wrap is None:
+        return label
+    return "\n".join(textwrap.wrap(label, wrap, break_on_hyphens=False))
+
+
+def add_caption(fig: Any, text: str, *, width: int = 150) -> Any:
+    """A caption under the axes of ``fig`` (small, wrapped to ``width`` characters): what a
+    reader must know to read the figure (hidden curves, staircase traces, floors)."""
+    import textwrap
+
+    return fig.supxlabel(textwrap.fill(text, width), fontsize=7.5, ha="center", color="0.25")
 
 
 def plot_time_histories(
@@ -186,10 +273,10 @@ def plot_time_histories(
     styles = ["-", "--", ":", "-."]
     for (label, result), style in zip(results.items(), styles * 4, strict=False):
         for ax, name in zip(axes, names, strict=True):
-            unit = _unit(name)
-            scale = _SCALE.get(unit, 1.0)
-            artists += ax.plot(result.time, result[name] * scale, style, lw=1.2, label=label)
-            ax.set_ylabel(f"{name} [{unit}]" if unit else name)
+            artists += ax.plot(
+                result.time, result[name] * signal_scale(name), style, lw=1.2, label=label
+            )
+            ax.set_ylabel(signal_label(name, wrap=24))
     for ax in axes:
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time [s]")
@@ -293,7 +380,9 @@ def plot_runs(
     names : list of str
         Signals, one panel each (``carbody.acc_z`` [m/s^2], ``actuator.front`` [N, drawn in kN]).
     styles : dict of str to dict, optional
-        Label -> keyword arguments of ``Axes.plot`` (``color``, ``ls``, ``lw`` ...).
+        Label -> keyword arguments of ``Axes.plot`` (``color``, ``ls``, ``lw`` ...), and
+        ``marker_count``: about that many markers evenly spread in time (a run drawn as sparse
+        markers over another it coincides with).
     axes : sequence of matplotlib Axes, optional
         One per name.
     """
@@ -303,11 +392,12 @@ def plot_runs(
     artists = []
     for label, result in results.items():
         style = {"lw": 1.2, **styles.get(label, {})}
+        count = style.pop("marker_count", None)
+        if count:
+            style["markevery"] = max(1, len(result.time) // int(count))
         for ax, name in zip(axes, names, strict=True):
-            unit = _unit(name)
-            scale = _SCALE.get(unit, 1.0)
-            artists += ax.plot(result.time, result[name] * scale, label=label, **style)
-            ax.set_ylabel(f"{name} [{unit}]" if unit else name)
+            artists += ax.plot(result.time, result[name] * signal_scale(name), label=label, **style)
+            ax.set_ylabel(signal_label(name, wrap=24))
     for ax in axes:
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time [s]")
@@ -359,11 +449,13 @@ def plot_ga_convergence(
     *,
     title: str = "",
     unit: str = "",
+    decades: float = 3.0,
 ) -> list:
     """Best and mean cost of each GA generation (the paper's Fig. 11), log scale.
 
-    The mean includes penalised (unstable) candidates; the axis stops at three decades above
-    the best cost, so generations whose mean a penalty dominates leave the top edge.
+    The mean includes penalised (unstable or failed) candidates. The axis stops ``decades``
+    above the largest best cost; a mean beyond it is not dropped: it is drawn as a triangle on
+    the top edge, annotated with its value, and the legend says so.
 
     Parameters
     ----------
@@ -371,22 +463,55 @@ def plot_ga_convergence(
         Best and mean cost after each generation (:class:`rrvctl.tuning.ga.GAResult`).
     ax : matplotlib Axes, optional
     title, unit : str
+    decades : float
+        Height of the axis above the largest best cost, in decades.
     """
     if ax is None:
         _, (ax,) = _new_axes(1, height=4.0)
+    history = np.asarray(history, dtype=float)
+    mean_history = np.asarray(mean_history, dtype=float)
     generations = np.arange(1, len(history) + 1)
     artists = ax.semilogy(generations, history, "-", color="C0", lw=1.6, label="best")
-    artists += ax.semilogy(generations, mean_history, ".", color="C1", ms=4, label="mean")
     best_top = float(np.max(history))
-    shown = mean_history[mean_history < 1e3 * best_top]  # penalised means leave the top edge
-    top = 1.5 * max(best_top, float(np.max(shown)) if shown.size else best_top)
+    inside = mean_history < 10**decades * best_top
+    if np.any(inside):
+        artists += ax.semilogy(
+            generations[inside], mean_history[inside], ".", color="C1", ms=5, label="mean"
+        )
+    top = 1.5 * max(best_top, float(np.max(mean_history[inside])) if np.any(inside) else best_top)
+    if not np.all(inside):
+        top = max(top, 10 ** (0.5 * decades) * best_top)  # room for the marks
     ax.set_ylim(0.8 * float(np.min(history)), top)
-    ax.set_xlabel("generation")
+    if not np.all(inside):
+        edge = top / 1.15
+        artists += ax.semilogy(
+            generations[~inside],
+            np.full(np.count_nonzero(~inside), edge),
+            "^",
+            color="C3",
+            ms=6,
+            label="mean off scale (penalised candidates)",
+        )
+        for g, m in zip(generations[~inside], mean_history[~inside], strict=True):
+            artists.append(
+                ax.annotate(
+                    f"{m:.1e}",
+                    (g, edge),
+                    xytext=(0, -4),
+                    textcoords="offset points",
+                    ha="center",
+                    va="top",
+                    rotation=90,
+                    fontsize=6.5,
+                    color="C3",
+                )
+            )
+    ax.set_xlabel("generation [-]")
     ax.set_ylabel(f"cost CF [{unit}]" if unit else "cost CF")
     if title:
         ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3)
     return artists
 
 
@@ -397,8 +522,12 @@ def plot_poles(
     styles: dict[str, dict[str, Any]] | None = None,
     real_limits: tuple[float, float] | None = None,
     freq_limit: float | None = None,
+    symlog: float | None = None,
 ) -> list:
     """Poles in the s-plane: real part [1/s] against imaginary part in Hz (upper half).
+
+    Real poles sit on the real axis, drawn whole (the frequency axis starts a little below
+    zero). Poles outside the limits are counted in a note on the axes, never dropped silently.
 
     Parameters
     ----------
@@ -408,24 +537,60 @@ def plot_poles(
     styles : dict of str to dict, optional
         Label -> keyword arguments of ``Axes.plot`` (``marker``, ``color`` ...).
     real_limits : (float, float), optional
-        Range of the real axis [1/s].
+        Range of the real axis [1/s]; default: every pole, with a margin.
     freq_limit : float, optional
-        Top of the imaginary axis [Hz].
+        Top of the imaginary axis [Hz]; default: every pole.
+    symlog : float, optional
+        A symmetric-log real axis, linear within ``+-symlog`` [1/s]: slow and fast poles on one
+        axis.
     """
     if ax is None:
         _, (ax,) = _new_axes(1, height=4.5)
     styles = styles or {}
     artists: list = [ax.axvline(0.0, color="0.3", lw=0.8)]
+    upper = {}
     for label, p in poles.items():
         p = np.asarray(p, dtype=complex)
-        p = p[p.imag >= 0.0]
+        upper[label] = p = p[p.imag >= 0.0]
         style = {"ls": "none", "marker": "x", "ms": 6, **styles.get(label, {})}
         artists += ax.plot(p.real, p.imag / (2 * np.pi), label=label, **style)
+    every = np.concatenate([p for p in upper.values()] or [np.zeros(0, complex)])
+    if symlog is not None:
+        ax.set_xscale("symlog", linthresh=symlog)
+    if real_limits is None and every.size:
+        lo, hi = min(float(np.min(every.real)), 0.0), max(float(np.max(every.real)), 0.0)
+        if symlog is not None:
+            real_limits = (1.6 * min(lo, -symlog), 1.6 * hi + symlog)
+        else:
+            span = max(hi - lo, 1.0)
+            real_limits = (lo - 0.06 * span, hi + 0.06 * span)
     if real_limits is not None:
         ax.set_xlim(*real_limits)
-    if freq_limit is not None:
-        ax.set_ylim(0.0, freq_limit)
-    ax.set_xlabel("real part [1/s]")
+    top = freq_limit
+    if top is None:
+        top = 1.08 * float(np.max(every.imag)) / (2 * np.pi) if every.size else 1.0
+    ax.set_ylim(-0.035 * top, top)
+    ax.axhline(0.0, color="0.6", lw=0.6)
+    lo, hi = ax.get_xlim()
+    outside = int(
+        np.count_nonzero((every.real < lo) | (every.real > hi) | (every.imag / (2 * np.pi) > top))
+    )
+    if outside:
+        artists.append(
+            ax.text(
+                0.01,
+                0.99,
+                f"{outside} pole(s) outside this view",
+                transform=ax.transAxes,
+                ha="left",
+                va="top",
+                fontsize=7,
+                color="0.3",
+            )
+        )
+    ax.set_xlabel(
+        "real part [1/s]" + (f" (symmetric log, linear within +-{symlog:g})" if symlog else "")
+    )
     ax.set_ylabel("imaginary part / 2$\\pi$ [Hz]")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
@@ -440,8 +605,10 @@ def plot_frequency_magnitude(
     ylabel: str = "magnitude",
     points: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
     title: str = "",
+    phase_ax: Any = None,
 ) -> list:
-    """Magnitude of complex frequency responses, log-log, with optional measured points.
+    """Magnitude of complex frequency responses, log-log, with optional measured points; with
+    ``phase_ax``, their phase below it (a Bode plot with the magnitude in its own unit).
 
     Parameters
     ----------
@@ -455,12 +622,26 @@ def plot_frequency_magnitude(
     points : dict of str to (ndarray, ndarray), optional
         Label -> (frequencies [Hz], magnitudes), e.g. amplitudes of time-domain runs.
     title : str
+    phase_ax : matplotlib Axes, optional
+        Where to draw the phase [deg], wrapped to (-180, 180]: a response through wheelbase
+        delays turns by many revolutions, which an unwrapped axis would squash.
     """
     if ax is None:
         _, (ax,) = _new_axes(1, height=4.0)
     artists: list = []
-    for label, h in responses.items():
-        artists += ax.loglog(freq_hz, np.abs(np.asarray(h)), lw=1.4, label=label)
+    for i, (label, h) in enumerate(responses.items()):
+        h = np.asarray(h)
+        artists += ax.loglog(freq_hz, np.abs(h), lw=1.4, color=f"C{i}", label=label)
+        if phase_ax is not None:
+            artists += phase_ax.semilogx(
+                freq_hz, np.degrees(np.angle(h)), ".", ms=2.0, color=f"C{i}", label=label
+            )
+    if phase_ax is not None:
+        phase_ax.set_ylim(-185.0, 185.0)
+        phase_ax.set_yticks([-180, -90, 0, 90, 180])
+        phase_ax.set_xlabel("frequency [Hz]")
+        phase_ax.set_ylabel("phase [deg]")
+        phase_ax.grid(True, which="both", alpha=0.3)
     markers = ["o", "s", "^", "D", "v", "P"]
     for (label, (f, m)), marker in zip((points or {}).items(), markers * 4, strict=False):
         artists += ax.loglog(

@@ -122,6 +122,14 @@ def test_paper_study_values_are_physical(quick_run):
     assert fig8["difference of the peak wheel 1 force, coupled vs rigid"]["nonlinear"] < 0.0
 
 
+def test_the_report_carries_no_internal_words(quick_run):
+    from tests.test_shipped_text import internal_words
+
+    out, _, _ = quick_run
+    for name in ("report.md", "report.html", "results.json"):
+        assert not internal_words((out / name).read_text()), name
+
+
 def test_second_run_is_served_from_the_cache(quick_run, capsys):
     out, first, first_seconds = quick_run
     before = (out / "report.md").read_text()

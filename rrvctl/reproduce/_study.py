@@ -86,6 +86,9 @@ class StudyResult:
         Markdown paragraph(s): what was computed, what came out, how it compares with the paper.
     comparisons : tuple of Comparison
         Paper / linear / nonlinear values; rendered as the study's main table.
+    comparison_note : str
+        What holds for every row of that table (how the values were obtained), said once
+        above it; each row's ``note`` keeps only what is particular to that row.
     tables : tuple of Table
         Further tables (e.g. the GA's gains, the closed-loop poles).
     figures : tuple of str
@@ -101,6 +104,7 @@ class StudyResult:
     tables: tuple[Table, ...] = ()
     figures: tuple[str, ...] = ()
     data: dict[str, Any] = field(default_factory=dict)
+    comparison_note: str = ""
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -108,6 +112,7 @@ class StudyResult:
             "title": self.title,
             "summary": self.summary,
             "comparisons": [c.as_dict() for c in self.comparisons],
+            "comparison_note": self.comparison_note,
             "tables": [t.as_dict() for t in self.tables],
             "figures": list(self.figures),
             "data": self.data,
@@ -120,6 +125,7 @@ class StudyResult:
             title=d["title"],
             summary=d["summary"],
             comparisons=tuple(Comparison(**c) for c in d["comparisons"]),
+            comparison_note=d.get("comparison_note", ""),
             tables=tuple(
                 Table(t["title"], tuple(t["header"]), tuple(tuple(r) for r in t["rows"]))
                 for t in d["tables"]

@@ -241,6 +241,8 @@ def _md_study(record: StudyRecord) -> list[str]:
     r: StudyResult = record.result
     lines = [f'<a id="{r.key}"></a>', "", f"## {r.title}", "", r.summary.strip(), ""]
     if r.comparisons:
+        if r.comparison_note:
+            lines += [f"*{r.comparison_note.strip()}*", ""]
         lines += _md_table(COMPARISON_HEADER, [_comparison_cells(c) for c in r.comparisons])
         lines.append("")
     for table in r.tables:
@@ -292,6 +294,7 @@ figure { margin: 1rem 0; } figure img { max-width: 100%; border: 1px solid #eee;
 figcaption { font-size: 0.85rem; color: #555; }
 code { background: #f3f3f3; padding: 0 0.2rem; border-radius: 3px; }
 p.provenance { font-size: 0.85rem; color: #666; font-style: italic; }
+p.table-note { font-size: 0.9rem; color: #444; margin-bottom: 0.2rem; }
 """
 
 _CODE = re.compile(r"`([^`]+)`")
@@ -363,6 +366,8 @@ def _html_study(record: StudyRecord) -> str:
         f"<h2>{html.escape(r.title)}</h2>",
         markdown_blocks_to_html(r.summary),
     ]
+    if r.comparisons and r.comparison_note:
+        parts.append(f'<p class="table-note">{_inline(r.comparison_note.strip())}</p>')
     if r.comparisons:
         parts.append(
             _html_table(

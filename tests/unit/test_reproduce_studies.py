@@ -6,6 +6,7 @@ with ``rrvctl.plots`` made unimportable, and its numbers are checked against han
 
 import sys
 
+import numpy as np
 import pytest
 
 from rrvctl.reproduce import Context
@@ -45,3 +46,48 @@ def test_wheel_flat_compute_is_newton_and_clark_without_plots(params, tmp_path, 
     assert not list(tmp_path.iterdir())  # compute draws nothing
     with pytest.raises(ImportError):
         fig6_7_wheel_flat.render(result, _context(params, tmp_path))
+
+
+def test_rigid_track_wheel_force_rings_at_the_wheelset_on_the_hertz_spring(params, no_plots):
+    """Fig. 8's ringing: the wheelset on the linearised Hertz spring and the primary spring,
+    sqrt((k_H + K1) / m_w) / 2 pi, damped by the primary damper alone."""
+    from rrvctl.excitation import surface_irregularity
+    from rrvctl.model import build_model
+    from rrvctl.reproduce.studies._verification import SPEED, surface_runs
+    from rrvctl.reproduce.studies.fig8_rigid_vs_coupled import _ringing
+    from rrvctl.simulate import choose_time_step
+
+    rigid = build_model(params, track="rigid")
+    excitation = surface_irregularity()
+    dt = choose_time_step(rigid, excitation, SPEED)
+    ring = _ringing(params, rigid, surface_runs(rigid, excitation, dt)["nonlinear"], dt)
+    v = params.vehicle
+    k = ring["hertz_stiffness"] + v.primary.stiffness
+    hand = np.sqrt(k / v.wheelset_mass) / (2 * np.pi)
+    assert ring["hand_hz"] == pytest.approx(hand, rel=1e-12)
+    assert ring["mode_hz"] == pytest.approx(hand, rel=5e-3)  # the rest of the vehicle barely moves
+    assert ring["measured_hz"] == pytest.approx(hand, rel=0.02)  # spectral resolution ~1 Hz
+    zeta = v.primary.damping / (2 * np.sqrt(k * v.wheelset_mass))
+    assert ring["mode_damping"] == pytest.approx(zeta, rel=0.02) and zeta < 0.02
+
+
+def test_the_penalty_text_is_what_the_ga_counted():
+    from types import SimpleNamespace as NS
+
+    from rrvctl.reproduce.studies.fig10_11_ga import _penalty_text, off_scale_generations
+
+    history = np.array([2e-5, 1.5e-5, 1.2e-5])
+    lifted = np.array([3.5e9, 4e-5, 2e-5])
+
+    def channel(n, mean):
+        return NS(ga=NS(n_penalised=n, n_evaluations=60, history=history, mean_history=mean))
+
+    settings = NS(ga=NS(penalty=1e10))
+    assert off_scale_generations(lifted, history) == 1
+    assert off_scale_generations(2 * history, history) == 0
+    result = NS(channels={"u1": channel(7, lifted), "u2": channel(0, 2 * history)})
+    text = _penalty_text(result, settings)
+    assert "u1 7 of 60, u2 0 of 60" in text and "1 generation(s) of u1" in text
+    assert "unstable" in text and "no candidate" not in text
+    clean = _penalty_text(NS(channels={"u1": channel(0, 2 * history)}), settings)
+    assert "u1 0 of 60" in clean and "beyond the plotted range" not in clean

@@ -7,7 +7,7 @@ from typing import Any
 
 from .._study import Context
 
-__all__ = ["bar", "save"]
+__all__ = ["bar", "gap_words", "save"]
 
 
 def bar(context: Context, items: Sequence[Any], desc: str) -> Iterable[Any]:
@@ -15,6 +15,14 @@ def bar(context: Context, items: Sequence[Any], desc: str) -> Iterable[Any]:
     from tqdm import tqdm
 
     return tqdm(items, desc=desc, leave=False, disable=not context.progress, unit="run")
+
+
+def gap_words(gap: float) -> str:
+    """How close two curves are, for a legend: ``"identical to 2e-04"`` below 0.1 %,
+    ``"within 3 %"`` above (``gap`` relative to the peak)."""
+    if gap <= 0:
+        return "identical"
+    return f"identical to {gap:.0e}" if gap < 1e-3 else f"within {100 * gap:.2g} %"
 
 
 def save(context: Context, fig: Any, name: str) -> str:

@@ -14,7 +14,7 @@ and size, not digit by digit. Nothing here is tuned to match the paper.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -37,8 +37,10 @@ __all__ = [
     "PAPER_SETTLING_S",
     "PAPER_TABLE3",
     "SKYHOOK_GAINS",
+    "ZOH_CAPTION",
     "baselines",
     "channel_cost",
+    "curve_gap",
     "eigen",
     "finite",
     "fmt",
@@ -167,16 +169,13 @@ def wheelbase(context: Context) -> float:
     return float(x[0] - x[-1])
 
 
-def settling_note(value: float, arrival: float, passage: float) -> str:
-    """Why a settling time (last exit from the paper's band) is what it is."""
-    note = (
+def settling_note(arrival: float, passage: float) -> str:
+    """How a settling time (last exit from the paper's band) is counted, in words."""
+    return (
         "last exit from the paper's band (0.02 m/s^2, 0.002 rad/s^2), counted from the start of "
         f"the run; the dip reaches the leading wheel at {arrival:.3f} s and the trailing one "
         f"{passage:.2f} s later; the paper does not say from when it counts"
     )
-    if value == 0.0:
-        note = "0: the response never leaves the band; " + note
-    return note
 
 
 def lost_time(result: SimulationResult) -> float:
@@ -184,13 +183,46 @@ def lost_time(result: SimulationResult) -> float:
     return float(sum(result.contact_loss_s)) if result.provenance["contact"] == "nonlinear" else 0.0
 
 
-def law_styles(labels: Mapping[str, int]) -> dict[str, dict[str, Any]]:
-    """Line styles: colour by group index, solid linear, dashed nonlinear."""
+def law_styles(labels: Mapping[str, int], *, markers: int = 60) -> dict[str, dict[str, Any]]:
+    """Line styles: colour by group index (grey for index 7), a solid line for the linear
+    contact, about ``markers`` open circles spread in time for the nonlinear one (which would
+    hide under the linear line where the two coincide)."""
     styles = {}
     for label, index in labels.items():
-        ls = "--" if label.endswith("nonlinear") else "-"
-        styles[label] = {"color": f"C{index}", "ls": ls, "lw": 1.0 if ls == "--" else 1.4}
+        color = "0.45" if index == 7 else f"C{index}"
+        if "nonlinear" in label:
+            styles[label] = {
+                "color": color,
+                "ls": "none",
+                "marker": "o",
+                "ms": 3.5,
+                "mfc": "none",
+                "mew": 0.8,
+                "marker_count": markers,
+            }
+        else:
+            styles[label] = {"color": color, "ls": "-", "lw": 1.3}
     return styles
+
+
+def curve_gap(linear: SimulationResult, nonlinear: SimulationResult, names: Sequence[str]) -> float:
+    """Largest ``max |nonlinear - linear| / max |linear|`` over the signals ``names`` of two runs
+    of the same input (the nonlinear run interpolated on the linear run's times) [-]."""
+    gaps = []
+    for name in names:
+        lin = np.asarray(linear[name], dtype=float)
+        non = np.interp(linear.time, nonlinear.time, np.asarray(nonlinear[name], dtype=float))
+        scale = float(np.max(np.abs(lin)))
+        gaps.append(float(np.max(np.abs(non - lin))) / scale if scale > 0 else 0.0)
+    return max(gaps)
+
+
+ZOH_CAPTION = (
+    "The active traces carry a fine staircase: the digital PID updates its force every 1 ms "
+    "and holds it in between (zero-order hold), and each step of the force jolts the car body; "
+    "it is part of the response, not noise."
+)
+"""Caption text for time histories of the digital PID."""
 
 
 def baselines(context: Context, controller: PIDSuspension) -> dict[str, Any]:

@@ -23,10 +23,12 @@ from ...model import build_model
 from ...model.coupled import CoupledModel
 from ...simulate import SimulationResult, simulate
 from .._study import Comparison, Context, Study, StudyResult
+from ..report import MISSING
 from ._common import save
 from ._control import (
     ACC,
     ACC_UNITS,
+    ACC_WORDS,
     GA_KEY,
     LAWS,
     finite,
@@ -218,14 +220,14 @@ def render(result: BodeResult, context: Context) -> StudyResult:
                 peaks[(name, words, label)] = (value, at)
                 comparisons.append(
                     Comparison(
-                        f"peak |H| track profile -> {name}, {label}, {words} "
+                        f"peak |H| track profile -> car-body {ACC_WORDS[name]} acceleration, "
+                        f"{label}, {words} "
                         f"({band[0]:g}-{band[1]:g} Hz)",
                         unit,
                         None,
                         value,
                         None,
-                        f"at {at:.2f} Hz; a frequency response is linear by nature (the "
-                        "harmonic-track rows below are the nonlinear check)",
+                        f"at {at:.2f} Hz",
                     )
                 )
     for ctrl_label in check:
@@ -238,23 +240,15 @@ def render(result: BodeResult, context: Context) -> StudyResult:
                 loss = amp["nonlinear"]["contact_loss_s"]
                 comparisons.append(
                     Comparison(
-                        f"|H| track profile -> {name}, {label}, {f:g} Hz",
+                        f"|H| track profile -> car-body {ACC_WORDS[name]} acceleration, "
+                        f"{label}, {f:g} Hz",
                         f"({ACC_UNITS[name]})/m",
                         None,
                         frf,
                         amp["nonlinear"][name] / SINE_AMPLITUDE,
-                        "linear: the frequency response (continuous controller); nonlinear: "
-                        "steady amplitude of a time-domain run on a "
-                        f"{SINE_AMPLITUDE * 1e3:g} mm harmonic track, per metre. The same run "
-                        f"on the linear contact gives {lin_td:.4g} "
+                        f"the same run on the linear contact: {lin_td:.4g} "
                         f"({100 * (amp['nonlinear'][name] / amp['linear'][name] - 1):+.2f} % "
                         "nonlinear against linear contact)"
-                        + (
-                            ""
-                            if ctrl_label == "passive"
-                            else "; the time-domain PID is the digital one, sampled and held "
-                            "every 1 ms, which the continuous frequency response leaves out"
-                        )
                         + (f"; {loss:.3g} s out of contact" if loss > 0 else ""),
                     )
                 )
@@ -266,8 +260,7 @@ def render(result: BodeResult, context: Context) -> StudyResult:
                 None,
                 finite(m["gain_margin"]),
                 None,
-                "loop broken at this channel, the other open; None: the phase never crosses "
-                "-180 deg (infinite margin). Linear by nature",
+                "",
             ),
             Comparison(
                 f"phase margin, {channel} loop",
@@ -275,14 +268,14 @@ def render(result: BodeResult, context: Context) -> StudyResult:
                 None,
                 finite(m["phase_margin_deg"]),
                 None,
-                f"at the gain crossover {m['crossover_hz']:.3g} Hz; linear by nature",
+                f"at the gain crossover {m['crossover_hz']:.3g} Hz",
             ),
         ]
 
-    from ...plots import new_figure, plot_frequency_magnitude
+    from ...plots import add_caption, new_figure, plot_frequency_magnitude
 
-    fig, axes = new_figure(2, 1, width=8.0, height=3.6, sharex=True)
-    for k, (name, ax) in enumerate(zip(ACC, axes[:, 0], strict=True)):
+    fig, axes = new_figure(2, 2, width=12.0, height=3.4, sharex=True)
+    for k, name in enumerate(ACC):
         points = {
             f"{label}, nonlinear run": (
                 np.asarray(check_freqs),
@@ -291,16 +284,28 @@ def render(result: BodeResult, context: Context) -> StudyResult:
             )
             for label in check
         }
+        unit = "(m/s$^2$)/m" if name == "carbody.acc_z" else "(rad/s$^2$)/m"
         plot_frequency_magnitude(
             freq,
             {label: resp[:, k] for label, resp in h.items()},
-            ax=ax,
-            ylabel=f"|{name} / track profile| [({ACC_UNITS[name]})/m]",
+            ax=axes[0, k],
+            ylabel=f"|H| [{unit}]",
             points=points,
+            title=f"track profile to car-body {ACC_WORDS[name]} acceleration",
+            phase_ax=axes[1, k],
         )
+        axes[0, k].set_xlabel("")
     fig.suptitle(
-        f"Track profile to car-body acceleration, V = {speed:g} m/s\n(linear frequency "
-        "response; markers: nonlinear runs on a harmonic track)"
+        f"Bode plot, track profile to car-body acceleration at V = {speed:g} m/s\n(linear "
+        "frequency response; markers: nonlinear runs on a harmonic track)"
+    )
+    add_caption(
+        fig,
+        "|H|: acceleration amplitude per metre of track-profile amplitude, one profile under "
+        "the four wheels with the exact wheelbase delays. The phase (wrapped to +-180 deg, "
+        "relative to the profile at the leading wheel) turns by one revolution per wheel "
+        "passage period; the notches where |H| dips are the wheelbase filter: at those "
+        "wavelengths the wheels see the profile in antiphase.",
     )
     figure = save(context, fig, "bode_passive_active.png")
 
@@ -382,6 +387,17 @@ def render(result: BodeResult, context: Context) -> StudyResult:
         key="bode_passive_active",
         title="Bode - passive against active, track profile to car-body acceleration",
         summary=summary,
+        comparison_note=(
+            "A frequency response is linear by nature: the peaks of |H| and the loop margins "
+            "have no nonlinear value. The rows at single frequencies are the "
+            "linear-against-nonlinear check: linear = the frequency response (continuous "
+            "controller); nonlinear = the steady amplitude of a time-domain run on a "
+            f"{SINE_AMPLITUDE * 1e3:g} mm harmonic track on the Hertz contact, per metre of "
+            "profile; with the PID, the time domain runs the digital controller (sampled and "
+            "held every 1 ms), which the continuous frequency response leaves out. Margins: "
+            f"the loop broken at one channel, the other open; gain margin {MISSING}: the phase "
+            "never crosses -180 deg (infinite margin)."
+        ),
         comparisons=tuple(comparisons),
         figures=(figure,),
         data=data,

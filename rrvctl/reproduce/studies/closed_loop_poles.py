@@ -115,22 +115,22 @@ def render(result: PolesResult, context: Context) -> StudyResult:
     )
     comparisons = []
     for label in ("carbody.bounce", "carbody.pitch", "bogie1.bounce", "bogie1.pitch"):
-        for what in ("frequency", "damping ratio"):
+        for what in ("natural frequency", "damping ratio"):
             for set_label in ("passive (open loop)", "PID (tuned)"):
                 p = mode_of(sets[set_label], label)
                 value = None
                 if p is not None:
-                    value = abs(p) / (2 * np.pi) if what == "frequency" else -p.real / abs(p)
+                    value = (
+                        abs(p) / (2 * np.pi) if what == "natural frequency" else -p.real / abs(p)
+                    )
                 comparisons.append(
                     Comparison(
                         f"{label} {what}, {set_label}",
-                        "Hz" if what == "frequency" else "",
+                        "Hz" if what == "natural frequency" else "",
                         None,
                         value,
                         None,
-                        "poles are a property of the linearised model (no nonlinear value); "
-                        "the paper gives none"
-                        + ("" if p is not None else "; no oscillatory pole carries this label"),
+                        "" if p is not None else "no oscillatory pole carries this label",
                     )
                 )
     margins = {label: -vehicle_max_real(poles) for label, poles in sets.items()}
@@ -172,10 +172,10 @@ def render(result: PolesResult, context: Context) -> StudyResult:
     }
     poles = {label: np.array([p for p, _ in ps]) for label, ps in sets.items()}
     fig, axes = new_figure(1, 2, width=12.0, height=5.0)
-    plot_poles(poles, ax=axes[0, 0], styles=styles, real_limits=(-150.0, 10.0), freq_limit=80.0)
-    axes[0, 0].set_title("vehicle modes and the lowest track modes")
+    plot_poles(poles, ax=axes[0, 0], styles=styles, freq_limit=80.0, symlog=10.0)
+    axes[0, 0].set_title("every pole below 80 Hz: vehicle modes and the lowest track modes")
     plot_poles(poles, ax=axes[0, 1], styles=styles, real_limits=(-40.0, 10.0), freq_limit=12.0)
-    axes[0, 1].set_title("zoom: car body and bogies")
+    axes[0, 1].set_title("zoom: car body and bogies (linear axes)")
     fig.suptitle("Poles of the coupled model, passive and with the PID in the loop")
     figure = save(context, fig, "closed_loop_poles.png")
 
@@ -235,6 +235,11 @@ def render(result: PolesResult, context: Context) -> StudyResult:
         title="Poles - open against closed loop",
         summary=summary,
         comparisons=tuple(comparisons),
+        comparison_note=(
+            "Poles are a property of the linearised model: no nonlinear value; the paper gives "
+            "none. Natural frequency |p|/2pi [Hz] and damping ratio -Re(p)/|p| of each pole, "
+            "as in the table of modes below."
+        ),
         tables=(table,),
         figures=(figure,),
         data={"poles_below_200_hz": data, "vehicle_stability_margin": margins},

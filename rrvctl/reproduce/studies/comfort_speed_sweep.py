@@ -76,7 +76,7 @@ class MonteCarloRun:
 COMFORT_METRICS = {
     "weighted_rms": ("ISO 2631 Wk-weighted rms", "m/s^2"),
     "sperling_wz": ("Sperling Wz", ""),
-    "nmv": ("N_MV (EN 12299)", ""),
+    "nmv": ("vertical N_MV (EN 12299 form, vertical term only)", ""),
 }
 
 
@@ -192,12 +192,12 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
         resp = at_v[label]
         scatter = resp.rms_relative_std("carbody.acc_z", record, weighting="wk")
         extra = {
-            "weighted_rms": f" (a record this short scatters by about +-{100 * scatter:.0f} % "
-            "in the weighted rms)",
+            "weighted_rms": f"a record this short scatters by about +-{100 * scatter:.0f} % "
+            "in the weighted rms",
             "sperling_wz": "",
-            "nmv": "; spectral N_MV = 6 a_Wb,rms (Gaussian estimate; with the scatter of the "
-            f"5-s blocks, P95 = {resp.nmv_percentile():.3g}), Monte Carlo N_MV = P95 of the "
-            "5-s blocks of the record",
+            "nmv": "spectral N_MV = 6 a_Wb,rms (Gaussian estimate; with the scatter of the "
+            f"5-s blocks, P95 = {resp.nmv_percentile():.3g}), Monte Carlo N_MV = 6 x the P95 of "
+            "the 5-s blocks of the record; vertical term only (see above)",
         }
         loss_v = cell.contact_loss_total_s
         for metric, (words, unit) in COMFORT_METRICS.items():
@@ -208,10 +208,11 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
                     None,
                     resp.metrics()[metric],
                     cell.mean[metric],
-                    f"linear: spectral; nonlinear: Monte Carlo, {len(seeds)} seed(s) x "
-                    f"{record:g} s analysed"
-                    + extra[metric]
-                    + (f"; {loss_v:.3g} s out of contact" if loss_v > 0 else ""),
+                    "; ".join(
+                        t
+                        for t in (extra[metric], f"{loss_v:.3g} s out of contact" * (loss_v > 0))
+                        if t
+                    ),
                 )
             )
     tables = []
@@ -246,14 +247,32 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
         )
     )
 
-    from ...plots import new_figure, plot_speed_sweep_comparison
+    from ...plots import add_caption, new_figure, plot_speed_sweep_comparison
 
-    fig, axes = new_figure(3, 1, width=8.0, height=3.3, sharex=True)
-    for ax, metric in zip(axes[:, 0], COMFORT_METRICS, strict=True):
+    fig, axes = new_figure(3, 1, width=9.5, height=3.0, sharex=True)
+    ylabels = {
+        "weighted_rms": "Wk-weighted r.m.s. car-body\nvertical acceleration [m/s$^2$]",
+        "sperling_wz": "Sperling ride index\nWz [-]",
+        "nmv": "vertical term of the mean\ncomfort index N$_{MV}$ [-]",
+    }
+    for k, (ax, metric) in enumerate(zip(axes[:, 0], COMFORT_METRICS, strict=True)):
         plot_speed_sweep_comparison(spectral, mc_sweep, metric, ax=ax)
+        ax.set_ylabel(ylabels[metric])
+        ax.set_xlabel("speed [m/s]" if k == len(COMFORT_METRICS) - 1 else "")
+        if k:
+            ax.get_legend().remove()
+        else:
+            ax.legend(fontsize="x-small", ncol=2, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle(
         f"Ride comfort on FRA class {COMFORT_TRACK_CLASS} track\nlines: spectral (linear); "
         f"markers: Monte Carlo (nonlinear, {len(seeds)} seed(s), +-1 std)"
+    )
+    add_caption(
+        fig,
+        "N_MV: the vertical term 6 a_Wb,P95 of the EN 12299 mean comfort index only; the "
+        "standard adds lateral and longitudinal terms, which this vertical model has not, so "
+        "the values are lower bounds of the full index (EN 12299: below 1.5 very comfortable).",
+        width=110,
     )
     figure = save(context, fig, "comfort_speed_sweep.png")
 
@@ -280,7 +299,7 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
     ]
     cut = {label: percent_reduction(wk["passive"], wk[label]) for label in labels}
     summary = (
-        f"Beyond the paper (issue 7): ride comfort on a random track of FRA class "
+        f"Beyond the paper: ride comfort on a random track of FRA class "
         f"{COMFORT_TRACK_CLASS}, chosen because it is the usual class of the main lines such a "
         "road-rail rescue vehicle would run on and its speed limit (60 mph freight, 27 m/s) "
         "covers the whole sweep, so every speed is a legal running condition; the German "
@@ -289,7 +308,9 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
         + ", ".join(f"{label} {wk[label]:.3g} m/s^2" for label in labels)
         + " (spectral), N_MV (P95 estimate) "
         + ", ".join(f"{label} {nmv[label]:.2g}" for label in labels)
-        + " (EN 12299: below 1.5 very comfortable): the weighted rms falls by "
+        + " (vertical term only; EN 12299 rates the full index, which adds the lateral and "
+        "longitudinal terms, below 1.5 very comfortable, so these are lower bounds on that "
+        "scale): the weighted rms falls by "
         + ", ".join(f"{cut[label]:.1f} % ({label})" for label in labels if label != "passive")
         + ". The PID and the LQR feed back the absolute car-body motion, skyhook only its "
         "velocity. The weighted rms grows with speed for "
@@ -313,9 +334,18 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
     )
     return StudyResult(
         key="comfort_speed_sweep",
-        title="Ride comfort against speed on random track (issue 7)",
+        title="Ride comfort against speed on random track",
         summary=summary,
         comparisons=tuple(comparisons),
+        comparison_note=(
+            f"Linear: spectral (exact for the linear model); nonlinear: Monte Carlo, "
+            f"{len(seeds)} seed(s) x {record:g} s analysed per cell. N_MV here is the vertical "
+            "term of the EN 12299 mean comfort index only, 6 a_Wb,P95 of the car-body vertical "
+            "acceleration: the standard's N_MV adds the lateral and longitudinal floor "
+            "accelerations (Wd-weighted), which this vertical model has not, so these values are "
+            "lower bounds of the full index and are read against its scale (below 1.5 very "
+            "comfortable) with that caveat."
+        ),
         tables=tuple(tables),
         figures=(figure,),
         data={

@@ -122,8 +122,7 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
                     None,
                     values[m][0],
                     values[m][1],
-                    "beyond the paper (it compares PID with passive only); rms over the "
-                    f"{duration:g} s run",
+                    "",
                 )
             )
         rows.append(
@@ -141,7 +140,7 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
         tuple(rows),
     )
 
-    from ...plots import new_figure, plot_runs
+    from ...plots import add_caption, new_figure, plot_runs
 
     results = {label: pair["nonlinear"] for label, pair in runs.items()}
     styles = {label: {"color": f"C{i}" if i else "0.4"} for i, label in enumerate(results)}
@@ -153,6 +152,14 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
         axes=list(axes[:, 0]),
     )
     fig.suptitle(f"Controllers on the surface irregularity at V = {speed:g} m/s (nonlinear)")
+    add_caption(
+        fig,
+        "Nonlinear Hertz contact; the linearised contact agrees with it within the percentage "
+        "the text gives. The PID is the digital controller the GA tuned: its "
+        "traces carry the fine staircase of its 1 ms zero-order hold, each force step jolting "
+        "the car body. Skyhook and LQR are continuous designs, sampled at the simulation step.",
+        width=120,
+    )
     figure = save(context, fig, "controller_comparison.png")
 
     peak = {label: pair["linear"].peak["carbody.acc_z"] for label, pair in runs.items()}
@@ -202,6 +209,11 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
         title="Controllers - PID against skyhook, LQR and passive",
         summary=summary,
         comparisons=tuple(comparisons),
+        comparison_note=(
+            "Beyond the paper (it compares PID with passive only). Peak: the largest absolute "
+            f"value over the {duration:g} s run; rms: the root mean square over the whole "
+            f"{duration:g} s run, the dip and the settling after it."
+        ),
         tables=(table,),
         figures=(figure,),
         data={

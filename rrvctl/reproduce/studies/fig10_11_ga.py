@@ -41,7 +41,15 @@ from ._control import (
     unstable_pole,
 )
 
-__all__ = ["KEY", "STUDY", "GAResult", "compute", "render", "tune_settings"]
+__all__ = [
+    "KEY",
+    "STUDY",
+    "GAResult",
+    "compute",
+    "off_scale_generations",
+    "render",
+    "tune_settings",
+]
 
 KEY = GA_KEY
 
@@ -111,6 +119,35 @@ def _fraction_spread(study: CrossoverStudy) -> str:
         stall = 100 * (float(np.max(median[~mixed])) / float(np.min(median[mixed])) - 1)
         text += f"; fraction 1 (no mutation) stalls {stall:.2g} % above the best"
     return text + "."
+
+
+def off_scale_generations(mean_history: Any, history: Any) -> int:
+    """Generations whose mean cost lies beyond the plotted range of Fig. 11 (three decades
+    above the largest best cost, :func:`rrvctl.plots.plot_ga_convergence`)."""
+    mean = np.asarray(mean_history, dtype=float)
+    return int(np.count_nonzero(mean >= 1e3 * float(np.max(history))))
+
+
+def _penalty_text(result: TuneResult, settings: TuneSettings) -> str:
+    """What the GA reports of its penalised candidates, per channel, in words."""
+    parts, off = [], []
+    for channel, ch in result.channels.items():
+        parts.append(f"{channel} {ch.ga.n_penalised} of {ch.ga.n_evaluations}")
+        k = off_scale_generations(ch.ga.mean_history, ch.ga.history)
+        if k:
+            off.append(f"{k} generation(s) of {channel}")
+    text = (
+        "The GA counted penalised evaluations (unstable or failed candidates, cost "
+        f"{settings.ga.penalty:.0e}): " + ", ".join(parts) + "."
+    )
+    if off:
+        text += (
+            " The population mean of "
+            + " and ".join(off)
+            + " is beyond the plotted range, lifted by penalised members: the triangles on the "
+            "top edge of Fig. 11 mark them, with their values."
+        )
+    return text
 
 
 @dataclass(frozen=True)
@@ -369,8 +406,10 @@ def render(res: GAResult, context: Context) -> StudyResult:
             worst.real,
             None,
             f"unstable on this vehicle: a pole pair at {worst.real:.3g} +- "
-            f"{abs(worst.imag):.3g}j 1/s ({abs(worst.imag) / (2 * np.pi):.2f} Hz); poles are a "
-            "property of the linearisation",
+            f"{abs(worst.imag):.3g}j 1/s, natural frequency |p|/2pi = "
+            f"{abs(worst) / (2 * np.pi):.2f} Hz (damped frequency Im p/2pi = "
+            f"{abs(worst.imag) / (2 * np.pi):.2f} Hz), damping ratio "
+            f"{-worst.real / abs(worst):.3f}; poles are a property of the linearisation",
         )
     )
     paper_note = []
@@ -430,17 +469,13 @@ def render(res: GAResult, context: Context) -> StudyResult:
         f"{g2.kp:.3g}, Ki = {g2.ki:.3g}, Kd = {g2.kd:.3g}, against the paper's 3.54e6 / 6.83e7 "
         f"/ 3.30e4 and 1.33e7 / 1.44e7 / 2.58e5 (Table 2). {bound_text}. "
         "The paper's gains belong to its (unknown) vehicle; on this estimated "
-        f"one they are unstable (a {abs(worst.imag) / (2 * np.pi):.1f} Hz pole pair with real "
-        f"part {worst.real:+.2f} 1/s), so Table 2 cannot be compared gain by gain.\n\n"
+        f"one they are unstable (a pole pair of natural frequency {abs(worst) / (2 * np.pi):.2f} "
+        f"Hz with real part {worst.real:+.2f} 1/s, as in the pole study), so Table 2 cannot be "
+        "compared gain by gain.\n\n"
         + fig10_text
         + " Fig. 11: the best cost falls in steps over the generations and the mean stays "
-        "above it"
-        + (
-            ", lifted by penalised (unstable) candidates"
-            if any(ch.ga.n_penalised for ch in result.channels.values())
-            else " (no candidate was unstable)"
-        )
-        + f". The tuned loop's u2 cost on the full linear model is {faithful:+.2f} % from the "
+        f"above it. {_penalty_text(result, settings)} The tuned loop's u2 cost on the full "
+        f"linear model is {faithful:+.2f} % from the "
         "GA's value on the reduced 100 Hz plant (u1's GA value was taken with u2 passive, so "
         "it is not comparable), and the nonlinear contact changes the costs by at most "
         f"{nonlinear_change:.2g} %"

@@ -10,7 +10,7 @@ from ...excitation import surface_irregularity
 from ...model import build_model
 from ...tuning.tune import evaluate_controller
 from .._study import Comparison, Context, Study, StudyResult
-from ._common import save
+from ._common import gap_words, save
 from ._control import (
     ACC,
     ACC_UNITS,
@@ -19,6 +19,8 @@ from ._control import (
     LAWS,
     PAPER_SETTLING_S,
     PAPER_TABLE3,
+    ZOH_CAPTION,
+    curve_gap,
     law_styles,
     lost_time,
     peak_force,
@@ -90,7 +92,7 @@ def render(result: ActivePassiveResult, context: Context) -> StudyResult:
                     None,
                     getattr(evaluation["linear"], run).peak[name],
                     getattr(evaluation["nonlinear"], run).peak[name],
-                    "the paper plots it (Fig. 12) without a number",
+                    "",
                 )
             )
         paper = PAPER_TABLE3[1.0][0 if name == "carbody.acc_z" else 1]
@@ -122,7 +124,7 @@ def render(result: ActivePassiveResult, context: Context) -> StudyResult:
                     PAPER_SETTLING_S[run][name],
                     lin,
                     evaluation["nonlinear"].settling_time_s()[run][name],
-                    settling_note(lin, arrival, passage),
+                    "0: the response never leaves the band" if lin == 0.0 else "",
                 )
             )
     comparisons.append(
@@ -132,7 +134,7 @@ def render(result: ActivePassiveResult, context: Context) -> StudyResult:
             None,
             peak_force(evaluation["linear"].active),
             peak_force(evaluation["nonlinear"].active),
-            "front or rear actuator; the paper plots it (Fig. 14) without a number",
+            "front or rear actuator",
         )
     )
     comparisons.append(
@@ -146,19 +148,32 @@ def render(result: ActivePassiveResult, context: Context) -> StudyResult:
         )
     )
 
-    from ...plots import new_figure, plot_runs
+    from ...plots import add_caption, new_figure, plot_runs
 
-    results = {
-        f"{run}, {law}": getattr(evaluation[law], run)
+    gaps = {
+        run: curve_gap(
+            getattr(evaluation["linear"], run), getattr(evaluation["nonlinear"], run), ACC
+        )
         for run in ("passive", "active")
-        for law in LAWS
     }
-    groups = {label: 7 if label.startswith("passive") else 0 for label in results}
+    results, groups = {}, {}
+    for run in ("passive", "active"):
+        for law in LAWS:
+            label = f"{run}, {law}" + (f" ({gap_words(gaps[run])})" if law == "nonlinear" else "")
+            results[label] = getattr(evaluation[law], run)
+            groups[label] = 7 if run == "passive" else 0
     fig, axes = new_figure(2, 1, width=8.0, height=3.0, sharex=True)
     plot_runs(results, list(ACC), styles=law_styles(groups), axes=list(axes[:, 0]))
     fig.suptitle(
         f"Fig. 12: car-body accelerations, passive and tuned PID, surface irregularity at "
         f"V = {speed:g} m/s"
+    )
+    add_caption(
+        fig,
+        "Lines: linearised contact; circles: nonlinear Hertz contact, the same run, drawn "
+        "sparsely because the curves coincide (the legend gives the largest difference relative "
+        "to the peak). " + ZOH_CAPTION,
+        width=120,
     )
     figure = save(context, fig, "fig12_active_passive.png")
 
@@ -216,6 +231,11 @@ def render(result: ActivePassiveResult, context: Context) -> StudyResult:
         key="fig12_active_passive",
         title="Fig. 12 - passive against active suspension at V",
         summary=summary,
+        comparison_note=(
+            "The paper plots the accelerations (Fig. 12) and the actuator forces (Fig. 14) "
+            "without numbers; it gives the peak reductions (Table 3) and the settling times "
+            "(Section 6.2). Settling time: " + settling_note(arrival, passage) + "."
+        ),
         comparisons=tuple(comparisons),
         figures=(figure,),
         data={

@@ -10,7 +10,7 @@ from ...excitation import surface_irregularity
 from ...model import build_model
 from ...tuning.tune import evaluate_controller
 from .._study import Comparison, Context, Study, StudyResult, Table
-from ._common import save
+from ._common import gap_words, save
 from ._control import (
     ACC,
     ACC_UNITS,
@@ -19,6 +19,8 @@ from ._control import (
     LAWS,
     PAPER_SETTLING_S,
     PAPER_TABLE3,
+    ZOH_CAPTION,
+    curve_gap,
     law_styles,
     lost_time,
     peak_force,
@@ -29,6 +31,11 @@ from ._control import (
 __all__ = ["KEY", "STUDY", "SpeedsResult", "compute", "render"]
 
 KEY = "fig13_14_table3"
+
+
+def speed_words(factor: float) -> str:
+    """``"0.8V"``, ``"V"``, ``"1.2V"``."""
+    return "V" if factor == 1.0 else f"{factor:g}V"
 
 
 @dataclass(frozen=True)
@@ -73,7 +80,7 @@ def render(result: SpeedsResult, context: Context) -> StudyResult:
     speed, duration, evaluations = result.speed, result.duration, result.evaluations
     comparisons, rows = [], []
     for factor, ev in evaluations.items():
-        at = f"{factor:g}V"
+        at = speed_words(factor)
         red = {law: ev[law].reduction_pct() for law in LAWS}
         for k, name in enumerate(ACC):
             lin = red["linear"][name]
@@ -84,8 +91,7 @@ def render(result: SpeedsResult, context: Context) -> StudyResult:
                     PAPER_TABLE3[factor][k],
                     lin,
                     red["nonlinear"][name],
-                    "Table 3 with its column headers corrected; "
-                    + (
+                    (
                         "above the paper (gains at the search bounds, estimated vehicle)"
                         if lin > PAPER_TABLE3[factor][k]
                         else "below the paper (estimated vehicle and irregularity)"
@@ -100,7 +106,7 @@ def render(result: SpeedsResult, context: Context) -> StudyResult:
                     None,
                     ev["linear"].active.peak[name],
                     ev["nonlinear"].active.peak[name],
-                    "Fig. 13 without numbers",
+                    "",
                 )
             )
         comparisons.append(
@@ -110,7 +116,7 @@ def render(result: SpeedsResult, context: Context) -> StudyResult:
                 None,
                 peak_force(ev["linear"].active),
                 peak_force(ev["nonlinear"].active),
-                "Fig. 14 without numbers",
+                "front or rear actuator",
             )
         )
         settled = ev["linear"].settling_time_s()["active"]
@@ -122,9 +128,7 @@ def render(result: SpeedsResult, context: Context) -> StudyResult:
                     PAPER_SETTLING_S["active"][name] if factor == 1.0 else None,
                     ev["linear"].settling_time_s()["active"][name],
                     ev["nonlinear"].settling_time_s()["active"][name],
-                    ("0: never leaves the band; " if settled[name] == 0.0 else "")
-                    + "last exit from the band, from the start of the run (the paper gives its "
-                    "times at V only and does not say from when it counts)",
+                    "0: never leaves the band" if settled[name] == 0.0 else "",
                 )
             )
         rows.append(
@@ -145,18 +149,43 @@ def render(result: SpeedsResult, context: Context) -> StudyResult:
         tuple(rows),
     )
 
-    from ...plots import new_figure, plot_runs
+    from ...plots import add_caption, new_figure, plot_runs
+
+    # the figures stop where every response has died out (the runs go on to `duration`)
+    end = min(duration, 2.0 * surface_irregularity().start / (0.8 * speed) + 2.0)
 
     def panels(names: list[str], title: str, file: str) -> str:
-        results, groups = {}, {}
-        for i, (factor, ev) in enumerate(evaluations.items()):
-            for law in LAWS:
-                label = f"{factor:g}V, {law}"
-                results[label] = ev[law].active
-                groups[label] = i
-        fig, axes = new_figure(len(names), 1, width=8.0, height=3.0, sharex=True)
-        plot_runs(results, names, styles=law_styles(groups), axes=list(axes[:, 0]))
+        """One row per signal, one column per speed: the active runs, linear and nonlinear."""
+        fig, axes = new_figure(len(names), len(evaluations), width=13.0, height=2.9, sharex=True)
+        for j, (factor, ev) in enumerate(evaluations.items()):
+            gap = curve_gap(ev["linear"].active, ev["nonlinear"].active, names)
+            results = {
+                "linear contact": ev["linear"].active,
+                f"nonlinear contact ({gap_words(gap)})": ev["nonlinear"].active,
+            }
+            groups = {label: j for label in results}
+            plot_runs(results, names, styles=law_styles(groups), axes=list(axes[:, j]))
+            axes[0, j].set_title(
+                f"{speed_words(factor)} = {factor * speed:.1f} m/s ({factor * speed * 3.6:.0f} "
+                "km/h)"
+            )
+            for ax in axes[:, j]:
+                ax.legend(loc="lower right", fontsize="x-small")
+                ax.set_xlim(0.0, end)
+                if j:
+                    ax.set_ylabel("")
+        for row in axes:  # one scale per signal across the speeds
+            lo = min(ax.get_ylim()[0] for ax in row)
+            hi = max(ax.get_ylim()[1] for ax in row)
+            for ax in row:
+                ax.set_ylim(lo, hi)
         fig.suptitle(title)
+        add_caption(
+            fig,
+            "Lines: linearised contact; circles: nonlinear Hertz contact, drawn sparsely "
+            "because the curves coincide (the legend gives the largest difference relative to "
+            "the peak). " + ZOH_CAPTION,
+        )
         return save(context, fig, file)
 
     figures = (
@@ -167,7 +196,7 @@ def render(result: SpeedsResult, context: Context) -> StudyResult:
         ),
         panels(
             ["actuator.front", "actuator.rear"],
-            "Fig. 14: actuator forces at 0.8V, V, 1.2V",
+            "Fig. 14: actuator forces of the tuned PID at 0.8V, V, 1.2V",
             "fig14_actuator_forces.png",
         ),
     )
@@ -209,6 +238,13 @@ def render(result: SpeedsResult, context: Context) -> StudyResult:
         key="fig13_14_table3",
         title="Figs. 13-14, Table 3 - the active suspension at 0.8V, V and 1.2V",
         summary=summary,
+        comparison_note=(
+            "Reductions: the paper's Table 3 with its column headers corrected (58 % vertical "
+            "and 73 % pitch at V, as its text says). Peaks: Figs. 13-14 show them without "
+            "numbers. Settling time: last exit from the paper's band (0.02 m/s^2, 0.002 "
+            "rad/s^2), from the start of the run; the paper gives its times at V only and does "
+            "not say from when it counts."
+        ),
         comparisons=tuple(comparisons),
         tables=(table,),
         figures=figures,

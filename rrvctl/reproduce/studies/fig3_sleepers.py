@@ -269,20 +269,20 @@ def render(result: SleepersResult, context: Context) -> StudyResult:
 
     from ...plots import new_figure
 
-    fig, axes = new_figure(3, 1, height=2.6)
+    fig, axes = new_figure(3, 1, width=9.0, height=2.6)
     ax_z, ax_a, ax_d = axes[:, 0]
     for n, run in shown.items():
         ax_z.plot(run.time, 1e3 * run["carbody.z"], lw=1.1, label=f"N = {n}")
         ax_a.plot(run.time, run["carbody.acc_z"], lw=1.1, label=f"N = {n}")
-    ax_z.set_ylabel("car-body z [mm]")
-    ax_a.set_ylabel("car-body acc. [m/s$^2$]")
+    ax_z.set_ylabel("car-body vertical\ndisplacement [mm]")
+    ax_a.set_ylabel("car-body vertical\nacceleration [m/s$^2$]")
     for ax in (ax_z, ax_a):
         ax.set_xlabel("time [s]")
         ax.legend(
-            ncol=min(4, len(counts)),
             fontsize=8,
-            loc="upper right",
-            title="the curves coincide",
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+            title="the curves\ncoincide",
             title_fontsize=8,
         )
     ax_z.set_title(
@@ -292,16 +292,18 @@ def render(result: SleepersResult, context: Context) -> StudyResult:
     )
     markers = {"carbody.z": "o", "carbody.acc_z": "s", "contact1.force": "^"}
     labels = {
-        "carbody.z": "peak car-body z",
-        "carbody.acc_z": "peak car-body acc.",
-        "contact1.force": "peak wheel 1 force",
+        "carbody.z": "peak car-body displacement",
+        "carbody.acc_z": "peak car-body acceleration",
+        "contact1.force": "peak wheel-rail force, wheel 1",
     }
     floor = 1e-8  # [-], to show a zero deviation on the log axis
+    floored = False
     for color, name in zip(("C0", "C1", "C2"), names, strict=True):
         for law, fill, line in (("nonlinear", "full", "-"), ("linear", "none", ":")):
+            values = np.asarray(dev[law][name][:-1])
             ax_d.semilogy(
                 counts[:-1],
-                np.maximum(dev[law][name][:-1], floor),
+                np.maximum(values, floor),
                 marker=markers[name],
                 ls=line,
                 color=color,
@@ -310,12 +312,29 @@ def render(result: SleepersResult, context: Context) -> StudyResult:
                 lw=1.0,
                 label=f"{labels[name]}, {law}",
             )
+            low = values < floor
+            if np.any(low):
+                floored = True
+                ax_d.plot(
+                    np.asarray(counts[:-1])[low],
+                    np.full(np.count_nonzero(low), floor),
+                    "v",
+                    color="k",
+                    ms=7,
+                    mfc="none",
+                )
+    if floored:
+        ax_d.plot(
+            [], [], "v", color="k", mfc="none", label=f"below {floor:.0e}: drawn at {floor:.0e}"
+        )
+    ax_d.axhspan(floor / 3, floor, color="0.9", zorder=0)
     ax_d.axhline(TOLERANCE, color="k", ls="--", lw=0.8, label=f"{100 * TOLERANCE:g} %")
     ax_d.axvline(40, color="0.5", ls=":", lw=0.8, label="paper: N = 40")
     ax_d.set_xlabel("number of sleepers N [-]")
     ax_d.set_ylabel(f"|peak / peak(N={ref}) - 1| [-]")
     ax_d.set_title(f"convergence of the peaks against N = {ref}", fontsize=9)
-    ax_d.legend(fontsize=7, ncol=2, loc="lower left")
+    ax_d.set_ylim(bottom=floor / 3)
+    ax_d.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     for ax in axes[:, 0]:
         ax.grid(True, alpha=0.3)
     figures = (save(context, fig, "fig3_sleepers.png"),)

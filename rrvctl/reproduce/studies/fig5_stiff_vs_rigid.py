@@ -191,7 +191,7 @@ def render(result: StiffTrackResult, context: Context) -> StudyResult:
 
     from ...plots import new_figure
 
-    fig, axes = new_figure(3, 1, height=2.6)
+    fig, axes = new_figure(3, 1, width=9.5, height=2.6)
     ax_z, ax_a, ax_d = axes[:, 0]
     base = r.rigid
     ax_z.plot(base.time, 1e3 * base["carbody.z"], "k-", lw=2.4, alpha=0.35, label="rigid track")
@@ -206,11 +206,17 @@ def render(result: StiffTrackResult, context: Context) -> StudyResult:
         f"{params.name}, surface irregularity, nonlinear contact, V = {SPEED:g} m/s",
         fontsize=9,
     )
-    ax_z.set_ylabel("car-body z [mm]")
-    ax_a.set_ylabel("car-body acc. [m/s$^2$]")
+    ax_z.set_ylabel("car-body vertical\ndisplacement [mm]")
+    ax_a.set_ylabel("car-body vertical\nacceleration [m/s$^2$]")
     for ax in (ax_z, ax_a):
         ax.set_xlabel("time [s]")
-        ax.legend(fontsize=8, loc="upper right")
+        ax.legend(
+            fontsize=8,
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+            title="the curves coincide:\ndifferences below",
+            title_fontsize=8,
+        )
     for color, name, marker in zip(("C0", "C1", "C2"), names, "os^", strict=True):
         for law, fill, line in (("nonlinear", "full", "-"), ("linear", "none", ":")):
             ax_d.loglog(
@@ -227,7 +233,7 @@ def render(result: StiffTrackResult, context: Context) -> StudyResult:
     ax_d.set_title("difference against the track-stiffness factor", fontsize=9)
     ax_d.set_xlabel("track stiffness factor [-]")
     ax_d.set_ylabel("max |coupled - rigid| / rigid peak [-]")
-    ax_d.legend(fontsize=7, ncol=2, loc="lower left")
+    ax_d.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     for ax in axes[:, 0]:
         ax.grid(True, which="both", alpha=0.3)
     figures = (save(context, fig, "fig5_stiff_vs_rigid.png"),)

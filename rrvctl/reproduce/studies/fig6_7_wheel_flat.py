@@ -217,7 +217,7 @@ def render(result: WheelFlatResult, context: Context) -> StudyResult:
     ax_eta, ax_f, ax_zoom = axes[:, 0]
     nl = runs["nonlinear"]
     ax_eta.plot(1e3 * nl.time, 1e3 * nl["contact1.irregularity"], "k-", lw=1.2)
-    ax_eta.set_ylabel("flat, wheel 1 [mm]")
+    ax_eta.set_ylabel("wheel-flat profile\nunder wheel 1 [mm]")
     ax_eta.set_title(
         "Figs. 6-7 - wheel flat, Newton & Clark's inputs: 82 kN, 500 kg, 117 km/h, 50 mm x 0.3 mm",
         fontsize=9,
@@ -233,7 +233,7 @@ def render(result: WheelFlatResult, context: Context) -> StudyResult:
         ax.axhline(0.0, color="k", lw=0.6)
         for a, b in r.contact_loss["nonlinear"]:
             ax.axvspan(1e3 * a, 1e3 * b, color="tab:red", alpha=0.25, lw=0)
-        ax.set_ylabel("wheel 1 force [kN]")
+        ax.set_ylabel("wheel-rail force,\nwheel 1 [kN]")
         ax.legend(fontsize=8, loc="upper right")
     ax_zoom.set_xlim(t_imp - 3.0, t_imp + 12.0)
     ax_zoom.set_title("zoom on the impact (red: contact lost, nonlinear)", fontsize=9)

@@ -4,11 +4,15 @@ model against the coupled model on the elastic track."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
+import numpy as np
+
+from ...modal import modal_analysis
 from ...model import build_model
 from ...simulate import choose_time_step
 from .._study import Comparison, Context, Study, StudyResult, Table
-from ._common import bar, save
+from ._common import bar, gap_words, save
 from ._verification import (
     LAWS,
     SPEED,
@@ -50,8 +54,17 @@ class RigidCoupledResult:
         Static wheel load by hand and of the coupled model [N].
     bounce : dict of str to float
         Car-body bounce frequency per track [Hz].
+    wheelset_mass : float
+        Unsprung mass per wheel [kg].
     runs : dict
         ``runs[track][law]``: car-body displacement and acceleration, wheel-1 force.
+    ringing : dict of str to float
+        The wheel-1 force ringing of the rigid track, nonlinear contact: ``measured_hz`` (the
+        largest spectral peak above 100 Hz of the force after the dip arrives), ``mode_hz`` and
+        ``mode_damping`` (the rigid-track model's ``wheelset1.bounce`` mode), ``hand_hz``
+        (``sqrt((k_H + K1) / m_w) / 2 pi``, the wheelset on the linearised Hertz spring and the
+        primary spring), ``hand_damping`` (``C1 / (2 sqrt((k_H + K1) m_w))``), ``hertz_stiffness``
+        [N/m] and ``decay_s`` (time for its envelope to fall by 1/e, ``1 / (zeta omega)``).
     """
 
     peak: dict[str, dict[str, dict[str, float]]]
@@ -61,7 +74,43 @@ class RigidCoupledResult:
     hand_load: float
     static_load: float
     bounce: dict[str, float]
+    wheelset_mass: float
     runs: dict[str, dict[str, Series]]
+    ringing: dict[str, float]
+
+
+def _ringing(params: Any, rigid: Any, run: Any, dt: float) -> dict[str, float]:
+    """What rings in the rigid-track wheel force: measured, modal and by hand."""
+    from ...excitation import surface_irregularity
+
+    v = params.vehicle
+    k_h = float(rigid.equilibrium.contact_stiffness[0])
+    m_w = v.wheelset_mass
+    k_1, c_1 = v.primary.stiffness, v.primary.damping
+    hand_hz = float(np.sqrt((k_h + k_1) / m_w) / (2 * np.pi))
+    hand_zeta = float(c_1 / (2 * np.sqrt((k_h + k_1) * m_w)))
+    mode = modal_analysis(rigid).find("wheelset1.bounce")
+    # the force from the dip's arrival at wheel 1, 0.5 s of it
+    start = surface_irregularity().start / SPEED
+    t = np.asarray(run.time)
+    force = np.asarray(run["contact1.force"], dtype=float)
+    seg = force[(t >= start) & (t < start + 0.5)]
+    seg = (seg - seg.mean()) * np.hanning(seg.size)
+    step = float(t[1] - t[0])
+    n_fft = 8 * seg.size
+    spectrum = np.abs(np.fft.rfft(seg, n_fft))
+    freq = np.fft.rfftfreq(n_fft, step)
+    above = freq > 100.0
+    measured = float(freq[above][np.argmax(spectrum[above])])
+    return {
+        "measured_hz": measured,
+        "mode_hz": float(mode.freq_hz),
+        "mode_damping": float(mode.damping_ratio),
+        "hand_hz": hand_hz,
+        "hand_damping": hand_zeta,
+        "hertz_stiffness": k_h,
+        "decay_s": float(1.0 / (mode.damping_ratio * 2 * np.pi * mode.freq_hz)),
+    }
 
 
 def compute(context: Context) -> RigidCoupledResult:
@@ -77,6 +126,8 @@ def compute(context: Context) -> RigidCoupledResult:
         for track, model in bar(context, list(models.items()), KEY)
     }
     return RigidCoupledResult(
+        wheelset_mass=params.vehicle.wheelset_mass,
+        ringing=_ringing(params, models["rigid"], runs["rigid"]["nonlinear"], dt),
         peak={
             track: {law: {n: float(runs[track][law].peak[n]) for n in NAMES} for law in LAWS}
             for track in TRACKS
@@ -172,42 +223,94 @@ def render(result: RigidCoupledResult, context: Context) -> StudyResult:
                 "",
                 f"{bounce['rigid']:.4f} / {bounce['coupled']:.4f}",
             ),
+            (
+                "wheel-force ringing, rigid track: sqrt((k_H + K1) / m_w) / 2pi [Hz]",
+                f"{r.ringing['hand_hz']:.1f}",
+                f"mode {r.ringing['mode_hz']:.1f}, measured {r.ringing['measured_hz']:.1f}",
+            ),
+            (
+                "its damping ratio C1 / (2 sqrt((k_H + K1) m_w)) [-]",
+                f"{r.ringing['hand_damping']:.4f}",
+                f"{r.ringing['mode_damping']:.4f}",
+            ),
         ),
+    )
+    ring = r.ringing
+    comparisons.append(
+        Comparison(
+            "ringing of the wheel-rail force, rigid track",
+            "Hz",
+            None,
+            ring["mode_hz"],
+            ring["measured_hz"],
+            "Not in the paper. Linear: the rigid-track model's wheelset bounce mode; nonlinear: "
+            "the largest spectral peak above 100 Hz of the wheel 1 force. It is the wheelset "
+            f"({r.wheelset_mass:.0f} kg) on the linearised Hertz spring "
+            f"({ring['hertz_stiffness'] / 1e9:.2f} GN/m) and its primary spring, by hand "
+            f"{ring['hand_hz']:.1f} Hz; only the primary damper damps it (damping ratio "
+            f"{100 * ring['mode_damping']:.2f} %, envelope down by 1/e in "
+            f"{1e3 * ring['decay_s']:.0f} ms), which is why it rings. On the elastic track the "
+            "rail, pads and ballast move with the wheel and their dampers absorb it.",
+        )
     )
 
     from ...plots import new_figure
 
-    fig, axes = new_figure(4, 1, height=2.2, sharex=True)
-    ax_z, ax_a, ax_dz, ax_f = axes[:, 0]
+    fig, axes = new_figure(5, 1, width=9.0, height=2.1)
+    ax_z, ax_a, ax_dz, ax_f, ax_zoom = axes[:, 0]
     colors = {"rigid": "tab:blue", "coupled": "tab:orange"}
     label_of = {"rigid": "rigid track (10 DOF)", "coupled": "coupled, elastic track"}
+    sparse = {"ls": "none", "marker": "o", "ms": 3.0, "mfc": "none", "mew": 0.7}
     for track in TRACKS:
-        for law, style in (("nonlinear", "-"), ("linear", ":")):
-            run = runs[track][law]
-            lab = f"{label_of[track]}, {law}"
-            ax_z.plot(
-                run.time, 1e3 * run["carbody.z"], style, color=colors[track], lw=1.1, label=lab
-            )
-            ax_a.plot(run.time, run["carbody.acc_z"], style, color=colors[track], lw=1.1, label=lab)
-            ax_f.plot(
-                run.time, run["contact1.force"] / 1e3, style, color=colors[track], lw=1.0, label=lab
-            )
-    for law, style in (("nonlinear", "-"), ("linear", ":")):
+        lin, non = runs[track]["linear"], runs[track]["nonlinear"]
+        gap = max(
+            float(np.max(np.abs(non[n] - lin[n])) / np.max(np.abs(lin[n])))
+            for n in ("carbody.z", "carbody.acc_z", "contact1.force")
+        )
+        for law, run in (("nonlinear", non), ("linear", lin)):
+            if law == "nonlinear":
+                style, lab = {"ls": "-", "lw": 1.1}, f"{label_of[track]}, nonlinear"
+            else:
+                style = {**sparse, "markevery": 0.03}
+                lab = f"{label_of[track]}, linear ({gap_words(gap)})"
+            for ax, name, scale in (
+                (ax_z, "carbody.z", 1e3),
+                (ax_a, "carbody.acc_z", 1.0),
+                (ax_f, "contact1.force", 1e-3),
+                (ax_zoom, "contact1.force", 1e-3),
+            ):
+                ax.plot(run.time, scale * run[name], color=colors[track], label=lab, **style)
+    for law, style in (
+        ("nonlinear", {"ls": "-", "lw": 1.0}),
+        ("linear", {**sparse, "markevery": 0.03}),
+    ):
         gap = runs["coupled"][law]["carbody.z"] - runs["rigid"][law]["carbody.z"]
-        ax_dz.plot(runs["rigid"][law].time, 1e6 * gap, style, color="k", lw=1.0, label=law)
+        ax_dz.plot(runs["rigid"][law].time, 1e6 * gap, color="k", label=f"{law} contact", **style)
     ax_z.set_title(
         "Fig. 8 - car-body response, rigid-track 10-DOF vs coupled model\n"
-        f"{params.name}, surface irregularity, V = {SPEED:g} m/s",
+        f"{params.name}, surface irregularity, V = {SPEED:g} m/s; the two models coincide "
+        "(third panel: their difference)",
         fontsize=9,
     )
-    ax_z.set_ylabel("car-body z [mm]")
-    ax_a.set_ylabel("car-body acc. [m/s$^2$]")
-    ax_dz.set_ylabel("z coupled - rigid [um]")
-    ax_f.set_ylabel("wheel 1 force [kN]")
-    ax_f.set_xlabel("time [s]")
+    ax_z.set_ylabel("car-body vertical\ndisplacement [mm]")
+    ax_a.set_ylabel("car-body vertical\nacceleration [m/s$^2$]")
+    ax_dz.set_ylabel("car-body displacement,\ncoupled - rigid [$\\mu$m]")
+    ax_f.set_ylabel("wheel-rail force,\nwheel 1 [kN]")
+    ax_zoom.set_ylabel("wheel-rail force,\nwheel 1 [kN]")
+    start = 0.1
+    ax_zoom.set_xlim(start, start + 0.5)
+    ax_zoom.set_title(
+        f"zoom: the rigid track rings at {ring['measured_hz']:.0f} Hz, the wheelset on the Hertz "
+        f"spring (damping ratio {100 * ring['mode_damping']:.1f} %); the elastic track damps it",
+        fontsize=8,
+    )
+    for ax in (ax_z, ax_a, ax_dz, ax_f):
+        ax.set_xlim(0.0, float(runs["rigid"]["nonlinear"].time[-1]))
     for ax in axes[:, 0]:
+        ax.set_xlabel("time [s]")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+    for ax in (ax_z, ax_dz, ax_zoom):  # the same legend for the other panels
+        ax.legend(fontsize=6.5, loc="best")
     figures = (save(context, fig, "fig8_rigid_vs_coupled.png"),)
 
     rel_z = relative(
@@ -234,7 +337,17 @@ def render(result: RigidCoupledResult, context: Context) -> StudyResult:
         "it. What does change is the wheel-rail force, "
         f"{pct(rel_f)} on the elastic track: the rigid track overloads the wheel, as the paper "
         "says. The paper's 'significant' differences need a track much softer relative to the "
-        "suspension than this estimated vehicle's (its vehicle data are not given)."
+        "suspension than this estimated vehicle's (its vehicle data are not given).\n\n"
+        f"On the rigid track the wheel-rail force rings at {ring['measured_hz']:.0f} Hz after "
+        "the dip's entry: the wheelset bouncing on the linearised Hertz spring "
+        f"({ring['hertz_stiffness'] / 1e9:.2f} GN/m) and its primary spring, "
+        f"sqrt((k_H + K1)/m_w)/2pi = {ring['hand_hz']:.0f} Hz by hand, the model's wheelset "
+        f"bounce mode at {ring['mode_hz']:.0f} Hz. Nothing but the primary damper damps it "
+        f"(damping ratio {100 * ring['mode_damping']:.1f} %), so it lasts about "
+        f"{1e3 * ring['decay_s']:.0f} ms per 1/e. The rigid model's wheel force is therefore "
+        "an upper bound with an artificial ringing; on the elastic track the rail and sleeper "
+        "masses share the motion and the pad and ballast dampers remove it within a few "
+        "cycles. The car body, behind two suspension stages, does not feel it."
     )
     return StudyResult(
         key="fig8_rigid_vs_coupled",
@@ -249,6 +362,7 @@ def render(result: RigidCoupledResult, context: Context) -> StudyResult:
             "speed_m_per_s": SPEED,
             "track_stiffness_n_per_m": k_track,
             "carbody_bounce_hz": bounce,
+            "rigid_wheel_force_ringing": r.ringing,
         },
     )
 

@@ -1,0 +1,81 @@
+"""Figure helpers: axis labels from signal names, nothing dropped off an axis unannounced."""
+
+import numpy as np
+import pytest
+
+from rrvctl.plots import (
+    new_figure,
+    plot_frequency_magnitude,
+    plot_ga_convergence,
+    plot_poles,
+    signal_label,
+    signal_scale,
+    signal_words,
+)
+
+
+@pytest.mark.parametrize(
+    ("name", "label", "scale"),
+    [
+        ("carbody.acc_z", "car-body vertical acceleration [m/s$^2$]", 1.0),
+        ("carbody_acc_pitch", "car-body pitch acceleration [rad/s$^2$]", 1.0),
+        ("carbody.z", "car-body vertical displacement [mm]", 1e3),
+        ("contact1.force", "wheel-rail force, wheel 1 [kN]", 1e-3),
+        ("actuator.front", "front actuator force [kN]", 1e-3),
+        ("secondary2.stroke", "secondary suspension 2 stroke [mm]", 1e3),
+        ("rail.w[12]", "rail deflection at node 12 [mm]", 1e3),
+    ],
+)
+def test_signal_labels_are_words_with_units(name, label, scale):
+    assert signal_label(name) == label
+    assert signal_scale(name) == scale
+    assert "." not in signal_words(name) and "_" not in signal_words(name)
+
+
+def test_an_unknown_signal_keeps_its_name():
+    assert signal_label("foo.bar") == "foo.bar" and signal_scale("foo.bar") == 1.0
+
+
+def test_ga_convergence_marks_the_means_off_its_axis():
+    best = np.array([3e-5, 2e-5, 2e-5, 1.5e-5, 1.2e-5])
+    mean = np.array([3.5e9, 5e8, 4e-5, 3e-5, 2e-5])  # two generations lifted by penalties
+    _, axes = new_figure()
+    ax = axes[0, 0]
+    plot_ga_convergence(best, mean, ax=ax, unit="m + m s")
+    top = ax.get_ylim()[1]
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    inside = lines["mean"].get_ydata()
+    marks = lines["mean off scale (penalised candidates)"]
+    assert len(inside) + len(marks.get_xdata()) == len(mean)  # none dropped
+    assert list(marks.get_xdata()) == [1, 2] and np.all(marks.get_ydata() < top)
+    assert np.all(inside < top)
+    assert {t.get_text() for t in ax.texts} == {"3.5e+09", "5.0e+08"}
+
+
+def test_ga_convergence_without_penalties_has_no_marks():
+    _, axes = new_figure()
+    plot_ga_convergence([2.0, 1.0], [3.0, 2.0], ax=axes[0, 0])
+    assert [line.get_label() for line in axes[0, 0].get_lines()] == ["best", "mean"]
+
+
+def test_poles_are_drawn_whole_and_counted_when_outside():
+    poles = {"p": np.array([-900.0 + 0j, -2.0 + 50.0j, -1.0 + 0j, 0.5 + 20j])}
+    _, axes = new_figure(1, 2)
+    plot_poles(poles, ax=axes[0, 0], symlog=10.0)
+    lo, hi = axes[0, 0].get_xlim()
+    assert lo < -900.0 and hi > 0.5  # every pole inside by default
+    assert axes[0, 0].get_ylim()[0] < 0.0  # real poles not cut in half
+    assert not axes[0, 0].texts
+    plot_poles(poles, ax=axes[0, 1], real_limits=(-40.0, 10.0), freq_limit=5.0)
+    assert [t.get_text() for t in axes[0, 1].texts] == ["2 pole(s) outside this view"]
+
+
+def test_frequency_response_with_phase():
+    freq = np.geomspace(0.1, 10.0, 50)
+    h = 1.0 / (1.0 + 1j * freq) ** 3  # the phase passes -180 deg
+    _, axes = new_figure(2, 1)
+    plot_frequency_magnitude(freq, {"h": h}, ax=axes[0, 0], phase_ax=axes[1, 0])
+    phase = axes[1, 0].get_lines()[0].get_ydata()
+    assert np.all(np.abs(phase) <= 180.0)
+    np.testing.assert_allclose(np.exp(1j * np.radians(phase)), h / np.abs(h), atol=1e-12)
+    assert axes[1, 0].get_ylabel() == "phase [deg]"
