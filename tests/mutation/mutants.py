@@ -1,0 +1,346 @@
+"""Deliberate errors in the physics and the control, and the tests that must catch them.
+
+Each mutant replaces one exact snippet of one source file (it must occur exactly once: a snippet
+that is missing or ambiguous makes the mutant *broken*, reported as such, never skipped). The
+tests listed with it are the targeted subset the runner (``python tests/mutation/run.py``) runs
+on the mutated copy of the package; the first failing test kills the mutant.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+A = "tests/validation/test_analytic_references.py"
+POLES = f"{A}::test_passive_poles_are_the_hand_chains"
+STATIC = f"{A}::test_static_gains_are_one_over_k2_and_k2_l1"
+STEP = f"{A}::test_passive_step_overshoot_is_the_bounce_chain"
+PID_POLES = f"{A}::test_pid_closed_loop_poles_are_the_hand_loops"
+MARGINS = f"{A}::test_loop_margins_are_the_hand_crossover"
+SAMPLED = (
+    "tests/validation/test_sampled_loop_reference.py"
+    "::test_sampled_margins_are_the_hand_z_domain_loop"
+)
+MODEL = "tests/unit/test_model.py"
+TRACK = "tests/validation/test_track_receptance.py"
+RAIL_DAMPING = "tests/validation/test_rail_damping.py"
+EXCITATION = "tests/unit/test_excitation.py"
+DELAYS = (
+    "tests/unit/test_analysis.py::test_passive_is_the_plant_and_profile_input_applies_the_delays"
+)
+COMFORT = "tests/unit/test_comfort.py"
+STABILITY = "tests/unit/test_stability.py"
+MODAL = "tests/unit/test_modal.py"
+METRICS = "tests/unit/test_metrics.py"
+CONTROLLERS = "tests/unit/test_controllers.py"
+LINEAR = "tests/unit/test_linear.py"
+
+VEHICLE = "rrvctl/model/vehicle.py"
+CONTACT = "rrvctl/model/contact.py"
+COUPLED = "rrvctl/model/coupled.py"
+
+
+@dataclass(frozen=True)
+class Mutant:
+    """One deliberate error.
+
+    Attributes
+    ----------
+    name : str
+        Short identifier.
+    file : str
+        Source file, relative to the repository root.
+    original, replacement : str
+        The exact snippet and what replaces it.
+    description : str
+        The error in words.
+    tests : tuple of str
+        pytest node ids (or files) to run, most likely killer first.
+    equivalent : str
+        Why the mutant cannot change any result (an *equivalent* mutant, expected to survive
+        and left out of the kill rate); empty for a real error.
+    """
+
+    name: str
+    file: str
+    original: str
+    replacement: str
+    description: str
+    tests: tuple[str, ...]
+    equivalent: str = ""
+
+
+def _m(name, file, original, replacement, description, *tests, equivalent="") -> Mutant:
+    return Mutant(name, file, original, replacement, description, tuple(tests), equivalent)
+
+
+MUTANTS: tuple[Mutant, ...] = (
+    # ---- vehicle equations of motion
+    _m(
+        "secondary-lever-sign", VEHICLE,
+        'SuspensionElement("secondary1", "carbody", +l1, "bogie1", 0.0, k2, c2)',
+        'SuspensionElement("secondary1", "carbody", -l1, "bogie1", 0.0, k2, c2)',
+        "front secondary attached at -l1 (lever-arm sign)", POLES, STATIC,
+    ),
+    _m(
+        "lever-arms-swapped", VEHICLE,
+        "l1, l2 = vehicle.bogie_semi_spacing, vehicle.wheelset_semi_spacing",
+        "l2, l1 = vehicle.bogie_semi_spacing, vehicle.wheelset_semi_spacing",
+        "bogie and wheelset semi-spacings swapped", POLES, STATIC,
+    ),
+    _m(
+        "secondary-damping-x2", VEHICLE,
+        "k2, c2 = vehicle.secondary.stiffness, vehicle.secondary.damping",
+        "k2, c2 = vehicle.secondary.stiffness, 2 * vehicle.secondary.damping",
+        "secondary damping doubled", POLES, STEP,
+    ),
+    _m(
+        "secondary-stiffness-x0.7", VEHICLE,
+        "k2, c2 = vehicle.secondary.stiffness, vehicle.secondary.damping",
+        "k2, c2 = 0.7 * vehicle.secondary.stiffness, vehicle.secondary.damping",
+        "secondary stiffness x0.7", POLES, STATIC,
+    ),
+    _m(
+        "primary-stiffness-x0.9", VEHICLE,
+        "k1, c1 = vehicle.primary.stiffness, vehicle.primary.damping",
+        "k1, c1 = 0.9 * vehicle.primary.stiffness, vehicle.primary.damping",
+        "primary stiffness x0.9", POLES,
+    ),
+    _m(
+        "carbody-mass-x0.9", VEHICLE,
+        "mass = np.diag([m_c, i_c, m_b, i_b, m_b, i_b, m_w, m_w, m_w, m_w])",
+        "mass = np.diag([0.9 * m_c, i_c, m_b, i_b, m_b, i_b, m_w, m_w, m_w, m_w])",
+        "car-body mass x0.9 in the mass matrix", POLES,
+    ),
+    _m(
+        "pitch-inertias-swapped", VEHICLE,
+        "mass = np.diag([m_c, i_c, m_b, i_b, m_b, i_b, m_w, m_w, m_w, m_w])",
+        "mass = np.diag([m_c, i_b, m_b, i_c, m_b, i_c, m_w, m_w, m_w, m_w])",
+        "car-body and bogie pitch inertias swapped", POLES,
+    ),
+    _m(
+        "extension-lower-sign", VEHICLE,
+        "            g[iz] += sign\n",
+        "            g[iz] += 1.0\n",
+        "suspension extension adds the lower body's displacement (sign)", POLES, MODEL,
+    ),
+    _m(
+        "lower-lever-arm-sign", VEHICLE,
+        "                g[ip] += sign * x\n",
+        "                g[ip] += x\n",
+        "lever-arm term of the lower body with the upper body's sign", POLES, MODEL,
+        equivalent="every element's lower attachment point is at its body's centre "
+        "(lower_x = 0), so the lower body's lever-arm term is zero either way",
+    ),
+    _m(
+        "gravity-sign", VEHICLE,
+        "weight = -gravity * np.array(",
+        "weight = gravity * np.array(",
+        "weight acts upward", MODEL, POLES,
+    ),
+    _m(
+        "actuators-front-rear-swapped", VEHICLE,
+        'actuators = np.column_stack([strokes["secondary1.stroke"], strokes["secondary2.stroke"]])',
+        'actuators = np.column_stack([strokes["secondary2.stroke"], strokes["secondary1.stroke"]])',
+        "front and rear actuators swapped", STATIC,
+    ),
+    _m(
+        "actuator-sign", VEHICLE,
+        'actuators = np.column_stack([strokes["secondary1.stroke"], strokes["secondary2.stroke"]])',
+        "actuators = -np.column_stack("
+        '[strokes["secondary1.stroke"], strokes["secondary2.stroke"]])',
+        "actuator pushes the car body down", STATIC,
+    ),
+    # ---- wheel-rail contact
+    _m(
+        "hertz-exponent", CONTACT,
+        "np.abs(delta / hertz_constant) ** 1.5",
+        "np.abs(delta / hertz_constant) ** 1.0",
+        "Hertz exponent 3/2 -> 1", POLES, MODEL,
+    ),
+    _m(
+        "hertz-stiffness-factor", CONTACT,
+        "1.5 * np.sqrt(np.abs(delta)) / hertz_constant**1.5",
+        "1.0 * np.sqrt(np.abs(delta)) / hertz_constant**1.5",
+        "linearised Hertz stiffness without its 3/2", POLES, MODEL,
+    ),
+    _m(
+        "contact-in-tension", CONTACT,
+        "return np.where(delta > 0.0, np.abs(delta / hertz_constant) ** 1.5, 0.0)",
+        "return np.where(delta < 0.0, np.abs(delta / hertz_constant) ** 1.5, 0.0)",
+        "contact force where the wheel leaves the rail (compression sign)", POLES, MODEL,
+    ),
+    _m(
+        "hertz-constant-exponent", "rrvctl/parameters.py",
+        '"new": (4.57e-8, -0.149),',
+        '"new": (4.57e-8, 0.149),',
+        "Hertz constant R^+0.149 instead of R^-0.149", POLES, MODEL,
+    ),
+    _m(
+        "contact-map-wheel-sign", COUPLED,
+        "contact[np.arange(4), WHEELSET_DOFS] -= 1.0",
+        "contact[np.arange(4), WHEELSET_DOFS] += 1.0",
+        "compression = rail + wheel displacement (sign)", POLES, MODEL,
+    ),
+    _m(
+        "irregularity-sign", COUPLED,
+        "return -(self.contact_map.T @ sp.diags_array(k_h)).toarray()",
+        "return (self.contact_map.T @ sp.diags_array(k_h)).toarray()",
+        "rail irregularity enters with the wrong sign", STEP, LINEAR,
+    ),
+    _m(
+        "contact-stiffness-x2", COUPLED,
+        "return sp.csr_array(self.stiffness + b.T @ sp.diags_array(k_h) @ b)",
+        "return sp.csr_array(self.stiffness + 2 * b.T @ sp.diags_array(k_h) @ b)",
+        "linearised contact spring counted twice", POLES,
+    ),
+    # ---- track
+    _m(
+        "beam-stiffness-units", "rrvctl/model/track.py",
+        "k = (bending_stiffness / h**3) * np.array(",
+        "k = (bending_stiffness / h**2) * np.array(",
+        "beam element stiffness EI/h^2 instead of EI/h^3", TRACK,
+    ),
+    _m(
+        "rail-damping-x2", "rrvctl/model/track.py",
+        'add("C", dofs, beta * k_e)',
+        'add("C", dofs, 2 * beta * k_e)',
+        "Rayleigh rail damping doubled", RAIL_DAMPING,
+    ),
+    # ---- wheelbase filtering and the excitation
+    _m(
+        "wheelbase-delay-sign-frequency", "rrvctl/frequency.py",
+        "return (x[0] - x) / speed",
+        "return (x - x[0]) / speed",
+        "rear wheels lead in the frequency domain (delay sign)", DELAYS,
+    ),
+    _m(
+        "wheelbase-delay-sign-time", "rrvctl/excitation.py",
+        "offsets = (x - x[0]).reshape(",
+        "offsets = (x[0] - x).reshape(",
+        "rear wheels lead in the time domain (delay sign)", EXCITATION,
+    ),
+    _m(
+        "exact-delays-sign", "rrvctl/excitation.py",
+        "        return (x[0] - x) / v\n",
+        "        return (x - x[0]) / v\n",
+        "exact wheelbase delays with the wrong sign", EXCITATION,
+    ),
+    _m(
+        "dip-mm", "rrvctl/excitation.py",
+        "return CosineDip(length=1.0, depth=0.005, start=1.0)",
+        "return CosineDip(length=1.0, depth=5.0, start=1.0)",
+        "the paper's 5 mm dip given in mm instead of m", EXCITATION,
+    ),
+    _m(
+        "dip-sign", "rrvctl/excitation.py",
+        "return -self.depth * _raised_cosine(s, self.start, self.length)",
+        "return self.depth * _raised_cosine(s, self.start, self.length)",
+        "the dip is a bump", EXCITATION,
+    ),
+    # ---- controller
+    _m(
+        "error-sign-states", "rrvctl/controllers.py",
+        "b = -sla.block_diag(b1, b2)  # e = 0 - y",
+        "b = sla.block_diag(b1, b2)  # e = 0 - y",
+        "controller error sign e = +y (integral and filter states)", PID_POLES, SAMPLED,
+    ),
+    _m(
+        "error-sign-feedthrough", "rrvctl/controllers.py",
+        "d = -MIXING @ sla.block_diag(d1, d2)",
+        "d = MIXING @ sla.block_diag(d1, d2)",
+        "controller error sign e = +y (proportional path)", PID_POLES, SAMPLED,
+    ),
+    _m(
+        "derivative-filter-x10", "rrvctl/controllers.py",
+        "a.append(-1.0 / tau)",
+        "a.append(-10.0 / tau)",
+        "derivative filter pole x10", PID_POLES, SAMPLED,
+    ),
+    _m(
+        "kd-halved-state", "rrvctl/controllers.py",
+        "c.append(-kd / tau)",
+        "c.append(-0.5 * kd / tau)",
+        "Kd halved in the filter state", PID_POLES, SAMPLED,
+    ),
+    _m(
+        "kd-halved-feedthrough", "rrvctl/controllers.py",
+        "np.array([[kp + kd / tau]]),",
+        "np.array([[kp + 0.5 * kd / tau]]),",
+        "Kd halved in the feedthrough", PID_POLES, SAMPLED,
+    ),
+    _m(
+        "ki-x3", "rrvctl/controllers.py",
+        "            c.append(ki)\n",
+        "            c.append(3 * ki)\n",
+        "Ki x3", PID_POLES, SAMPLED,
+    ),
+    _m(
+        "controller-zoh-dt", "rrvctl/controllers.py",
+        "phi = sla.expm(block * dt)",
+        "phi = sla.expm(block * 1.1 * dt)",
+        "controller discretised with a 10 % wrong sample time", SAMPLED,
+    ),
+    _m(
+        "controller-euler", "rrvctl/controllers.py",
+        "phi = sla.expm(block * dt)",
+        "phi = np.eye(n + m) + block * dt",
+        "controller discretised by forward Euler instead of the ZOH", SAMPLED,
+    ),
+    _m(
+        "mixer-pitch-swapped", "rrvctl/linear.py",
+        "MIXING = np.array([[1.0, 1.0], [1.0, -1.0]])",
+        "MIXING = np.array([[1.0, -1.0], [1.0, 1.0]])",
+        "pitch command applied rear-up instead of front-up (mixer)", PID_POLES, SAMPLED,
+    ),
+    # ---- sampled plant, actuator
+    _m(
+        "no-computation-delay", "rrvctl/digital.py",
+        "n_d = 2 * actuator.computation_delay_samples",
+        "n_d = 0 * actuator.computation_delay_samples",
+        "computation delay dropped from the sampled loop", SAMPLED,
+    ),
+    _m(
+        "plant-zoh-dt", "rrvctl/digital.py",
+        "phi = sla.expm(block * dt)",
+        "phi = sla.expm(block * 0.9 * dt)",
+        "plant and actuator sampled with a 10 % wrong sample time", SAMPLED,
+    ),
+    _m(
+        "actuator-bandwidth-hz", "rrvctl/actuator.py",
+        "omega = 2.0 * np.pi * actuator.bandwidth_hz",
+        "omega = np.pi * actuator.bandwidth_hz",
+        "actuator bandwidth: Hz taken as half the rad/s (factor 2)", SAMPLED,
+    ),
+    # ---- comfort weighting filters
+    _m(
+        "wk-f5", "rrvctl/comfort.py",
+        "f1=0.4, f2=100.0, f3=12.5, f4=12.5, q4=0.63, f5=2.37, q5=0.91",
+        "f1=0.4, f2=100.0, f3=12.5, f4=12.5, q4=0.63, f5=3.37, q5=0.91",
+        "Wk upward-step corner f5 2.37 -> 3.37 Hz", COMFORT,
+    ),
+    _m(
+        "band-limit-q", "rrvctl/comfort.py",
+        "([w2**2], [1.0, w2 / _BUTTERWORTH_Q, w2**2]),",
+        "([w2**2], [1.0, w2 * _BUTTERWORTH_Q, w2**2]),",
+        "band-limiting low pass with Q inverted", COMFORT,
+    ),
+    # ---- stability, modes, metrics
+    _m(
+        "marginal-one-sided", "rrvctl/stability.py",
+        "    on = np.abs(excess) <= tol\n",
+        "    on = excess <= tol\n",
+        "every damped pole classified marginal", STABILITY,
+    ),
+    _m(
+        "damping-ratio-sign", "rrvctl/modal.py",
+        "damping_ratio=float(-lam.real / magnitude) if magnitude > 0 else 1.0,",
+        "damping_ratio=float(lam.real / magnitude) if magnitude > 0 else 1.0,",
+        "damping ratio with the wrong sign", MODAL,
+    ),
+    _m(
+        "settling-last-exit", "rrvctl/metrics.py",
+        "    k = int(outside[-1])\n",
+        "    k = int(outside[0])\n",
+        "settling time at the first exit from the band, not the last", METRICS,
+    ),
+)
