@@ -128,8 +128,8 @@ from rrvctl.controllers import PAPER_GAINS, PIDSuspension, closed_loop
 
 paper = PIDSuspension.from_gains(**PAPER_GAINS)
 loop = closed_loop(rrvctl.linearize(model, outputs=list(paper.measurements)), paper)
-poles = np.linalg.eigvals(loop.A)
-unstable = poles[(poles.real > 1e-6) & (poles.imag >= 0)]
+stability = rrvctl.classify_stability(loop)
 print("paper gains:", dict(PAPER_GAINS))
-for p in unstable:
-    print(f"unstable pole {p.real:+.3f} {p.imag:+.3f}j 1/s  ({abs(p) / (2 * np.pi):.2f} Hz)")
+print("closed loop:", stability.summary())
+for p in stability.unstable:
+    print(f"unstable pole {p.pole.real:+.3f} {p.pole.imag:+.3f}j 1/s  ({p.freq_hz:.2f} Hz)")

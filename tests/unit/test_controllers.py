@@ -33,6 +33,7 @@ from rrvctl.linear import linearize
 from rrvctl.model import build_model
 from rrvctl.parameters import replace_path
 from rrvctl.simulate import Controller, signal_names, simulate
+from rrvctl.stability import classify_stability
 
 S_POINTS = np.array([0.3j, 1.0 + 2.0j, 10.0j, -5.0 + 50.0j, 300.0j, 2.0])
 GAIN_CASES = [
@@ -252,16 +253,25 @@ def test_finding_paper_gains_destabilise_the_bounce_of_our_estimated_vehicle(par
     """The bounce PID of Table 2 on the estimated 10 000 kg (per rail) car body: too much
     integral action at the 4.2 Hz crossover. It is stable on a car body lighter than about
     3 400 kg per rail, or with ki(u1) below about 0.29 of the paper's value."""
+    from ..validation.test_analytic_references import Hand, _pid_loop
+
     rigid = linearize(build_model(params, track="rigid"))
     poles = closed_loop(rigid, PIDSuspension.from_gains(**PAPER_GAINS)).poles()
     worst = poles[np.argmax(poles.real)]
     assert worst.real == pytest.approx(4.48, abs=0.05)
     assert abs(worst.imag) == pytest.approx(26.6, abs=0.2)
+    # the same pole from the hand-built bounce chain with the PID (closed form of the loop)
+    g = PAPER_GAINS["u1"]
+    hand = np.linalg.eigvals(_pid_loop(*Hand.of(params).bounce(), (g.kp, g.ki, g.kd), 1e-3))
+    hand_worst = hand[np.argmax(hand.real)]
+    assert worst.real == pytest.approx(hand_worst.real, rel=1e-9)
+    assert abs(worst.imag) == pytest.approx(abs(hand_worst.imag), rel=1e-9)
     pitch_only = PIDSuspension.from_gains(u1=(0.0, 0.0, 0.0), u2=PAPER_GAINS["u2"])
-    assert closed_loop(rigid, pitch_only).poles().real.max() < 0
+    assert classify_stability(closed_loop(rigid, pitch_only)).kind == "stable"
     light = replace_path(params, "vehicle.carbody.mass", 3000.0)
     light_plant = linearize(build_model(light, track="rigid"))
-    assert closed_loop(light_plant, PIDSuspension.from_gains(**PAPER_GAINS)).poles().real.max() < 0
+    light_loop = closed_loop(light_plant, PIDSuspension.from_gains(**PAPER_GAINS))
+    assert classify_stability(light_loop).kind == "stable"
 
 
 def test_paper_gains_in_the_time_domain(model):
@@ -351,11 +361,11 @@ def test_lqr_on_the_rigid_track_is_stable_and_isolates_the_car_body(plant, rigid
         return float(np.sqrt(sys.C[o] @ gram @ sys.C[o]))
 
     assert h2(loop) < 0.1 * h2(rigid_plant)
-    # the same gains on the coupled model: stable within the numerical noise of its undamped
-    # high-frequency rail modes (the passive model has the same ~1e-10 real parts)
-    coupled = closed_loop(plant, lqr)
-    poles = coupled.poles()
-    assert np.all(poles.real < 1e-8 * np.maximum(1.0, np.abs(poles)))
+    # the same gains on the coupled model: no pole beyond the imaginary axis; only the rail's
+    # undamped pinned-pinned modes sit on it (the passive model has them too)
+    stability = classify_stability(closed_loop(plant, lqr))
+    assert stability.kind == "marginal"
+    assert stability.marginal and all(p.freq_hz > 1000.0 for p in stability.marginal)
     assert json.loads(json.dumps(lqr.describe()))["kind"] == "lqr"
 
 
