@@ -5,23 +5,25 @@ Both integrate, in deviations ``y`` from the static equilibrium,
     M y'' + C y' + K y = F_a f_act - B^T (P(delta0 + B y + eta) - P0)
 
 with ``P`` the Hertz law (or its linearisation ``P0 + k_H (delta - delta0)`` for the linear
-model), a discrete linear controller in the loop (zero-order hold at the step) and a first-order
-actuator with saturation. Sparse matrices arrive as CSR triplets (Newmark's ``M`` and ``C`` on
-one pattern, :func:`merge_ell`); ``K_eff`` (Newmark) and ``M`` (Zhai) as lower band Cholesky
-factors of the bandwidth-reduced (RCM) ordering. The triangular sweeps are compiled with
-floating-point contraction (fused multiply-adds: round-off differs in the last bits, and the
-recurrences wait on one instruction per row instead of two).
+model), a discrete linear controller in the loop (zero-order hold at its sample time, command
+saturation and a computation delay of whole samples), the actuator servos integrated exactly over
+each step with the applied command held (:func:`_actuator_step`), and bump stops across the
+secondary suspensions beyond the stroke limit (:func:`_bump_stop`). Sparse matrices arrive as CSR
+triplets (Newmark's ``M`` and ``C`` on one pattern, :func:`merge_ell`); ``K_eff`` (Newmark) and
+``M`` (Zhai) as lower band Cholesky factors of the bandwidth-reduced (RCM) ordering. The
+triangular sweeps are compiled with floating-point contraction (fused multiply-adds: round-off
+differs in the last bits, and the recurrences wait on one instruction per row instead of two).
 
 Each call runs the steps ``k0 .. k1 - 1`` of a run with the wheel inputs ``eta[:, j]`` of steps
 ``k0 + j``, ``j = 0 .. k1 - k0``, so the run streams its inputs in chunks and its memory does not
 grow with the duration. Everything a step leaves for the next lives in in/out arrays the caller
-keeps across chunks: ``y, v, a``, ``carry`` (the controller state, the held command, the
-actuator forces and the integrator's own: Newmark's compressions, Zhai's previous
-acceleration), ``loss`` (the contact-loss state and intervals), the record buffer ``rows`` and
-the running ``peaks`` and sums of squares. The call with ``k0 = 0`` records the initial state;
-a run over chunks does the same floating-point operations in the same order as one call over
-all steps, so its results are bit-identical. The caller closes the loss intervals still open at
-the end (:func:`_close_loss`).
+keeps across chunks: ``y, v, a``, ``carry`` (the controller state, the last command, the actuator
+forces, the integrator's own: Newmark's compressions, Zhai's previous acceleration, then the servo
+states, the delayed commands and the applied command), ``loss`` (the contact-loss state and
+intervals), the record buffer ``rows`` and the running ``peaks`` and sums of squares. The call
+with ``k0 = 0`` records the initial state; a run over chunks does the same floating-point
+operations in the same order as one call over all steps, so its results are bit-identical. The
+caller closes the loss intervals still open at the end (:func:`_close_loss`).
 
 Status codes (the first of the returned ``(status, steps_done, fail_dof)``): 0 success,
 1 divergence (a displacement beyond the limit or not finite), 2 the contact iteration did not
@@ -376,15 +378,76 @@ def solve_contact(d, s_inv, delta0, p0, k_h, g, linear, delta, force, stiffness,
 
 
 @numba.njit(**_JIT)
-def _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, lag, f_act, cmd):
-    """Zero-order-hold controller and first-order saturated actuator, in place."""
+def _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied):
+    """Zero-order-hold controller, command saturation and computation delay, in place.
+
+    ``cmd`` becomes the new saturated command; ``applied`` the command the servos receive
+    from now to the next sample: ``cmd`` itself without delay, else the one ``queue.shape[0]``
+    samples old (``queue`` holds the commands not yet applied, newest first).
+    """
     cmd[:] = ctrl_c @ xc + ctrl_d @ meas
     if ctrl_a.shape[0] > 0:
         xc[:] = ctrl_a @ xc + ctrl_b @ meas
     for j in range(cmd.size):
         if limit > 0.0:
             cmd[j] = min(max(cmd[j], -limit), limit)
-        f_act[j] = lag * f_act[j] + (1.0 - lag) * cmd[j]
+    d = queue.shape[0]
+    if d == 0:
+        for j in range(cmd.size):
+            applied[j] = cmd[j]
+    else:
+        for j in range(cmd.size):
+            applied[j] = queue[d - 1, j]
+        for r in range(d - 1, 0, -1):
+            for j in range(cmd.size):
+                queue[r, j] = queue[r - 1, j]
+        for j in range(cmd.size):
+            queue[0, j] = cmd[j]
+
+
+@numba.njit(**_JIT)
+def _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act):
+    """Servo states over one time step with the applied command held (exact ZOH), in place.
+
+    ``xa+ = Phi xa + Gamma u``, ``f = C xa+`` (``act_d u`` for the ideal servo, no state):
+    ``f_act`` is the force at the end of the step, where the integrators need it.
+    """
+    n1 = act_phi.shape[0]
+    for j in range(2):
+        if n1 == 0:
+            f_act[j] = act_d * applied[j]
+            continue
+        if n1 == 1:
+            x0 = act_phi[0, 0] * xa[j, 0] + act_gam[0] * applied[j]
+            xa[j, 0] = x0
+            f_act[j] = act_c[0] * x0
+        else:
+            x0 = act_phi[0, 0] * xa[j, 0] + act_phi[0, 1] * xa[j, 1] + act_gam[0] * applied[j]
+            x1 = act_phi[1, 0] * xa[j, 0] + act_phi[1, 1] * xa[j, 1] + act_gam[1] * applied[j]
+            xa[j, 0] = x0
+            xa[j, 1] = x1
+            f_act[j] = act_c[0] * x0 + act_c[1] * x1
+
+
+@numba.njit(**_JIT)
+def _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total):
+    """Bump-stop forces across the secondary suspensions and the total actuator-line force.
+
+    The stroke of suspension ``j`` is ``f_a[:, j] . y`` (the actuator acts along it); beyond
+    ``+-bump_limit`` a spring ``bump_k`` resists the excess: ``bump = -k (s -+ limit)``.
+    """
+    for j in range(2):
+        b = 0.0
+        if bump_k > 0.0:
+            s = 0.0
+            for i in range(y.size):
+                s += f_a[i, j] * y[i]
+            if s > bump_limit:
+                b = -bump_k * (s - bump_limit)
+            elif s < -bump_limit:
+                b = -bump_k * (s + bump_limit)
+        bump[j] = b
+        f_total[j] = f_act[j] + b
 
 
 @numba.njit(**_JIT)
@@ -403,9 +466,14 @@ def _rows_yva(ptr, idx, val, n, y, v, a, out):
         out[i] = s
 
 
+N_EXTRA = 14
+"""Non-linear signals recorded after the linear rows (``EXTRA_SIGNALS`` of the caller)."""
+
+
 @numba.njit(**_JIT)
-def _extras(p0, force, eta_now, f_act, cmd, extra):
-    """The non-linear signals: total contact forces, irregularities, actuator forces."""
+def _extras(p0, force, eta_now, f_act, cmd, bump, extra):
+    """The non-linear signals: total contact forces, irregularities, actuator forces and
+    commands, bump-stop forces."""
     for w in range(4):
         extra[w] = p0[w] + force[w]
         extra[4 + w] = eta_now[w]
@@ -413,6 +481,8 @@ def _extras(p0, force, eta_now, f_act, cmd, extra):
     extra[9] = f_act[1]
     extra[10] = cmd[0]
     extra[11] = cmd[1]
+    extra[12] = bump[0]
+    extra[13] = bump[1]
 
 
 @numba.njit(**_JIT)
@@ -481,9 +551,9 @@ def _start(
     stiffness = np.zeros(4)
     delta[:] = delta0 + bmat @ y + eta0
     contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
-    extra = np.zeros(12)
+    extra = np.zeros(N_EXTRA)
     yva = np.zeros(peaks.size)
-    _extras(p0, force, eta0, f_act, cmd, extra)
+    _extras(p0, force, eta0, f_act, cmd, np.zeros(2), extra)
     out_ptr, out_idx, out_val, rows = out
     _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, 0, peaks, sumsq, True)
 
@@ -515,7 +585,12 @@ def run_newmark(
     meas_idx,
     meas_val,
     limit,
-    lag,
+    act_phi,
+    act_gam,
+    act_c,
+    act_d,
+    bump_limit,
+    bump_k,
     out_ptr,
     out_idx,
     out_val,
@@ -540,8 +615,9 @@ def run_newmark(
     (:func:`rhs_forward`), their vectors made in the previous step's update loop.
 
     Runs steps ``k0 .. k1 - 1`` (see the module notes on chunks); ``carry = (xc, cmd, f_act,
-    delta)`` holds the controller state, the held command, the actuator forces and the
-    compressions (the Newton warm start).
+    delta, xa, queue, applied)`` holds the controller state, the last command, the actuator
+    forces, the compressions (the Newton warm start), the servo states, the delayed commands
+    and the command being applied.
     """
     n = y.size
     beta, gamma = 0.25, 0.5
@@ -551,11 +627,13 @@ def run_newmark(
     a3 = 1.0 / (2.0 * beta) - 1.0
     a4 = gamma / beta - 1.0
     a5 = dt * (gamma / (2.0 * beta) - 1.0)
-    xc, cmd, f_act, delta = carry
+    xc, cmd, f_act, delta, xa, queue, applied = carry
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
-    n_out = out_ptr.size - 1 + 12
+    n_out = out_ptr.size - 1 + N_EXTRA
     yva = np.zeros(n_out)
-    extra = np.zeros(12)
+    extra = np.zeros(N_EXTRA)
+    bump = np.zeros(2)
+    f_total = np.zeros(2)
     tmp = a0 * y + a2 * v + a3 * a  # the next step's M and C products act on these
     tmp2 = a1 * y + a4 * v + a5 * a
     n_meas = meas_ptr.size - 1
@@ -595,10 +673,13 @@ def run_newmark(
         # controller on the measurements of the current step, held for its sample time
         if n_meas > 0 and step % control_every == 0:
             _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
-            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, lag, f_act, cmd)
+            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
+        # servo force at the end of the step, bump stops on the strokes at its start
+        _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
+        _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
         # K_eff ylin = r = F_a f + M (a0 y + a2 v + a3 a) + C (a1 y + a4 v + a5 a), the product
         # fused with the forward sweep; tmp, tmp2 were made with y, v, a
-        rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_act, k_fwd, k_inv, k_pad)
+        rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_total, k_fwd, k_inv, k_pad)
         band_back(k_back, k_inv, k_pad)  # ylin: a view into k_pad
         for w in range(4):
             s = delta0[w] + eta[w, col]
@@ -627,7 +708,7 @@ def run_newmark(
         worst = _diverged(y, max_disp)
         if worst >= 0:
             return 1, step + 1, worst
-        _extras(p0, force, eta[:, col], f_act, cmd, extra)
+        _extras(p0, force, eta[:, col], f_act, cmd, bump, extra)
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0
         _record(
@@ -677,7 +758,12 @@ def run_zhai(
     meas_idx,
     meas_val,
     limit,
-    lag,
+    act_phi,
+    act_gam,
+    act_c,
+    act_d,
+    bump_limit,
+    bump_k,
     out_ptr,
     out_idx,
     out_val,
@@ -700,15 +786,18 @@ def run_zhai(
     ``psi = phi = 0``.
 
     Runs steps ``k0 .. k1 - 1`` (see the module notes on chunks); ``carry = (xc, cmd, f_act,
-    a_prev)`` holds the controller state, the held command, the actuator forces and the
-    previous step's acceleration.
+    a_prev, xa, queue, applied)`` holds the controller state, the last command, the actuator
+    forces, the previous step's acceleration, the servo states, the delayed commands and the
+    command being applied.
     """
     n = y.size
-    xc, cmd, f_act, a_prev = carry
+    xc, cmd, f_act, a_prev, xa, queue, applied = carry
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
-    n_out = out_ptr.size - 1 + 12
+    n_out = out_ptr.size - 1 + N_EXTRA
     yva = np.zeros(n_out)
-    extra = np.zeros(12)
+    extra = np.zeros(N_EXTRA)
+    bump = np.zeros(2)
+    f_total = np.zeros(2)
     m_fwd, m_back, m_inv = band_rows(m_band)
     m_w = m_fwd.shape[1]
     m_pad = np.zeros(n + 2 * m_w)
@@ -744,7 +833,7 @@ def run_zhai(
         col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
         if n_meas > 0 and step % control_every == 0:
             _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
-            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, lag, f_act, cmd)
+            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
         psi = 0.0 if step == 0 else 0.5
         for i in range(n):
             y[i] += v[i] * dt + (0.5 + psi) * a[i] * dt * dt - psi * a_prev[i] * dt * dt
@@ -755,12 +844,15 @@ def run_zhai(
             return 1, step + 1, worst
         delta = delta0 + bmat @ y + eta[:, col]
         contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
+        # servo force at the end of the step, bump stops on the new strokes
+        _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
+        _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
         csr_matvec(k_ptr, k_idx, k_val, y, kx)
         csr_matvec(c_ptr, c_idx, c_val, v, cv)
         for i in range(n):
             rhs[i] = (
-                f_a[i, 0] * f_act[0]
-                + f_a[i, 1] * f_act[1]
+                f_a[i, 0] * f_total[0]
+                + f_a[i, 1] * f_total[1]
                 - kx[i]
                 - cv[i]
                 - (
@@ -773,7 +865,7 @@ def run_zhai(
         band_solve(m_fwd, m_back, m_inv, rhs, m_pad)
         for i in range(n):
             a[i] = m_pad[m_w + i]
-        _extras(p0, force, eta[:, col], f_act, cmd, extra)
+        _extras(p0, force, eta[:, col], f_act, cmd, bump, extra)
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0
         _record(

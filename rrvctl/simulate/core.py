@@ -23,9 +23,11 @@ from numpy.typing import NDArray
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from .._version import __version__
+from ..actuator import actuator_matrices
 from ..exceptions import ParameterError, SimulationError
 from ..model.contact import contact_force
 from ..model.coupled import CoupledModel
+from ..parameters import ActuatorParameters, to_dict
 from .result import SimulationResult
 
 __all__ = [
@@ -127,6 +129,8 @@ EXTRA_SIGNALS = (
     "actuator.rear",
     "actuator.front_command",
     "actuator.rear_command",
+    "secondary1.bump_force",
+    "secondary2.bump_force",
 )
 
 
@@ -268,7 +272,6 @@ def _controller_data(prepared: _Prepared, controller: Controller | None, dt: flo
             np.zeros((2, 0)),
             sp.csr_array((0, 3 * n)),
             0.0,
-            0.0,
         )
     if not isinstance(controller, Controller):
         raise ParameterError(
@@ -290,9 +293,50 @@ def _controller_data(prepared: _Prepared, controller: Controller | None, dt: flo
     c = c.reshape(2, n_x)
     d = d.reshape(2, n_m)
     limit = float(controller.force_limit) if controller.force_limit else 0.0
-    tau = controller.actuator_time_constant
-    lag = float(np.exp(-dt / tau)) if tau else 0.0
-    return a, b, c, d, meas_rows, limit, lag
+    return a, b, c, d, meas_rows, limit
+
+
+def _actuator_of(controller: Controller | None, actuator: ActuatorParameters | None):
+    """The servo the run uses: ``actuator``, else the controller's first-order lag, else ideal.
+
+    ``actuator=None`` keeps the older meaning of a controller's ``actuator_time_constant``
+    (a first-order lag without computation delay, now integrated exactly) and an ideal force
+    without one; no bump stop then.
+    """
+    if actuator is not None:
+        if not isinstance(actuator, ActuatorParameters):
+            raise ParameterError(f"`actuator` must be ActuatorParameters; got {actuator!r}")
+        if controller is not None and getattr(controller, "actuator_time_constant", None):
+            raise ParameterError(
+                "give the actuator either as `actuator` or as the controller's "
+                "`actuator_time_constant`, not both"
+            )
+        return actuator, True
+    tau = getattr(controller, "actuator_time_constant", None) if controller is not None else None
+    if tau:
+        lag = ActuatorParameters(
+            order=1, bandwidth_hz=1.0 / (2.0 * np.pi * tau), computation_delay_samples=0
+        )
+        return lag, False
+    return ActuatorParameters(order=0, computation_delay_samples=0), False
+
+
+def _servo_data(actuator: ActuatorParameters, dt: float):
+    """One servo sampled exactly at the time step ``dt``: ``(Phi, Gamma, C, D)``."""
+    a1, b1, c1, d1 = actuator_matrices(actuator)
+    n1 = a1.shape[0]
+    if n1 == 0:
+        return np.zeros((0, 0)), np.zeros(0), np.zeros(0), float(d1[0, 0])
+    block = np.zeros((n1 + 1, n1 + 1))
+    block[:n1, :n1] = a1
+    block[:n1, n1:] = b1
+    phi = sla.expm(block * dt)
+    return (
+        np.ascontiguousarray(phi[:n1, :n1]),
+        np.ascontiguousarray(phi[:n1, n1]),
+        np.ascontiguousarray(c1[0]),
+        0.0,
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -349,15 +393,22 @@ def _initial_acceleration(prepared: _Prepared, eta0, linear: bool) -> NDArray[np
     return spla.splu(sp.csc_array(prepared.mass)).solve(-prepared.contact.T @ dp)
 
 
-def _kernel_run(kind, prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp):
+def _kernel_run(
+    kind, prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, actuator
+):
     """Run a compiled kernel over chunks of :data:`CHUNK_STEPS` steps, carrying its state."""
     from . import _kernels
 
     n = prepared.model.n_dof
     every = _control_every(controller, dt)
-    ctrl_a, ctrl_b, ctrl_c, ctrl_d, meas, limit, lag = _controller_data(
-        prepared, controller, dt * every
-    )
+    ctrl_a, ctrl_b, ctrl_c, ctrl_d, meas, limit = _controller_data(prepared, controller, dt * every)
+    servo, bump_stops = _actuator_of(controller, actuator)
+    if bump_stops and controller is not None and limit == 0.0:
+        limit = servo.force_limit
+    act_phi, act_gam, act_c, act_d = _servo_data(servo, dt)
+    bump_limit = servo.stroke_limit if bump_stops else 0.0
+    bump_k = servo.bump_stop_stiffness if bump_stops else 0.0
+    n_delay = servo.computation_delay_samples if controller is not None else 0
     out = prepared.rows
     chunk = max(1, int(CHUNK_STEPS))
     eta = inputs.grid(0, min(chunk, n_steps))
@@ -371,6 +422,9 @@ def _kernel_run(kind, prepared, inputs, dt, n_steps, linear, controller, record_
         np.zeros(2),
         np.zeros(2),
         np.zeros(4) if kind == "newmark" else a.copy(),
+        np.zeros((2, act_phi.shape[0])),
+        np.zeros((n_delay, 2)),
+        np.zeros(2),
     )
     intervals = np.zeros((4, MAX_LOSS_INTERVALS, 2))
     in_loss = np.zeros(4, dtype=np.bool_)
@@ -400,7 +454,12 @@ def _kernel_run(kind, prepared, inputs, dt, n_steps, linear, controller, record_
         meas.indices.astype(np.int64),
         meas.data.astype(float),
         limit,
-        lag,
+        act_phi,
+        act_gam,
+        act_c,
+        act_d,
+        bump_limit,
+        bump_k,
         out.indptr.astype(np.int64),
         out.indices.astype(np.int64),
         out.data.astype(float),
@@ -491,13 +550,26 @@ def _kernel_run(kind, prepared, inputs, dt, n_steps, linear, controller, record_
     )
 
 
-def _newmark(prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options):
+def _newmark(
+    prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options, actuator
+):
     return _kernel_run(
-        "newmark", prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp
+        "newmark",
+        prepared,
+        inputs,
+        dt,
+        n_steps,
+        linear,
+        controller,
+        record_every,
+        max_disp,
+        actuator,
     )
 
 
-def _zhai(prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options):
+def _zhai(
+    prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options, actuator
+):
     limit = explicit_step_limit(prepared.model)
     if dt > limit:
         raise ParameterError(
@@ -506,11 +578,22 @@ def _zhai(prepared, inputs, dt, n_steps, linear, controller, record_every, max_d
             "integrator"
         )
     return _kernel_run(
-        "zhai", prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp
+        "zhai",
+        prepared,
+        inputs,
+        dt,
+        n_steps,
+        linear,
+        controller,
+        record_every,
+        max_disp,
+        actuator,
     )
 
 
-def _solve_ivp(prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options):
+def _solve_ivp(
+    prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options, actuator
+):
     """Reference path: scipy's ``solve_ivp`` (Radau by default) on the first-order system.
 
     Unlike the compiled kernels it makes the wheel inputs of the whole run at once (32 bytes a
@@ -518,8 +601,11 @@ def _solve_ivp(prepared, inputs, dt, n_steps, linear, controller, record_every, 
     """
     from scipy.integrate import solve_ivp
 
-    if controller is not None:
-        raise ParameterError("the solve_ivp reference integrator runs passive cases only")
+    if controller is not None or actuator is not None:
+        raise ParameterError(
+            "the solve_ivp reference integrator runs passive cases only (no controller, no "
+            "actuator or bump stops)"
+        )
     model = prepared.model
     n = model.n_dof
     lu = spla.splu(sp.csc_array(prepared.mass))
@@ -584,7 +670,7 @@ def _solve_ivp(prepared, inputs, dt, n_steps, linear, controller, record_every, 
         e = eta_at(sol.t[k_t])
         dp, _ = law(prepared.delta0 + prepared.contact @ y + e)
         lin = prepared.rows @ np.concatenate([y, v, acc])
-        rows[:, k_t] = np.concatenate([lin, prepared.p0 + dp, e, np.zeros(4)])
+        rows[:, k_t] = np.concatenate([lin, prepared.p0 + dp, e, np.zeros(len(EXTRA_SIGNALS) - 8)])
     status = 0 if sol.success else 1
     force = rows[prepared.rows.shape[0] : prepared.rows.shape[0] + 4]
     loss_time = np.sum(force <= 0.0, axis=1) * dt * record_every
@@ -635,8 +721,11 @@ def simulate(
     integrator: str = "newmark",
     dt: float | None = None,
     controller: Controller | None = None,
+    actuator: ActuatorParameters | None = None,
     output_dt: float | None = None,
     max_displacement: float = 0.5,
+    max_lift_time: float = 0.1,
+    max_force_factor: float = 10.0,
     raise_on_failure: bool = True,
     options: dict[str, Any] | None = None,
 ) -> SimulationResult:
@@ -661,14 +750,32 @@ def simulate(
         ``zhai``).
     controller : Controller, optional
         Active suspension in the loop; None for the passive vehicle.
+    actuator : ActuatorParameters, optional
+        The servo-actuators, computation delay, force limit and bump stops (e.g.
+        ``model.params.actuator``): the servo states are integrated exactly over each step with
+        the applied command held, the command is applied ``computation_delay_samples``
+        controller samples after the measurement it comes from and saturated at
+        ``force_limit`` (unless the controller has its own), and a spring of
+        ``bump_stop_stiffness`` acts across each secondary suspension beyond
+        ``+-stroke_limit`` (also on a passive run). None: the controller's
+        ``actuator_time_constant`` as a first-order lag without delay, or an ideal force;
+        no bump stops.
     output_dt : float, optional
         Recording interval [s], a multiple of ``dt`` (default every step, thinned to at most
         200 000 records). Peaks and rms always use every step.
     max_displacement : float
         A displacement beyond this [m] (or a non-finite one) counts as divergence.
+    max_lift_time : float
+        A wheel off the rail for longer than this in one interval [s] makes the run
+        implausible (a real wheel lifts for milliseconds at an impact; tenths of a second
+        mean the vehicle has derailed or the model has left its domain).
+    max_force_factor : float
+        A wheel-rail force above this multiple of the static wheel load [-] makes the run
+        implausible (impacts of wheel flats reach a few times the static load).
     raise_on_failure : bool
-        Raise :class:`~rrvctl.exceptions.SimulationError` on divergence (default), or return
-        a result with ``success=False``.
+        Raise :class:`~rrvctl.exceptions.SimulationError` on divergence or an implausible run
+        (default), or return a result with ``success=False``; the message gives the time and
+        the signal.
     options : dict, optional
         Integrator options (``solve_ivp``: ``method``, ``rtol``, ``atol``, ``max_step``).
 
@@ -685,6 +792,8 @@ def simulate(
             f"`integrator` must be one of {', '.join(INTEGRATORS)}; got {integrator!r}"
         )
     max_displacement = _positive("max_displacement", max_displacement, "m")
+    max_lift_time = _positive("max_lift_time", max_lift_time, "s")
+    max_force_factor = _positive("max_force_factor", max_force_factor, "-")
     if dt is None:
         dt = choose_time_step(model, excitation, speed)
         if integrator == "zhai":
@@ -717,6 +826,7 @@ def simulate(
         record_every,
         max_displacement,
         options or {},
+        actuator,
     )
     names = prepared.names + list(EXTRA_SIGNALS)
     provenance = {
@@ -732,11 +842,18 @@ def simulate(
         "record_every": record_every,
         "contact": contact,
         "controller": controller.describe() if controller is not None else "passive",
+        "actuator": to_dict(actuator) if actuator is not None else None,
         "version": __version__,
     }
     success = run.status == 0
     if success:
         message = "completed"
+        implausible = _implausible(run, prepared, dt, record_every, max_lift_time, max_force_factor)
+        if implausible:
+            success = False
+            message = implausible
+            if raise_on_failure:
+                raise SimulationError(f"simulation {message} ({integrator}, dt = {dt:.3g} s)")
     else:
         t_fail = run.fail_step * dt
         what = model.dof_names[run.fail_dof] if run.fail_dof >= 0 else "the contact iteration"
@@ -760,6 +877,42 @@ def simulate(
         message=message,
         provenance=provenance,
     )
+
+
+def _implausible(run, prepared, dt, record_every, max_lift_time, max_force_factor) -> str | None:
+    """Why a completed run is not physically plausible (None if it is), with time and signal.
+
+    A wheel off the rail for longer than ``max_lift_time`` in one interval, or a wheel-rail
+    force above ``max_force_factor`` times the static wheel load.
+    """
+    first = None  # (time, message)
+    for w, intervals in enumerate(run.intervals):
+        for start, end in intervals:
+            if end - start > max_lift_time:
+                t = start + max_lift_time
+                if first is None or t < first[0]:
+                    first = (
+                        t,
+                        f"is implausible: wheel {w + 1} off the rail for more than "
+                        f"{max_lift_time:g} s at t = {t:.6g} s (contact{w + 1}.force = 0 from "
+                        f"t = {start:.6g} s)",
+                    )
+                break
+    n_lin = prepared.rows.shape[0]
+    for w in range(4):
+        limit = max_force_factor * float(prepared.p0[w])
+        peak = float(run.peaks[n_lin + w])
+        if peak > limit:
+            above = np.flatnonzero(run.rows[n_lin + w] > limit)
+            t = float(run.time[above[0]]) if above.size else float(run.time[-1])
+            if first is None or t < first[0]:
+                first = (
+                    t,
+                    f"is implausible: contact{w + 1}.force reached {peak:.4g} N, more than "
+                    f"{max_force_factor:g} times the static wheel load {prepared.p0[w]:.4g} N, "
+                    f"at t = {t:.6g} s",
+                )
+    return None if first is None else first[1]
 
 
 def simulate_both(

@@ -1,0 +1,193 @@
+"""The simulator runs the sampled loop of the analysis: servo, delay, saturation, bump stops.
+
+The analysis (:mod:`rrvctl.digital`) samples plant and actuator exactly; the simulator integrates
+the servo states exactly over each step with the command held. Their closed loops must agree:
+a growing simulated response grows at the rate of the dominant sampled-loop pole.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from rrvctl.controllers import PIDGains, PIDSuspension
+from rrvctl.digital import sampled_plant, sampled_stability
+from rrvctl.exceptions import SimulationError
+from rrvctl.excitation import surface_irregularity
+from rrvctl.model import build_model
+from rrvctl.parameters import ActuatorParameters
+from rrvctl.presets import load_preset
+from rrvctl.simulate import simulate
+from rrvctl.tuning.problem import lag_actuator
+
+DT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def rigid():
+    return build_model(load_preset(), track="rigid")
+
+
+@pytest.fixture(scope="module")
+def tuned_pid():
+    """The paper formulation's tuned bounce gains (ideal actuator), pitch passive."""
+    return PIDSuspension.from_gains(PIDGains(8.2e7, 1e6, 9.2e5), PIDGains(0, 0, 0), sample_time=DT)
+
+
+def _lag_20ms():
+    # no saturation, no bump stop: the linear loop as the analysis sees it
+    return replace(lag_actuator(0.02, DT), force_limit=1e12, bump_stop_stiffness=0.0)
+
+
+def test_simulated_growth_matches_the_dominant_sampled_pole(rigid, tuned_pid):
+    act = _lag_20ms()
+    verdict = sampled_stability(sampled_plant(rigid, actuator=act), tuned_pid)
+    assert verdict["classification"] == "unstable"
+    res = simulate(
+        rigid,
+        surface_irregularity(),
+        speed=7.5,
+        duration=5.0,
+        dt=1e-4,
+        contact="linear",
+        controller=tuned_pid,
+        actuator=act,
+    )
+    z, t = res.signals["carbody.z"], res.time
+    peaks = [np.abs(z[(t >= a) & (t < a + 1.0)]).max() for a in (2.0, 3.0, 4.0)]
+    growth = np.log(peaks[2] / peaks[0]) / 2.0
+    assert growth == pytest.approx(verdict["growth_rate"], rel=0.05)
+
+
+def test_tuned_ideal_gains_with_a_20ms_lag_diverge_in_the_simulator(rigid, tuned_pid):
+    """The regression of the non-conservative lag update: the loop the GA accepted grows
+    without bound, and the simulator says where and when."""
+    with pytest.raises(SimulationError, match=r"diverged at t = \d.*s: \S+ left the"):
+        simulate(
+            rigid,
+            surface_irregularity(),
+            speed=7.5,
+            duration=12.0,
+            dt=1e-4,
+            contact="linear",
+            controller=tuned_pid,
+            actuator=_lag_20ms(),
+        )
+    # the same gains with the ideal force are stable and the run completes
+    res = simulate(
+        rigid,
+        surface_irregularity(),
+        speed=7.5,
+        duration=2.0,
+        dt=1e-4,
+        contact="linear",
+        controller=tuned_pid,
+    )
+    assert res.success
+
+
+def test_computation_delay_applies_the_command_one_sample_later(rigid):
+    pid = PIDSuspension.from_gains(PIDGains(1e5, 0, 0), PIDGains(1e5, 0, 0), sample_time=DT)
+    act = ActuatorParameters(order=0, computation_delay_samples=1, bump_stop_stiffness=0.0)
+    res = simulate(
+        rigid,
+        surface_irregularity(),
+        speed=7.5,
+        duration=0.5,
+        dt=1e-4,
+        controller=pid,
+        actuator=act,
+        output_dt=1e-4,
+    )
+    cmd, force = res.signals["actuator.front_command"], res.signals["actuator.front"]
+    assert np.max(np.abs(cmd)) > 1.0
+    # the force at step k is the command of the previous controller sample (10 steps)
+    np.testing.assert_allclose(force[11:], cmd[1:-10], rtol=0, atol=1e-9 * np.max(np.abs(cmd)))
+
+
+def test_servo_force_is_the_exact_first_order_response(rigid):
+    pid = PIDSuspension.from_gains(PIDGains(1e5, 0, 0), PIDGains(0, 0, 0), sample_time=DT)
+    tau = 0.01
+    act = replace(lag_actuator(tau, DT), bump_stop_stiffness=0.0)
+    res = simulate(
+        rigid,
+        surface_irregularity(),
+        speed=7.5,
+        duration=0.4,
+        dt=1e-4,
+        controller=pid,
+        actuator=act,
+        output_dt=1e-4,
+    )
+    cmd, force = res.signals["actuator.front_command"], res.signals["actuator.front"]
+    # integrate the first-order lag exactly over each 0.1 ms step with the command held
+    expected = np.zeros_like(force)
+    e = np.exp(-1e-4 / tau)
+    for k in range(1, force.size):
+        held = cmd[10 * ((k - 1) // 10) + 1]  # recorded after the step of its sample
+        expected[k] = e * expected[k - 1] + (1 - e) * held
+    np.testing.assert_allclose(force[1:], expected[1:], atol=1e-6 * np.max(np.abs(cmd)))
+
+
+class _Lift:
+    """The front bogie's wheels lifted by ``height`` over ``rise`` seconds, a smooth
+    (half-cosine) ramp (a test input)."""
+
+    def __init__(self, height: float, rise: float):
+        self.height, self.rise = height, rise
+
+    def wheel_inputs(self, timepts, speed, wheel_positions):
+        phase = np.clip(np.asarray(timepts) / self.rise, 0.0, 1.0)
+        ramp = self.height * 0.5 * (1.0 - np.cos(np.pi * phase))
+        return np.vstack([ramp, ramp, 0 * ramp, 0 * ramp])
+
+    def shortest_length(self):
+        return 1.0
+
+    def describe(self):
+        return {"kind": "lift", "height_m": self.height}
+
+
+def test_bump_stop_engages_beyond_the_stroke_limit(rigid):
+    """A quick 0.12 m lift of the front wheels (0.15 s) compresses the front secondary dynamically
+    beyond the 50 mm free travel; the bump stop resists the excess with ``-k (s + limit)``
+    (from the stroke at the start of each Newmark step) and limits the compression."""
+    lift = _Lift(0.12, 0.15)
+    act = ActuatorParameters(stroke_limit=0.05, bump_stop_stiffness=5e6)
+    kw = {"speed": 7.5, "duration": 1.0, "dt": 1e-4, "contact": "linear", "output_dt": 1e-4}
+    free = simulate(rigid, lift, **kw)
+    stopped = simulate(rigid, lift, actuator=act, **kw)
+    s_free, s_stop = free.signals["secondary1.stroke"], stopped.signals["secondary1.stroke"]
+    assert s_free.min() < -0.08
+    assert -0.08 < s_stop.min() < -0.05
+    bump = stopped.signals["secondary1.bump_force"]
+    before = s_stop[:-1]
+    expected = np.where(
+        before < -0.05, -5e6 * (before + 0.05), np.where(before > 0.05, -5e6 * (before - 0.05), 0)
+    )
+    np.testing.assert_allclose(bump[1:], expected, rtol=1e-9, atol=1e-6)
+    assert bump.max() > 1e4  # engaged, pushing the compressed suspension open
+    assert np.all(free.signals["secondary1.bump_force"] == 0.0)
+
+
+def test_implausible_runs_fail_with_time_and_signal(rigid):
+    """A wheel off the rail too long, or a wheel-rail force too large, is not "completed"."""
+    drop = _Lift(-0.1, 0.02)  # the front rail drops away faster than the wheels can follow
+    with pytest.raises(SimulationError, match=r"implausible: wheel 1 off the rail .* at t ="):
+        simulate(rigid, drop, speed=7.5, duration=0.5, dt=1e-4, max_lift_time=0.01)
+    res = simulate(
+        rigid,
+        drop,
+        speed=7.5,
+        duration=0.5,
+        dt=1e-4,
+        max_force_factor=1.2,
+        raise_on_failure=False,
+    )
+    assert not res.success
+    assert "contact" in res.message and "static wheel load" in res.message and "t =" in res.message
+    assert "reached" in res.message  # the landing impact
+    ok = simulate(rigid, surface_irregularity(), speed=7.5, duration=0.5, dt=1e-4)
+    assert ok.success and ok.message == "completed"
