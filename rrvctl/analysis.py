@@ -32,6 +32,7 @@ __all__ = [
     "StepAnalysis",
     "closed_loop_frequency_response",
     "loop_margins",
+    "sampled_loop_analysis",
     "step_analysis",
 ]
 
@@ -111,8 +112,65 @@ def closed_loop_frequency_response(
     return np.einsum("koi,ki->ko", h, phase)
 
 
+def sampled_loop_analysis(
+    model: CoupledModel,
+    controller: Any,
+    *,
+    actuator: Any = None,
+    sensors: Any = None,
+    f_max: float = 100.0,
+) -> dict[str, Any]:
+    """Stability and margins of the digital loop that runs (the one computation for all paths).
+
+    The plant with the actuator servo sampled together exactly, the computation delay and the
+    discrete controller (:mod:`rrvctl.digital`); per channel the loop is broken at its
+    command with the other channel closed.
+
+    Parameters
+    ----------
+    model : CoupledModel
+    controller : rrvctl controller or DiscreteController
+        Sampled at its ``sample_time`` if it has one, else at ``actuator.sample_time``.
+    actuator : ActuatorParameters, optional
+        Default ``model.params.actuator`` (the preset's servo and delay).
+    sensors : SensorSet, optional
+    f_max : float
+        Modal truncation of the plant [Hz].
+
+    Returns
+    -------
+    dict
+        ``{"margins": {"u1": {...}, "u2": {...}}, "sampled_spectral_radius", "stability",
+        "dominant_pole_hz", "actuator", "sample_time_s"}``: the margins of
+        :func:`rrvctl.digital.sampled_margins` (``gain_margin_db``, ``phase_margin_deg``,
+        ``delay_margin_s``, ``sensitivity_peak`` ...), the closed loop's spectral radius and
+        its class (``"stable"``, ``"marginal"``, ``"unstable"``).
+    """
+    from dataclasses import replace
+
+    from .digital import sampled_margins, sampled_plant, sampled_stability
+    from .parameters import to_dict
+
+    actuator = model.params.actuator if actuator is None else actuator
+    dt = getattr(controller, "sample_time", None) or actuator.sample_time
+    actuator = replace(actuator, sample_time=dt)
+    plant = sampled_plant(model, actuator=actuator, sensors=sensors, f_max=f_max)
+    verdict = sampled_stability(plant, controller)
+    return {
+        "margins": sampled_margins(plant, controller),
+        "sampled_spectral_radius": verdict["spectral_radius"],
+        "stability": verdict["classification"],
+        "dominant_pole_hz": verdict["frequency_hz"],
+        "actuator": to_dict(actuator),
+        "sample_time_s": dt,
+    }
+
+
 def loop_margins(model: CoupledModel, controller: Any, omega: ArrayLike | None = None) -> dict:
-    """Gain and phase margins of each PID channel, the loop broken at that channel.
+    """Gain and phase margins of each PID channel of the continuous loop (ideal actuator).
+
+    The paper's view, without actuator, sampling or delay: the margins of the loop that runs
+    are those of :func:`sampled_loop_analysis`.
 
     The loop transfer of channel ``u1`` is ``L1 = -C1(j w) P_{z,u1}(j w)`` (``e1 = -z``), with
     the other channel open; likewise ``u2`` on the pitch. Margins from python-control's

@@ -711,7 +711,16 @@ def run_bode(args: argparse.Namespace) -> Result:
         **curve(h),
     }
     if controller is not None:
+        from .analysis import sampled_loop_analysis
+
+        loop = sampled_loop_analysis(model, controller)
         payload["active"] = {"control": args.control, **curve(curves[args.control])}
+        payload["loop"] = {
+            "margins": loop["margins"],
+            "sampled_spectral_radius": loop["sampled_spectral_radius"],
+            "stability": loop["stability"],
+            "actuator": loop["actuator"],
+        }
 
     def text(p: Payload) -> str:
         columns = {"passive": p}
@@ -740,6 +749,19 @@ def run_bode(args: argparse.Namespace) -> Result:
         width = max(len(label) for label, _ in rows) + 2
         lines = [f"{p['preset']} ({p['track']} track): {p['input']} -> {p['output']}"]
         lines += [f"{label:<{width}}" + "".join(f"{c:>14}" for c in cells) for label, cells in rows]
+        if "loop" in p:
+            loop, act = p["loop"], p["loop"]["actuator"]
+            lines.append(
+                f"sampled loop ({act['order']}-order servo {act['bandwidth_hz']:g} Hz, "
+                f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s): "
+                f"{loop['stability']}, spectral radius {loop['sampled_spectral_radius']:.6f}"
+            )
+            for ch, m in loop["margins"].items():
+                lines.append(
+                    f"  {ch}: gain margin {m['gain_margin_db']:.2f} dB, phase margin "
+                    f"{m['phase_margin_deg']:.1f} deg, delay margin "
+                    f"{1e3 * m['delay_margin_s']:.3g} ms, Ms {m['sensitivity_peak']:.3g}"
+                )
         return "\n".join(lines) + "\n"
 
     return payload, text

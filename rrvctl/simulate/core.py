@@ -725,7 +725,7 @@ def simulate(
     output_dt: float | None = None,
     max_displacement: float = 0.5,
     max_lift_time: float = 0.1,
-    max_force_factor: float = 10.0,
+    max_force_factor: float = 20.0,
     raise_on_failure: bool = True,
     options: dict[str, Any] | None = None,
 ) -> SimulationResult:
@@ -771,7 +771,8 @@ def simulate(
         mean the vehicle has derailed or the model has left its domain).
     max_force_factor : float
         A wheel-rail force above this multiple of the static wheel load [-] makes the run
-        implausible (impacts of wheel flats reach a few times the static load).
+        implausible (the impacts of wheel flats and dipped joints reach a few times the
+        static load; twenty times is beyond what the model represents).
     raise_on_failure : bool
         Raise :class:`~rrvctl.exceptions.SimulationError` on divergence or an implausible run
         (default), or return a result with ``success=False``; the message gives the time and

@@ -28,7 +28,11 @@ def test_small_irregularity_agrees(model):
 
 
 def test_large_irregularity_loses_contact_and_diverges(model):
-    runs = simulate_both(model, CosineDip(length=0.3, depth=0.01), speed=20.0, duration=1.0)
+    # an extreme dip (about 20 times the static wheel load at the impact): the point here is
+    # the contact law, so the plausibility bound on the force is raised
+    runs = simulate_both(
+        model, CosineDip(length=0.3, depth=0.01), speed=20.0, duration=1.0, max_force_factor=50.0
+    )
     lin, non = runs["linear"], runs["nonlinear"]
     assert all(t > 0.01 for t in non.contact_loss_s)
     assert lin["contact1.force"].min() < 0  # the linear contact pulls: not physical

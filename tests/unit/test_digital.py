@@ -314,3 +314,47 @@ def test_tuning_cost_penalises_the_20ms_lag_case(coupled):
     growth = np.log(env[3000:].max() / env[2000:3000].max()) / (1000 * DT)
     rate = sampled_stability(plant, pid)["growth_rate"]
     assert growth == pytest.approx(rate, rel=0.05)
+
+
+def test_bode_control_reports_the_sampled_loop(capsys, params, rigid):
+    """``rrvctl bode --control`` reports the margins of the loop that runs (the preset's servo
+    and delay), the numbers of :func:`rrvctl.analysis.sampled_loop_analysis`."""
+    import json
+
+    from rrvctl.analysis import sampled_loop_analysis
+    from rrvctl.cli import main
+
+    argv = [
+        "bode",
+        "--input",
+        "contact1.irregularity",
+        "--output",
+        "carbody.acc_z",
+        "--track",
+        "rigid",
+        "--n",
+        "20",
+        "--control",
+        "skyhook",
+        "--skyhook",
+        "4e4",
+        "1e5",
+    ]
+    assert main([*argv, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    loop = data["loop"]
+    ref = sampled_loop_analysis(rigid, Skyhook(4e4, 1e5))
+    assert loop["stability"] == "stable"
+    assert loop["actuator"]["order"] == params.actuator.order
+    for ch in ("u1", "u2"):
+        assert set(loop["margins"][ch]) >= {
+            "gain_margin_db",
+            "phase_margin_deg",
+            "delay_margin_s",
+            "sensitivity_peak",
+        }
+        assert loop["margins"][ch]["phase_margin_deg"] == pytest.approx(
+            ref["margins"][ch]["phase_margin_deg"], rel=1e-9
+        )
+    assert main(argv) == 0
+    assert "u1: gain margin" in capsys.readouterr().out
