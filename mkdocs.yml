@@ -36,6 +36,7 @@ nav:
       - excitation: api/excitation.md
       - simulate: api/simulate.md
       - controllers: api/controllers.md
+      - actuator, sensors, digital loop: api/digital.md
       - tuning: api/tuning.md
       - executors: api/executors.md
       - reproduce: api/reproduce.md

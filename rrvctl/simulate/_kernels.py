@@ -15,15 +15,17 @@ triangular sweeps are compiled with floating-point contraction (fused multiply-a
 differs in the last bits, and the recurrences wait on one instruction per row instead of two).
 
 Each call runs the steps ``k0 .. k1 - 1`` of a run with the wheel inputs ``eta[:, j]`` of steps
-``k0 + j``, ``j = 0 .. k1 - k0``, so the run streams its inputs in chunks and its memory does not
-grow with the duration. Everything a step leaves for the next lives in in/out arrays the caller
-keeps across chunks: ``y, v, a``, ``carry`` (the controller state, the last command, the actuator
-forces, the integrator's own: Newmark's compressions, Zhai's previous acceleration, then the servo
-states, the delayed commands and the applied command), ``loss`` (the contact-loss state and
-intervals), the record buffer ``rows`` and the running ``peaks`` and sums of squares. The call
-with ``k0 = 0`` records the initial state; a run over chunks does the same floating-point
-operations in the same order as one call over all steps, so its results are bit-identical. The
-caller closes the loss intervals still open at the end (:func:`_close_loss`).
+``k0 + j``, ``j = 0 .. k1 - k0`` (and the sensor noise ``meas_noise[:, j]`` added to the
+measurements of a controller sample at step ``k0 + j``, or an empty array), so the run streams its
+inputs in chunks and its memory does not grow with the duration. Everything a step leaves for the
+next lives in in/out arrays the caller keeps across chunks: ``y, v, a``, ``carry`` (the controller
+state, the last command, the actuator forces, the integrator's own: Newmark's compressions, Zhai's
+previous acceleration, then the servo states, the delayed commands and the applied command),
+``loss`` (the contact-loss state and intervals), the record buffer ``rows`` and the running
+``peaks`` and sums of squares. The call with ``k0 = 0`` records the initial state; a run over
+chunks does the same floating-point operations in the same order as one call over all steps, so
+its results are bit-identical. The caller closes the loss intervals still open at the end
+(:func:`_close_loss`).
 
 Status codes (the first of the returned ``(status, steps_done, fail_dof)``): 0 success,
 1 divergence (a displacement beyond the limit or not finite), 2 the contact iteration did not
@@ -576,6 +578,7 @@ def run_newmark(
     hertz_g,
     linear,
     eta,
+    meas_noise,
     f_a,
     ctrl_a,
     ctrl_b,
@@ -673,6 +676,9 @@ def run_newmark(
         # controller on the measurements of the current step, held for its sample time
         if n_meas > 0 and step % control_every == 0:
             _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
+            if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
+                for i in range(n_meas):
+                    meas[i] += meas_noise[i, step - k0]
             _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
         # servo force at the end of the step, bump stops on the strokes at its start
         _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
@@ -749,6 +755,7 @@ def run_zhai(
     hertz_g,
     linear,
     eta,
+    meas_noise,
     f_a,
     ctrl_a,
     ctrl_b,
@@ -833,6 +840,9 @@ def run_zhai(
         col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
         if n_meas > 0 and step % control_every == 0:
             _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
+            if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
+                for i in range(n_meas):
+                    meas[i] += meas_noise[i, step - k0]
             _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
         psi = 0.0 if step == 0 else 0.5
         for i in range(n):

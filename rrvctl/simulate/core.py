@@ -119,6 +119,15 @@ def _signal_rows(model: CoupledModel) -> tuple[list[str], sp.csr_array]:
     b = model.contact_map.toarray()
     for w in range(4):
         add(f"contact{w + 1}.rail_z", b[w] + unit(6 + w), 0)
+    # car-body vertical acceleration above each bogie centre (x = +-l1), and the sensors of
+    # rrvctl.sensors: accelerometers there and the secondary stroke transducers
+    l1 = model.params.vehicle.bogie_semi_spacing
+    for side, sign in (("front", 1.0), ("rear", -1.0)):
+        add(f"carbody.acc_{side}", unit(0) + sign * l1 * unit(1), 2)
+    for side, sign in (("front", 1.0), ("rear", -1.0)):
+        add(f"sensor.acc_{side}", unit(0) + sign * l1 * unit(1), 2)
+    for side, element in (("front", "secondary1"), ("rear", "secondary2")):
+        add(f"sensor.stroke_{side}", model.stroke_maps[f"{element}.stroke"], 0)
     return names, sp.csr_array(np.array(rows))
 
 
@@ -393,8 +402,36 @@ def _initial_acceleration(prepared: _Prepared, eta0, linear: bool) -> NDArray[np
     return spla.splu(sp.csc_array(prepared.mass)).solve(-prepared.contact.T @ dp)
 
 
+def _noise_levels(controller, sensors) -> NDArray[np.float64] | None:
+    """Rms noise per measurement of the controller (``sensor.acc_*``, ``sensor.stroke_*``)."""
+    if controller is None or sensors is None:
+        return None
+    levels = np.array(
+        [
+            sensors.acceleration_noise
+            if m.startswith("sensor.acc")
+            else sensors.stroke_noise
+            if m.startswith("sensor.stroke")
+            else 0.0
+            for m in controller.measurements
+        ]
+    )
+    return levels if np.any(levels > 0) else None
+
+
 def _kernel_run(
-    kind, prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, actuator
+    kind,
+    prepared,
+    inputs,
+    dt,
+    n_steps,
+    linear,
+    controller,
+    record_every,
+    max_disp,
+    actuator,
+    sensors=None,
+    seed=None,
 ):
     """Run a compiled kernel over chunks of :data:`CHUNK_STEPS` steps, carrying its state."""
     from . import _kernels
@@ -514,13 +551,19 @@ def _kernel_run(
             _cholesky_band(m),
         )
         tail = (carry, loss, rows, peaks, sumsq)
+    noise_levels = _noise_levels(controller, sensors)
+    rng = np.random.default_rng(seed)
     k0 = 0
     while True:
         k1 = min(k0 + chunk, n_steps)
         if k0 > 0:
             eta = inputs.grid(k0, k1)
+        if noise_levels is None:
+            noise = np.zeros((0, 0))
+        else:  # drawn chunk by chunk in step order: the same sequence as one draw
+            noise = noise_levels[:, None] * rng.standard_normal((noise_levels.size, k1 - k0))
         status, steps_done, fail_dof = kernel(
-            dt, k0, k1, *matrices, *contact_data, eta, *loop_data, *tail
+            dt, k0, k1, *matrices, *contact_data, eta, noise, *loop_data, *tail
         )
         if status != 0 or k1 >= n_steps:
             break
@@ -551,7 +594,18 @@ def _kernel_run(
 
 
 def _newmark(
-    prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options, actuator
+    prepared,
+    inputs,
+    dt,
+    n_steps,
+    linear,
+    controller,
+    record_every,
+    max_disp,
+    options,
+    actuator,
+    sensors=None,
+    seed=None,
 ):
     return _kernel_run(
         "newmark",
@@ -564,11 +618,24 @@ def _newmark(
         record_every,
         max_disp,
         actuator,
+        sensors,
+        seed,
     )
 
 
 def _zhai(
-    prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options, actuator
+    prepared,
+    inputs,
+    dt,
+    n_steps,
+    linear,
+    controller,
+    record_every,
+    max_disp,
+    options,
+    actuator,
+    sensors=None,
+    seed=None,
 ):
     limit = explicit_step_limit(prepared.model)
     if dt > limit:
@@ -588,11 +655,24 @@ def _zhai(
         record_every,
         max_disp,
         actuator,
+        sensors,
+        seed,
     )
 
 
 def _solve_ivp(
-    prepared, inputs, dt, n_steps, linear, controller, record_every, max_disp, options, actuator
+    prepared,
+    inputs,
+    dt,
+    n_steps,
+    linear,
+    controller,
+    record_every,
+    max_disp,
+    options,
+    actuator,
+    sensors=None,
+    seed=None,
 ):
     """Reference path: scipy's ``solve_ivp`` (Radau by default) on the first-order system.
 
@@ -722,6 +802,8 @@ def simulate(
     dt: float | None = None,
     controller: Controller | None = None,
     actuator: ActuatorParameters | None = None,
+    sensors: Any = None,
+    seed: Any = None,
     output_dt: float | None = None,
     max_displacement: float = 0.5,
     max_lift_time: float = 0.1,
@@ -760,6 +842,12 @@ def simulate(
         ``+-stroke_limit`` (also on a passive run). None: the controller's
         ``actuator_time_constant`` as a first-order lag without delay, or an ideal force;
         no bump stops.
+    sensors : SensorSet, optional
+        Sensor noise (:class:`rrvctl.sensors.SensorSet`): white noise of its rms levels added
+        to the controller's ``sensor.acc_*`` and ``sensor.stroke_*`` measurements at every
+        sample; None: noiseless.
+    seed : int or numpy Generator, optional
+        Seed of the sensor noise.
     output_dt : float, optional
         Recording interval [s], a multiple of ``dt`` (default every step, thinned to at most
         200 000 records). Peaks and rms always use every step.
@@ -828,6 +916,8 @@ def simulate(
         max_displacement,
         options or {},
         actuator,
+        sensors,
+        seed,
     )
     names = prepared.names + list(EXTRA_SIGNALS)
     provenance = {
@@ -844,6 +934,8 @@ def simulate(
         "contact": contact,
         "controller": controller.describe() if controller is not None else "passive",
         "actuator": to_dict(actuator) if actuator is not None else None,
+        "sensors": to_dict(sensors) if sensors is not None else None,
+        "noise_seed": seed if isinstance(seed, int | None) else "generator",
         "version": __version__,
     }
     success = run.status == 0

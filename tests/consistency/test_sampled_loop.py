@@ -191,3 +191,61 @@ def test_implausible_runs_fail_with_time_and_signal(rigid):
     assert "reached" in res.message  # the landing impact
     ok = simulate(rigid, surface_irregularity(), speed=7.5, duration=0.5, dt=1e-4)
     assert ok.success and ok.message == "completed"
+
+
+def test_simulator_and_sampled_loop_give_the_same_response(rigid):
+    """Complementary skyhook on the sensors, the preset's second-order servo and one sample of
+    delay: the simulated car-body acceleration (linear contact) is the sampled closed loop's."""
+    import control as ct
+
+    from rrvctl.baselines import complementary_skyhook
+    from rrvctl.digital import sampled_closed_loop
+
+    params = load_preset()
+    act = replace(params.actuator, force_limit=1e9, bump_stop_stiffness=0.0)
+    sky = complementary_skyhook(4e4, 1.5e5, l1=params.vehicle.bogie_semi_spacing, dt=DT)
+    exc = surface_irregularity()
+    res = simulate(
+        rigid,
+        exc,
+        speed=7.5,
+        duration=3.0,
+        dt=1e-4,
+        contact="linear",
+        controller=sky,
+        actuator=act,
+        output_dt=DT,
+    )
+    loop = sampled_closed_loop(
+        sampled_plant(rigid, actuator=act, f_max=None),
+        sky,
+        outputs=["carbody.acc_z", "secondary1.stroke", "actuator.front"],
+    )
+    t = np.arange(3000) * DT
+    # the held wheel inputs over each sample: their mid-sample values
+    eta = exc.wheel_inputs(t + DT / 2, 7.5, rigid.params.vehicle.wheel_positions)
+    lin = ct.forced_response(loop, timepts=t, inputs=eta)
+    for i, name in enumerate(["carbody.acc_z", "secondary1.stroke", "actuator.front"]):
+        sim = res.signals[name][:3000]
+        ref = lin.outputs[i]
+        # 1e-4 of the peak here; one sample of delay less would be 4e-3 (acc) and 2e-2 (force)
+        assert np.max(np.abs(sim - ref)) < 2e-3 * np.max(np.abs(ref)), name
+    assert np.max(np.abs(res.signals["actuator.front"])) > 100.0  # the loop is doing work
+
+
+def test_sensor_noise_reaches_the_controller_and_is_seeded(rigid):
+    from rrvctl.baselines import complementary_skyhook
+    from rrvctl.sensors import SensorSet
+
+    sky = complementary_skyhook(4e4, 1.5e5, l1=3.0, dt=DT)
+    noisy = SensorSet(acceleration_noise=0.05, stroke_noise=1e-4)
+    kw = {"speed": 7.5, "duration": 0.5, "dt": 1e-4, "controller": sky, "output_dt": 1e-4}
+    quiet = simulate(rigid, None, **kw)
+    a = simulate(rigid, None, sensors=noisy, seed=3, **kw)
+    b = simulate(rigid, None, sensors=noisy, seed=3, **kw)
+    c = simulate(rigid, None, sensors=noisy, seed=4, **kw)
+    assert np.max(np.abs(quiet.signals["actuator.front_command"])) < 1e-9
+    cmd = a.signals["actuator.front_command"]
+    assert np.max(np.abs(cmd)) > 1.0  # the noise drives the actuators
+    np.testing.assert_array_equal(cmd, b.signals["actuator.front_command"])
+    assert not np.array_equal(cmd, c.signals["actuator.front_command"])
