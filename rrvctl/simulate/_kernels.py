@@ -37,7 +37,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-_JIT = {"cache": True, "nogil": True, "fastmath": False}
+from .._jit import jit_cache
+
+_JIT = {"cache": jit_cache(__file__), "nogil": True, "fastmath": False}
 
 
 @numba.njit(**_JIT)

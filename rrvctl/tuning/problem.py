@@ -23,6 +23,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from .._jit import jit_cache
 from ..actuator import IDEAL_ACTUATOR
 from ..controllers import PID, PIDGains, PIDSuspension
 from ..digital import sampled_plant
@@ -137,7 +138,7 @@ def reduced_plant(
 
 # Re-association lets the compiler vectorise the dot products of each step (otherwise chains
 # of dependent adds); without the no-NaN flags, so the divergence test below still works.
-@numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+@numba.njit(cache=jit_cache(__file__), nogil=True, fastmath={"reassoc", "contract"})
 def _loop(
     a_lo,
     a_di,

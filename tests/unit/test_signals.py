@@ -22,7 +22,19 @@ import pytest
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals and groups")
 
 ROOT = Path(__file__).resolve().parents[2]
-TUNE = ["tune", "--workers", "2", "--population", "8", "--generations", "100000", "--channel", "u1"]
+TUNE = [
+    "tune",
+    "--formulation",
+    "paper",
+    "--workers",
+    "2",
+    "--population",
+    "8",
+    "--generations",
+    "100000",
+    "--channel",
+    "u1",
+]
 """A tuning that never ends by itself, on two worker processes."""
 
 
@@ -86,7 +98,7 @@ def test_signal_on_tune_with_two_workers(tmp_path, signum, code):
     assert "Traceback" not in err and "Error" not in err, err
     last = err.splitlines()[-1]
     assert [x for x in err.splitlines() if "interrupted" in x] == [last]
-    assert last.startswith("rrvctl tune: interrupted; resume with: rrvctl tune --workers 2")
+    assert last.startswith("rrvctl tune: interrupted; resume with: rrvctl tune --formulation paper")
     assert last.endswith(f"--checkpoint {base} --resume")
     # the checkpoint is a complete one (atomic writes) and nothing temporary is left
     assert json.loads((tmp_path / "run.u1.json").read_text())["generation"] >= 0
