@@ -1,6 +1,6 @@
 """Checks of user values shared by every layer; the messages name the parameter, rule and value.
 
-``"`primary.stiffness` must be > 0 [N/m]; got -2e+05"`` (STYLE.md, Errors).
+For example ``"`primary.stiffness` must be > 0 [N/m]; got -2e+05"``.
 """
 
 from __future__ import annotations

@@ -345,7 +345,8 @@ def en12299_wb(
     return _named_tf(*_iso_polynomials(params), inputs, outputs, name)
 
 
-# Sperling's vertical weighting B(f), physics.md section 7 (the "DB" form, also comfpy's Bz):
+# Sperling's vertical weighting B(f) as Garg & Dukkipati (1984) give it (the "DB" form, also
+# comfpy's Bz):
 #   B(f)^2 = 0.588^2 (1.911 f^2 + (0.25 f^2)^2) / ((1 - 0.277 f^2)^2 + (1.563 f - 0.0368 f^3)^2)
 # With p = j f (f in Hz) this is |N(p) / D(p)|^2 for
 #   N(p) = 0.588 (sqrt(1.911) p + 0.25 p^2),  D(p) = 1 + 1.563 p + 0.277 p^2 + 0.0368 p^3:
@@ -357,7 +358,7 @@ def en12299_wb(
 _SPERLING_GAIN = 0.588
 _SPERLING_NUM_P = (0.25, math.sqrt(1.911), 0.0)  # N(p) / 0.588, descending powers of p
 _SPERLING_DEN_P = (0.0368, 0.277, 1.563, 1.0)  # D(p), descending powers of p
-_SPERLING_EXPONENT = 1.0 / 6.67  # physics.md section 7; 0.15 in some sources (< 0.1 % in Wz)
+_SPERLING_EXPONENT = 1.0 / 6.67  # Garg & Dukkipati; 0.15 in some sources (< 0.1 % in Wz)
 _CM_PER_M = 100.0
 
 
@@ -383,7 +384,8 @@ def sperling_weighting(
 
     Notes
     -----
-    physics.md section 7 gives the vertical weighting as a magnitude,
+    Garg & Dukkipati (Dynamics of Railway Vehicle Systems, 1984) give the vertical weighting as
+    a magnitude,
     ``B(f) = 0.588 sqrt((1.911 f^2 + (0.25 f^2)^2) / ((1 - 0.277 f^2)^2
     + (1.563 f - 0.0368 f^3)^2))`` with f in Hz. With ``p = j f`` it is ``|N(p) / D(p)|`` for
     ``N(p) = 0.588 (sqrt(1.911) p + 0.25 p^2)`` and
@@ -721,7 +723,7 @@ def sperling_wz(
     acc : array_like, shape (n,)
         Vertical acceleration [m/s^2] (converted to cm/s^2 inside).
     amplitude : {"rms", "peak"}, optional
-        ``"rms"`` (default) is the spectral definition of physics.md section 7; ``"peak"``
+        ``"rms"`` (default) is the spectral definition (Garg & Dukkipati 1984); ``"peak"``
         doubles the integral so that a sine gives Sperling's classic single-frequency value
         (see Notes).
     method : {"fft", "bilinear"}, optional
@@ -734,7 +736,7 @@ def sperling_wz(
 
     Notes
     -----
-    physics.md section 7: ``Wz = (integral B(f)^2 G_a(f) df)^(1/6.67)`` with ``G_a`` the
+    Garg & Dukkipati (1984): ``Wz = (integral B(f)^2 G_a(f) df)^(1/6.67)`` with ``G_a`` the
     one-sided PSD of the acceleration in (cm/s^2)^2/Hz. By Parseval's theorem the integral is
     the mean square of the B-weighted acceleration, which is what is computed here (the
     B weighting of :func:`sperling_weighting`, filter at rest before the first sample); it
@@ -829,8 +831,8 @@ SPERLING_SCALE = (
     (4.5, "not acceptable for running"),
     (5.0, "dangerous"),
 )
-"""Sperling's ride-quality scale of the index Wz: (scale mark, word), as physics.md section 7
-abbreviates it ("1 very good ... 4.5 not acceptable") and railway-dynamics texts tabulate it
+"""Sperling's ride-quality scale of the index Wz: (scale mark, word), from "1 very good" to
+"4.5 not acceptable", as railway-dynamics texts tabulate it
 (e.g. Garg & Dukkipati, Dynamics of Railway Vehicle Systems, 1984). Sperling's separate
 ride-comfort (vibration sensitivity) scale, 1 "just noticeable" ... 4 "extremely unpleasant",
 is not used here."""
@@ -945,7 +947,7 @@ class ComfortMetrics:
     vdv : float
         Wk-weighted vibration dose value [m/s^1.75].
     sperling_wz : float
-        Sperling ride index Wz [-] (physics.md definition, ``amplitude="rms"``).
+        Sperling ride index Wz [-] (spectral definition, ``amplitude="rms"``).
     nmv : float or None
         Vertical EN 12299 mean comfort index ``6 a_ZP95^Wb`` [-]; None if the record is
         shorter than the 5-s r.m.s. window.
@@ -1073,7 +1075,7 @@ def spectral_sperling_wz(freq_hz: ArrayLike, psd: ArrayLike, *, amplitude: str =
 
     Notes
     -----
-    physics.md section 7, with B(f) from :func:`sperling_weighting`; see :func:`sperling_wz`
+    Garg & Dukkipati (1984), with B(f) from :func:`sperling_weighting`; see :func:`sperling_wz`
     for the amplitude convention and the band.
     """
     rms_b = spectral_rms(freq_hz, psd, "sperling")
@@ -1093,7 +1095,7 @@ class SpectralMetrics:
     weighted_rms_wb : float
         EN 12299 Wb-weighted r.m.s. acceleration [m/s^2] (``en12299`` Q set).
     sperling_wz : float
-        Sperling ride index Wz [-] (physics.md definition).
+        Sperling ride index Wz [-] (spectral definition).
     """
 
     rms: float

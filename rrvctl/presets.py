@@ -227,7 +227,8 @@ NEWTON_CLARK_LOAD = 82e3
 
 
 def newton_clark() -> WheelFlatCase:
-    """Newton & Clark's wheel-flat test, the paper's Fig. 7 comparison (physics.md section 5).
+    """Newton & Clark's wheel-flat test (J. Mech. Eng. Sci. 21 (1979)), the paper's Fig. 7
+    comparison.
 
     The inputs are the ones open codes reproduce: 82 kN static wheel load, 500 kg unsprung mass
     per wheel, 117 km/h, and a 50 mm long, 0.3 mm deep cosine (rounded, haversine) flat on the

@@ -1,4 +1,6 @@
-"""What a user reads carries no internal words: no "shared/" paths, no "issue <number>".
+"""What a user reads carries no internal words: no "shared/" paths, no "issue <number>", no
+names of the project's internal notes (physics.md, control.md, STYLE.md): cite the published
+sources instead.
 
 Every text file shipped in the repository's public parts (the package with its presets, the
 docs, the README, the examples) is scanned; the quick report is scanned in
@@ -11,7 +13,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 SHIPPED = ("rrvctl", "docs", "examples", "README.md")
 SUFFIXES = {".py", ".toml", ".md", ".txt", ".ipynb", ".yml", ".yaml", ".json", ".html", ".cfg"}
-INTERNAL = re.compile(r"shared/|\bissues?\s*#?\s*\d+", re.IGNORECASE)
+INTERNAL = re.compile(
+    r"shared/|\bissues?\s*#?\s*\d+|\b(physics|control|STYLE)\.md\b", re.IGNORECASE
+)
 
 
 def internal_words(text: str) -> list[str]:
@@ -40,6 +44,7 @@ def test_the_pattern_catches_what_it_should():
     assert internal_words("see shared/reference/physics.md section 4")
     assert internal_words("Beyond the paper (issue 7): comfort")
     assert internal_words("fixed in Issue #12")
+    assert internal_words("(physics.md section 7)") and internal_words("see STYLE.md")
     assert not internal_words("an issue of the paper's Table 3; shared by both wheels")
 
 

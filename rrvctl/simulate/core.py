@@ -220,7 +220,8 @@ def explicit_step_limit(model: CoupledModel) -> float:
     """Stability limit ``2 / omega_max`` [s] of Zhai's explicit method for ``model``.
 
     ``omega_max`` is the highest natural frequency of the undamped model with the contact
-    linearised at equilibrium (physics.md section 6: stable for ``omega_max dt <= 2``).
+    linearised at equilibrium (Zhai, Int. J. Numer. Methods Eng. 39 (1996): stable for
+    ``omega_max dt <= 2``, undamped).
     """
     k = sp.csc_array(model.linear_stiffness)
     m = sp.csc_array(model.mass)
