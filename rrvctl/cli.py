@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__
+from . import __version__, limits
 from .exceptions import ParameterError, RrvctlError, SimulationError
 from .parameters import Parameters, replace_path
 from .presets import DEFAULT_PRESET, list_presets, load_preset, load_track
@@ -115,7 +115,7 @@ def float_range(
 
 def _speed_list(text: str) -> tuple[float, ...]:
     """An argparse type: comma-separated speeds > 0 [m/s]."""
-    parse = float_range(0.0, unit="m/s")
+    parse = float_range(0.0, limits.MAX_SPEED, unit="m/s", why=_SPEED_WHY)
     items = [item.strip() for item in text.split(",")]
     if not items or any(not item for item in items):
         raise argparse.ArgumentTypeError(f"must be speeds V1,V2,... [m/s]; got {text!r}")
@@ -234,10 +234,13 @@ def add_irregularity(p: argparse.ArgumentParser, *, random_only: bool = False) -
     )
 
 
+_SPEED_WHY = "the fastest rail vehicles run at ~100 m/s; the model is not meant beyond"
+
+
 def add_speed(p: argparse.ArgumentParser, *, default: float | None = None, note: str = "") -> None:
     p.add_argument(
         "--speed",
-        type=float_range(0.0, unit="m/s"),
+        type=float_range(0.0, limits.MAX_SPEED, unit="m/s", why=_SPEED_WHY),
         required=default is None,
         default=default,
         metavar="V",
@@ -273,7 +276,9 @@ def add_frequencies(p: argparse.ArgumentParser, *, fmin: float, fmax: float, n: 
     )
     p.add_argument(
         "--n",
-        type=_positive_int,
+        type=int_range(
+            1, limits.MAX_FREQUENCIES, why="each is a sparse solve; 1e5 resolve any peak"
+        ),
         default=n,
         metavar="N",
         help=f"number of frequencies, log-spaced (default {n})",
@@ -290,7 +295,7 @@ def add_workers(p: argparse.ArgumentParser, *, default: int | None, what: str) -
     default_text = "all cores" if default is None else str(default)
     p.add_argument(
         "--workers",
-        type=_positive_int,
+        type=int_range(1, limits.max_workers(), why="4 per core; more only add memory"),
         default=max(1, os.cpu_count() or 1) if default is None else default,
         metavar="N",
         help=f"processes {what} (default {default_text}; the result does not depend on it)",
@@ -309,7 +314,7 @@ def add_scheduler(p: argparse.ArgumentParser) -> None:
 def add_seed(p: argparse.ArgumentParser, *, what: str) -> None:
     p.add_argument(
         "--seed",
-        type=int_range(0),
+        type=int_range(0, 2**63 - 1, why="a 64-bit seed"),
         default=0,
         metavar="S",
         help=f"seed of {what}, an integer >= 0 (default 0; the same seed gives the same result)",
@@ -338,7 +343,9 @@ def add_control(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--sample-time",
-        type=float_range(0.0, unit="s"),
+        type=float_range(
+            0.0, 0.1, unit="s", why="a suspension controller samples at 10 Hz or faster"
+        ),
         default=1e-3,
         metavar="S",
         help="PID sample time [s], zero-order hold (default 1e-3)",
@@ -357,10 +364,13 @@ def add_control(p: argparse.ArgumentParser) -> None:
 # shared steps of the sub-commands
 
 
-def _params(args: argparse.Namespace) -> Parameters:
+def _params(args: argparse.Namespace, *, dense: str | None = None) -> Parameters:
+    """The parameter set of ``--preset``, ``--track-preset``, ``--sleepers``, refused at once if
+    its model is too large to build or (``dense``: what the command does) to analyse densely."""
     params = load_preset(args.preset, track=getattr(args, "track_preset", None))
     if getattr(args, "sleepers", None) is not None:
         params = replace_path(params, "track.n_sleepers", args.sleepers)
+    limits.check_model_size(params, track=getattr(args, "track", "elastic"), dense=dense)
     return params
 
 
@@ -506,7 +516,7 @@ def run_modes(args: argparse.Namespace) -> Result:
     from .modal import modal_analysis
     from .model import build_model
 
-    params = _params(args)
+    params = _params(args, dense="the dense modal analysis")
     model = build_model(params, track=args.track)
     analysis = modal_analysis(model)
     payload = {
@@ -606,6 +616,7 @@ def run_receptance(args: argparse.Namespace) -> Result:
     track = load_track(source)
     if args.sleepers is not None:
         track = dataclasses.replace(track, n_sleepers=args.sleepers)
+    limits.check_model_size(track)
     result = receptance(track, freq, at=args.at)
     if args.plot:
         from .plots import plot_receptance, save_figure
@@ -656,7 +667,8 @@ def run_bode(args: argparse.Namespace) -> Result:
     from .signals import canonical_name, signal_unit
 
     freq = _check_frequencies(args)
-    params = _params(args)
+    active = args.control != "passive"
+    params = _params(args, dense="the closed-loop state-space model" if active else None)
     model = build_model(params, track=args.track)
     omega = 2 * np.pi * freq
     resp = frequency_response(
@@ -846,7 +858,18 @@ def run_simulate(args: argparse.Namespace) -> Result:
     for path in outputs.values():
         check_output_path(path, what="`--out`")
     params = _params(args)
-    excitation = parse_spec(args.irregularity, wheel_radius=params.vehicle.wheel_radius)
+    try:
+        excitation = parse_spec(args.irregularity, wheel_radius=params.vehicle.wheel_radius)
+    except ParameterError as err:
+        raise ParameterError(f"`--irregularity` {args.irregularity!r}: {err}") from None
+    if args.dt is not None:  # the grid checked before the model is built (again in simulate)
+        shortest = float(excitation.shortest_length()) if excitation is not None else np.inf
+        limits.check_time_grid(
+            args.duration,
+            args.dt,
+            feature_time=shortest / args.speed if np.isfinite(shortest) else None,
+            n_dof=limits.model_dofs(params, track=args.track),
+        )
     model = build_model(params, track=args.track)
     controller = _controller(args, params)
     try:
@@ -958,14 +981,16 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--population",
-        type=_positive_int,
+        type=int_range(
+            4, 10_000, why="the elite and the crossover need a few; 1e4 is 500 times the paper's"
+        ),
         default=20,
         metavar="N",
         help="GA population size (default 20, the paper's)",
     )
     p.add_argument(
         "--generations",
-        type=_positive_int,
+        type=int_range(1, limits.MAX_EVALUATIONS, why="population x generations evaluations"),
         default=100,
         metavar="N",
         help="most GA generations; the stall test may stop earlier (default 100, the paper's)",
@@ -986,14 +1011,27 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--resume", action="store_true", help="continue from the --checkpoint files")
     add_speed(p, default=7.5)
-    add_duration(p, default=3.0, what="simulated time of each GA evaluation")
+    low, high = limits.TUNE_DURATION
+    p.add_argument(
+        "--duration",
+        type=float_range(
+            low,
+            high,
+            unit="s",
+            low_open=False,
+            why="half a car-body bounce period at least, 20 times the paper's 3 s at most",
+        ),
+        default=3.0,
+        metavar="T",
+        help=f"simulated time of each GA evaluation [s], in [{low:g}, {high:g}] (default 3)",
+    )
     add_scheduler(p)
 
 
 def run_tune(args: argparse.Namespace) -> Result:
     import dataclasses
 
-    from ._io import check_output_path
+    from ._io import check_output_path, read_json
     from .tuning import GASettings
     from .tuning.engineering import INFEASIBLE, EngineeringSettings
     from .tuning.tune import TuneSettings, tune
@@ -1006,8 +1044,19 @@ def run_tune(args: argparse.Namespace) -> Result:
     channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
     if args.checkpoint:
         for channel in channels:
-            check_output_path(f"{args.checkpoint}.{channel}.json", what="`--checkpoint`")
-    params = _params(args)
+            path = f"{args.checkpoint}.{channel}.json"
+            # readable JSON before any work (its contents are checked on resume); a later
+            # channel's file exists only if the interrupted run had reached it
+            if args.resume and (channel == channels[0] or os.path.lexists(path)):
+                read_json(path, what="`--checkpoint` file")
+            check_output_path(path, what="`--checkpoint`")
+    if args.population * args.generations > limits.MAX_EVALUATIONS:
+        raise ParameterError(
+            f"`--population` x `--generations` = {args.population * args.generations} GA "
+            f"evaluations per channel, more than {limits.MAX_EVALUATIONS:.0e} (at ~2 ms each, "
+            "over half an hour on one core; the paper's GA makes 2000)"
+        )
+    params = _params(args, dense="the modal reduction of the GA plant")
     profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
     fractions = {"u1": 0.8, "u2": 0.4}
     if args.crossover_fraction is not None:
@@ -1155,7 +1204,7 @@ def configure_comfort(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--seeds",
-        type=_positive_int,
+        type=int_range(1, limits.MAX_SEEDS, why="1000 give the mean to ~3 % of one run's spread"),
         default=3,
         metavar="N",
         help="number of Monte Carlo runs, seeds S, S+1, ... (default 3)",
@@ -1176,7 +1225,8 @@ def run_comfort(args: argparse.Namespace) -> Result:
     from .model import build_model
     from .stochastic import montecarlo, spectral_response
 
-    params = _params(args)
+    active = args.control != "passive"
+    params = _params(args, dense="the closed-loop state-space model" if active else None)
     profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
     model = build_model(params, track=args.track)
     controller = _controller(args, params)
@@ -1472,6 +1522,22 @@ def _progress_log() -> Iterator[None]:
         logger.setLevel(previous)
 
 
+def _check_environment() -> None:
+    """Environment variables rrvctl's libraries read at import, checked with a clear message."""
+    text = os.environ.get("NUMBA_NUM_THREADS")
+    if text is not None:
+        try:
+            value = int(text)
+        except ValueError:
+            value = 0
+        if value < 1:
+            raise ParameterError(
+                f"environment variable NUMBA_NUM_THREADS must be an integer >= 1 (threads of "
+                f"the compiled kernels); got {text!r}: unset it or give e.g. 1"
+            )
+    limits.memory_limit_bytes()  # RRVCTL_MEMORY_LIMIT
+
+
 def _check_outputs(args: argparse.Namespace) -> None:
     from ._io import check_output_path, output_format
 
@@ -1533,12 +1599,20 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
     except SystemExit as exit_:  # --help, --version, or a usage error already printed
         return int(exit_.code or 0) if not isinstance(exit_.code, str) else EXIT_USAGE
+    if extra:  # in the sub-command's words, not the top-level parser's
+        print(
+            f"rrvctl {args.command}: error: unrecognized arguments: {' '.join(extra)} "
+            f"(see rrvctl {args.command} --help)",
+            file=sys.stderr,
+        )
+        return EXIT_USAGE
     prefix = f"rrvctl {args.command}: error:"
     try:
         with handling_signals():
+            _check_environment()
             _check_outputs(args)
             with _progress_log():
                 payload, text = args.run(args)

@@ -84,11 +84,26 @@ _CHUNK = 1 << 16  # points evaluated at a time (bounds the temporaries of the ve
 # validation helpers (the checks themselves live in rrvctl._validation)
 
 
+MAX_IRREGULARITY = 0.1
+"""Largest depth, height or amplitude of a local irregularity [m]: three times the height of a
+wheel flange (~30 mm). Track-geometry limits (EN 13848-5) act at ~10-30 mm; beyond 0.1 m a
+wheel would leave the rail, which a vertical model cannot represent."""
+
+_AMPLITUDES = ("depth", "height", "amplitude")
+
+
 def _check_lengths(obj: Any, rules: Mapping[str, str]) -> None:
-    """Validate the length fields of ``obj`` [m]: name -> "positive" | "non_negative"."""
+    """Validate the length fields of ``obj`` [m]: name -> "positive" | "non_negative"; a depth,
+    height or amplitude at most :data:`MAX_IRREGULARITY`."""
     for name, kind in rules.items():
         check = _positive if kind == "positive" else _non_negative
-        object.__setattr__(obj, name, check(f"{obj.name}.{name}", getattr(obj, name), "m"))
+        value = check(f"{obj.name}.{name}", getattr(obj, name), "m")
+        if name in _AMPLITUDES and value > MAX_IRREGULARITY:
+            raise ParameterError(
+                f"`{obj.name}.{name}` must be <= {MAX_IRREGULARITY:g} [m]; got {value:g}: three "
+                "flange heights; deeper, a wheel would leave the rail"
+            )
+        object.__setattr__(obj, name, value)
 
 
 def _timepts(timepts: ArrayLike) -> NDArray[np.float64]:

@@ -27,6 +27,7 @@ from .exceptions import ParameterError
 
 __all__ = [
     "ACTUATOR_ORDERS",
+    "PHYSICAL_RANGES",
     "STANDARD_GRAVITY",
     "TRACK_STIFFNESSES",
     "ActuatorParameters",
@@ -53,12 +54,46 @@ STANDARD_GRAVITY = 9.81
 # validation helpers (the checks themselves live in rrvctl._validation)
 
 
+PHYSICAL_RANGES: dict[str, tuple[float, float, str]] = {
+    "kg": (
+        1.0,
+        1e6,
+        "the bodies of a rail vehicle and its track weigh from ~50 kg (a half sleeper) to ~50 t "
+        "(a loaded car body); a value outside is a unit slip, and gives modes at 0 or infinite Hz",
+    ),
+    "kg m^2": (
+        1e-1,
+        1e8,
+        "a bogie's pitch inertia is ~1e2-1e3 kg m^2, a car body's ~1e5-1e6; a value outside is a "
+        "unit slip",
+    ),
+    "kg/m": (1.0, 1e4, "a rail weighs 40-80 kg/m"),
+    "N/m": (
+        0.0,
+        1e14,
+        "1e5 times the wheel-rail Hertz stiffness (~1e9 N/m): stiffer is rigid, and the coupled "
+        "matrices lose the vehicle's modes in round-off",
+    ),
+    "N s/m": (0.0, 1e12, "1e6 times a primary damper (~1e4-1e5 N s/m): more is a rigid link"),
+}
+"""Unit -> (lowest, highest nonzero value, why): every mass, inertia, stiffness and damping of a
+parameter set must lie in its range. Zero stays allowed where the field allows it (no damper)."""
+
+
 def _check_fields(obj: Any, prefix: str, rules: dict[str, tuple[str, str]]) -> None:
-    """Validate the float fields of ``obj`` by ``rules``: name -> (kind, unit)."""
+    """Validate the float fields of ``obj`` by ``rules``: name -> (kind, unit), and each value
+    within its unit's :data:`PHYSICAL_RANGES`."""
     for name, (kind, unit) in rules.items():
         path = f"{prefix}{name}" if prefix else name
         check = _positive if kind == "positive" else _non_negative
-        object.__setattr__(obj, name, check(path, getattr(obj, name), unit))
+        value = check(path, getattr(obj, name), unit)
+        if unit in PHYSICAL_RANGES and value != 0.0:
+            low, high, why = PHYSICAL_RANGES[unit]
+            if not low <= value <= high:
+                raise ParameterError(
+                    f"`{path}` must be within [{low:g}, {high:g}] [{unit}]; got {value:g}: {why}"
+                )
+        object.__setattr__(obj, name, value)
 
 
 # --------------------------------------------------------------------------------------------
@@ -494,9 +529,7 @@ class ActuatorParameters:
         )
         delay = _integer("actuator.computation_delay_samples", self.computation_delay_samples)
         if delay < 0:
-            raise ParameterError(
-                f"`actuator.computation_delay_samples` must be >= 0; got {delay}"
-            )
+            raise ParameterError(f"`actuator.computation_delay_samples` must be >= 0; got {delay}")
         object.__setattr__(self, "computation_delay_samples", delay)
 
     @property

@@ -59,7 +59,7 @@ def _preset_dir() -> Path:
 
 
 def _read(path: Path) -> dict[str, Any]:
-    data = read_toml(path, what="parameter file")
+    data = read_toml(path, what="preset file")
     meta = data.get("preset", {})
     if not isinstance(meta, dict):
         raise ParameterError(f"{path.name}: `preset` must be a table")

@@ -12,6 +12,7 @@ which is exactly the linear StateSpace of :func:`rrvctl.linear.linearize`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
@@ -25,6 +26,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from .._version import __version__
 from ..actuator import actuator_matrices
 from ..exceptions import ParameterError, SimulationError
+from ..limits import check_time_grid
 from ..model.contact import contact_force
 from ..model.coupled import CoupledModel
 from ..parameters import ActuatorParameters, to_dict
@@ -884,6 +886,7 @@ def simulate(
     max_displacement = _positive("max_displacement", max_displacement, "m")
     max_lift_time = _positive("max_lift_time", max_lift_time, "s")
     max_force_factor = _positive("max_force_factor", max_force_factor, "-")
+    given_dt = dt is not None
     if dt is None:
         dt = choose_time_step(model, excitation, speed)
         if integrator == "zhai":
@@ -892,9 +895,13 @@ def simulate(
         if sample:  # a whole number of steps per controller sample
             dt = sample / np.ceil(sample / dt - 1e-9)
     dt = _positive("dt", dt, "s")
-    n_steps = int(np.ceil(duration / dt - 1e-9))
-    if n_steps > 50_000_000:
-        raise ParameterError(f"`duration` / `dt` = {n_steps} steps is more than 5e7")
+    shortest = float(excitation.shortest_length()) if excitation is not None else math.inf
+    n_steps = check_time_grid(  # limits on the grid, each with its reason
+        duration,
+        dt,
+        feature_time=shortest / speed if given_dt and math.isfinite(shortest) else None,
+        n_dof=model.n_dof,
+    )
     if output_dt is None:
         record_every = max(1, int(np.ceil((n_steps + 1) / MAX_RECORDS)))
     else:

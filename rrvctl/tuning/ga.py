@@ -51,7 +51,7 @@ from deap import base, tools
 from numpy.typing import ArrayLike, NDArray
 from tqdm import tqdm
 
-from .._io import write_text_atomic
+from .._io import read_json, write_text_atomic
 from .._provenance import canonical, first_difference
 from .._version import __version__
 from ..exceptions import ParameterError, RrvctlError
@@ -704,12 +704,9 @@ def _read_checkpoint(
     context: dict[str, Any],
 ) -> tuple[_RunState, int, tuple[Any, ...]]:
     where = f"`checkpoint` {str(path)!r}"
-    if not path.is_file():
+    if not path.exists():
         raise ParameterError(f"{where} does not exist; cannot resume")
-    try:
-        payload = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as err:
-        raise ParameterError(f"{where} cannot be read: {err}") from None
+    payload = read_json(path, what="`checkpoint`")  # a directory, binary, not UTF-8: one line
     if not isinstance(payload, dict) or payload.get("format") != _CHECKPOINT_FORMAT:
         raise ParameterError(f"{where} is not an rrvctl GA checkpoint")
     if payload.get("format_version") != _CHECKPOINT_VERSION:

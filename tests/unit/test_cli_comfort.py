@@ -139,7 +139,7 @@ def test_comfort_bad_track_exits_2(capsys, argv, message):
         (["--irregularity", "fra:class=6"], "the following arguments are required: --speed"),
         (["--speed", "10"], "the following arguments are required: --irregularity"),
         (["--irregularity", "fra:class=6", "--speed", "10", "--method", "exact"], "invalid choice"),
-        (["--irregularity", "fra:class=6", "--speed", "10", "--seeds", "0"], "must be > 0"),
+        (["--irregularity", "fra:class=6", "--speed", "10", "--seeds", "0"], "must be >= 1"),
         (["--irregularity", "fra:class=6", "--speed", "-5"], "argument --speed"),
     ],
 )

@@ -161,15 +161,39 @@ def test_minimum_sleepers_counts_the_wheelbase(params):
 
 
 positive = st.floats(min_value=1e-3, max_value=1e9, allow_nan=False)
+masses = st.floats(min_value=1.0, max_value=1e6, allow_nan=False)
+inertias = st.floats(min_value=0.1, max_value=1e8, allow_nan=False)
 
 
 @settings(max_examples=40, deadline=None)
-@given(mass=positive, inertia=positive, k=positive, c=st.floats(0, 1e7))
+@given(mass=masses, inertia=inertias, k=positive, c=st.floats(0, 1e7))
 def test_valid_values_are_accepted_unchanged(mass, inertia, k, c):
     assert RigidBody(mass, inertia).mass == mass
     element = SpringDamper(k, c)
     assert (element.stiffness, element.damping) == (k, c)
-    assert Rail(2e11, 3e-5, mass).mass_per_length == mass
+    assert Rail(2e11, 3e-5, min(mass, 1e4)).mass_per_length == min(mass, 1e4)
+
+
+@pytest.mark.parametrize(
+    ("build", "message"),
+    [
+        (
+            lambda: RigidBody(1e-300, 450.0),
+            r"`mass` must be within \[1, 1e\+06\] \[kg\]; got 1e-300",
+        ),
+        (lambda: RigidBody(0.99, 450.0), r"`mass` must be within"),
+        (lambda: RigidBody(1.01e6, 450.0), r"`mass` must be within"),
+        (lambda: RigidBody(800.0, 1e-3), r"`pitch_inertia` must be within"),
+        (lambda: SpringDamper(1e15, 0.0), r"`stiffness` must be within .*Hertz"),
+        (lambda: SpringDamper(1e6, 1e13), r"`damping` must be within"),
+        (lambda: Rail(2e11, 3e-5, 1e5), r"`mass_per_length` must be within"),
+    ],
+)
+def test_values_outside_the_physical_ranges_are_refused(build, message):
+    with pytest.raises(ParameterError, match=message):
+        build()
+    SpringDamper(1e14, 1e12)  # the limits themselves are allowed
+    RigidBody(1.0, 0.1)
 
 
 def test_parameters_need_track_and_vehicle(params):

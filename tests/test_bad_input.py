@@ -1,0 +1,741 @@
+"""Bad input across every command and input file: refused in one line, no traceback, no file.
+
+Each case runs ``rrvctl.cli.main`` in-process (as the console script does) in an empty working
+folder holding only the fixture files below, and asserts
+
+- the exit code (2: refused before any work; 1: the run failed),
+- one line on stderr, ``rrvctl <command>: error: ...``, naming the parameter,
+- no traceback and nothing on stdout,
+- no file left behind: the folder holds exactly the fixture files afterwards.
+
+A few cases run in a real process, to prove that nothing reaches the interpreter's own error
+printing (``--json > /dev/full``, an environment variable read at import).
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rrvctl.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+PRESET = (ROOT / "rrvctl" / "presets" / "talebitooti2017_road_rail.toml").read_text()
+TRACK = (ROOT / "rrvctl" / "presets" / "zhai2004_ballasted_track.toml").read_text()
+
+GOOD_GAINS = {"channels": {"u1": {"kp": 1e5, "ki": 1e5, "kd": 1e4}}}
+
+
+def _preset(old: str, new: str) -> str:
+    assert old in PRESET, old
+    return PRESET.replace(old, new, 1)
+
+
+FIXTURES = {
+    "binary.toml": b"\x00\x01\x02rrvctl\xff\xfe",
+    "binary.json": b"\x89PNG\r\n\x1a\n\x00\x00",
+    "binary.csv": b"0,0\n\x00\x00\x00",
+    "latin1.toml": PRESET.replace("[preset]", "# caf\u00e9 Z\u00fcrich\n[preset]").encode(
+        "latin-1"
+    ),
+    "latin1.json": '{"channels": {"u1": {"kp": 1, "ki": 1, "kd": 1}}, "note": "\u00e9"}'.encode(
+        "latin-1"
+    ),
+    "latin1.csv": "# mesur\u00e9\n0,0\n1,0.001\n".encode("latin-1"),
+    "broken.toml": b"[vehicle\nmass = ",
+    "unknown_key.toml": PRESET.replace("[preset]", "[preset]\ncolour = 'red'").encode(),
+    "light_bogie.toml": _preset("mass = 800.0", "mass = 1e-300").encode(),
+    "heavy_body.toml": _preset("mass = 10000.0", "mass = 1e300").encode(),
+    "string_mass.toml": _preset("mass = 800.0", "mass = '800'").encode(),
+    "negative_damping.toml": _preset("damping = 1.5e4", "damping = -1.5e4").encode(),
+    "huge_stiffness.toml": _preset("stiffness = 1.0e6", "stiffness = 1e300").encode(),
+    "bad_track.toml": TRACK.replace("stiffness = 6.5e7", "stiffness = -6.5e7", 1).encode(),
+    "broken.json": b'{"channels": {"u1": ',
+    "list.json": b"[1, 2, 3]",
+    "empty.json": b"",
+    "bool_gain.json": json.dumps({"channels": {"u1": {"kp": True, "ki": 1e5, "kd": 1e4}}}).encode(),
+    "string_gain.json": json.dumps({"channels": {"u1": {"kp": "1e5", "ki": 1, "kd": 1}}}).encode(),
+    "nan_gain.json": b'{"channels": {"u1": {"kp": NaN, "ki": 1, "kd": 1}}}',
+    "inf_gain.json": b'{"channels": {"u1": {"kp": Infinity, "ki": 1, "kd": 1}}}',
+    "no_kd.json": json.dumps({"channels": {"u1": {"kp": 1, "ki": 1}}}).encode(),
+    "u3.json": json.dumps({"channels": {"u3": {"kp": 1, "ki": 1, "kd": 1}}}).encode(),
+    "no_channels.json": json.dumps({"channels": {}}).encode(),
+    "gains.json": json.dumps(GOOD_GAINS).encode(),
+    "deep.json": b"[" * 100_000 + b"]" * 100_000,
+    "one_row.csv": b"0,0\n",
+    "three_columns.csv": b"0,0,0\n1,0,0\n",
+    "text_value.csv": b"0,0\n1,high\n",
+    "decreasing.csv": b"0,0\n1,0.001\n0.5,0\n",
+    "nan.csv": b"0,0\n1,nan\n",
+    "empty.csv": b"",
+    "ckpt.u1.json": b"\x00binary checkpoint",
+    "latin_ckpt.u1.json": '{"format": "\u00e9"}'.encode("latin-1"),
+    "dir_ckpt.u1.json/": None,
+    "folder/": None,
+    "out_dir.npz/": None,
+    "out_dir.png/": None,
+    "out_dir.json/": None,
+    "report_file": b"a file where a folder is wanted",
+}
+
+
+def _make_fixtures(root: Path) -> None:
+    for name, content in FIXTURES.items():
+        path = root / name.rstrip("/")
+        if content is None:
+            path.mkdir()
+        else:
+            path.write_bytes(content)
+    for name in ("pipe.csv", "pipe.svg"):  # special files the atomic rename would replace
+        os.mkfifo(root / name)
+
+
+def _tree(root: Path) -> set[str]:
+    return {str(p.relative_to(root)) for p in root.rglob("*")}
+
+
+SIM = ["simulate", "--irregularity", "dip", "--speed", "7.5", "--duration", "0.1"]
+BODE = ["bode", "--input", "track.profile", "--output", "carbody.acc_z", "--n", "20"]
+COMFORT = ["comfort", "--irregularity", "fra:class=6", "--speed", "10", "--method", "spectral"]
+TUNE = ["tune", "--population", "4", "--generations", "1"]
+PAPER_TUNE = [*TUNE, "--formulation", "paper"]
+
+# (id, argv, exit code, words the message must contain)
+CASES = [
+    # --- the command line itself
+    ("no-command", [], 2, ["COMMAND"]),
+    ("unknown-command", ["fly"], 2, ["invalid choice"]),
+    ("presets-unknown-option", ["presets", "--bogus"], 2, ["--bogus"]),
+    ("modes-positional", ["modes", "extra"], 2, ["extra"]),
+    ("comfort-old-track-model", [*COMFORT, "--track-model", "rigid"], 2, ["--track-model"]),
+    # --- --preset and --track-preset files
+    ("preset-unknown-name", ["modes", "--preset", "nope"], 2, ["preset", "nope"]),
+    ("preset-missing-file", ["modes", "--preset", "missing.toml"], 2, ["missing.toml", "exist"]),
+    ("preset-missing-folder", ["modes", "--preset", "no/where.toml"], 2, ["where.toml", "exist"]),
+    ("preset-directory", ["modes", "--preset", "folder/"], 2, ["folder", "directory"]),
+    ("preset-binary", ["modes", "--preset", "binary.toml"], 2, ["binary.toml", "binary"]),
+    ("preset-latin1", ["modes", "--preset", "latin1.toml"], 2, ["latin1.toml", "UTF-8"]),
+    ("preset-broken", ["static", "--preset", "broken.toml"], 2, ["broken.toml", "TOML"]),
+    ("preset-unknown-key", ["static", "--preset", "unknown_key.toml"], 2, ["preset.colour"]),
+    ("preset-light-bogie", ["modes", "--preset", "light_bogie.toml"], 2, ["bogie.mass", "1e-300"]),
+    ("preset-heavy-body", ["modes", "--preset", "heavy_body.toml"], 2, ["carbody.mass", "kg"]),
+    ("preset-string-mass", ["modes", "--preset", "string_mass.toml"], 2, ["bogie.mass", "number"]),
+    ("preset-neg-damping", ["static", "--preset", "negative_damping.toml"], 2, ["damping"]),
+    ("preset-huge-stiffness", ["static", "--preset", "huge_stiffness.toml"], 2, ["stiffness"]),
+    ("preset-dev-zero", ["modes", "--preset", "/dev/null/x.toml"], 2, ["x.toml"]),
+    ("track-preset-unknown", ["modes", "--track-preset", "nope"], 2, ["nope"]),
+    ("track-preset-directory", ["modes", "--track-preset", "folder/"], 2, ["directory"]),
+    ("track-preset-binary", ["modes", "--track-preset", "binary.toml"], 2, ["binary"]),
+    ("track-preset-latin1", ["modes", "--track-preset", "latin1.toml"], 2, ["UTF-8"]),
+    ("track-preset-bad-value", ["modes", "--track-preset", "bad_track.toml"], 2, ["stiffness"]),
+    ("receptance-preset-dir", ["receptance", "--preset", "folder/"], 2, ["directory"]),
+    ("receptance-preset-binary", ["receptance", "--preset", "binary.toml"], 2, ["binary"]),
+    ("tune-preset-latin1", [*TUNE, "--preset", "latin1.toml"], 2, ["UTF-8"]),
+    ("simulate-preset-missing", [*SIM, "--preset", "missing.toml"], 2, ["missing.toml"]),
+    ("comfort-preset-dir", [*COMFORT, "--preset", "folder/"], 2, ["directory"]),
+    ("reproduce-preset-unknown", ["reproduce", "--out", "r", "--preset", "nope"], 2, ["preset"]),
+    # --- model size
+    ("sleepers-zero", ["modes", "--sleepers", "0"], 2, ["--sleepers", "> 0"]),
+    ("sleepers-negative", ["modes", "--sleepers", "-3"], 2, ["--sleepers"]),
+    ("sleepers-text", ["modes", "--sleepers", "many"], 2, ["--sleepers", "integer"]),
+    ("sleepers-float", ["modes", "--sleepers", "1e5"], 2, ["--sleepers", "integer"]),
+    ("sleepers-too-few", ["modes", "--sleepers", "5"], 2, ["track.n_sleepers", "16"]),
+    ("sleepers-100000-modes", ["modes", "--sleepers", "100000"], 2, ["track.n_sleepers"]),
+    ("sleepers-dense-modes", ["modes", "--sleepers", "3000"], 2, ["track.n_sleepers", "memory"]),
+    ("sleepers-100000-static", ["static", "--sleepers", "100000"], 2, ["track.n_sleepers"]),
+    ("sleepers-100000-simulate", [*SIM, "--sleepers", "100000"], 2, ["track.n_sleepers"]),
+    ("sleepers-100000-receptance", ["receptance", "--sleepers", "100000"], 2, ["n_sleepers"]),
+    ("sleepers-dense-tune", [*TUNE, "--sleepers", "3000"], 2, ["track.n_sleepers", "memory"]),
+    ("sleepers-dense-bode-pid", [*BODE, "--sleepers", "3000", "--control", "pid"], 2, ["memory"]),
+    ("sleepers-dense-comfort", [*COMFORT, "--sleepers", "3000", "--control", "lqr"], 2, ["memory"]),
+    ("track-invalid", ["modes", "--track", "soft"], 2, ["--track", "soft"]),
+    ("static-track-invalid", ["static", "--track", "ballasted"], 2, ["--track"]),
+    # --- modes and receptance options
+    ("modes-fmax-negative", ["modes", "--fmax", "-1"], 2, ["--fmax"]),
+    ("modes-fmax-text", ["modes", "--fmax", "high"], 2, ["--fmax", "number"]),
+    ("modes-fmax-nan", ["modes", "--fmax", "nan"], 2, ["--fmax", "finite"]),
+    ("modes-fmax-inf", ["modes", "--fmax", "inf"], 2, ["--fmax", "finite"]),
+    ("modes-all-value", ["modes", "--all=yes"], 2, ["--all"]),
+    ("receptance-at", ["receptance", "--at", "top"], 2, ["--at"]),
+    ("receptance-fmin-zero", ["receptance", "--fmin", "0"], 2, ["--fmin", "> 0"]),
+    ("receptance-fmin-negative", ["receptance", "--fmin", "-5"], 2, ["--fmin"]),
+    ("receptance-fmax-text", ["receptance", "--fmax", "x"], 2, ["--fmax"]),
+    ("receptance-fmin-above-fmax", ["receptance", "--fmin", "100", "--fmax", "10"], 2, ["--fmin"]),
+    ("receptance-fmin-equal-fmax", ["receptance", "--fmin", "10", "--fmax", "10"], 2, ["--fmin"]),
+    ("receptance-n-zero", ["receptance", "--n", "0"], 2, ["--n"]),
+    ("receptance-n-float", ["receptance", "--n", "1e8"], 2, ["--n", "integer"]),
+    ("receptance-n-huge", ["receptance", "--n", "100000000"], 2, ["--n", "100000"]),
+    # --- bode
+    ("bode-no-input", ["bode", "--output", "carbody.acc_z"], 2, ["--input"]),
+    ("bode-no-output", ["bode", "--input", "track.profile"], 2, ["--output"]),
+    ("bode-input-unknown", ["bode", "--input", "foo", "--output", "carbody.acc_z"], 2, ["foo"]),
+    ("bode-output-unknown", ["bode", "--input", "track.profile", "--output", "bar"], 2, ["bar"]),
+    ("bode-n-huge", [*BODE, "--n", "100000000"], 2, ["--n"]),
+    (
+        "bode-n-1e8",
+        ["bode", "--input", "track.profile", "--output", "carbody.z", "--n", "1e8"],
+        2,
+        ["--n"],
+    ),
+    ("bode-fmin-above-fmax", [*BODE, "--fmin", "50", "--fmax", "5"], 2, ["--fmin"]),
+    ("bode-speed-zero", [*BODE, "--speed", "0"], 2, ["--speed"]),
+    ("bode-speed-huge", [*BODE, "--speed", "1e6"], 2, ["--speed", "150"]),
+    ("bode-speed-nan", [*BODE, "--speed", "nan"], 2, ["--speed", "finite"]),
+    ("bode-control-unknown", [*BODE, "--control", "magic"], 2, ["--control"]),
+    ("bode-gains-without-pid", [*BODE, "--gains", "gains.json"], 2, ["--gains", "--control pid"]),
+    (
+        "bode-gains-skyhook",
+        [*BODE, "--control", "skyhook", "--gains", "gains.json"],
+        2,
+        ["--gains"],
+    ),
+    (
+        "bode-control-actuator-input",
+        ["bode", "--input", "actuator.front", "--output", "carbody.z", "--control", "skyhook"],
+        2,
+        ["input with --control"],
+    ),
+    ("bode-skyhook-one-value", [*BODE, "--control", "skyhook", "--skyhook", "1"], 2, ["--skyhook"]),
+    (
+        "bode-skyhook-negative",
+        [*BODE, "--control", "skyhook", "--skyhook", "-1", "2"],
+        2,
+        ["--skyhook"],
+    ),
+    (
+        "bode-sample-time-zero",
+        [*BODE, "--control", "pid", "--sample-time", "0"],
+        2,
+        ["--sample-time"],
+    ),
+    (
+        "bode-sample-time-1s",
+        [*BODE, "--control", "pid", "--sample-time", "1"],
+        2,
+        ["--sample-time", "0.1"],
+    ),
+    # --- --gains files
+    *[
+        (f"gains-{name}-{cmd[0]}", [*cmd, "--control", "pid", "--gains", name], 2, words)
+        for cmd in (SIM, BODE, COMFORT)
+        for name, words in (
+            ("missing.json", ["--gains", "missing.json", "exist"]),
+            ("folder", ["--gains", "directory"]),
+            ("binary.json", ["--gains", "binary"]),
+            ("latin1.json", ["--gains", "UTF-8"]),
+            ("broken.json", ["--gains", "JSON"]),
+            ("bool_gain.json", ["--gains", "u1.kp", "number"]),
+        )
+    ],
+    ("gains-empty", [*SIM, "--control", "pid", "--gains", "empty.json"], 2, ["--gains", "JSON"]),
+    ("gains-list", [*SIM, "--control", "pid", "--gains", "list.json"], 2, ["--gains", "channels"]),
+    ("gains-string", [*SIM, "--control", "pid", "--gains", "string_gain.json"], 2, ["u1.kp"]),
+    ("gains-nan", [*SIM, "--control", "pid", "--gains", "nan_gain.json"], 2, ["u1.kp", "finite"]),
+    ("gains-inf", [*SIM, "--control", "pid", "--gains", "inf_gain.json"], 2, ["u1.kp", "finite"]),
+    ("gains-no-kd", [*SIM, "--control", "pid", "--gains", "no_kd.json"], 2, ["--gains", "kd"]),
+    ("gains-u3", [*SIM, "--control", "pid", "--gains", "u3.json"], 2, ["--gains", "u1"]),
+    (
+        "gains-no-channels",
+        [*SIM, "--control", "pid", "--gains", "no_channels.json"],
+        2,
+        ["--gains"],
+    ),
+    ("gains-deep", [*SIM, "--control", "pid", "--gains", "deep.json"], 2, ["--gains", "deep"]),
+    (
+        "gains-dev-null-dir",
+        [*SIM, "--control", "pid", "--gains", "/dev/null/g.json"],
+        2,
+        ["--gains"],
+    ),
+    # --- simulate
+    (
+        "simulate-no-irregularity",
+        ["simulate", "--speed", "7.5", "--duration", "1"],
+        2,
+        ["--irregularity"],
+    ),
+    ("simulate-no-speed", ["simulate", "--irregularity", "dip", "--duration", "1"], 2, ["--speed"]),
+    (
+        "simulate-no-duration",
+        ["simulate", "--irregularity", "dip", "--speed", "7.5"],
+        2,
+        ["--duration"],
+    ),
+    (
+        "simulate-speed-zero",
+        ["simulate", "--irregularity", "dip", "--speed", "0", "--duration", "1"],
+        2,
+        ["--speed"],
+    ),
+    (
+        "simulate-speed-negative",
+        ["simulate", "--irregularity", "dip", "--speed", "-7", "--duration", "1"],
+        2,
+        ["--speed"],
+    ),
+    (
+        "simulate-speed-1e6",
+        ["simulate", "--irregularity", "dip", "--speed", "1e6", "--duration", "1"],
+        2,
+        ["--speed", "150"],
+    ),
+    (
+        "simulate-speed-text",
+        ["simulate", "--irregularity", "dip", "--speed", "fast", "--duration", "1"],
+        2,
+        ["--speed"],
+    ),
+    (
+        "simulate-duration-zero",
+        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "0"],
+        2,
+        ["--duration"],
+    ),
+    (
+        "simulate-duration-negative",
+        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "-1"],
+        2,
+        ["--duration"],
+    ),
+    (
+        "simulate-duration-inf",
+        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "inf"],
+        2,
+        ["--duration"],
+    ),
+    (
+        "simulate-duration-1e-300",
+        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "1e-300"],
+        2,
+        ["duration", "10"],
+    ),
+    (
+        "simulate-duration-1e9",
+        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "1e9"],
+        2,
+        ["duration", "steps"],
+    ),
+    ("simulate-dt-zero", [*SIM, "--dt", "0"], 2, ["--dt"]),
+    ("simulate-dt-text", [*SIM, "--dt", "small"], 2, ["--dt"]),
+    ("simulate-dt-1e300", [*SIM, "--dt", "1e300"], 2, ["dt", "10"]),
+    ("simulate-dt-above-duration", [*SIM, "--dt", "0.5"], 2, ["dt"]),
+    ("simulate-dt-few-steps", [*SIM, "--dt", "0.02"], 2, ["dt", "10"]),
+    (
+        "simulate-dt-coarse-for-flat",
+        [
+            "simulate",
+            "--irregularity",
+            "flat:length=0.06",
+            "--speed",
+            "20",
+            "--duration",
+            "0.2",
+            "--dt",
+            "0.002",
+        ],
+        2,
+        ["dt", "excitation"],
+    ),
+    ("simulate-dt-tiny", [*SIM, "--dt", "1e-12"], 2, ["dt", "steps"]),
+    ("simulate-integrator", [*SIM, "--integrator", "euler"], 2, ["--integrator"]),
+    ("simulate-zhai-unstable-dt", [*SIM, "--integrator", "zhai", "--dt", "1e-3"], 2, ["dt"]),
+    ("simulate-model", [*SIM, "--model", "hertz"], 2, ["--model"]),
+    ("simulate-control", [*SIM, "--control", "fuzzy"], 2, ["--control"]),
+    ("simulate-gains-without-pid", [*SIM, "--gains", "gains.json"], 2, ["--gains"]),
+    (
+        "simulate-sample-time-text",
+        [*SIM, "--control", "pid", "--sample-time", "x"],
+        2,
+        ["--sample-time"],
+    ),
+    # --- irregularity specs
+    *[
+        (
+            f"irregularity-{i}",
+            ["simulate", "--irregularity", spec, "--speed", "7.5", "--duration", "0.1"],
+            2,
+            words,
+        )
+        for i, (spec, words) in enumerate(
+            [
+                ("wave:length=1", ["wave"]),
+                ("", ["irregularity"]),
+                ("dip:length=-1", ["dip.length"]),
+                ("dip:length=0", ["dip.length"]),
+                ("dip:length=x", ["length"]),
+                ("dip:depth=1e300", ["dip.depth", "0.1"]),
+                ("dip:depth=0.5", ["dip.depth", "0.1"]),
+                ("dip:depth=nan", ["depth"]),
+                ("dip:colour=red", ["colour"]),
+                ("dip:length", ["length"]),
+                ("bump:height=1e300", ["bump.height"]),
+                ("joint:depth=-0.01", ["joint.depth"]),
+                ("joint:shape=square", ["shape"]),
+                ("sine:wavelength=2", ["sine.amplitude"]),
+                ("sine:wavelength=2,amplitude=1e300", ["sine.amplitude"]),
+                ("sine:wavelength=-2,amplitude=0.001", ["sine.wavelength"]),
+                ("flat:length=-0.05", ["flat.length"]),
+                ("flat:length=0.06,wheel=9", ["wheel"]),
+                ("flat:length=0.06,shape=square", ["shape"]),
+                ("fra:class=9", ["fra.track_class"]),
+                ("fra:class=x", ["class"]),
+                ("german:medium", ["german.level"]),
+                ("fra:class=6,seed=-1", ["seed"]),
+                ("file:missing.csv", ["missing.csv", "exist"]),
+                ("file:folder", ["folder", "directory"]),
+                ("file:binary.csv", ["binary.csv", "binary"]),
+                ("file:latin1.csv", ["latin1.csv", "UTF-8"]),
+                ("file:one_row.csv", ["one_row.csv", "2"]),
+                ("file:three_columns.csv", ["three_columns.csv", "columns"]),
+                ("file:text_value.csv", ["text_value.csv", "height"]),
+                ("file:decreasing.csv", ["decreasing.csv", "distance"]),
+                ("file:nan.csv", ["nan.csv", "finite"]),
+                ("file:empty.csv", ["empty.csv"]),
+            ]
+        )
+    ],
+    # --- output files: extension, folder, directory, device; checked before any work
+    *[
+        (f"out-{i}", [*cmd, flag, path], 2, [flag, *words])
+        for i, (cmd, flag, path, words) in enumerate(
+            [
+                (SIM, "--out", "run.txt", [".npz"]),
+                (SIM, "--out", "run", ["extension"]),
+                (SIM, "--out", "run.npz.bak", [".npz"]),
+                (SIM, "--out", "out_dir.npz", ["directory"]),
+                (SIM, "--out", "no/folder/run.npz", ["does not exist"]),
+                (SIM, "--out", "report_file/run.npz", ["not a folder"]),
+                (SIM, "--out", "/dev/full", [".npz"]),
+                (SIM, "--out", "/dev/null/x.csv", ["not a folder"]),
+                (SIM, "--plot", "run.jpg", [".png"]),
+                (SIM, "--plot", "out_dir.png", ["directory"]),
+                (SIM, "--plot", "no/folder/run.png", ["does not exist"]),
+                (BODE, "--plot", "bode.txt", [".png"]),
+                (BODE, "--plot", "bode", ["extension"]),
+                (BODE, "--plot", "out_dir.png", ["directory"]),
+                (BODE, "--plot", "no/bode.png", ["does not exist"]),
+                (["receptance"], "--plot", "r.gif", [".png"]),
+                (["receptance"], "--plot", "out_dir.png", ["directory"]),
+                (["receptance"], "--plot", "missing/r.svg", ["does not exist"]),
+                (["bench"], "--out", "bench.txt", [".json"]),
+                (["bench"], "--out", "out_dir.json", ["directory"]),
+                (["bench"], "--out", "no/bench.json", ["does not exist"]),
+                (PAPER_TUNE, "--checkpoint", "no/folder/ck", ["does not exist"]),
+                (PAPER_TUNE, "--checkpoint", "dir_ckpt", ["directory"]),
+            ]
+        )
+    ],
+    ("out-existing-pipe", [*SIM, "--out", "pipe.csv"], 2, ["--out", "not a regular file"]),
+    ("plot-existing-pipe", [*BODE, "--plot", "pipe.svg"], 2, ["--plot", "not a regular file"]),
+    ("reproduce-out-file", ["reproduce", "--out", "report_file"], 2, ["out"]),
+    ("reproduce-out-missing-parent", ["reproduce", "--out", "report_file/sub"], 2, ["out"]),
+    # --- tune
+    ("tune-population-zero", ["tune", "--population", "0"], 2, ["--population"]),
+    ("tune-population-small", ["tune", "--population", "2"], 2, ["--population", "4"]),
+    ("tune-population-huge", ["tune", "--population", "100000"], 2, ["--population"]),
+    ("tune-population-text", ["tune", "--population", "many"], 2, ["--population"]),
+    ("tune-generations-zero", ["tune", "--generations", "0"], 2, ["--generations"]),
+    ("tune-generations-float", ["tune", "--generations", "1e9"], 2, ["--generations"]),
+    (
+        "tune-evaluations",
+        ["tune", "--population", "1000", "--generations", "10000"],
+        2,
+        ["--population", "--generations"],
+    ),
+    ("tune-seed-negative", ["tune", "--seed", "-1"], 2, ["--seed", ">= 0"]),
+    ("tune-seed-text", ["tune", "--seed", "x"], 2, ["--seed"]),
+    ("tune-seed-huge", ["tune", "--seed", str(2**64)], 2, ["--seed"]),
+    ("tune-duration-1e9", ["tune", "--duration", "1e9"], 2, ["--duration", "60"]),
+    ("tune-duration-1e-6", ["tune", "--duration", "1e-6"], 2, ["--duration", "0.5"]),
+    ("tune-duration-zero", ["tune", "--duration", "0"], 2, ["--duration"]),
+    ("tune-speed-1e6", ["tune", "--speed", "1e6"], 2, ["--speed"]),
+    ("tune-workers-zero", ["tune", "--workers", "0"], 2, ["--workers"]),
+    ("tune-workers-huge", ["tune", "--workers", "100000"], 2, ["--workers", "per core"]),
+    ("tune-crossover-above-1", ["tune", "--crossover-fraction", "2"], 2, ["--crossover-fraction"]),
+    (
+        "tune-crossover-negative",
+        ["tune", "--crossover-fraction", "-0.1"],
+        2,
+        ["--crossover-fraction"],
+    ),
+    ("tune-crossover-text", ["tune", "--crossover-fraction", "half"], 2, ["--crossover-fraction"]),
+    ("tune-channel", ["tune", "--channel", "u3"], 2, ["--channel"]),
+    ("tune-formulation", ["tune", "--formulation", "best"], 2, ["--formulation"]),
+    ("tune-checkpoint-engineering", [*TUNE, "--checkpoint", "ck"], 2, ["--checkpoint", "paper"]),
+    ("tune-speeds-empty", ["tune", "--speeds", "5,,10"], 2, ["--speeds"]),
+    ("tune-speeds-huge", ["tune", "--speeds", "5,1e6"], 2, ["--speeds", "150"]),
+    ("tune-speeds-negative", ["tune", "--speeds", "-5"], 2, ["--speeds"]),
+    ("tune-irregularity-local", [*TUNE, "--irregularity", "dip"], 2, ["--irregularity", "random"]),
+    ("tune-force-limit", ["tune", "--force-limit", "-1"], 2, ["--force-limit"]),
+    ("tune-stroke-limit", ["tune", "--stroke-limit", "0"], 2, ["--stroke-limit"]),
+    ("tune-actuator-bandwidth", ["tune", "--actuator-bandwidth", "x"], 2, ["--actuator-bandwidth"]),
+    ("tune-resume-no-checkpoint", ["tune", "--resume"], 2, ["--resume", "--checkpoint"]),
+    (
+        "tune-resume-missing",
+        [*PAPER_TUNE, "--resume", "--checkpoint", "nothing"],
+        2,
+        ["--checkpoint", "exist"],
+    ),
+    (
+        "tune-resume-binary",
+        [*PAPER_TUNE, "--resume", "--checkpoint", "ckpt"],
+        2,
+        ["--checkpoint", "binary"],
+    ),
+    (
+        "tune-resume-latin1",
+        [*PAPER_TUNE, "--resume", "--checkpoint", "latin_ckpt"],
+        2,
+        ["--checkpoint", "UTF-8"],
+    ),
+    (
+        "tune-resume-directory",
+        [*PAPER_TUNE, "--resume", "--checkpoint", "dir_ckpt"],
+        2,
+        ["--checkpoint", "directory"],
+    ),
+    # --- comfort
+    ("comfort-no-irregularity", ["comfort", "--speed", "10"], 2, ["--irregularity"]),
+    ("comfort-no-speed", ["comfort", "--irregularity", "fra:class=6"], 2, ["--speed"]),
+    (
+        "comfort-local-irregularity",
+        ["comfort", "--irregularity", "dip", "--speed", "10"],
+        2,
+        ["--irregularity", "random"],
+    ),
+    (
+        "comfort-file-irregularity",
+        ["comfort", "--irregularity", "file:latin1.csv", "--speed", "10"],
+        2,
+        ["--irregularity", "random"],
+    ),
+    (
+        "comfort-fra-class",
+        ["comfort", "--irregularity", "fra:class=9", "--speed", "10"],
+        2,
+        ["--irregularity", "fra.track_class"],
+    ),
+    (
+        "comfort-german-level",
+        ["comfort", "--irregularity", "german:medium", "--speed", "10"],
+        2,
+        ["--irregularity", "german.level"],
+    ),
+    (
+        "comfort-unknown-key",
+        ["comfort", "--irregularity", "fra:class=6,depth=1", "--speed", "10"],
+        2,
+        ["--irregularity", "depth"],
+    ),
+    ("comfort-speed-1e6", [*COMFORT[:3], "--speed", "1e6"], 2, ["--speed"]),
+    ("comfort-seeds-zero", [*COMFORT, "--seeds", "0"], 2, ["--seeds"]),
+    ("comfort-seeds-huge", [*COMFORT, "--seeds", "100000"], 2, ["--seeds", "1000"]),
+    ("comfort-duration-zero", [*COMFORT, "--duration", "0"], 2, ["--duration"]),
+    ("comfort-method", [*COMFORT[:5], "--method", "exact"], 2, ["--method"]),
+    ("comfort-contact", [*COMFORT, "--contact", "soft"], 2, ["--contact"]),
+    ("comfort-track", [*COMFORT, "--track", "soft"], 2, ["--track"]),
+    ("comfort-workers", [*COMFORT, "--workers", "0"], 2, ["--workers"]),
+    ("comfort-paper-gains-unstable", [*COMFORT, "--control", "pid"], 2, ["unstable"]),
+    # --- reproduce and bench
+    ("reproduce-workers-zero", ["reproduce", "--out", "r", "--workers", "0"], 2, ["--workers"]),
+    ("reproduce-seed-negative", ["reproduce", "--out", "r", "--seed", "-1"], 2, ["--seed"]),
+    ("reproduce-seed-text", ["reproduce", "--out", "r", "--seed", "one"], 2, ["--seed"]),
+    ("reproduce-quick-value", ["reproduce", "--out", "r", "--quick=yes"], 2, ["--quick"]),
+    ("bench-workers-zero", ["bench", "--workers", "0"], 2, ["--workers"]),
+    ("bench-workers-huge", ["bench", "--workers", "100000"], 2, ["--workers"]),
+]
+
+
+@pytest.fixture
+def folder(tmp_path, monkeypatch):
+    _make_fixtures(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+@pytest.mark.parametrize(
+    ("argv", "code", "words"), [c[1:] for c in CASES], ids=[c[0] for c in CASES]
+)
+def test_bad_input_is_refused_in_one_line(folder, capsys, argv, code, words):
+    before = _tree(folder)
+    result = main(argv)
+    out, err = capsys.readouterr()
+    lines = err.splitlines()
+    assert result == code, err
+    assert out == ""
+    assert "Traceback" not in err
+    errors = [line for line in lines if ": error: " in line]
+    assert len(errors) == 1 and lines[-1] == errors[0], err  # notes may come first
+    command = argv[0] if argv and not argv[0].startswith("-") and argv[0] != "fly" else None
+    prefix = f"rrvctl {command}: error: " if command else "rrvctl: error: "
+    assert errors[0].startswith(prefix), err
+    for word in words:
+        assert word in errors[0], (word, err)
+    assert _tree(folder) == before
+
+
+def test_case_ids_are_unique_and_many():
+    ids = [c[0] for c in CASES]
+    assert len(set(ids)) == len(ids)
+    assert len(ids) >= 150
+
+
+ENVIRONMENT_CASES = [
+    ("NUMBA_NUM_THREADS", "0", ["NUMBA_NUM_THREADS", ">= 1"]),
+    ("NUMBA_NUM_THREADS", "two", ["NUMBA_NUM_THREADS"]),
+    ("RRVCTL_MEMORY_LIMIT", "lots", ["RRVCTL_MEMORY_LIMIT", "GiB"]),
+    ("RRVCTL_MEMORY_LIMIT", "-1", ["RRVCTL_MEMORY_LIMIT"]),
+]
+
+
+@pytest.mark.parametrize(("name", "value", "words"), ENVIRONMENT_CASES)
+def test_bad_environment_is_refused_in_one_line(folder, capsys, monkeypatch, name, value, words):
+    monkeypatch.setenv(name, value)
+    before = _tree(folder)
+    assert main([*SIM, "--out", "run.npz"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert all(word in err for word in words)
+    assert _tree(folder) == before
+
+
+def test_memory_limit_can_be_lowered(folder, capsys, monkeypatch):
+    monkeypatch.setenv("RRVCTL_MEMORY_LIMIT", "0.001")  # 1 MiB: even 40 sleepers are too many
+    assert main(["modes"]) == 2
+    err = capsys.readouterr().err
+    assert "`track.n_sleepers` = 40" in err and "1.02 MiB limit (set by RRVCTL_MEMORY_LIMIT)" in err
+    monkeypatch.setenv("RRVCTL_MEMORY_LIMIT", "0.01")  # 10 MiB: 40 sleepers need ~9.8 MiB
+    assert main(["modes", "--track", "rigid", "--json"]) == 0
+    assert main(["modes", "--sleepers", "50"]) == 2
+    assert "use at most about 40 sleepers" in capsys.readouterr().err
+
+
+@pytest.fixture
+def readonly_folder(tmp_path):
+    """A folder no new file can be made in (for root, who ignores permissions: /sys)."""
+    if os.geteuid() != 0:
+        path = tmp_path / "readonly"
+        path.mkdir()
+        path.chmod(0o555)
+        yield path
+        path.chmod(0o755)
+        return
+    if not os.path.isdir("/sys") or (os.access("/sys", os.W_OK) and _can_create("/sys")):
+        pytest.skip("no read-only folder for root")
+    yield Path("/sys")
+
+
+def _can_create(folder):
+    try:
+        fd = os.open(os.path.join(folder, ".rrvctl-probe"), os.O_WRONLY | os.O_CREAT | os.O_EXCL)
+    except OSError:
+        return False
+    os.close(fd)
+    os.unlink(os.path.join(folder, ".rrvctl-probe"))
+    return True
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        [*SIM, "--out", "{ro}/run.npz"],
+        [*SIM, "--plot", "{ro}/run.png"],
+        [*BODE, "--plot", "{ro}/bode.pdf"],
+        ["bench", "--out", "{ro}/bench.json"],
+        [*PAPER_TUNE, "--checkpoint", "{ro}/ck"],
+    ],
+)
+def test_read_only_output_folder_is_refused_before_work(capsys, readonly_folder, argv):
+    argv = [a.replace("{ro}", str(readonly_folder)) for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "cannot be written" in err and "Traceback" not in err
+
+
+# --------------------------------------------------------------------------------------------
+# in a real process: nothing reaches the interpreter's own error printing
+
+
+def _rrvctl(*argv, stdout=subprocess.PIPE, env=None, cwd=None):
+    environment = {**os.environ, "PYTHONPATH": str(ROOT), **(env or {})}
+    return subprocess.run(
+        [sys.executable, "-m", "rrvctl", *argv],
+        stdout=stdout,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=environment,
+        cwd=cwd,
+        timeout=120,
+        check=False,
+    )
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+def test_json_to_a_full_disk_is_one_line_exit_1():
+    with open("/dev/full", "w") as full:
+        proc = _rrvctl("presets", "--json", stdout=full)
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr.splitlines() == [
+        "rrvctl presets: error: cannot write to standard output: No space left on device"
+    ]
+
+
+def test_numba_threads_zero_in_a_real_process(tmp_path):
+    proc = _rrvctl(*SIM, env={"NUMBA_NUM_THREADS": "0"}, cwd=tmp_path)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert len(proc.stderr.splitlines()) == 1 and "NUMBA_NUM_THREADS" in proc.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["modes", "--preset", "{tmp}"],
+        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "1", "--out", "{tmp}"],
+        [
+            "bode",
+            "--input",
+            "track.profile",
+            "--output",
+            "carbody.z",
+            "--gains",
+            "{tmp}/g.json",
+            "--control",
+            "pid",
+        ],
+    ],
+)
+def test_no_traceback_in_a_real_process(tmp_path, argv):
+    proc = _rrvctl(*[a.replace("{tmp}", str(tmp_path)) for a in argv], cwd=tmp_path)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert len(proc.stderr.splitlines()) == 1 and "Traceback" not in proc.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_write_that_fails_late_is_one_line_exit_1(folder, capsys, monkeypatch):
+    """The checks pass, the disk fills during the write: one line, exit 1, no partial file."""
+    import rrvctl.simulate.result as result_module
+
+    def full_disk(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(result_module.np, "savez_compressed", full_disk)
+    before = _tree(folder)
+    assert main([*SIM, "--model", "linear", "--out", "run.npz"]) == 1
+    out, err = capsys.readouterr()
+    assert out == "" and "Traceback" not in err
+    assert err.splitlines() == [
+        "rrvctl simulate: error: cannot write 'run.npz': No space left on device"
+    ]
+    assert _tree(folder) == before
+
+
+def test_out_extension_is_case_insensitive(folder, capsys):
+    assert main([*SIM, "--model", "linear", "--out", "run.CSV"]) == 0
+    text = (folder / "run.CSV").read_text()
+    assert text.startswith("# rrvctl simulation") and "time," in text
+    assert main([*SIM, "--model", "linear", "--out", "run.NpZ"]) == 0
+    assert (folder / "run.NpZ").read_bytes()[:2] == b"PK"
