@@ -962,8 +962,8 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
         "--irregularity",
         metavar="SPEC",
         default="fra:class=4",
-        help=f"design random track: {RANDOM_SPECS} (default fra:class=4; only its spectrum "
-        "is used)",
+        help=f"design random track irregularity: {RANDOM_SPECS} (default fra:class=4; only its "
+        "spectrum is used)",
     )
     p.add_argument(
         "--speeds",

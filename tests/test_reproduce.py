@@ -347,3 +347,18 @@ def test_cli_out_must_be_a_writable_folder(tmp_path, capsys):
     assert main(["reproduce", "--out", str(target / "sub")]) == 2
     assert "cannot be written" in capsys.readouterr().err
     assert target.read_text() == "not a folder"
+
+
+def test_cli_logs_one_line_per_study_off_a_terminal(tmp_path, capsys, stand_ins):
+    """stderr is not a terminal here (captured): no bar, one time-stamped line per study."""
+    out = tmp_path / "r"
+    assert main(["reproduce", "--out", str(out), "--workers", "1"]) == 0
+    lines = [line.split(" ", 1)[1] for line in capsys.readouterr().err.splitlines()]
+    assert [line.rsplit(" in ", 1)[0] for line in lines] == [
+        "reproduce: study 1 of 3, a: computed",
+        "reproduce: study 2 of 3, b: computed",
+        "reproduce: study 3 of 3, c: computed",
+    ]
+    assert main(["reproduce", "--out", str(out), "--workers", "1"]) == 0
+    err = capsys.readouterr().err
+    assert err.count(": from the cache in ") == 3 and "\r" not in err

@@ -15,6 +15,7 @@ import ast
 import hashlib
 import inspect
 import json
+import logging
 import math
 import os
 import platform
@@ -35,6 +36,8 @@ from ..parameters import Parameters, to_dict
 from ..presets import DEFAULT_PRESET, load_preset
 from ._study import Context, Study, StudyResult
 from .report import FIGURES_DIR, Report, StudyRecord, render_html, render_markdown
+
+_log = logging.getLogger(__name__)
 
 __all__ = ["CACHE_DIR", "FIGURES_DIR", "Report", "StudyRecord", "registered_studies", "reproduce"]
 
@@ -361,7 +364,7 @@ def reproduce(
     with tqdm(
         total=len(selected), desc="reproduce", unit="study", disable=not show, leave=True
     ) as bar:
-        for study in selected:
+        for number, study in enumerate(selected, start=1):
             bar.set_postfix_str(study.key)
             tick = time.perf_counter()
             digest = input_hash(study, params, quick=quick, seed=seed, upstream=hashes)
@@ -399,6 +402,14 @@ def reproduce(
                 input_hash=digest,
             )
             bar.update(1)
+            _log.info(  # a line per study where no bar is drawn (a log, CI)
+                "reproduce: study %d of %d, %s: %s in %.0f s",
+                number,
+                len(selected),
+                study.key,
+                "from the cache" if cached is not None else "computed",
+                seconds,
+            )
 
     report = Report(
         out_dir=out,
