@@ -19,6 +19,12 @@
    integrator needs at least).
 5. ``frequency_response``: the sparse second-order frequency response of the full coupled
    model at 1 000 frequencies, against ``control.frequency_response`` of its dense StateSpace.
+6. ``engineering_ga``: the engineering GA (:func:`rrvctl.tuning.engineering.tune_engineering`:
+   u1 then u2, population 20, 100 generations each, then the exact report of the design) on 2
+   worker processes, against the serial run; the error is the largest relative difference,
+   over every output, speed and metric of the ride cost of candidates of the final
+   population, between the fast evaluation and the brute-force reference
+   (:func:`rrvctl.ridecost.reference_ride_cost`: direct solves on a grid 8 times finer).
 
 And the peak memory of a 60 s random-track run with decimated outputs, in a subprocess.
 Timings are the best of a few repeats (machines are noisy; ratios are what count).
@@ -47,6 +53,7 @@ TARGETS: dict[str, dict[str, Any]] = {
     "paper_ga": {"seconds": 30.0},
     "scaling": {"scaling_exponent": 1.1},
     "frequency_response": {"speedup": 10.0},
+    "engineering_ga": {"seconds": 60.0, "error": 1e-4},
 }
 """The issue's targets per case: lower bounds on speed-ups and real-time factor, upper bounds on
 seconds, error and exponent."""
@@ -126,7 +133,12 @@ def _case_simulation(params, quick: bool) -> dict[str, Any]:
         options = {"method": "Radau", "rtol": rtol, "atol": rtol * 1e-4, "max_step": np.inf}
         start = time.perf_counter()
         ref = simulate(
-            model, excitation, duration=window, integrator="solve_ivp", dt=dt, options=options,
+            model,
+            excitation,
+            duration=window,
+            integrator="solve_ivp",
+            dt=dt,
+            options=options,
             **common,
         )
         elapsed = time.perf_counter() - start
@@ -264,9 +276,7 @@ def _case_paper_ga(params, quick: bool, workers: int, scheduler: Any) -> dict[st
     start = time.perf_counter()
     parallel = tune(params, settings=settings, seed=0, **where)
     parallel_s = time.perf_counter() - start
-    same = all(
-        serial.channels[c].gains == parallel.channels[c].gains for c in serial.channels
-    )
+    same = all(serial.channels[c].gains == parallel.channels[c].gains for c in serial.channels)
     cost_gap = max(
         abs(serial.channels[c].cost - parallel.channels[c].cost) / abs(serial.channels[c].cost)
         for c in serial.channels
@@ -285,6 +295,79 @@ def _case_paper_ga(params, quick: bool, workers: int, scheduler: Any) -> dict[st
         "generations": settings.ga.generations,
         "nonlinear_check": True,
         "baseline": "the same GA, serial",
+    }
+
+
+def _case_engineering_ga(params, quick: bool, workers: int, scheduler: Any) -> dict[str, Any]:
+    from .model import build_model
+    from .ridecost import reference_ride_cost
+    from .tuning import GASettings
+    from .tuning.engineering import (
+        INFEASIBLE,
+        UNSTABLE,
+        EngineeringProblem,
+        EngineeringSettings,
+        design_plant,
+        tune_engineering,
+    )
+
+    size = (6, 3) if quick else (20, 100)
+    ga = GASettings(
+        population_size=size[0],
+        generations=size[1],
+        mutation="adaptive_feasible",
+        penalty=INFEASIBLE,
+    )
+    settings = EngineeringSettings(ga=ga)
+    where = {"scheduler": scheduler} if scheduler else {"workers": workers}
+    _log(f"case 6: the engineering GA, {'Dask' if scheduler else f'{workers} workers'}")
+    start = time.perf_counter()
+    parallel = tune_engineering(params, settings=settings, seed=0, **where)
+    parallel_s = time.perf_counter() - start
+    _log("case 6: the engineering GA, serial")
+    start = time.perf_counter()
+    serial = tune_engineering(params, settings=settings, seed=0, workers=1)
+    serial_s = time.perf_counter() - start
+    same = all(serial.channels[c].gains == parallel.channels[c].gains for c in serial.channels)
+    # accuracy: the fast ride cost of the best stable candidates of the final population
+    # (feasible or not: the cost is defined for every stable loop) against the reference
+    model = build_model(params)
+    plant, passive = design_plant(model, settings)
+    wheels = params.vehicle.wheel_positions
+    u1 = parallel.channels["u1"].gains
+    problem = EngineeringProblem(
+        plant, settings, wheel_positions=wheels, channel="u2", fixed=u1, passive=passive
+    )
+    ga_u2 = parallel.channels["u2"].ga
+    order = np.argsort(ga_u2.costs)
+    picked = [ga_u2.population[i] for i in order if ga_u2.costs[i] < UNSTABLE]  # stable ones
+    picked = picked[: 2 if quick else 5]
+    errors = []
+    for x in picked:
+        a, b, c, d = problem.closed_loop(*problem.basis.matrices(u1, problem.gains(x)))
+        fast = problem.ride.evaluate(a, b, c, d)
+        ref = reference_ride_cost(
+            settings.profile, settings.speeds, a, b, c, d, outputs=problem.ride.outputs,
+            wheel_positions=wheels, dt=plant.dt, kinds=problem.ride.kinds,
+        )  # fmt: skip
+        keep = ref.mean_square > 0.0
+        errors.append(float(np.max(np.abs(fast.mean_square[keep] / ref.mean_square[keep] - 1))))
+    evaluations = sum(ch.ga.n_evaluations for ch in parallel.channels.values())
+    return {
+        "name": "engineering_ga",
+        "seconds": parallel_s,
+        "baseline_seconds": serial_s,
+        "speedup": serial_s / parallel_s,
+        "error": max(errors) if errors else None,
+        "workers": "dask" if scheduler else workers,
+        "identical": same,
+        "evaluations": evaluations,
+        "penalised": {c: ch.ga.n_penalised for c, ch in parallel.channels.items()},
+        "population": ga.population_size,
+        "generations": ga.generations,
+        "candidates_checked": len(errors),
+        "feasible": parallel.report["feasible"],
+        "baseline": "the same GA, serial; error: fast ride cost vs the brute-force reference",
     }
 
 
@@ -476,16 +559,16 @@ def _memory(quick: bool) -> dict[str, Any]:
 def run_benchmark(
     *, quick: bool = False, workers: int = 2, scheduler: Any = None, progress: bool = True
 ) -> dict[str, Any]:
-    """Run the five cases in order and the memory measurement.
+    """Run the six cases in order and the memory measurement.
 
     Parameters
     ----------
     quick : bool
         Shorter windows, fewer repeats, a small GA and three sleeper counts (for tests).
     workers : int
-        Worker processes of case 3.
+        Worker processes of cases 3 and 6.
     scheduler : str or distributed.Client, optional
-        Run case 3's parallel GA on a Dask cluster instead.
+        Run the parallel GAs of cases 3 and 6 on a Dask cluster instead.
     progress : bool
         Progress lines on stderr.
 
@@ -506,6 +589,7 @@ def run_benchmark(
         ("paper_ga", lambda: _case_paper_ga(params, quick, workers, scheduler)),
         ("scaling", lambda: _case_scaling(params, quick)),
         ("frequency_response", lambda: _case_frequency(params, quick)),
+        ("engineering_ga", lambda: _case_engineering_ga(params, quick, workers, scheduler)),
     ]
     cases = []
     for name, step in steps:

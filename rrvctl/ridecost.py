@@ -377,8 +377,9 @@ def _direct_response(a, b, c, d, z, phase) -> NDArray[np.complex128]:
     return out
 
 
-def _modal_response(a, b, c, d, z, phase, lam, vec) -> NDArray[np.complex128] | None:
-    """The same by the eigendecomposition; None if it fails the check against direct solves."""
+def _modal_response(a, b, c, d, z, phase, lam, vec):
+    """The same by the eigendecomposition, and the modal form ``(lambda, C V, V^-1 B)``; None
+    if it fails the check against direct solves."""
     try:
         q = np.linalg.solve(vec, b.astype(complex))
     except np.linalg.LinAlgError:
@@ -390,7 +391,7 @@ def _modal_response(a, b, c, d, z, phase, lam, vec) -> NDArray[np.complex128] | 
     scale = np.max(np.abs(ref)) + np.finfo(float).tiny
     if not np.all(np.isfinite(h)) or np.max(np.abs(h[check] - ref)) > _MODAL_RTOL * scale:
         return None
-    return h
+    return h, (lam, r, q)
 
 
 @dataclass(frozen=True, eq=False)
@@ -411,6 +412,9 @@ class RideResponse:
         Largest ``|eigenvalue|`` of the system's ``A`` (< 1).
     method : {"modal", "direct"}
         How the frequency responses were computed.
+    modal : tuple, optional
+        ``(lambda, C V, V^-1 B)`` of the checked modal form (``method="modal"``), for
+        :func:`quasi_static` to reuse.
     """
 
     speeds: tuple[float, ...]
@@ -419,6 +423,7 @@ class RideResponse:
     mean_square: NDArray[np.float64]
     spectral_radius: float
     method: str
+    modal: tuple[NDArray, NDArray, NDArray] | None = field(default=None, repr=False)
 
     def _output(self, name: str) -> int:
         try:
@@ -501,14 +506,16 @@ class RideCost:
                 f"`C` must have one row per output ({len(self.outputs)}); got {c.shape[0]}"
             )
         lam, vec, radius = _stable_eig(a)
-        h = _modal_response(a, b, c, d, self._z, self.grid.phase, lam, vec)
-        method = "modal"
-        if h is None:
+        found = _modal_response(a, b, c, d, self._z, self.grid.phase, lam, vec)
+        method, modal = "modal", None
+        if found is None:
             h = _direct_response(a, b, c, d, self._z, self.grid.phase)
             method = "direct"
+        else:
+            h, modal = found
         power = h.real**2 + h.imag**2
         ms = (self._reduce @ power).reshape(len(self.grid.speeds), len(self.kinds), -1)
-        return RideResponse(self.grid.speeds, self.outputs, self.kinds, ms, radius, method)
+        return RideResponse(self.grid.speeds, self.outputs, self.kinds, ms, radius, method, modal)
 
     def evaluate_system(self, sys: Any) -> RideResponse:
         """:meth:`evaluate` of a discrete python-control ``StateSpace`` (its ``dt`` checked)."""
@@ -535,6 +542,7 @@ def reference_ride_cost(
     dt: float,
     band: tuple[float, float] | None = None,
     refinement: int = _REFERENCE_REFINEMENT,
+    kinds: Sequence[str] = KINDS,
 ) -> RideResponse:
     """Brute-force reference of :meth:`RideCost.evaluate` on the default grid.
 
@@ -542,7 +550,8 @@ def reference_ride_cost(
     the trapezoidal rule (not Simpson's, so the two share no quadrature) on a grid
     ``refinement`` times finer in both spacings (points per decade and per wheelbase ripple)
     than the default: its error, of the second order in the spacing, is ``refinement^2`` (64)
-    times smaller than the trapezoidal rule's on the default grid.
+    times smaller than the trapezoidal rule's on the default grid. ``kinds`` are the metric
+    kinds to compute (:data:`KINDS`).
     """
     from .stochastic import _POINTS_PER_DECADE, _POINTS_PER_RIPPLE
 
@@ -557,6 +566,7 @@ def reference_ride_cost(
         points_per_decade=_POINTS_PER_DECADE * refinement,
         points_per_ripple=_POINTS_PER_RIPPLE * refinement,
         rule="trapezoid",
+        kinds=kinds,
     )
     a, b, c, d = _arrays(a, b, c, d, grid.phase.shape[1])
     _, _, radius = _stable_eig(a)
@@ -687,6 +697,7 @@ def quasi_static(
     wheel_positions: Sequence[float],
     geometry: DesignGeometry | None = None,
     check_stability: bool = True,
+    modal: tuple[NDArray, NDArray, NDArray] | None = None,
 ) -> QuasiStatic:
     """Quasi-static response of a stable discrete system to the track's design geometry.
 
@@ -706,6 +717,9 @@ def quasi_static(
     check_stability : bool
         Check that ``A`` is asymptotically stable first (an eigenvalue problem); only a
         caller that has checked it already should skip it.
+    modal : tuple, optional
+        ``(lambda, C V, V^-1 B)`` of the same system (:attr:`RideResponse.modal`): the
+        expansion is then ``H^(k)(1)`` from the modal form, without a new factorisation.
 
     Returns
     -------
@@ -727,15 +741,22 @@ def quasi_static(
         raise ParameterError(f"`C` must have one row per output ({len(outputs)}); got {c.shape[0]}")
     if check_stability:
         _stable_eig(a)
-    import scipy.linalg as sla
+    if modal is not None:
+        lam, r, q = modal
+        w = 1.0 / (1.0 - lam)  # H^(k)(1) = (-1)^k k! C V diag((1 - lambda)^-(k+1)) V^-1 B
+        h0 = ((r * w) @ q).real + d
+        h1 = -((r * w**2) @ q).real
+        h2 = 2.0 * ((r * w**3) @ q).real
+    else:
+        import scipy.linalg as sla
 
-    lu = sla.lu_factor(np.eye(a.shape[0]) - a)
-    x1 = sla.lu_solve(lu, b)
-    x2 = sla.lu_solve(lu, x1)
-    x3 = sla.lu_solve(lu, x2)
-    h0 = c @ x1 + d  # (p, w)
-    h1 = -(c @ x2)
-    h2 = 2.0 * (c @ x3)
+        lu = sla.lu_factor(np.eye(a.shape[0]) - a)
+        x1 = sla.lu_solve(lu, b)
+        x2 = sla.lu_solve(lu, x1)
+        x3 = sla.lu_solve(lu, x2)
+        h0 = c @ x1 + d  # (p, w)
+        h1 = -(c @ x2)
+        h2 = 2.0 * (c @ x3)
     hs1 = h1 * dt
     hs2 = (h2 + h1) * dt**2
     tau = (x[0] - x)[None, :] / v_all[:, None]  # (speeds, wheels)

@@ -567,6 +567,7 @@ class EngineeringProblem:
         qs = quasi_static(
             a, b, c, d, outputs=_OUTPUTS, dt=self.plant.dt, speeds=s.speeds,
             wheel_positions=self.wheel_positions, geometry=s.geometry, check_stability=False,
+            modal=resp.modal,
         )  # fmt: skip
         active = {name: resp.rms(name, "wb") for name in REPORTED_SIGNALS}
         ratio = np.max(

@@ -11,7 +11,14 @@ import pytest
 from rrvctl.bench import TARGETS, format_table
 from rrvctl.cli import main
 
-CASES = ["nonlinear_simulation", "ga_evaluation", "paper_ga", "scaling", "frequency_response"]
+CASES = [
+    "nonlinear_simulation",
+    "ga_evaluation",
+    "paper_ga",
+    "scaling",
+    "frequency_response",
+    "engineering_ga",
+]
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +45,7 @@ def test_cases_in_order_with_the_common_keys(quick):
 
 
 def test_case_figures(quick):
-    sim, ga_eval, paper, scaling, frf = quick["cases"]
+    sim, ga_eval, paper, scaling, frf, engineering = quick["cases"]
     assert sim["realtime_factor"] == pytest.approx(sim["simulated_s"] / sim["seconds"])
     assert sim["error"] >= 0.0 and sim["baseline_extrapolated"] is True
     assert ga_eval["error"] < 0.01  # the reduced cost within 1 % of the full-order one
@@ -46,6 +53,9 @@ def test_case_figures(quick):
     assert [p["n_sleepers"] for p in scaling["points"]] == [20, 40, 80]
     assert isinstance(scaling["scaling_exponent"], float)
     assert frf["error"] < 1e-6
+    # the fast ride cost within 1e-4 of the brute-force reference; serial = parallel
+    assert engineering["candidates_checked"] >= 1 and engineering["error"] < 1e-4
+    assert engineering["identical"] is True
     assert quick["memory"]["peak_rss_mb"] > 0 and quick["memory"]["records"] > 0
 
 

@@ -222,6 +222,20 @@ def test_quasi_static_matches_a_time_domain_run(plant, params):
             expect = qs.f0[0, i] * u0 + qs.f1[0, i] * u1 + 0.5 * qs.f2[0, i] * u2
             scale = np.max(np.abs(y[:, k])) + 1e-30
             assert y[-1, k] == pytest.approx(expect, abs=1e-6 * scale + 1e-12)
+    # the modal form of a ride evaluation gives the same expansion as the LU solves
+    grid = SpectralGrid.from_profile(
+        RandomProfile.fra(4, seed=0), [v], wheel_positions=x, dt=DT, kinds=("rms",)
+    )
+    modal = RideCost(grid, PLANT_OUTPUTS).evaluate(a, b, c, d).modal
+    via_modal = quasi_static(
+        a, b, c, d, outputs=PLANT_OUTPUTS, dt=DT, speeds=[v], wheel_positions=x,
+        geometry=qs.geometry, modal=modal,
+    )  # fmt: skip
+    for k in ("f0", "f1", "f2"):
+        ref = getattr(qs, k)
+        np.testing.assert_allclose(
+            getattr(via_modal, k), ref, rtol=1e-4, atol=1e-5 * np.max(np.abs(ref))
+        )
     # the car-body height of a PID on absolute displacement does not follow the track
     assert qs.f0[0, qs.outputs.index("carbody.z")] == pytest.approx(0.0, abs=1e-9)
     passive = quasi_static(
