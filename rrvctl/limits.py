@@ -27,6 +27,7 @@ __all__ = [
     "TUNE_DURATION",
     "check_model_size",
     "check_time_grid",
+    "dense_bytes",
     "max_workers",
     "memory_limit_bytes",
     "model_dofs",
@@ -78,6 +79,12 @@ sleeper-convergence test)."""
 _DENSE_BYTES_PER_STATE2 = 40
 """Memory of a dense eigen-analysis of ``n`` states [bytes / n^2]: the real state matrix and its
 copy (2 x 8), the complex eigenvectors (16) and LAPACK's work (~8)."""
+
+
+def dense_bytes(n_dof: int) -> int:
+    """Memory estimate of a dense eigen-analysis of a model of ``n_dof`` DOFs (``2 n_dof``
+    states) [bytes]."""
+    return _DENSE_BYTES_PER_STATE2 * (2 * n_dof) ** 2
 
 
 def memory_limit_bytes() -> int:
@@ -153,7 +160,7 @@ def check_model_size(params: Any, *, track: str = "elastic", dense: str | None =
         )
     if dense:
         states = 2 * n_dof
-        need = _DENSE_BYTES_PER_STATE2 * states**2
+        need = dense_bytes(n_dof)
         limit = memory_limit_bytes()
         if need > limit:
             per_sleeper = max(1.0, (n_dof - 10) / max(sleepers, 1))

@@ -24,7 +24,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from .exceptions import ParameterError
-from .model.coupled import CoupledModel
+from .model.coupled import CoupledModel, check_dense_size
 from .signals import canonical_name, control_names
 
 __all__ = [
@@ -180,6 +180,7 @@ def linearize(
             f"`actuators` must be 'front_rear' or 'bounce_pitch'; got {actuators!r}"
         )
     n = model.n_dof
+    check_dense_size(n, "the StateSpace model")
     lu = spla.splu(sp.csc_array(model.mass))
     k_l = model.linear_stiffness.toarray()
     c = model.damping.toarray()

@@ -142,9 +142,12 @@ class SpringDamper:
         )
 
 
+BEAM_THEORIES = ("euler_bernoulli", "timoshenko")
+
+
 @dataclass(frozen=True)
 class Rail:
-    """Euler-Bernoulli rail of one side.
+    """The rail of one side: an Euler-Bernoulli or a Timoshenko beam.
 
     Parameters
     ----------
@@ -163,12 +166,26 @@ class Rail:
         :func:`rrvctl.stability.classify_stability`. A loss factor ``eta`` at the
         pinned-pinned frequency ``f_pp`` is ``beta = eta / (2 pi f_pp)``: ``eta = 0.02``
         at 1.45 kHz gives ``beta = 2.2e-6`` s.
+    theory : {"euler_bernoulli", "timoshenko"}
+        Beam theory of the rail elements. ``"timoshenko"`` adds the shear deformation and the
+        rotary inertia (and needs the three section values below).
+    shear_modulus : float, optional
+        G [Pa].
+    area : float, optional
+        Cross-section area A [m^2]; with ``mass_per_length`` it gives the density
+        ``rho = m / A`` and the rotary inertia ``rho I`` [kg m].
+    shear_coefficient : float, optional
+        Timoshenko's shear coefficient kappa [-] of the section (about 0.4 for a rail).
     """
 
     youngs_modulus: float
     second_moment: float
     mass_per_length: float
     rayleigh_beta: float = 0.0
+    theory: str = "euler_bernoulli"
+    shear_modulus: float | None = None
+    area: float | None = None
+    shear_coefficient: float | None = None
 
     def __post_init__(self) -> None:
         _check_fields(
@@ -181,6 +198,34 @@ class Rail:
                 "rayleigh_beta": ("non_negative", "s"),
             },
         )
+        if self.theory not in BEAM_THEORIES:
+            raise ParameterError(
+                f"`theory` must be one of {', '.join(BEAM_THEORIES)}; got {self.theory!r}"
+            )
+        units = {"shear_modulus": "Pa", "area": "m^2", "shear_coefficient": "-"}
+        for name, unit in units.items():
+            value = getattr(self, name)
+            if value is None:
+                if self.theory == "timoshenko":
+                    raise ParameterError(
+                        f"`{name}` [{unit}] is required with theory = 'timoshenko'; got none"
+                    )
+                continue
+            object.__setattr__(self, name, _positive(name, value, unit))
+
+    @property
+    def shear_stiffness(self) -> float:
+        """``kappa G A`` [N]; infinite for the Euler-Bernoulli rail (no shear deformation)."""
+        if self.theory != "timoshenko":
+            return math.inf
+        return self.shear_coefficient * self.shear_modulus * self.area  # type: ignore[operator]
+
+    @property
+    def rotary_inertia(self) -> float:
+        """``rho I = m I / A`` [kg m], the rotary inertia per length; 0 for Euler-Bernoulli."""
+        if self.theory != "timoshenko":
+            return 0.0
+        return self.mass_per_length * self.second_moment / self.area  # type: ignore[operator]
 
     @property
     def bending_stiffness(self) -> float:

@@ -32,7 +32,7 @@ from .contact import compression, contact_force, contact_stiffness
 from .track import TrackMatrices, track_matrices
 from .vehicle import VEHICLE_DOFS, static_wheel_loads, vehicle_matrices
 
-__all__ = ["TRACK_KINDS", "CoupledModel", "StaticEquilibrium", "build_model"]
+__all__ = ["TRACK_KINDS", "CoupledModel", "StaticEquilibrium", "build_model", "check_dense_size"]
 
 TRACK_KINDS = ("elastic", "rigid")
 N_VEHICLE_DOF = len(VEHICLE_DOFS)
@@ -199,6 +199,27 @@ class CoupledModel:
         """
         k_h = self.equilibrium.contact_stiffness
         return -(self.contact_map.T @ sp.diags_array(k_h)).toarray()
+
+
+def check_dense_size(n_dof: int, what: str) -> None:
+    """Refuse a dense ``(2 n)^2`` computation on a model of ``n_dof`` DOFs whose memory
+    estimate exceeds :func:`rrvctl.limits.memory_limit_bytes`, before anything is allocated.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``what``, the size, the memory and the limit.
+    """
+    from ..limits import dense_bytes, memory_limit_bytes
+
+    need, limit = dense_bytes(n_dof), memory_limit_bytes()
+    if need > limit:
+        raise ParameterError(
+            f"{what} needs a dense (2 n_dof)^2 state matrix; `n_dof` = {n_dof} needs about "
+            f"{need / 2**30:.3g} GiB, more than the {limit / 2**30:.3g} GiB limit "
+            "(RRVCTL_MEMORY_LIMIT in GiB sets it): use fewer sleepers, or a sparse path (the "
+            "modes below `fmax`, frequency responses, simulations)"
+        )
 
 
 def build_model(params: Parameters, *, track: str = "elastic") -> CoupledModel:

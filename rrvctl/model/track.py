@@ -1,6 +1,7 @@
 """Finite-element model of one rail on discrete supports (Zhai's five-parameter ballasted track).
 
-Layers, top down: an Euler-Bernoulli rail of Hermite cubic elements with consistent mass; a rail
+Layers, top down: the rail, Euler-Bernoulli (Hermite cubic elements) or Timoshenko (the
+interdependent-interpolation element), with consistent mass; a rail
 pad (spring-damper) at each sleeper; the half sleeper (mass); the ballast spring-damper; the
 ballast mass, coupled to its neighbours by a shear spring-damper (optional); the subgrade
 spring-damper to ground. A two-layer track (no ballast mass) stops at the ballast spring, which
@@ -10,12 +11,14 @@ clamped (also ``w' = 0``) or free. The bays have ``elements_per_span`` elements 
 ``h = d / elements_per_span``; each end segment the fewest equal elements no longer than ``h``.
 
 Track degrees of freedom, after the vehicle's: the free rail nodal values
-``rail.w[j]`` [m] (upward) and ``rail.rot[j]`` [rad] (``dw/dx``), then ``sleeper.z[k]`` and
+``rail.w[j]`` [m] (upward) and ``rail.rot[j]`` [rad] (the cross-section rotation; ``dw/dx``
+for the Euler-Bernoulli rail), then ``sleeper.z[k]`` and
 (on the ballasted track) ``ballast.z[k]`` [m], k = 1..N.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,35 +28,100 @@ from numpy.typing import NDArray
 from ..exceptions import ParameterError
 from ..parameters import Track
 
-__all__ = ["TrackMatrices", "beam_element", "hermite_shape", "rail_mesh", "track_matrices"]
+__all__ = [
+    "TrackMatrices",
+    "beam_element",
+    "hermite_shape",
+    "rail_mesh",
+    "shear_parameter",
+    "timoshenko_rotation_shape",
+    "timoshenko_shape",
+    "track_matrices",
+]
+
+
+def shear_parameter(bending_stiffness: float, shear_stiffness: float, length: float) -> float:
+    """``phi = 12 EI / (kappa G A h^2)`` [-] of an element of length ``h`` [m]; 0 without
+    shear deformation (``shear_stiffness`` infinite)."""
+    if not math.isfinite(shear_stiffness):
+        return 0.0
+    return 12.0 * bending_stiffness / (shear_stiffness * length * length)
 
 
 def beam_element(
-    bending_stiffness: float, mass_per_length: float, length: float
+    bending_stiffness: float,
+    mass_per_length: float,
+    length: float,
+    *,
+    shear_stiffness: float = math.inf,
+    rotary_inertia: float = 0.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Stiffness and consistent mass of a Hermite cubic Euler-Bernoulli element.
+    """Stiffness and consistent mass of a two-node beam element, nodal order
+    ``(w_i, theta_i, w_j, theta_j)``.
 
-    Nodal order ``(w_i, w'_i, w_j, w'_j)``. Przemieniecki, *Theory of Matrix Structural
-    Analysis* (1968), Eqs. (5.116) and (11.20).
+    Parameters
+    ----------
+    bending_stiffness : float
+        EI [N m^2].
+    mass_per_length : float
+        rho A [kg/m].
+    length : float
+        h [m].
+    shear_stiffness : float
+        kappa G A [N]; infinite (default): the Euler-Bernoulli element, ``theta = w'``.
+    rotary_inertia : float
+        rho I [kg m] (0: none, the Euler-Bernoulli rail).
+
+    Notes
+    -----
+    Euler-Bernoulli: the Hermite cubic element, Przemieniecki, *Theory of Matrix Structural
+    Analysis* (1968), Eqs. (5.116) and (11.20). Timoshenko: the interdependent interpolation
+    element (IIE) of Friedman & Kosmatka, *Computers & Structures* 47 (1993) 473-481, whose
+    cubic ``w`` and quadratic ``theta`` (:func:`timoshenko_shape`) solve the static
+    homogeneous Timoshenko equations exactly: the stiffness is exact, free of shear locking
+    at any element length, and tends to the Hermite one as ``kappa G A`` grows. Its
+    consistent mass ``int rho A N_w^T N_w + rho I N_theta^T N_theta dx`` is integrated
+    here by 5-point Gauss quadrature (exact for these degree-6 integrands).
     """
     h = length
-    k = (bending_stiffness / h**3) * np.array(
+    phi = shear_parameter(bending_stiffness, shear_stiffness, h)
+    if phi == 0.0 and rotary_inertia == 0.0:
+        k = (bending_stiffness / h**3) * np.array(
+            [
+                [12.0, 6 * h, -12.0, 6 * h],
+                [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                [-12.0, -6 * h, 12.0, -6 * h],
+                [6 * h, 2 * h * h, -6 * h, 4 * h * h],
+            ]
+        )
+        m = (mass_per_length * h / 420.0) * np.array(
+            [
+                [156.0, 22 * h, 54.0, -13 * h],
+                [22 * h, 4 * h * h, 13 * h, -3 * h * h],
+                [54.0, 13 * h, 156.0, -22 * h],
+                [-13 * h, -3 * h * h, -22 * h, 4 * h * h],
+            ]
+        )
+        return k, m
+    # Friedman & Kosmatka (1993), Eq. (22): the exact Timoshenko stiffness
+    k = (bending_stiffness / ((1.0 + phi) * h**3)) * np.array(
         [
             [12.0, 6 * h, -12.0, 6 * h],
-            [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+            [6 * h, (4 + phi) * h * h, -6 * h, (2 - phi) * h * h],
             [-12.0, -6 * h, 12.0, -6 * h],
-            [6 * h, 2 * h * h, -6 * h, 4 * h * h],
+            [6 * h, (2 - phi) * h * h, -6 * h, (4 + phi) * h * h],
         ]
     )
-    m = (mass_per_length * h / 420.0) * np.array(
-        [
-            [156.0, 22 * h, 54.0, -13 * h],
-            [22 * h, 4 * h * h, 13 * h, -3 * h * h],
-            [54.0, 13 * h, 156.0, -22 * h],
-            [-13 * h, -3 * h * h, -22 * h, 4 * h * h],
-        ]
-    )
-    return k, m
+    points, weights = np.polynomial.legendre.leggauss(5)
+    m = np.zeros((4, 4))
+    for point, weight in zip(points, weights, strict=True):
+        xi = 0.5 * (point + 1.0)
+        n_w = timoshenko_shape(xi, h, phi)
+        n_theta = timoshenko_rotation_shape(xi, h, phi)
+        m += (0.5 * h * weight) * (
+            mass_per_length * np.outer(n_w, n_w) + rotary_inertia * np.outer(n_theta, n_theta)
+        )
+    return k, 0.5 * (m + m.T)
 
 
 def hermite_shape(xi: float, length: float) -> NDArray[np.float64]:
@@ -65,6 +133,38 @@ def hermite_shape(xi: float, length: float) -> NDArray[np.float64]:
             h * (xi - 2 * xi**2 + xi**3),
             3 * xi**2 - 2 * xi**3,
             h * (-(xi**2) + xi**3),
+        ]
+    )
+
+
+def timoshenko_shape(xi: float, length: float, phi: float) -> NDArray[np.float64]:
+    """Deflection shape functions ``N_w`` of the IIE Timoshenko element at ``xi`` in [0, 1].
+
+    Friedman & Kosmatka (1993), Eq. (15), with ``phi`` of :func:`shear_parameter`; at
+    ``phi = 0`` they are the Hermite cubics of :func:`hermite_shape`.
+    """
+    h, c = length, 1.0 / (1.0 + phi)
+    return np.array(
+        [
+            c * (2 * xi**3 - 3 * xi**2 - phi * xi + 1 + phi),
+            c * h * (xi**3 - (2 + phi / 2) * xi**2 + (1 + phi / 2) * xi),
+            -c * (2 * xi**3 - 3 * xi**2 - phi * xi),
+            c * h * (xi**3 - (1 - phi / 2) * xi**2 - (phi / 2) * xi),
+        ]
+    )
+
+
+def timoshenko_rotation_shape(xi: float, length: float, phi: float) -> NDArray[np.float64]:
+    """Rotation shape functions ``N_theta`` of the IIE Timoshenko element at ``xi`` in [0, 1]
+    (Friedman & Kosmatka 1993, Eq. (16)); at ``phi = 0`` the derivatives of the Hermite
+    cubics."""
+    h, c = length, 1.0 / (1.0 + phi)
+    return np.array(
+        [
+            c * 6.0 / h * (xi**2 - xi),
+            c * (3 * xi**2 - (4 + phi) * xi + 1 + phi),
+            -c * 6.0 / h * (xi**2 - xi),
+            c * (3 * xi**2 - (2 - phi) * xi),
         ]
     )
 
@@ -88,6 +188,9 @@ class TrackMatrices:
         (``ballast_dofs`` empty on a two-layer track).
     sleeper_nodes : ndarray of int
         Rail node above each sleeper.
+    bending_stiffness, shear_stiffness : float
+        EI [N m^2] and kappa G A [N] of the rail (infinite: Euler-Bernoulli), for the shape
+        functions of :meth:`rail_interpolation`.
     """
 
     mass: sp.csr_array
@@ -100,6 +203,8 @@ class TrackMatrices:
     sleeper_dofs: NDArray[np.int64]
     ballast_dofs: NDArray[np.int64]
     sleeper_nodes: NDArray[np.int64]
+    bending_stiffness: float = 0.0
+    shear_stiffness: float = math.inf
 
     @property
     def n_dof(self) -> int:
@@ -109,8 +214,10 @@ class TrackMatrices:
     def rail_interpolation(self, x: float) -> NDArray[np.float64]:
         """Row vector ``b`` with ``b @ q_track`` = rail displacement at position ``x`` [m].
 
-        Uses the cubic Hermite shape functions of the element holding ``x``, so a contact
-        point need not be a node (the remedy of the reference for short elements).
+        Uses the deflection shape functions of the element holding ``x`` (the Hermite cubics;
+        the IIE ones of :func:`timoshenko_shape` for a Timoshenko rail), so a contact point
+        need not be a node and the interpolation is the element's own: the contact force
+        does the same virtual work as in the element matrices.
         """
         length = self.node_x[-1]
         if not 0.0 < x < length:
@@ -119,7 +226,8 @@ class TrackMatrices:
         element = min(max(element, 0), len(self.node_x) - 2)
         h = float(self.node_x[element + 1] - self.node_x[element])
         xi = (x - self.node_x[element]) / h
-        shape = hermite_shape(xi, h)
+        phi = shear_parameter(self.bending_stiffness, self.shear_stiffness, h)
+        shape = hermite_shape(xi, h) if phi == 0.0 else timoshenko_shape(xi, h, phi)
         row = np.zeros(self.n_dof)
         local = self.node_dofs[element : element + 2].ravel()
         for dof, value in zip(local, shape, strict=True):
@@ -189,7 +297,11 @@ def track_matrices(track: Track) -> TrackMatrices:
         h_e = round(float(node_x[e + 1] - node_x[e]), 12)
         if h_e not in elements:
             elements[h_e] = beam_element(
-                track.rail.bending_stiffness, track.rail.mass_per_length, h_e
+                track.rail.bending_stiffness,
+                track.rail.mass_per_length,
+                h_e,
+                shear_stiffness=track.rail.shear_stiffness,
+                rotary_inertia=track.rail.rotary_inertia,
             )
         k_e, m_e = elements[h_e]
         dofs = node_dofs[e : e + 2].ravel()
@@ -239,6 +351,8 @@ def track_matrices(track: Track) -> TrackMatrices:
         sleeper_dofs=sleeper_dofs,
         ballast_dofs=ballast_dofs,
         sleeper_nodes=sleeper_nodes,
+        bending_stiffness=track.rail.bending_stiffness,
+        shear_stiffness=track.rail.shear_stiffness,
     )
 
 

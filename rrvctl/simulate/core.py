@@ -28,7 +28,7 @@ from ..actuator import actuator_matrices
 from ..exceptions import ParameterError, SimulationError
 from ..limits import check_time_grid
 from ..model.contact import contact_force
-from ..model.coupled import CoupledModel
+from ..model.coupled import CoupledModel, check_dense_size
 from ..parameters import ActuatorParameters, to_dict
 from .result import SimulationResult
 
@@ -691,6 +691,7 @@ def _solve_ivp(
         )
     model = prepared.model
     n = model.n_dof
+    check_dense_size(n, "the solve_ivp reference integrator")
     lu = spla.splu(sp.csc_array(prepared.mass))
     m_inv_k = lu.solve(prepared.stiffness.toarray())
     m_inv_c = lu.solve(prepared.damping.toarray())

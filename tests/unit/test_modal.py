@@ -175,3 +175,77 @@ def test_label_poles_of_a_closed_loop(rigid_model):
 def test_label_poles_rejects_a_bad_system(rigid_model, system, match):
     with pytest.raises(ParameterError, match=match):
         label_poles(rigid_model, system)
+
+
+# --------------------------------------------------------------------------------------------
+# long tracks: the sparse shift-invert solver
+
+
+@pytest.fixture(scope="module")
+def model_60():
+    from rrvctl.parameters import replace_path
+
+    return build_model(replace_path(load_preset(), "track.n_sleepers", 60))
+
+
+def test_sparse_slices_find_every_undamped_mode_below_the_limit(model_60, monkeypatch):
+    """The shift-invert Lanczos slices against LAPACK's dense ``eigh(K, M)``: the same
+    eigenvalues below the limit, none missed nor repeated, with slices of 12 modes so that the
+    run crosses the dense ballast band in many slices (and has to back up over gaps)."""
+    import scipy.linalg as sla
+    import scipy.sparse as sp
+
+    from rrvctl import modal
+
+    monkeypatch.setattr(modal, "SLICE_MODES", 12)
+    k = sp.csc_array(model_60.linear_stiffness)
+    m = sp.csc_array(model_60.mass)
+    top = (2 * np.pi * 150.0) ** 2
+    found, phi = modal._undamped_slices(k, m, top)
+    exact = sla.eigh(k.toarray(), m.toarray(), eigvals_only=True)
+    exact = exact[exact <= top]
+    assert found.size == exact.size > 60
+    np.testing.assert_allclose(np.sort(found), exact, rtol=1e-6)
+    # the vectors are eigenvectors
+    residual = k @ phi - (m @ phi) * found
+    assert np.max(np.abs(residual)) < 1e-6 * np.max(np.abs(k @ phi))
+
+
+def test_sparse_modes_agree_with_the_dense_damped_modes(model_60):
+    """The vehicle modes of the sparse method (undamped frequency, modal damping) against the
+    exact damped eigenvalues: frequencies within 1 %, damping ratios within 0.01."""
+    dense = modal_analysis(model_60, fmax=60.0, method="dense")
+    sparse = modal_analysis(model_60, fmax=60.0, method="sparse")
+    assert all(m.freq_hz <= 60.0 for m in dense) and all(m.freq_hz <= 60.0 for m in sparse)
+    for label in VEHICLE_MODES:
+        a, b = dense.find(label), sparse.find(label)
+        assert b.freq_hz == pytest.approx(a.freq_hz, rel=0.01), label
+        assert b.damping_ratio == pytest.approx(a.damping_ratio, abs=0.01), label
+
+
+def test_dense_with_fmax_is_the_subset_of_all_modes(model):
+    every = modal_analysis(model)
+    low = modal_analysis(model, fmax=60.0)
+    assert [m.freq_hz for m in low] == [m.freq_hz for m in every if m.freq_hz <= 60.0]
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"method": "arnoldi"}, r"`method` must be one of auto, dense, sparse"),
+        ({"method": "sparse"}, r"the sparse modal analysis needs `fmax`"),
+        ({"fmax": -5.0}, r"`fmax` must be a finite frequency > 0"),
+    ],
+)
+def test_modal_analysis_rejects_bad_options(rigid_model, kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        modal_analysis(rigid_model, **kwargs)
+
+
+def test_dense_size_limit_is_checked_before_any_allocation(monkeypatch):
+    from rrvctl.model.coupled import check_dense_size
+
+    monkeypatch.setenv("RRVCTL_MEMORY_LIMIT", "1")
+    check_dense_size(2000, "x")  # 40 (2 n)^2 bytes: 0.6 GiB
+    with pytest.raises(ParameterError, match=r"x needs a dense .* `n_dof` = 3000 needs about"):
+        check_dense_size(3000, "x")

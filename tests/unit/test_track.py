@@ -201,3 +201,50 @@ def test_cli_track_file_error_names_the_file(capsys, tmp_path):
         err = capsys.readouterr().err
         assert code == 2
         assert "mytrack.toml: unknown key `track.rail.extra`" in err and "Traceback" not in err
+
+
+# --------------------------------------------------------------------------------------------
+# size limits and long tracks
+
+
+def test_model_dofs_counts_the_new_tracks_without_assembly(params):
+    from rrvctl.limits import model_dofs
+
+    for track in (
+        dataclasses.replace(params.track, boundary="clamped"),
+        dataclasses.replace(params.track, boundary="free", end_distance=0.0),
+        dataclasses.replace(params.track, n_sleepers=77, elements_per_span=3, end_distance=1.0),
+        two_layer(params.track),
+    ):
+        assert model_dofs(track) == track_matrices(track).n_dof
+
+
+def test_too_many_sleepers_refused_at_once(capsys):
+    import time
+
+    start = time.perf_counter()
+    code = main(["modes", "--sleepers", "100000", "--fmax", "200", "--json"])
+    err = capsys.readouterr().err
+    assert code == 2 and "`track.n_sleepers` = 100000 gives" in err
+    assert time.perf_counter() - start < 5.0
+
+
+def test_all_modes_of_a_long_track_refused_before_assembly(capsys, monkeypatch):
+    monkeypatch.setenv("RRVCTL_MEMORY_LIMIT", "0.5")
+    code = main(["modes", "--sleepers", "400"])
+    err = capsys.readouterr().err
+    assert code == 2 and "the dense modal analysis" in err and "0.5 GiB limit" in err
+    # --fmax takes the sparse path, within the same limit
+    code = main(["modes", "--sleepers", "400", "--fmax", "20", "--json"])
+    assert code == 0 and json.loads(capsys.readouterr().out)["method"] == "sparse"
+
+
+def test_cli_sparse_modes_of_a_long_track(capsys):
+    code = main(["modes", "--sleepers", "400", "--fmax", "45", "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["method"] == "sparse" and data["fmax_hz"] == 45.0 and data["n_dof"] == 2414
+    assert all(m["freq_hz"] <= 45.0 for m in data["modes"])
+    labels = [m["label"] for m in data["modes"]]
+    assert labels[:2] == ["carbody.bounce", "carbody.pitch"] and "wheelset1.bounce" in labels
