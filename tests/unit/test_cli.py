@@ -27,7 +27,17 @@ def test_modes_json_keys_and_order(capsys):
     code, out, _ = run(capsys, "modes", "--json")
     assert code == 0
     data = json.loads(out)
-    assert set(data) == {"preset", "track", "n_sleepers", "n_dof", "stability", "modes"}
+    assert set(data) == {
+        "preset",
+        "track",
+        "n_sleepers",
+        "n_dof",
+        "fmax_hz",
+        "method",
+        "stability",
+        "modes",
+    }
+    assert data["method"] == "dense" and data["fmax_hz"] is None
     # the rail's undamped pinned-pinned modes: marginal, never unstable
     assert data["stability"]["kind"] in ("stable", "marginal")
     assert {m["label"] for m in data["stability"]["marginal_modes"]} <= {"track.rail"}
