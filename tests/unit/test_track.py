@@ -233,7 +233,7 @@ def test_all_modes_of_a_long_track_refused_before_assembly(capsys, monkeypatch):
     monkeypatch.setenv("RRVCTL_MEMORY_LIMIT", "0.5")
     code = main(["modes", "--sleepers", "400"])
     err = capsys.readouterr().err
-    assert code == 2 and "the dense modal analysis" in err and "0.5 GiB limit" in err
+    assert code == 2 and "the dense modal analysis" in err and "512 MiB limit" in err
     # --fmax takes the sparse path, within the same limit
     code = main(["modes", "--sleepers", "400", "--fmax", "20", "--json"])
     assert code == 0 and json.loads(capsys.readouterr().out)["method"] == "sparse"
