@@ -9,21 +9,28 @@ The temporary file is created with mode ``0o666`` and the kernel applies the uma
 result has the permissions a plain ``open(path, "w")`` of a new file would give
 (``0o666 & ~umask``); :func:`tempfile.mkstemp` would make it ``0o600``, private to the owner,
 which is wrong for shared reports and figures. The umask is never read or changed (changing it,
-even briefly, races with other threads creating files). Replacing an existing file gives it
-these fresh permissions; it does not keep the old file's mode.
+even briefly, races with other threads creating files). Replacing an existing file keeps its
+permission bits (a 0600 report stays private): they are copied onto the temporary file before
+the rename. Its owner and group are those of the writing process, as for any new file.
+
+A killed process (SIGKILL, a power cut) can leave its temporary file behind; they are named
+``.<name>.<8 hex digits><suffix>`` and :func:`remove_stale_temporaries` removes them from a
+folder no other process is writing to.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import secrets
+import stat
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 from .exceptions import ParameterError
 
-__all__ = ["atomic_path", "write_text_atomic"]
+__all__ = ["atomic_path", "remove_stale_temporaries", "write_text_atomic"]
 
 _ATTEMPTS = 100  # unique names to try before giving up, as tempfile's TMP_MAX
 
@@ -87,6 +94,10 @@ def atomic_path(
                 os.fsync(handle)
             finally:
                 os.close(handle)
+        try:
+            os.chmod(tmp, stat.S_IMODE(os.stat(path).st_mode))  # keep an existing file's mode
+        except FileNotFoundError:
+            pass
         os.replace(tmp, path)
     except OSError as err:  # named by the target, not by the temporary file
         tmp.unlink(missing_ok=True)
@@ -107,6 +118,33 @@ def write_text_atomic(
         with open(tmp, "w", encoding=encoding) as handle:
             handle.write(text)
     return path
+
+
+_TEMPORARY = re.compile(r"^\..+\.[0-9a-f]{8}(\.[A-Za-z0-9]+)?$")
+"""Names :func:`_create_temporary` gives: ``.<name>.<8 hex digits><suffix>``."""
+
+
+def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
+    """Remove the temporary files of interrupted atomic writes from ``folder`` (not recursive).
+
+    Call it only while no other process writes into ``folder`` (e.g. holding a lock on it):
+    a temporary file being written is indistinguishable from a stale one.
+
+    Returns
+    -------
+    list of Path
+        The files removed.
+    """
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except FileNotFoundError:
+        return removed
+    for entry in entries:
+        if _TEMPORARY.match(entry.name) and entry.is_file(follow_symlinks=False):
+            Path(entry.path).unlink(missing_ok=True)
+            removed.append(Path(entry.path))
+    return removed
 
 
 # --------------------------------------------------------------------------------------------

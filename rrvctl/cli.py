@@ -1325,6 +1325,12 @@ def configure_reproduce(p: argparse.ArgumentParser) -> None:
     add_seed(p, what="every random choice (GA, random track)")
     add_workers(p, default=None, what="for the GA and the sweeps")
     add_scheduler(p)
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="overwrite a report.md, report.html or results.json in --out that rrvctl did not "
+        "write (or that was edited since)",
+    )
 
 
 def run_reproduce(args: argparse.Namespace) -> Result:
@@ -1337,6 +1343,7 @@ def run_reproduce(args: argparse.Namespace) -> Result:
         seed=args.seed,
         workers=1 if args.scheduler else args.workers,
         scheduler=args.scheduler,
+        force=args.force,
     )
     cached = sum(r.cached for r in report.studies.values())
     payload = {

@@ -280,7 +280,7 @@ def test_report_rendering_escapes_and_formats(tmp_path, stand_ins):
     md = report.report_md.read_text()
     assert "Study c &lt;&amp;&gt;" in page and "note &lt;b&gt;" in page
     assert "<em>stand-in</em>" in page and "<code>code</code>" in page
-    assert "<ul><li>one</li><li>two</li></ul>" in page
+    assert "<ul>\n<li>one</li>\n<li>two</li>\n</ul>" in page
     assert "| y | - | 1.5 | — | 3 |  |" in md
     assert format_value(None) == MISSING == "—"
     assert [format_value(v) for v in (40.0, 0.0, 0.13303, 232429.1, 3.2e-4, 2.5e7)] == [

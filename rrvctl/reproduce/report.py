@@ -1,16 +1,17 @@
 """The report of ``rrvctl reproduce``: Markdown and a self-contained HTML page.
 
-Both are rendered directly from the :class:`Report` of a run (no Markdown
-library): a header with the settings and versions, then per study its title, summary, the
-paper / linear / nonlinear table, further tables and figures (linked as ``figures/<name>``).
-The HTML page needs nothing but its ``figures/`` folder.
+Both are rendered from the :class:`Report` of a run: a header with the settings and versions,
+then per study its title, summary, the paper / linear / nonlinear table, further tables and
+figures (linked as ``figures/<name>``). The HTML page needs nothing but its ``figures/``
+folder. Its text (the studies' summaries and notes, Markdown) is rendered by markdown-it-py
+with raw HTML off and unsafe links refused; everything else is escaped.
 """
 
 from __future__ import annotations
 
+import functools
 import html
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -50,6 +51,9 @@ class StudyRecord:
         Wall time it took when it was computed [s] (equals ``seconds`` unless cached).
     input_hash : str
         SHA-256 of its inputs (the cache key).
+    note : str
+        Why it was recomputed although it had a cache entry (a modified entry or figure), or
+        ``""``.
     """
 
     result: StudyResult
@@ -57,6 +61,7 @@ class StudyRecord:
     seconds: float
     compute_seconds: float
     input_hash: str
+    note: str = ""
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -219,7 +224,8 @@ def _header_rows(report: Report) -> list[tuple[str, str]]:
 def _provenance(record: StudyRecord) -> str:
     if record.cached:
         return f"From the cache (computed in {record.compute_seconds:.1f} s)."
-    return f"Computed in {record.seconds:.1f} s."
+    note = f"{record.note} " if record.note else ""
+    return f"{note}Computed in {record.seconds:.1f} s."
 
 
 # --------------------------------------------------------------------------------------------
@@ -297,42 +303,24 @@ p.provenance { font-size: 0.85rem; color: #666; font-style: italic; }
 p.table-note { font-size: 0.9rem; color: #444; margin-bottom: 0.2rem; }
 """
 
-_CODE = re.compile(r"`([^`]+)`")
-_BOLD = re.compile(r"\*\*(?=\S)(.+?)(?<=\S)\*\*")
-_EM = re.compile(r"(?<![\w*])\*(?=\S)(.+?)(?<=\S)\*(?![\w*])")
-_LINK = re.compile(r"\[([^\]]+)\]\(([^)\s]+)\)")
+@functools.cache
+def _markdown() -> Any:
+    """The Markdown renderer of the report page: markdown-it-py's CommonMark, raw HTML off
+    (``<b>`` in a text shows as text), its default link validation on (``javascript:``,
+    ``vbscript:``, ``file:`` and non-image ``data:`` links are left as plain text)."""
+    from markdown_it import MarkdownIt
+
+    return MarkdownIt("commonmark", {"html": False})
+
+
+def markdown_to_html(text: str) -> str:
+    """Blocks of Markdown (a study's summary) as HTML."""
+    return _markdown().render(text.strip())
 
 
 def _inline(text: str) -> str:
-    """Escape ``text`` and render inline Markdown: ```code```, ``**bold**``, ``*em*``,
-    ``[text](url)``."""
-    parts = _CODE.split(text)
-    out = []
-    for i, part in enumerate(parts):
-        if i % 2:
-            out.append(f"<code>{html.escape(part)}</code>")
-            continue
-        part = html.escape(part, quote=False)
-        part = _LINK.sub(lambda m: f'<a href="{m[2].replace(chr(34), "&quot;")}">{m[1]}</a>', part)
-        part = _BOLD.sub(r"<strong>\1</strong>", part)
-        part = _EM.sub(r"<em>\1</em>", part)
-        out.append(part)
-    return "".join(out)
-
-
-def markdown_blocks_to_html(text: str) -> str:
-    """The subset of Markdown the summaries use: paragraphs, ``- `` lists, inline markup."""
-    blocks = []
-    for block in re.split(r"\n\s*\n", text.strip()):
-        lines = [line.strip() for line in block.splitlines() if line.strip()]
-        if not lines:
-            continue
-        if all(line.startswith(("- ", "* ")) for line in lines):
-            items = "".join(f"<li>{_inline(line[2:])}</li>" for line in lines)
-            blocks.append(f"<ul>{items}</ul>")
-        else:
-            blocks.append(f"<p>{_inline(' '.join(lines))}</p>")
-    return "\n".join(blocks)
+    """One line of Markdown (a note) as inline HTML."""
+    return _markdown().renderInline(text)
 
 
 def _html_table(
@@ -364,7 +352,7 @@ def _html_study(record: StudyRecord) -> str:
     parts = [
         f'<section id="{html.escape(r.key)}">',
         f"<h2>{html.escape(r.title)}</h2>",
-        markdown_blocks_to_html(r.summary),
+        markdown_to_html(r.summary),
     ]
     if r.comparisons and r.comparison_note:
         parts.append(f'<p class="table-note">{_inline(r.comparison_note.strip())}</p>')

@@ -3,10 +3,12 @@
 :func:`reproduce` runs the studies of :func:`registered_studies` in order (a study after those
 it ``requires``), each on the same :class:`~rrvctl.reproduce._study.Context`. A finished study
 is kept in ``out_dir/.cache/<key>.json`` under a SHA-256 of its inputs; a rerun with the same
-inputs reuses it, as long as its figures are still there. The report files (``report.md``,
-``report.html``, ``results.json``) are written only once every study has finished, each
-through a temporary file and a rename: an interrupted run leaves the previous report as it was
-and the finished studies cached.
+inputs reuses it, as long as its figures are still there and the entry and its figures are
+unchanged (the entry holds a SHA-256 of its own content and of each figure: an edited entry or
+figure is recomputed, and the run says so). The report files (``report.md``, ``report.html``,
+``results.json``) are written only once every study has finished, each through a temporary
+file and a rename: an interrupted run leaves the previous report as it was and the finished
+studies cached. One run at a time uses a folder (:mod:`rrvctl.reproduce._outdir`).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import logging
 import math
 import os
 import platform
+import re
 import sys
 import tempfile
 import time
@@ -30,16 +33,20 @@ from types import ModuleType
 from typing import Any
 
 from .._io import write_text_atomic
+from .._provenance import content_hash
 from .._version import __version__
 from ..exceptions import ParameterError
 from ..parameters import Parameters, to_dict
 from ..presets import DEFAULT_PRESET, load_preset
+from ._outdir import OutDirLock, foreign_reports, remove_leftovers, write_marker
 from ._study import Context, Study, StudyResult
 from .report import FIGURES_DIR, Report, StudyRecord, render_html, render_markdown
 
 _log = logging.getLogger(__name__)
 
 __all__ = ["CACHE_DIR", "FIGURES_DIR", "Report", "StudyRecord", "registered_studies", "reproduce"]
+
+_log = logging.getLogger(__name__)
 
 CACHE_DIR = ".cache"
 REPORT_FILES = ("report.md", "report.html", "results.json")
@@ -226,32 +233,80 @@ def _cache_path(out_dir: Path, key: str) -> Path:
     return out_dir / CACHE_DIR / f"{key}.json"
 
 
-def _load_cached(out_dir: Path, key: str, digest: str) -> tuple[StudyResult, float] | None:
-    """The cached result of ``key`` if it has hash ``digest`` and all its figures exist."""
+_FIGURE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*\.(png|svg|pdf)$")
+"""A figure's file name: a plain name inside ``figures/`` (no folder, no ``..``)."""
+
+
+def safe_figure_name(name: Any) -> bool:
+    """``name`` is a plain file name ending in .png, .svg or .pdf, confined to ``figures/``."""
+    return isinstance(name, str) and bool(_FIGURE_NAME.match(name)) and ".." not in name
+
+
+def _entry_hash(entry: dict[str, Any]) -> str:
+    return content_hash({k: v for k, v in entry.items() if k != "content_sha256"})
+
+
+def _figure_hashes(out_dir: Path, names: Sequence[str]) -> dict[str, str]:
+    return {name: _file_hash(str(out_dir / FIGURES_DIR / name)) for name in names}
+
+
+def _load_cached(
+    out_dir: Path, key: str, digest: str
+) -> tuple[tuple[StudyResult, float] | None, str]:
+    """``((result, compute_seconds), "")`` for a valid cache entry of ``key`` with hash
+    ``digest``; ``(None, reason)`` otherwise, ``reason`` empty when there is simply no entry for
+    these inputs (none, or one of other inputs) and saying what is wrong when the entry or a
+    figure was modified, or a figure is missing."""
     path = _cache_path(out_dir, key)
     try:
         entry = json.loads(path.read_text(encoding="utf-8"))
-        if entry.get("input_hash") != digest:
-            return None
+    except FileNotFoundError:
+        return None, ""
+    except (OSError, ValueError):
+        return None, "its cache entry could not be read"
+    if not isinstance(entry, dict) or entry.get("input_hash") != digest:
+        return None, ""
+    if entry.get("content_sha256") != _entry_hash(entry):
+        return None, "its cache entry had been modified (content hash mismatch)"
+    try:
         result = StudyResult.from_dict(entry["result"])
         seconds = float(entry["compute_seconds"])
-    except (OSError, ValueError, KeyError, TypeError):
-        return None
-    if result.key != key:
-        return None
-    if not all((out_dir / FIGURES_DIR / name).is_file() for name in result.figures):
-        return None
-    return result, seconds
+        figures = dict(entry["figures"])
+    except (ValueError, KeyError, TypeError):
+        return None, "its cache entry is malformed"
+    if result.key != key or not all(safe_figure_name(name) for name in result.figures):
+        return None, "its cache entry names a figure outside figures/ or another study"
+    for name in result.figures:
+        if not (out_dir / FIGURES_DIR / name).is_file():
+            return None, f"its figure {name} is missing"
+    if _figure_hashes(out_dir, result.figures) != figures:
+        return None, "a figure had been modified since it was made"
+    return (result, seconds), ""
 
 
 def _store(
     out_dir: Path, key: str, digest: str, result: StudyResult, seconds: float
 ) -> StudyResult:
     """Cache ``result``; return it as read back (so fresh and cached results are alike)."""
-    entry = {"input_hash": digest, "compute_seconds": seconds, "result": result.as_dict()}
-    text = to_json(entry)
-    write_text_atomic(_cache_path(out_dir, key), text)
-    return StudyResult.from_dict(json.loads(text)["result"])
+    bad = [name for name in result.figures if not safe_figure_name(name)]
+    if bad:
+        raise RuntimeError(
+            f"study {key!r} names figure {bad[0]!r}: figures must be plain .png, .svg or .pdf "
+            "file names in figures/"
+        )
+    entry = json.loads(
+        to_json(
+            {
+                "input_hash": digest,
+                "compute_seconds": seconds,
+                "result": result.as_dict(),
+                "figures": _figure_hashes(out_dir, result.figures),
+            }
+        )
+    )
+    entry["content_sha256"] = _entry_hash(entry)
+    write_text_atomic(_cache_path(out_dir, key), to_json(entry))
+    return StudyResult.from_dict(entry["result"])
 
 
 # --------------------------------------------------------------------------------------------
@@ -297,6 +352,7 @@ def reproduce(
     scheduler: str | None = None,
     progress: bool | None = None,
     studies: Iterable[str] | None = None,
+    force: bool = False,
 ) -> Report:
     """Run the paper's studies and write ``report.md``, ``report.html``, ``results.json``.
 
@@ -323,6 +379,9 @@ def reproduce(
     studies : iterable of str, optional
         Keys of the studies to run (with the studies they require); default all of
         :func:`registered_studies`.
+    force : bool
+        Overwrite report files in ``out_dir`` that rrvctl did not write (or that were edited
+        since): without it such a folder is refused.
 
     Returns
     -------
@@ -333,13 +392,19 @@ def reproduce(
     ParameterError
         Unknown preset or study, ``workers < 1``, ``seed < 0``, an ``out_dir`` that is a file
         or cannot be written, a ``scheduler`` that cannot be reached (or Dask not installed),
-        ``scheduler`` with ``workers`` > 1. Raised before anything is written.
+        ``scheduler`` with ``workers`` > 1, a folder holding a ``report.md``,
+        ``report.html`` or ``results.json`` rrvctl did not write (without ``force``), a folder
+        another run is using. Raised before anything is written.
 
     Notes
     -----
     Each finished study is cached in ``out_dir/.cache/<key>.json`` under
-    :func:`input_hash`; a cached result is reused only if its figures exist. The three report
-    files are written after the last study, each atomically.
+    :func:`input_hash`; a cached result is reused only if its figures exist and neither the
+    entry nor a figure changed since (a changed one is recomputed, with a warning in the log
+    and a note in the report). The three report files are written after the last study, each
+    atomically, and recorded in ``out_dir/.rrvctl-report.json``. The run holds a lock on
+    ``out_dir/.lock``: a second run into the same folder is refused at once, naming the first;
+    temporary files a killed run left behind are removed at the start.
     """
     started = time.perf_counter()
     seed = _check_int("seed", seed, 0)
@@ -352,9 +417,46 @@ def reproduce(
         params, preset_label = load_preset(str(preset)), str(preset)
     selected = _select(registered_studies(), studies)
     scheduler = _check_scheduler(scheduler, workers)
+    if not isinstance(force, bool):
+        raise ParameterError(f"`force` must be True or False; got {force!r}")
     out = Path(out_dir)
+    _refuse_foreign_reports(out, force)
     _prepare_out_dir(out)
+    with OutDirLock(out):
+        _refuse_foreign_reports(out, force)  # again: a run may have finished meanwhile
+        for path in remove_leftovers(out, (FIGURES_DIR, CACHE_DIR)):
+            _log.info("removed %s, left by an interrupted run", path)
+        return _run(
+            out, selected, params, preset_label, quick, seed, workers, scheduler, progress, started
+        )
 
+
+def _refuse_foreign_reports(out: Path, force: bool) -> None:
+    if not out.is_dir():
+        return
+    foreign = foreign_reports(out, REPORT_FILES)
+    if foreign and force:
+        _log.warning("overwriting %s in %s (--force)", ", ".join(foreign), out)
+    elif foreign:
+        raise ParameterError(
+            f"`out` folder {str(out)!r} holds {', '.join(foreign)} that rrvctl did not write "
+            "(or that was edited since): pass --force to overwrite, or choose another --out"
+        )
+
+
+def _run(
+    out: Path,
+    selected: list[Study],
+    params: Parameters,
+    preset_label: str,
+    quick: bool,
+    seed: int,
+    workers: int,
+    scheduler: str | None,
+    progress: bool | None,
+    started: float,
+) -> Report:
+    """The studies in order, then the report files (holding the folder's lock)."""
     show = _show_progress(progress)
     hashes: dict[str, str] = {}
     results: dict[str, StudyResult] = {}
@@ -369,7 +471,9 @@ def reproduce(
             tick = time.perf_counter()
             digest = input_hash(study, params, quick=quick, seed=seed, upstream=hashes)
             hashes[study.key] = digest
-            cached = _load_cached(out, study.key, digest)
+            cached, reason = _load_cached(out, study.key, digest)
+            if reason:
+                _log.warning("%s: recomputed, %s", study.key, reason)
             if cached is not None:
                 result, compute_seconds = cached
                 seconds = time.perf_counter() - tick
@@ -400,6 +504,7 @@ def reproduce(
                 seconds=seconds,
                 compute_seconds=compute_seconds,
                 input_hash=digest,
+                note=f"Recomputed: {reason}." if reason else "",
             )
             bar.update(1)
             _log.info(  # a line per study where no bar is drawn (a log, CI)
@@ -432,4 +537,5 @@ def reproduce(
     }
     for name in REPORT_FILES:
         write_text_atomic(out / name, texts[name])
+    write_marker(out, REPORT_FILES)
     return report

@@ -47,13 +47,16 @@ def test_written_file_is_whole_with_the_mode_of_a_plain_open(tmp_path, umask):
 
 
 @posix_modes
-def test_replacing_a_file_gives_it_fresh_default_permissions(tmp_path, umask):
+def test_replacing_a_file_keeps_its_permissions(tmp_path, umask):
     target = tmp_path / "results.json"
     target.write_text("old")
-    target.chmod(0o600)
+    target.chmod(0o600)  # a private file stays private
     write_text_atomic(target, "new")
     assert target.read_text() == "new"
-    assert _mode(target) == 0o666 & ~umask
+    assert _mode(target) == 0o600
+    target.chmod(0o664)  # a shared one stays shared, whatever the umask
+    write_text_atomic(target, "newer")
+    assert _mode(target) == 0o664
 
 
 @pytest.mark.parametrize("error", [RuntimeError, KeyboardInterrupt])
