@@ -14,6 +14,7 @@ from ...linear import linearize
 from ...modal import VEHICLE_MODES, label_poles
 from ...model import build_model
 from ...model.coupled import CoupledModel
+from ...stability import classify_stability
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import save
 from ._control import GA_KEY, pole_data, tuned_controller
@@ -84,6 +85,10 @@ def render(result: PolesResult, context: Context) -> StudyResult:
     sets = result.sets
     paper_label = PAPER_LABEL
     vehicle = set(VEHICLE_MODES)
+    classes = {
+        label: classify_stability(np.array([p for p, _ in ps]), labels=[lab for _, lab in ps])
+        for label, ps in sets.items()
+    }
 
     def vehicle_max_real(poles: list[tuple[complex, str]]) -> float:
         """Largest real part of the oscillatory vehicle poles [1/s]."""
@@ -222,9 +227,12 @@ def render(result: PolesResult, context: Context) -> StudyResult:
         f"{margins['passive (open loop)']:.3g} 1/s, tuned {margins['PID (tuned)']:.3g} 1/s, "
         "paper's Table 2 gains "
         f"{margins[paper_label]:.3g} 1/s "
-        "(negative: unstable on this estimated vehicle). The rail's undamped pinned-pinned "
-        "modes stay on the imaginary axis in every case (the track model has no rail damping, "
-        "like the paper's). The paper shows no poles."
+        "(negative: unstable on this estimated vehicle). Classified with a relative tolerance "
+        "of 1e-8 on the damping ratio: "
+        + ", ".join(f"{label} {c.kind}" for label, c in classes.items())
+        + "; the marginal poles are the rail's undamped pinned-pinned modes, on the imaginary "
+        "axis in every case (no rail damping by default, like the paper's). The paper shows no "
+        "poles."
     )
     data = {
         label: [{**pole_data(p), "label": lab} for p, lab in ps if abs(p) < 2 * np.pi * 200]
@@ -242,7 +250,11 @@ def render(result: PolesResult, context: Context) -> StudyResult:
         ),
         tables=(table,),
         figures=(figure,),
-        data={"poles_below_200_hz": data, "vehicle_stability_margin": margins},
+        data={
+            "poles_below_200_hz": data,
+            "vehicle_stability_margin": margins,
+            "stability": {label: c.as_dict() for label, c in classes.items()},
+        },
     )
 
 
