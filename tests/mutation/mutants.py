@@ -324,6 +324,22 @@ MUTANTS: tuple[Mutant, ...] = (
         "([w2**2], [1.0, w2 * _BUTTERWORTH_Q, w2**2]),",
         "band-limiting low pass with Q inverted", COMFORT,
     ),
+    # ---- time-domain simulator
+    _m(
+        "newmark-gamma", "rrvctl/simulate/_kernels.py",
+        "beta, gamma = 0.25, 0.5",
+        "beta, gamma = 0.25, 0.6",
+        "Newmark gamma 0.6: first-order, numerically damped integrator",
+        "tests/unit/test_simulate.py::test_linear_run_is_the_statespace",
+    ),
+    _m(
+        "simulator-hertz-exponent", "rrvctl/simulate/_kernels.py",
+        "            out_force[i] = r * r * r\n",
+        "            out_force[i] = r * r\n",
+        "Hertz exponent 3/2 -> 1 in the simulator's contact",
+        "tests/consistency/test_linear_vs_nonlinear.py::test_small_irregularity_agrees",
+        "tests/unit/test_simulate.py::test_zero_excitation_stays_at_equilibrium",
+    ),
     # ---- stability, modes, metrics
     _m(
         "marginal-one-sided", "rrvctl/stability.py",
