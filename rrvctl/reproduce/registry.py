@@ -13,6 +13,7 @@ from .studies import (
     closed_loop_poles,
     comfort_speed_sweep,
     controller_comparison,
+    engineering_design,
     fig3_sleepers,
     fig5_stiff_vs_rigid,
     fig6_7_wheel_flat,
@@ -36,5 +37,6 @@ STUDIES: tuple[Study, ...] = (
     closed_loop_poles.STUDY,
     controller_comparison.STUDY,
     comfort_speed_sweep.STUDY,
+    engineering_design.STUDY,
 )
 """Every study, in report order (a study after those it requires)."""

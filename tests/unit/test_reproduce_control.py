@@ -26,6 +26,7 @@ def test_studies_are_registered_in_order_after_the_ga():
         "closed_loop_poles",
         "controller_comparison",
         "comfort_speed_sweep",
+        "engineering_design",
     ]
     assert all(s.requires == () for s in STUDIES[:5])
     assert all(s.requires == ("fig10_11_ga",) for s in STUDIES[5:])
@@ -108,3 +109,46 @@ def test_the_new_plots_draw(tmp_path):
     artists = plot_poles({"p": np.array([-1 + 6j, -2 - 3j])}, ax=axes[0, 1], freq_limit=2.0)
     assert len(artists) == 2  # the imaginary axis and one set of poles (upper half only)
     assert save_figure(fig, tmp_path / "f.png").stat().st_size > 0
+
+
+@pytest.mark.slow
+def test_engineering_design_study_quick(tmp_path):
+    """The study in quick mode: the engineering design within limits and stable, the paper's
+    PID unstable behind the real actuator, every controller judged and rendered."""
+    from rrvctl.reproduce._study import Context
+    from rrvctl.reproduce.studies import engineering_design as study
+
+    ga = StudyResult(
+        "fig10_11_ga",
+        "t",
+        "s",
+        data={
+            "gains": {
+                "u1": {"kp": 8.2e7, "ki": 1e6, "kd": 9.2e5},
+                "u2": {"kp": 8e7, "ki": 1e6, "kd": 9e5},
+            },
+            "controller": {
+                "derivative_time_constant_s": 1e-3,
+                "sample_time_s": 1e-3,
+                "actuator_time_constant_s": None,
+                "force_limit_n": None,
+                "measured": "displacement",
+            },
+            "settings": {"speed": 7.5, "duration": 2.0},
+        },
+    )
+    context = Context(
+        params=load_preset(), preset="p", quick=True, seed=0, workers=1,
+        figures_dir=tmp_path, upstream={"fig10_11_ga": ga},
+    )  # fmt: skip
+    result = study.compute(context)
+    eng = result.reports["engineering design"]
+    assert eng["sampled_stability"]["classification"] == "stable" and eng["feasible"]
+    assert (
+        result.reports["paper's PID, real actuator"]["sampled_stability"]["classification"]
+        == "unstable"
+    )
+    rendered = study.render(result, context)
+    assert (tmp_path / rendered.figures[0]).exists()
+    assert len(rendered.tables) == 3
+    json.dumps(rendered.as_dict())

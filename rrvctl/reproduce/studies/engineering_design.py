@@ -1,0 +1,343 @@
+"""An engineering design on the same vehicle (beyond the paper): the paper's formulation against
+the engineering GA design, complementary skyhook and LQG, all judged in the exact sampled loop.
+
+Every controller is judged in the loop that runs (:func:`rrvctl.tuning.engineering.loop_report`:
+plant ZOH, actuator servo, computation delay, discrete controller): Wb comfort on FRA class 4
+track against speed, 3-sigma and quasi-static stroke, actuator force, sampled-loop margins; the
+dip of the paper's Fig. 4 in the nonlinear simulator; and the robustness to +-20 % car-body
+mass. The paper's tuned PID is shown twice: in its own formulation (an ideal force, the true
+absolute displacement measured) and behind the preset's real actuator.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+from ...baselines import complementary_skyhook, lqg_suspension
+from ...digital import sampled_plant
+from ...exceptions import RrvctlError
+from ...excitation import surface_irregularity
+from ...model import build_model
+from ...simulate import simulate
+from ...tuning import GASettings
+from ...tuning.engineering import (
+    INFEASIBLE,
+    EngineeringSettings,
+    design_plant,
+    loop_report,
+    tune_engineering,
+)
+from ...tuning.problem import lag_actuator
+from .._study import Context, Study, StudyResult, Table
+from ._common import save
+from ._control import GA_KEY, SKYHOOK_GAINS, run_conditions, tuned_controller
+
+__all__ = ["KEY", "QUICK_GENERATIONS", "STUDY", "EngineeringResult", "compute", "render"]
+
+KEY = "engineering_design"
+
+QUICK_GENERATIONS = 12
+"""GA generations per channel of the engineering design in quick mode (100 in full)."""
+
+MASS_FACTORS = (0.8, 1.2)
+"""Car-body mass factors of the robustness check (the pitch inertia scaled alike, as by a
+change of load)."""
+
+_ENDS = ("carbody.acc_front", "carbody.acc_rear")
+
+
+@dataclass(frozen=True)
+class EngineeringResult:
+    """The numbers of the study.
+
+    Parameters
+    ----------
+    design : dict
+        ``EngineeringResult.as_dict()`` of the engineering GA.
+    reports : dict of str to dict
+        Per controller label, its :func:`loop_report` on the preset's vehicle.
+    robustness : dict of str to dict of float to dict
+        Per controller label and car-body mass factor, its :func:`loop_report`.
+    dip : dict of str to dict
+        Per label, the nonlinear dip run's peak accelerations, force and stroke (or the
+        failure message).
+    speed : float
+        Speed of the dip run [m/s] (the paper's V).
+    """
+
+    design: dict[str, Any]
+    reports: dict[str, dict[str, Any]]
+    robustness: dict[str, dict[float, dict[str, Any]]]
+    dip: dict[str, dict[str, Any]]
+    speed: float
+
+
+def _settings(quick: bool) -> EngineeringSettings:
+    ga = GASettings(
+        generations=QUICK_GENERATIONS if quick else 100,
+        mutation="adaptive_feasible",
+        penalty=INFEASIBLE,
+    )
+    return EngineeringSettings(ga=ga)
+
+
+def _controllers(model, plant, design_controller) -> dict[str, Any]:
+    """The designs on the real actuator and sensors (the paper's PID added by the caller)."""
+    l1 = model.params.vehicle.bogie_semi_spacing
+    lqg_plant = sampled_plant(model, actuator=plant.actuator, sensors=plant.sensors, f_max=30.0)
+    return {
+        "engineering design": design_controller,
+        "complementary skyhook": complementary_skyhook(
+            *SKYHOOK_GAINS, l1=l1, dt=plant.dt, sensors=plant.sensors
+        ),
+        "LQG": lqg_suspension(lqg_plant),
+    }
+
+
+def _dip_run(model, controller, actuator, speed, duration) -> dict[str, Any]:
+    try:
+        run = simulate(
+            model,
+            surface_irregularity(),
+            speed=speed,
+            duration=duration,
+            controller=controller,
+            actuator=actuator,
+        )
+    except RrvctlError as err:
+        return {"failed": str(err)}
+    out = {
+        "peak_acc_z": float(run.peak["carbody.acc_z"]),
+        "peak_acc_pitch": float(run.peak["carbody.acc_pitch"]),
+    }
+    if controller is not None:
+        out["peak_force"] = float(max(run.peak["actuator.front"], run.peak["actuator.rear"]))
+    return out
+
+
+def compute(context: Context) -> EngineeringResult:
+    """Tune the engineering design, build the baselines, judge everyone in the sampled loop."""
+    params = context.params
+    model = build_model(params)
+    settings = _settings(context.quick)
+    design = tune_engineering(
+        params,
+        settings=settings,
+        seed=context.seed,
+        workers=context.workers,
+        scheduler=context.scheduler,
+    )
+    plant, passive = design_plant(model, settings)
+    wheels = params.vehicle.wheel_positions
+    controllers = _controllers(model, plant, design.controller)
+    reports = {
+        label: loop_report(plant, ctrl, settings=settings, wheel_positions=wheels, passive=passive)
+        for label, ctrl in controllers.items()
+    }
+    ga = context.upstream[GA_KEY]
+    paper = dataclasses.replace(tuned_controller(ga), actuator_time_constant=None, sample_time=None)
+    ideal = sampled_plant(model, actuator=lag_actuator(None, plant.dt), f_max=settings.f_max)
+    limits = dataclasses.replace(
+        settings,
+        stroke_limit=plant.actuator.stroke_limit,
+        force_limit=plant.actuator.force_limit,
+    )
+    reports["paper's PID, ideal force (its formulation)"] = loop_report(
+        ideal, paper, settings=limits, wheel_positions=wheels
+    )
+    reports["paper's PID, real actuator"] = loop_report(
+        plant, paper, settings=settings, wheel_positions=wheels, passive=passive
+    )
+    robustness: dict[str, dict[float, dict[str, Any]]] = {label: {} for label in controllers}
+    for factor in MASS_FACTORS:
+        body = params.vehicle.carbody  # a load change scales the mass and the pitch inertia
+        heavier = dataclasses.replace(
+            params,
+            vehicle=dataclasses.replace(
+                params.vehicle,
+                carbody=dataclasses.replace(
+                    body, mass=body.mass * factor, pitch_inertia=body.pitch_inertia * factor
+                ),
+            ),
+        )
+        varied = build_model(heavier)
+        v_plant, v_passive = design_plant(varied, settings)
+        for label, ctrl in controllers.items():
+            robustness[label][factor] = loop_report(
+                v_plant, ctrl, settings=settings, wheel_positions=wheels, passive=v_passive
+            )
+    speed, duration = run_conditions(ga)
+    dip = {"passive": _dip_run(model, None, plant.actuator, speed, duration)}
+    for label, ctrl in controllers.items():
+        dip[label] = _dip_run(model, ctrl, plant.actuator, speed, duration)
+    return EngineeringResult(design.as_dict(), reports, robustness, dip, speed)
+
+
+def _worst_reduction(report: dict[str, Any]) -> float | None:
+    red = (report.get("comfort") or {}).get("reduction_pct")
+    if not red:
+        return None
+    return min(min(red[n]) for n in _ENDS)
+
+
+def _margin_cell(report: dict[str, Any]) -> str:
+    margins = report.get("margins") or {}
+    if "error" in margins:
+        return "-"
+    cells = []
+    for ch in ("u1", "u2"):
+        m = margins.get(ch)
+        if m:
+            cells.append(f"{m['gain_margin_db']:.3g} dB / {m['phase_margin_deg']:.3g} deg")
+    return ", ".join(cells) or "-"
+
+
+def _fmt(value: Any, scale: float = 1.0, digits: str = ".3g") -> str:
+    if value is None:
+        return "-"
+    return format(scale * float(value), digits)
+
+
+def render(result: EngineeringResult, context: Context) -> StudyResult:
+    """Tables of comfort against speed, stroke, force, margins, robustness and the dip."""
+    speeds = result.design["speeds_m_per_s"]
+    rows = []
+    for label, rep in result.reports.items():
+        stable = rep["sampled_stability"]["classification"]
+        red = (rep.get("comfort") or {}).get("reduction_pct")
+        per_speed = (
+            [f"{min(red[n][i] for n in _ENDS):.0f} %" for i in range(len(speeds))]
+            if red
+            else ["-"] * len(speeds)
+        )
+        rows.append(
+            (
+                label,
+                stable,
+                *per_speed,
+                _fmt(max(rep["stroke_3sigma_m"]), 1e3) if rep.get("stroke_3sigma_m") else "-",
+                _fmt(max(rep["gradient_stroke_m"]), 1e3) if rep.get("gradient_stroke_m") else "-",
+                _fmt(max(rep["force_peak_n"]), 1e-3) if rep.get("force_peak_n") else "-",
+                _margin_cell(rep),
+                "yes" if rep.get("feasible") else "no",
+            )
+        )
+    comfort = Table(
+        "Every controller in the sampled loop that runs: Wb reduction at the worse car-body end "
+        "(above a bogie) on FRA class 4 track, stroke, force, margins",
+        (
+            "controller",
+            "sampled loop",
+            *(f"{v:g} m/s" for v in speeds),
+            "3-sigma stroke [mm]",
+            "quasi-static stroke [mm]",
+            "force peak [kN]",
+            "margins u1, u2",
+            "within limits",
+        ),
+        tuple(rows),
+    )
+    robust_rows = []
+    for label, by_factor in result.robustness.items():
+        cells = []
+        for factor in MASS_FACTORS:
+            rep = by_factor[factor]
+            worst = _worst_reduction(rep)
+            cells.append(
+                f"{rep['sampled_stability']['classification']}, "
+                f"{'-' if worst is None else f'{worst:.0f} %'}, {_margin_cell(rep)}"
+            )
+        robust_rows.append((label, *cells))
+    robust = Table(
+        "Robustness: car-body mass -20 % and +20 % (sampled loop, worst Wb reduction, margins)",
+        ("controller", *(f"mass x {f:g}" for f in MASS_FACTORS)),
+        tuple(robust_rows),
+    )
+    dip_rows = []
+    for label, run in result.dip.items():
+        if "failed" in run:
+            dip_rows.append((label, "failed", run["failed"][:80], "-"))
+            continue
+        dip_rows.append(
+            (
+                label,
+                _fmt(run["peak_acc_z"]),
+                _fmt(run["peak_acc_pitch"]),
+                _fmt(run.get("peak_force"), 1e-3) if "peak_force" in run else "-",
+            )
+        )
+    dip = Table(
+        f"The paper's dip at {result.speed:g} m/s, nonlinear simulator with the real actuator",
+        ("controller", "peak acc_z [m/s^2]", "peak acc_pitch [rad/s^2]", "peak force [kN]"),
+        tuple(dip_rows),
+    )
+
+    from ...plots import new_figure
+
+    fig, axes = new_figure(1, 1, width=7.0, height=3.2)
+    ax = axes[0, 0]
+    for i, (label, rep) in enumerate(result.reports.items()):
+        red = (rep.get("comfort") or {}).get("reduction_pct")
+        if not red or rep["sampled_stability"]["classification"] != "stable":
+            continue
+        worst = [min(red[n][k] for n in _ENDS) for k in range(len(speeds))]
+        ax.plot(speeds, worst, marker="o", color=f"C{i}", label=label)
+    ax.axhline(25.0, color="0.5", linestyle=":", label="25 %")
+    ax.set_xlabel("speed [m/s]")
+    ax.set_ylabel("Wb reduction at the worse end [%]")
+    ax.legend(fontsize="small")
+    figure = save(context, fig, "engineering_design.png")
+
+    design = result.design
+    eng = result.reports["engineering design"]
+    worst = _worst_reduction(eng)
+    gains = {ch: design["channels"][ch] for ch in ("u1", "u2")}
+    paper_real = result.reports["paper's PID, real actuator"]
+    summary = (
+        "The engineering formulation of the GA (PID on the complementary-filtered car-body "
+        "velocity, the preset's 10 Hz servo and one sample of computation delay in the exact "
+        "sampled loop, Wb comfort on FRA class 4 track over "
+        f"{', '.join(f'{v:g}' for v in speeds)} m/s, stroke, force and margin constraints) finds "
+        + ", ".join(
+            f"{ch}: Kp {g['kp']:.3g}, Ki {g['ki']:.3g}, Kd {g['kd']:.3g}" for ch, g in gains.items()
+        )
+        + f" ({design['settings']['generations']} generations), "
+        + (
+            f"{worst:.0f} % below passive at the worse car-body end at its worst speed, "
+            if worst is not None
+            else ""
+        )
+        + f"with margins {_margin_cell(eng)} and everything within the 50 mm / 10 kN actuator: "
+        f"{'yes' if eng.get('feasible') else 'no'}. The paper's PID, tuned for an ideal force on "
+        "the true absolute displacement, is a corner of its search box; behind the real actuator "
+        f"its sampled loop is {paper_real['sampled_stability']['classification']}. Complementary "
+        "skyhook and LQG run on the same actuator and sensors for reference; the robustness "
+        "table shows the designs at +-20 % car-body mass."
+    )
+    return StudyResult(
+        key=KEY,
+        title="An engineering design on the same vehicle",
+        summary=summary,
+        tables=(comfort, robust, dip),
+        figures=(figure,),
+        data={
+            "design": {k: v for k, v in design.items() if k != "channels"}
+            | {
+                "channels": {
+                    ch: {k: v for k, v in c.items() if k not in ("history", "mean_history")}
+                    for ch, c in design["channels"].items()
+                }
+            },
+            "reports": result.reports,
+            "robustness": {
+                label: {str(f): rep for f, rep in by.items()}
+                for label, by in result.robustness.items()
+            },
+            "dip": result.dip,
+        },
+    )
+
+
+STUDY = Study(KEY, compute, render, requires=(GA_KEY,))
