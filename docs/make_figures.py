@@ -95,6 +95,49 @@ def fig_receptance(params) -> None:
     }
 
 
+def fig_timoshenko(params) -> None:
+    """Receptance, Euler-Bernoulli vs Timoshenko rail (tests/validation/test_timoshenko_rail.py)."""
+    import dataclasses
+
+    freq = np.geomspace(20.0, 3000.0, 1200)
+    base = dataclasses.replace(params.track, elements_per_span=6)
+    tracks = {
+        "Euler-Bernoulli": base,
+        "Timoshenko": dataclasses.replace(
+            base, rail=dataclasses.replace(base.rail, theory="timoshenko")
+        ),
+    }
+    fig, axes = _figure(1, 2, height=3.6)
+    peaks = {}
+    for (name, track), style in zip(tracks.items(), ("-", "--"), strict=True):
+        for ax, at in zip(axes, ("sleeper", "midspan"), strict=True):
+            result = receptance(track, freq, at=at)
+            ax.loglog(freq, result.magnitude, style, label=name)
+            if at == "midspan":
+                high = freq > 600
+                peaks[name] = float(freq[high][np.argmax(result.magnitude[high])])
+            else:
+                peaks[f"{name} static stiffness"] = result.static_stiffness
+    for ax, at in zip(axes, ("over a sleeper", "at midspan"), strict=True):
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_title(f"{at}", fontsize=9)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("|w / F| [m/N]")
+    for name, style in (("Euler-Bernoulli", "k:"), ("Timoshenko", "r:")):
+        axes[1].axvline(peaks[name], color=style[0], ls=":", lw=0.8)
+    axes[1].legend(fontsize=8, title="rail", title_fontsize=8)
+    title = f"Receptance, {track_name(params)}: Euler-Bernoulli vs Timoshenko rail"
+    fig.suptitle(title, fontsize=10)
+    _save(fig, "timoshenko_receptance")
+    NUMBERS["timoshenko"] = {
+        "pinned_pinned_euler_bernoulli_hz": peaks["Euler-Bernoulli"],
+        "pinned_pinned_timoshenko_hz": peaks["Timoshenko"],
+        "static_stiffness_euler_bernoulli_n_per_m": peaks["Euler-Bernoulli static stiffness"],
+        "static_stiffness_timoshenko_n_per_m": peaks["Timoshenko static stiffness"],
+    }
+    print("  ", NUMBERS["timoshenko"])
+
+
 def track_name(params) -> str:
     return "Zhai 2004 ballasted track"
 
@@ -340,6 +383,7 @@ def static_numbers(params, model) -> None:
 FIGURES = {
     "static": lambda p, m: static_numbers(p, m),
     "receptance": lambda p, m: fig_receptance(p),
+    "timoshenko_receptance": lambda p, m: fig_timoshenko(p),
     "stiff_track_limit": lambda p, m: fig_stiff_track(p),
     "linear_vs_nonlinear": lambda p, m: fig_linear_vs_nonlinear(m),
     "sparse_vs_statespace": lambda p, m: fig_sparse_frf(m),

@@ -248,3 +248,41 @@ def test_cli_sparse_modes_of_a_long_track(capsys):
     assert all(m["freq_hz"] <= 45.0 for m in data["modes"])
     labels = [m["label"] for m in data["modes"]]
     assert labels[:2] == ["carbody.bounce", "carbody.pitch"] and "wheelset1.bounce" in labels
+
+
+# --------------------------------------------------------------------------------------------
+# the Timoshenko rail in the parameters, the model and the simulator
+
+
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        ({"theory": "rayleigh"}, r"`track.rail.theory` must be one of euler_bernoulli, timoshenko"),
+        ({"theory": "timoshenko", "area": None}, r"`track.rail.area` \[m\^2\] is required with"),
+        ({"shear_coefficient": -0.4}, r"`track.rail.shear_coefficient` must be > 0 \[-\]"),
+    ],
+)
+def test_rail_theory_rules(change, match):
+    table = track_table()
+    table["rail"].update(change)
+    if change.get("area", 0) is None:
+        del table["rail"]["area"]
+    with pytest.raises(ParameterError, match=match):
+        track_from_dict(table)
+
+
+def test_timoshenko_rail_in_the_coupled_model_and_the_simulator(params):
+    """The simulator takes the Timoshenko track as it is (the contact rows are the element's
+    shape functions): static wheel loads unchanged, the rail deflects more under them, and a
+    run over a dip completes."""
+    from rrvctl.excitation import CosineDip
+    from rrvctl.simulate import simulate
+
+    rail = dataclasses.replace(params.track.rail, theory="timoshenko")
+    tim = build_model(replace_path(params, "track.rail", rail))
+    base = build_model(params)
+    np.testing.assert_allclose(tim.equilibrium.wheel_loads, base.equilibrium.wheel_loads)
+    rail_z = lambda m: (m.contact_map @ m.equilibrium.q)[0] + m.equilibrium.q[6]  # noqa: E731
+    assert rail_z(tim) < rail_z(base) < 0.0
+    result = simulate(tim, CosineDip(length=1.0, depth=0.002), speed=10.0, duration=0.3)
+    assert result.success
