@@ -94,6 +94,7 @@ __all__ = [
     "bound_proximity",
     "design_plant",
     "engineering_controller",
+    "finite_json",
     "loop_report",
     "tune_engineering",
 ]
@@ -692,6 +693,18 @@ def design_plant(model: Any, settings: EngineeringSettings) -> tuple[SampledPlan
 # the report of a loop and the engineering GA
 
 
+def finite_json(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None (JSON has no inf or NaN: an
+    infinite margin, no crossover, becomes null)."""
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [finite_json(v) for v in value]
+    if isinstance(value, float | np.floating):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
 def _gains_list(gains: PIDGains) -> list[float]:
     return [gains.kp, gains.ki, gains.kd]
 
@@ -856,7 +869,9 @@ class EngineeringResult:
     parameters_sha256: str = ""
 
     def as_dict(self) -> dict[str, Any]:
-        """The JSON of ``rrvctl tune --formulation engineering`` (keys are an interface)."""
+        """The JSON of ``rrvctl tune --formulation engineering`` (keys are an interface).
+
+        Non-finite numbers are null (an infinite margin: no crossover)."""
         from .._version import __version__
 
         s = self.settings
@@ -867,41 +882,43 @@ class EngineeringResult:
             entry["bound_distance_decades"] = self.bound_proximity[name]
             channels[name] = entry
         margins = self.report["margins"]
-        return {
-            "formulation": "engineering",
-            "preset": self.preset,
-            "parameters_sha256": self.parameters_sha256,
-            "seed": self.seed,
-            "version": __version__,
-            "measured": "complementary-filtered absolute velocity, bounce (u1) and pitch (u2)",
-            "gain_units": {
-                "u1": {"kp": "N s/m", "ki": "N/m", "kd": "N s^2/m"},
-                "u2": {"kp": "N s/rad", "ki": "N/rad", "kd": "N s^2/rad"},
-            },
-            "bounds": {"lower": list(s.lower), "upper": list(s.upper), "log_space": True},
-            "channels": channels,
-            "controller_ss": self.controller.as_dict(),
-            "margins": {ch: margins.get(ch) for ch in ("u1", "u2")}
-            if "error" not in margins
-            else margins,
-            "penalised": {name: r.ga.n_penalised for name, r in self.channels.items()},
-            **{k: v for k, v in self.report.items() if k != "margins"},
-            "settings": {
-                "speeds_m_per_s": list(s.speeds),
-                "gain_margin_db": s.gain_margin_db,
-                "phase_margin_deg": s.phase_margin_deg,
-                "derivative_time_constant_s": s.derivative_time_constant,
-                "damper_scale": s.damper_scale,
-                "highpass_hz": s.sensors.highpass_hz,
-                "actuator": dataclasses.asdict(s.actuator) if s.actuator else None,
-                "population_size": s.ga.population_size,
-                "generations": s.ga.generations,
-                "crossover_fractions": dict(s.crossover_fractions),
-                "mutation": s.ga.mutation,
-                "constraint_handling": "penalty (Deb's feasibility rule, offset "
-                f"{INFEASIBLE:g} + normalised violations; unstable {UNSTABLE:g})",
-            },
-        }
+        return finite_json(
+            {
+                "formulation": "engineering",
+                "preset": self.preset,
+                "parameters_sha256": self.parameters_sha256,
+                "seed": self.seed,
+                "version": __version__,
+                "measured": "complementary-filtered absolute velocity, bounce (u1) and pitch (u2)",
+                "gain_units": {
+                    "u1": {"kp": "N s/m", "ki": "N/m", "kd": "N s^2/m"},
+                    "u2": {"kp": "N s/rad", "ki": "N/rad", "kd": "N s^2/rad"},
+                },
+                "bounds": {"lower": list(s.lower), "upper": list(s.upper), "log_space": True},
+                "channels": channels,
+                "controller_ss": self.controller.as_dict(),
+                "margins": {ch: margins.get(ch) for ch in ("u1", "u2")}
+                if "error" not in margins
+                else margins,
+                "penalised": {name: r.ga.n_penalised for name, r in self.channels.items()},
+                **{k: v for k, v in self.report.items() if k != "margins"},
+                "settings": {
+                    "speeds_m_per_s": list(s.speeds),
+                    "gain_margin_db": s.gain_margin_db,
+                    "phase_margin_deg": s.phase_margin_deg,
+                    "derivative_time_constant_s": s.derivative_time_constant,
+                    "damper_scale": s.damper_scale,
+                    "highpass_hz": s.sensors.highpass_hz,
+                    "actuator": dataclasses.asdict(s.actuator) if s.actuator else None,
+                    "population_size": s.ga.population_size,
+                    "generations": s.ga.generations,
+                    "crossover_fractions": dict(s.crossover_fractions),
+                    "mutation": s.ga.mutation,
+                    "constraint_handling": "penalty (Deb's feasibility rule, offset "
+                    f"{INFEASIBLE:g} + normalised violations; unstable {UNSTABLE:g})",
+                },
+            }
+        )
 
 
 def bound_proximity(

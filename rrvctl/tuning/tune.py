@@ -283,10 +283,12 @@ class TuneResult:
         """
         linear = self.evaluation.get("linear")
         nonlinear = self.evaluation.get("nonlinear")
+        from .engineering import finite_json
+
         channels = {name: result.as_dict() for name, result in self.channels.items()}
         for name, entry in channels.items():
             entry["controller_ss"] = (self.controller_ss or {}).get(name)
-        report = dict(self.report or {})
+        report = finite_json(dict(self.report or {}))
         return {
             "formulation": "paper",
             "preset": self.preset,

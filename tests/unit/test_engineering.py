@@ -132,7 +132,7 @@ def test_exported_controller_margins_against_python_control_alone(setup, model):
     """Margins of the exported ``controller_ss`` (JSON) on a plant built with python-control
     from ``rrvctl.linearize`` (full order, no modal reduction), loop broken at each channel with
     the other closed, ``ct.stability_margins`` of the frequency response: >= 6 dB / 45 deg and
-    within 0.3 dB / 1 deg of rrvctl's."""
+    within 0.05 dB / 0.2 deg of rrvctl's."""
     settings, plant, _, problem = setup
     ctrl = problem.controller(U1, U2)
     exported = json.loads(json.dumps(ctrl.as_dict()))
@@ -162,8 +162,8 @@ def test_exported_controller_margins_against_python_control_alone(setup, model):
         gm, pm, *_ = ct.stability_margins(ct.frd(loop, omega, dt=plant.dt))
         gm_db = 20 * np.log10(gm)
         assert gm_db >= settings.gain_margin_db and pm >= settings.phase_margin_deg
-        assert gm_db == pytest.approx(ours[ch]["gain_margin_db"], abs=0.3)
-        assert pm == pytest.approx(ours[ch]["phase_margin_deg"], abs=1.0)
+        assert gm_db == pytest.approx(ours[ch]["gain_margin_db"], abs=0.05)
+        assert pm == pytest.approx(ours[ch]["phase_margin_deg"], abs=0.2)
 
 
 def test_paper_gains_with_a_20_ms_lag_are_reported_unstable(model):
@@ -190,7 +190,7 @@ def test_cli_tune_engineering_json_contract(capsys):
     code = main(["tune", "--population", "6", "--generations", "2", "--speeds", "5,15", "--json"])
     out, err = capsys.readouterr()
     assert code == 0, err
-    data = json.loads(out)
+    data = json.loads(out, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}"))
     assert data["formulation"] == "engineering"
     for key in (
         "bounds", "margins", "sampled_spectral_radius", "comfort", "stroke_3sigma_m",
