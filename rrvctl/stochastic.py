@@ -801,6 +801,8 @@ class _MonteCarloRun:
     integrator: str
     dt: float | None
     names: tuple[str, ...]
+    actuator: Any = None
+    sensors: Any = None
 
     def __call__(self, job: tuple[int, float, float, RandomProfile]):
         from .simulate import simulate
@@ -815,12 +817,14 @@ class _MonteCarloRun:
             integrator=self.integrator,
             dt=self.dt,
             controller=self.controllers[index],
+            actuator=self.actuator,
+            sensors=self.sensors,
+            seed=int(getattr(profile, "seed", 0) or 0),
         )
         start = int(np.searchsorted(result.time, t_cut - 1e-12))
         if result.time.size - start < 2:
             raise ParameterError(
-                f"`duration` - `discard` = {self.duration - t_cut:g} s leaves fewer than 2 "
-                "samples"
+                f"`duration` - `discard` = {self.duration - t_cut:g} s leaves fewer than 2 samples"
             )
         metrics = _record_metrics(result, self.names, start, self.model)
         return metrics, _loss_after(result.contact_loss, float(result.time[start]))
@@ -839,6 +843,8 @@ def montecarlo(
     outputs: Sequence[str] = DEFAULT_OUTPUTS,
     integrator: str = "newmark",
     dt: float | None = None,
+    actuator: Any = None,
+    sensors: Any = None,
     workers: int = 1,
     executor: Executor | str | None = None,
     scheduler: Any = None,
@@ -868,6 +874,11 @@ def montecarlo(
         :data:`rrvctl.simulate.INTEGRATORS` key.
     dt : float, optional
         Time step [s]; default automatic.
+    actuator : ActuatorParameters, optional
+        Servo, delay, force limit and bump stops of the runs (:func:`rrvctl.simulate.simulate`;
+        e.g. ``model.params.actuator``); None: the controller's own lag or an ideal force.
+    sensors : SensorSet, optional
+        Sensor noise of the runs, seeded with each record's seed.
     workers : int
         Local processes running the seeds (1: serial); the result does not depend on it.
     executor : Executor or {"serial", "processes", "dask"}, optional
@@ -884,7 +895,8 @@ def montecarlo(
     ParameterError
         Bad arguments, or ``duration`` not above ``discard``.
     rrvctl.exceptions.SimulationError
-        If a run diverges.
+        If a run diverges or is implausible (a wheel off the rail for tenths of a second, a
+        wheel-rail force of many times the static load): the message gives time and signal.
 
     Notes
     -----
@@ -897,7 +909,17 @@ def montecarlo(
     Contact loss is counted over the analysed record only.
     """
     plan = _MonteCarloPlan.of(model, profile_factory, speed, seeds, duration, discard, outputs)
-    run = _MonteCarloRun(model, (controller,), plan.duration, contact, integrator, dt, plan.names)
+    run = _MonteCarloRun(
+        model,
+        (controller,),
+        plan.duration,
+        contact,
+        integrator,
+        dt,
+        plan.names,
+        actuator=actuator,
+        sensors=sensors,
+    )
     with resolve_executor(executor, workers=workers, scheduler=scheduler) as pool:
         done = pool.map(run, plan.jobs(0))
     return plan.result(model, done, controller, contact, integrator)

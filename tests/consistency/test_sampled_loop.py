@@ -249,3 +249,68 @@ def test_sensor_noise_reaches_the_controller_and_is_seeded(rigid):
     assert np.max(np.abs(cmd)) > 1.0  # the noise drives the actuators
     np.testing.assert_array_equal(cmd, b.signals["actuator.front_command"])
     assert not np.array_equal(cmd, c.signals["actuator.front_command"])
+
+
+def test_paper_gains_nonlinear_run_is_implausible_not_completed():
+    """The paper's Table 2 gains on the estimated vehicle: the nonlinear run does not blow up
+    (the wheels lift off the rail and bound it) but it is not a result: wheels off the rail
+    for most of the run, meganewton impacts. It fails with the time and the signal."""
+    from rrvctl.controllers import PAPER_GAINS
+
+    model = build_model(load_preset())
+    pid = PIDSuspension.from_gains(**PAPER_GAINS, sample_time=DT)
+    with pytest.raises(SimulationError, match=r"implausible: wheel \d off the rail .* t = 1\.\d"):
+        simulate(model, surface_irregularity(), speed=7.5, duration=2.0, controller=pid)
+
+
+def test_monte_carlo_runs_on_the_given_actuator_and_sensors(rigid):
+    """A Monte Carlo record is the simulator's run with the same actuator, noise and seed."""
+    from rrvctl.baselines import complementary_skyhook
+    from rrvctl.excitation import RandomProfile
+    from rrvctl.sensors import SensorSet
+    from rrvctl.stochastic import montecarlo
+
+    sky = complementary_skyhook(4e4, 1.5e5, l1=3.0, dt=DT)
+    profile = RandomProfile.fra(6)
+    noisy = SensorSet(acceleration_noise=0.02)
+    act = load_preset().actuator
+    mc = montecarlo(
+        rigid,
+        profile,
+        10.0,
+        seeds=[2],
+        duration=3.0,
+        discard=1.0,
+        controller=sky,
+        actuator=act,
+        sensors=noisy,
+        outputs=("carbody.acc_z", "actuator.front"),
+    )
+    direct = simulate(
+        rigid,
+        replace(profile, seed=2),
+        speed=10.0,
+        duration=3.0,
+        controller=sky,
+        actuator=act,
+        sensors=noisy,
+        seed=2,
+    )
+    start = int(np.searchsorted(direct.time, 1.0 - 1e-12))
+    force = direct.signals["actuator.front"][start:]
+    assert mc.per_seed[0].output_rms["actuator.front"] == pytest.approx(
+        np.sqrt(np.mean(force**2)), rel=1e-12
+    )
+    ideal = montecarlo(
+        rigid,
+        profile,
+        10.0,
+        seeds=[2],
+        duration=3.0,
+        discard=1.0,
+        controller=sky,
+        outputs=("carbody.acc_z", "actuator.front"),
+    )
+    assert ideal.per_seed[0].output_rms["actuator.front"] != pytest.approx(
+        mc.per_seed[0].output_rms["actuator.front"], rel=1e-3
+    )
