@@ -643,7 +643,14 @@ def sampled_closed_loop(
 def sampled_spectral_radius(plant: SampledPlant, controller: Any) -> float:
     """Largest ``|z|`` of the sampled closed-loop poles (stable below 1)."""
     a, _, _, _ = closed_loop_matrices(plant, controller, inputs=[], outputs=[])
-    return float(np.max(np.abs(np.linalg.eigvals(a)))) if a.size else 0.0
+    return float(np.max(np.abs(_eigvals(a)))) if a.size else 0.0
+
+
+def _eigvals(a: NDArray) -> NDArray:
+    """Eigenvalues with single-threaded LAPACK: at these sizes threads only contend (a
+    500-state closed loop takes seconds instead of tens of seconds on a busy machine)."""
+    with threadpool_limits(1):
+        return np.linalg.eigvals(a)
 
 
 STABILITY_TOLERANCE = DEFAULT_RTOL
@@ -666,7 +673,7 @@ def sampled_stability(
         ``|arg z| / (2 pi dt)`` of that pole.
     """
     a, _, _, _ = closed_loop_matrices(plant, controller, inputs=[], outputs=[])
-    poles = np.linalg.eigvals(a)
+    poles = _eigvals(a)
     k = int(np.argmax(np.abs(poles)))
     z = complex(poles[k])
     rho = abs(z)

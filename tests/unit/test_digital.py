@@ -358,3 +358,13 @@ def test_bode_control_reports_the_sampled_loop(capsys, params, rigid):
         )
     assert main(argv) == 0
     assert "u1: gain margin" in capsys.readouterr().out
+
+
+def test_undamped_rail_modes_are_marginal_not_unstable(coupled):
+    """The full-order plant keeps the rail's undamped modes: the loop is marginal, not
+    unstable (and stable once they are truncated)."""
+    sky = Skyhook(4e4, 1.5e5, sample_time=DT)
+    full = sampled_stability(sampled_plant(coupled, f_max=None), sky)
+    assert full["classification"] == "marginal"
+    assert abs(full["spectral_radius"] - 1.0) < 1e-9
+    assert sampled_stability(sampled_plant(coupled), sky)["classification"] == "stable"
