@@ -11,7 +11,16 @@ from typing import Any
 
 from ._version import __version__
 from .exceptions import ParameterError, RrvctlError, SimulationError
-from .parameters import Contact, Parameters, Rail, RigidBody, SpringDamper, Track, Vehicle
+from .parameters import (
+    ActuatorParameters,
+    Contact,
+    Parameters,
+    Rail,
+    RigidBody,
+    SpringDamper,
+    Track,
+    Vehicle,
+)
 from .presets import DEFAULT_PRESET, list_presets, load_preset, load_track
 
 # Public names served lazily: name -> module
@@ -36,8 +45,17 @@ _LAZY = {
     "closed_loop": ".controllers",
     "tune": ".tuning.tune",
     "TuneSettings": ".tuning.tune",
+    "sampled_plant": ".digital",
+    "sampled_closed_loop": ".digital",
+    "sampled_margins": ".digital",
+    "sampled_stability": ".digital",
+    "DiscreteController": ".digital",
+    "SensorSet": ".sensors",
+    "complementary_skyhook": ".baselines",
+    "lqg_suspension": ".baselines",
     "closed_loop_frequency_response": ".analysis",
     "loop_margins": ".analysis",
+    "sampled_loop_analysis": ".analysis",
     "step_analysis": ".analysis",
     "spectral_response": ".stochastic",
     "montecarlo": ".stochastic",
@@ -49,6 +67,7 @@ _LAZY = {
 
 __all__ = [
     "DEFAULT_PRESET",
+    "ActuatorParameters",
     "Contact",
     "ParameterError",
     "Parameters",
