@@ -843,6 +843,21 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
         help="time step [s] (default: chosen from the model's highest frequency, the "
         "excitation's wavelength and the controller's sample time)",
     )
+    p.add_argument(
+        "--frame",
+        choices=("fixed", "moving"),
+        default="fixed",
+        help="fixed: the vehicle stands and the irregularity passes under it (the paper's, "
+        "default); moving: the vehicle travels along a track made long enough for the run, "
+        "its contact points crossing the sleepers (nonlinear contact, newmark)",
+    )
+    p.add_argument(
+        "--moving",
+        dest="frame",
+        action="store_const",
+        const="moving",
+        help="the same as --frame moving",
+    )
     add_output_option(
         p,
         "--out",
@@ -858,13 +873,23 @@ def run_simulate(args: argparse.Namespace) -> Result:
     from ._io import check_output_path
     from .excitation import parse_spec
     from .model import build_model
-    from .simulate import simulate
+    from .simulate import moving_parameters, simulate
 
     laws = ["linear", "nonlinear"] if args.model == "both" else [args.model]
+    if args.frame == "moving":
+        if args.model == "linear":
+            raise ParameterError(
+                "`--frame moving` runs the nonlinear contact (the linearisation holds at one "
+                "place only); got --model linear"
+            )
+        laws = ["nonlinear"]
     outputs = {law: _law_path(args.out, law, len(laws) > 1) for law in laws} if args.out else {}
     for path in outputs.values():
         check_output_path(path, what="`--out`")
     params = _params(args)
+    if args.frame == "moving":  # a track for the whole run, the vehicle at its start
+        params = moving_parameters(params, speed=args.speed, duration=args.duration)
+        limits.check_model_size(params, track=args.track)
     try:
         excitation = parse_spec(args.irregularity, wheel_radius=params.vehicle.wheel_radius)
     except ParameterError as err:
@@ -890,6 +915,7 @@ def run_simulate(args: argparse.Namespace) -> Result:
                 integrator=args.integrator,
                 dt=args.dt,
                 controller=controller,
+                frame=args.frame,
             )
             for law in laws
         }

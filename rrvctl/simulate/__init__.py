@@ -2,10 +2,12 @@
 
 from .core import (
     CONTACT_LAWS,
+    FRAMES,
     INTEGRATORS,
     Controller,
     choose_time_step,
     explicit_step_limit,
+    moving_parameters,
     signal_names,
     simulate,
     simulate_both,
@@ -14,11 +16,13 @@ from .result import SimulationResult
 
 __all__ = [
     "CONTACT_LAWS",
+    "FRAMES",
     "INTEGRATORS",
     "Controller",
     "SimulationResult",
     "choose_time_step",
     "explicit_step_limit",
+    "moving_parameters",
     "signal_names",
     "simulate",
     "simulate_both",

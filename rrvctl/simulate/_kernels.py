@@ -897,3 +897,294 @@ def run_zhai(
             record,
         )
     return 0, k1, -1
+
+
+# --------------------------------------------------------------------------------------------
+# the moving vehicle: contact points that travel along the rail
+
+
+@numba.njit(**_JIT)
+def rail_shape(x, node_x, phi_coef, out):
+    """Deflection shape functions at rail position ``x`` [m] of the element holding it, into
+    ``out`` (4); returns the element. The IIE functions of a Timoshenko rail with
+    ``phi = phi_coef / h^2`` (``phi_coef = 12 EI / kappa G A``; 0: the Hermite cubics), the
+    same as :meth:`rrvctl.model.track.TrackMatrices.rail_interpolation`."""
+    n_el = node_x.size - 1
+    lo, hi = 0, n_el
+    while hi - lo > 1:  # node_x[lo] <= x < node_x[hi]
+        mid = (lo + hi) // 2
+        if node_x[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    e = lo
+    h = node_x[e + 1] - node_x[e]
+    xi = (x - node_x[e]) / h
+    phi = phi_coef / (h * h)
+    c = 1.0 / (1.0 + phi)
+    out[0] = c * (2.0 * xi**3 - 3.0 * xi**2 - phi * xi + 1.0 + phi)
+    out[1] = c * h * (xi**3 - (2.0 + 0.5 * phi) * xi**2 + (1.0 + 0.5 * phi) * xi)
+    out[2] = -c * (2.0 * xi**3 - 3.0 * xi**2 - phi * xi)
+    out[3] = c * h * (xi**3 - (1.0 - 0.5 * phi) * xi**2 - 0.5 * phi * xi)
+    return e
+
+
+@numba.njit(**_JIT)
+def _spd_inverse(s, out, work):
+    """``out = s^-1`` of a small symmetric positive definite ``s`` (``work``: scratch of
+    shape ``(n + 2, n)``)."""
+    n = s.shape[0]
+    unit = work[n]
+    col = work[n + 1]
+    for k in range(n):
+        for i in range(n):
+            unit[i] = 0.0
+            for j in range(n):
+                work[i, j] = s[i, j]
+        unit[k] = 1.0
+        _spd_solve(work[:n], unit, col)
+        for i in range(n):
+            out[i, k] = col[i]
+
+
+@numba.njit(**_JIT)
+def run_newmark_moving(
+    dt,
+    k0,
+    k1,
+    mc_idx,
+    mc_m,
+    mc_c,
+    keff_band,
+    gmat,
+    s_inv,
+    bmat,
+    delta0,
+    p0,
+    k_h,
+    hertz_g,
+    linear,
+    eta,
+    meas_noise,
+    f_a,
+    ctrl_a,
+    ctrl_b,
+    ctrl_c,
+    ctrl_d,
+    meas_ptr,
+    meas_idx,
+    meas_val,
+    limit,
+    act_phi,
+    act_gam,
+    act_c,
+    act_d,
+    bump_limit,
+    bump_k,
+    out_ptr,
+    out_idx,
+    out_val,
+    record_every,
+    y,
+    v,
+    a,
+    max_disp,
+    control_every,
+    contact_tol,
+    carry,
+    loss,
+    rows,
+    peaks,
+    sumsq,
+    moving,
+):
+    """:func:`run_newmark` with the vehicle travelling along the rail at ``speed``.
+
+    Wheel ``w`` is at ``x_w(t) = x0_w + V t``; its contact row ``b_w(t)`` holds the shape
+    functions of the element under it (:func:`rail_shape`), so the contact forces move across
+    the elements and the sleepers. In deviations ``y`` from the static equilibrium ``q0`` at
+    the start, ``M y'' + C y' + K y = B0^T P0 - B(t)^T P(B(t) (q0 + y) + eta)``: the start's
+    static contact forces stay as a constant load ``f0 = B0^T P0``, and the contact forces
+    ``P`` are total ones. ``G(t) = K_eff^-1 B(t)^T`` is made each step from the columns of
+    ``K_eff^-1`` at the four DOFs of each wheel's element (four band solves when a wheel enters
+    an element, cached) and at the wheelset DOFs (fixed): a low-rank update, so a step costs
+    little more than the fixed-frame one and stays linear in the track length.
+
+    ``moving = (q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef,
+    rail0, rz_idx)``: ``u0 = K_eff^-1 f0``, ``colw[w] = K_eff^-1 e_wheel``, the column cache
+    ``cols[w, j]`` of element ``elem[w]`` (in/out, carried across chunks), the rail mesh and
+    its DOF table (bandwidth-reduced order, -1 where constrained), the start positions
+    ``x0`` [m], ``V`` [m/s], the shear parameter ``12 EI / kappa G A`` [m^2], the initial
+    rail displacements under the wheels and the rows of ``contact<w>.rail_z``, which here is
+    the rail displacement under the moving wheel less its value at the start.
+    """
+    (q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef, rail0, rz) = (
+        moving
+    )
+    n = y.size
+    beta, gamma = 0.25, 0.5
+    a0 = 1.0 / (beta * dt * dt)
+    a1 = gamma / (beta * dt)
+    a2 = 1.0 / (beta * dt)
+    a3 = 1.0 / (2.0 * beta) - 1.0
+    a4 = gamma / beta - 1.0
+    a5 = dt * (gamma / (2.0 * beta) - 1.0)
+    xc, cmd, f_act, delta, xa, queue, applied = carry
+    in_loss, loss_start, intervals, n_intervals, loss_time = loss
+    n_out = out_ptr.size - 1 + N_EXTRA
+    yva = np.zeros(n_out)
+    extra = np.zeros(N_EXTRA)
+    bump = np.zeros(2)
+    f_total = np.zeros(2)
+    tmp = a0 * y + a2 * v + a3 * a
+    tmp2 = a1 * y + a4 * v + a5 * a
+    n_meas = meas_ptr.size - 1
+    meas = np.zeros(n_meas)
+    d = np.zeros(4)
+    work = np.zeros((8, 4))
+    zero4 = np.zeros(4)
+    s_mat = np.zeros((4, 4))
+    s_now = np.zeros((4, 4))
+    k_fwd, k_back, k_inv = band_rows(keff_band)
+    k_w = k_fwd.shape[1]
+    k_pad = np.zeros(n + 2 * k_w)
+    ylin = k_pad[k_w : k_w + n]
+    unit_pad = np.zeros(n + 2 * k_w)
+    unit = np.zeros(n)
+    force = np.zeros(4)
+    stiffness = np.zeros(4)
+    shape = np.zeros((4, 4))
+    dofs = np.zeros((4, 4), dtype=np.int64)
+    g_loc = np.zeros(5)
+
+    if k0 == 0:
+        _start(
+            y,
+            v,
+            a,
+            eta[:, 0],
+            delta0,
+            bmat,
+            p0,
+            k_h,
+            hertz_g,
+            linear,
+            delta,
+            f_act,
+            cmd,
+            (out_ptr, out_idx, out_val, rows),
+            peaks,
+            sumsq,
+        )
+        delta[:] = delta0 + eta[:, 0]
+    for step in range(k0, k1):
+        t_next = (step + 1) * dt
+        col = step + 1 - k0
+        if n_meas > 0 and step % control_every == 0:
+            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
+            if meas_noise.shape[1] > 0:
+                for i in range(n_meas):
+                    meas[i] += meas_noise[i, step - k0]
+            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
+        _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
+        _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
+        # the contact points at the end of the step; a wheel entering an element: its columns
+        for w in range(4):
+            e = rail_shape(x0[w] + speed * t_next, node_x, phi_coef, shape[w])
+            for j in range(4):
+                dofs[w, j] = node_dofs[e + j // 2, j % 2]
+            if e != elem[w]:
+                elem[w] = e
+                for j in range(4):
+                    dof = dofs[w, j]
+                    if dof < 0:
+                        cols[w, j, :] = 0.0
+                        continue
+                    unit[dof] = 1.0
+                    band_solve(k_fwd, k_back, k_inv, unit, unit_pad)
+                    unit[dof] = 0.0
+                    cols[w, j, :] = unit_pad[k_w : k_w + n]
+        rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_total, k_fwd, k_inv, k_pad)
+        band_back(k_back, k_inv, k_pad)
+        for w in range(4):
+            wd = wheel_dofs[w]
+            s = eta[w, col] - (q0[wd] + ylin[wd] + u0[wd])
+            for j in range(4):
+                dof = dofs[w, j]
+                if dof >= 0:
+                    s += shape[w, j] * (q0[dof] + ylin[dof] + u0[dof])
+            d[w] = s
+        # S = B G: row w of B on column k of G = K_eff^-1 B^T, at wheel w's five DOFs
+        for k in range(4):
+            for w in range(4):
+                for m in range(5):
+                    dof = wheel_dofs[w] if m == 4 else dofs[w, m]
+                    if dof < 0:
+                        g_loc[m] = 0.0
+                        continue
+                    g = -colw[k, dof]
+                    for j in range(4):
+                        g += shape[k, j] * cols[k, j, dof]
+                    g_loc[m] = g
+                s = -g_loc[4]
+                for j in range(4):
+                    s += shape[w, j] * g_loc[j]
+                s_mat[w, k] = s
+        for w in range(4):
+            for k in range(4):
+                s_now[w, k] = 0.5 * (s_mat[w, k] + s_mat[k, w])
+        _spd_inverse(s_now, s_inv, work)
+        iterations = solve_contact(
+            d, s_inv, zero4, zero4, k_h, hertz_g, False, delta, force, stiffness, contact_tol, work
+        )
+        if iterations < 0:
+            return 2, step + 1, -1
+        for i in range(n):
+            g_sum = 0.0
+            for k in range(4):
+                g = -colw[k, i]
+                for j in range(4):
+                    g += shape[k, j] * cols[k, j, i]
+                g_sum += g * force[k]
+            y_new = ylin[i] + u0[i] - g_sum
+            a_new = a0 * (y_new - y[i]) - a2 * v[i] - a3 * a[i]
+            v_new = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a_new)
+            v[i] = v_new
+            a[i] = a_new
+            y[i] = y_new
+            tmp[i] = a0 * y_new + a2 * v_new + a3 * a_new
+            tmp2[i] = a1 * y_new + a4 * v_new + a5 * a_new
+        worst = _diverged(y, max_disp)
+        if worst >= 0:
+            return 1, step + 1, worst
+        _extras(zero4, force, eta[:, col], f_act, cmd, bump, extra)
+        _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
+        record = (step + 1) % record_every == 0
+        column = (step + 1) // record_every
+        _record(
+            out_idx,
+            out_ptr,
+            out_val,
+            yva,
+            n,
+            y,
+            v,
+            a,
+            extra,
+            rows,
+            column,
+            peaks,
+            sumsq,
+            record,
+        )
+        for w in range(4):  # the rail under the moving wheel (its rows are zero in ``out``)
+            r = -rail0[w]
+            for j in range(4):
+                dof = dofs[w, j]
+                if dof >= 0:
+                    r += shape[w, j] * (q0[dof] + y[dof])
+            peaks[rz[w]] = max(peaks[rz[w]], abs(r))
+            sumsq[rz[w]] += r * r
+            if record:
+                rows[rz[w], column] = r
+    return 0, k1, -1

@@ -34,10 +34,12 @@ from .result import SimulationResult
 
 __all__ = [
     "CONTACT_LAWS",
+    "FRAMES",
     "INTEGRATORS",
     "Controller",
     "choose_time_step",
     "explicit_step_limit",
+    "moving_parameters",
     "simulate",
     "simulate_both",
 ]
@@ -450,6 +452,8 @@ def _kernel_run(
     bump_k = servo.bump_stop_stiffness if bump_stops else 0.0
     n_delay = servo.computation_delay_samples if controller is not None else 0
     out = prepared.rows
+    if kind == "newmark" and getattr(inputs, "frame", "fixed") == "moving":
+        out = _moving_rows(prepared)
     chunk = max(1, int(CHUNK_STEPS))
     eta = inputs.grid(0, min(chunk, n_steps))
     y = np.zeros(n)
@@ -542,6 +546,9 @@ def _kernel_run(
             s_inv,
         )
         tail = (tol, carry, loss, rows, peaks, sumsq)
+        if getattr(inputs, "frame", "fixed") == "moving":
+            kernel = _kernels.run_newmark_moving
+            tail = (*tail, _moving_data(prepared, band, inputs.speed))
     else:
         kernel = _kernels.run_zhai
         matrices = (
@@ -594,6 +601,56 @@ def _kernel_run(
         loss_time=loss_time,
         intervals=loss_intervals,
     )
+
+
+def _moving_data(prepared: _Prepared, band: NDArray[np.float64], speed: float):
+    """The data of :func:`rrvctl.simulate._kernels.run_newmark_moving`, in the kernel's
+    (bandwidth-reduced) order."""
+    model = prepared.model
+    track = model.track
+    n = model.n_dof
+    perm = prepared.perm
+    inv = np.empty(n, dtype=np.int64)
+    inv[perm] = np.arange(n)
+    q0 = np.ascontiguousarray(model.equilibrium.q[perm])
+    node_dofs = np.where(track.node_dofs >= 0, inv[np.maximum(track.node_dofs, 0) + 10], -1)
+    wheel_dofs = np.ascontiguousarray(inv[6:10])
+    f0 = prepared.contact.T @ prepared.p0  # B0^T P0: the start's static contact forces
+    u0 = sla.cho_solve_banded((band, True), f0)
+    units = np.zeros((n, 4))
+    units[wheel_dofs, np.arange(4)] = 1.0
+    colw = np.ascontiguousarray(sla.cho_solve_banded((band, True), units).T)
+    rail = model.params.track.rail
+    shear = rail.shear_stiffness
+    phi_coef = 12.0 * rail.bending_stiffness / shear if np.isfinite(shear) else 0.0
+    q = model.equilibrium.q
+    rail0 = np.asarray(model.contact_map @ q + q[6:10], dtype=float)
+    return (
+        q0,
+        np.ascontiguousarray(u0),
+        colw,
+        np.zeros((4, 4, n)),
+        -np.ones(4, dtype=np.int64),
+        np.ascontiguousarray(track.node_x, dtype=float),
+        np.ascontiguousarray(node_dofs, dtype=np.int64),
+        wheel_dofs,
+        np.ascontiguousarray(model.contact_positions, dtype=float),
+        float(speed),
+        float(phi_coef),
+        rail0,
+        _rail_z_rows(prepared),
+    )
+
+
+def _rail_z_rows(prepared: _Prepared) -> NDArray[np.int64]:
+    return np.array([prepared.names.index(f"contact{w}.rail_z") for w in range(1, 5)], np.int64)
+
+
+def _moving_rows(prepared: _Prepared) -> sp.csr_array:
+    """The output rows with ``contact<w>.rail_z`` zeroed: the moving kernel writes them."""
+    keep = np.ones(prepared.rows.shape[0])
+    keep[_rail_z_rows(prepared)] = 0.0
+    return sp.csr_array(sp.diags_array(keep) @ prepared.rows)
 
 
 def _newmark(
@@ -814,6 +871,7 @@ def simulate(
     max_force_factor: float = 20.0,
     raise_on_failure: bool = True,
     options: dict[str, Any] | None = None,
+    frame: str = "fixed",
 ) -> SimulationResult:
     """Simulate the coupled model passing over an excitation.
 
@@ -871,11 +929,21 @@ def simulate(
         the signal.
     options : dict, optional
         Integrator options (``solve_ivp``: ``method``, ``rtol``, ``atol``, ``max_step``).
+    frame : {"fixed", "moving"}
+        ``"fixed"`` (the paper's setup): the vehicle stands at its place on the track and the
+        irregularity passes under it. ``"moving"``: the vehicle travels along the track at
+        ``speed`` from where the model puts it (``vehicle_offset``; see
+        :func:`moving_parameters`), the contact points move across the rail elements and the
+        sleepers, and the irregularity is fixed to the rail (the same wheel inputs): the
+        sleeper-passing excitation at ``V / d`` comes out by itself. Newmark and the
+        nonlinear contact only; the wheels must stay a sleeper spacing from the rail ends.
 
     Returns
     -------
     SimulationResult
     """
+    if frame not in FRAMES:
+        raise ParameterError(f"`frame` must be one of {', '.join(FRAMES)}; got {frame!r}")
     speed = _positive("speed", speed, "m/s")
     duration = _positive("duration", duration, "s")
     if contact not in CONTACT_LAWS:
@@ -912,8 +980,11 @@ def simulate(
             raise ParameterError(
                 f"`output_dt` must be a multiple of `dt` = {dt:.6g} s; got {output_dt:.6g}"
             )
+    if frame == "moving":
+        _check_moving(model, contact, integrator, speed, n_steps * dt)
     prepared = _prepare(model)
     inputs = _WheelInputs(excitation, model, speed, dt, n_steps)
+    inputs.frame = frame
     run = INTEGRATORS[integrator](
         prepared,
         inputs,
@@ -941,6 +1012,7 @@ def simulate(
         "dt_s": dt,
         "record_every": record_every,
         "contact": contact,
+        "frame": frame,
         "controller": controller.describe() if controller is not None else "passive",
         "actuator": to_dict(actuator) if actuator is not None else None,
         "sensors": to_dict(sensors) if sensors is not None else None,
@@ -1015,6 +1087,64 @@ def _implausible(run, prepared, dt, record_every, max_lift_time, max_force_facto
                     f"at t = {t:.6g} s",
                 )
     return None if first is None else first[1]
+
+
+FRAMES = ("fixed", "moving")
+
+
+def _check_moving(model: CoupledModel, contact: str, integrator: str, speed, t_end) -> None:
+    if model.track is None:
+        raise ParameterError("`frame` = 'moving' needs the elastic track; got the rigid one")
+    if contact != "nonlinear" or integrator != "newmark":
+        raise ParameterError(
+            "`frame` = 'moving' runs the newmark integrator on the nonlinear contact; got "
+            f"contact={contact!r}, integrator={integrator!r}"
+        )
+    track = model.params.track
+    front_end = float(np.max(model.contact_positions)) + speed * t_end
+    room = track.length - track.end_distance
+    if front_end > room:
+        raise ParameterError(
+            f"the moving vehicle's front wheel reaches x = {front_end:.2f} m, beyond the last "
+            f"sleeper at {room:.2f} m: `track.n_sleepers` = {track.n_sleepers} is too short for "
+            f"{t_end:g} s at {speed:g} m/s (see rrvctl.simulate.moving_parameters)"
+        )
+
+
+def moving_parameters(params: Any, *, speed: float, duration: float, margin: int = 20) -> Any:
+    """Parameters with a track long enough for a moving-vehicle run, the vehicle at its start.
+
+    Parameters
+    ----------
+    params : Parameters
+    speed : float
+        [m/s]
+    duration : float
+        [s]
+    margin : int
+        Sleepers between the rear wheel and the track's start, and between the front wheel at
+        the end of the run and the track's end (20: the end conditions no longer matter, see
+        the track tests).
+
+    Returns
+    -------
+    Parameters
+        ``track.n_sleepers`` for the run's ``V T`` [m] plus the vehicle and the margins, and
+        ``vehicle_offset`` that puts the rear wheel ``margin`` sleepers from the first.
+    """
+    from ..parameters import replace_path
+
+    speed = _positive("speed", speed, "m/s")
+    duration = _positive("duration", duration, "s")
+    d = params.track.sleeper_spacing
+    run = speed * duration + params.vehicle.length_over_wheels
+    n = int(np.ceil(run / d)) + 2 * margin + 1
+    params = replace_path(params, "track.n_sleepers", n)
+    track = params.track
+    rear = track.sleeper_positions[margin]  # the rear wheel's start
+    centre = track.length / 2.0
+    offset = rear + params.vehicle.length_over_wheels / 2.0 - centre
+    return replace_path(params, "vehicle_offset", offset)
 
 
 def simulate_both(

@@ -1,0 +1,128 @@
+"""The vehicle moving along the track (``frame="moving"``) against the quasi-static moving load
+and the fixed frame.
+
+- Sleeper passing: a vehicle on a perfect track at speed V sees the rail stiffness vary with
+  the sleeper period, so its wheel-rail force and the rail deflection under the wheel vary at
+  V / d. At low speed (2 m/s, 3.3 Hz, far below every track resonance) the response is
+  quasi-static: the rail deflection under wheel 1 follows the static deflection of the track
+  under the four static wheel loads standing at the wheels' positions (the static solution
+  of a constant moving load on a periodically supported beam: between its above-sleeper and
+  midspan values). Tolerance 3 % on the peak-to-peak variation (the wheels' inertia on the
+  Hertz springs and the rail's own at 3 Hz are below 1 %).
+- Continuous support: with sleepers every 5 cm (the supports scaled to the same stiffness
+  per metre) the rail is uniform under the wheels, and moving the vehicle along it gives the
+  fixed-frame response to a dip: peaks within 1 % (the moving-load effects on the beam at
+  10 m/s, far below its critical speed, are smaller still).
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import scipy.sparse.linalg as spla
+
+from rrvctl.exceptions import ParameterError
+from rrvctl.excitation import CosineDip
+from rrvctl.model import build_model
+from rrvctl.parameters import SpringDamper, replace_path
+from rrvctl.presets import load_preset
+from rrvctl.simulate import moving_parameters, simulate
+
+
+def quasi_static_rail(params, shifts):
+    """Rail deflection [m] under wheel 1 of the track under the four static wheel loads,
+    with the vehicle shifted by ``shifts`` [m] from where ``params`` puts it."""
+    model = build_model(params)
+    loads = model.equilibrium.wheel_loads
+    track = model.track
+    k = track.stiffness.tocsc()
+    lu = spla.splu(k)
+    out = []
+    for s in shifts:
+        rows = np.array([track.rail_interpolation(float(x + s)) for x in model.contact_positions])
+        q = lu.solve(-(rows.T @ loads))
+        out.append(rows[0] @ q)
+    return np.array(out)
+
+
+def test_sleeper_passing_at_low_speed_is_the_quasi_static_moving_load():
+    speed, duration = 2.0, 1.2
+    params = moving_parameters(load_preset(), speed=speed, duration=duration, margin=12)
+    d = params.track.sleeper_spacing
+    result = simulate(build_model(params), None, speed=speed, duration=duration, frame="moving")
+    assert result.success and result.provenance["frame"] == "moving"
+    late = result.time > 0.5  # after the start transient
+    rail = result.signals["contact1.rail_z"][late]
+    expected = quasi_static_rail(params, np.linspace(0.0, d, 41))
+    assert np.ptp(expected) > 1e-7  # the sleeper-passing variation exists (0.4 um)
+    assert np.ptp(rail) == pytest.approx(np.ptp(expected), rel=0.03)
+
+
+def test_sleeper_passing_force_at_v_over_d_and_none_in_the_fixed_frame():
+    speed, duration = 20.0, 1.0
+    params = moving_parameters(load_preset(), speed=speed, duration=duration, margin=12)
+    model = build_model(params)
+    fixed = simulate(model, None, speed=speed, duration=0.2)
+    moving = simulate(model, None, speed=speed, duration=duration, frame="moving")
+    assert np.ptp(fixed.signals["contact1.force"]) < 1e-6
+    late = moving.time > 0.3
+    force = moving.signals["contact1.force"][late]
+    assert np.ptp(force) > 50.0  # 110 N here, 0.3 % of the 34 kN static load
+    spectrum = np.abs(np.fft.rfft(force - force.mean()))
+    freq = np.fft.rfftfreq(force.size, moving.time[1] - moving.time[0])
+    resolution = freq[1]
+    d = params.track.sleeper_spacing
+    assert freq[np.argmax(spectrum)] == pytest.approx(speed / d, abs=resolution)
+
+
+NAMES = ("contact1.force", "contact4.force", "carbody.acc_z", "wheelset1.acc_z")
+
+
+@pytest.mark.slow
+def test_moving_vehicle_on_a_continuously_supported_track_is_the_fixed_frame():
+    base = load_preset()
+    d0, d = base.track.sleeper_spacing, 0.05
+    track = dataclasses.replace(
+        base.track,
+        sleeper_spacing=d,
+        n_sleepers=400,
+        elements_per_span=1,
+        pad=SpringDamper(base.track.pad.stiffness * d / d0, base.track.pad.damping * d / d0),
+        sleeper_mass=base.track.sleeper_mass * d / d0,
+        ballast=SpringDamper(
+            base.track.ballast.stiffness * d / d0, base.track.ballast.damping * d / d0
+        ),
+        ballast_mass=base.track.ballast_mass * d / d0,
+        ballast_shear=None,
+        subgrade=SpringDamper(
+            base.track.subgrade.stiffness * d / d0, base.track.subgrade.damping * d / d0
+        ),
+    )
+    speed, duration = 10.0, 1.1
+    params = moving_parameters(
+        replace_path(base, "track", track), speed=speed, duration=duration, margin=60
+    )
+    model = build_model(params)
+    dip = CosineDip(length=1.0, depth=0.002, start=1.0)
+    response = {}
+    for frame in ("fixed", "moving"):
+        # the dip's response: less the run on the perfect track (the moving vehicle's start
+        # from rest rings the car body a little, the same with and without the dip)
+        runs = [
+            simulate(model, e, speed=speed, duration=duration, frame=frame) for e in (dip, None)
+        ]
+        response[frame] = {name: runs[0].signals[name] - runs[1].signals[name] for name in NAMES}
+    for name in NAMES:
+        swing = np.ptp(response["fixed"][name])
+        assert np.ptp(response["moving"][name]) == pytest.approx(swing, rel=0.01), name
+
+
+def test_moving_frame_rules(model, rigid_model):
+    with pytest.raises(ParameterError, match=r"`frame` must be one of fixed, moving"):
+        simulate(model, None, speed=10.0, duration=0.1, frame="rolling")
+    with pytest.raises(ParameterError, match=r"needs the elastic track"):
+        simulate(rigid_model, None, speed=10.0, duration=0.1, frame="moving")
+    with pytest.raises(ParameterError, match=r"newmark integrator on the nonlinear contact"):
+        simulate(model, None, speed=10.0, duration=0.1, frame="moving", contact="linear")
+    with pytest.raises(ParameterError, match=r"front wheel reaches x = .* beyond the last"):
+        simulate(model, None, speed=20.0, duration=3.0, frame="moving")
