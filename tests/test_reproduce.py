@@ -122,6 +122,25 @@ def test_paper_study_values_are_physical(quick_run):
     assert fig8["difference of the peak wheel 1 force, coupled vs rigid"]["nonlinear"] < 0.0
 
 
+def test_notes_common_to_a_table_are_said_once_above_it(quick_run):
+    """No note repeated down a table: what holds for every row is the study's
+    ``comparison_note``, printed once above the table."""
+    from collections import Counter
+
+    out, results, _ = quick_run
+    md = (out / "report.md").read_text()
+    for key, study in results["studies"].items():
+        notes = Counter(c["note"] for c in study["comparisons"] if c["note"])
+        assert max(notes.values(), default=0) <= 4, (key, notes.most_common(1))
+        if study["comparison_note"]:
+            assert md.count(study["comparison_note"].strip()) == 1, key
+            note_at = md.index(study["comparison_note"].strip())
+            assert md.index("| Quantity |", note_at) > note_at
+    table = results["studies"]["controller_comparison"]
+    assert not any(c["note"] for c in table["comparisons"])
+    assert "Peak:" in table["comparison_note"] and "rms:" in table["comparison_note"]
+
+
 def test_the_report_carries_no_internal_words(quick_run):
     from tests.test_shipped_text import internal_words
 

@@ -44,6 +44,16 @@ def mode_of(poles: list[tuple[complex, str]], label: str) -> complex | None:
     return None
 
 
+def mode_words(label: str) -> str:
+    """A mode label in words: ``"carbody.bounce"`` -> ``"car-body bounce"``, ``"bogie1.pitch"``
+    -> ``"bogie 1 pitch"``."""
+    body, _, motion = label.partition(".")
+    stem = body.rstrip("0123456789")
+    number = body[len(stem) :]
+    words = {"carbody": "car-body"}.get(stem, stem)
+    return " ".join(w for w in (words, number, motion) if w)
+
+
 @dataclass(frozen=True)
 class PolesResult:
     """The poles of the study.
@@ -111,7 +121,7 @@ def render(result: PolesResult, context: Context) -> StudyResult:
                 cells.append("real pole " + ", ".join(f"{q.real:.3g}" for q in real[:2]) + " 1/s")
             else:
                 cells.append("-")
-        rows.append((label, *cells))
+        rows.append((mode_words(label), *cells))
     table = Table(
         "Vehicle modes: natural frequency and damping ratio (each pole labelled by the body "
         "holding most of its kinetic energy)",
@@ -130,7 +140,7 @@ def render(result: PolesResult, context: Context) -> StudyResult:
                     )
                 comparisons.append(
                     Comparison(
-                        f"{label} {what}, {set_label}",
+                        f"{mode_words(label)} {what}, {set_label}",
                         "Hz" if what == "natural frequency" else "",
                         None,
                         value,

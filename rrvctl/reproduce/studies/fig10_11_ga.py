@@ -395,7 +395,7 @@ def render(res: GAResult, context: Context) -> StudyResult:
                 None,
                 runs["linear"].peak[name],
                 runs["nonlinear"].peak[name],
-                "the paper plots it (Fig. 12) without a number; see fig12_active_passive",
+                "the paper plots it (Fig. 12) without a number; see the Fig. 12 section",
             )
         )
     comparisons.append(

@@ -216,7 +216,7 @@ def render(result: SpeedsResult, context: Context) -> StudyResult:
             else "The paper's trend (both falling with speed) holds for "
             + (", ".join(ACC_WORDS[n] for n in ACC if trend[n]) or "neither")
         )
-        + "; the sizes differ for the reasons of fig12_active_passive (estimated vehicle and "
+        + "; the sizes differ for the reasons given under Fig. 12 (estimated vehicle and "
         "irregularity, gains at the search bounds). The faster the vehicle, the shorter and "
         "sharper the input and the larger the actuator forces ("
         + " / ".join(f"{f / 1e3:.1f}" for f in forces)
