@@ -37,6 +37,7 @@ LINEAR = "tests/unit/test_linear.py"
 VEHICLE = "rrvctl/model/vehicle.py"
 CONTACT = "rrvctl/model/contact.py"
 COUPLED = "rrvctl/model/coupled.py"
+_FIXED_FRAME = '    and the command being applied.\n    """\n    n = y.size\n    '  # Newmark kernel
 
 
 @dataclass(frozen=True)
@@ -327,9 +328,9 @@ MUTANTS: tuple[Mutant, ...] = (
     # ---- time-domain simulator
     _m(
         "newmark-gamma", "rrvctl/simulate/_kernels.py",
-        "beta, gamma = 0.25, 0.5",
-        "beta, gamma = 0.25, 0.6",
-        "Newmark gamma 0.6: first-order, numerically damped integrator",
+        _FIXED_FRAME + "beta, gamma = 0.25, 0.5\n",
+        _FIXED_FRAME + "beta, gamma = 0.25, 0.6\n",
+        "Newmark gamma 0.6 (fixed-frame kernel): first-order, numerically damped integrator",
         "tests/unit/test_simulate.py::test_linear_run_is_the_statespace",
     ),
     _m(
