@@ -412,8 +412,9 @@ def tune(
         A Dask scheduler address ``"tcp://host:port"`` (or client): evaluate on that cluster.
     checkpoint : path, optional
         Base name of the per-channel checkpoint files (``<name>.u1.json`` ...). Each records
-        what its run is made for (preset, parameters hash, channel, settings, excitation, the
-        gains held on the other channel) next to the GA's settings, seed and bounds.
+        what its run is made for (formulation, preset, parameters hash, channel, settings,
+        excitation, the gains held on the other channel) next to the GA's settings, seed and
+        bounds.
     resume : bool
         Continue from the checkpoints: the first tuned channel's must exist (a later one's may
         be missing: the interrupted run had not reached it), and each is refused when made for
@@ -470,6 +471,7 @@ def tune(
     lower, upper = settings.bounds()
     seeds = _channel_seeds(seed)
     made_for = {
+        "formulation": "paper",
         "preset": params.name,
         "parameters_sha256": parameters_hash(params),
         "settings_sha256": content_hash(settings),

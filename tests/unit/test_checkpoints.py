@@ -157,9 +157,10 @@ def test_tune_checkpoint_of_another_preset_refused(params, tmp_path):
     tune(params, channels=["u1"], settings=TINY, seed=1, checkpoint=base, check=False)
     saved = json.loads((tmp_path / "run.u1.json").read_text())["context"]
     assert saved["preset"] == params.name and saved["channel"] == "u1"
+    assert saved["formulation"] == "paper"
     assert saved["parameters_sha256"] == parameters_hash(params)
     other = load_preset("zhai2009_double_deck_coach")
-    with pytest.raises(ParameterError, match=r"`preset` is 'talebitooti2017_road_rail' there"):
+    with pytest.raises(ParameterError, match=r"`preset` is .talebitooti2017_road_rail. there"):
         tune(other, channels=["u1"], settings=TINY, seed=1, checkpoint=base, resume=True)
     renamed = dataclasses.replace(params, name="renamed")
     with pytest.raises(ParameterError, match=r"`preset` is"):
