@@ -78,8 +78,11 @@ class OutDirLock:
     def __enter__(self) -> OutDirLock:
         handle = open(self.path, "a+", encoding="utf-8")  # held for the whole run
         if not _try_lock(handle):
-            handle.seek(0)
-            holder = handle.read().strip()
+            try:
+                handle.seek(0)
+                holder = handle.read().strip()
+            except OSError:  # Windows: the holder's locked byte cannot be read
+                holder = ""
             handle.close()
             try:
                 info = json.loads(holder)
