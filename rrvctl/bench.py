@@ -26,6 +26,12 @@
    population, between the fast evaluation and the brute-force reference
    (:func:`rrvctl.ridecost.reference_ride_cost`: direct solves on a grid 8 times finer).
 
+7. ``moving_vehicle``: the vehicle travelling 3 s at 20 m/s (60 m) with the nonlinear contact
+   over the design irregularity, on the 40-sleeper track window that follows it
+   (``frame="window"``), against the same run on a track long enough for the 60 m
+   (``frame="moving"``, some 950 DOF); the error is the largest relative difference of the
+   contact-force and car-body peaks.
+
 And the peak memory of a 60 s random-track run with decimated outputs, in a subprocess.
 Timings are the best of a few repeats (machines are noisy; ratios are what count).
 """
@@ -54,6 +60,7 @@ TARGETS: dict[str, dict[str, Any]] = {
     "scaling": {"scaling_exponent": 1.1},
     "frequency_response": {"speedup": 10.0},
     "engineering_ga": {"seconds": 60.0, "error": 1e-4},
+    "moving_vehicle": {"realtime_factor": 5.0, "error": 0.01},
 }
 """The issue's targets per case: lower bounds on speed-ups and real-time factor, upper bounds on
 seconds, error and exponent."""
@@ -556,10 +563,47 @@ def _memory(quick: bool) -> dict[str, Any]:
 # the whole benchmark
 
 
+def _case_moving(params, quick: bool) -> dict[str, Any]:
+    from .excitation import surface_irregularity
+    from .model import build_model
+    from .simulate import moving_parameters, simulate
+
+    speed, duration = 20.0, (0.3 if quick else 3.0)
+    excitation = surface_irregularity()
+    window = build_model(params)
+    long = build_model(moving_parameters(params, speed=speed, duration=duration))
+    common = {"speed": speed, "contact": "nonlinear"}
+    simulate(window, excitation, duration=0.01, frame="window", **common)  # compile
+    seconds, run = _best_time(
+        lambda: simulate(window, excitation, duration=duration, frame="window", **common),
+        1 if quick else 3,
+    )
+    baseline, ref = _best_time(
+        lambda: simulate(long, excitation, duration=duration, frame="moving", **common), 1
+    )
+    names = ("carbody.acc_z", *(f"contact{w}.force" for w in range(1, 5)))
+    error = max(abs(run.peak[n] - ref.peak[n]) / ref.peak[n] for n in names)
+    return {
+        "name": "moving_vehicle",
+        "seconds": seconds,
+        "baseline_seconds": baseline,
+        "speedup": baseline / seconds,
+        "error": error,
+        "realtime_factor": duration / seconds,
+        "simulated_s": duration,
+        "distance_m": speed * duration,
+        "dt_s": float(run.provenance["dt_s"]),
+        "n_dof": window.n_dof,
+        "baseline_n_dof": long.n_dof,
+        "baseline": f"frame='moving' on a {long.params.track.n_sleepers}-sleeper track long "
+        "enough for the run",
+    }
+
+
 def run_benchmark(
     *, quick: bool = False, workers: int = 2, scheduler: Any = None, progress: bool = True
 ) -> dict[str, Any]:
-    """Run the six cases in order and the memory measurement.
+    """Run the seven cases in order and the memory measurement.
 
     Parameters
     ----------
@@ -590,6 +634,7 @@ def run_benchmark(
         ("scaling", lambda: _case_scaling(params, quick)),
         ("frequency_response", lambda: _case_frequency(params, quick)),
         ("engineering_ga", lambda: _case_engineering_ga(params, quick, workers, scheduler)),
+        ("moving_vehicle", lambda: _case_moving(params, quick)),
     ]
     cases = []
     for name, step in steps:

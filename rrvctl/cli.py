@@ -845,11 +845,12 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--frame",
-        choices=("fixed", "moving"),
+        choices=("fixed", "moving", "window"),
         default="fixed",
         help="fixed: the vehicle stands and the irregularity passes under it (the paper's, "
         "default); moving: the vehicle travels along a track made long enough for the run, "
-        "its contact points crossing the sleepers (nonlinear contact, newmark)",
+        "its contact points crossing the sleepers (nonlinear contact, newmark); window: the "
+        "same on the track window that follows the vehicle (an endless track, fast)",
     )
     p.add_argument(
         "--moving",
@@ -876,10 +877,10 @@ def run_simulate(args: argparse.Namespace) -> Result:
     from .simulate import moving_parameters, simulate
 
     laws = ["linear", "nonlinear"] if args.model == "both" else [args.model]
-    if args.frame == "moving":
+    if args.frame != "fixed":
         if args.model == "linear":
             raise ParameterError(
-                "`--frame moving` runs the nonlinear contact (the linearisation holds at one "
+                f"`--frame {args.frame}` runs the nonlinear contact (the linearisation holds at one "
                 "place only); got --model linear"
             )
         laws = ["nonlinear"]

@@ -1011,8 +1011,9 @@ def run_newmark_moving(
     little more than the fixed-frame one and stays linear in the track length.
 
     ``moving = (q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef,
-    rail0, rz_idx)``: ``u0 = K_eff^-1 f0``, ``colw[w] = K_eff^-1 e_wheel``, the column cache
-    ``cols[w, j]`` of element ``elem[w]`` (in/out, carried across chunks), the rail mesh and
+    rail0, rz_idx)``: ``u0 = K_eff^-1 f0``, ``colw[:, w] = K_eff^-1 e_wheel``, the column cache
+    ``cols[:, w, j]`` of element ``elem[w]`` (DOF-major: one step reads 20 contiguous values
+    a DOF) (in/out, carried across chunks), the rail mesh and
     its DOF table (bandwidth-reduced order, -1 where constrained), the start positions
     ``x0`` [m], ``V`` [m/s], the shear parameter ``12 EI / kappa G A`` [m^2], the initial
     rail displacements under the wheels and the rows of ``contact<w>.rail_z``, which here is
@@ -1098,12 +1099,12 @@ def run_newmark_moving(
                 for j in range(4):
                     dof = dofs[w, j]
                     if dof < 0:
-                        cols[w, j, :] = 0.0
+                        cols[:, w, j] = 0.0
                         continue
                     unit[dof] = 1.0
                     band_solve(k_fwd, k_back, k_inv, unit, unit_pad)
                     unit[dof] = 0.0
-                    cols[w, j, :] = unit_pad[k_w : k_w + n]
+                    cols[:, w, j] = unit_pad[k_w : k_w + n]
         rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_total, k_fwd, k_inv, k_pad)
         band_back(k_back, k_inv, k_pad)
         for w in range(4):
@@ -1122,9 +1123,9 @@ def run_newmark_moving(
                     if dof < 0:
                         g_loc[m] = 0.0
                         continue
-                    g = -colw[k, dof]
+                    g = -colw[dof, k]
                     for j in range(4):
-                        g += shape[k, j] * cols[k, j, dof]
+                        g += shape[k, j] * cols[dof, k, j]
                     g_loc[m] = g
                 s = -g_loc[4]
                 for j in range(4):
@@ -1142,9 +1143,9 @@ def run_newmark_moving(
         for i in range(n):
             g_sum = 0.0
             for k in range(4):
-                g = -colw[k, i]
+                g = -colw[i, k]
                 for j in range(4):
-                    g += shape[k, j] * cols[k, j, i]
+                    g += shape[k, j] * cols[i, k, j]
                 g_sum += g * force[k]
             y_new = ylin[i] + u0[i] - g_sum
             a_new = a0 * (y_new - y[i]) - a2 * v[i] - a3 * a[i]

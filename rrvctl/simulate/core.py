@@ -452,7 +452,8 @@ def _kernel_run(
     bump_k = servo.bump_stop_stiffness if bump_stops else 0.0
     n_delay = servo.computation_delay_samples if controller is not None else 0
     out = prepared.rows
-    if kind == "newmark" and getattr(inputs, "frame", "fixed") == "moving":
+    frame = getattr(inputs, "frame", "fixed")
+    if kind == "newmark" and frame in ("moving", "window"):
         out = _moving_rows(prepared)
     chunk = max(1, int(CHUNK_STEPS))
     eta = inputs.grid(0, min(chunk, n_steps))
@@ -546,9 +547,10 @@ def _kernel_run(
             s_inv,
         )
         tail = (tol, carry, loss, rows, peaks, sumsq)
-        if getattr(inputs, "frame", "fixed") == "moving":
+        if frame in ("moving", "window"):
             kernel = _kernels.run_newmark_moving
-            tail = (*tail, _moving_data(prepared, band, inputs.speed))
+            moving = _moving_data(prepared, band, inputs.speed)
+            tail = (*tail, moving)
     else:
         kernel = _kernels.run_zhai
         matrices = (
@@ -563,9 +565,12 @@ def _kernel_run(
         tail = (carry, loss, rows, peaks, sumsq)
     noise_levels = _noise_levels(controller, sensors)
     rng = np.random.default_rng(seed)
+    shift = _WindowShift(prepared, moving, inputs.speed, dt) if frame == "window" else None
     k0 = 0
     while True:
         k1 = min(k0 + chunk, n_steps)
+        if shift is not None:
+            k1 = min(k1, shift.next_step)
         if k0 > 0:
             eta = inputs.grid(k0, k1)
         if noise_levels is None:
@@ -577,6 +582,8 @@ def _kernel_run(
         )
         if status != 0 or k1 >= n_steps:
             break
+        if shift is not None and k1 == shift.next_step:
+            shift.apply(y, v, a)
         k0 = k1
     if status == 0:
         _kernels._close_loss(in_loss, loss_start, intervals, n_intervals, n_steps * dt)
@@ -619,7 +626,7 @@ def _moving_data(prepared: _Prepared, band: NDArray[np.float64], speed: float):
     u0 = sla.cho_solve_banded((band, True), f0)
     units = np.zeros((n, 4))
     units[wheel_dofs, np.arange(4)] = 1.0
-    colw = np.ascontiguousarray(sla.cho_solve_banded((band, True), units).T)
+    colw = np.ascontiguousarray(sla.cho_solve_banded((band, True), units))
     rail = model.params.track.rail
     shear = rail.shear_stiffness
     phi_coef = 12.0 * rail.bending_stiffness / shear if np.isfinite(shear) else 0.0
@@ -629,17 +636,76 @@ def _moving_data(prepared: _Prepared, band: NDArray[np.float64], speed: float):
         q0,
         np.ascontiguousarray(u0),
         colw,
-        np.zeros((4, 4, n)),
+        np.zeros((n, 4, 4)),
         -np.ones(4, dtype=np.int64),
         np.ascontiguousarray(track.node_x, dtype=float),
         np.ascontiguousarray(node_dofs, dtype=np.int64),
         wheel_dofs,
-        np.ascontiguousarray(model.contact_positions, dtype=float),
+        np.array(model.contact_positions, dtype=float),  # a copy: the window shifts it
         float(speed),
         float(phi_coef),
         rail0,
         _rail_z_rows(prepared),
     )
+
+
+class _WindowShift:
+    """The track window that follows the moving vehicle: each time the vehicle has travelled
+    one sleeper spacing, every track state moves one bay back (the rear bay leaves, a bay at
+    rest enters at the front) and the wheels one spacing back with it. On the uniform,
+    periodic track this is the vehicle running on an endless track at the cost of the window.
+    """
+
+    def __init__(self, prepared: _Prepared, moving: tuple, speed: float, dt: float):
+        model = prepared.model
+        track = model.params.track
+        matrices = model.track
+        h = track.sleeper_spacing / track.elements_per_span
+        steps = np.diff(matrices.node_x)
+        if not np.allclose(steps, h, rtol=1e-9, atol=0.0):
+            raise ParameterError(
+                "`frame` = 'window' needs a uniform rail mesh: `track.end_distance` a multiple "
+                f"of the element length {h:g} m; got {track.end_distance:g} m"
+            )
+        n = model.n_dof
+        perm = prepared.perm
+        inv = np.empty(n, dtype=np.int64)
+        inv[perm] = np.arange(n)
+        src = np.arange(n)  # original order: new value at i is the old one at src[i]
+        p = track.elements_per_span
+        nodes = matrices.node_dofs + np.where(matrices.node_dofs >= 0, 10, 0)
+        for j in range(nodes.shape[0]):
+            for c in range(2):
+                if nodes[j, c] >= 10:
+                    ahead = j + p
+                    src_dof = nodes[ahead, c] if ahead < nodes.shape[0] else -1
+                    src[nodes[j, c]] = src_dof if src_dof >= 10 else -1
+        for group in (matrices.sleeper_dofs, matrices.ballast_dofs):
+            group = np.asarray(group) + 10
+            src[group[:-1]] = group[1:]
+            if group.size:
+                src[group[-1]] = -1
+        self.src = np.where(src[perm] >= 0, inv[np.maximum(src[perm], 0)], -1)
+        self.q0 = moving[0]
+        self.elem = moving[4]
+        self.x0 = moving[8]
+        self.spacing = track.sleeper_spacing
+        self.steps_per_bay = track.sleeper_spacing / (speed * dt)
+        self.count = 0
+        self.next_step = max(1, int(np.ceil(self.steps_per_bay - 1e-9)))
+
+    def apply(self, y, v, a) -> None:
+        """Shift the states one bay back (in place) and the wheels' start positions."""
+        fresh = self.src < 0
+        src = np.maximum(self.src, 0)
+        total = self.q0 + y
+        y[:] = np.where(fresh, 0.0, total[src]) - self.q0
+        v[:] = np.where(fresh, 0.0, v[src])
+        a[:] = np.where(fresh, 0.0, a[src])
+        self.x0 -= self.spacing
+        self.elem[:] = -1
+        self.count += 1
+        self.next_step = int(np.ceil((self.count + 1) * self.steps_per_bay - 1e-9))
 
 
 def _rail_z_rows(prepared: _Prepared) -> NDArray[np.int64]:
@@ -937,6 +1003,9 @@ def simulate(
         sleepers, and the irregularity is fixed to the rail (the same wheel inputs): the
         sleeper-passing excitation at ``V / d`` comes out by itself. Newmark and the
         nonlinear contact only; the wheels must stay a sleeper spacing from the rail ends.
+        ``"window"``: the same moving vehicle on a window of the track that follows it (each
+        sleeper spacing travelled, the track's states move one bay back): an endless uniform
+        track at the cost of the model's own, for long runs.
 
     Returns
     -------
@@ -980,8 +1049,8 @@ def simulate(
             raise ParameterError(
                 f"`output_dt` must be a multiple of `dt` = {dt:.6g} s; got {output_dt:.6g}"
             )
-    if frame == "moving":
-        _check_moving(model, contact, integrator, speed, n_steps * dt)
+    if frame in ("moving", "window"):
+        _check_moving(model, contact, integrator, speed, n_steps * dt if frame == "moving" else 0)
     prepared = _prepare(model)
     inputs = _WheelInputs(excitation, model, speed, dt, n_steps)
     inputs.frame = frame
@@ -1089,15 +1158,15 @@ def _implausible(run, prepared, dt, record_every, max_lift_time, max_force_facto
     return None if first is None else first[1]
 
 
-FRAMES = ("fixed", "moving")
+FRAMES = ("fixed", "moving", "window")
 
 
 def _check_moving(model: CoupledModel, contact: str, integrator: str, speed, t_end) -> None:
     if model.track is None:
-        raise ParameterError("`frame` = 'moving' needs the elastic track; got the rigid one")
+        raise ParameterError("a moving `frame` needs the elastic track; got the rigid one")
     if contact != "nonlinear" or integrator != "newmark":
         raise ParameterError(
-            "`frame` = 'moving' runs the newmark integrator on the nonlinear contact; got "
+            "a moving `frame` runs the newmark integrator on the nonlinear contact; got "
             f"contact={contact!r}, integrator={integrator!r}"
         )
     track = model.params.track

@@ -18,6 +18,7 @@ CASES = [
     "scaling",
     "frequency_response",
     "engineering_ga",
+    "moving_vehicle",
 ]
 
 
@@ -45,7 +46,7 @@ def test_cases_in_order_with_the_common_keys(quick):
 
 
 def test_case_figures(quick):
-    sim, ga_eval, paper, scaling, frf, engineering = quick["cases"]
+    sim, ga_eval, paper, scaling, frf, engineering, moving = quick["cases"]
     assert sim["realtime_factor"] == pytest.approx(sim["simulated_s"] / sim["seconds"])
     assert sim["error"] >= 0.0 and sim["baseline_extrapolated"] is True
     assert ga_eval["error"] < 0.01  # the reduced cost within 1 % of the full-order one
@@ -57,6 +58,9 @@ def test_case_figures(quick):
     assert engineering["candidates_checked"] >= 1 and engineering["error"] < 1e-4
     assert engineering["identical"] is True
     assert quick["memory"]["peak_rss_mb"] > 0 and quick["memory"]["records"] > 0
+    # the track window following the vehicle against the long track: the same peaks
+    assert moving["error"] < 0.01 and moving["baseline_n_dof"] > 3 * moving["n_dof"]
+    assert moving["realtime_factor"] == pytest.approx(moving["simulated_s"] / moving["seconds"])
 
 
 def test_table_shows_targets(quick):

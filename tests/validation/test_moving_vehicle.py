@@ -118,7 +118,7 @@ def test_moving_vehicle_on_a_continuously_supported_track_is_the_fixed_frame():
 
 
 def test_moving_frame_rules(model, rigid_model):
-    with pytest.raises(ParameterError, match=r"`frame` must be one of fixed, moving"):
+    with pytest.raises(ParameterError, match=r"`frame` must be one of fixed, moving, window"):
         simulate(model, None, speed=10.0, duration=0.1, frame="rolling")
     with pytest.raises(ParameterError, match=r"needs the elastic track"):
         simulate(rigid_model, None, speed=10.0, duration=0.1, frame="moving")
@@ -126,3 +126,18 @@ def test_moving_frame_rules(model, rigid_model):
         simulate(model, None, speed=10.0, duration=0.1, frame="moving", contact="linear")
     with pytest.raises(ParameterError, match=r"front wheel reaches x = .* beyond the last"):
         simulate(model, None, speed=20.0, duration=3.0, frame="moving")
+
+
+def test_track_window_is_the_long_track():
+    """The 40-sleeper window that follows the vehicle (its states moved one bay back each
+    spacing travelled) against the vehicle on a track long enough for the run: the same
+    response to a dip 2 m ahead, within 0.2 % of each signal's swing."""
+    speed, duration = 20.0, 0.5
+    dip = CosineDip(length=1.0, depth=0.002, start=2.0)
+    base = load_preset()
+    window = simulate(build_model(base), dip, speed=speed, duration=duration, frame="window")
+    long = build_model(moving_parameters(base, speed=speed, duration=duration, margin=20))
+    moving = simulate(long, dip, speed=speed, duration=duration, frame="moving")
+    for name in ("contact1.force", "contact4.force", "carbody.acc_z", "contact1.rail_z"):
+        a, b = window.signals[name], moving.signals[name]
+        assert np.max(np.abs(a - b)) < 2e-3 * np.ptp(b), name
