@@ -880,8 +880,8 @@ def run_simulate(args: argparse.Namespace) -> Result:
     if args.frame != "fixed":
         if args.model == "linear":
             raise ParameterError(
-                f"`--frame {args.frame}` runs the nonlinear contact (the linearisation holds at one "
-                "place only); got --model linear"
+                f"`--frame {args.frame}` runs the nonlinear contact (the linearisation holds at "
+                "one place only); got --model linear"
             )
         laws = ["nonlinear"]
     outputs = {law: _law_path(args.out, law, len(laws) > 1) for law in laws} if args.out else {}
