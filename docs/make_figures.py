@@ -138,6 +138,46 @@ def fig_timoshenko(params) -> None:
     print("  ", NUMBERS["timoshenko"])
 
 
+def fig_moving(params) -> None:
+    """Sleeper passing of the moving vehicle (tests/validation/test_moving_vehicle.py)."""
+    from rrvctl.simulate import simulate
+
+    model = rrvctl.build_model(params)
+    speed, duration = 20.0, 3.0
+    d = params.track.sleeper_spacing
+    run = simulate(model, None, speed=speed, duration=duration, frame="window")
+    late = run.time > 0.5
+    force = run.signals["contact1.force"][late]
+    step = run.time[1] - run.time[0]
+    spectrum = np.abs(np.fft.rfft(force - force.mean())) * 2 / force.size
+    freq = np.fft.rfftfreq(force.size, step)
+    fig, (ax_t, ax_f) = _figure(1, 2, height=3.4)
+    ax_t.plot(run.time[late], force / 1e3, lw=0.8)
+    ax_t.set_xlim(0.5, 0.8)
+    ax_t.set_xlabel("time [s]")
+    ax_t.set_ylabel("wheel 1 - rail force [kN]")
+    ax_t.set_title("20 m/s on a perfect track", fontsize=9)
+    ax_f.semilogy(freq, spectrum, lw=0.8)
+    for k in (1, 2, 3):
+        ax_f.axvline(k * speed / d, color="k", ls=":", lw=0.8)
+    ax_f.set_xlim(0, 120)
+    ax_f.set_ylim(1e-2, 3 * spectrum.max())
+    ax_f.set_xlabel("frequency [Hz]")
+    ax_f.set_ylabel("amplitude [N]")
+    ax_f.set_title(f"spectrum; dotted: V/d = {speed / d:.1f} Hz and harmonics", fontsize=9)
+    for ax in (ax_t, ax_f):
+        ax.grid(True, which="both", alpha=0.3)
+    _save(fig, "moving_sleeper_passing")
+    band = (freq > 25) & (freq < 45)
+    NUMBERS["moving"] = {
+        "sleeper_passing_hz": speed / d,
+        "spectrum_peak_hz": float(freq[band][np.argmax(spectrum[band])]),
+        "force_peak_to_peak_n": float(np.ptp(force)),
+        "static_load_n": float(model.equilibrium.wheel_loads[0]),
+    }
+    print("  ", NUMBERS["moving"])
+
+
 def track_name(params) -> str:
     return "Zhai 2004 ballasted track"
 
@@ -384,6 +424,7 @@ FIGURES = {
     "static": lambda p, m: static_numbers(p, m),
     "receptance": lambda p, m: fig_receptance(p),
     "timoshenko_receptance": lambda p, m: fig_timoshenko(p),
+    "moving_sleeper_passing": lambda p, m: fig_moving(p),
     "stiff_track_limit": lambda p, m: fig_stiff_track(p),
     "linear_vs_nonlinear": lambda p, m: fig_linear_vs_nonlinear(m),
     "sparse_vs_statespace": lambda p, m: fig_sparse_frf(m),
