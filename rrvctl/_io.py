@@ -1,4 +1,10 @@
-"""Atomic file writes: the one place where rrvctl writes a file it may be interrupted writing.
+"""File input and output: the one place where rrvctl reads an input file and writes a file.
+
+Input files (presets, track files, gains, measured profiles, GA checkpoints) are read and decoded
+by :func:`read_text`, :func:`read_json` and :func:`read_toml`: a missing file, a directory, an
+unreadable, binary, oversized or non-UTF-8 file is one :class:`~rrvctl.exceptions.ParameterError`
+naming the file. Output paths are checked by :func:`check_output_path` before any work, and
+:func:`output_format` maps an extension (case-insensitively) to a format.
 
 Every file the package produces (figures, simulation results, GA checkpoints, report and cache
 files) is written to a temporary file in the target's folder and then renamed onto the target

@@ -1345,8 +1345,8 @@ def configure_reproduce(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--quick",
         action="store_true",
-        help="fewer GA generations, coarser sweeps (about 1-2 minutes on 2 cores; the full run "
-        "about 10 minutes)",
+        help="fewer GA generations, coarser sweeps (one to two minutes on 2 idle cores; the "
+        "full run about 10 minutes)",
     )
     add_preset(p, track_preset=False)
     add_seed(p, what="every random choice (GA, random track)")
@@ -1397,7 +1397,8 @@ def configure_bench(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--quick",
         action="store_true",
-        help="short windows and a small GA (about 40 s on 2 cores instead of a few minutes)",
+        help="short windows and a small GA (about 30 s on 2 idle cores, longer when they are "
+        "shared; the full benchmark about 4 minutes)",
     )
     add_output_option(p, "--out", formats=("json",), help="also write the result as JSON")
     add_workers(p, default=2, what="of the parallel GA case")
@@ -1544,23 +1545,30 @@ def _on_terminal() -> bool:
     return bool(isatty and isatty())
 
 
+PROGRESS_LOGGERS = {"reproduce": ("rrvctl.reproduce",)}
+"""Sub-command -> the loggers whose progress it shows off a terminal (default all of rrvctl's):
+``reproduce`` shows one line per study, not the GA blocks of the studies inside it."""
+
+
 @contextmanager
-def _progress_log() -> Iterator[None]:
+def _progress_log(command: str) -> Iterator[None]:
     """Off a terminal (a log, CI), the library's progress records as lines on stderr."""
     if _on_terminal():
         yield
         return
-    logger = logging.getLogger("rrvctl")
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(logging.Formatter("%(asctime)s %(message)s", "%H:%M:%S"))
-    previous = logger.level
-    logger.addHandler(handler)
-    logger.setLevel(logging.INFO)
+    loggers = [logging.getLogger(name) for name in PROGRESS_LOGGERS.get(command, ("rrvctl",))]
+    previous = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.addHandler(handler)
+        logger.setLevel(logging.INFO)
     try:
         yield
     finally:
-        logger.removeHandler(handler)
-        logger.setLevel(previous)
+        for logger, level in zip(loggers, previous, strict=True):
+            logger.removeHandler(handler)
+            logger.setLevel(level)
 
 
 def _check_environment() -> None:
@@ -1655,7 +1663,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         with handling_signals():
             _check_environment()
             _check_outputs(args)
-            with _progress_log():
+            with _progress_log(args.command):
                 payload, text = args.run(args)
             as_json = getattr(args, "json", False)
             _write_stdout(json.dumps(payload, indent=2) + "\n" if as_json else text(payload))

@@ -73,7 +73,7 @@ MAX_SEEDS = 1_000
 
 MAX_MODEL_DOFS = 250_000
 """Most degrees of freedom of a coupled model [-], about 40 000 sleepers: assembling it takes
-~30 s here and grows with it; the default 40 sleepers are converged to 1 % (the
+~30 s here and grows with it; from 30 sleepers on the results change by less than 1e-4 (the
 sleeper-convergence test)."""
 
 _DENSE_BYTES_PER_STATE2 = 40
@@ -156,7 +156,7 @@ def check_model_size(params: Any, *, track: str = "elastic", dense: str | None =
         raise ParameterError(
             f"`track.n_sleepers` = {sleepers} gives {n_dof} degrees of freedom, more than "
             f"{MAX_MODEL_DOFS} (about 40 000 sleepers): the assembly alone would take minutes, "
-            "and 40 sleepers are converged to 1 %"
+            "and from 30 sleepers on the results change by less than 1e-4"
         )
     if dense:
         states = 2 * n_dof

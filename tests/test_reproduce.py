@@ -381,3 +381,18 @@ def test_cli_logs_one_line_per_study_off_a_terminal(tmp_path, capsys, stand_ins)
     assert main(["reproduce", "--out", str(out), "--workers", "1"]) == 0
     err = capsys.readouterr().err
     assert err.count(": from the cache in ") == 3 and "\r" not in err
+
+
+def test_cli_reproduce_log_shows_studies_not_the_ga_blocks_inside(tmp_path, capsys, monkeypatch):
+    import logging
+
+    compute, render = _stand_in("g")
+
+    def noisy(context):
+        logging.getLogger("rrvctl.tuning.ga").info("GA: generation 1 of at most 1")
+        return compute(context)
+
+    monkeypatch.setattr(runner_module, "registered_studies", lambda: (Study("g", noisy, render),))
+    assert main(["reproduce", "--out", str(tmp_path / "r"), "--workers", "1"]) == 0
+    err = capsys.readouterr().err
+    assert "reproduce: study 1 of 1, g: computed" in err and "GA:" not in err
