@@ -43,7 +43,7 @@ nav:
       - bench: api/bench.md
       - metrics, comfort: api/metrics.md
       - stochastic, ridecost: api/stochastic.md
-      - plots, signals, exceptions: api/plots.md
+      - plots, signals, limits, exceptions: api/plots.md
 
 hooks:
   - docs/hooks.py

@@ -115,8 +115,10 @@ def max_workers() -> int:
 
 
 def model_dofs(params: Any, *, track: str = "elastic") -> int:
-    """Degrees of freedom of the coupled model of ``params`` (a :class:`Parameters`, or a
-    :class:`Track` alone: then the track's), counted without building it.
+    """Degrees of freedom of the coupled model of ``params``, counted without building it.
+
+    ``params`` is a :class:`~rrvctl.parameters.Parameters`, or a
+    :class:`~rrvctl.parameters.Track` alone (then the track's count).
 
     The track's count is exact: it grows linearly with the number of sleepers, so it is
     extrapolated from the assembly of two short tracks of the same make-up.
@@ -141,9 +143,11 @@ def _size(n_bytes: float) -> str:
 
 
 def check_model_size(params: Any, *, track: str = "elastic", dense: str | None = None) -> int:
-    """Refuse a model (of :class:`Parameters`, or of a :class:`Track` alone) too large to
-    build, or (``dense``: what the command does with it) too large for a dense analysis in the
-    memory limit; return its degrees of freedom.
+    """Refuse a model too large to build, or (``dense``: what the command does with it) too
+    large for a dense analysis in the memory limit; return its degrees of freedom.
+
+    ``params`` is a :class:`~rrvctl.parameters.Parameters`, or a
+    :class:`~rrvctl.parameters.Track` alone.
 
     Raises
     ------
