@@ -37,7 +37,10 @@ built:
   rule (Deb 2000, as MATLAB ``ga``'s ``NonlinearConstraintAlgorithm = "penalty"``) with the
   worst feasible cost bounded: a feasible candidate costs its comfort ratio (< ``INFEASIBLE``),
   an infeasible one ``INFEASIBLE`` plus the sum of its normalised violations, an unstable one
-  ``UNSTABLE`` plus its spectral-radius excess. Every infeasible candidate is worse than every
+  ``UNSTABLE`` plus its spectral-radius excess. The margins are checked first (they cost a
+  fraction of the ride integration): a stable candidate short of margin is not integrated
+  further, and its cost counts its margin violations only. Every infeasible candidate is worse
+  than every
   feasible one, infeasible ones are ranked by how far they are from feasibility, and the GA
   counts both as penalised (``GASettings.penalty = INFEASIBLE``). The augmented Lagrangian of
   MATLAB's default needs a sub-problem solve per multiplier update: for a 20 x 100 run of a
@@ -556,13 +559,31 @@ class EngineeringProblem:
         s = self.settings
         ctrl = self.basis.matrices(u1, u2)
         a, b, c, d = self.closed_loop(*ctrl)
-        try:
-            resp = self.ride.evaluate(a, b, c, d)
-        except ParameterError:  # not asymptotically stable: no stationary response
+        gm_req = s.gain_margin_db + s.margin_guard_db
+        pm_req = s.phase_margin_deg + s.margin_guard_deg
+        margins = self.fast_margins(*ctrl, active=(u1, u2))
+        violations: dict[str, float] = {}
+        for ch, (gm, pm) in margins.items():
+            violations[f"{ch}.gain_margin"] = (gm_req - gm) / gm_req
+            violations[f"{ch}.phase_margin"] = (pm_req - pm) / pm_req
+        short = sum(max(v, 0.0) for v in violations.values())
+        resp = None
+        if short == 0.0:
+            try:
+                resp = self.ride.evaluate(a, b, c, d)
+            except ParameterError:  # not asymptotically stable: no stationary response
+                pass
+        if resp is None:
             radius = float(np.max(np.abs(np.linalg.eigvals(a))))
+            if radius >= 1.0:
+                return DesignEvaluation(
+                    s.speeds, self.passive_wb, None, None, None, None, None, None, margins,
+                    radius, {"stability": radius - 1.0}, UNSTABLE + 1e3 * (radius - 1.0),
+                )  # fmt: skip
+            # stable but short of margin: infeasible, the ride not evaluated
             return DesignEvaluation(
-                s.speeds, self.passive_wb, None, None, None, None, None, None, {}, radius,
-                {"stability": radius - 1.0}, UNSTABLE + 1e3 * max(radius - 1.0, 0.0),
+                s.speeds, self.passive_wb, None, None, None, None, None, None, margins, radius,
+                violations, INFEASIBLE + short,
             )  # fmt: skip
         radius = resp.spectral_radius
         qs = quasi_static(
@@ -578,17 +599,11 @@ class EngineeringProblem:
         stroke_qs = np.max([qs.bound(n) for n in STROKES], axis=0)
         force_rms = np.max([resp.rms(n) for n in FORCES], axis=0)
         force_peak = np.max([3.0 * resp.rms(n) + qs.bound(n) for n in FORCES], axis=0)
-        gm_req = s.gain_margin_db + s.margin_guard_db
-        pm_req = s.phase_margin_deg + s.margin_guard_deg
-        violations = {
-            "stroke_3sigma": float(np.max(stroke3)) / self.stroke_limit - 1.0,
-            "stroke_quasi_static": float(np.max(stroke_qs)) / self.stroke_limit - 1.0,
-            "force_peak": float(np.max(force_peak)) / self.force_limit - 1.0,
-        }
-        margins = self.fast_margins(*ctrl, active=(u1, u2))
-        for ch, (gm, pm) in margins.items():
-            violations[f"{ch}.gain_margin"] = (gm_req - gm) / gm_req
-            violations[f"{ch}.phase_margin"] = (pm_req - pm) / pm_req
+        violations.update(
+            stroke_3sigma=float(np.max(stroke3)) / self.stroke_limit - 1.0,
+            stroke_quasi_static=float(np.max(stroke_qs)) / self.stroke_limit - 1.0,
+            force_peak=float(np.max(force_peak)) / self.force_limit - 1.0,
+        )
         excess = sum(max(v, 0.0) for v in violations.values())
         cost = INFEASIBLE + excess if excess > 0.0 else float(np.max(ratio))
         return DesignEvaluation(

@@ -3,6 +3,7 @@ margins of the exported controller against python-control alone, the GA's constr
 handling and counting, the paper's gains with a lag reported unstable, and the design's
 must-shows (slow)."""
 
+import dataclasses
 import json
 
 import control as ct
@@ -84,10 +85,18 @@ def test_constraint_handling_orders_feasible_infeasible_unstable(setup):
     _, _, _, problem = setup
     good = problem.evaluate(U1, U2)
     assert good.feasible and good.cost < 1.0
-    # twice the pitch skyhook: beyond the force rating and the margins, still stable
+    # twice the pitch skyhook: short of phase margin, still stable (the ride is not evaluated)
     strong = problem.evaluate(U1, PIDGains(1.2e6, 5.0e4, 1.0e4))
     assert INFEASIBLE < strong.cost < UNSTABLE
-    assert strong.violations["force_peak"] > 0 and strong.violations["u2.phase_margin"] > 0
+    assert strong.violations["u2.phase_margin"] > 0 and strong.active_wb is None
+    # the good design with a 5 kN actuator: margins met, force rating violated
+    small = EngineeringProblem(
+        problem.plant, dataclasses.replace(problem.settings, force_limit=5e3),
+        wheel_positions=problem.wheel_positions, channel="u2", fixed=U1,
+    )  # fmt: skip
+    weak = small.evaluate(U1, U2)
+    assert INFEASIBLE < weak.cost < UNSTABLE and weak.violations["force_peak"] > 0
+    assert weak.cost == pytest.approx(INFEASIBLE + weak.violations["force_peak"], rel=1e-12)
     # a large inertance term destabilises the sampled loop
     wild = problem.evaluate(U1, PIDGains(6.0e5, 5.0e4, 1.0e6))
     assert wild.cost >= UNSTABLE and wild.active_wb is None

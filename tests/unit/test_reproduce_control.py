@@ -151,4 +151,6 @@ def test_engineering_design_study_quick(tmp_path):
     rendered = study.render(result, context)
     assert (tmp_path / rendered.figures[0]).exists()
     assert len(rendered.tables) == 3
+    assert any(c.linear is not None for c in rendered.comparisons)
+    assert any(c.nonlinear is not None for c in rendered.comparisons)
     json.dumps(rendered.as_dict())

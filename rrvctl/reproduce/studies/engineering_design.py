@@ -30,7 +30,7 @@ from ...tuning.engineering import (
     tune_engineering,
 )
 from ...tuning.problem import lag_actuator
-from .._study import Context, Study, StudyResult, Table
+from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import save
 from ._control import GA_KEY, SKYHOOK_GAINS, run_conditions, tuned_controller
 
@@ -290,6 +290,34 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
     ax.legend(fontsize="small")
     figure = save(context, fig, "engineering_design.png")
 
+    comparisons = []
+    for label, rep in result.reports.items():
+        worst_red = _worst_reduction(rep)
+        comparisons.append(
+            Comparison(
+                f"worst Wb reduction at the car-body ends over {speeds[0]:g}-{speeds[-1]:g} m/s, "
+                f"{label}",
+                "%",
+                None,
+                worst_red,
+                None,
+                "beyond the paper; spectral on the sampled linear loop (no value: the loop is "
+                "not stable)"
+                if worst_red is None
+                else "beyond the paper; spectral on the sampled linear loop",
+            )
+        )
+    for label, run in result.dip.items():
+        comparisons.append(
+            Comparison(
+                f"peak car-body vertical acceleration on the dip, {label}",
+                "m/s^2",
+                None,
+                None,
+                run.get("peak_acc_z"),
+                run.get("failed", "nonlinear simulator with the real actuator")[:200],
+            )
+        )
     design = result.design
     eng = result.reports["engineering design"]
     worst = _worst_reduction(eng)
@@ -320,6 +348,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
         key=KEY,
         title="An engineering design on the same vehicle",
         summary=summary,
+        comparisons=tuple(comparisons),
         tables=(comfort, robust, dip),
         figures=(figure,),
         data={
