@@ -1073,8 +1073,6 @@ def run_tune(args: argparse.Namespace) -> Result:
     if args.resume and not args.checkpoint:
         raise ParameterError("`--resume` needs `--checkpoint FILE`")
     engineering = args.formulation == "engineering"
-    if engineering and (args.checkpoint or args.resume):
-        raise ParameterError("`--checkpoint` and `--resume` go with `--formulation paper`")
     channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
     if args.checkpoint:
         for channel in channels:
@@ -1123,6 +1121,8 @@ def run_tune(args: argparse.Namespace) -> Result:
             seed=args.seed,
             workers=workers,
             scheduler=args.scheduler,
+            checkpoint=args.checkpoint,
+            resume=args.resume,
             progress=_on_terminal(),
         )
     else:
@@ -1159,9 +1159,13 @@ def run_tune(args: argparse.Namespace) -> Result:
         for ch in ("u1", "u2"):
             m = margins.get(ch) if isinstance(margins, dict) else None
             if m:
+
+                def num(key: str, m: dict = m) -> str:  # null in the JSON: infinite (no crossover)
+                    return "inf" if m.get(key) is None else f"{m[key]:.3g}"
+
                 lines.append(
-                    f"  {ch}: gain margin {m['gain_margin_db']:.3g} dB, phase margin "
-                    f"{m['phase_margin_deg']:.3g} deg, Ms {m['sensitivity_peak']:.3g}"
+                    f"  {ch}: gain margin {num('gain_margin_db')} dB, phase margin "
+                    f"{num('phase_margin_deg')} deg, Ms {num('sensitivity_peak')}"
                 )
         comfort = p.get("comfort") or {}
         if comfort.get("active"):

@@ -464,7 +464,12 @@ CASES = [
     ("tune-crossover-text", ["tune", "--crossover-fraction", "half"], 2, ["--crossover-fraction"]),
     ("tune-channel", ["tune", "--channel", "u3"], 2, ["--channel"]),
     ("tune-formulation", ["tune", "--formulation", "best"], 2, ["--formulation"]),
-    ("tune-checkpoint-engineering", [*TUNE, "--checkpoint", "ck"], 2, ["--checkpoint", "paper"]),
+    (
+        "tune-resume-missing-engineering",
+        [*TUNE, "--resume", "--checkpoint", "nothing"],
+        2,
+        ["--checkpoint", "exist"],
+    ),
     ("tune-speeds-empty", ["tune", "--speeds", "5,,10"], 2, ["--speeds"]),
     ("tune-speeds-huge", ["tune", "--speeds", "5,1e6"], 2, ["--speeds", "150"]),
     ("tune-speeds-negative", ["tune", "--speeds", "-5"], 2, ["--speeds"]),

@@ -55,8 +55,10 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import control as ct
@@ -960,6 +962,8 @@ def tune_engineering(
     scheduler: Any = None,
     progress: bool = False,
     fixed: dict[str, PIDGains] | None = None,
+    checkpoint: str | os.PathLike[str] | None = None,
+    resume: bool = False,
 ) -> EngineeringResult:
     """Tune the engineering design with the GA: ``u1`` then ``u2`` with ``u1`` in the loop.
 
@@ -975,6 +979,17 @@ def tune_engineering(
     progress : bool
     fixed : dict, optional
         Gains of a channel that is not tuned.
+    checkpoint : path, optional
+        Base name of the per-channel GA checkpoint files (``<name>.u1.json`` ...), as
+        :func:`rrvctl.tuning.tune.tune`: each records what its run is made for (formulation,
+        preset, parameters hash, settings hash, channel, the gains held on the other channel)
+        next to the GA's settings, seed and bounds, and is rewritten atomically after every
+        generation.
+    resume : bool
+        Continue from the checkpoints (the result is the uninterrupted run's, bit for bit): the
+        first tuned channel's must exist, a later one's may be missing (the interrupted run had
+        not reached it), and a checkpoint made for another run (the paper's formulation, other
+        parameters or settings, another seed) is refused, naming what differs.
 
     Returns
     -------
@@ -982,7 +997,7 @@ def tune_engineering(
     """
     from threadpoolctl import threadpool_limits
 
-    from .._provenance import parameters_hash
+    from .._provenance import canonical, content_hash, parameters_hash
     from ..executors import resolve_executor
     from ..model import build_model
     from .ga import run_ga
@@ -994,6 +1009,16 @@ def tune_engineering(
     unknown = [c for c in channels if c not in ("u1", "u2")]
     if unknown or not channels:
         raise ParameterError(f"`channels` must be among u1, u2; got {list(channels)}")
+    if resume and checkpoint is None:
+        raise ParameterError("`resume=True` needs a `checkpoint` base name to resume from")
+    made_for = {
+        "formulation": "engineering",
+        "preset": params.name,
+        "parameters_sha256": parameters_hash(params),
+        "settings": canonical(settings),  # a difference is named by its setting
+        "settings_sha256": content_hash(settings),
+    }
+    first = next(c for c in ("u1", "u2") if c in channels)
     model = build_model(params)
     with threadpool_limits(1):
         plant, passive = design_plant(model, settings)
@@ -1021,10 +1046,18 @@ def tune_engineering(
                 ga_settings.population_size,
                 ga_settings.generations,
             )
+            path = None if checkpoint is None else Path(f"{checkpoint}.{channel}.json")
+            held = found.get(other)
             with pool.bind(problem) as (cost, mapper):
                 ga = run_ga(
                     cost, lower, upper, ga_settings, seed=seeds[channel], map=mapper,
-                    progress=progress,
+                    progress=progress, checkpoint=path,
+                    resume=resume and (channel == first or path.exists()),
+                    context={
+                        **made_for,
+                        "channel": channel,
+                        "held_gains": None if held is None else _gains_list(held),
+                    },
                 )  # fmt: skip
             gains = problem.gains(ga.x)
             found[channel] = gains

@@ -428,8 +428,9 @@ def tune(
     formulation : {"paper", "engineering"}
         ``"paper"`` (default here; ``rrvctl tune`` defaults to the engineering one): the
         paper's cost and ideal plant, :class:`TuneSettings`. ``"engineering"``:
-        :func:`rrvctl.tuning.engineering.tune_engineering` (``settings``, ``excitation``,
-        ``checkpoint``, ``resume`` and ``check`` do not apply).
+        :func:`rrvctl.tuning.engineering.tune_engineering` (``settings``, ``excitation`` and
+        ``check`` do not apply; ``checkpoint`` and ``resume`` work as for the paper's, the
+        checkpoints recording the formulation, so one of the other formulation is refused).
     engineering : EngineeringSettings, optional
         The engineering formulation's settings; for the paper's, the random track, speeds and
         geometry of the report of the tuned loop (``TuneResult.report``).
@@ -450,6 +451,7 @@ def tune(
         return tune_engineering(
             params, settings=engineering, channels=channels, seed=seed, workers=workers,
             map=map, executor=executor, scheduler=scheduler, progress=progress, fixed=fixed,
+            checkpoint=checkpoint, resume=resume,
         )  # fmt: skip
     settings = settings or TuneSettings()
     excitation = excitation or surface_irregularity()

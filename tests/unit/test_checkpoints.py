@@ -241,3 +241,94 @@ def test_cli_gains_of_another_preset_refused_without_force(capsys, tmp_path, par
     code, out, err = _simulate(capsys, gains, "--force")
     assert code == 0 and json.loads(out)["linear"]["peak"]["actuator.front"] > 0
     assert err.count("\n") == 1 and err.startswith("rrvctl simulate: warning: `--gains` file")
+
+
+# --------------------------------------------------------------------------------------------
+# the engineering formulation: the same checkpoints, made for its own settings
+
+
+def _engineering_tiny():
+    from rrvctl.tuning.engineering import INFEASIBLE, EngineeringSettings
+
+    ga = GASettings(
+        population_size=4, generations=2, mutation="adaptive_feasible", penalty=INFEASIBLE
+    )
+    return EngineeringSettings(speeds=(10.0,), ga=ga)
+
+
+def test_engineering_resume_is_the_uninterrupted_run(params, tmp_path, monkeypatch):
+    """Both channels to the end; then the same run interrupted (KeyboardInterrupt, as SIGINT
+    raises) inside the second generation of ``u2`` and resumed from its checkpoints: the
+    same gains, costs and histories, bit for bit, with only the missing evaluations made."""
+    from rrvctl.tuning.engineering import EngineeringProblem
+
+    tiny = _engineering_tiny()
+    tiny = dataclasses.replace(tiny, ga=dataclasses.replace(tiny.ga, generations=3))
+    kw = {"formulation": "engineering", "engineering": tiny, "seed": 4}
+    calls = []
+    cost = EngineeringProblem.__call__
+
+    def counted(self, x):
+        calls.append(self.channel)
+        if len(calls) == stop_at:
+            raise KeyboardInterrupt
+        return cost(self, x)
+
+    monkeypatch.setattr(EngineeringProblem, "__call__", counted)
+    stop_at = 0
+    whole = tune(params, **kw)
+    n_whole = len(calls)
+    assert n_whole == 2 * (4 + 3 * 3)  # per channel, the population then 3 x (4 - 1 elite)
+    calls.clear()
+    stop_at = 13 + 4 + 2  # u1 done, u2's population and one child of its next generation
+    with pytest.raises(KeyboardInterrupt):
+        tune(params, checkpoint=tmp_path / "run", **kw)
+    assert json.loads((tmp_path / "run.u2.json").read_text())["generation"] == 0
+    saved = json.loads((tmp_path / "run.u2.json").read_text())["context"]
+    assert saved["formulation"] == "engineering" and saved["channel"] == "u2"
+    u1 = whole.channels["u1"].gains
+    assert saved["held_gains"] == [u1.kp, u1.ki, u1.kd]
+    assert saved["parameters_sha256"] == parameters_hash(params)
+    calls.clear()
+    stop_at = 0
+    resumed = tune(params, checkpoint=tmp_path / "run", resume=True, **kw)
+    assert calls == ["u2"] * (3 * 3)  # u1 finished: nothing redone; u2 from its generation 0
+    for ch in ("u1", "u2"):
+        a, b = resumed.channels[ch], whole.channels[ch]
+        assert a.gains == b.gains and a.cost == b.cost
+        np.testing.assert_array_equal(a.ga.history, b.ga.history)
+        np.testing.assert_array_equal(a.ga.mean_history, b.ga.mean_history)
+        assert a.ga.n_evaluations == b.ga.n_evaluations
+    assert resumed.as_dict()["comfort"] == whole.as_dict()["comfort"]
+
+
+def test_engineering_checkpoint_of_another_run_refused(params, tmp_path, capsys):
+    tiny = _engineering_tiny()
+    base = tmp_path / "run"
+    kw = {"formulation": "engineering", "channels": ["u1"], "checkpoint": base, "resume": True}
+    tune(params, channels=["u1"], formulation="engineering", engineering=tiny, seed=1,
+         checkpoint=base)  # fmt: skip
+    with pytest.raises(ParameterError, match=r"`settings.speeds` is \[10.0\] there and \[5.0"):
+        tune(params, engineering=dataclasses.replace(tiny, speeds=(5.0,)), seed=1, **kw)
+    with pytest.raises(ParameterError, match=r"`settings.damper_scale` is 1.0 there and 0.8"):
+        tune(params, engineering=dataclasses.replace(tiny, damper_scale=0.8), seed=1, **kw)
+    with pytest.raises(ParameterError, match=r"`seed` differs from the checkpoint's"):
+        tune(params, engineering=tiny, seed=2, **kw)
+    other = load_preset("zhai2009_double_deck_coach")
+    with pytest.raises(ParameterError, match=r"`preset` is .talebitooti2017_road_rail. there"):
+        tune(other, engineering=tiny, seed=1, **kw)
+    with pytest.raises(ParameterError, match=r"`resume=True` needs a `checkpoint`"):
+        tune(params, formulation="engineering", engineering=tiny, resume=True)
+    # the other formulation's checkpoint, on the command line: one line, exit 2
+    paper = ["--population", "4", "--generations", "1", "--channel", "u1", "--speeds", "10"]
+    assert main(["tune", "--formulation", "paper", *paper, "--checkpoint", str(base) + "p"]) == 0
+    capsys.readouterr()
+    code = main(["tune", *paper, "--checkpoint", str(base) + "p", "--resume"])
+    _, err = capsys.readouterr()
+    errors = [line for line in err.splitlines() if ": error: " in line]  # after progress notes
+    assert code == 2 and len(errors) == 1 and err.splitlines()[-1] == errors[0]
+    assert "Traceback" not in err
+    assert "`formulation` is 'paper' there and 'engineering' here" in errors[0]
+    code = main(["tune", *paper, "--checkpoint", str(base), "--resume", "--speeds", "12"])
+    _, err = capsys.readouterr()
+    assert code == 2 and "`settings.speeds` is [10.0] there and [12.0] here" in err
