@@ -221,7 +221,8 @@ class ProcessExecutor(Executor):
 
                 def map_(f: Callable, items: Iterable[Any]) -> list:
                     items = list(items)  # one chunk per worker: a GA evaluation is ~1 ms
-                    return pool.map(f, items, chunksize=max(1, -(-len(items) // self.workers)))
+                    chunk = max(1, -(-len(items) // self.workers))
+                    return _timed_get(pool.map_async(f, items, chunksize=chunk))
 
                 yield _Installed(key), map_
             except BaseException:  # an error, a Ctrl-C or a SIGTERM: stop the workers first
@@ -229,6 +230,24 @@ class ProcessExecutor(Executor):
                 raise
             finally:
                 pool.terminate()
+
+
+_POLL_S = 0.05
+"""Longest untimed wait of the calling thread on a pool's results [s]."""
+
+
+def _timed_get(result: multiprocessing.pool.AsyncResult) -> Any:
+    """``result.get()`` in waits of :data:`_POLL_S`, so that a signal is acted on at once.
+
+    A signal sent to the process may be delivered to any thread that does not block it (a
+    progress bar's monitor thread, say); Python then runs its handler in the main thread at
+    the next bytecode, which an untimed wait on a lock never reaches. With the workers killed
+    by the same signal (a process group's SIGTERM), their results never come and an untimed
+    ``pool.map`` would wait for ever (seen in about one run in fifteen).
+    """
+    while not result.ready():
+        result.wait(_POLL_S)
+    return result.get()
 
 
 def _kill_workers(pool: Any) -> None:

@@ -175,3 +175,32 @@ def test_sigint_on_tune_with_two_workers_twenty_times_in_a_row(tmp_path):
     assert len(lines) == n and all(
         x.startswith("rrvctl tune: interrupted; resume with:") for x in lines
     )
+
+
+def _slow_square(x: float) -> float:
+    time.sleep(3.0)
+    return x * x
+
+
+def test_signal_delivered_to_another_thread_interrupts_a_pool_map_at_once():
+    """A signal may land on any thread that does not block it (a progress bar's monitor, say);
+    the handler then runs in the main thread only when it next executes bytecode, so the main
+    thread must never sit in an untimed wait on the workers' results."""
+    import threading
+
+    from rrvctl._signals import Terminated, handling_signals
+    from rrvctl.executors import ProcessExecutor
+
+    def signal_this_thread():
+        time.sleep(0.5)
+        signal.pthread_kill(threading.get_ident(), signal.SIGTERM)
+
+    with handling_signals(), ProcessExecutor(2).bind(_slow_square) as (function, map_):
+        other = threading.Thread(target=signal_this_thread)
+        start = time.monotonic()
+        other.start()
+        with pytest.raises(Terminated):
+            map_(function, [1.0, 2.0])
+        elapsed = time.monotonic() - start
+    other.join()
+    assert 0.4 < elapsed < 1.5
