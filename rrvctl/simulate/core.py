@@ -1051,6 +1051,7 @@ def simulate(
             )
     if frame in ("moving", "window"):
         _check_moving(model, contact, integrator, speed, n_steps * dt if frame == "moving" else 0)
+        _check_moving_measurements(controller)
     prepared = _prepare(model)
     inputs = _WheelInputs(excitation, model, speed, dt, n_steps)
     inputs.frame = frame
@@ -1159,6 +1160,20 @@ def _implausible(run, prepared, dt, record_every, max_lift_time, max_force_facto
 
 
 FRAMES = ("fixed", "moving", "window")
+
+
+def _check_moving_measurements(controller: Any) -> None:
+    """Refuse a controller that reads the rail under a moving wheel: the controller's
+    measurement rows are fixed linear maps of the state, and in a moving frame the rail under
+    a wheel is interpolated by the kernel at the wheel's current position (the recorded
+    ``contact<w>.rail_z``), which no fixed row gives."""
+    rail = [m for m in getattr(controller, "measurements", ()) if m.endswith(".rail_z")]
+    if rail:
+        raise ParameterError(
+            f"controller measurement {rail[0]!r} is not available in a moving `frame`: the "
+            "rail under a moving wheel is not a fixed linear signal; use frame='fixed' or "
+            "measure the vehicle (car body, bogies, strokes, sensors)"
+        )
 
 
 def _check_moving(model: CoupledModel, contact: str, integrator: str, speed, t_end) -> None:

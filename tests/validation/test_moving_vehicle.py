@@ -128,6 +128,14 @@ def test_moving_frame_rules(model, rigid_model):
         simulate(model, None, speed=20.0, duration=3.0, frame="moving")
 
 
+def test_moving_frame_refuses_a_controller_reading_the_rail(model):
+    from types import SimpleNamespace
+
+    controller = SimpleNamespace(measurements=("sensor.acc_front", "contact1.rail_z"))
+    with pytest.raises(ParameterError, match=r"'contact1.rail_z' is not available in a moving"):
+        simulate(model, None, speed=10.0, duration=0.1, frame="moving", controller=controller)
+
+
 def test_track_window_is_the_long_track():
     """The 40-sleeper window that follows the vehicle (its states moved one bay back each
     spacing travelled) against the vehicle on a track long enough for the run: the same
