@@ -29,7 +29,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from .exceptions import ParameterError
 
-__all__ = ["DEFAULT_RTOL", "PoleInfo", "Stability", "classify_stability", "pole_classes"]
+__all__ = [
+    "DEFAULT_RTOL",
+    "UNSTABLE_RADIUS",
+    "PoleInfo", "Stability", "classify_stability", "pole_classes"]
 
 DEFAULT_RTOL = 1e-8
 """Default relative tolerance: a damping ratio below ``1e-8`` is no damping. Physical damping of
@@ -39,6 +42,12 @@ models here is below ``1e-12`` of the spectral radius."""
 _ATOL_FACTOR = 1e-10
 """Default absolute tolerance as a fraction of the largest pole magnitude (continuous) or of 1
 (discrete): a pole at the origin computes to ``~eps ||A||``, not to zero."""
+
+
+UNSTABLE_RADIUS = 1.0 + DEFAULT_RTOL + _ATOL_FACTOR
+"""Spectral radius [-] above which a discrete system is unstable by :func:`classify_stability`'s
+default rule: the one threshold for a quick check of ``max |z|`` (a GA's penalty) where the
+full classification is not needed."""
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ from ..exceptions import ParameterError
 from ..linear import MIXING
 from ..model.coupled import CoupledModel
 from ..parameters import ActuatorParameters
+from ..stability import UNSTABLE_RADIUS
 
 __all__ = [
     "CHANNELS",
@@ -401,12 +402,13 @@ class TuningProblem:
         MO is in m or rad, the integral in m s or rad s.
 
         An unstable closed loop or a diverging response costs ``penalty``. Unstable means a
-        spectral radius above ``1 + 1e-9``: the rail's undamped pinned-pinned modes sit on the
-        unit circle to round-off in the full-order plant, whatever the gains.
+        spectral radius above :data:`rrvctl.stability.UNSTABLE_RADIUS` (the classifier's rule):
+        the rail's undamped pinned-pinned modes sit on the unit circle to round-off in the
+        full-order plant, whatever the gains.
         """
         controller = self.controller(gains)
         discrete = controller.discretize(self.plant.dt)  # once, for both uses
-        if self._spectral_radius(discrete) > 1.0 + 1e-9:
+        if self._spectral_radius(discrete) > UNSTABLE_RADIUS:
             return self.penalty
         out, status = closed_loop_response(self.plant, controller, self.eta, discrete=discrete)
         if status != 0:

@@ -39,6 +39,7 @@ from ..excitation import Excitation, surface_irregularity
 from ..executors import Executor, resolve_executor
 from ..model import build_model
 from ..parameters import Parameters
+from ..stability import UNSTABLE_RADIUS
 from .ga import run_ga, run_nsga2
 from .problem import CHANNELS, ReducedPlant, TuningProblem, lag_actuator, reduced_plant
 from .tune import (
@@ -75,11 +76,6 @@ _ROWS = {
     "actuator.rear": 5,
 }
 """Rows of :func:`rrvctl.tuning.problem.closed_loop_response`'s outputs."""
-
-_UNSTABLE_RADIUS = 1.0 + 1e-9
-"""Spectral radius above which a sampled closed loop is unstable (as
-:meth:`TuningProblem.cost_of`: the rail's undamped modes sit on the unit circle to round-off)."""
-
 
 # --------------------------------------------------------------------------------------------
 # validation and shared machinery
@@ -540,8 +536,8 @@ class ComfortForceObjectives:
     ``__call__(x)`` returns ``(max_k |a_k|, max_k max(|F_front,k|, |F_rear,k|))`` on the
     reduced sampled closed loop, ``a`` being ``carbody.acc_z`` for ``u1`` and
     ``carbody.acc_pitch`` for ``u2`` [m/s^2 or rad/s^2, N]. An unstable closed loop (spectral
-    radius above ``1 + 1e-9``), a diverging response or a non-finite value gets
-    ``problem.penalty`` on both objectives.
+    radius above :data:`rrvctl.stability.UNSTABLE_RADIUS`), a diverging response or a
+    non-finite value gets ``problem.penalty`` on both objectives.
     """
 
     problem: TuningProblem
@@ -558,7 +554,7 @@ class ComfortForceObjectives:
     def of(self, gains: PIDGains) -> tuple[float, float]:
         """``(peak |acceleration|, peak |actuator force|)`` of ``gains``."""
         penalty = self.problem.penalty
-        if self.problem.spectral_radius(gains) > _UNSTABLE_RADIUS:
+        if self.problem.spectral_radius(gains) > UNSTABLE_RADIUS:
             return penalty, penalty
         out, status = self.problem.response(gains)
         if status != 0:

@@ -119,3 +119,14 @@ def test_pole_classes_follow_the_classification():
         "marginal",
         "unstable",
     ]
+
+
+def test_unstable_radius_is_the_classifiers_rule():
+    from rrvctl.stability import UNSTABLE_RADIUS
+
+    for radius, kind in (
+        (UNSTABLE_RADIUS * (1 + 1e-12), "unstable"),
+        (UNSTABLE_RADIUS - 1e-12, "marginal"),
+    ):
+        pole = radius * np.exp(0.3j)
+        assert classify_stability([pole, np.conj(pole), 0.5], dt=1e-3).kind == kind
