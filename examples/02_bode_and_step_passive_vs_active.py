@@ -20,8 +20,9 @@
 # car-body displacement, all on the linearised coupled model:
 #
 # - the closed-loop frequency response from the track profile (seen by the four wheels with the
-#   wheelbase delays of a vehicle at 7.5 m/s) to the car-body vertical acceleration;
-# - gain and phase margins of the PID loops;
+#   wheelbase delays of a vehicle at 7.5 m/s) to the car-body vertical acceleration, of the
+#   sampled loop that runs (the preset's actuator servo and computation delay, 1 ms sampling);
+# - gain, phase and delay margins of the PID loops, sampled and (the paper's view) ideal;
 # - the car-body response to a unit step of the rail level;
 # - the closed-loop poles.
 #
@@ -34,7 +35,12 @@ import os
 import numpy as np
 
 import rrvctl
-from rrvctl.analysis import closed_loop_frequency_response, loop_margins, step_analysis
+from rrvctl.analysis import (
+    closed_loop_frequency_response,
+    continuous_loop_margins,
+    loop_margins,
+    step_analysis,
+)
 from rrvctl.controllers import PIDSuspension, Skyhook, closed_loop
 from rrvctl.plots import plot_bode
 
@@ -88,13 +94,25 @@ for label, h in responses.items():
 # %% [markdown]
 # ## Loop margins of the PID
 #
-# Each channel's loop is broken at the actuator: gain margin, phase margin and crossover.
+# Each channel's loop is broken at its command, the other channel closed: gain margin, phase
+# margin, delay margin and sensitivity peak of the sampled loop that runs (the preset's 10 Hz
+# servo, one sample of computation delay, zero-order hold, the digital PID). The curves above
+# are that loop too. The paper's view, the continuous loop with an ideal actuator, is
+# `continuous_loop_margins` (and `closed_loop_frequency_response(..., ideal=True)`): its gain
+# margin is infinite, which no built loop has.
 
 # %%
 margins = loop_margins(model, pid)
 for channel, m in margins.items():
     print(
-        f"{channel}: gain margin {m['gain_margin']:.3g}, phase margin "
+        f"{channel}: gain margin {m['gain_margin_db']:.3g} dB, phase margin "
+        f"{m['phase_margin_deg']:.1f} deg, delay margin {1e3 * m['delay_margin_s']:.3g} ms, "
+        f"crossover {m['gain_crossover_hz']:.2f} Hz"
+    )
+ideal = continuous_loop_margins(model, pid)
+for channel, m in ideal.items():
+    print(
+        f"{channel} (paper's ideal loop): gain margin {m['gain_margin']:.3g}, phase margin "
         f"{m['phase_margin_deg']:.1f} deg, crossover {m['crossover_hz']:.2f} Hz"
     )
 

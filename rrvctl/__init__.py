@@ -55,6 +55,7 @@ _LAZY = {
     "lqg_suspension": ".baselines",
     "closed_loop_frequency_response": ".analysis",
     "loop_margins": ".analysis",
+    "continuous_loop_margins": ".analysis",
     "sampled_loop_analysis": ".analysis",
     "step_analysis": ".analysis",
     "spectral_response": ".stochastic",

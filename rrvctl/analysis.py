@@ -1,8 +1,17 @@
 """LTI analysis of the active suspension: closed-loop frequency responses, loop margins, steps.
 
-Closed-loop frequency responses are computed from the sparse plant responses and the
-controller's own frequency response, without forming the closed-loop StateSpace: with
-measurements ``m = P_me eta + P_mu u``, outputs ``y = P_ye eta + P_yu u`` and ``u = K m``,
+Every active result is that of the digital loop that runs (:mod:`rrvctl.digital`): the plant
+and the actuator servo (default the preset's ``[actuator]``) sampled together by a zero-order
+hold, the computation delay and the discrete controller. :func:`closed_loop_frequency_response`
+evaluates it at ``z = exp(j omega dt)``, :func:`sampled_loop_analysis` and
+:func:`loop_margins` give its poles and margins. The paper's continuous loop with an ideal
+actuator stays available by name: ``closed_loop_frequency_response(..., ideal=True)`` and
+:func:`continuous_loop_margins`.
+
+The continuous responses (passive, and the ideal loop) are computed from the sparse plant
+responses and the controller's own frequency response, without forming the closed-loop
+StateSpace: with measurements ``m = P_me eta + P_mu u``, outputs ``y = P_ye eta + P_yu u``
+and ``u = K m``,
 
     y = (P_ye + P_yu (I - K P_mu)^-1 K P_me) eta
 
@@ -31,6 +40,7 @@ from .reduction import modal_reduction
 __all__ = [
     "StepAnalysis",
     "closed_loop_frequency_response",
+    "continuous_loop_margins",
     "loop_margins",
     "sampled_loop_analysis",
     "step_analysis",
@@ -74,30 +84,89 @@ def closed_loop_frequency_response(
     *,
     outputs: Sequence[str] = ("carbody.acc_z",),
     speed: float | None = None,
+    actuator: Any = None,
+    sensors: Any = None,
+    ideal: bool = False,
+    f_max: float = 100.0,
 ) -> NDArray[np.complex128]:
     """Frequency response from the track to ``outputs`` with ``controller`` in the loop.
+
+    By default the loop that runs: the plant and the actuator servo sampled together by a
+    zero-order hold, the computation delay and the discrete controller
+    (:func:`rrvctl.digital.sampled_frequency_response`), at ``z = exp(j omega dt)`` up to the
+    Nyquist frequency. With ``ideal=True`` the paper's continuous loop with an ideal actuator
+    (the controller's continuous system, no sampling, no delay).
 
     Parameters
     ----------
     model : CoupledModel
-    controller : controller with ``controller_system()`` and ``measurements``, or None
-        None gives the passive vehicle.
+    controller : rrvctl controller, DiscreteController or None
+        None gives the passive vehicle (the continuous plant, with or without ``ideal``).
     omega : array_like
-        [rad/s]
+        [rad/s]; for the sampled loop at most ``pi / dt``.
     outputs : sequence of str
-        Outputs of :func:`rrvctl.linear.linearize`.
+        Outputs of :func:`rrvctl.linear.linearize` (or of the sampled plant, e.g.
+        ``actuator.front``, ``carbody.acc_front``).
     speed : float, optional
         With a speed [m/s] the input is the single track profile under all wheels with the
         exact wheelbase delays (``track.profile``); without, the four wheel inputs.
+    actuator : ActuatorParameters, optional
+        The actuator of the sampled loop; default ``model.params.actuator`` (the preset's servo
+        and computation delay). A controller's own ``actuator_time_constant`` is its first-order
+        lag (:func:`rrvctl.digital.loop_actuator`).
+    sensors : SensorSet, optional
+        Sensors of the sampled loop (their noise does not enter a frequency response).
+    ideal : bool
+        The paper's continuous ideal-actuator loop instead of the sampled one; not with
+        ``actuator``.
+    f_max : float
+        Modal truncation of the sampled plant [Hz] (with static correction).
 
     Returns
     -------
     ndarray of complex, shape (n_freq, n_out) with ``speed``, else (n_freq, n_out, 4)
+
+    Notes
+    -----
+    The sampled response of a continuous output is its value at the sampling instants: up to
+    about 0.1-0.2 of the sampling frequency it is the continuous response behind the hold's
+    half-sample delay; nearer the Nyquist frequency it is the zero-order-hold equivalent, not
+    the continuous motion between samples. The continuous passive and ideal responses come
+    from the sparse plant responses and the controller's own frequency response (module
+    notes).
     """
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    if not isinstance(ideal, bool):
+        raise ParameterError(f"`ideal` must be True or False; got {ideal!r}")
+    if controller is None or ideal:
+        if ideal and actuator is not None:
+            raise ParameterError(
+                "`ideal=True` is the paper's ideal actuator: do not give an `actuator` too"
+            )
+        h = _continuous_response(model, controller, omega, outputs)
+    else:
+        from .digital import sampled_frequency_response
+
+        plant, controller = _sampled_loop_plant(
+            model, controller, actuator, sensors, f_max, outputs
+        )
+        h = sampled_frequency_response(plant, controller, omega, outputs=outputs)
+    if speed is None:
+        return h
+    phase = np.exp(-1j * omega[:, None] * wheel_delays(model, speed)[None, :])
+    return np.einsum("koi,ki->ko", h, phase)
+
+
+def _continuous_response(model, controller, omega, outputs):
+    """The continuous passive or ideal-actuator response (n_freq, n_out, 4)."""
     plant_y = _plant_columns(model, omega, outputs)
     h = plant_y[:, :, :4].copy()
     if controller is not None:
+        if not callable(getattr(controller, "controller_system", None)):
+            raise ParameterError(
+                "the continuous ideal-actuator loop needs a continuous controller (with "
+                f"controller_system()); got {type(controller).__name__}"
+            )
         names = list(controller.measurements)
         plant_m = _measurement_response(model, omega, names)
         k = _controller_response(controller, omega)
@@ -106,10 +175,25 @@ def closed_loop_frequency_response(
             # u = K m, m = P_me eta + P_mu u  ->  u = (I - K P_mu)^-1 K P_me eta
             loop = np.linalg.solve(eye - plant_m[f, :, 4:] @ k[f], plant_m[f, :, :4])
             h[f] += plant_y[f, :, 4:] @ k[f] @ loop
-    if speed is None:
-        return h
-    phase = np.exp(-1j * omega[:, None] * wheel_delays(model, speed)[None, :])
-    return np.einsum("koi,ki->ko", h, phase)
+    return h
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_sampled_plant(model, actuator, sensors, f_max, outputs):
+    from .digital import sampled_plant
+
+    return sampled_plant(model, actuator=actuator, sensors=sensors, f_max=f_max, outputs=outputs)
+
+
+def _sampled_loop_plant(model, controller, actuator, sensors, f_max, outputs=()):
+    """The sampled plant of the loop that runs (cached: one modal reduction and one matrix
+    exponential per model, actuator and output set) and the controller for it."""
+    from .digital import COMMAND_INPUTS, _dotted, loop_actuator
+
+    actuator, controller = loop_actuator(model, controller, actuator)
+    names = (*outputs, *getattr(controller, "measurements", ()))
+    extra = tuple(dict.fromkeys(n for n in map(_dotted, names) if n not in COMMAND_INPUTS))
+    return _cached_sampled_plant(model, actuator, sensors, f_max, extra), controller
 
 
 def sampled_loop_analysis(
@@ -132,7 +216,9 @@ def sampled_loop_analysis(
     controller : rrvctl controller or DiscreteController
         Sampled at its ``sample_time`` if it has one, else at ``actuator.sample_time``.
     actuator : ActuatorParameters, optional
-        Default ``model.params.actuator`` (the preset's servo and delay).
+        Default ``model.params.actuator`` (the preset's servo and delay); a controller's own
+        ``actuator_time_constant`` is its first-order lag without delay
+        (:func:`rrvctl.digital.loop_actuator`).
     sensors : SensorSet, optional
     f_max : float
         Modal truncation of the plant [Hz].
@@ -141,36 +227,57 @@ def sampled_loop_analysis(
     -------
     dict
         ``{"margins": {"u1": {...}, "u2": {...}}, "sampled_spectral_radius", "stability",
-        "dominant_pole_hz", "actuator", "sample_time_s"}``: the margins of
+        "dominant_pole_hz", "growth_rate", "actuator", "sample_time_s"}``: the margins of
         :func:`rrvctl.digital.sampled_margins` (``gain_margin_db``, ``phase_margin_deg``,
         ``delay_margin_s``, ``sensitivity_peak`` ...), the closed loop's spectral radius and
-        its class (``"stable"``, ``"marginal"``, ``"unstable"``).
+        its class (``"stable"``, ``"marginal"``, ``"unstable"``), the growth rate
+        ``ln|z| / dt`` [1/s] of its dominant pole.
     """
-    from dataclasses import replace
-
-    from .digital import sampled_margins, sampled_plant, sampled_stability
+    from .digital import sampled_margins, sampled_stability
     from .parameters import to_dict
 
-    actuator = model.params.actuator if actuator is None else actuator
-    dt = getattr(controller, "sample_time", None) or actuator.sample_time
-    actuator = replace(actuator, sample_time=dt)
-    plant = sampled_plant(model, actuator=actuator, sensors=sensors, f_max=f_max)
+    plant, controller = _sampled_loop_plant(model, controller, actuator, sensors, f_max)
     verdict = sampled_stability(plant, controller)
     return {
         "margins": sampled_margins(plant, controller),
         "sampled_spectral_radius": verdict["spectral_radius"],
         "stability": verdict["classification"],
         "dominant_pole_hz": verdict["frequency_hz"],
-        "actuator": to_dict(actuator),
-        "sample_time_s": dt,
+        "growth_rate": verdict["growth_rate"],
+        "actuator": to_dict(plant.actuator),
+        "sample_time_s": plant.dt,
     }
 
 
-def loop_margins(model: CoupledModel, controller: Any, omega: ArrayLike | None = None) -> dict:
+def loop_margins(
+    model: CoupledModel,
+    controller: Any,
+    *,
+    actuator: Any = None,
+    sensors: Any = None,
+    f_max: float = 100.0,
+) -> dict[str, dict[str, float]]:
+    """Stability margins per channel of the sampled loop that runs (actuator, delay, ZOH).
+
+    The margins of :func:`sampled_loop_analysis` (:func:`rrvctl.digital.sampled_margins`:
+    ``gain_margin_db``, ``phase_margin_deg``, ``delay_margin_s``, ``sensitivity_peak``,
+    ``gain_crossover_hz``, ``phase_crossover_hz``), the loop broken at ``actuator.u1``
+    (bounce) or ``actuator.u2`` (pitch) with the other closed. The paper's continuous,
+    ideal-actuator margins are :func:`continuous_loop_margins`. Margins describe a loop that
+    is stable when closed: :func:`sampled_loop_analysis` gives its verdict too.
+    """
+    return sampled_loop_analysis(
+        model, controller, actuator=actuator, sensors=sensors, f_max=f_max
+    )["margins"]
+
+
+def continuous_loop_margins(
+    model: CoupledModel, controller: Any, omega: ArrayLike | None = None
+) -> dict:
     """Gain and phase margins of each PID channel of the continuous loop (ideal actuator).
 
     The paper's view, without actuator, sampling or delay: the margins of the loop that runs
-    are those of :func:`sampled_loop_analysis`.
+    are those of :func:`loop_margins` (:func:`sampled_loop_analysis`).
 
     The loop transfer of channel ``u1`` is ``L1 = -C1(j w) P_{z,u1}(j w)`` (``e1 = -z``), with
     the other channel open; likewise ``u2`` on the pitch. Margins from python-control's

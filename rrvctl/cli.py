@@ -358,6 +358,14 @@ def add_control(p: argparse.ArgumentParser) -> None:
         metavar=("C_BOUNCE", "C_PITCH"),
         help="skyhook damping gains for --control skyhook [N s/m, N s m/rad] (default 3e4 1e5)",
     )
+    p.add_argument(
+        "--ideal-actuator",
+        action="store_true",
+        help="the paper's loop with --control: an ideal force at once, no servo and no "
+        "computation delay (bode and spectral comfort: the continuous loop; simulate and "
+        "Monte Carlo: no bump stops either); default the preset's [actuator] servo and delay "
+        "in the sampled loop that runs",
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -438,6 +446,8 @@ def _controller(args: argparse.Namespace, params: Parameters) -> Any:
 
     if args.gains and args.control != "pid":
         raise ParameterError("`--gains` goes with `--control pid`")
+    if getattr(args, "ideal_actuator", False) and args.control == "passive":
+        raise ParameterError("`--ideal-actuator` goes with `--control pid`, `skyhook` or `lqr`")
     if args.control == "passive":
         return None
     if args.control == "pid":
@@ -684,6 +694,7 @@ def run_bode(args: argparse.Namespace) -> Result:
     h = np.asarray(resp.complex).reshape(-1)
     curves = {"passive": h}
     controller = _controller(args, params)
+    label = args.control if not args.ideal_actuator else f"{args.control}-ideal"
     if controller is not None:
         from .analysis import closed_loop_frequency_response
 
@@ -692,15 +703,24 @@ def run_bode(args: argparse.Namespace) -> Result:
             ["track.profile", *[f"contact{i}.irregularity" for i in range(1, 5)]],
             what="input with --control",
         )
+        if not args.ideal_actuator:
+            dt = getattr(controller, "sample_time", None) or params.actuator.sample_time
+            if args.fmax > 0.5 / dt * (1 + 1e-12):
+                raise ParameterError(
+                    f"`--fmax` must not exceed the Nyquist frequency {0.5 / dt:g} Hz of the "
+                    f"sampled loop (sample time {dt:g} s) with --control; got {args.fmax:g} "
+                    "(--ideal-actuator for the paper's continuous loop)"
+                )
         active = closed_loop_frequency_response(
             model,
             controller,
             omega,
             outputs=[args.output],
             speed=args.speed if name == PROFILE_INPUT else None,
+            ideal=args.ideal_actuator,
         )
         wheel = None if name == PROFILE_INPUT else int(name[len("contact")]) - 1
-        curves[args.control] = active[:, 0] if wheel is None else active[:, 0, wheel]
+        curves[label] = active[:, 0] if wheel is None else active[:, 0, wheel]
     unit = _grouped(f"{signal_unit(args.output)}/{signal_unit(args.input)}")
     if args.plot:
         from .plots import plot_bode, save_figure
@@ -730,16 +750,31 @@ def run_bode(args: argparse.Namespace) -> Result:
         **curve(h),
     }
     if controller is not None:
+        from .actuator import IDEAL_ACTUATOR
         from .analysis import sampled_loop_analysis
 
-        loop = sampled_loop_analysis(model, controller)
-        payload["active"] = {"control": args.control, **curve(curves[args.control])}
+        ideal = args.ideal_actuator
+        loop = sampled_loop_analysis(model, controller, actuator=IDEAL_ACTUATOR if ideal else None)
+        payload["active"] = {
+            "control": label,
+            "loop": "ideal" if ideal else "sampled",
+            **curve(curves[label]),
+        }
         payload["loop"] = {
             "margins": loop["margins"],
             "sampled_spectral_radius": loop["sampled_spectral_radius"],
             "stability": loop["stability"],
             "actuator": loop["actuator"],
+            "ideal_actuator": ideal,
         }
+        if loop["stability"] == "unstable":
+            _note(
+                args,
+                f"the {'ideal-actuator' if ideal else 'sampled'} closed loop is unstable "
+                f"(spectral radius {loop['sampled_spectral_radius']:.6g}): its curve is no "
+                "steady-state response",
+                kind="warning",
+            )
 
     def text(p: Payload) -> str:
         columns = {"passive": p}
@@ -770,9 +805,23 @@ def run_bode(args: argparse.Namespace) -> Result:
         lines += [f"{label:<{width}}" + "".join(f"{c:>14}" for c in cells) for label, cells in rows]
         if "loop" in p:
             loop, act = p["loop"], p["loop"]["actuator"]
+            if loop["ideal_actuator"]:
+                lines.append(
+                    f"{p['active']['control']}: the paper's continuous loop, ideal actuator (no "
+                    "servo, no sampling, no computation delay)"
+                )
+                what = f"ideal actuator sampled at {act['sample_time']:g} s, no delay"
+            else:
+                lines.append(
+                    f"{p['active']['control']}: the sampled loop that runs, at z = exp(j w dt) "
+                    "(zero-order-hold equivalent towards the Nyquist frequency)"
+                )
+                what = (
+                    f"{act['order']}-order servo {act['bandwidth_hz']:g} Hz, "
+                    f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s"
+                )
             lines.append(
-                f"sampled loop ({act['order']}-order servo {act['bandwidth_hz']:g} Hz, "
-                f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s): "
+                f"sampled loop ({what}): "
                 f"{loop['stability']}, spectral radius {loop['sampled_spectral_radius']:.6f}"
             )
             for ch, m in loop["margins"].items():
@@ -1470,7 +1519,12 @@ COMMANDS: tuple[Command, ...] = (
         "bode",
         "frequency response between any named input and output",
         "Frequency response H = output / input of the linearised coupled model between any "
-        "named input and output, passive and, with --control, active side by side.",
+        "named input and output, passive and, with --control, active side by side. The active "
+        "curve is the sampled loop that runs (the preset's [actuator] servo, computation delay, "
+        "zero-order hold and the discrete controller) at z = exp(j w dt), up to the Nyquist "
+        "frequency; above ~0.1-0.2 of the sampling frequency it is the zero-order-hold "
+        "equivalent of the continuous output. --ideal-actuator draws the paper's continuous "
+        "loop with an ideal actuator instead.",
         configure_bode,
         run_bode,
     ),

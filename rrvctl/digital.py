@@ -22,6 +22,10 @@ API
   discrete ``StateSpace`` from its measurements to ``actuator.u1``, ``actuator.u2``.
 - :func:`sampled_closed_loop`: the closed loop from the irregularities (optionally the noise)
   to the performance outputs and the commands.
+- :func:`sampled_frequency_response`: the closed loop's frequency response at
+  ``z = exp(j omega dt)`` (the curves of ``rrvctl bode --control`` and of the spectral comfort).
+- :func:`loop_actuator`: the actuator and controller of the loop that runs (the preset's
+  servo by default; a controller's own first-order lag becomes the plant's actuator).
 - :func:`sampled_stability`, :func:`sampled_spectral_radius`: the closed loop's poles.
 - :func:`sampled_margins`: per channel (``u1``, ``u2``) gain, phase and delay margins and the
   sensitivity peak of the loop broken at that command with the other channel closed.
@@ -60,8 +64,10 @@ __all__ = [
     "SampledPlant",
     "closed_loop_matrices",
     "discrete_controller",
+    "loop_actuator",
     "loop_transfer",
     "sampled_closed_loop",
+    "sampled_frequency_response",
     "sampled_margins",
     "sampled_plant",
     "sampled_spectral_radius",
@@ -183,6 +189,7 @@ def sampled_plant(
     sensors: SensorSet | None = None,
     dt: float | None = None,
     f_max: float | None = 100.0,
+    outputs: Sequence[str] = (),
 ) -> SampledPlant:
     """Plant and actuator sampled together exactly (zero-order hold on the command).
 
@@ -199,6 +206,11 @@ def sampled_plant(
     f_max : float or None
         Keep the plant modes up to ``f_max`` [Hz] (modal truncation with static correction,
         :func:`rrvctl.reduction.modal_reduction`); None keeps the full order.
+    outputs : sequence of str, optional
+        More outputs, after :data:`PERFORMANCE_OUTPUTS`: any output of
+        :func:`rrvctl.linear.linearize` (``bogie1.z``, ``wheelset2.z``, ``primary1.stroke``
+        ...), or ``<signal>_rate`` of one of its displacements (``secondary1.stroke_rate``:
+        the row ``C A`` of the full model, exact); names already present are not repeated.
 
     Returns
     -------
@@ -224,19 +236,63 @@ def sampled_plant(
     if not isinstance(sensors, SensorSet):
         raise ParameterError(f"`sensors` must be a SensorSet; got {sensors!r}")
     dt = actuator.sample_time if dt is None else _positive("dt", dt, "s")
+    present = set(MEASUREMENTS) | set(PERFORMANCE_OUTPUTS)
+    extra = tuple(dict.fromkeys(_dotted(str(o)) for o in outputs if _dotted(str(o)) not in present))
     with threadpool_limits(1):
-        return _sampled_plant(model, actuator, sensors, dt, f_max)
+        return _sampled_plant(model, actuator, sensors, dt, f_max, extra)
 
 
-def _sampled_plant(model, actuator, sensors, dt, f_max) -> SampledPlant:
-    sys = linearize(model, outputs=list(_LINEAR_OUTPUTS))
+def _linear_rows(model: Any, extra: Sequence[str]) -> ct.StateSpace:
+    """:func:`linearize` with :data:`_LINEAR_OUTPUTS`, ``extra`` outputs and their rates."""
+    from .linear import linear_outputs
+
+    valid = linear_outputs(model).names
+    base = list(_LINEAR_OUTPUTS)
+    for name in extra:
+        root = name.removesuffix("_rate") if name not in valid else name
+        if root not in valid:
+            raise ParameterError(
+                f"output {name!r} is not an output of the linear model (or the `_rate` of "
+                f"one); outputs: {', '.join(valid)}"
+            )
+        if root not in base:
+            base.append(root)
+    sys = linearize(model, outputs=base)
+    rates = [name for name in extra if name not in valid]
+    if not rates:
+        return sys
+    a, b = np.asarray(sys.A), np.asarray(sys.B)
+    c, d = np.asarray(sys.C), np.asarray(sys.D)
+    rows_c, rows_d = [c], [d]
+    for name in rates:
+        r = base.index(name.removesuffix("_rate"))
+        if np.any(d[r]) or np.any(c[r] @ b):
+            raise ParameterError(
+                f"output {name!r}: only the rate of a displacement (no feedthrough) is defined"
+            )
+        rows_c.append((c[r] @ a)[None])  # d/dt (C x) = C A x: exact for C B = 0, D = 0
+        rows_d.append(np.zeros((1, d.shape[1])))
+    return ct.ss(
+        a,
+        b,
+        np.vstack(rows_c),
+        np.vstack(rows_d),
+        inputs=sys.input_labels,
+        outputs=[*sys.output_labels, *control_names(rates)],
+        states=sys.state_labels,
+        name=sys.name,
+    )
+
+
+def _sampled_plant(model, actuator, sensors, dt, f_max, extra=()) -> SampledPlant:
+    sys = _linear_rows(model, extra)
     red = sys if f_max is None else modal_reduction(sys, f_max=f_max)
     a_p = np.asarray(red.A, dtype=float)
     b_p = np.asarray(red.B, dtype=float)
     c_p = np.asarray(red.C, dtype=float)
     d_p = np.asarray(red.D, dtype=float)
     l1 = float(model.params.vehicle.bogie_semi_spacing)
-    names = list(_LINEAR_OUTPUTS)
+    names = [_dotted(o) for o in red.output_labels]
     row = {n: c_p[names.index(n)] for n in names}
     drow = {n: d_p[names.index(n)] for n in names}
     for side, sign in (("front", 1.0), ("rear", -1.0)):
@@ -271,7 +327,7 @@ def _sampled_plant(model, actuator, sensors, dt, f_max) -> SampledPlant:
     ad, bd = phi[:n_x, :n_x], phi[:n_x, n_x:]
     g_eta, g_c = bd[:, :4], bd[:, 4:] @ MIXING  # command columns in (u1, u2)
 
-    out_names = list(MEASUREMENTS) + list(PERFORMANCE_OUTPUTS)
+    out_names = list(MEASUREMENTS) + list(PERFORMANCE_OUTPUTS) + list(extra)
     n_y = len(out_names)
     c_x = np.zeros((n_y, n_x))
     d_eta = np.zeros((n_y, 4))
@@ -638,6 +694,118 @@ def sampled_closed_loop(
         outputs=control_names(names),
         name=name,
     )
+
+
+def loop_actuator(
+    model: Any, controller: Any, actuator: ActuatorParameters | None = None
+) -> tuple[ActuatorParameters, Any]:
+    """The actuator and the controller of the digital loop that runs.
+
+    Parameters
+    ----------
+    model : CoupledModel
+    controller : rrvctl controller or DiscreteController
+    actuator : ActuatorParameters, optional
+        Default ``model.params.actuator`` (the preset's servo and computation delay).
+
+    Returns
+    -------
+    (ActuatorParameters, controller)
+        The actuator at the controller's ``sample_time`` (if it has one, else the actuator's),
+        and the controller. A controller that carries its own first-order
+        ``actuator_time_constant`` (the paper's lag) gets it as the plant's actuator instead:
+        a first-order servo of that time constant without computation delay, as the
+        simulator runs it; the controller is returned without it.
+
+    Raises
+    ------
+    ParameterError
+        ``actuator`` given for a controller that carries its own lag.
+    """
+    tau = getattr(controller, "actuator_time_constant", None)
+    if tau:
+        if actuator is not None:
+            raise ParameterError(
+                "give the actuator either as `actuator` or as the controller's "
+                "`actuator_time_constant`, not both"
+            )
+        from dataclasses import replace
+
+        dt = getattr(controller, "sample_time", None) or model.params.actuator.sample_time
+        lag = replace(
+            model.params.actuator,
+            order=1,
+            bandwidth_hz=1.0 / (2.0 * np.pi * float(tau)),
+            computation_delay_samples=0,
+            sample_time=dt,
+        )
+        return lag, replace(controller, actuator_time_constant=None)
+    actuator = model.params.actuator if actuator is None else actuator
+    if not isinstance(actuator, ActuatorParameters):
+        raise ParameterError(f"`actuator` must be ActuatorParameters; got {actuator!r}")
+    dt = getattr(controller, "sample_time", None) or actuator.sample_time
+    if dt != actuator.sample_time:
+        from dataclasses import replace
+
+        actuator = replace(actuator, sample_time=dt)
+    return actuator, controller
+
+
+def sampled_frequency_response(
+    plant: SampledPlant,
+    controller: Any,
+    omega: Any,
+    *,
+    outputs: Sequence[str] = ("carbody.acc_z",),
+) -> NDArray[np.complex128]:
+    """Closed-loop response of the sampled loop from the four wheel irregularities.
+
+    ``H(z) = C (z I - A)^-1 B + D`` of :func:`closed_loop_matrices` at ``z = exp(j omega dt)``:
+    the sampled plant with its actuator, computation delay, zero-order hold and the discrete
+    controller, as it runs.
+
+    Parameters
+    ----------
+    plant : SampledPlant
+    controller : rrvctl controller or DiscreteController
+    omega : array_like
+        [rad/s], in ``(0, pi / dt]`` (up to the Nyquist frequency).
+    outputs : sequence of str
+        Outputs of ``plant`` (either spelling) or the commands ``actuator.u1``, ``actuator.u2``.
+
+    Returns
+    -------
+    ndarray of complex, shape (n_freq, n_out, 4)
+
+    Notes
+    -----
+    The outputs are sampled values of continuous signals under a held input: well below the
+    sampling frequency (up to ~0.1-0.2 fs) they equal the continuous response with the hold's
+    half-sample delay; towards the Nyquist frequency they are the zero-order-hold equivalent,
+    not the continuous response between the samples.
+    """
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    nyquist = np.pi / plant.dt
+    if omega.ndim != 1 or not np.all(np.isfinite(omega)) or np.any(omega <= 0.0):
+        raise ParameterError("`omega` must be a 1-D array of finite frequencies > 0 [rad/s]")
+    if np.any(omega > nyquist * (1.0 + 1e-12)):
+        raise ParameterError(
+            f"`omega` must not exceed the Nyquist frequency of the sampled loop, "
+            f"{nyquist / (2 * np.pi):g} Hz (sample time {plant.dt:g} s); got "
+            f"{float(np.max(omega)) / (2 * np.pi):g} Hz"
+        )
+    n_y = len(plant.outputs)
+    rows = [
+        n_y + COMMAND_INPUTS.index(_dotted(o))
+        if _dotted(o) in COMMAND_INPUTS
+        else plant.output_index(_dotted(o))
+        for o in outputs
+    ]
+    a, b, c, d = closed_loop_matrices(plant, controller, inputs=range(4), outputs=rows)
+    z = np.exp(1j * omega * plant.dt)
+    with threadpool_limits(1):
+        x = _Resolvent(a, b)(z)  # (n_freq, n, 4)
+    return c[None] @ x + d[None]
 
 
 def sampled_spectral_radius(plant: SampledPlant, controller: Any) -> float:

@@ -217,6 +217,25 @@ CASES = [
         2,
         ["--sample-time", "0.1"],
     ),
+    (
+        "bode-ideal-actuator-passive",
+        [*BODE, "--ideal-actuator"],
+        2,
+        ["--ideal-actuator", "--control"],
+    ),
+    (
+        "bode-fmax-above-nyquist",
+        [*BODE, "--control", "skyhook", "--fmax", "600"],
+        2,
+        ["--fmax", "Nyquist", "500"],
+    ),
+    (
+        "simulate-ideal-actuator-passive",
+        [*SIM, "--ideal-actuator"],
+        2,
+        ["--ideal-actuator", "--control"],
+    ),
+    ("comfort-ideal-actuator-passive", [*COMFORT, "--ideal-actuator"], 2, ["--ideal-actuator"]),
     # --- --gains files
     *[
         (f"gains-{name}-{cmd[0]}", [*cmd, "--control", "pid", "--gains", name], 2, words)

@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from rrvctl.cli import main
@@ -417,3 +418,32 @@ def test_simulate_paper_gains_divergence_says_which_gains_ran(capsys):
     assert code == 1 and note.startswith("rrvctl simulate: note: ")
     assert error.startswith("rrvctl simulate: error: simulation diverged")
     assert "the paper's Table 2 gains were used (no --gains)" in error
+
+
+def test_bode_control_draws_and_judges_the_sampled_loop(capsys, tmp_path):
+    """The ideal-actuator optimum (bounce gains at the paper's bounds) behind the preset's servo
+    and delay: ``bode --control`` reports the sampled loop unstable and warns that its curve is
+    no steady-state response; ``--ideal-actuator`` (the paper's loop) is stable and labelled."""
+    corner = tmp_path / "corner.json"
+    corner.write_text(json.dumps({"channels": {"u1": {"kp": 8.2e7, "ki": 1e6, "kd": 9.2e5}}}))
+    argv = ["bode", "--input", "track.profile", "--output", "carbody.acc_z", "--n", "40"]
+    argv += ["--track", "rigid", "--control", "pid", "--gains", str(corner), "--json"]
+    code, out, err = run(capsys, *argv)
+    assert code == 0
+    data = json.loads(out)
+    assert data["loop"]["stability"] == "unstable" and not data["loop"]["ideal_actuator"]
+    assert data["active"]["loop"] == "sampled" and data["active"]["control"] == "pid"
+    assert "closed loop is unstable" in err
+    code, out, err = run(capsys, *argv, "--ideal-actuator")
+    ideal = json.loads(out)
+    assert code == 0 and "unstable" not in err
+    assert ideal["loop"]["stability"] == "stable" and ideal["active"]["control"] == "pid-ideal"
+    assert ideal["loop"]["actuator"]["order"] == 0
+    # the two curves are different loops: near the crossover they differ by far more than 5 %
+    f = np.asarray(data["freq_hz"])
+    band = (f > 5) & (f < 40)
+    ratio = (
+        np.asarray(data["active"]["magnitude"])[band]
+        / np.asarray(ideal["active"]["magnitude"])[band]
+    )
+    assert np.max(np.abs(np.log(ratio))) > 0.05

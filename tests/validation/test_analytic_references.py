@@ -42,7 +42,7 @@ import pytest
 import scipy.linalg as sla
 import scipy.optimize as so
 
-from rrvctl.analysis import loop_margins, step_analysis
+from rrvctl.analysis import continuous_loop_margins, step_analysis
 from rrvctl.controllers import PID, PIDGains, PIDSuspension, closed_loop
 from rrvctl.linear import linearize
 from rrvctl.modal import modal_analysis
@@ -321,7 +321,7 @@ def _hand_margins(hand: Hand, channel: str, gains=GAINS, tau=TAU) -> tuple[float
 
 def test_loop_margins_are_the_hand_crossover(case):
     hand, model = case
-    margins = loop_margins(model, _controller())
+    margins = continuous_loop_margins(model, _controller())
     for channel in ("u1", "u2"):
         f_c, pm = _hand_margins(hand, channel)
         assert margins[channel]["crossover_hz"] == pytest.approx(f_c, rel=CROSSOVER_RTOL)

@@ -2,8 +2,10 @@
 accelerations (beyond the paper, which shows none).
 
 Exact frequency responses of the linear model (:func:`rrvctl.analysis.
-closed_loop_frequency_response`, wheelbase filtering at V by exact delays), loop margins of each
-PID channel (:func:`rrvctl.analysis.loop_margins`), and a linear-against-nonlinear check: the
+closed_loop_frequency_response`, wheelbase filtering at V by exact delays) for the paper's
+formulation: its tuned PID in the paper's continuous loop with an ideal actuator
+(``ideal=True``), loop margins of each PID channel in that loop
+(:func:`rrvctl.analysis.continuous_loop_margins`), and a linear-against-nonlinear check: the
 steady amplitude of time-domain runs over a harmonic track (2 mm) at a few frequencies, on both
 contact laws, against the linear frequency response there.
 """
@@ -16,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ...analysis import closed_loop_frequency_response, loop_margins
+from ...analysis import closed_loop_frequency_response, continuous_loop_margins
 from ...excitation import HarmonicProfile
 from ...executors import resolve_executor
 from ...model import build_model
@@ -107,7 +109,8 @@ class BodeResult:
         Complex response ``(n_freq, 2)`` from the track profile to :data:`ACC`
         [(m/s^2)/m, (rad/s^2)/m], ``"passive"`` and ``"PID (tuned)"``.
     margins : dict
-        Loop margins per PID channel (:func:`rrvctl.analysis.loop_margins`).
+        Loop margins per PID channel of the paper's continuous ideal-actuator loop
+        (:func:`rrvctl.analysis.continuous_loop_margins`).
     check_freqs : tuple of float
         Frequencies of the harmonic-track runs [Hz].
     check : dict
@@ -146,11 +149,13 @@ def compute(context: Context) -> BodeResult:
     freq = np.geomspace(0.1, 80.0, 200 if context.quick else 600)
     omega = 2 * np.pi * freq
     h = {
-        label: closed_loop_frequency_response(model, ctrl, omega, outputs=list(ACC), speed=speed)
+        label: closed_loop_frequency_response(
+            model, ctrl, omega, outputs=list(ACC), speed=speed, ideal=True
+        )
         for label, ctrl in (("passive", None), ("PID (tuned)", controller))
     }
     margin_omega = 2 * np.pi * np.geomspace(0.01, 300.0, 800 if context.quick else 3000)
-    margins = loop_margins(model, controller, omega=margin_omega)
+    margins = continuous_loop_margins(model, controller, omega=margin_omega)
 
     # linear against nonlinear: harmonic track at a few frequencies
     check_freqs = (1.0, 6.0) if context.quick else (0.7, 1.0, 2.0, 6.0, 10.0)
@@ -165,7 +170,12 @@ def compute(context: Context) -> BodeResult:
         ] = amp
     frf_at = {
         label: closed_loop_frequency_response(
-            model, ctrl, 2 * np.pi * np.asarray(check_freqs), outputs=list(ACC), speed=speed
+            model,
+            ctrl,
+            2 * np.pi * np.asarray(check_freqs),
+            outputs=list(ACC),
+            speed=speed,
+            ideal=True,
         )
         for label, ctrl in (("passive", None), ("PID (tuned)", controller))
     }
@@ -343,7 +353,10 @@ def render(result: BodeResult, context: Context) -> StudyResult:
         f"amplifies a little (the waterbed effect). Loop margins: u1 gain margin {gm['u1']}, "
         f"phase margin {margins['u1']['phase_margin_deg']:.0f} deg; u2 gain margin {gm['u2']}, "
         f"phase margin {margins['u2']['phase_margin_deg']:.0f} deg ('-': infinite, the phase "
-        "never crosses -180 deg). The paper shows no frequency response.\n\n"
+        "never crosses -180 deg). These are the paper's formulation: its tuned PID in the "
+        "continuous loop with an ideal actuator (no servo, no computation delay); the "
+        "engineering design's study gives the margins of the sampled loop with the real "
+        "actuator. The paper shows no frequency response.\n\n"
         "A frequency response is linear by nature. As a linear-against-nonlinear check, "
         f"time-domain runs over a {SINE_AMPLITUDE * 1e3:g} mm harmonic track at "
         f"{', '.join(f'{f:g}' for f in check_freqs)} Hz (the markers) give the same steady "
