@@ -1218,13 +1218,13 @@ def run_tune(args: argparse.Namespace) -> Result:
                 )
         comfort = p.get("comfort") or {}
         if comfort.get("active"):
-            lines.append("speed [m/s]  Wb front / rear, active vs passive [%]  3-sigma stroke "
-                         "[mm]  force peak [kN]")  # fmt: skip
+            lines.append("speed [m/s]  Wb front / rear end, active vs passive [%]  3-sigma "
+                         "stroke [mm]  force peak [kN]")  # fmt: skip
             red = comfort["reduction_pct"]
             for i, v in enumerate(p["speeds_m_per_s"]):
                 lines.append(
-                    f"  {v:6.3g}      {-red['carbody.acc_front'][i]:+6.1f} / "
-                    f"{-red['carbody.acc_rear'][i]:+6.1f}              "
+                    f"  {v:6.3g}      {-red['carbody.acc_front_end'][i]:+6.1f} / "
+                    f"{-red['carbody.acc_rear_end'][i]:+6.1f}                  "
                     f"{1e3 * p['stroke_3sigma_m'][i]:6.1f}            "
                     f"{1e-3 * p['force_peak_n'][i]:6.2f}"
                 )

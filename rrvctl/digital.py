@@ -94,12 +94,15 @@ PERFORMANCE_OUTPUTS = (
     "contact2.force",
     "contact3.force",
     "contact4.force",
+    "carbody.acc_front_end",
+    "carbody.acc_rear_end",
 )
 """Performance outputs of the sampled plant after the measurements: car-body bounce and pitch
 acceleration [m/s^2, rad/s^2], the car-body vertical acceleration above the front and rear
 bogie [m/s^2], the secondary strokes [m], the actuator forces [N], the car-body displacement
-and velocity (true values, for the paper's formulation) [m, rad, m/s, rad/s] and the dynamic
-wheel-rail forces [N]."""
+and velocity (true values, for the paper's formulation) [m, rad, m/s, rad/s], the dynamic
+wheel-rail forces [N] and the car-body vertical acceleration at its front and rear ends
+(``x = +-L/2``) [m/s^2]."""
 
 _LINEAR_OUTPUTS = (
     "carbody.z",
@@ -108,6 +111,10 @@ _LINEAR_OUTPUTS = (
     "carbody.vel_pitch",
     "carbody.acc_z",
     "carbody.acc_pitch",
+    "carbody.acc_front",
+    "carbody.acc_rear",
+    "carbody.acc_front_end",
+    "carbody.acc_rear_end",
     "secondary1.stroke",
     "secondary2.stroke",
     "contact1.force",
@@ -295,9 +302,6 @@ def _sampled_plant(model, actuator, sensors, dt, f_max, extra=()) -> SampledPlan
     names = [_dotted(o) for o in red.output_labels]
     row = {n: c_p[names.index(n)] for n in names}
     drow = {n: d_p[names.index(n)] for n in names}
-    for side, sign in (("front", 1.0), ("rear", -1.0)):
-        row[f"carbody.acc_{side}"] = row["carbody.acc_z"] + sign * l1 * row["carbody.acc_pitch"]
-        drow[f"carbody.acc_{side}"] = drow["carbody.acc_z"] + sign * l1 * drow["carbody.acc_pitch"]
     sensor_of = {
         "sensor.acc_front": "carbody.acc_front",
         "sensor.acc_rear": "carbody.acc_rear",

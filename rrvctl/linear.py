@@ -112,6 +112,19 @@ def linear_outputs(model: CoupledModel) -> LinearOutputs:
             de=m_inv[r] * model.irregularity_map[r],
             da=m_inv[r] * model.actuator_map[r],
         )
+    # The car body is rigid: a point at x (forward) accelerates by acc_z + x acc_pitch; above
+    # the bogie centres (x = +-l1) and at the car-body ends (x = +-L/2).
+    vehicle = model.params.vehicle
+    i, j = names.index("carbody.acc_z"), names.index("carbody.acc_pitch")
+    for suffix, x in (("", vehicle.bogie_semi_spacing), ("_end", vehicle.carbody_half_length)):
+        for side, sign in (("front", 1.0), ("rear", -1.0)):
+            add(
+                f"carbody.acc_{side}{suffix}",
+                cq=c_q[i] + sign * x * c_q[j],
+                cv=c_v[i] + sign * x * c_v[j],
+                de=d_eta[i] + sign * x * d_eta[j],
+                da=d_act[i] + sign * x * d_act[j],
+            )
     for name, row in zip(others, _rows(model, others), strict=True):
         add(name, cq=row)
     k_h = model.equilibrium.contact_stiffness
@@ -168,10 +181,14 @@ def linearize(
     Notes
     -----
     Outputs: ``carbody.z`` [m], ``carbody.vel_z`` [m/s], ``carbody.acc_z`` [m/s^2], the same for
-    ``pitch`` [rad, rad/s, rad/s^2]; ``bogie1.z``, ``bogie1.pitch``, ``bogie2.*``,
-    ``wheelset1.z`` ... ``wheelset4.z``; ``contact1.force`` ... the dynamic part of the contact
-    forces [N], positive in compression; ``secondary1.stroke``, ``secondary2.stroke``,
-    ``primary1.stroke`` ... ``primary4.stroke`` [m], positive in extension.
+    ``pitch`` [rad, rad/s, rad/s^2]; ``carbody.acc_front``, ``carbody.acc_rear``, the car-body
+    vertical acceleration above the front and rear bogie centre (``x = +-l_1``), and
+    ``carbody.acc_front_end``, ``carbody.acc_rear_end`` at the car-body ends (``x = +-L/2``,
+    :attr:`rrvctl.parameters.Vehicle.carbody_half_length`) [m/s^2]; ``bogie1.z``,
+    ``bogie1.pitch``, ``bogie2.*``, ``wheelset1.z`` ... ``wheelset4.z``; ``contact1.force``
+    ... the dynamic part of the contact forces [N], positive in compression;
+    ``secondary1.stroke``, ``secondary2.stroke``, ``primary1.stroke`` ... ``primary4.stroke``
+    [m], positive in extension.
 
     All displacements are deviations from the static equilibrium.
     """

@@ -259,6 +259,14 @@ class Vehicle:
         ``l_2``, half the wheelbase of a bogie [m].
     wheel_radius : float
         Nominal rolling radius [m]; used by the Hertz constant and the wheel-flat geometry.
+    carbody_length : float, optional
+        ``L``, length of the car body [m], in ``[2 l_1, 6 l_1]`` (at least the bogie spacing,
+        at most three times it); the body is
+        taken symmetric about its centre of mass, so its ends lie at ``x = +-L/2`` and overhang
+        the bogie centres by ``L/2 - l_1``. It places the car-body end accelerations
+        (``carbody.acc_front_end``, ``carbody.acc_rear_end``), where ride comfort is worst.
+        None (a parameter set that does not give it): the ends are taken above the bogie
+        centres (no overhang), see :attr:`carbody_half_length`.
     """
 
     carbody: RigidBody
@@ -269,6 +277,7 @@ class Vehicle:
     bogie_semi_spacing: float
     wheelset_semi_spacing: float
     wheel_radius: float
+    carbody_length: float | None = None
 
     def __post_init__(self) -> None:
         _check_fields(
@@ -287,6 +296,31 @@ class Vehicle:
                 f"(the bogies may not overlap) [m]; got {self.wheelset_semi_spacing:g} >= "
                 f"{self.bogie_semi_spacing:g}"
             )
+        if self.carbody_length is not None:
+            length = _positive("vehicle.carbody_length", self.carbody_length, "m")
+            spacing = 2.0 * self.bogie_semi_spacing
+            if length < spacing:
+                raise ParameterError(
+                    "`vehicle.carbody_length` must be >= the bogie spacing 2 "
+                    f"`vehicle.bogie_semi_spacing` = {spacing:g} (the bogies sit under the car "
+                    f"body) [m]; got {length:g}"
+                )
+            if length > 3.0 * spacing:
+                raise ParameterError(
+                    f"`vehicle.carbody_length` must be <= 3 times the bogie spacing = "
+                    f"{3.0 * spacing:g} [m]; got {length:g}: real car bodies overhang their bogie "
+                    "centres by well under one bogie spacing (coaches ~1.4, short road-rail "
+                    "vehicles ~1.7 times it over all): a longer one is a unit slip"
+                )
+            object.__setattr__(self, "carbody_length", length)
+
+    @property
+    def carbody_half_length(self) -> float:
+        """``L/2``, the distance of each car-body end from the car-body centre [m]
+        (``l_1`` when :attr:`carbody_length` is None)."""
+        if self.carbody_length is None:
+            return self.bogie_semi_spacing
+        return self.carbody_length / 2.0
 
     @property
     def wheel_positions(self) -> tuple[float, float, float, float]:

@@ -123,11 +123,14 @@ def _signal_rows(model: CoupledModel) -> tuple[list[str], sp.csr_array]:
     b = model.contact_map.toarray()
     for w in range(4):
         add(f"contact{w + 1}.rail_z", b[w] + unit(6 + w), 0)
-    # car-body vertical acceleration above each bogie centre (x = +-l1), and the sensors of
-    # rrvctl.sensors: accelerometers there and the secondary stroke transducers
+    # car-body vertical acceleration above each bogie centre (x = +-l1) and at the car-body
+    # ends (x = +-L/2), and the sensors of rrvctl.sensors: accelerometers above the bogies and
+    # the secondary stroke transducers
     l1 = model.params.vehicle.bogie_semi_spacing
-    for side, sign in (("front", 1.0), ("rear", -1.0)):
-        add(f"carbody.acc_{side}", unit(0) + sign * l1 * unit(1), 2)
+    half = model.params.vehicle.carbody_half_length
+    for suffix, x in (("", l1), ("_end", half)):
+        for side, sign in (("front", 1.0), ("rear", -1.0)):
+            add(f"carbody.acc_{side}{suffix}", unit(0) + sign * x * unit(1), 2)
     for side, sign in (("front", 1.0), ("rear", -1.0)):
         add(f"sensor.acc_{side}", unit(0) + sign * l1 * unit(1), 2)
     for side, element in (("front", "secondary1"), ("rear", "secondary2")):

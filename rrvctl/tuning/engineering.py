@@ -26,8 +26,8 @@ built:
 * **Cost**: the worst ratio over the design speeds of the EN 12299 Wb-weighted r.m.s.
   acceleration, active over passive, on the design random track
   (:class:`rrvctl.ridecost.RideCost`, no simulation): of the car-body bounce for ``u1``
-  (tuned first), of the two car-body ends above the bogies for ``u2`` (tuned with ``u1`` in
-  the loop; :data:`CHANNEL_SIGNALS`).
+  (tuned first), of the two car-body ends (``x = +-L/2``, beyond the bogie centres by the
+  overhang) for ``u2`` (tuned with ``u1`` in the loop; :data:`CHANNEL_SIGNALS`).
 * **Constraints**: 3-sigma secondary stroke and quasi-static stroke on the design geometry
   (:class:`rrvctl.ridecost.DesignGeometry`) within the stroke limit; actuator force
   ``3 sigma + quasi-static`` within the force rating; sampled-loop gain margin >= 6 dB and phase
@@ -118,8 +118,10 @@ far below it)."""
 UNSTABLE = 1.0e3
 """Cost offset of a candidate whose sampled closed loop is not asymptotically stable."""
 
-COMFORT_SIGNALS = ("carbody.acc_front", "carbody.acc_rear")
-"""The accelerations that judge the design: the car body above each bogie."""
+COMFORT_SIGNALS = ("carbody.acc_front_end", "carbody.acc_rear_end")
+"""The accelerations that judge the design: the two car-body ends (``x = +-L/2``,
+:attr:`rrvctl.parameters.Vehicle.carbody_half_length`), where bounce and pitch add up and
+ride comfort is worst."""
 
 CHANNEL_SIGNALS = {"u1": ("carbody.acc_z",), "u2": COMFORT_SIGNALS}
 """Accelerations whose worst Wb-weighted r.m.s. ratio over the speeds is each channel's cost:
@@ -127,10 +129,17 @@ the bounce for ``u1`` (tuned first, with ``u2`` off, as the paper), the two car-
 ``u2`` (tuned with the tuned ``u1`` in the loop), so the final cost is the design's worst
 end at its worst speed."""
 
-REPORTED_SIGNALS = ("carbody.acc_z", "carbody.acc_pitch", *COMFORT_SIGNALS)
+REPORTED_SIGNALS = (
+    "carbody.acc_z",
+    "carbody.acc_pitch",
+    "carbody.acc_front",
+    "carbody.acc_rear",
+    *COMFORT_SIGNALS,
+)
+"""Wb r.m.s. reported per speed: bounce, pitch, the car body above each bogie and its ends."""
 STROKES = ("secondary1.stroke", "secondary2.stroke")
 FORCES = ("actuator.front", "actuator.rear")
-_OUTPUTS = tuple(PERFORMANCE_OUTPUTS[:8])  # accelerations, strokes, forces
+_OUTPUTS = (*PERFORMANCE_OUTPUTS[:8], *COMFORT_SIGNALS)  # accelerations, strokes, forces
 _MARGIN_GRID = 500  # log-spaced points of the fast margin estimate, 0.02 Hz to Nyquist
 
 
@@ -431,7 +440,8 @@ class DesignEvaluation:
         [m/s]
     passive_wb, active_wb : dict of str to ndarray
         Wb-weighted r.m.s. per speed of ``carbody.acc_z`` [m/s^2], ``carbody.acc_pitch``
-        [rad/s^2] and the accelerations above the bogies [m/s^2] (active: None if unstable).
+        [rad/s^2], the accelerations above the bogies and at the car-body ends [m/s^2]
+        (:data:`REPORTED_SIGNALS`; active: None if unstable).
     ratio : ndarray, shape (n_speeds,)
         Worst ratio of the channel's signals (:data:`CHANNEL_SIGNALS`), active over
         passive, per speed.

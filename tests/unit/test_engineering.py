@@ -15,6 +15,7 @@ from rrvctl.controllers import PIDGains, PIDSuspension
 from rrvctl.digital import closed_loop_matrices, sampled_margins
 from rrvctl.linear import linearize
 from rrvctl.tuning.engineering import (
+    COMFORT_SIGNALS,
     ENGINEERING_BOUNDS,
     INFEASIBLE,
     UNSTABLE,
@@ -73,7 +74,7 @@ def test_evaluation_agrees_with_the_loop_report(setup, model):
     ratio = np.max(
         [
             np.asarray(report["comfort"]["active"][n]) / np.asarray(report["comfort"]["passive"][n])
-            for n in ("carbody.acc_front", "carbody.acc_rear")
+            for n in COMFORT_SIGNALS
         ],
         axis=0,
     )
@@ -236,7 +237,8 @@ def test_engineering_design_must_show(params):
         m = data["margins"][ch]
         assert m["gain_margin_db"] >= 6.0 and m["phase_margin_deg"] >= 45.0
     red = data["comfort"]["reduction_pct"]
-    for name in ("carbody.acc_front", "carbody.acc_rear"):
+    assert COMFORT_SIGNALS == ("carbody.acc_front_end", "carbody.acc_rear_end")
+    for name in COMFORT_SIGNALS:
         assert min(red[name]) >= 25.0, (name, red[name])
     assert max(data["stroke_3sigma_m"]) <= data["stroke_limit_m"]
     assert max(data["gradient_stroke_m"]) <= data["stroke_limit_m"]

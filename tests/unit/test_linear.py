@@ -135,3 +135,37 @@ def test_wheelbase_filtering_is_the_sum_of_delayed_inputs(model):
         frequency_response(model, omega, inputs=["track.profile"])
     with pytest.raises(ParameterError, match=r"`omega` must be"):
         frequency_response(model, [-1.0])
+
+
+def test_carbody_end_accelerations_closed_form(params, model):
+    """The rigid car body: a point at x accelerates by z'' + x theta''. With only the car-body
+    pitch displaced by theta0 (everything else at rest) the two secondary springs at x = +-l1
+    give theta'' = -2 k2 l1^2 theta0 / I_c and no bounce, so the ends (x = +-L/2 = +-5 m on
+    the preset's 10 m body) accelerate by +-(L/2) theta''; a bounce z0 alone gives
+    z'' = -2 k2 z0 / m_c, the same at every point; a front actuator force F (feedthrough)
+    gives F / m_c + x l1 F / I_c."""
+    v = params.vehicle
+    half, l1, k2 = v.carbody_half_length, v.bogie_semi_spacing, v.secondary.stiffness
+    m_c, i_c = v.carbody.mass, v.carbody.pitch_inertia
+    assert half == 5.0  # the preset's car body: 10 m
+    names = ["carbody.acc_z", "carbody.acc_pitch", "carbody.acc_front", "carbody.acc_rear",
+             "carbody.acc_front_end", "carbody.acc_rear_end"]  # fmt: skip
+    sys = linearize(model, outputs=names)
+    c, d = np.asarray(sys.C), np.asarray(sys.D)
+    x = np.zeros(sys.nstates)
+    x[model.dof_index("carbody.pitch")] = 1e-3
+    theta_dd = -2.0 * k2 * l1**2 * 1e-3 / i_c
+    np.testing.assert_allclose(
+        c @ x, [0.0, theta_dd, l1 * theta_dd, -l1 * theta_dd, half * theta_dd, -half * theta_dd],
+        rtol=1e-9, atol=1e-12 * abs(theta_dd),
+    )  # fmt: skip
+    x[:] = 0.0
+    x[model.dof_index("carbody.z")] = 1e-3
+    z_dd = -2.0 * k2 * 1e-3 / m_c
+    np.testing.assert_allclose(c @ x, [z_dd, 0.0, z_dd, z_dd, z_dd, z_dd], rtol=1e-9, atol=1e-15)
+    front = d[:, sys.input_labels.index("actuator_front")]
+    np.testing.assert_allclose(
+        front,
+        [1 / m_c, l1 / i_c, *(1 / m_c + pos * l1 / i_c for pos in (l1, -l1, half, -half))],
+        rtol=1e-9,
+    )

@@ -39,8 +39,10 @@ def parameter_sets(draw):
         params = replace_path(params, path, draw(st.floats(low, high)))
     l2 = draw(st.floats(0.8, 1.5))
     l1 = draw(st.floats(l2 + 1.0, 6.0))
+    params = replace_path(params, "vehicle.carbody_length", None)  # then 2 l1 + 2 overhang
     params = replace_path(params, "vehicle.wheelset_semi_spacing", l2)
     params = replace_path(params, "vehicle.bogie_semi_spacing", l1)
+    params = replace_path(params, "vehicle.carbody_length", 2 * l1 + draw(st.floats(0.0, 8.0)))
     needed = minimum_sleepers(params.vehicle, params.track.sleeper_spacing)
     return replace_path(params, "track.n_sleepers", needed + draw(st.integers(0, 4)))
 

@@ -90,6 +90,9 @@ def test_round_trip_through_dict(params):
         ("track.elements_per_span", 0, r"`track.elements_per_span` must be >= 1"),
         ("contact.hertz_constant", -1.0, r"exactly one of"),
         ("gravity", -9.81, r"`gravity` must be > 0"),
+        ("vehicle.carbody_length", 5.9, r"`vehicle.carbody_length` must be >= the bogie spac"),
+        ("vehicle.carbody_length", 36.5, r"`vehicle.carbody_length` must be <= 3 times the bo"),
+        ("vehicle.carbody_length", -10.0, r"`vehicle.carbody_length` must be > 0 \[m\]"),
     ],
 )
 def test_bad_values_name_field_rule_and_value(params, path, value, match):
@@ -221,3 +224,16 @@ def test_newton_clark_case_gives_the_82_kn_wheel_load():
     assert p0 == pytest.approx(82e3, rel=1e-12) and v.wheelset_mass == 500.0
     assert case.flat.depth == pytest.approx(3e-4) and case.flat.length == 0.05
     assert case.speed == pytest.approx(117 / 3.6)
+
+
+@pytest.mark.parametrize("name", VEHICLE_PRESETS)
+def test_carbody_length_of_each_preset_overhangs_the_bogies(name):
+    vehicle = load_preset(name).vehicle
+    length = {"talebitooti2017_road_rail": 10.0, "zhai2009_double_deck_coach": 25.5,
+              "iwnicki1998_manchester_benchmark": 26.4}[name]  # fmt: skip
+    assert vehicle.carbody_length == length
+    assert vehicle.carbody_half_length == length / 2 > vehicle.bogie_semi_spacing
+    # a set that does not give it: the ends above the bogie centres (no overhang)
+    bare = dataclasses.replace(vehicle, carbody_length=None)
+    assert bare.carbody_half_length == vehicle.bogie_semi_spacing
+    assert dataclasses.replace(vehicle, carbody_length=2 * vehicle.bogie_semi_spacing)

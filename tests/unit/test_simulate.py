@@ -218,3 +218,24 @@ def test_chunked_run_is_bit_identical_to_one_call(model, monkeypatch, case):
         assert not whole.success and "diverged" in whole.message
         t_fail = float(whole.message.split("t = ")[1].split(" s")[0])
         assert t_fail / dt > 3 * chunk  # fails in a later chunk
+
+
+def test_recorded_carbody_end_accelerations_are_the_rigid_body_points(params, model):
+    """The simulator's rows of ``carbody.acc_front_end`` / ``acc_rear_end``: a pure pitch
+    acceleration theta'' gives +-(L/2) theta'' (L = 10 m), a pure bounce the same at both
+    ends; above the bogies +-l1 theta''."""
+    from rrvctl.simulate.core import _signal_rows, signal_names
+
+    names, rows = _signal_rows(model)
+    assert {"carbody.acc_front_end", "carbody.acc_rear_end"} <= set(signal_names(model))
+    n = model.n_dof
+    rows = rows.toarray()
+    for dof, expected in (
+        ("carbody.pitch", {"_front_end": 5.0, "_rear_end": -5.0, "_front": 3.0, "_rear": -3.0}),
+        ("carbody.z", {"_front_end": 1.0, "_rear_end": 1.0, "_front": 1.0, "_rear": 1.0}),
+    ):
+        state = np.zeros(3 * n)
+        state[2 * n + model.dof_index(dof)] = 1.0  # the acceleration block
+        for suffix, value in expected.items():
+            assert rows[names.index(f"carbody.acc{suffix}")] @ state == pytest.approx(value)
+    assert params.vehicle.carbody_half_length == 5.0

@@ -23,6 +23,7 @@ from ...model import build_model
 from ...simulate import simulate
 from ...tuning import GASettings
 from ...tuning.engineering import (
+    COMFORT_SIGNALS,
     INFEASIBLE,
     EngineeringSettings,
     design_plant,
@@ -45,7 +46,7 @@ MASS_FACTORS = (0.8, 1.2)
 """Car-body mass factors of the robustness check (the pitch inertia scaled alike, as by a
 change of load)."""
 
-_ENDS = ("carbody.acc_front", "carbody.acc_rear")
+_ENDS = COMFORT_SIGNALS  # the car-body ends
 
 
 @dataclass(frozen=True)
@@ -226,7 +227,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
         )
     comfort = Table(
         "Every controller in the sampled loop that runs: Wb reduction at the worse car-body end "
-        "(above a bogie) on FRA class 4 track, stroke, force, margins",
+        "(x = +-L/2) on FRA class 4 track, stroke, force, margins",
         (
             "controller",
             "sampled loop",
