@@ -11,8 +11,11 @@ beat them on the same actuator and sensors.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -27,8 +30,13 @@ from .signals import control_names
 
 __all__ = [
     "DEFAULT_LQG_WEIGHTS",
+    "FORCE_SCALES",
+    "HARD_CHECKS",
+    "STROKE_SCALES",
+    "LimitedLQG",
     "complementary_skyhook",
     "lqg_suspension",
+    "lqg_within_limits",
 ]
 
 
@@ -238,4 +246,160 @@ def lqg_suspension(
             "measurement_noise": noise.tolist(),
             "design_states": n,
         },
+    )
+
+
+FORCE_SCALES = (1.0, 0.7, 0.5, 0.35, 0.25)
+"""Factors on the acceptable force of Bryson's rule searched by :func:`lqg_within_limits`
+(the default 5 kN down to 1.25 kN, steps of sqrt(2))."""
+
+STROKE_SCALES = (1.0, 0.84, 0.71, 0.59, 0.5, 0.42, 0.35, 0.3, 0.25)
+"""Factors on the acceptable secondary stroke searched by :func:`lqg_within_limits` (the
+default 20 mm down to 5 mm, steps of 2^(1/4))."""
+
+HARD_CHECKS = ("stable", "stroke_3sigma", "gradient_stroke", "force_peak")
+"""Checks a design must pass before any other counts (the hardware's limits and stability);
+the margin checks come next (:func:`lqg_within_limits`)."""
+
+_STROKE_OUTPUTS = ("secondary1.stroke", "secondary2.stroke")
+
+
+@dataclass(frozen=True, eq=False)
+class LimitedLQG:
+    """The LQG design :func:`lqg_within_limits` chose, and the search that found it.
+
+    Attributes
+    ----------
+    controller : DiscreteController
+        The chosen design.
+    force_scale, stroke_scale : float
+        Its factors on the acceptable force and stroke of the default weights [-].
+    r_weight : float
+        Its command weight [1/N^2].
+    q_weights : dict of str to float
+        Its output weights [1/unit^2].
+    meets : bool
+        True if it passes every check of the judge; False if no design of the grid did (it
+        then passes the :data:`HARD_CHECKS` if any design did).
+    failed : tuple of str
+        The checks the chosen design fails (empty when ``meets``).
+    score : float
+        The judge's score of the chosen design (higher is better).
+    trials : tuple of dict
+        Every design of the grid: ``force_scale``, ``stroke_scale``, ``score``, ``failed``.
+    """
+
+    controller: DiscreteController
+    force_scale: float
+    stroke_scale: float
+    r_weight: float
+    q_weights: dict[str, float]
+    meets: bool
+    failed: tuple[str, ...]
+    score: float
+    trials: tuple[dict[str, Any], ...]
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly summary (without the controller)."""
+        return {
+            "force_scale": self.force_scale,
+            "stroke_scale": self.stroke_scale,
+            "acceptable_force_N": 1.0 / math.sqrt(self.r_weight),
+            "r_weight": self.r_weight,
+            "q_weights": dict(self.q_weights),
+            "meets": self.meets,
+            "failed": list(self.failed),
+            "score": self.score,
+            "trials": len(self.trials),
+        }
+
+
+def lqg_within_limits(
+    plant: SampledPlant,
+    judge: Callable[[DiscreteController], tuple[Mapping[str, bool], float]],
+    *,
+    force_scales: Sequence[float] = FORCE_SCALES,
+    stroke_scales: Sequence[float] = STROKE_SCALES,
+    q_weights: Mapping[str, float] | None = None,
+    r_weight: float = 1.0 / 5e3**2,
+    hard: Sequence[str] = HARD_CHECKS,
+    **options: Any,
+) -> LimitedLQG:
+    """The LQG of :func:`lqg_suspension` with its weights chosen to meet the hardware's limits.
+
+    The default Bryson weights (0.1 m/s^2, 20 mm, 5 kN) ask for more force than a 10 kN
+    servo has: on a vertical curve the LQR, weighing the car-body acceleration, holds the car
+    body partly at its height and the quasi-static force adds to the random one. This small
+    search tightens the two weights that cost force: for every pair of ``force_scales`` (factor
+    on the acceptable force, i.e. ``r_weight / s_F^2``) and ``stroke_scales`` (factor on the
+    acceptable stroke, the stroke weights divided by ``s_s^2``) it designs the LQG and asks
+    ``judge`` for its checks and score. The choice, in this order of preference: the best score
+    among the designs that pass every check; else the best among those that pass the ``hard``
+    checks (stroke, force, stability: the margins not achievable); else the best score of all.
+
+    Parameters
+    ----------
+    plant : SampledPlant
+        Design plant (as for :func:`lqg_suspension`).
+    judge : callable
+        ``judge(controller) -> (checks, score)``: a mapping of check name -> passed and a
+        score, higher is better (e.g. the worst comfort gain [%]); in the reproduce studies the
+        ``checks`` of :func:`rrvctl.tuning.engineering.loop_report` on the full sampled loop
+        (3-sigma and quasi-static stroke, force peak, margins, stability).
+    force_scales, stroke_scales : sequence of float
+        The grid, each factor > 0 (:data:`FORCE_SCALES`, :data:`STROKE_SCALES`).
+    q_weights : mapping, optional
+        Output weights before scaling (default :data:`DEFAULT_LQG_WEIGHTS`).
+    r_weight : float
+        Command weight before scaling [1/N^2].
+    hard : sequence of str
+        Names of the checks that come first (:data:`HARD_CHECKS`).
+    **options
+        Further keywords of :func:`lqg_suspension` (``recovery``, ``track_noise`` ...).
+
+    Returns
+    -------
+    LimitedLQG
+    """
+    if not callable(judge):
+        raise ParameterError(
+            f"`judge` must be a callable controller -> (checks, score); got {judge!r}"
+        )
+    f_scales = [_positive(f"force_scales[{i}]", v, "-") for i, v in enumerate(force_scales)]
+    s_scales = [_positive(f"stroke_scales[{i}]", v, "-") for i, v in enumerate(stroke_scales)]
+    if not f_scales or not s_scales:
+        raise ParameterError("`force_scales` and `stroke_scales` must hold at least one factor")
+    r_weight = _positive("r_weight", r_weight, "1/N^2")
+    base = dict(DEFAULT_LQG_WEIGHTS if q_weights is None else q_weights)
+    found = []
+    for s_s in s_scales:
+        weights = {k: (v / s_s**2 if k in _STROKE_OUTPUTS else v) for k, v in base.items()}
+        for s_f in f_scales:
+            r = r_weight / s_f**2
+            ctrl = lqg_suspension(plant, q_weights=weights, r_weight=r, **options)
+            checks, score = judge(ctrl)
+            failed = tuple(k for k, ok in checks.items() if not ok)
+            found.append((ctrl, s_f, s_s, r, weights, failed, float(score)))
+
+    def rank(entry):
+        failed, score = entry[5], entry[6]
+        hard_ok = not any(k in hard for k in failed)
+        score = score if math.isfinite(score) else -math.inf
+        return (not failed, hard_ok, score)
+
+    best = max(found, key=rank)
+    ctrl, s_f, s_s, r, weights, failed, score = best
+    return LimitedLQG(
+        controller=ctrl,
+        force_scale=s_f,
+        stroke_scale=s_s,
+        r_weight=r,
+        q_weights={k: float(v) for k, v in weights.items()},
+        meets=not failed,
+        failed=failed,
+        score=score,
+        trials=tuple(
+            {"force_scale": e[1], "stroke_scale": e[2], "score": e[6], "failed": list(e[5])}
+            for e in found
+        ),
     )

@@ -517,6 +517,27 @@ class RideCost:
         ms = (self._reduce @ power).reshape(len(self.grid.speeds), len(self.kinds), -1)
         return RideResponse(self.grid.speeds, self.outputs, self.kinds, ms, radius, method, modal)
 
+    def frequency_response(
+        self, a: ArrayLike, b: ArrayLike, c: ArrayLike, d: ArrayLike
+    ) -> NDArray[np.complex128]:
+        """``sum_i H_i(z) exp(-j 2 pi f tau_i)`` at every point of the grid: (points, outputs).
+
+        The response of each output to the profile at the leading wheel, the wheelbase delays
+        exact, computed as in :meth:`evaluate` (modal form, checked against direct solves);
+        times the input PSD it is the output's one-sided PSD at that point's speed
+        (``grid.freq_hz``, ``grid.speed_index``) [unit/m].
+        """
+        a, b, c, d = _arrays(a, b, c, d, self._n_wheels)
+        if c.shape[0] != len(self.outputs):
+            raise ParameterError(
+                f"`C` must have one row per output ({len(self.outputs)}); got {c.shape[0]}"
+            )
+        lam, vec, _ = _stable_eig(a)
+        found = _modal_response(a, b, c, d, self._z, self.grid.phase, lam, vec)
+        if found is None:
+            return _direct_response(a, b, c, d, self._z, self.grid.phase)
+        return found[0]
+
     def evaluate_system(self, sys: Any) -> RideResponse:
         """:meth:`evaluate` of a discrete python-control ``StateSpace`` (its ``dt`` checked)."""
         dt = getattr(sys, "dt", None)

@@ -35,8 +35,8 @@ STUDIES: tuple[Study, ...] = (
     fig13_14_table3.STUDY,
     bode_passive_active.STUDY,
     closed_loop_poles.STUDY,
+    engineering_design.STUDY,
     controller_comparison.STUDY,
     comfort_speed_sweep.STUDY,
-    engineering_design.STUDY,
 )
 """Every study, in report order (a study after those it requires)."""

@@ -24,12 +24,14 @@ def test_studies_are_registered_in_order_after_the_ga():
         "fig13_14_table3",
         "bode_passive_active",
         "closed_loop_poles",
+        "engineering_design",
         "controller_comparison",
         "comfort_speed_sweep",
-        "engineering_design",
     ]
     assert all(s.requires == () for s in STUDIES[:5])
-    assert all(s.requires == ("fig10_11_ga",) for s in STUDIES[5:])
+    assert all(s.requires == ("fig10_11_ga",) for s in STUDIES[5:10])
+    # the comparisons judge the engineering design beside the baselines
+    assert all(s.requires == ("fig10_11_ga", "engineering_design") for s in STUDIES[10:])
 
 
 def test_tune_settings_are_the_papers_unless_quick():
@@ -148,9 +150,21 @@ def test_engineering_design_study_quick(tmp_path):
         result.reports["paper's PID, real actuator"]["sampled_stability"]["classification"]
         == "unstable"
     )
+    # the LQG is held to the engineering design's limits
+    assert result.reports["LQG"]["feasible"]
+    assert result.reports["LQG"]["weight_search"]["meets"]
     rendered = study.render(result, context)
     assert (tmp_path / rendered.figures[0]).exists()
     assert len(rendered.tables) == 3
+    # the robustness table says, per mass, which loop violates which constraint
+    robust = rendered.tables[1]
+    assert robust.header[2] == "mass x 0.8: meets constraints"
+    for row in robust.rows:
+        for factor, cell in zip(study.MASS_FACTORS, row[2::2], strict=True):
+            report = result.robustness[row[0]][factor]
+            assert (cell == "yes") if report["feasible"] else cell.startswith("no: ")
+            if not report["feasible"]:
+                assert cell in rendered.summary or cell[4:] in rendered.summary
     assert any(c.linear is not None for c in rendered.comparisons)
     assert any(c.nonlinear is not None for c in rendered.comparisons)
     json.dumps(rendered.as_dict())

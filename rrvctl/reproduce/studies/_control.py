@@ -9,54 +9,90 @@ paper gives any.
 The paper's vehicle data are unknown: the preset is an estimate, the surface irregularity of its
 Fig. 4 is estimated too (a 1 m, 5 mm cosine dip), so the numbers are to be compared in trend
 and size, not digit by digit. Nothing here is tuned to match the paper.
+
+The studies beyond the paper judge every controller they compare in the loop that runs
+(:class:`RealLoop`: the preset's actuator servo, its computation delay, the accelerometers and
+stroke sensors, the exact sampled loop of :mod:`rrvctl.digital`): the engineering design of
+``engineering_design``, complementary skyhook and an LQG whose weights meet the same limits
+(:func:`real_controllers`). The paper's PID appears beside them only in its own formulation,
+an ideal force on the true absolute displacement (:data:`PAPER_LABEL`,
+:func:`paper_formulation`): a reference, not the comfort of a system that can be built.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
-from ...controllers import PID, PIDGains, PIDSuspension, Skyhook, lqr_suspension
-from ...linear import linearize
+from ...baselines import LimitedLQG, complementary_skyhook, lqg_within_limits
+from ...controllers import PID, PIDGains, PIDSuspension
+from ...digital import DiscreteController, SampledPlant, sampled_plant
 from ...metrics import iae, max_overshoot
-from ...model import build_model
 from ...simulate import SimulationResult
+from ...tuning.engineering import COMFORT_SIGNALS
 from .._study import Context, StudyResult
 
 __all__ = [
     "ACC",
     "ACC_UNITS",
     "ACC_WORDS",
+    "COMFORT_ENDS",
+    "ENGINEERING_KEY",
     "GA_KEY",
     "LAWS",
+    "PAPER_LABEL",
     "PAPER_SETTLING_S",
     "PAPER_TABLE3",
+    "QUICK_ENGINEERING_GENERATIONS",
+    "REAL_LABELS",
     "SKYHOOK_GAINS",
     "ZOH_CAPTION",
-    "baselines",
+    "RealLoop",
     "channel_cost",
     "curve_gap",
+    "design_controller",
     "eigen",
+    "engineering_settings",
+    "failed_checks",
     "finite",
     "fmt",
     "law_styles",
+    "limited_lqg",
     "lost_time",
+    "paper_formulation",
     "peak_force",
     "peak_stroke",
     "pole_data",
+    "real_controllers",
+    "real_loop",
     "run_conditions",
+    "sampled_spectra",
     "settling_note",
     "tuned_controller",
     "unstable_pole",
     "wheelbase",
+    "worst_reduction",
 ]
 
 GA_KEY = "fig10_11_ga"
+ENGINEERING_KEY = "engineering_design"
+PAPER_LABEL = "paper formulation (ideal actuator, absolute displacement feedback)"
+"""The only label under which the paper's tuned PID appears beside built systems: its own
+formulation, an ideal force acting at once on the true absolute car-body displacement (no
+actuator servo, no computation delay, no sensor that measures it)."""
+REAL_LABELS = ("engineering design", "complementary skyhook", "LQG")
+"""The controllers on the preset's real actuator and sensors (:func:`real_controllers`)."""
+COMFORT_ENDS = COMFORT_SIGNALS
+"""The accelerations that judge comfort: the car-body ends (``x = +-L/2``)."""
+QUICK_ENGINEERING_GENERATIONS = 12
+"""GA generations per channel of the engineering design in quick mode (100 in full)."""
 LAWS = ("linear", "nonlinear")
 ACC = ("carbody.acc_z", "carbody.acc_pitch")
 ACC_UNITS = {"carbody.acc_z": "m/s^2", "carbody.acc_pitch": "rad/s^2"}
@@ -225,18 +261,233 @@ ZOH_CAPTION = (
 """Caption text for time histories of the digital PID."""
 
 
-def baselines(context: Context, controller: PIDSuspension) -> dict[str, Any]:
-    """Passive, the tuned PID, skyhook and LQR (designed on the rigid-track vehicle).
+def engineering_settings(quick: bool):
+    """The engineering formulation's settings of the studies (the defaults; fewer generations
+    in quick mode)."""
+    from ...tuning import GASettings
+    from ...tuning.engineering import INFEASIBLE, EngineeringSettings
 
-    The PID is the digital controller the GA tuned (1 ms samples); skyhook and LQR are
-    continuous designs and run as ``rrvctl simulate --control`` runs them, sampled at every
-    simulation step. (Sampled at 1 ms, the LQR's static feedback of the secondary stroke rates
-    rings at the wheelset frequencies and loses most of its advantage.)
+    ga = GASettings(
+        generations=QUICK_ENGINEERING_GENERATIONS if quick else 100,
+        mutation="adaptive_feasible",
+        penalty=INFEASIBLE,
+    )
+    return EngineeringSettings(ga=ga)
+
+
+@dataclass(frozen=True, eq=False)
+class RealLoop:
+    """The preset's vehicle behind its real actuator and sensors, as the engineering GA sees it.
+
+    Attributes
+    ----------
+    model : CoupledModel
+    settings : EngineeringSettings
+        Design speeds, random track, limits and margins every controller is judged by.
+    plant, passive : SampledPlant
+        The active and the passive sampled plants (:func:`rrvctl.tuning.engineering.design_plant`).
+    wheel_positions : tuple of float
+        [m], leading wheel first.
     """
-    rigid = linearize(build_model(context.params, track="rigid"))
-    return {
-        "passive": None,
-        "PID (tuned)": controller,
-        "skyhook": Skyhook(*SKYHOOK_GAINS),
-        "LQR": lqr_suspension(rigid),
+
+    model: Any
+    settings: Any
+    plant: SampledPlant
+    passive: SampledPlant
+    wheel_positions: tuple[float, ...]
+
+    def report(self, controller: Any, plant: SampledPlant | None = None) -> dict[str, Any]:
+        """:func:`rrvctl.tuning.engineering.loop_report` of ``controller`` in this loop (or on
+        another ``plant`` of the same vehicle, against the same passive reference)."""
+        from ...tuning.engineering import loop_report
+
+        return loop_report(
+            self.plant if plant is None else plant,
+            controller,
+            settings=self.settings,
+            wheel_positions=self.wheel_positions,
+            passive=self.passive,
+        )
+
+
+def real_loop(params: Any, settings: Any, *, model: Any = None) -> RealLoop:
+    """The :class:`RealLoop` of ``params`` (``model``: an already built model of them)."""
+    from ...model import build_model
+    from ...tuning.engineering import design_plant
+
+    model = build_model(params) if model is None else model
+    plant, passive = design_plant(model, settings)
+    wheels = tuple(float(x) for x in params.vehicle.wheel_positions)
+    return RealLoop(model, settings, plant, passive, wheels)
+
+
+def worst_reduction(report: Mapping[str, Any]) -> float | None:
+    """Worst Wb reduction [%] of a :func:`loop_report` over the car-body ends and the speeds
+    (None for a loop that is not stable)."""
+    red = (report.get("comfort") or {}).get("reduction_pct")
+    if not red:
+        return None
+    return min(min(red[n]) for n in COMFORT_ENDS)
+
+
+def failed_checks(report: Mapping[str, Any]) -> list[str]:
+    """The constraints a :func:`loop_report` violates, in words (empty: it meets them all)."""
+    checks = report.get("checks") or {}
+    words = {
+        "stable": "unstable",
+        "stroke_3sigma": "3-sigma stroke",
+        "gradient_stroke": "quasi-static stroke",
+        "force_peak": "force",
     }
+    out = []
+    for name, ok in checks.items():
+        if ok:
+            continue
+        if name in words:
+            out.append(words[name])
+        else:  # "u1.phase_margin"
+            ch, kind = name.split(".", 1)
+            out.append(f"{ch} {kind.replace('_', ' ')}")
+    return out
+
+
+def limited_lqg(loop: RealLoop) -> LimitedLQG:
+    """The LQG on the real actuator and sensors with weights that meet the loop's limits.
+
+    Designed on the same vehicle reduced to its modes below 30 Hz (18 states); judged by the
+    full sampled loop's :meth:`RealLoop.report` (:func:`rrvctl.baselines.lqg_within_limits`:
+    the best worst-end Wb reduction among the weights that keep the 3-sigma and quasi-static
+    stroke within the stroke limit, the force peak within the rating and the margins).
+    """
+    design = sampled_plant(
+        loop.model, actuator=loop.plant.actuator, sensors=loop.plant.sensors, f_max=30.0
+    )
+    _, force_limit = loop.settings.limits(loop.plant.actuator)
+
+    def judge(controller: DiscreteController) -> tuple[dict[str, bool], float]:
+        report = loop.report(controller)
+        worst = worst_reduction(report)
+        return report["checks"], -math.inf if worst is None else worst
+
+    return lqg_within_limits(design, judge, force_limit=force_limit)
+
+
+def real_controllers(
+    loop: RealLoop, design: DiscreteController
+) -> tuple[dict[str, DiscreteController], LimitedLQG]:
+    """The engineering ``design``, complementary skyhook and the limited LQG
+    (:data:`REAL_LABELS`), all on the real actuator and sensors; and the LQG's search.
+
+    Skyhook has the gains :data:`SKYHOOK_GAINS`, on the complementary-filtered velocity.
+    """
+    _, force_limit = loop.settings.limits(loop.plant.actuator)
+    lqg = limited_lqg(loop)
+    sky = complementary_skyhook(
+        *SKYHOOK_GAINS,
+        l1=loop.model.params.vehicle.bogie_semi_spacing,
+        dt=loop.plant.dt,
+        sensors=loop.plant.sensors,
+        force_limit=force_limit,
+    )
+    controllers = dict(zip(REAL_LABELS, (design, sky, lqg.controller), strict=True))
+    return controllers, lqg
+
+
+def design_controller(engineering: StudyResult, loop: RealLoop) -> DiscreteController:
+    """The engineering design of an ``engineering_design`` result, rebuilt on ``loop``."""
+    from ...tuning.engineering import engineering_controller
+
+    design = engineering.data["design"]
+    gains = {
+        ch: PIDGains(*(float(design["channels"][ch][k]) for k in ("kp", "ki", "kd")))
+        for ch in ("u1", "u2")
+    }
+    _, force_limit = loop.settings.limits(loop.plant.actuator)
+    return engineering_controller(
+        gains["u1"],
+        gains["u2"],
+        sensors=loop.plant.sensors,
+        l1=loop.plant.l1,
+        dt=loop.plant.dt,
+        derivative_time_constant=float(design["settings"]["derivative_time_constant_s"]),
+        force_limit=force_limit,
+    )
+
+
+def paper_formulation(loop: RealLoop, ga: StudyResult) -> tuple[SampledPlant, PIDSuspension, Any]:
+    """The paper's tuned PID in its own formulation, for the sampled-loop analysis.
+
+    Returns ``(plant, controller, settings)``: the vehicle sampled with an ideal force (no
+    servo, no delay), the PID on the true absolute displacement, and the loop's settings with
+    the real actuator's stroke and force limits (to show how far outside them it lies).
+    """
+    from ...tuning.problem import lag_actuator
+
+    paper = dataclasses.replace(tuned_controller(ga), actuator_time_constant=None, sample_time=None)
+    ideal = sampled_plant(
+        loop.model, actuator=lag_actuator(None, loop.plant.dt), f_max=loop.settings.f_max
+    )
+    limits = dataclasses.replace(
+        loop.settings,
+        stroke_limit=loop.plant.actuator.stroke_limit,
+        force_limit=loop.plant.actuator.force_limit,
+    )
+    return ideal, paper, limits
+
+
+def sampled_spectra(
+    loop: RealLoop,
+    systems: Mapping[str, tuple[SampledPlant, Any]],
+    profile: Any,
+    speeds: Sequence[float],
+    outputs: Sequence[str],
+) -> dict[str, list[Any]]:
+    """Output PSDs of sampled loops on a random track, one per speed.
+
+    Per label, ``systems[label] = (plant, controller)`` (controller None: the plant open, the
+    passive vehicle), a :class:`rrvctl.stochastic.SpectralResponse` per speed with
+    ``G_y = |sum_i H_i(z) e^{-j 2 pi f tau_i}|^2 G_eta`` of the exact sampled loop
+    (:meth:`rrvctl.ridecost.RideCost.frequency_response`, the wheelbase delays exact) on the
+    grid of :meth:`rrvctl.ridecost.SpectralGrid.from_profile`; so every metric of
+    :mod:`rrvctl.stochastic` (Wk, Wb, Sperling, N_MV and its percentile, the scatter of a
+    record) applies to the loop that runs.
+    """
+    from ...digital import closed_loop_matrices
+    from ...ridecost import RideCost, SpectralGrid
+    from ...stochastic import SpectralResponse, temporal_psd
+
+    grid = SpectralGrid.from_profile(
+        profile, speeds, wheel_positions=loop.wheel_positions, dt=loop.plant.dt, kinds=("rms",)
+    )
+    ride = RideCost(grid, outputs)
+    out: dict[str, list[Any]] = {}
+    for label, (plant, controller) in systems.items():
+        rows = [plant.output_index(o) for o in outputs]
+        if controller is None:
+            a, b, c, d = plant.a, plant.b, plant.c[rows], plant.d[rows]
+        else:
+            a, b, c, d = closed_loop_matrices(plant, controller, outputs=rows)
+        with threadpool_limits(1):
+            h = ride.frequency_response(a, b, c, d)
+        responses = []
+        for k, v in enumerate(grid.speeds):
+            mask = grid.speed_index == k
+            f = grid.freq_hz[mask]
+            g_eta = temporal_psd(profile, f, v)
+            hk = h[mask]
+            responses.append(
+                SpectralResponse(
+                    freq_hz=f,
+                    input_psd=g_eta,
+                    outputs=tuple(outputs),
+                    response=hk,
+                    psd={o: np.abs(hk[:, j]) ** 2 * g_eta for j, o in enumerate(outputs)},
+                    speed=float(v),
+                    provenance={
+                        "loop": "exact sampled loop (plant ZOH, actuator, delay, controller)",
+                        "dt_s": plant.dt,
+                    },
+                )
+            )
+        out[label] = responses
+    return out

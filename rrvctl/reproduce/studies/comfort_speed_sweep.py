@@ -1,10 +1,16 @@
-"""Ride comfort against speed on random track, passive, PID, skyhook and LQR (beyond the paper).
+"""Ride comfort against speed on random track, every controller on the real actuator (beyond
+the paper).
 
-Spectral sweep of the linear model (:func:`rrvctl.stochastic.speed_sweep`) against Monte Carlo
-runs of the nonlinear simulator (:func:`rrvctl.stochastic.montecarlo`, one cell per controller
-and speed, in parallel over ``context.workers`` or ``context.scheduler``) on an FRA class-4
-random track; the controllers are those of
-:func:`rrvctl.reproduce.studies._control.baselines`.
+Passive, the engineering design (tuned by ``engineering_design``), complementary skyhook and
+the LQG whose weights meet the actuator's limits
+(:func:`rrvctl.reproduce.studies._control.real_controllers`), all behind the preset's servo,
+computation delay and sensors. Linear: the spectral response of the exact sampled loop
+(:func:`rrvctl.reproduce.studies._control.sampled_spectra`, the wheelbase delays exact);
+nonlinear: Monte Carlo runs of the simulator on the Hertz contact with the same actuator,
+force saturation and bump stops (:func:`rrvctl.stochastic.montecarlo`, one cell per
+controller and speed, in parallel over ``context.workers`` or ``context.scheduler``), on an
+FRA class-4 random track. The paper's tuned PID appears only in its own formulation (an ideal
+force on the true absolute displacement), labelled so, in the spectral sweep.
 """
 
 from __future__ import annotations
@@ -15,22 +21,33 @@ from typing import Any
 
 import numpy as np
 
+from ...digital import sampled_stability
 from ...excitation import RandomProfile
 from ...executors import resolve_executor
 from ...metrics import percent_reduction
-from ...model import build_model
 from ...model.coupled import CoupledModel
 from ...stochastic import (
+    DEFAULT_OUTPUTS,
     MonteCarloResult,
     SpeedSweep,
     default_discard,
     montecarlo,
-    spectral_response,
-    speed_sweep,
 )
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import save
-from ._control import GA_KEY, baselines, fmt, run_conditions, tuned_controller
+from ._control import (
+    ENGINEERING_KEY,
+    GA_KEY,
+    PAPER_LABEL,
+    design_controller,
+    engineering_settings,
+    fmt,
+    paper_formulation,
+    real_controllers,
+    real_loop,
+    run_conditions,
+    sampled_spectra,
+)
 
 __all__ = [
     "COMFORT_METRICS",
@@ -57,6 +74,7 @@ class MonteCarloRun:
     controllers: dict[str, Any]
     seeds: tuple[int, ...]
     record: float
+    actuator: Any
 
     def __call__(self, item: tuple[str, float]) -> MonteCarloResult:
         label, speed = item
@@ -70,6 +88,7 @@ class MonteCarloRun:
             discard=discard,
             controller=self.controllers[label],
             contact="nonlinear",
+            actuator=self.actuator,
         )
 
 
@@ -89,7 +108,8 @@ class ComfortResult:
     speed_v : float
         Speed V [m/s].
     labels : tuple of str
-        Controller labels, passive first.
+        Controller labels on the real actuator, passive first (the spectral sweep adds
+        :data:`~rrvctl.reproduce.studies._control.PAPER_LABEL` last).
     spectral_speeds, mc_speeds : ndarray and tuple of float
         Speeds of the spectral sweep and of the Monte Carlo cells [m/s].
     seeds : tuple of int
@@ -97,11 +117,15 @@ class ComfortResult:
     record : float
         Analysed length of each record [s].
     spectral, mc_sweep : SpeedSweep
-        The spectral (linear) sweep and the Monte Carlo (nonlinear) one.
+        The spectral (linear, exact sampled loop) sweep and the Monte Carlo (nonlinear) one.
     mc : dict of (str, float) to MonteCarloResult
         The Monte Carlo cells by (controller, speed).
     at_v : dict of str to SpectralResponse
-        Spectral response at V per controller.
+        Spectral response of the sampled loop at V per controller.
+    lqg : dict
+        The LQG's weight search (:meth:`rrvctl.baselines.LimitedLQG.as_dict`).
+    paper_real : str
+        Verdict of the paper's PID behind the real actuator (sampled loop).
     """
 
     speed_v: float
@@ -114,14 +138,18 @@ class ComfortResult:
     mc_sweep: SpeedSweep
     mc: dict[tuple[str, float], MonteCarloResult]
     at_v: dict[str, Any]
+    lqg: dict[str, Any]
+    paper_real: str
 
 
 def compute(context: Context) -> ComfortResult:
     """The spectral sweep, the Monte Carlo cells and the spectral responses at V."""
     ga = context.upstream[GA_KEY]
     speed_v, _ = run_conditions(ga)
-    model = build_model(context.params)
-    controllers = baselines(context, tuned_controller(ga))
+    loop = real_loop(context.params, engineering_settings(context.quick))
+    model = loop.model
+    real, lqg = real_controllers(loop, design_controller(context.upstream[ENGINEERING_KEY], loop))
+    controllers = {"passive": None, **real}
     profile = RandomProfile.fra(COMFORT_TRACK_CLASS, seed=context.seed)
     if context.quick:
         spectral_speeds = np.array([2.5, 5.0, 7.5, 10.0, 15.0, 20.0])
@@ -130,8 +158,26 @@ def compute(context: Context) -> ComfortResult:
         spectral_speeds = np.arange(2.5, 20.0 + 1e-9, 1.25)
         mc_speeds, n_seeds, record = (2.5, 5.0, speed_v, 10.0, 15.0, 20.0), 3, 20.0
     seeds = tuple(context.seed + k for k in range(n_seeds))
-    spectral = speed_sweep(model, profile, spectral_speeds, controllers, method="spectral")
-    runner = MonteCarloRun(model, profile, controllers, seeds, record)
+    ideal, paper, _ = paper_formulation(loop, ga)
+    systems = {
+        "passive": (loop.passive, None),
+        **{label: (loop.plant, ctrl) for label, ctrl in real.items()},
+        PAPER_LABEL: (ideal, paper),
+    }
+    spectra = sampled_spectra(loop, systems, profile, spectral_speeds, DEFAULT_OUTPUTS)
+    spectral = SpeedSweep(
+        speeds=np.asarray(spectral_speeds, dtype=float),
+        controllers=tuple(systems),
+        metrics={label: tuple(r.metrics() for r in rs) for label, rs in spectra.items()},
+        std=None,
+        method="spectral",
+        provenance={
+            "loop": "exact sampled loop (plant ZOH, actuator servo, computation delay, "
+            "discrete controller)",
+            "profile": {k: v for k, v in profile.describe().items() if k != "seed"},
+        },
+    )
+    runner = MonteCarloRun(model, profile, controllers, seeds, record, loop.plant.actuator)
     items = [(label, float(v)) for label in controllers for v in mc_speeds]
     with resolve_executor(workers=context.workers, scheduler=context.scheduler) as executor:
         cells = executor.map(runner, items)
@@ -150,10 +196,12 @@ def compute(context: Context) -> ComfortResult:
             "profile": {k: v for k, v in profile.describe().items() if k != "seed"},
         },
     )
-    # at V: the spectral estimate of N_MV with the scatter of the 5-s blocks (P95)
+    # at V: the sampled loop's spectral estimate of N_MV with the scatter of the 5-s blocks
     at_v = {
-        label: spectral_response(model, profile, speed_v, controller=ctrl, check_stability=False)
-        for label, ctrl in controllers.items()
+        label: rs[0]
+        for label, rs in sampled_spectra(
+            loop, {k: systems[k] for k in controllers}, profile, [speed_v], DEFAULT_OUTPUTS
+        ).items()
     }
     return ComfortResult(
         speed_v=speed_v,
@@ -166,6 +214,8 @@ def compute(context: Context) -> ComfortResult:
         mc_sweep=mc_sweep,
         mc=mc,
         at_v=at_v,
+        lqg=lqg.as_dict(),
+        paper_real=sampled_stability(loop.plant, paper)["classification"],
     )
 
 
@@ -227,10 +277,23 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
                 spec = fmt(spec_table[i, j], 3) if exact else "-"
                 cells.append(f"{spec} | {fmt(mc_table[i, v_index], 3)}")
             rows.append((label, *cells))
+        k = spectral.controllers.index(PAPER_LABEL)
+        rows.append(
+            (
+                PAPER_LABEL,
+                *(
+                    f"{fmt(spec_table[k, int(np.argmin(np.abs(spectral_speeds - v)))], 3)} | -"
+                    if np.min(np.abs(spectral_speeds - v)) < 1e-9
+                    else "- | -"
+                    for v in mc_speeds
+                ),
+            )
+        )
         tables.append(
             Table(
-                f"{words}{f' [{unit}]' if unit else ''}: spectral (linear) | Monte Carlo "
-                "(nonlinear)",
+                f"{words}{f' [{unit}]' if unit else ''} of the car-body vertical acceleration: "
+                "spectral (linear, exact sampled loop) | Monte Carlo (nonlinear), every controller "
+                "on the real actuator; the paper's formulation (ideal force) spectral only",
                 ("controller", *(f"{v:g} m/s" for v in mc_speeds)),
                 tuple(rows),
             )
@@ -247,31 +310,46 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
         )
     )
 
+    import dataclasses
+
     from ...plots import add_caption, new_figure, plot_speed_sweep_comparison
 
-    fig, axes = new_figure(3, 1, width=9.5, height=3.0, sharex=True)
+    real_sweep = dataclasses.replace(spectral, controllers=labels)
+    paper_row = spectral.controllers.index(PAPER_LABEL)
+    fig, axes = new_figure(3, 1, width=10.5, height=3.0, sharex=True)
     ylabels = {
         "weighted_rms": "Wk-weighted r.m.s. car-body\nvertical acceleration [m/s$^2$]",
         "sperling_wz": "Sperling ride index\nWz [-]",
         "nmv": "vertical term of the mean\ncomfort index N$_{MV}$ [-]",
     }
     for k, (ax, metric) in enumerate(zip(axes[:, 0], COMFORT_METRICS, strict=True)):
-        plot_speed_sweep_comparison(spectral, mc_sweep, metric, ax=ax)
+        plot_speed_sweep_comparison(real_sweep, mc_sweep, metric, ax=ax)
+        ax.semilogy(
+            spectral_speeds,
+            spectral.table(metric)[paper_row],
+            "--",
+            color="0.45",
+            lw=1.2,
+            label="paper formulation, spectral\n(ideal actuator, absolute\ndisplacement feedback)",
+        )
         ax.set_ylabel(ylabels[metric])
         ax.set_xlabel("speed [m/s]" if k == len(COMFORT_METRICS) - 1 else "")
         if k:
             ax.get_legend().remove()
         else:
-            ax.legend(fontsize="x-small", ncol=2, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+            ax.legend(fontsize="x-small", ncol=1, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle(
-        f"Ride comfort on FRA class {COMFORT_TRACK_CLASS} track\nlines: spectral (linear); "
+        f"Ride comfort on FRA class {COMFORT_TRACK_CLASS} track, every controller on the real "
+        "actuator\nlines: spectral (exact sampled loop); "
         f"markers: Monte Carlo (nonlinear, {len(seeds)} seed(s), +-1 std)"
     )
     add_caption(
         fig,
         "N_MV: the vertical term 6 a_Wb,P95 of the EN 12299 mean comfort index only; the "
         "standard adds lateral and longitudinal terms, which this vertical model has not, so "
-        "the values are lower bounds of the full index (EN 12299: below 1.5 very comfortable).",
+        "the values are lower bounds of the full index (EN 12299: below 1.5 very comfortable). "
+        "Dashed grey: the paper's tuned PID in its own formulation, an ideal force on the true "
+        "absolute displacement, not a system that can be built.",
         width=110,
     )
     figure = save(context, fig, "comfort_speed_sweep.png")
@@ -298,6 +376,13 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
         if np.all(np.diff(spectral.table("weighted_rms")[i]) > 0)
     ]
     cut = {label: percent_reduction(wk["passive"], wk[label]) for label in labels}
+    wk_table = spectral.table("weighted_rms")
+    sweep_cut = {
+        label: 100.0 * (1.0 - wk_table[spectral.controllers.index(label)] / wk_table[0])
+        for label in spectral.controllers
+        if label != "passive"
+    }
+    lqg = result.lqg
     summary = (
         f"Beyond the paper: ride comfort on a random track of FRA class "
         f"{COMFORT_TRACK_CLASS}, chosen because it is the usual class of the main lines such a "
@@ -312,8 +397,22 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
         "longitudinal terms, below 1.5 very comfortable, so these are lower bounds on that "
         "scale): the weighted rms falls by "
         + ", ".join(f"{cut[label]:.1f} % ({label})" for label in labels if label != "passive")
-        + ". The PID and the LQR feed back the absolute car-body motion, skyhook only its "
-        "velocity. The weighted rms grows with speed for "
+        + f" and over {spectral_speeds[0]:g}-{spectral_speeds[-1]:g} m/s by "
+        + ", ".join(
+            f"{np.min(sweep_cut[label]):.0f}-{np.max(sweep_cut[label]):.0f} % ({label})"
+            for label in labels
+            if label != "passive"
+        )
+        + ". Every one of them runs on the preset's actuator (servo, one sample of computation "
+        "delay; in the simulator also force saturation and bump stops) and on the "
+        "accelerometers and stroke sensors, in the exact sampled loop; the LQG with the "
+        f"acceptable force {lqg['acceptable_force_N'] / 1e3:.3g} kN and stroke "
+        f"{20 * lqg['stroke_scale']:.3g} mm its weight search chose to meet the actuator's "
+        "limits. The paper's tuned PID, shown only in its own formulation (an ideal force "
+        "acting at once on the true absolute displacement, which no sensor measures), would cut "
+        f"{np.min(sweep_cut[PAPER_LABEL]):.0f}-{np.max(sweep_cut[PAPER_LABEL]):.0f} %: a number "
+        f"no built system reaches; behind the real actuator its sampled loop is "
+        f"{result.paper_real}. The weighted rms grows with speed for "
         + (", ".join(rising) if len(rising) < len(labels) else "every controller")
         + f". Monte Carlo on the nonlinear contact ({len(seeds)} seed(s), {record:g} s records"
         + (", quick mode" if context.quick else "")
@@ -324,8 +423,8 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
             if not beyond
             else f" - beyond twice the expected sampling scatter for {', '.join(beyond)}"
         )
-        + "; the time domain runs the digital PID (1 ms sample and hold), the spectral method its "
-        "continuous form, which matters for its stiff loop. "
+        + "; both run the same digital controllers (1 ms sample and hold) behind the same "
+        "actuator. "
         + (
             "Contact is lost: " + "; ".join(lost) + "."
             if lost
@@ -338,7 +437,7 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
         summary=summary,
         comparisons=tuple(comparisons),
         comparison_note=(
-            f"Linear: spectral (exact for the linear model); nonlinear: Monte Carlo, "
+            f"Linear: spectral, exact for the sampled linear loop; nonlinear: Monte Carlo, "
             f"{len(seeds)} seed(s) x {record:g} s analysed per cell. N_MV here is the vertical "
             "term of the EN 12299 mean comfort index only, 6 a_Wb,P95 of the car-body vertical "
             "acceleration: the standard's N_MV adds the lateral and longitudinal floor "
@@ -359,8 +458,10 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
                 },
             },
             "spectral_at_v": {label: at_v[label].as_dict() for label in labels},
+            "lqg_weight_search": result.lqg,
+            "paper_pid_real_actuator": result.paper_real,
         },
     )
 
 
-STUDY = Study(KEY, compute, render, requires=(GA_KEY,))
+STUDY = Study(KEY, compute, render, requires=(GA_KEY, ENGINEERING_KEY))

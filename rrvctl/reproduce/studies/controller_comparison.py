@@ -1,31 +1,42 @@
-"""Controllers compared on the surface irregularity at V: the tuned PID against skyhook, LQR and
-passive, on the linear and the nonlinear contact (beyond the paper, which compares PID with
-passive only). The controllers are those of
-:func:`rrvctl.reproduce.studies._control.baselines`."""
+"""Controllers compared on the surface irregularity at V, every one on the preset's real actuator
+and sensors (beyond the paper, which compares its PID with passive only).
+
+The engineering design (tuned by ``engineering_design``), complementary skyhook and the LQG
+whose weights meet the actuator's limits
+(:func:`rrvctl.reproduce.studies._control.real_controllers`) run in the simulator behind the
+preset's servo, computation delay, force saturation and bump stops, on the linear and on the
+nonlinear contact; their stability is that of the exact sampled loop
+(:func:`rrvctl.digital.sampled_stability`). The paper's tuned PID appears only in its own
+formulation (an ideal force on the true absolute displacement), labelled so; behind the real
+actuator its sampled loop is judged too.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any
 
-from ...controllers import closed_loop
+from ...digital import sampled_stability
 from ...excitation import surface_irregularity
-from ...linear import linearize
 from ...metrics import percent_reduction
-from ...model import build_model
 from ...simulate import SimulationResult, simulate_both
-from ...stability import Stability, classify_stability
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import save
 from ._control import (
+    ENGINEERING_KEY,
     GA_KEY,
     LAWS,
+    PAPER_LABEL,
+    REAL_LABELS,
     SKYHOOK_GAINS,
-    baselines,
-    eigen,
+    design_controller,
+    engineering_settings,
     lost_time,
+    paper_formulation,
     peak_force,
     peak_stroke,
+    real_controllers,
+    real_loop,
     run_conditions,
     tuned_controller,
 )
@@ -44,13 +55,6 @@ _SUMMARY = (
 )
 
 
-def _stable_cell(stability: Stability) -> str:
-    """The "stable" cell of a controller table: yes, marginal (undamped modes) or NO."""
-    if stability.kind == "marginal":
-        return f"marginal ({len(stability.marginal)} undamped)"
-    return "yes" if stability.is_stable else "NO"
-
-
 @dataclass(frozen=True)
 class ControllersResult:
     """The numbers of the controller comparison.
@@ -63,38 +67,70 @@ class ControllersResult:
         By label; None for passive.
     runs : dict of str to dict of str to SimulationResult
         ``runs[label][law]``.
-    stability : dict of str to Stability
-        Stability of the closed loop on the coupled linear model, per controller (not
-        passive).
+    stability : dict of str to dict
+        :func:`rrvctl.digital.sampled_stability` of each controller's sampled loop (the real
+        actuator; the ideal force for the paper's formulation).
+    force_limit : float
+        The actuator's force rating [N].
+    lqg : dict
+        The LQG's weight search (:meth:`rrvctl.baselines.LimitedLQG.as_dict`).
+    paper_real : dict
+        :func:`rrvctl.digital.sampled_stability` of the paper's PID behind the real actuator.
     """
 
     speed: float
     duration: float
     controllers: dict[str, Any]
     runs: dict[str, dict[str, SimulationResult]]
-    stability: dict[str, Stability]
+    stability: dict[str, dict[str, Any]]
+    force_limit: float
+    lqg: dict[str, Any]
+    paper_real: dict[str, Any]
 
 
 def compute(context: Context) -> ControllersResult:
-    """Run every controller on both contact laws; the closed-loop poles of each."""
+    """Run every controller on both contact laws; the sampled-loop stability of each."""
     ga = context.upstream[GA_KEY]
     speed, duration = run_conditions(ga)
-    model = build_model(context.params)
-    controllers = baselines(context, tuned_controller(ga))
+    loop = real_loop(context.params, engineering_settings(context.quick))
+    design = design_controller(context.upstream[ENGINEERING_KEY], loop)
+    real, lqg = real_controllers(loop, design)
+    actuator = loop.plant.actuator
     excitation = surface_irregularity()
     runs = {
-        label: simulate_both(model, excitation, speed=speed, duration=duration, controller=ctrl)
-        for label, ctrl in controllers.items()
+        label: simulate_both(
+            loop.model,
+            excitation,
+            speed=speed,
+            duration=duration,
+            controller=ctrl,
+            actuator=actuator,
+        )
+        for label, ctrl in {"passive": None, **real}.items()
     }
-    plant = linearize(model)  # every output: each controller picks its measurements
-    stability = {
-        label: classify_stability(eigen(closed_loop(plant, ctrl).A))
-        for label, ctrl in controllers.items()
-        if ctrl is not None
-    }
-    return ControllersResult(
-        speed=speed, duration=duration, controllers=controllers, runs=runs, stability=stability
+    stability = {label: sampled_stability(loop.plant, ctrl) for label, ctrl in real.items()}
+    # the paper's formulation: its digital PID on an ideal force (no servo, no delay)
+    paper = tuned_controller(ga)
+    runs[PAPER_LABEL] = simulate_both(
+        loop.model, excitation, speed=speed, duration=duration, controller=paper
     )
+    ideal, paper_loop, _ = paper_formulation(loop, ga)
+    stability[PAPER_LABEL] = sampled_stability(ideal, paper_loop)
+    return ControllersResult(
+        speed=speed,
+        duration=duration,
+        controllers={"passive": None, **real, PAPER_LABEL: paper},
+        runs=runs,
+        stability=stability,
+        force_limit=float(actuator.force_limit),
+        lqg=lqg.as_dict(),
+        paper_real=sampled_stability(loop.plant, paper_loop),
+    )
+
+
+def _stable_cell(stability: dict[str, Any]) -> str:
+    """The sampled loop's verdict and spectral radius."""
+    return f"{stability['classification']} ({stability['spectral_radius']:.5f})"
 
 
 def render(result: ControllersResult, context: Context) -> StudyResult:
@@ -135,39 +171,57 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
         )
     header = ("controller", *(f"{m} [{u}]" for m, (u, _) in metrics.items()))
     table = Table(
-        "Controllers on the surface irregularity at V (nonlinear contact)",
-        (*header, "stable", "contact loss [s]"),
+        f"Controllers on the surface irregularity at V = {speed:g} m/s (nonlinear contact); "
+        "every controller but the paper's formulation behind the preset's actuator "
+        f"({result.force_limit / 1e3:.3g} kN rating)",
+        (*header, "sampled loop (spectral radius)", "contact loss [s]"),
         tuple(rows),
     )
 
     from ...plots import add_caption, new_figure, plot_runs
 
     results = {label: pair["nonlinear"] for label, pair in runs.items()}
-    styles = {label: {"color": f"C{i}" if i else "0.4"} for i, label in enumerate(results)}
-    fig, axes = new_figure(3, 1, width=8.0, height=2.6, sharex=True)
+    styles: dict[str, dict[str, Any]] = {}
+    for i, label in enumerate(results):
+        if label == PAPER_LABEL:
+            styles[label] = {"color": "0.45", "ls": "--", "lw": 1.0}
+        else:
+            styles[label] = {"color": f"C{i}" if i else "0.2"}
+    fig, axes = new_figure(3, 1, width=10.0, height=2.6, sharex=True)
+    panels = list(axes[:, 0])
     plot_runs(
         results,
         ["carbody.acc_z", "carbody.acc_pitch", "actuator.front"],
         styles=styles,
-        axes=list(axes[:, 0]),
+        axes=panels,
+    )
+    handles, names = panels[0].get_legend_handles_labels()
+    panels[0].legend(
+        handles,
+        [name.replace(" (", "\n(") for name in names],
+        fontsize="x-small",
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        title="controller",
     )
     fig.suptitle(f"Controllers on the surface irregularity at V = {speed:g} m/s (nonlinear)")
     add_caption(
         fig,
-        "Nonlinear Hertz contact; the linearised contact agrees with it within the percentage "
-        "the text gives. The PID is the digital controller the GA tuned: its "
-        "traces carry the fine staircase of its 1 ms zero-order hold, each force step jolting "
-        "the car body. Skyhook and LQR are continuous designs, sampled at the simulation step.",
-        width=120,
+        "Nonlinear Hertz contact. Engineering design, complementary skyhook and LQG run behind "
+        "the preset's actuator (servo, one sample of computation delay, force saturation, bump "
+        "stops) on the accelerometers and stroke sensors. Dashed grey: the paper's tuned PID in "
+        "its own formulation (an ideal force on the true absolute displacement), not a system "
+        f"that can be built (behind the real actuator its loop is "
+        f"{result.paper_real['classification']}).",
+        width=130,
     )
     figure = save(context, fig, "controller_comparison.png")
 
     peak = {label: pair["linear"].peak["carbody.acc_z"] for label, pair in runs.items()}
     force = {
-        label: peak_force(pair["linear"]) for label, pair in runs.items() if label != "passive"
+        label: peak_force(pair["nonlinear"]) for label, pair in runs.items() if label != "passive"
     }
     red = {label: percent_reduction(peak["passive"], v) for label, v in peak.items()}
-    lqr = controllers["LQR"]
     law_gap = max(
         abs(f(pair["nonlinear"]) / f(pair["linear"]) - 1)
         for pair in runs.values()
@@ -175,55 +229,69 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
         if f(pair["linear"]) > 0
     )
     loss = sum(lost_time(pair["nonlinear"]) for pair in runs.values())
+    lqg = result.lqg
+    over = [label for label in REAL_LABELS if force[label] > result.force_limit * (1 + 1e-9)]
+    unstable = [label for label, s in stability.items() if s["classification"] != "stable"]
     summary = (
-        f"On the surface irregularity at V = {speed:g} m/s the peak car-body vertical "
-        f"acceleration falls by {red['PID (tuned)']:.0f} % with the tuned PID, "
-        f"{red['skyhook']:.0f} % with skyhook damping ({SKYHOOK_GAINS[0]:.0e} N s/m, "
-        f"{SKYHOOK_GAINS[1]:.0e} N s/rad) and {red['LQR']:.0f} % with the LQR (designed on the "
-        "rigid-track vehicle, Bryson weights 0.05 m/s^2, 10 mm stroke, 5 kN, applied as static "
-        f"output feedback, projection residual {lqr.design.projection_residual:.2g}). Peak "
-        "actuator forces: "
-        + ", ".join(f"{label} {f / 1e3:.2g} kN" for label, f in force.items())
-        + ". Skyhook only adds damping to the inertial frame, which helps little against a "
-        "short dip (it cannot hold the car body's height: no spring to the inertial frame); the "
-        "PID and the LQR both feed back the absolute car-body displacement and so act as a "
-        "sky-hook spring as well. The LQR, weighing acceleration, stroke and force together, "
-        f"reaches {red['LQR']:.0f} % with {force['LQR'] / 1e3:.2g} kN where the GA's PID, "
-        f"tuned on displacement alone, reaches {red['PID (tuned)']:.0f} % with "
-        f"{force['PID (tuned)'] / 1e3:.2g} kN. "
+        f"On the surface irregularity at V = {speed:g} m/s, every controller behind the preset's "
+        "actuator (servo, one sample of computation delay, force saturation, bump stops) on the "
+        "accelerometers and stroke sensors, the peak car-body vertical acceleration falls by "
+        + ", ".join(f"{red[label]:.0f} % ({label})" for label in REAL_LABELS)
+        + f"; complementary skyhook has the gains {SKYHOOK_GAINS[0]:.0e} N s/m and "
+        f"{SKYHOOK_GAINS[1]:.0e} N s/rad, the LQG the acceptable force "
+        f"{lqg['acceptable_force_N'] / 1e3:.3g} kN and stroke {20 * lqg['stroke_scale']:.3g} mm "
+        "that its weight search chose to meet the actuator's limits"
+        + ("" if lqg["meets"] else f" (it still violates: {', '.join(lqg['failed'])})")
+        + ". Peak actuator forces: "
+        + ", ".join(f"{label} {force[label] / 1e3:.2g} kN" for label in REAL_LABELS)
         + (
-            "No loop is unstable on the coupled model"
-            if not any(v.is_unstable for v in stability.values())
-            else "Unstable on the coupled model: "
-            + ", ".join(label for label, v in stability.items() if v.is_unstable)
+            f", all within the {result.force_limit / 1e3:.3g} kN rating"
+            if not over
+            else f"; above the {result.force_limit / 1e3:.3g} kN rating: {', '.join(over)}"
         )
-        + f"; linear and nonlinear contact agree within {100 * law_gap:.2g} % on these "
-        "measures"
+        + ". The engineering design is tuned for Wb comfort on random track over the speed "
+        "range (the comfort sweep and the engineering design), not for this dip. "
+        + (
+            "Every sampled loop is stable"
+            if not unstable
+            else "Not stable in the sampled loop: " + ", ".join(unstable)
+        )
+        + f"; linear and nonlinear contact agree within {100 * law_gap:.2g} % on these measures"
         + (" (no loss of contact)." if loss == 0 else f" ({loss:.3g} s out of contact in all).")
-        + " The PID is the 1 ms digital controller the GA tuned; skyhook and LQR are continuous "
-        "designs sampled at the simulation step. The paper compares PID with passive only. All "
-        "actuators here are ideal forces."
+        + f" The paper's PID is shown only in its own formulation ({PAPER_LABEL}): "
+        f"{red[PAPER_LABEL]:.0f} % with {force[PAPER_LABEL] / 1e3:.2g} kN from an ideal force "
+        "acting at once on a displacement no sensor measures; behind the real actuator its "
+        f"sampled loop is {result.paper_real['classification']} (spectral radius "
+        f"{result.paper_real['spectral_radius']:.4g}). The paper compares PID with passive only."
     )
     return StudyResult(
         key="controller_comparison",
-        title="Controllers - PID against skyhook, LQR and passive",
+        title="Controllers on the real actuator - engineering design, skyhook, LQG, passive",
         summary=summary,
         comparisons=tuple(comparisons),
         comparison_note=(
             "Beyond the paper (it compares PID with passive only). Peak: the largest absolute "
             f"value over the {duration:g} s run; rms: the root mean square over the whole "
-            f"{duration:g} s run, the dip and the settling after it."
+            f"{duration:g} s run, the dip and the settling after it. Linear and nonlinear: the "
+            "linearised and the Hertz contact, both behind the real actuator."
         ),
         tables=(table,),
         figures=(figure,),
         data={
             "speed_m_per_s": speed,
             "duration_s": duration,
+            "force_limit_n": result.force_limit,
             "controllers": {
                 label: (None if c is None else c.describe()) for label, c in controllers.items()
             },
-            "closed_loop_max_pole_real": {label: v.figure for label, v in stability.items()},
-            "stability": {label: v.as_dict() for label, v in stability.items()},
+            "actuator": {
+                label: "ideal force" if label == PAPER_LABEL else "preset"
+                for label in controllers
+                if label != "passive"
+            },
+            "lqg_weight_search": lqg,
+            "sampled_stability": stability,
+            "paper_pid_real_actuator_stability": result.paper_real,
             "runs": {
                 label: {law: pair[law].summary(list(_SUMMARY)) for law in LAWS}
                 for label, pair in runs.items()
@@ -232,4 +300,4 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
     )
 
 
-STUDY = Study(KEY, compute, render, requires=(GA_KEY,))
+STUDY = Study(KEY, compute, render, requires=(GA_KEY, ENGINEERING_KEY))

@@ -15,38 +15,39 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
-from ...baselines import complementary_skyhook, lqg_suspension
-from ...digital import sampled_plant
 from ...exceptions import RrvctlError
 from ...excitation import surface_irregularity
-from ...model import build_model
 from ...simulate import simulate
-from ...tuning import GASettings
-from ...tuning.engineering import (
-    COMFORT_SIGNALS,
-    INFEASIBLE,
-    EngineeringSettings,
-    design_plant,
-    loop_report,
-    tune_engineering,
-)
-from ...tuning.problem import lag_actuator
+from ...tuning.engineering import loop_report, tune_engineering
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import save
-from ._control import GA_KEY, SKYHOOK_GAINS, run_conditions, tuned_controller
+from ._control import (
+    COMFORT_ENDS,
+    GA_KEY,
+    PAPER_LABEL,
+    QUICK_ENGINEERING_GENERATIONS,
+    SKYHOOK_GAINS,
+    engineering_settings,
+    failed_checks,
+    paper_formulation,
+    real_controllers,
+    real_loop,
+    run_conditions,
+    worst_reduction,
+)
 
 __all__ = ["KEY", "QUICK_GENERATIONS", "STUDY", "EngineeringResult", "compute", "render"]
 
 KEY = "engineering_design"
 
-QUICK_GENERATIONS = 12
+QUICK_GENERATIONS = QUICK_ENGINEERING_GENERATIONS
 """GA generations per channel of the engineering design in quick mode (100 in full)."""
 
 MASS_FACTORS = (0.8, 1.2)
 """Car-body mass factors of the robustness check (the pitch inertia scaled alike, as by a
 change of load)."""
 
-_ENDS = COMFORT_SIGNALS  # the car-body ends
+_ENDS = COMFORT_ENDS
 
 
 @dataclass(frozen=True)
@@ -75,28 +76,6 @@ class EngineeringResult:
     speed: float
 
 
-def _settings(quick: bool) -> EngineeringSettings:
-    ga = GASettings(
-        generations=QUICK_GENERATIONS if quick else 100,
-        mutation="adaptive_feasible",
-        penalty=INFEASIBLE,
-    )
-    return EngineeringSettings(ga=ga)
-
-
-def _controllers(model, plant, design_controller) -> dict[str, Any]:
-    """The designs on the real actuator and sensors (the paper's PID added by the caller)."""
-    l1 = model.params.vehicle.bogie_semi_spacing
-    lqg_plant = sampled_plant(model, actuator=plant.actuator, sensors=plant.sensors, f_max=30.0)
-    return {
-        "engineering design": design_controller,
-        "complementary skyhook": complementary_skyhook(
-            *SKYHOOK_GAINS, l1=l1, dt=plant.dt, sensors=plant.sensors
-        ),
-        "LQG": lqg_suspension(lqg_plant),
-    }
-
-
 def _dip_run(model, controller, actuator, speed, duration) -> dict[str, Any]:
     try:
         run = simulate(
@@ -121,8 +100,7 @@ def _dip_run(model, controller, actuator, speed, duration) -> dict[str, Any]:
 def compute(context: Context) -> EngineeringResult:
     """Tune the engineering design, build the baselines, judge everyone in the sampled loop."""
     params = context.params
-    model = build_model(params)
-    settings = _settings(context.quick)
+    settings = engineering_settings(context.quick)
     design = tune_engineering(
         params,
         settings=settings,
@@ -130,27 +108,16 @@ def compute(context: Context) -> EngineeringResult:
         workers=context.workers,
         scheduler=context.scheduler,
     )
-    plant, passive = design_plant(model, settings)
-    wheels = params.vehicle.wheel_positions
-    controllers = _controllers(model, plant, design.controller)
-    reports = {
-        label: loop_report(plant, ctrl, settings=settings, wheel_positions=wheels, passive=passive)
-        for label, ctrl in controllers.items()
-    }
+    loop = real_loop(params, settings)
+    controllers, lqg = real_controllers(loop, design.controller)
+    reports = {label: loop.report(ctrl) for label, ctrl in controllers.items()}
+    reports["LQG"]["weight_search"] = lqg.as_dict()
     ga = context.upstream[GA_KEY]
-    paper = dataclasses.replace(tuned_controller(ga), actuator_time_constant=None, sample_time=None)
-    ideal = sampled_plant(model, actuator=lag_actuator(None, plant.dt), f_max=settings.f_max)
-    limits = dataclasses.replace(
-        settings,
-        stroke_limit=plant.actuator.stroke_limit,
-        force_limit=plant.actuator.force_limit,
+    ideal, paper, limits = paper_formulation(loop, ga)
+    reports[PAPER_LABEL] = loop_report(
+        ideal, paper, settings=limits, wheel_positions=loop.wheel_positions
     )
-    reports["paper's PID, ideal force (its formulation)"] = loop_report(
-        ideal, paper, settings=limits, wheel_positions=wheels
-    )
-    reports["paper's PID, real actuator"] = loop_report(
-        plant, paper, settings=settings, wheel_positions=wheels, passive=passive
-    )
+    reports["paper's PID, real actuator"] = loop.report(paper)
     robustness: dict[str, dict[float, dict[str, Any]]] = {label: {} for label in controllers}
     for factor in MASS_FACTORS:
         body = params.vehicle.carbody  # a load change scales the mass and the pitch inertia
@@ -163,24 +130,18 @@ def compute(context: Context) -> EngineeringResult:
                 ),
             ),
         )
-        varied = build_model(heavier)
-        v_plant, v_passive = design_plant(varied, settings)
+        varied = real_loop(heavier, settings)
         for label, ctrl in controllers.items():
-            robustness[label][factor] = loop_report(
-                v_plant, ctrl, settings=settings, wheel_positions=wheels, passive=v_passive
-            )
+            robustness[label][factor] = varied.report(ctrl)
     speed, duration = run_conditions(ga)
-    dip = {"passive": _dip_run(model, None, plant.actuator, speed, duration)}
+    actuator = loop.plant.actuator
+    dip = {"passive": _dip_run(loop.model, None, actuator, speed, duration)}
     for label, ctrl in controllers.items():
-        dip[label] = _dip_run(model, ctrl, plant.actuator, speed, duration)
+        dip[label] = _dip_run(loop.model, ctrl, actuator, speed, duration)
     return EngineeringResult(design.as_dict(), reports, robustness, dip, speed)
 
 
-def _worst_reduction(report: dict[str, Any]) -> float | None:
-    red = (report.get("comfort") or {}).get("reduction_pct")
-    if not red:
-        return None
-    return min(min(red[n]) for n in _ENDS)
+_worst_reduction = worst_reduction
 
 
 def _margin_cell(report: dict[str, Any]) -> str:
@@ -193,6 +154,12 @@ def _margin_cell(report: dict[str, Any]) -> str:
         if m:
             cells.append(f"{m['gain_margin_db']:.3g} dB / {m['phase_margin_deg']:.3g} deg")
     return ", ".join(cells) or "-"
+
+
+def _meets_cell(report: dict[str, Any]) -> str:
+    """``yes``, or ``no:`` and the constraints the loop violates."""
+    failed = failed_checks(report)
+    return "yes" if not failed and report.get("feasible") else "no: " + ", ".join(failed)
 
 
 def _fmt(value: Any, scale: float = 1.0, digits: str = ".3g") -> str:
@@ -222,7 +189,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
                 _fmt(max(rep["gradient_stroke_m"]), 1e3) if rep.get("gradient_stroke_m") else "-",
                 _fmt(max(rep["force_peak_n"]), 1e-3) if rep.get("force_peak_n") else "-",
                 _margin_cell(rep),
-                "yes" if rep.get("feasible") else "no",
+                _meets_cell(rep),
             )
         )
     comfort = Table(
@@ -236,7 +203,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
             "quasi-static stroke [mm]",
             "force peak [kN]",
             "margins u1, u2",
-            "within limits",
+            "meets constraints",
         ),
         tuple(rows),
     )
@@ -246,14 +213,24 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
         for factor in MASS_FACTORS:
             rep = by_factor[factor]
             worst = _worst_reduction(rep)
-            cells.append(
+            cells += [
                 f"{rep['sampled_stability']['classification']}, "
-                f"{'-' if worst is None else f'{worst:.0f} %'}, {_margin_cell(rep)}"
-            )
+                f"{'-' if worst is None else f'{worst:.0f} %'}, {_margin_cell(rep)}",
+                _meets_cell(rep),
+            ]
         robust_rows.append((label, *cells))
     robust = Table(
-        "Robustness: car-body mass -20 % and +20 % (sampled loop, worst Wb reduction, margins)",
-        ("controller", *(f"mass x {f:g}" for f in MASS_FACTORS)),
+        "Robustness: car-body mass -20 % and +20 %, the same controllers (sampled loop, worst "
+        "Wb reduction, margins u1, u2; the constraints are those of the design: 3-sigma and "
+        "quasi-static stroke, force, 6 dB / 45 deg)",
+        (
+            "controller",
+            *(
+                h
+                for f in MASS_FACTORS
+                for h in (f"mass x {f:g}", f"mass x {f:g}: meets constraints")
+            ),
+        ),
         tuple(robust_rows),
     )
     dip_rows = []
@@ -277,18 +254,24 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
 
     from ...plots import new_figure
 
-    fig, axes = new_figure(1, 1, width=7.0, height=3.2)
+    fig, axes = new_figure(1, 1, width=9.5, height=3.4)
     ax = axes[0, 0]
     for i, (label, rep) in enumerate(result.reports.items()):
         red = (rep.get("comfort") or {}).get("reduction_pct")
         if not red or rep["sampled_stability"]["classification"] != "stable":
             continue
         worst = [min(red[n][k] for n in _ENDS) for k in range(len(speeds))]
-        ax.plot(speeds, worst, marker="o", color=f"C{i}", label=label)
-    ax.axhline(25.0, color="0.5", linestyle=":", label="25 %")
+        style = (
+            {"color": "0.45", "ls": "--", "marker": "s", "mfc": "none"}
+            if label == PAPER_LABEL
+            else {"color": f"C{i}", "marker": "o"}
+        )
+        ax.plot(speeds, worst, label=label.replace(" (", "\n("), **style)
+    ax.axhline(25.0, color="0.5", linestyle=":", label="25 % (the design's aim)")
     ax.set_xlabel("speed [m/s]")
-    ax.set_ylabel("Wb reduction at the worse end [%]")
-    ax.legend(fontsize="small")
+    ax.set_ylabel("Wb reduction at the\nworse car-body end [%]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     figure = save(context, fig, "engineering_design.png")
 
     comparisons = []
@@ -324,6 +307,19 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
     worst = _worst_reduction(eng)
     gains = {ch: design["channels"][ch] for ch in ("u1", "u2")}
     paper_real = result.reports["paper's PID, real actuator"]
+    lqg = result.reports["LQG"]
+    search = lqg.get("weight_search") or {}
+    robust_bad = [
+        f"{label} at {factor:g} x mass ({', '.join(failed_checks(rep)) or 'not feasible'})"
+        for label, by_factor in result.robustness.items()
+        for factor, rep in by_factor.items()
+        if not rep.get("feasible")
+    ]
+
+    def limits_words(label: str) -> str:
+        failed = failed_checks(result.reports[label])
+        return "meets every limit" if not failed else "violates: " + ", ".join(failed)
+
     summary = (
         "The engineering formulation of the GA (PID on the complementary-filtered car-body "
         "velocity, the preset's 10 Hz servo and one sample of computation delay in the exact "
@@ -338,12 +334,32 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
             if worst is not None
             else ""
         )
-        + f"with margins {_margin_cell(eng)} and everything within the 50 mm / 10 kN actuator: "
-        f"{'yes' if eng.get('feasible') else 'no'}. The paper's PID, tuned for an ideal force on "
-        "the true absolute displacement, is a corner of its search box; behind the real actuator "
-        f"its sampled loop is {paper_real['sampled_stability']['classification']}. Complementary "
-        "skyhook and LQG run on the same actuator and sensors for reference; the robustness "
-        "table shows the designs at +-20 % car-body mass."
+        + f"with margins {_margin_cell(eng)}; within the 50 mm / 10 kN actuator and the "
+        f"6 dB / 45 deg margins: {'yes' if eng.get('feasible') else 'no'}. Every baseline runs "
+        "on the same actuator and sensors and is held to the same limits (3-sigma and "
+        "quasi-static stroke within the stroke limit, 3-sigma plus quasi-static force within the "
+        "rating, sampled-loop margins 6 dB / 45 deg): complementary skyhook "
+        f"({SKYHOOK_GAINS[0]:.0e} N s/m, {SKYHOOK_GAINS[1]:.0e} N s/rad) "
+        f"{limits_words('complementary skyhook')}; the LQG, whose default Bryson weights ask for "
+        "more force than the rating on a vertical curve, has its acceptable force and stroke "
+        "chosen by a small grid search (rrvctl.baselines.lqg_within_limits: the best worst-end "
+        "comfort among the weights that meet every limit"
+        + (
+            f"; here {search['acceptable_force_N'] / 1e3:.3g} kN and "
+            f"{20 * search['stroke_scale']:.3g} mm"
+            if search
+            else ""
+        )
+        + f") and {limits_words('LQG')}. The paper's PID, tuned for an ideal force on "
+        "the true absolute displacement, is a corner of its search box; it is shown in its own "
+        f'formulation ("{PAPER_LABEL}", not a system that can be built) and behind the real '
+        f"actuator, where its sampled loop is {paper_real['sampled_stability']['classification']}. "
+        "Robustness to +-20 % car-body mass with the same controllers: "
+        + (
+            "every loop meets every constraint."
+            if not robust_bad
+            else "the constraints are violated by " + "; ".join(robust_bad) + "."
+        )
     )
     return StudyResult(
         key=KEY,

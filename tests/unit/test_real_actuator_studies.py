@@ -1,0 +1,208 @@
+"""The comparison studies run every controller on the preset's real actuator and sensors.
+
+The controller comparison and the comfort sweep of ``rrvctl reproduce`` judge the engineering
+design, complementary skyhook and the LQG in the exact sampled loop (servo, computation delay,
+sensors) and in the simulator behind the same actuator; the paper's ideal-force PID appears
+only under its own label. The LQG's weights are chosen to meet the actuator's force rating.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from rrvctl import load_preset
+from rrvctl.baselines import lqg_suspension, lqg_within_limits
+from rrvctl.digital import sampled_plant, sampled_stability
+from rrvctl.reproduce._study import Context, StudyResult
+from rrvctl.reproduce.studies import _control
+from rrvctl.reproduce.studies._control import PAPER_LABEL, REAL_LABELS
+from rrvctl.stochastic import DEFAULT_OUTPUTS
+from rrvctl.tuning.engineering import EngineeringSettings
+
+GA = {
+    "gains": {
+        "u1": {"kp": 8.2e7, "ki": 1e6, "kd": 9.2e5},
+        "u2": {"kp": 8e7, "ki": 1e6, "kd": 9e5},
+    },
+    "controller": {
+        "derivative_time_constant_s": 1e-3,
+        "sample_time_s": 1e-3,
+        "actuator_time_constant_s": None,
+        "force_limit_n": None,
+        "measured": "displacement",
+    },
+    "settings": {"speed": 7.5, "duration": 2.0},
+}
+"""A paper-formulation GA result: gains near the corner of its search box (Table 2's size)."""
+
+DESIGN = {
+    "channels": {
+        "u1": {"kp": 1.0e5, "ki": 2.88e3, "kd": 8.47e3},
+        "u2": {"kp": 5.13e5, "ki": 8.49e5, "kd": 43.2},
+    },
+    "settings": {"derivative_time_constant_s": 5e-3},
+}
+"""An engineering design of the quick GA (within the limits, 6 dB / 45 deg)."""
+
+
+@pytest.fixture(scope="module")
+def params():
+    return load_preset()
+
+
+@pytest.fixture(scope="module")
+def loop(params):
+    return _control.real_loop(params, EngineeringSettings(speeds=(5.0, 20.0)))
+
+
+@pytest.fixture(scope="module")
+def real(loop):
+    """The real controllers of the studies and the LQG's weight search."""
+    design = _control.design_controller(
+        StudyResult("engineering_design", "t", "s", data={"design": DESIGN}), loop
+    )
+    return _control.real_controllers(loop, design)
+
+
+def _context(params, tmp_path):
+    upstream = {
+        "fig10_11_ga": StudyResult("fig10_11_ga", "t", "s", data=GA),
+        "engineering_design": StudyResult("engineering_design", "t", "s", data={"design": DESIGN}),
+    }
+    return Context(
+        params=params, preset=params.name, quick=True, seed=0, workers=1,
+        figures_dir=tmp_path, upstream=upstream,
+    )  # fmt: skip
+
+
+def test_the_default_lqg_exceeds_the_rating_and_the_search_meets_every_limit(loop, real):
+    """Bryson's default weights ask for ~21 kN of a 10 kN servo at 20 m/s; the weight search
+    returns a design within the stroke limit, the force rating and 6 dB / 45 deg."""
+    design = sampled_plant(
+        loop.model, actuator=loop.plant.actuator, sensors=loop.plant.sensors, f_max=30.0
+    )
+    rating = loop.plant.actuator.force_limit
+    default = loop.report(lqg_suspension(design))
+    assert not default["checks"]["force_peak"] and max(default["force_peak_n"]) > 1.5 * rating
+
+    controllers, found = real
+    assert controllers["LQG"] is found.controller
+    assert found.meets and not found.failed
+    report = loop.report(found.controller)
+    assert report["feasible"]
+    assert max(report["force_peak_n"]) <= rating
+    assert max(report["stroke_3sigma_m"]) <= loop.plant.actuator.stroke_limit
+    assert max(report["gradient_stroke_m"]) <= loop.plant.actuator.stroke_limit
+    for margins in report["margins"].values():
+        assert margins["gain_margin_db"] >= 6.0 and margins["phase_margin_deg"] >= 45.0
+    assert found.score == pytest.approx(_control.worst_reduction(report), rel=1e-12)
+    assert 10.0 < found.score < 90.0  # a real comfort gain, not an ideal-actuator number
+    # the design is the best feasible one of the grid
+    feasible = [t["score"] for t in found.trials if not t["failed"]]
+    assert found.score == max(feasible)
+
+
+def test_the_weight_search_says_when_no_weight_meets_the_limits(loop):
+    """With the default weights only, nothing meets the rating: the result says so."""
+    design = sampled_plant(
+        loop.model, actuator=loop.plant.actuator, sensors=loop.plant.sensors, f_max=30.0
+    )
+
+    def judge(ctrl):
+        report = loop.report(ctrl)
+        return report["checks"], _control.worst_reduction(report)
+
+    found = lqg_within_limits(design, judge, force_scales=(1.0,), stroke_scales=(1.0,))
+    assert not found.meets and "force_peak" in found.failed
+    assert len(found.trials) == 1
+
+
+def test_every_real_controller_runs_the_real_loop(loop, real):
+    """The three real controllers in the sampled loop: stable, within the rating, and a comfort
+    gain below 90 %; the paper's formulation, on an ideal force, shows the number no built
+    system reaches, and its PID behind the real actuator is unstable."""
+    real, _ = real
+    assert tuple(real) == REAL_LABELS
+    ga = StudyResult("fig10_11_ga", "t", "s", data=GA)
+    ideal, paper, _ = _control.paper_formulation(loop, ga)
+    assert ideal.actuator.order == 0 and loop.plant.actuator.order == 2
+    systems = {"passive": (loop.passive, None), **{k: (loop.plant, c) for k, c in real.items()}}
+    systems[PAPER_LABEL] = (ideal, paper)
+    spectra = _control.sampled_spectra(
+        loop, systems, loop.settings.profile, [7.5, 15.0], DEFAULT_OUTPUTS
+    )
+    passive = np.array([r.metrics().weighted_rms for r in spectra["passive"]])
+    for label, ctrl in real.items():
+        stability = sampled_stability(loop.plant, ctrl)
+        assert stability["spectral_radius"] < 1.0, label
+        report = loop.report(ctrl)
+        assert report["feasible"], (label, report["checks"])
+        assert max(report["force_peak_n"]) <= loop.plant.actuator.force_limit
+        active = np.array([r.metrics().weighted_rms for r in spectra[label]])
+        cut = 100 * (1 - active / passive)
+        assert np.all(cut > 5.0) and np.all(cut < 90.0), (label, cut)
+    paper_cut = 100 * (
+        1 - np.array([r.metrics().weighted_rms for r in spectra[PAPER_LABEL]]) / passive
+    )
+    assert np.all(paper_cut > 90.0)
+    assert sampled_stability(loop.plant, paper)["classification"] == "unstable"
+
+
+def test_sampled_spectra_match_the_ride_cost(loop):
+    """The PSDs of the comfort sweep integrate to the Wb r.m.s. of the engineering ride cost."""
+    design = _control.design_controller(
+        StudyResult("engineering_design", "t", "s", data={"design": DESIGN}), loop
+    )
+    report = loop.report(design)
+    spectra = _control.sampled_spectra(
+        loop, {"d": (loop.plant, design)}, loop.settings.profile, loop.settings.speeds,
+        ("carbody.acc_z",),
+    )["d"]  # fmt: skip
+    wb = [r.rms("carbody.acc_z", "wb") for r in spectra]
+    np.testing.assert_allclose(wb, report["comfort"]["active"]["carbody.acc_z"], rtol=2e-3)
+
+
+def test_controller_comparison_runs_everyone_behind_the_preset_actuator(params, tmp_path):
+    from rrvctl.reproduce.studies import controller_comparison as study
+
+    result = study.compute(_context(params, tmp_path))
+    actuator = dataclasses.asdict(params.actuator)
+    assert set(result.runs) == {"passive", *REAL_LABELS, PAPER_LABEL}
+    for label in REAL_LABELS:
+        for law in ("linear", "nonlinear"):
+            run = result.runs[label][law]
+            assert run.provenance["actuator"] == actuator, label
+            force = max(run.peak["actuator.front"], run.peak["actuator.rear"])
+            assert 0.0 < force <= params.actuator.force_limit
+        assert result.stability[label]["spectral_radius"] < 1.0
+    # the paper's PID: only under its own label, on its ideal force
+    assert result.runs[PAPER_LABEL]["nonlinear"].provenance["actuator"] is None
+    assert result.paper_real["classification"] == "unstable"
+    assert result.lqg["meets"]
+    rendered = study.render(result, _context(params, tmp_path))
+    labels = [row[0] for row in rendered.tables[0].rows]
+    assert labels == ["passive", *REAL_LABELS, PAPER_LABEL]
+    assert not any("PID" in label for label in labels if label != PAPER_LABEL)
+    assert PAPER_LABEL in rendered.summary and "ideal" in rendered.summary
+
+
+@pytest.mark.slow
+def test_comfort_sweep_runs_everyone_behind_the_preset_actuator(params, tmp_path):
+    from rrvctl.reproduce.studies import comfort_speed_sweep as study
+
+    result = study.compute(_context(params, tmp_path))
+    assert result.labels == ("passive", *REAL_LABELS)
+    assert result.spectral.controllers == (*result.labels, PAPER_LABEL)
+    table = result.spectral.table("weighted_rms")
+    for i, label in enumerate(result.labels[1:], start=1):
+        cut = 100 * (1 - table[i] / table[0])
+        assert np.all(cut > 5.0) and np.all(cut < 90.0), (label, cut)
+    assert np.all(100 * (1 - table[-1] / table[0]) > 90.0)  # the ideal-force formulation
+    for (label, _), cell in result.mc.items():
+        assert cell.provenance["actuator"] == dataclasses.asdict(params.actuator), label
+    rendered = study.render(result, _context(params, tmp_path))
+    assert rendered.tables[0].rows[-1][0] == PAPER_LABEL
+    assert "no built system reaches" in rendered.summary
