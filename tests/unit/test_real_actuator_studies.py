@@ -190,9 +190,17 @@ def test_controller_comparison_runs_everyone_behind_the_preset_actuator(params, 
 
 
 @pytest.mark.slow
-def test_comfort_sweep_runs_everyone_behind_the_preset_actuator(params, tmp_path):
+def test_comfort_sweep_runs_everyone_behind_the_preset_actuator(params, tmp_path, monkeypatch):
     from rrvctl.reproduce.studies import comfort_speed_sweep as study
 
+    calls = []
+    real_montecarlo = study.montecarlo
+
+    def spy(*args, **kwargs):  # the real Monte Carlo, its arguments recorded
+        calls.append(kwargs)
+        return real_montecarlo(*args, **kwargs)
+
+    monkeypatch.setattr(study, "montecarlo", spy)
     result = study.compute(_context(params, tmp_path))
     assert result.labels == ("passive", *REAL_LABELS)
     assert result.spectral.controllers == (*result.labels, PAPER_LABEL)
@@ -201,8 +209,9 @@ def test_comfort_sweep_runs_everyone_behind_the_preset_actuator(params, tmp_path
         cut = 100 * (1 - table[i] / table[0])
         assert np.all(cut > 5.0) and np.all(cut < 90.0), (label, cut)
     assert np.all(100 * (1 - table[-1] / table[0]) > 90.0)  # the ideal-force formulation
-    for (label, _), cell in result.mc.items():
-        assert cell.provenance["actuator"] == dataclasses.asdict(params.actuator), label
+    assert len(calls) == len(result.mc)  # one per cell (workers=1: in this process)
+    for kwargs in calls:
+        assert kwargs["actuator"] == params.actuator and kwargs["contact"] == "nonlinear"
     rendered = study.render(result, _context(params, tmp_path))
     assert rendered.tables[0].rows[-1][0] == PAPER_LABEL
     assert "no built system reaches" in rendered.summary
