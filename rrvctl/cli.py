@@ -1323,10 +1323,13 @@ def run_comfort(args: argparse.Namespace) -> Result:
         "track": args.track,
         "speed_m_per_s": args.speed,
         "control": args.control,
+        "loop": "passive" if controller is None else "ideal" if args.ideal_actuator else "sampled",
     }
     try:
         if args.method in ("spectral", "both"):
-            resp = spectral_response(model, profile, args.speed, controller=controller)
+            resp = spectral_response(
+                model, profile, args.speed, controller=controller, ideal=args.ideal_actuator
+            )
             payload["spectral"] = resp.as_dict()
         if args.method in ("montecarlo", "both"):
             first = profile.seed if _SEED_KEY.search(args.irregularity) else 0
@@ -1337,6 +1340,7 @@ def run_comfort(args: argparse.Namespace) -> Result:
                 seeds=range(first, first + args.seeds),
                 duration=args.duration,
                 controller=controller,
+                actuator=None if controller is None or args.ideal_actuator else params.actuator,
                 contact=args.contact,
                 workers=1 if args.scheduler else args.workers,
                 scheduler=args.scheduler,
@@ -1354,9 +1358,14 @@ def run_comfort(args: argparse.Namespace) -> Result:
             ("sperling_wz", "Sperling Wz [-]"),
             ("nmv", "N_MV vertical [-]"),
         ]
+        loop = {
+            "passive": "",
+            "sampled": " (sampled loop with the preset's actuator)",
+            "ideal": " (the paper's ideal actuator)",
+        }[p["loop"]]
         lines = [
             f"{p['preset']} ({p['track']} track), {p['irregularity']} at {p['speed_m_per_s']:g} "
-            f"m/s, {p['control']}: car-body vertical acceleration",
+            f"m/s, {p['control']}{loop}: car-body vertical acceleration",
             f"{'':<26}" + "".join(f"{m:>20}" for m in methods),
         ]
         for key, label in rows:
@@ -1552,7 +1561,11 @@ COMMANDS: tuple[Command, ...] = (
         "comfort",
         "ride comfort on a random track: spectral, Monte Carlo",
         "Ride comfort of the car body on a random track (ISO 2631-1, EN 12299, Sperling): the "
-        "spectral estimate of the linear model and Monte Carlo runs of the nonlinear simulator.",
+        "spectral estimate of the linear model and Monte Carlo runs of the nonlinear simulator. "
+        "With --control both run the loop that runs: the preset's [actuator] servo, computation "
+        "delay and the digital controller (the spectral estimate from the exact sampled loop, "
+        "refused when that loop is unstable; the Monte Carlo runs with force saturation and "
+        "bump stops); --ideal-actuator gives the paper's loop with an ideal actuator.",
         configure_comfort,
         run_comfort,
     ),

@@ -5,7 +5,9 @@ track profile (:class:`~rrvctl.excitation.RandomProfile`, FRA or German spectrum
 
 * :func:`spectral_response`: the linear model's exact frequency response from the track profile
   to the outputs, with the wheelbase delays
-  (:func:`rrvctl.analysis.closed_loop_frequency_response`), times the profile's temporal PSD,
+  (:func:`rrvctl.analysis.closed_loop_frequency_response`: with a controller, the sampled loop
+  that runs, actuator servo, computation delay and zero-order hold included; ``ideal=True``
+  the paper's continuous ideal-actuator loop), times the profile's temporal PSD,
   ``G_y(f) = |H(j 2 pi f)|^2 G_eta(f)``. R.m.s. values, the ISO 2631 Wk- and EN 12299
   Wb-weighted r.m.s. and Sperling's Wz follow from integrals of ``G_y``
   (:func:`rrvctl.comfort.spectral_metrics`), without any simulation.
@@ -531,36 +533,85 @@ def _describe(controller: Any) -> Any:
     return "passive" if controller is None else controller.describe()
 
 
-def check_closed_loop_stable(model: CoupledModel, controller: Any, *, label: str = "") -> float:
-    """Raise unless the continuous closed loop of ``model`` and ``controller`` is stable.
+def check_closed_loop_stable(
+    model: CoupledModel,
+    controller: Any,
+    *,
+    label: str = "",
+    actuator: Any = None,
+    sensors: Any = None,
+    ideal: bool = False,
+) -> float:
+    """Raise unless the closed loop of ``model`` and ``controller`` is stable.
 
     A stationary response to a random track exists only for a stable loop; the frequency
-    response of an unstable one is finite but meaningless. The poles are those of
-    :func:`rrvctl.controllers.closed_loop` on the full :func:`rrvctl.linear.linearize` plant
-    (a dense eigenvalue problem of ~500 states on the elastic track: a fraction of a second).
+    response of an unstable one is finite but meaningless. By default the loop is the one that
+    runs: the sampled plant with the actuator servo, computation delay, zero-order hold and
+    the discrete controller (:func:`rrvctl.digital.sampled_stability`, the computation of
+    :func:`rrvctl.analysis.sampled_loop_analysis`). With ``ideal=True`` it is the paper's
+    continuous loop with an ideal actuator: the poles of :func:`rrvctl.controllers.closed_loop`
+    on the full :func:`rrvctl.linear.linearize` plant (a dense eigenvalue problem of ~500
+    states on the elastic track).
 
     Parameters
     ----------
     model : CoupledModel
-    controller : controller with ``controller_system()`` and ``measurements``, or None
+    controller : rrvctl controller, DiscreteController or None
         None (passive) returns at once.
     label : str, optional
         Name of the controller for the message.
+    actuator : ActuatorParameters, optional
+        The sampled loop's actuator; default ``model.params.actuator`` (a controller's own
+        ``actuator_time_constant`` is its first-order lag, :func:`rrvctl.digital.loop_actuator`).
+    sensors : SensorSet, optional
+    ideal : bool
+        The paper's continuous ideal-actuator loop instead (not with ``actuator``).
 
     Returns
     -------
     float
-        Largest real part of the closed-loop poles [1/s] (``-inf`` for None).
+        The growth rate of the dominant pole [1/s]: ``ln|z| / dt`` of the sampled loop, the
+        largest real part of the continuous one (``-inf`` for None).
 
     Raises
     ------
     ParameterError
         If :func:`rrvctl.stability.classify_stability` finds the loop unstable (a marginal
-        loop, the rail's undamped modes on the imaginary axis, passes); the message gives the
-        pole.
+        loop, the rail's undamped modes on the unit circle or the imaginary axis, passes); the
+        message gives the pole.
     """
     if controller is None:
         return -math.inf
+    if not isinstance(ideal, bool):
+        raise ParameterError(f"`ideal` must be True or False; got {ideal!r}")
+    name = f" {label!r}" if label else ""
+    if not ideal:
+        from .analysis import _sampled_loop_plant
+        from .digital import sampled_stability
+
+        plant, ctrl = _sampled_loop_plant(model, controller, actuator, sensors, 100.0)
+        verdict = sampled_stability(plant, ctrl)
+        if verdict["classification"] == "unstable":
+            re, im = verdict["dominant_pole"]
+            act = plant.actuator
+            servo = (
+                "ideal force"
+                if act.order == 0
+                else f"{act.order}-order {act.bandwidth_hz:.3g} Hz servo"
+            )
+            raise ParameterError(
+                f"`controller`{name} gives an unstable sampled closed loop (pole at z = "
+                f"{re:.6g} {'+' if im >= 0 else '-'} {abs(im):.4g}j, |z| = "
+                f"{verdict['spectral_radius']:.6g}, growing at {verdict['growth_rate']:.3g} 1/s "
+                f"near {verdict['frequency_hz']:.3g} Hz; {servo}, "
+                f"{act.computation_delay_samples} sample delay at {plant.dt:g} s): no "
+                "stationary response to a random track"
+            )
+        return float(verdict["growth_rate"])
+    if actuator is not None:
+        raise ParameterError(
+            "`ideal=True` is the paper's ideal actuator: do not give an `actuator` too"
+        )
     from threadpoolctl import threadpool_limits
 
     from .controllers import closed_loop
@@ -572,9 +623,8 @@ def check_closed_loop_stable(model: CoupledModel, controller: Any, *, label: str
     stability = classify_stability(poles)
     if stability.is_unstable:
         worst = max(stability.unstable, key=lambda p: p.pole.real).pole
-        name = f" {label!r}" if label else ""
         raise ParameterError(
-            f"`controller`{name} gives an unstable closed loop (pole at "
+            f"`controller`{name} gives an unstable closed loop with an ideal actuator (pole at "
             f"{worst.real:.4g} {'+' if worst.imag >= 0 else '-'} {abs(worst.imag):.4g}j 1/s): "
             "no stationary response to a random track"
         )
@@ -590,6 +640,9 @@ def spectral_response(
     outputs: Sequence[str] = DEFAULT_OUTPUTS,
     freq_hz: ArrayLike | None = None,
     check_stability: bool = True,
+    actuator: Any = None,
+    sensors: Any = None,
+    ideal: bool = False,
 ) -> SpectralResponse:
     """Stationary response of the linear model to a random track, in the frequency domain.
 
@@ -600,20 +653,28 @@ def spectral_response(
         Only its PSD and band are used (not its seed).
     speed : float
         Vehicle speed ``V`` [m/s].
-    controller : controller with ``controller_system()`` and ``measurements``, optional
-        Active suspension (:mod:`rrvctl.controllers`); None for the passive vehicle. Its
-        continuous-time system is used, whereas the time-domain simulator samples a
-        controller with a ``sample_time`` and holds its command: for a high-gain loop that
-        matters (the GA-tuned PID sampled at 1 ms: car-body r.m.s. -8 %, pitch -25 % against
-        this, at 15 m/s on the German spectrum; sampled at every step, within 0.5 %).
+    controller : rrvctl controller or DiscreteController, optional
+        Active suspension (:mod:`rrvctl.controllers`, :mod:`rrvctl.baselines`); None for the
+        passive vehicle (the continuous plant). The response is that of the sampled loop that
+        runs (:func:`rrvctl.analysis.closed_loop_frequency_response`: the plant and the
+        actuator servo sampled together by a zero-order hold, the computation delay and the
+        discrete controller, at ``z = exp(j 2 pi f dt)``), the loop the simulator runs.
     outputs : sequence of str
         Outputs of :func:`rrvctl.linear.linearize` (:data:`DEFAULT_OUTPUTS`).
     freq_hz : array_like, optional
         Frequency grid [Hz], strictly increasing, > 0; default :func:`frequency_grid`. Only
-        what lies inside it is counted.
+        what lies inside it is counted; with a controller, at most the Nyquist frequency of
+        the sampled loop.
     check_stability : bool
         Check the closed loop first (:func:`check_closed_loop_stable`; default). Only a caller
         that has checked this controller on this model already should skip it.
+    actuator : ActuatorParameters, optional
+        The sampled loop's actuator; default ``model.params.actuator``.
+    sensors : SensorSet, optional
+        The sampled loop's sensors (their noise is not part of this response to the track).
+    ideal : bool
+        The paper's continuous loop with an ideal actuator and the continuous controller
+        instead (not with ``actuator``).
 
     Returns
     -------
@@ -643,10 +704,13 @@ def spectral_response(
             raise ParameterError("`freq_hz` must be a 1-D array of >= 2 finite frequencies > 0")
         if np.any(np.diff(f) <= 0.0):
             raise ParameterError("`freq_hz` must be strictly increasing [Hz]")
+    loop = {"actuator": actuator, "sensors": sensors, "ideal": ideal}
     if check_stability:
-        check_closed_loop_stable(model, controller)
+        check_closed_loop_stable(model, controller, **loop)
     g_eta = temporal_psd(profile, f, v)
-    h = closed_loop_frequency_response(model, controller, 2.0 * np.pi * f, outputs=names, speed=v)
+    h = closed_loop_frequency_response(
+        model, controller, 2.0 * np.pi * f, outputs=names, speed=v, **loop
+    )
     psd = {name: np.abs(h[:, i]) ** 2 * g_eta for i, name in enumerate(names)}
     provenance = {
         "method": "spectral",
@@ -654,9 +718,23 @@ def spectral_response(
         "track": model.track_kind,
         "profile": {k: val for k, val in profile.describe().items() if k != "seed"},
         "controller": _describe(controller),
+        "loop": _loop_description(model, controller, actuator, ideal),
         "version": __version__,
     }
     return SpectralResponse(f, g_eta, names, h, psd, v, provenance)
+
+
+def _loop_description(model: CoupledModel, controller: Any, actuator: Any, ideal: bool) -> Any:
+    """``"passive"``, ``"ideal"`` (the paper's continuous ideal-actuator loop) or the sampled
+    loop's actuator as a dict."""
+    if controller is None:
+        return "passive"
+    if ideal:
+        return "ideal"
+    from .digital import loop_actuator
+    from .parameters import to_dict
+
+    return {"sampled": True, "actuator": to_dict(loop_actuator(model, controller, actuator)[0])}
 
 
 # --------------------------------------------------------------------------------------------
@@ -1103,6 +1181,9 @@ def speed_sweep(
     workers: int = 1,
     executor: Executor | str | None = None,
     scheduler: Any = None,
+    actuator: Any = None,
+    sensors: Any = None,
+    ideal: bool = False,
 ) -> SpeedSweep:
     """Ride metrics against speed for several controllers.
 
@@ -1126,6 +1207,10 @@ def speed_sweep(
     workers, executor, scheduler
         Where the Monte Carlo records run (see :func:`montecarlo`): all controllers, speeds
         and seeds go to the executor at once. The result does not depend on it.
+    actuator, sensors, ideal
+        The loop of every controller (:func:`spectral_response`, :func:`montecarlo`): by
+        default the sampled loop with the preset's actuator; ``ideal=True`` the paper's loop
+        with an ideal actuator.
 
     Returns
     -------
@@ -1146,8 +1231,9 @@ def speed_sweep(
     spread: dict[str, tuple[StochasticMetrics, ...]] | None = None
     if method == "spectral":
         profile = _profile(factory(0), "profile_factory(seed)")
+        loop = {"actuator": actuator, "sensors": sensors, "ideal": ideal}
         for label, ctrl in zip(labels, controllers.values(), strict=True):
-            check_closed_loop_stable(model, ctrl, label=label)
+            check_closed_loop_stable(model, ctrl, label=label, **loop)
             metrics[label] = tuple(
                 spectral_response(
                     model,
@@ -1156,6 +1242,7 @@ def speed_sweep(
                     controller=ctrl,
                     outputs=outputs,
                     check_stability=False,
+                    **loop,
                 ).metrics()
                 for s in v
             )
@@ -1167,7 +1254,17 @@ def speed_sweep(
             _MonteCarloPlan.of(model, factory, float(s), seeds, duration, None, outputs) for s in v
         ]
         first = plans[0]
-        run = _MonteCarloRun(model, ctrls, first.duration, contact, "newmark", None, first.names)
+        run = _MonteCarloRun(
+            model,
+            ctrls,
+            first.duration,
+            contact,
+            "newmark",
+            None,
+            first.names,
+            actuator=actuator,
+            sensors=sensors,
+        )
         jobs = [job for i in range(len(ctrls)) for plan in plans for job in plan.jobs(i)]
         with resolve_executor(executor, workers=workers, scheduler=scheduler) as pool:
             done = iter(pool.map(run, jobs))

@@ -76,8 +76,9 @@ def test_comfort_spectral_text_and_controller(capsys):
     )
     data = json.loads(out)
     assert code == 0 and set(data) >= {"spectral"} and "montecarlo" not in data
-    assert data["control"] == "skyhook"
+    assert data["control"] == "skyhook" and data["loop"] == "sampled"
     assert data["spectral"]["provenance"]["controller"]["kind"] == "skyhook"
+    assert data["spectral"]["provenance"]["loop"]["actuator"]["bandwidth_hz"] == 10.0
 
 
 def test_comfort_montecarlo_default_seeds(capsys):
@@ -124,7 +125,11 @@ def test_comfort_montecarlo_default_seeds(capsys):
             "`--irregularity` 'fra:class=9': `fra.track_class` must be",
         ),
         (["--irregularity", "german:medium"], "`--irregularity` 'german:medium': `german.level`"),
-        (["--irregularity", "fra:class=6", "--control", "pid"], "gives an unstable closed loop"),
+        (["--irregularity", "fra:class=6", "--control", "pid"], "gives an unstable sampled"),
+        (
+            ["--irregularity", "fra:class=6", "--control", "pid", "--ideal-actuator"],
+            "unstable closed loop with an ideal actuator",
+        ),
     ],
 )
 def test_comfort_bad_track_exits_2(capsys, argv, message):

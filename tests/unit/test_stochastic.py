@@ -190,12 +190,59 @@ def test_outputs_without_the_car_body_acceleration(rigid_model):
 
 def test_unstable_closed_loop_is_rejected(rigid_model):
     """The paper's Table 2 PID destabilises the estimated vehicle (test_controllers): no
-    stationary response, so no spectral analysis."""
+    stationary response, so no spectral analysis, in the sampled loop (default) as in the
+    paper's continuous ideal-actuator loop."""
     pid = PIDSuspension.from_gains(**PAPER_GAINS)
-    with pytest.raises(ParameterError, match=r"unstable closed loop \(pole at 4\.4"):
+    with pytest.raises(ParameterError, match=r"unstable sampled closed loop \(pole at z = "):
         spectral_response(rigid_model, FRA6, 10.0, controller=pid)
+    with pytest.raises(ParameterError, match=r"ideal actuator \(pole at 4\.4"):
+        spectral_response(rigid_model, FRA6, 10.0, controller=pid, ideal=True)
     assert check_closed_loop_stable(rigid_model, None) == -math.inf
     assert check_closed_loop_stable(rigid_model, PIDSuspension.from_gains(**MODERATE)) < 0
+    assert (
+        check_closed_loop_stable(rigid_model, PIDSuspension.from_gains(**MODERATE), ideal=True) < 0
+    )
+
+
+def test_corner_gains_behind_a_20ms_lag_are_rejected(model):
+    """The ideal-actuator optimum (bounce gains at the paper's bounds) is stable in the ideal
+    loop; behind a 20 ms first-order lag (the controller's own) or the preset's servo and delay
+    the sampled loop grows (|z| = 1.0013 for the lag), and comfort refuses it."""
+    corner = {"u1": (8.2e7, 1e6, 9.2e5), "u2": (0.0, 0.0, 0.0)}
+    ideal = PIDSuspension.from_gains(**corner, sample_time=1e-3)
+    lagged = PIDSuspension.from_gains(**corner, sample_time=1e-3, actuator_time_constant=0.02)
+    # ideal loop: passes (marginal at most, the rail's undamped modes on the imaginary axis)
+    assert check_closed_loop_stable(model, ideal, ideal=True) < 1e-6
+    with pytest.raises(ParameterError, match=r"\|z\| = 1\.001.*1-order 7\.96 Hz servo, 0 sample"):
+        check_closed_loop_stable(model, lagged, label="corner")
+    with pytest.raises(ParameterError, match=r"'corner' gives an unstable sampled closed loop"):
+        check_closed_loop_stable(model, ideal, label="corner")
+    with pytest.raises(ParameterError, match="unstable sampled closed loop"):
+        spectral_response(model, FRA6, 10.0, controller=lagged)
+
+
+def test_spectral_comfort_of_the_sampled_loop(rigid_model, params):
+    """A stable design on the real actuator (the complementary-filter skyhook on the measured
+    signals) passes the check, and its spectral response is that of the sampled loop: the
+    sampled frequency response times the track PSD, different from the ideal loop's."""
+    from rrvctl.analysis import closed_loop_frequency_response
+    from rrvctl.baselines import complementary_skyhook
+
+    design = complementary_skyhook(3e4, 1e5, l1=params.vehicle.bogie_semi_spacing, dt=1e-3)
+    assert check_closed_loop_stable(rigid_model, design) < 0
+    resp = spectral_response(rigid_model, FRA6, 10.0, controller=design)
+    h = closed_loop_frequency_response(
+        rigid_model, design, 2 * np.pi * resp.freq_hz, outputs=["carbody.acc_z"], speed=10.0
+    )
+    np.testing.assert_allclose(
+        resp.psd["carbody.acc_z"], np.abs(h[:, 0]) ** 2 * resp.input_psd, rtol=1e-12
+    )
+    assert resp.provenance["loop"]["actuator"]["order"] == params.actuator.order
+    sky = Skyhook(c_bounce=3e4, c_pitch=1e5)
+    sampled = spectral_response(rigid_model, FRA6, 10.0, controller=sky).metrics()
+    ideal = spectral_response(rigid_model, FRA6, 10.0, controller=sky, ideal=True).metrics()
+    # the servo's lag costs the ideal skyhook part of its comfort gain
+    assert sampled.weighted_rms_wb > 1.01 * ideal.weighted_rms_wb
 
 
 def test_bad_arguments(rigid_model):
