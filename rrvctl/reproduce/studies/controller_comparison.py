@@ -130,7 +130,7 @@ def compute(context: Context) -> ControllersResult:
 
 def _stable_cell(stability: dict[str, Any]) -> str:
     """The sampled loop's verdict and spectral radius."""
-    return f"{stability['classification']} ({stability['spectral_radius']:.5f})"
+    return f"{stability['classification']} ({stability['spectral_radius']:.6f})"
 
 
 def render(result: ControllersResult, context: Context) -> StudyResult:
@@ -258,7 +258,7 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
         )
         + f"; linear and nonlinear contact agree within {100 * law_gap:.2g} % on these measures"
         + (" (no loss of contact)." if loss == 0 else f" ({loss:.3g} s out of contact in all).")
-        + f" The paper's PID is shown only in its own formulation ({PAPER_LABEL}): "
+        + f' The paper\'s PID is shown only in its own formulation, "{PAPER_LABEL}": '
         f"{red[PAPER_LABEL]:.0f} % with {force[PAPER_LABEL] / 1e3:.2g} kN from an ideal force "
         "acting at once on a displacement no sensor measures; behind the real actuator its "
         f"sampled loop is {result.paper_real['classification']} (spectral radius "
