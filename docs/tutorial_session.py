@@ -122,7 +122,9 @@ from rrvctl.stochastic import montecarlo, spectral_response
 track = RandomProfile.german("low")
 controllers = {"passive": None, "pid": result.controller, "skyhook": Skyhook(3e4, 1e5)}
 for label, controller in controllers.items():
-    m = spectral_response(model, track, 15.0, controller=controller).metrics()
+    # the paper's loop (ideal actuator); without ideal=True the sampled loop on the preset's
+    # servo and delay, where the paper-tuned PID is unstable and refused
+    m = spectral_response(model, track, 15.0, controller=controller, ideal=True).metrics()
     print(
         f"{label:<8} r.m.s. {m.rms:.4f} m/s^2, Wk {m.weighted_rms:.4f} m/s^2, "
         f"Sperling Wz {m.sperling_wz:.2f}"

@@ -108,8 +108,15 @@ duration = 1.5 if QUICK else 3.0
 irregularity = surface_irregularity()
 model = rrvctl.build_model(params)
 passive = simulate_both(model, irregularity, speed=7.5, duration=duration)
+# the paper's formulation runs on its ideal actuator (an ideal force, no servo, no delay);
+# without actuator="ideal" the simulator uses the preset's servo, delay and force rating
 active = simulate_both(
-    model, irregularity, speed=7.5, duration=duration, controller=result.controller
+    model,
+    irregularity,
+    speed=7.5,
+    duration=duration,
+    controller=result.controller,
+    actuator="ideal",
 )
 artists = plot_time_histories(
     {"passive": passive["nonlinear"], "active": active["nonlinear"]},

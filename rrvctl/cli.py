@@ -835,6 +835,33 @@ def run_bode(args: argparse.Namespace) -> Result:
     return payload, text
 
 
+def _run_actuator(args: argparse.Namespace, params: Parameters, controller: Any) -> Any:
+    """The actuator of a controlled time-domain run: the preset's, or with
+    ``--ideal-actuator`` the paper's ideal force; None for a passive run."""
+    if controller is None:
+        return None
+    return "ideal" if args.ideal_actuator else params.actuator
+
+
+def _warn_unstable_loop(args: argparse.Namespace, model: Any, controller: Any) -> None:
+    """A warning when the sampled linear loop of ``controller`` on the preset's actuator is
+    unstable: a run then grows until the force saturation or the bump stops bound it."""
+    from .analysis import _sampled_loop_plant
+    from .digital import sampled_stability
+
+    plant, ctrl = _sampled_loop_plant(model, controller, None, None, 100.0)
+    verdict = sampled_stability(plant, ctrl)
+    if verdict["classification"] == "unstable":
+        _note(
+            args,
+            f"the sampled closed loop on the preset's actuator is unstable (spectral radius "
+            f"{verdict['spectral_radius']:.6g}, growing at {verdict['growth_rate']:.3g} 1/s "
+            f"near {verdict['frequency_hz']:.3g} Hz): the run is bounded only by the force "
+            "saturation and the bump stops",
+            kind="warning",
+        )
+
+
 def _grouped(unit: str) -> str:
     """``m/s^2/m`` -> ``(m/s^2)/m``: a compound unit over another, unambiguous."""
     top, _, bottom = unit.rpartition("/")
@@ -954,6 +981,8 @@ def run_simulate(args: argparse.Namespace) -> Result:
         )
     model = build_model(params, track=args.track)
     controller = _controller(args, params)
+    if controller is not None and not args.ideal_actuator:
+        _warn_unstable_loop(args, model, controller)
     try:
         results = {
             law: simulate(
@@ -965,6 +994,7 @@ def run_simulate(args: argparse.Namespace) -> Result:
                 integrator=args.integrator,
                 dt=args.dt,
                 controller=controller,
+                actuator=_run_actuator(args, params, controller),
                 frame=args.frame,
             )
             for law in laws
@@ -988,6 +1018,7 @@ def run_simulate(args: argparse.Namespace) -> Result:
     for law, result in results.items():
         payload[law]["dt_s"] = result.provenance["dt_s"]
         payload[law]["integrator"] = result.provenance["integrator"]
+        payload[law]["actuator"] = result.provenance["actuator"]
 
     def text(p: Payload) -> str:
         rows = (
@@ -1005,6 +1036,15 @@ def run_simulate(args: argparse.Namespace) -> Result:
         if "nonlinear" in p:
             loss = ", ".join(f"{x * 1e3:.2f}" for x in p["nonlinear"]["contact_loss_s"])
             lines.append(f"contact loss per wheel [ms]: {loss}")
+        act = next(iter(p.values()))["actuator"]
+        if isinstance(act, dict) and "order" in act:
+            lines.append(
+                f"actuator: the preset's, {act['order']}-order {act['bandwidth_hz']:g} Hz servo, "
+                f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s, "
+                f"{act['force_limit'] / 1e3:g} kN, bump stops at +-{act['stroke_limit'] * 1e3:g} mm"
+            )
+        elif act == "ideal":
+            lines.append("actuator: the paper's ideal force (no servo, no delay, no bump stops)")
         return "\n".join(lines) + "\n"
 
     return payload, text
@@ -1340,7 +1380,7 @@ def run_comfort(args: argparse.Namespace) -> Result:
                 seeds=range(first, first + args.seeds),
                 duration=args.duration,
                 controller=controller,
-                actuator=None if controller is None or args.ideal_actuator else params.actuator,
+                actuator=_run_actuator(args, params, controller),
                 contact=args.contact,
                 workers=1 if args.scheduler else args.workers,
                 scheduler=args.scheduler,
@@ -1541,7 +1581,10 @@ COMMANDS: tuple[Command, ...] = (
         "simulate",
         "time-domain run, linear and nonlinear contact",
         "Time-domain run of the coupled model over a rail irregularity, with the linearised and "
-        "the nonlinear Hertz contact side by side, passive or with an active suspension.",
+        "the nonlinear Hertz contact side by side, passive or with an active suspension. With "
+        "--control the actuators are the preset's [actuator]: servo, computation delay, force "
+        "saturation and bump stops, the controller sampled at its sample time; "
+        "--ideal-actuator gives the paper's ideal force without delay or bump stops.",
         configure_simulate,
         run_simulate,
     ),

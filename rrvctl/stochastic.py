@@ -886,6 +886,12 @@ class _MonteCarloRun:
         from .simulate import simulate
 
         index, speed, t_cut, profile = job
+        controller = self.controllers[index]
+        actuator = self.actuator
+        if actuator is None and controller is not None:
+            # the loop that runs: the preset's actuator, unless the controller has its own lag
+            if not getattr(controller, "actuator_time_constant", None):
+                actuator = self.model.params.actuator
         result = simulate(
             self.model,
             profile,
@@ -894,8 +900,8 @@ class _MonteCarloRun:
             contact=self.contact,
             integrator=self.integrator,
             dt=self.dt,
-            controller=self.controllers[index],
-            actuator=self.actuator,
+            controller=controller,
+            actuator=actuator,
             sensors=self.sensors,
             seed=int(getattr(profile, "seed", 0) or 0),
         )
@@ -952,9 +958,12 @@ def montecarlo(
         :data:`rrvctl.simulate.INTEGRATORS` key.
     dt : float, optional
         Time step [s]; default automatic.
-    actuator : ActuatorParameters, optional
-        Servo, delay, force limit and bump stops of the runs (:func:`rrvctl.simulate.simulate`;
-        e.g. ``model.params.actuator``); None: the controller's own lag or an ideal force.
+    actuator : ActuatorParameters, "ideal" or None
+        Servo, delay, force limit and bump stops of the runs (:func:`rrvctl.simulate.simulate`).
+        None (default): with a controller, the preset's ``model.params.actuator``, the loop of
+        :func:`spectral_response` (a controller's own ``actuator_time_constant`` stays its
+        lag); ``"ideal"``: the paper's ideal force (or the controller's own lag) without delay
+        or bump stops.
     sensors : SensorSet, optional
         Sensor noise of the runs, seeded with each record's seed.
     workers : int
@@ -1262,7 +1271,7 @@ def speed_sweep(
             "newmark",
             None,
             first.names,
-            actuator=actuator,
+            actuator="ideal" if ideal else actuator,
             sensors=sensors,
         )
         jobs = [job for i in range(len(ctrls)) for plan in plans for job in plan.jobs(i)]

@@ -12,6 +12,7 @@ which is exactly the linear StateSpace of :func:`rrvctl.linear.linearize`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
@@ -311,6 +312,53 @@ def _controller_data(prepared: _Prepared, controller: Controller | None, dt: flo
     d = d.reshape(2, n_m)
     limit = float(controller.force_limit) if controller.force_limit else 0.0
     return a, b, c, d, meas_rows, limit
+
+
+IDEAL_ACTUATOR_RUN = "ideal"
+"""``simulate(actuator="ideal")``: the paper's loop, an ideal force (or the controller's own
+first-order ``actuator_time_constant``) without computation delay or bump stops."""
+
+
+def _run_actuator(model: CoupledModel, controller: Any, actuator: Any) -> tuple[Any, Any]:
+    """The actuator of a run and its controller (see :func:`simulate` ``actuator``).
+
+    ``"ideal"`` and None: None downstream (the paper's ideal force or the controller's
+    lag). With an actuator, a controller without a ``sample_time`` is sampled at the
+    actuator's (the loop of :mod:`rrvctl.digital`).
+    """
+    if isinstance(actuator, str):
+        if actuator != IDEAL_ACTUATOR_RUN:
+            raise ParameterError(
+                "`actuator` must be ActuatorParameters, 'ideal' (the paper's ideal force) or "
+                f"None; got {actuator!r}"
+            )
+        return None, controller
+    if actuator is None:
+        return None, controller
+    if not isinstance(actuator, ActuatorParameters):
+        raise ParameterError(
+            "`actuator` must be ActuatorParameters, 'ideal' (the paper's ideal force) or "
+            f"None; got {actuator!r}"
+        )
+    if (
+        controller is not None
+        and not getattr(controller, "sample_time", None)
+        and dataclasses.is_dataclass(controller)
+        and "sample_time" in {f.name for f in dataclasses.fields(controller)}
+    ):
+        controller = dataclasses.replace(controller, sample_time=actuator.sample_time)
+    return actuator, controller
+
+
+def _describe_actuator(controller: Any, actuator: ActuatorParameters | None, requested: Any) -> Any:
+    """The run's actuator for the provenance: its parameters, ``"ideal"`` when asked for, or
+    None (the controller's own lag or an ideal force by default; passive without bump
+    stops)."""
+    if actuator is not None:
+        return to_dict(actuator)
+    return (
+        IDEAL_ACTUATOR_RUN if controller is not None and requested == IDEAL_ACTUATOR_RUN else None
+    )
 
 
 def _actuator_of(controller: Controller | None, actuator: ActuatorParameters | None):
@@ -931,7 +979,7 @@ def simulate(
     integrator: str = "newmark",
     dt: float | None = None,
     controller: Controller | None = None,
-    actuator: ActuatorParameters | None = None,
+    actuator: ActuatorParameters | str | None = None,
     sensors: Any = None,
     seed: Any = None,
     output_dt: float | None = None,
@@ -963,16 +1011,18 @@ def simulate(
         ``zhai``).
     controller : Controller, optional
         Active suspension in the loop; None for the passive vehicle.
-    actuator : ActuatorParameters, optional
+    actuator : ActuatorParameters, "ideal" or None
         The servo-actuators, computation delay, force limit and bump stops (e.g.
-        ``model.params.actuator``): the servo states are integrated exactly over each step with
-        the applied command held, the command is applied ``computation_delay_samples``
-        controller samples after the measurement it comes from and saturated at
-        ``force_limit`` (unless the controller has its own), and a spring of
-        ``bump_stop_stiffness`` acts across each secondary suspension beyond
-        ``+-stroke_limit`` (also on a passive run). None: the controller's
-        ``actuator_time_constant`` as a first-order lag without delay, or an ideal force;
-        no bump stops.
+        ``model.params.actuator``, the loop of :mod:`rrvctl.digital`): the servo states are
+        integrated exactly over each step with the applied command held, the command is
+        applied ``computation_delay_samples`` controller samples after the measurement it comes
+        from and saturated at ``force_limit`` (unless the controller has its own), and a
+        spring of ``bump_stop_stiffness`` acts across each secondary suspension beyond
+        ``+-stroke_limit`` (also on a passive run); a controller without a ``sample_time`` is
+        sampled at the actuator's. ``"ideal"``: the paper's loop, an ideal force (or the
+        controller's own ``actuator_time_constant`` as a first-order lag) without computation
+        delay, no bump stops (the provenance says ``"ideal"``). None: the same as ``"ideal"``
+        (``rrvctl simulate --control`` passes the preset's actuator).
     sensors : SensorSet, optional
         Sensor noise (:class:`rrvctl.sensors.SensorSet`): white noise of its rms levels added
         to the controller's ``sensor.acc_*`` and ``sensor.stroke_*`` measurements at every
@@ -1027,6 +1077,8 @@ def simulate(
     max_displacement = _positive("max_displacement", max_displacement, "m")
     max_lift_time = _positive("max_lift_time", max_lift_time, "s")
     max_force_factor = _positive("max_force_factor", max_force_factor, "-")
+    requested = actuator
+    actuator, controller = _run_actuator(model, controller, actuator)
     given_dt = dt is not None
     if dt is None:
         dt = choose_time_step(model, excitation, speed)
@@ -1087,7 +1139,7 @@ def simulate(
         "contact": contact,
         "frame": frame,
         "controller": controller.describe() if controller is not None else "passive",
-        "actuator": to_dict(actuator) if actuator is not None else None,
+        "actuator": _describe_actuator(controller, actuator, requested),
         "sensors": to_dict(sensors) if sensors is not None else None,
         "noise_seed": seed if isinstance(seed, int | None) else "generator",
         "version": __version__,

@@ -214,14 +214,19 @@ def evaluate_controller(
     speed: float,
     duration: float,
 ) -> dict[str, PassiveActive]:
-    """Passive and active runs on the linear and the nonlinear contact, side by side."""
+    """Passive and active runs on the linear and the nonlinear contact, side by side.
+
+    The paper's formulation: the active runs have its ideal actuator (``actuator="ideal"`` of
+    :func:`rrvctl.simulate.simulate`: an ideal force, or the controller's own first-order lag,
+    without computation delay or bump stops).
+    """
     from ..simulate import simulate
 
     out = {}
     for law in ("linear", "nonlinear"):
         common = {"speed": speed, "duration": duration, "contact": law, "raise_on_failure": False}
         passive = simulate(model, excitation, dt=None, **common)
-        active = simulate(model, excitation, controller=controller, **common)
+        active = simulate(model, excitation, controller=controller, actuator="ideal", **common)
         out[law] = PassiveActive(passive, active)
     return out
 

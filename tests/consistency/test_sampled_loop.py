@@ -252,15 +252,18 @@ def test_sensor_noise_reaches_the_controller_and_is_seeded(rigid):
 
 
 def test_paper_gains_nonlinear_run_is_implausible_not_completed():
-    """The paper's Table 2 gains on the estimated vehicle: the nonlinear run does not blow up
-    (the wheels lift off the rail and bound it) but it is not a result: wheels off the rail
-    for most of the run, meganewton impacts. It fails with the time and the signal."""
+    """The paper's Table 2 gains on the estimated vehicle, in the paper's loop (ideal force):
+    the nonlinear run does not blow up (the wheels lift off the rail and bound it) but it is
+    not a result: wheels off the rail for most of the run, meganewton impacts. It fails with
+    the time and the signal."""
     from rrvctl.controllers import PAPER_GAINS
 
     model = build_model(load_preset())
     pid = PIDSuspension.from_gains(**PAPER_GAINS, sample_time=DT)
     with pytest.raises(SimulationError, match=r"implausible: wheel \d off the rail .* t = 1\.\d"):
-        simulate(model, surface_irregularity(), speed=7.5, duration=2.0, controller=pid)
+        simulate(
+            model, surface_irregularity(), speed=7.5, duration=2.0, controller=pid, actuator="ideal"
+        )
 
 
 def test_monte_carlo_runs_on_the_given_actuator_and_sensors(rigid):
@@ -301,6 +304,18 @@ def test_monte_carlo_runs_on_the_given_actuator_and_sensors(rigid):
     assert mc.per_seed[0].output_rms["actuator.front"] == pytest.approx(
         np.sqrt(np.mean(force**2)), rel=1e-12
     )
+    default = montecarlo(  # with a controller the preset's actuator is the default
+        rigid,
+        profile,
+        10.0,
+        seeds=[2],
+        duration=3.0,
+        discard=1.0,
+        controller=sky,
+        sensors=noisy,
+        outputs=("carbody.acc_z", "actuator.front"),
+    )
+    assert default.per_seed[0].output_rms == mc.per_seed[0].output_rms
     ideal = montecarlo(
         rigid,
         profile,
@@ -309,6 +324,7 @@ def test_monte_carlo_runs_on_the_given_actuator_and_sensors(rigid):
         duration=3.0,
         discard=1.0,
         controller=sky,
+        actuator="ideal",
         outputs=("carbody.acc_z", "actuator.front"),
     )
     assert ideal.per_seed[0].output_rms["actuator.front"] != pytest.approx(

@@ -384,7 +384,9 @@ def test_simulate_pid_without_gains_says_the_paper_gains_are_used(capsys):
         "pid",
     )
     assert code == 0, err
-    assert "paper's Table 2 gains" in err and "--gains" in err and len(err.splitlines()) == 1
+    note, *rest = err.splitlines()
+    assert "paper's Table 2 gains" in note and "--gains" in note
+    assert [line.split(": ")[1] for line in rest] == ["warning"]  # the loop is unstable
 
 
 def test_static_text_gives_units(capsys):
@@ -398,26 +400,24 @@ def test_static_text_gives_units(capsys):
 
 
 def test_simulate_paper_gains_divergence_says_which_gains_ran(capsys):
-    code, _, err = run(
-        capsys,
-        "simulate",
-        "--irregularity",
-        "dip",
-        "--speed",
-        "7.5",
-        "--duration",
-        "3",
-        "--model",
-        "linear",
-        "--track",
-        "rigid",
-        "--control",
-        "pid",
-    )
+    """The paper's gains on this vehicle: in the paper's loop (--ideal-actuator) the run
+    diverges; on the preset's actuator (default) the force saturation bounds it, and the
+    command warns that the sampled loop is unstable."""
+    argv = ["simulate", "--irregularity", "dip", "--speed", "7.5", "--duration", "3"]
+    argv += ["--model", "linear", "--track", "rigid", "--control", "pid", "--json"]
+    code, _, err = run(capsys, *argv, "--ideal-actuator")
     note, error = err.splitlines()
     assert code == 1 and note.startswith("rrvctl simulate: note: ")
     assert error.startswith("rrvctl simulate: error: simulation diverged")
     assert "the paper's Table 2 gains were used (no --gains)" in error
+    code, out, err = run(capsys, *argv)
+    note, warning = err.splitlines()
+    assert code == 0 and warning.startswith("rrvctl simulate: warning: the sampled closed loop")
+    assert "unstable" in warning and "saturation" in warning
+    data = json.loads(out)["linear"]
+    assert data["actuator"]["bandwidth_hz"] == 10.0
+    # the command saturates at the rating; the servo (damping 0.7) overshoots it a little
+    assert data["peak"]["actuator.front"] <= 1.2 * data["actuator"]["force_limit"]
 
 
 def test_bode_control_draws_and_judges_the_sampled_loop(capsys, tmp_path):

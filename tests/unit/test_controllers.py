@@ -275,13 +275,23 @@ def test_finding_paper_gains_destabilise_the_bounce_of_our_estimated_vehicle(par
 
 
 def test_paper_gains_in_the_time_domain(model):
-    """The coupled model with the paper's PID: the 1 s run of the brief completes (the
-    instability has grown ~90-fold but not yet past the bound), a 3 s run diverges."""
+    """The coupled model with the paper's PID in the paper's loop (ideal actuator): the 1 s run
+    of the brief completes (the instability has grown ~90-fold but not yet past the bound), a
+    3 s run diverges."""
     pid = PIDSuspension.from_gains(**PAPER_GAINS)
-    short = simulate(model, DIP, speed=7.5, duration=1.0, controller=pid)
+    short = simulate(model, DIP, speed=7.5, duration=1.0, controller=pid, actuator="ideal")
     assert short.success
     assert short.provenance["controller"]["kind"] == "pid"
-    long = simulate(model, DIP, speed=7.5, duration=3.0, controller=pid, raise_on_failure=False)
+    assert short.provenance["actuator"] == "ideal"
+    long = simulate(
+        model,
+        DIP,
+        speed=7.5,
+        duration=3.0,
+        controller=pid,
+        actuator="ideal",
+        raise_on_failure=False,
+    )
     assert not long.success and "diverged" in long.message
 
 
@@ -298,7 +308,14 @@ def test_simulator_with_pid_matches_the_closed_loop_statespace(model, plant):
     eta = DIP.wheel_inputs(timepts, 7.5, model.params.vehicle.wheel_positions)
     ref = ct.forced_response(loop, timepts, eta)
     run = simulate(
-        model, DIP, speed=7.5, duration=duration, dt=dt, contact="linear", controller=pid
+        model,
+        DIP,
+        speed=7.5,
+        duration=duration,
+        dt=dt,
+        contact="linear",
+        controller=pid,
+        actuator="ideal",  # closed_loop() is the continuous ideal-actuator loop
     )
     acc, force = ref.outputs
     np.testing.assert_allclose(run["carbody.acc_z"], acc, atol=5e-3 * np.abs(acc).max())
@@ -326,8 +343,11 @@ def test_skyhook_damps_the_bounce_resonance(model, plant):
 
 
 def test_skyhook_lowers_the_acceleration_in_the_time_domain(model):
+    """On an ideal force (the preset's 10 Hz servo and delay cost the ideal skyhook most of
+    its gain on this dip: :func:`rrvctl.baselines.complementary_skyhook` is the buildable
+    one)."""
     sky = Skyhook(c_bounce=3.0e4, c_pitch=1.0e5, force_limit=2.0e4)
-    active = simulate(model, DIP, speed=7.5, duration=3.0, controller=sky)
+    active = simulate(model, DIP, speed=7.5, duration=3.0, controller=sky, actuator="ideal")
     passive = simulate(model, DIP, speed=7.5, duration=3.0)
     assert active.rms["carbody.acc_z"] < 0.95 * passive.rms["carbody.acc_z"]
     assert active.peak["actuator.front"] <= 2.0e4 * (1 + 1e-12)
@@ -371,7 +391,7 @@ def test_lqr_on_the_rigid_track_is_stable_and_isolates_the_car_body(plant, rigid
 
 def test_lqr_runs_in_the_simulator(model, rigid_plant):
     lqr = lqr_suspension(rigid_plant)
-    active = simulate(model, DIP, speed=7.5, duration=1.5, controller=lqr)
+    active = simulate(model, DIP, speed=7.5, duration=1.5, controller=lqr, actuator="ideal")
     passive = simulate(model, DIP, speed=7.5, duration=1.5)
     assert active.rms["carbody.acc_z"] < 0.2 * passive.rms["carbody.acc_z"]
 

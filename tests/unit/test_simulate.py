@@ -79,7 +79,14 @@ def test_controller_in_the_loop_matches_the_closed_loop_statespace(model):
     eta = DIP.wheel_inputs(timepts, 7.5, model.params.vehicle.wheel_positions)
     ref = ct.forced_response(closed, timepts, np.vstack([eta, np.zeros((2, timepts.size))]))
     run = simulate(
-        model, DIP, speed=7.5, duration=duration, dt=dt, contact="linear", controller=controller
+        model,
+        DIP,
+        speed=7.5,
+        duration=duration,
+        dt=dt,
+        contact="linear",
+        controller=controller,
+        actuator="ideal",  # the loop A + B K C: an ideal force
     )
     acc = ref.outputs[0]
     np.testing.assert_allclose(run["carbody.acc_z"], acc, atol=2e-3 * np.abs(acc).max())
@@ -96,9 +103,15 @@ def test_controller_in_the_loop_matches_the_closed_loop_statespace(model):
 def test_divergence_raises_with_time_and_signal(model):
     unstable = SkyhookTest(-5e6)  # negative damping of the car body
     with pytest.raises(SimulationError, match=r"diverged at t = [0-9.]+ s: \S+ left"):
-        simulate(model, DIP, speed=7.5, duration=5.0, controller=unstable)
+        simulate(model, DIP, speed=7.5, duration=5.0, controller=unstable, actuator="ideal")
     result = simulate(
-        model, DIP, speed=7.5, duration=5.0, controller=unstable, raise_on_failure=False
+        model,
+        DIP,
+        speed=7.5,
+        duration=5.0,
+        controller=unstable,
+        actuator="ideal",
+        raise_on_failure=False,
     )
     assert not result.success and "diverged" in result.message
     assert np.all(np.isfinite(result["carbody.z"]))
@@ -182,7 +195,12 @@ CHUNKED_CASES = {
     },
     "newmark-flat": {"excitation": FLAT, "speed": 20.0, "duration": 0.1},
     "zhai-flat": {"excitation": FLAT, "speed": 20.0, "duration": 0.1, "integrator": "zhai"},
-    "newmark-diverges": {"excitation": DIP, "duration": 5.0, "controller": SkyhookTest(-5e6)},
+    "newmark-diverges": {
+        "excitation": DIP,
+        "duration": 5.0,
+        "controller": SkyhookTest(-5e6),
+        "actuator": "ideal",
+    },
 }
 
 
@@ -239,3 +257,21 @@ def test_recorded_carbody_end_accelerations_are_the_rigid_body_points(params, mo
         for suffix, value in expected.items():
             assert rows[names.index(f"carbody.acc{suffix}")] @ state == pytest.approx(value)
     assert params.vehicle.carbody_half_length == 5.0
+
+
+def test_actuator_of_a_controlled_run(rigid_model):
+    """``actuator="ideal"`` is the paper's ideal force (said so in the provenance); a given
+    actuator samples a controller without a sample time at the actuator's, so the run is the
+    loop :mod:`rrvctl.digital` analyses; anything else is refused, naming the parameter."""
+    from rrvctl.controllers import Skyhook
+
+    sky = Skyhook(3e4, 1e5)
+    kw = {"speed": 7.5, "duration": 0.2, "contact": "linear", "controller": sky}
+    ideal = simulate(rigid_model, DIP, actuator="ideal", **kw)
+    assert ideal.provenance["actuator"] == "ideal"
+    assert ideal.provenance["controller"]["sample_time_s"] is None
+    real = simulate(rigid_model, DIP, actuator=rigid_model.params.actuator, **kw)
+    assert real.provenance["actuator"]["bandwidth_hz"] == rigid_model.params.actuator.bandwidth_hz
+    assert real.provenance["controller"]["sample_time_s"] == rigid_model.params.actuator.sample_time
+    with pytest.raises(ParameterError, match=r"`actuator` must be ActuatorParameters, 'ideal'"):
+        simulate(rigid_model, DIP, actuator="real", **kw)

@@ -88,6 +88,7 @@ class _SineRun:
             duration=start + self.periods / freq,
             contact=law,
             controller=controller,
+            actuator="ideal" if controller is not None else None,  # the paper's loop
         )
         return {
             **{name: _harmonic_amplitude(result, name, freq, start) for name in ACC},

@@ -207,6 +207,7 @@ def compute(context: Context) -> GAResult:
         speed=speed,
         duration=duration,
         controller=controller,
+        actuator="ideal",  # the paper's formulation: an ideal force
         raise_on_failure=False,
     )
 
@@ -242,7 +243,13 @@ def compute(context: Context) -> GAResult:
     paper_poles = eigen(closed_loop(plant, paper).A)
     worst = unstable_pole(paper_poles)
     paper_runs = simulate_both(
-        model, excitation, speed=speed, duration=duration, controller=paper, raise_on_failure=False
+        model,
+        excitation,
+        speed=speed,
+        duration=duration,
+        controller=paper,
+        actuator="ideal",
+        raise_on_failure=False,
     )
 
     return GAResult(
