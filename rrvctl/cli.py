@@ -1268,6 +1268,14 @@ def run_tune(args: argparse.Namespace) -> Result:
                     f"{1e3 * p['stroke_3sigma_m'][i]:6.1f}            "
                     f"{1e-3 * p['force_peak_n'][i]:6.2f}"
                 )
+        if p.get("gradient_stroke_unbounded"):
+            lines.append(
+                "gradient stroke: unbounded: the loop holds an absolute height (F(0) = -1: the "
+                "stroke follows every change of track level)"
+            )
+        elif p.get("gradient_stroke_m"):
+            qs = ", ".join(f"{1e3 * s:.3g}" for s in p["gradient_stroke_m"])
+            lines.append(f"gradient stroke (quasi-static, per speed) [mm]: {qs}")
         lines.append(
             f"limits: stroke {1e3 * p['stroke_limit_m']:.3g} mm, force "
             f"{1e-3 * p['force_limit_n']:.3g} kN; feasible: {p.get('feasible')}"

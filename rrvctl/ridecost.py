@@ -57,6 +57,7 @@ from .exceptions import ParameterError
 from .excitation import RandomProfile
 
 __all__ = [
+    "HOLD_TOLERANCE",
     "KINDS",
     "DesignGeometry",
     "QuasiStatic",
@@ -639,6 +640,12 @@ class DesignGeometry:
         }
 
 
+HOLD_TOLERANCE = 1e-6
+"""``|F(0)|`` within this of 1 means the loop holds an absolute height
+(:meth:`QuasiStatic.holds_level`): integral action on the absolute height gives ``F(0) = -1``
+to rounding; a loop that follows the track gives 0."""
+
+
 @dataclass(frozen=True, eq=False)
 class QuasiStatic:
     """DC expansion ``F(0), F'(0), F''(0)`` of the response to the track at every speed.
@@ -682,6 +689,17 @@ class QuasiStatic:
         """Steady offset on a vertical curve: ``F''(0) / 2 V^2 / R`` [unit]."""
         v = np.asarray(self.speeds)
         return 0.5 * self.f2[:, self._output(name)] * v**2 / self.geometry.vertical_curve_radius
+
+    def holds_level(self, name: str, *, tol: float = HOLD_TOLERANCE) -> bool:
+        """Whether the loop holds an absolute height: ``|F(0)| >= 1 - tol`` for ``name``.
+
+        A stroke with ``F(0) = -1`` takes up every change of track level (a controller with
+        integral action on the absolute car-body height): on a constant gradient it grows
+        without bound, and its steady "offsets" :meth:`gradient` and :meth:`curve` are those of
+        the loop's slowest poles (hundreds of metres for the paper's tuned PID), no limit the
+        suspension meets. A loop that lets the car body follow the track has ``F(0) = 0``.
+        """
+        return bool(np.all(np.abs(self.f0[:, self._output(name)]) >= 1.0 - tol))
 
     def bound(self, name: str) -> NDArray[np.float64]:
         """``|level| + |gradient| + |curve|`` at every speed [unit]: the largest quasi-static

@@ -789,7 +789,10 @@ def loop_report(
         ``comfort`` (``passive`` / ``active`` Wb r.m.s. per speed and ``reduction_pct``),
         ``stroke_3sigma_m``, ``gradient_stroke_m``, ``force_rms_n``, ``force_peak_n`` (per
         speed, the worst side), ``stroke_limit_m``, ``force_limit_n``, ``speeds_m_per_s``,
-        ``feasible`` and the ``checks`` that decide it.
+        ``feasible`` and the ``checks`` that decide it. ``gradient_stroke_m`` is None and
+        ``gradient_stroke_unbounded`` True when the loop holds an absolute height (``F(0) =
+        -1`` of a stroke, :meth:`rrvctl.ridecost.QuasiStatic.holds_level`): the stroke then
+        follows every change of track level, unbounded on a gradient.
     """
     from ..digital import closed_loop_matrices, sampled_margins, sampled_stability
 
@@ -823,7 +826,8 @@ def loop_report(
     if stability["classification"] != "stable":
         report.update(
             comfort={"passive": passive_wb, "active": None, "reduction_pct": None},
-            stroke_3sigma_m=None, gradient_stroke_m=None, force_rms_n=None, force_peak_n=None,
+            stroke_3sigma_m=None, gradient_stroke_m=None, gradient_stroke_unbounded=None,
+            force_rms_n=None, force_peak_n=None,
             feasible=False, checks={"stable": False},
         )  # fmt: skip
         return report
@@ -839,12 +843,14 @@ def loop_report(
     }
     stroke3 = np.max([3.0 * resp.rms(n) for n in STROKES], axis=0)
     stroke_qs = np.max([qs.bound(n) for n in STROKES], axis=0)
+    # F(0) = -1: the loop holds an absolute height, the stroke follows every change of level
+    holds_level = any(qs.holds_level(n) for n in STROKES)
     force_rms = np.max([resp.rms(n) for n in FORCES], axis=0)
     force_peak = np.max([3.0 * resp.rms(n) + qs.bound(n) for n in FORCES], axis=0)
     checks = {
         "stable": True,
         "stroke_3sigma": bool(np.all(stroke3 <= stroke_limit)),
-        "gradient_stroke": bool(np.all(stroke_qs <= stroke_limit)),
+        "gradient_stroke": not holds_level and bool(np.all(stroke_qs <= stroke_limit)),
         "force_peak": bool(np.all(force_peak <= force_limit)),
     }
     if "error" not in margins:
@@ -854,7 +860,8 @@ def loop_report(
     report.update(
         comfort={"passive": passive_wb, "active": active_wb, "reduction_pct": reduction},
         stroke_3sigma_m=stroke3.tolist(),
-        gradient_stroke_m=stroke_qs.tolist(),
+        gradient_stroke_m=None if holds_level else stroke_qs.tolist(),
+        gradient_stroke_unbounded=holds_level,
         force_rms_n=force_rms.tolist(),
         force_peak_n=force_peak.tolist(),
         feasible=all(checks.values()),

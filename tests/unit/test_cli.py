@@ -244,6 +244,9 @@ def test_tune_json_and_simulate_with_the_gains(capsys, tmp_path):
         "settling_time_s",
         "nonlinear_check",
     } <= set(data)
+    # integral action on the absolute height (F(0) = -1 of the stroke): no finite gradient stroke
+    assert data["sampled_stability"]["classification"] == "stable"
+    assert data["gradient_stroke_m"] is None and data["gradient_stroke_unbounded"] is True
     gains = tmp_path / "gains.json"
     gains.write_text(out)
     code, out, _ = run(
@@ -447,3 +450,10 @@ def test_bode_control_draws_and_judges_the_sampled_loop(capsys, tmp_path):
         / np.asarray(ideal["active"]["magnitude"])[band]
     )
     assert np.max(np.abs(np.log(ratio))) > 0.05
+
+
+def test_tune_text_says_the_paper_loop_holds_an_absolute_height(capsys):
+    argv = ["tune", "--formulation", "paper", "--channel", "u1", "--population", "4"]
+    code, out, err = run(capsys, *argv, "--generations", "1")
+    assert code == 0, err
+    assert "gradient stroke: unbounded: the loop holds an absolute height" in out

@@ -245,3 +245,42 @@ def test_engineering_design_must_show(params):
     assert max(data["force_peak_n"]) <= data["force_limit_n"]
     assert data["feasible"]
     assert data["bounds"]["lower"] == list(ENGINEERING_BOUNDS[0])
+
+
+def test_gradient_stroke_of_a_loop_holding_an_absolute_height_is_unbounded(model, setup):
+    """The paper's formulation (integral action on the absolute car-body height, here mild
+    gains, stable in its ideal loop): the stroke's F(0) is -1, so it takes up every change of
+    level and its quasi-static "offset" is that of the slow poles, metres and more; the report
+    says unbounded (JSON null) and the check fails. The engineering design follows the track
+    (F(0) = 0): a finite gradient stroke within the limit."""
+    from rrvctl.digital import sampled_plant
+    from rrvctl.ridecost import quasi_static
+    from rrvctl.tuning.problem import lag_actuator
+
+    mild = PIDSuspension.from_gains((1e6, 1e5, 3e4), (1e6, 1e5, 3e4))
+    report, _ = _paper_report(model, mild, TuneSettings(), None, loop_report)
+    assert report["sampled_stability"]["classification"] == "stable"
+    assert report["gradient_stroke_m"] is None and report["gradient_stroke_unbounded"] is True
+    assert report["checks"]["gradient_stroke"] is False and report["feasible"] is False
+    assert json.loads(json.dumps(report["gradient_stroke_m"])) is None
+    # what the number would have been
+    plant = sampled_plant(model, actuator=lag_actuator(None, 1e-3))
+    rows = [plant.output_index("secondary1.stroke")]
+    a, b, c, d = closed_loop_matrices(plant, mild, outputs=rows)
+    qs = quasi_static(
+        a, b, c, d, outputs=["secondary1.stroke"], dt=plant.dt, speeds=[10.0],
+        wheel_positions=model.params.vehicle.wheel_positions,
+    )  # fmt: skip
+    assert qs.f0[0, 0] == pytest.approx(-1.0, abs=1e-6) and qs.holds_level("secondary1.stroke")
+    assert qs.bound("secondary1.stroke")[0] > 1.0
+    # the engineering design follows the track's level
+    settings, design_plant_, passive, _ = setup
+    ctrl = engineering_controller(
+        U1, U2, sensors=design_plant_.sensors, l1=design_plant_.l1, dt=design_plant_.dt
+    )
+    eng = loop_report(
+        design_plant_, ctrl, settings=settings,
+        wheel_positions=model.params.vehicle.wheel_positions, passive=passive,
+    )  # fmt: skip
+    assert eng["gradient_stroke_unbounded"] is False
+    assert 0.0 < max(eng["gradient_stroke_m"]) <= eng["stroke_limit_m"]
