@@ -33,6 +33,40 @@ MODAL = "tests/unit/test_modal.py"
 METRICS = "tests/unit/test_metrics.py"
 CONTROLLERS = "tests/unit/test_controllers.py"
 LINEAR = "tests/unit/test_linear.py"
+ENDS = "tests/unit/test_linear.py::test_carbody_end_accelerations_closed_form"
+LENGTHS = "tests/unit/test_parameters.py::test_carbody_length_of_each_preset_overhangs_the_bogies"
+AN = "tests/unit/test_analysis.py"
+SAMPLED_RESPONSE = (
+    f"{AN}::test_sampled_response_is_python_controls_feedback_of_the_discrete_systems"
+)
+HOLD = f"{AN}::test_sampled_passive_limit_is_the_continuous_plant_behind_the_hold"
+LAG_20MS = f"{AN}::test_corner_gains_behind_a_20ms_lag_are_unstable_in_every_view"
+DIGITAL_MARGINS = "tests/unit/test_digital.py::test_margins_match_python_control"
+EXPORTED_MARGINS = (
+    "tests/unit/test_engineering.py::test_exported_controller_margins_against_python_control_alone"
+)
+GRADIENT = (
+    "tests/unit/test_engineering.py"
+    "::test_gradient_stroke_of_a_loop_holding_an_absolute_height_is_unbounded"
+)
+RESUME = "tests/unit/test_checkpoints.py::test_engineering_resume_is_the_uninterrupted_run"
+LQG_SEARCH = (
+    "tests/unit/test_real_actuator_studies.py"
+    "::test_the_default_lqg_exceeds_the_rating_and_the_search_meets_every_limit"
+)
+BASELINES = "tests/unit/test_baselines.py"
+COMPLEMENTARY = (
+    f"{BASELINES}::test_complementary_filter_paths_are_the_zoh_of_the_blend_at_its_corner"
+)
+COUPLED_MARGINS = (
+    "tests/unit/test_digital.py::test_margins_of_cross_coupled_channels_match_python_control"
+)
+WORST_END = (
+    "tests/unit/test_real_actuator_studies.py"
+    "::test_worst_reduction_is_the_worst_end_at_the_worst_speed"
+)
+STOCHASTIC_20MS = "tests/unit/test_stochastic.py::test_corner_gains_behind_a_20ms_lag_are_rejected"
+DIGITAL = "rrvctl/digital.py"
 
 VEHICLE = "rrvctl/model/vehicle.py"
 CONTACT = "rrvctl/model/contact.py"
@@ -340,6 +374,124 @@ MUTANTS: tuple[Mutant, ...] = (
         "Hertz exponent 3/2 -> 1 in the simulator's contact",
         "tests/consistency/test_linear_vs_nonlinear.py::test_small_irregularity_agrees",
         "tests/unit/test_simulate.py::test_zero_excitation_stays_at_equilibrium",
+    ),
+    # ---- car-body ends (rigid car body of length L)
+    _m(
+        "carbody-end-lever-sign", "rrvctl/linear.py",
+        '("_end", vehicle.carbody_half_length)',
+        '("_end", -vehicle.carbody_half_length)',
+        "car-body end accelerations with the pitch lever's sign flipped (front and rear ends "
+        "swapped)", ENDS,
+    ),
+    _m(
+        "carbody-length-ignored", "rrvctl/parameters.py",
+        "        return self.carbody_length / 2.0\n",
+        "        return self.bogie_semi_spacing\n",
+        "car-body length ignored: the ends taken above the bogie centres", ENDS, LENGTHS,
+    ),
+    # ---- sampled-loop frequency response and margins
+    _m(
+        "sampled-response-conjugate", DIGITAL,
+        "    z = np.exp(1j * omega * plant.dt)\n",
+        "    z = np.exp(-1j * omega * plant.dt)\n",
+        "sampled closed-loop response at z = exp(-j omega dt)", SAMPLED_RESPONSE, HOLD,
+    ),
+    _m(
+        "sampled-response-half-omega", DIGITAL,
+        "    z = np.exp(1j * omega * plant.dt)\n",
+        "    z = np.exp(1j * omega * plant.dt / 2)\n",
+        "sampled closed-loop response at z = exp(j omega dt / 2)", SAMPLED_RESPONSE, HOLD,
+    ),
+    _m(
+        "response-ideal-switch-inverted", "rrvctl/analysis.py",
+        "    if controller is None or ideal:\n",
+        "    if controller is None or not ideal:\n",
+        "Bode of the continuous ideal loop by default (the sampled loop only with ideal=True)",
+        SAMPLED_RESPONSE,
+    ),
+    _m(
+        "margins-conjugate", DIGITAL,
+        "z = np.exp(1j * np.atleast_1d(np.asarray(omega, dtype=float)) * self.dt)",
+        "z = np.exp(-1j * np.atleast_1d(np.asarray(omega, dtype=float)) * self.dt)",
+        "loop margins from L at z = exp(-j omega dt)", SAMPLED, DIGITAL_MARGINS,
+    ),
+    _m(
+        "margins-delay-one-less", DIGITAL,
+        "        self.delay = n_d // 2\n",
+        "        self.delay = n_d // 2 - 1\n",
+        "loop margins with one sample of computation delay less than the plant has",
+        SAMPLED, DIGITAL_MARGINS,
+    ),
+    _m(
+        "margins-wrong-channel", DIGITAL,
+        "_margins_of(_Loop(response, CHANNELS.index(ch), grid))",
+        "_margins_of(_Loop(response, 1 - CHANNELS.index(ch), grid))",
+        "margins of u1 reported for u2 and back (the loop broken on the wrong channel)", SAMPLED,
+    ),
+    _m(
+        "margins-other-channel-sign", DIGITAL,
+        "g = t[:, j, j] + t[:, j, o] * t[:, o, j] / (1.0 - t[:, o, o])",
+        "g = t[:, j, j] + t[:, j, o] * t[:, o, j] / (1.0 + t[:, o, o])",
+        "broken loop with the other channel closed in positive feedback", COUPLED_MARGINS,
+        EXPORTED_MARGINS,
+    ),
+    _m(
+        "sampled-pitch-command-sign", DIGITAL,
+        "g_eta, g_c = bd[:, :4], bd[:, 4:] @ MIXING",
+        "g_eta, g_c = bd[:, :4], bd[:, 4:] @ (MIXING * [1.0, -1.0])",
+        "sampled plant: the pitch command u2 applied with the wrong sign", SAMPLED,
+    ),
+    _m(
+        "servo-bandwidth-x1.1", "rrvctl/actuator.py",
+        "omega = 2.0 * np.pi * actuator.bandwidth_hz",
+        "omega = 2.2 * np.pi * actuator.bandwidth_hz",
+        "actuator servo bandwidth x1.1", SAMPLED,
+    ),
+    _m(
+        "paper-lag-bandwidth", DIGITAL,
+        "bandwidth_hz=1.0 / (2.0 * np.pi * float(tau)),",
+        "bandwidth_hz=1.0 / (np.pi * float(tau)),",
+        "the paper's first-order lag tau turned into a servo of twice its bandwidth", LAG_20MS,
+    ),
+    _m(
+        "comfort-stability-ideal-loop", "rrvctl/stochastic.py",
+        "    if not ideal:\n        from .analysis import _sampled_loop_plant",
+        "    if ideal:\n        from .analysis import _sampled_loop_plant",
+        "comfort's stability check judges the continuous ideal loop, not the sampled one",
+        STOCHASTIC_20MS,
+    ),
+    # ---- engineering constraints, LQG weight search, GA checkpoints, baselines
+    _m(
+        "force-check-rms", "rrvctl/tuning/engineering.py",
+        '"force_peak": bool(np.all(force_peak <= force_limit)),',
+        '"force_peak": bool(np.all(force_rms <= force_limit)),',
+        "force rating checked against the r.m.s. force instead of the peak", LQG_SEARCH,
+    ),
+    _m(
+        "holds-level-flipped", "rrvctl/ridecost.py",
+        "self._output(name)]) >= 1.0 - tol))",
+        "self._output(name)]) < 1.0 - tol))",
+        "unbounded-gradient rule inverted (a loop following the track reported unbounded)",
+        GRADIENT,
+    ),
+    _m(
+        "resume-drops-rng-state", "rrvctl/tuning/ga.py",
+        "            random.setstate(random_state)\n",
+        "            pass\n",
+        "GA resume without the checkpoint's random state", RESUME,
+    ),
+    _m(
+        "complementary-crossover-x10", "rrvctl/sensors.py",
+        "    w = 2.0 * np.pi * sensors.highpass_hz\n    den = [1.0, 2.0 * w, w * w]",
+        "    w = 20.0 * np.pi * sensors.highpass_hz\n    den = [1.0, 2.0 * w, w * w]",
+        "complementary filter crossover x10", COMPLEMENTARY, BASELINES,
+    ),
+    _m(
+        "worst-end-is-the-best", "rrvctl/reproduce/studies/_control.py",
+        "return min(min(red[n]) for n in COMFORT_ENDS)",
+        "return max(max(red[n]) for n in COMFORT_ENDS)",
+        "studies: the best car-body end and speed reported as the worst comfort reduction",
+        WORST_END, LQG_SEARCH,
     ),
     # ---- stability, modes, metrics
     _m(

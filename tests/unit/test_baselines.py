@@ -53,6 +53,36 @@ def test_complementary_filter_sums_to_the_velocity():
     assert abs(comp(1.0)).max() < 1e-9  # no force for a steady acceleration or stroke
 
 
+def test_complementary_filter_paths_are_the_zoh_of_the_blend_at_its_corner():
+    """Each path against python-control's own ZOH of the blend written from its definition,
+    ``H(s) = s^2 / (s + w_c)^2``: the acceleration path is ``H(s) / s`` (integrated), the stroke
+    path ``(1 - H(s)) s`` (differentiated), with the bounce/pitch mix of the pair at ``+-l1``.
+    At the corner ``|H(j w_c)| = 1/2``: a crossover off by 10 % moves the acceleration path
+    there by ~10 %, far outside the 1e-6 the two discretisations agree to."""
+    f_c, l1 = 0.3, 3.0
+    comp = complementary_velocity(SensorSet(highpass_hz=f_c), l1=l1, dt=DT)
+    s = ct.tf("s")
+    w_c = 2 * np.pi * f_c
+    h = s**2 / (s + w_c) ** 2
+    assert abs(h(1j * w_c)) == pytest.approx(0.5, rel=1e-12)
+    acc = ct.c2d(ct.minreal(h / s, verbose=False), DT, "zoh")
+    rel = ct.c2d(ct.minreal((1 - h) * s, verbose=False), DT, "zoh")
+    for f_hz in (0.03, f_c, 3.0, 30.0):
+        z = np.exp(2j * np.pi * f_hz * DT)
+        g = comp(z)
+        a, r = complex(acc(z)), complex(rel(z))
+        np.testing.assert_allclose(
+            [g[0, 0], g[0, 1], g[1, 0], g[1, 1]],
+            [0.5 * a, 0.5 * a, 0.5 / l1 * a, -0.5 / l1 * a],
+            rtol=1e-6,
+        )
+        np.testing.assert_allclose(
+            [g[0, 2], g[0, 3], g[1, 2], g[1, 3]],
+            [0.5 * r, 0.5 * r, 0.5 / l1 * r, -0.5 / l1 * r],
+            rtol=1e-6,
+        )
+
+
 def test_complementary_skyhook_is_stable_with_margins(plant):
     sky = complementary_skyhook(5e4, 2e5, l1=plant.l1, dt=DT)
     assert sampled_stability(plant, sky)["classification"] == "stable"

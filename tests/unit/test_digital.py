@@ -368,3 +368,44 @@ def test_undamped_rail_modes_are_marginal_not_unstable(coupled):
     assert full["classification"] == "marginal"
     assert abs(full["spectral_radius"] - 1.0) < 1e-9
     assert sampled_stability(sampled_plant(coupled), sky)["classification"] == "stable"
+
+
+def test_margins_of_cross_coupled_channels_match_python_control(rigid):
+    """A controller that couples the channels (each command also feeds back the other
+    channel's car-body velocity): the margins of ``u1`` and ``u2``, each broken at its command
+    with the other loop closed, against python-control's interconnection of the sampled plant
+    and the controller alone (``ct.interconnect`` + ``ct.stability_margins``). The coupling
+    moves the margins by far more than the 0.05 dB / 0.05 deg the two agree to; closing the
+    other channel with the wrong sign moves them by tenths of a dB."""
+    act = ActuatorParameters(order=1, bandwidth_hz=10.0, computation_delay_samples=1)
+    plant = sampled_plant(rigid, actuator=act, f_max=30.0)
+    sky = discrete_controller(Skyhook(c_bounce=6e4, c_pitch=3e5, sample_time=DT), DT)
+    d = np.asarray(sky.D, dtype=float)  # (u1, u2) from (vel_z, vel_pitch), diagonal
+    cross = np.array([[0.0, 0.4 * d[0, 0] * 3.0], [-0.4 * d[1, 1] / 3.0, 0.0]])  # l1 ~ 3 m
+    ctrl = ct.ss(
+        [], [], [], d + cross, DT,
+        inputs=sky.input_labels, outputs=sky.output_labels, name="k",
+    )  # fmt: skip
+    assert sampled_stability(plant, ctrl)["classification"] == "stable"
+    ours = sampled_margins(plant, ctrl)
+    decoupled = sampled_margins(plant, sky)
+    sys = ct.ss(plant.system, name="p")
+    omega = np.geomspace(2 * np.pi * 1e-2, np.pi / DT * 0.999, 6000)
+    for j, ch in enumerate(("u1", "u2")):
+        o = 1 - j
+        loop = ct.interconnect(
+            [sys, ctrl],
+            connections=[
+                *([f"k.{m}", f"p.{m}"] for m in ctrl.input_labels),
+                [f"p.actuator_u{o + 1}", f"k.actuator_u{o + 1}"],
+            ],
+            inplist=[f"p.actuator_u{j + 1}"],
+            outlist=[f"k.actuator_u{j + 1}"],
+            check_unused=False,
+            dt=DT,
+        )
+        gm, pm, *_ = ct.stability_margins(ct.frd(-loop, omega))
+        assert ours[ch]["gain_margin_db"] == pytest.approx(20 * np.log10(gm), abs=0.05)
+        assert ours[ch]["phase_margin_deg"] == pytest.approx(pm, abs=0.05)
+        moved = abs(ours[ch]["gain_margin_db"] - decoupled[ch]["gain_margin_db"])
+        assert moved + abs(ours[ch]["phase_margin_deg"] - decoupled[ch]["phase_margin_deg"]) > 0.5

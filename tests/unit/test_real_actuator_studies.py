@@ -78,6 +78,26 @@ def _context(params, tmp_path):
     )  # fmt: skip
 
 
+def test_worst_reduction_is_the_worst_end_at_the_worst_speed():
+    """The studies rank designs by the smallest Wb reduction over both car-body ends and every
+    speed (other signals do not count); a loop without comfort (unstable) has none."""
+    report = {
+        "comfort": {
+            "reduction_pct": {
+                "carbody.acc_front_end": [30.0, 12.5, 40.0],
+                "carbody.acc_rear_end": [25.0, 35.0, 18.0],
+                "carbody.acc_z": [-50.0, -50.0, -50.0],
+            }
+        }
+    }
+    assert _control.COMFORT_ENDS == ("carbody.acc_front_end", "carbody.acc_rear_end")
+    assert _control.worst_reduction(report) == 12.5
+    report["comfort"]["reduction_pct"]["carbody.acc_rear_end"][2] = -3.0
+    assert _control.worst_reduction(report) == -3.0
+    assert _control.worst_reduction({"comfort": {"reduction_pct": None}}) is None
+    assert _control.worst_reduction({}) is None
+
+
 def test_the_default_lqg_exceeds_the_rating_and_the_search_meets_every_limit(loop, real):
     """Bryson's default weights ask for ~21 kN of a 10 kN servo at 20 m/s; the weight search
     returns a design within the stroke limit, the force rating and 6 dB / 45 deg."""
