@@ -1243,7 +1243,10 @@ def run_tune(args: argparse.Namespace) -> Result:
     def design_lines(p: Payload) -> list[str]:
         lines = []
         radius = p["sampled_spectral_radius"]
-        lines.append(f"sampled loop: spectral radius {radius:.6g}")
+        verdict = (p.get("sampled_stability") or {}).get("classification", "")
+        lines.append(
+            f"sampled loop: {verdict + ', ' if verdict else ''}spectral radius {radius:.6g}"
+        )
         margins = p.get("margins") or {}
         for ch in ("u1", "u2"):
             m = margins.get(ch) if isinstance(margins, dict) else None
@@ -1294,7 +1297,10 @@ def run_tune(args: argparse.Namespace) -> Result:
                 f"{ch['penalised']} penalised"
             )
         if p["formulation"] == "paper":
-            lines.append(f"closed loop: {result.stability.summary()}")
+            lines.append(
+                "continuous closed loop (the paper's ideal actuator, full model): "
+                f"{result.stability.summary()}"
+            )
             for law in ("linear_check", "nonlinear_check"):
                 red = p[law]["reduction_pct"]
                 lines.append(

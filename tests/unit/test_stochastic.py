@@ -430,3 +430,24 @@ def test_speed_sweep_plot_and_montecarlo(rigid_model, controllers):
     unstable = {"paper": PIDSuspension.from_gains(**PAPER_GAINS)}
     with pytest.raises(ParameterError, match="`controller` 'paper' gives an unstable"):
         speed_sweep(rigid_model, FRA6, [10.0], unstable)
+
+
+def test_spectral_response_is_the_ride_cost_of_the_same_sampled_loop(rigid_model, params):
+    """One computation: the spectral comfort of a controller is the Wb and plain r.m.s. that
+    :class:`rrvctl.ridecost.RideCost` (the GA's cost) gives for the same sampled closed loop,
+    within the two quadratures' difference (1e-4; observed 1.3e-5)."""
+    from rrvctl.baselines import complementary_skyhook
+    from rrvctl.digital import closed_loop_matrices, sampled_plant
+    from rrvctl.ridecost import RideCost, SpectralGrid
+
+    design = complementary_skyhook(3e4, 1e5, l1=params.vehicle.bogie_semi_spacing, dt=1e-3)
+    plant = sampled_plant(rigid_model)
+    a, b, c, d = closed_loop_matrices(plant, design, outputs=[plant.output_index("carbody.acc_z")])
+    grid = SpectralGrid.from_profile(
+        FRA6, [10.0], wheel_positions=params.vehicle.wheel_positions, dt=plant.dt,
+        kinds=("rms", "wb"),
+    )  # fmt: skip
+    ride = RideCost(grid, ["carbody.acc_z"]).evaluate(a, b, c, d)
+    spectral = spectral_response(rigid_model, FRA6, 10.0, controller=design).metrics()
+    assert spectral.rms == pytest.approx(ride.rms("carbody.acc_z")[0], rel=1e-4)
+    assert spectral.weighted_rms_wb == pytest.approx(ride.rms("carbody.acc_z", "wb")[0], rel=1e-4)
