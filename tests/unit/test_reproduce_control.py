@@ -168,3 +168,42 @@ def test_engineering_design_study_quick(tmp_path):
     assert any(c.linear is not None for c in rendered.comparisons)
     assert any(c.nonlinear is not None for c in rendered.comparisons)
     json.dumps(rendered.as_dict())
+
+
+def test_closed_loop_poles_study_judges_the_sampled_loop_too(tmp_path):
+    """The study's poles are the paper's continuous ideal-actuator loop; beside them it gives
+    the sampled loop on the preset's actuator: the tuned corner gains are stable in the first
+    and unstable in the second, and the text says so."""
+    from rrvctl.reproduce._study import Context
+
+    ga = StudyResult(
+        "fig10_11_ga",
+        "t",
+        "s",
+        data={
+            "gains": {
+                "u1": {"kp": 8.2e7, "ki": 1e6, "kd": 9.2e5},
+                "u2": {"kp": 8e7, "ki": 1e6, "kd": 9e5},
+            },
+            "controller": {
+                "derivative_time_constant_s": 1e-3,
+                "sample_time_s": 1e-3,
+                "actuator_time_constant_s": None,
+                "force_limit_n": None,
+                "measured": "displacement",
+            },
+            "settings": {"speed": 7.5, "duration": 2.0},
+        },
+    )
+    context = Context(
+        params=load_preset(), preset="p", quick=True, seed=0, workers=1,
+        figures_dir=tmp_path, upstream={"fig10_11_ga": ga},
+    )  # fmt: skip
+    result = closed_loop_poles.compute(context)
+    assert result.sampled["PID (tuned)"]["stability"] == "unstable"
+    rendered = closed_loop_poles.render(result, context)
+    assert rendered.data["stability"]["PID (tuned)"]["kind"] != "unstable"
+    assert "the tuned PID's loop is unstable" in rendered.summary
+    rows = [c for c in rendered.comparisons if c.quantity.startswith("spectral radius")]
+    assert len(rows) == 2 and rows[0].linear > 1.0
+    json.dumps(rendered.as_dict())

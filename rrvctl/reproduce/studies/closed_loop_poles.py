@@ -4,11 +4,12 @@ the stability margin (beyond the paper, which shows no poles)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from ...analysis import sampled_loop_analysis
 from ...controllers import PAPER_GAINS, PIDSuspension, closed_loop
 from ...linear import linearize
 from ...modal import VEHICLE_MODES, label_poles
@@ -63,10 +64,14 @@ class PolesResult:
     sets : dict of str to list of (complex, str)
         ``(pole [1/s], label)`` of the upper half plane by ``|pole|``, labelled as the
         open-loop modes are: ``"passive (open loop)"``, ``"PID (tuned)"`` and
-        :data:`PAPER_LABEL`.
+        :data:`PAPER_LABEL`: the paper's continuous loop with an ideal actuator.
+    sampled : dict of str to dict
+        For the two PIDs, :func:`rrvctl.analysis.sampled_loop_analysis` behind the preset's
+        actuator (servo, computation delay, zero-order hold): the loop that would run.
     """
 
     sets: dict[str, list[tuple[complex, str]]]
+    sampled: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
 def compute(context: Context) -> PolesResult:
@@ -87,7 +92,11 @@ def compute(context: Context) -> PolesResult:
         "PID (tuned)": labelled_poles(model, closed_loop(plant, controller)),
         paper_label: labelled_poles(model, closed_loop(plant, paper)),
     }
-    return PolesResult(sets=sets)
+    sampled = {
+        label: sampled_loop_analysis(model, ctrl)
+        for label, ctrl in (("PID (tuned)", controller), (paper_label, paper))
+    }
+    return PolesResult(sets=sets, sampled=sampled)
 
 
 def render(result: PolesResult, context: Context) -> StudyResult:
@@ -162,6 +171,25 @@ def render(result: PolesResult, context: Context) -> StudyResult:
                 else "the rail's undamped pinned-pinned modes sit on the imaginary axis "
                 "whatever the controller (no rail damping, as in the paper), so only the "
                 "vehicle modes are counted",
+            )
+        )
+    for label, loop in result.sampled.items():
+        act = loop["actuator"]
+        comparisons.append(
+            Comparison(
+                f"spectral radius of the sampled loop on the preset's actuator, {label}",
+                "",
+                None,
+                loop["sampled_spectral_radius"],
+                None,
+                f"{loop['stability']}: {act['order']}-order {act['bandwidth_hz']:g} Hz servo, "
+                f"{act['computation_delay_samples']} sample of delay at {act['sample_time']:g} s"
+                + (
+                    f", growing at {loop['growth_rate']:.3g} 1/s near "
+                    f"{loop['dominant_pole_hz']:.3g} Hz"
+                    if loop["stability"] == "unstable"
+                    else ""
+                ),
             )
         )
     integral_pole = slowest_real(sets["PID (tuned)"])
@@ -241,8 +269,17 @@ def render(result: PolesResult, context: Context) -> StudyResult:
         "of 1e-8 on the damping ratio: "
         + ", ".join(f"{label} {c.kind}" for label, c in classes.items())
         + "; the marginal poles are the rail's undamped pinned-pinned modes, on the imaginary "
-        "axis in every case (no rail damping by default, like the paper's). The paper shows no "
-        "poles."
+        "axis in every case (no rail damping by default, like the paper's). These poles are "
+        "the paper's continuous loop with an ideal actuator"
+        + (
+            "; behind the preset's actuator (its servo and one sample of computation delay, "
+            "the sampled loop that would run) the tuned PID's loop is "
+            f"{result.sampled['PID (tuned)']['stability']} (spectral radius "
+            f"{result.sampled['PID (tuned)']['sampled_spectral_radius']:.5g})"
+            if "PID (tuned)" in result.sampled
+            else ""
+        )
+        + ". The paper shows no poles."
     )
     data = {
         label: [{**pole_data(p), "label": lab} for p, lab in ps if abs(p) < 2 * np.pi * 200]
@@ -264,6 +301,10 @@ def render(result: PolesResult, context: Context) -> StudyResult:
             "poles_below_200_hz": data,
             "vehicle_stability_margin": margins,
             "stability": {label: c.as_dict() for label, c in classes.items()},
+            "sampled_loop": {
+                label: {k: loop[k] for k in ("stability", "sampled_spectral_radius", "actuator")}
+                for label, loop in result.sampled.items()
+            },
         },
     )
 
