@@ -334,7 +334,7 @@ def add_control(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--gains",
         metavar="FILE.json",
-        help="PID gains for --control pid: the output of `rrvctl tune --json`",
+        help="PID gains for --control pid: the output of `rrvctl tune --formulation paper --json`",
     )
     p.add_argument(
         "--force",
@@ -436,8 +436,8 @@ def _read_gains(
 
 PAPER_GAINS_NOTE = (
     "--control pid without --gains uses the paper's Table 2 gains, tuned on the paper's own "
-    "model; for gains tuned on this preset run `rrvctl tune --json > gains.json` and pass "
-    "--gains gains.json"
+    "model; for gains tuned on this preset run `rrvctl tune --formulation paper --json > "
+    "gains.json` and pass --gains gains.json"
 )
 
 
@@ -473,7 +473,7 @@ def _paper_gains_context(args: argparse.Namespace, err: RrvctlError) -> RrvctlEr
     if getattr(args, "control", None) == "pid" and not args.gains:
         return type(err)(
             f"{err}; the paper's Table 2 gains were used (no --gains): tune this preset's with "
-            "`rrvctl tune --json > gains.json`, then --gains gains.json"
+            "`rrvctl tune --formulation paper --json > gains.json`, then --gains gains.json"
         )
     return err
 
