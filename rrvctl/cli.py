@@ -1066,20 +1066,21 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
         "--actuator-bandwidth",
         type=float_range(0.0, unit="Hz"),
         metavar="HZ",
-        help="servo bandwidth of the actuator (default the preset's [actuator]); with "
+        help="servo bandwidth of the actuator [Hz] (default the preset's [actuator]); with "
         "--formulation paper, a first-order lag of this bandwidth instead of the ideal force",
     )
     p.add_argument(
         "--force-limit",
         type=float_range(0.0, unit="N"),
         metavar="N",
-        help="actuator force rating (default the preset's [actuator] force_limit)",
+        help="actuator force rating [N] (default the preset's [actuator] force_limit)",
     )
     p.add_argument(
         "--stroke-limit",
         type=float_range(0.0, unit="m"),
         metavar="M",
-        help="available secondary stroke (default the preset's [actuator] stroke_limit)",
+        help="available secondary stroke [m], to the bump stops (default the preset's "
+        "[actuator] stroke_limit)",
     )
     p.add_argument(
         "--irregularity",
@@ -1099,8 +1100,7 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
         "--channel",
         choices=("u1", "u2", "both"),
         default="both",
-        help="PID to tune: u1 (bounce, car-body displacement), u2 (pitch), or both, u1 "
-        "first (default both)",
+        help="PID to tune: u1 (car-body bounce), u2 (pitch), or both, u1 first (default both)",
     )
     p.add_argument(
         "--population",
@@ -1133,7 +1133,15 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
         help="GA checkpoint files BASE.u1.json and BASE.u2.json, rewritten after every generation",
     )
     p.add_argument("--resume", action="store_true", help="continue from the --checkpoint files")
-    add_speed(p, default=7.5)
+    # the paper formulation's run over the dip; None until given, so that the engineering
+    # formulation (whose design speeds are --speeds) can refuse them rather than ignore them
+    p.add_argument(
+        "--speed",
+        type=float_range(0.0, limits.MAX_SPEED, unit="m/s", why=_SPEED_WHY),
+        metavar="V",
+        help="--formulation paper: vehicle speed over the dip [m/s] (default 7.5, the paper's; "
+        "the engineering design's speeds are --speeds)",
+    )
     low, high = limits.TUNE_DURATION
     p.add_argument(
         "--duration",
@@ -1144,9 +1152,9 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
             low_open=False,
             why="half a car-body bounce period at least, 20 times the paper's 3 s at most",
         ),
-        default=3.0,
         metavar="T",
-        help=f"simulated time of each GA evaluation [s], in [{low:g}, {high:g}] (default 3)",
+        help=f"--formulation paper: simulated time of each GA evaluation [s], in "
+        f"[{low:g}, {high:g}] (default 3, the paper's)",
     )
     add_scheduler(p)
 
@@ -1162,6 +1170,13 @@ def run_tune(args: argparse.Namespace) -> Result:
     if args.resume and not args.checkpoint:
         raise ParameterError("`--resume` needs `--checkpoint FILE`")
     engineering = args.formulation == "engineering"
+    for option, value in (("--speed", args.speed), ("--duration", args.duration)):
+        if engineering and value is not None:
+            raise ParameterError(
+                f"`{option}` sets the paper formulation's run over the dip (with `--formulation "
+                f"paper`); the engineering design is judged on random track at `--speeds`; got "
+                f"{option} {value:g}"
+            )
     channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
     if args.checkpoint:
         for channel in channels:
@@ -1218,9 +1233,9 @@ def run_tune(args: argparse.Namespace) -> Result:
         lag = (
             None if args.actuator_bandwidth is None else 1.0 / (2 * np.pi * args.actuator_bandwidth)
         )
+        run = {"speed": args.speed, "duration": args.duration}  # TuneSettings' defaults if None
         settings = TuneSettings(
-            speed=args.speed,
-            duration=args.duration,
+            **{key: value for key, value in run.items() if value is not None},
             ga=ga,
             crossover_fractions=fractions,
             actuator_time_constant=lag,

@@ -64,6 +64,8 @@ FIXTURES = {
     "u3.json": json.dumps({"channels": {"u3": {"kp": 1, "ki": 1, "kd": 1}}}).encode(),
     "no_channels.json": json.dumps({"channels": {}}).encode(),
     "gains.json": json.dumps(GOOD_GAINS).encode(),
+    # `rrvctl tune --json` of the engineering formulation: a discrete controller, not PID gains
+    "design.json": json.dumps({"formulation": "engineering", **GOOD_GAINS}).encode(),
     "deep.json": b"[" * 100_000 + b"]" * 100_000,
     "one_row.csv": b"0,0\n",
     "three_columns.csv": b"0,0,0\n1,0,0\n",
@@ -497,6 +499,51 @@ CASES = [
     ("tune-stroke-limit", ["tune", "--stroke-limit", "0"], 2, ["--stroke-limit"]),
     ("tune-actuator-bandwidth", ["tune", "--actuator-bandwidth", "x"], 2, ["--actuator-bandwidth"]),
     ("tune-resume-no-checkpoint", ["tune", "--resume"], 2, ["--resume", "--checkpoint"]),
+    (
+        "tune-actuator-bandwidth-negative",
+        ["tune", "--actuator-bandwidth", "-3"],
+        2,
+        ["--actuator-bandwidth", "> 0"],
+    ),
+    ("tune-force-limit-zero", ["tune", "--force-limit", "0"], 2, ["--force-limit", "> 0"]),
+    ("tune-stroke-limit-text", ["tune", "--stroke-limit", "abc"], 2, ["--stroke-limit", "abc"]),
+    ("tune-speeds-text", ["tune", "--speeds", "5,fast"], 2, ["--speeds"]),
+    (
+        "tune-irregularity-fra-class",
+        [*TUNE, "--irregularity", "fra:class=9"],
+        2,
+        ["--irregularity", "fra.track_class"],
+    ),
+    (
+        "tune-irregularity-german-level",
+        [*TUNE, "--irregularity", "german:medium"],
+        2,
+        ["--irregularity", "german.level"],
+    ),
+    # the paper formulation's dip run: refused, not ignored, by the engineering design
+    ("tune-engineering-speed", [*TUNE, "--speed", "10"], 2, ["--speed", "--speeds", "paper"]),
+    ("tune-engineering-duration", [*TUNE, "--duration", "5"], 2, ["--duration", "paper"]),
+    (
+        "tune-checkpoint-missing-folder",
+        [*TUNE, "--checkpoint", "missing/run"],
+        2,
+        ["--checkpoint", "missing", "does not exist"],
+    ),
+    (
+        "tune-resume-missing-folder",
+        [*TUNE, "--checkpoint", "missing/run", "--resume"],
+        2,
+        ["--checkpoint", "missing"],
+    ),
+    *[
+        (
+            f"{argv[0]}-gains-of-the-engineering-design",
+            [*argv, "--control", "pid", "--gains", "design.json"],
+            2,
+            ["--gains", "design.json", "engineering", "--formulation paper"],
+        )
+        for argv in (SIM, BODE, COMFORT)
+    ],
     (
         "tune-resume-missing",
         [*PAPER_TUNE, "--resume", "--checkpoint", "nothing"],
