@@ -1028,12 +1028,15 @@ def tune_engineering(
         raise ParameterError(f"`channels` must be among u1, u2; got {list(channels)}")
     if resume and checkpoint is None:
         raise ParameterError("`resume=True` needs a `checkpoint` base name to resume from")
+    # the design uses the random track's spectrum only: its seed (drawn afresh when the spec
+    # gives none) does not make another run, so a checkpoint holds the settings without it
+    key = dataclasses.replace(settings, profile=dataclasses.replace(settings.profile, seed=0))
     made_for = {
         "formulation": "engineering",
         "preset": params.name,
         "parameters_sha256": parameters_hash(params),
-        "settings": canonical(settings),  # a difference is named by its setting
-        "settings_sha256": content_hash(settings),
+        "settings": canonical(key),  # a difference is named by its setting
+        "settings_sha256": content_hash(key),
     }
     first = next(c for c in ("u1", "u2") if c in channels)
     model = build_model(params)

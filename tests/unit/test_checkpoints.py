@@ -302,6 +302,24 @@ def test_engineering_resume_is_the_uninterrupted_run(params, tmp_path, monkeypat
     assert resumed.as_dict()["comfort"] == whole.as_dict()["comfort"]
 
 
+def test_engineering_resume_on_the_command_line_without_a_track_seed(tmp_path, capsys):
+    """``--irregularity fra:class=4`` draws a fresh phase seed each run; the design uses the
+    spectrum only, so the checkpoint of one run resumes in the next (the command printed on
+    an interrupt works), and a run on another track class is still refused."""
+    base = str(tmp_path / "run")
+    argv = ["tune", "--channel", "u1", "--population", "4", "--generations", "2"]
+    argv += ["--speeds", "10", "--checkpoint", base, "--json"]
+    assert main(argv) == 0
+    whole = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--resume"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["channels"]["u1"]["kp"] == whole["channels"]["u1"]["kp"]
+    assert ": error: " not in err
+    assert main([*argv, "--resume", "--irregularity", "fra:class=5"]) == 2
+    _, err = capsys.readouterr()
+    assert "track_class` is 4 there and 5 here" in err
+
+
 def test_engineering_checkpoint_of_another_run_refused(params, tmp_path, capsys):
     tiny = _engineering_tiny()
     base = tmp_path / "run"
