@@ -460,6 +460,20 @@ MUTANTS: tuple[Mutant, ...] = (
         "comfort's stability check judges the continuous ideal loop, not the sampled one",
         STOCHASTIC_20MS,
     ),
+    _m(
+        "simulator-end-lever-sign", "rrvctl/simulate/core.py",
+        'for suffix, x in (("", l1), ("_end", half)):',
+        'for suffix, x in (("", l1), ("_end", -half)):',
+        "simulator: the car-body end accelerations with the pitch lever's sign flipped",
+        "tests/unit/test_simulate.py::test_recorded_carbody_end_accelerations_are_the_rigid_body_points",
+    ),
+    _m(
+        "comfort-above-the-bogies", "rrvctl/tuning/engineering.py",
+        'COMFORT_SIGNALS = ("carbody.acc_front_end", "carbody.acc_rear_end")',
+        'COMFORT_SIGNALS = ("carbody.acc_front", "carbody.acc_rear")',
+        "engineering comfort judged above the bogie centres, not at the car-body ends",
+        "tests/unit/test_engineering.py",
+    ),
     # ---- engineering constraints, LQG weight search, GA checkpoints, baselines
     _m(
         "force-check-rms", "rrvctl/tuning/engineering.py",
@@ -492,6 +506,14 @@ MUTANTS: tuple[Mutant, ...] = (
         "return max(max(red[n]) for n in COMFORT_ENDS)",
         "studies: the best car-body end and speed reported as the worst comfort reduction",
         WORST_END, LQG_SEARCH,
+    ),
+    _m(
+        "lqg-designed-without-the-servo", "rrvctl/reproduce/studies/_control.py",
+        "loop.model, actuator=loop.plant.actuator, sensors=loop.plant.sensors, f_max=30.0",
+        "loop.model, actuator=dataclasses.replace(loop.plant.actuator, order=0), "
+        "sensors=loop.plant.sensors, f_max=30.0",
+        "studies: the LQG designed without the actuator servo (delay kept), run behind it",
+        LQG_SEARCH,
     ),
     # ---- stability, modes, metrics
     _m(
