@@ -472,7 +472,7 @@ MUTANTS: tuple[Mutant, ...] = (
         'COMFORT_SIGNALS = ("carbody.acc_front_end", "carbody.acc_rear_end")',
         'COMFORT_SIGNALS = ("carbody.acc_front", "carbody.acc_rear")',
         "engineering comfort judged above the bogie centres, not at the car-body ends",
-        "tests/unit/test_engineering.py",
+        "tests/unit/test_engineering.py::test_design_is_judged_at_the_car_body_ends",
     ),
     # ---- engineering constraints, LQG weight search, GA checkpoints, baselines
     _m(

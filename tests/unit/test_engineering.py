@@ -14,6 +14,7 @@ from rrvctl.cli import main
 from rrvctl.controllers import PIDGains, PIDSuspension
 from rrvctl.digital import closed_loop_matrices, sampled_margins
 from rrvctl.linear import linearize
+from rrvctl.stochastic import spectral_response
 from rrvctl.tuning.engineering import (
     COMFORT_SIGNALS,
     ENGINEERING_BOUNDS,
@@ -80,6 +81,29 @@ def test_evaluation_agrees_with_the_loop_report(setup, model):
     )
     np.testing.assert_allclose(ev.ratio, ratio, rtol=1e-9)
     assert ev.feasible == report["feasible"]
+
+
+def test_design_is_judged_at_the_car_body_ends(setup, model):
+    """The signals the engineering cost judges are the car-body ends ``x = +-L/2``: their
+    passive Wb r.m.s. in the loop report is the continuous spectral analysis of
+    ``carbody.acc_front_end`` / ``acc_rear_end`` (within 0.2 %; the sampled modal plant is
+    within 0.03 % of it), 30-55 % above the car body over the bogie centres on the preset's
+    10 m body (the overhang adds pitch), and the u2 channel's ratio is that of the ends."""
+    settings, plant, passive, problem = setup
+    report = loop_report(
+        plant, problem.controller(U1, U2), settings=settings,
+        wheel_positions=model.params.vehicle.wheel_positions, passive=passive,
+    )  # fmt: skip
+    ends = ("carbody.acc_front_end", "carbody.acc_rear_end")
+    bogies = ("carbody.acc_front", "carbody.acc_rear")
+    comfort = report["comfort"]
+    for s, speed in enumerate(report["speeds_m_per_s"]):
+        cont = spectral_response(model, settings.profile, speed, outputs=ends + bogies)
+        judged = [comfort["passive"][n][s] for n in COMFORT_SIGNALS]
+        assert judged == pytest.approx([cont.rms(n, "wb") for n in ends], rel=2e-3)
+        assert min(judged) > 1.25 * max(cont.rms(n, "wb") for n in bogies)
+    ratio = np.max([np.divide(comfort["active"][n], comfort["passive"][n]) for n in ends], axis=0)
+    np.testing.assert_allclose(problem.evaluate(U1, U2).ratio, ratio, rtol=1e-9)
 
 
 def test_constraint_handling_orders_feasible_infeasible_unstable(setup):
