@@ -327,14 +327,16 @@ def add_control(p: argparse.ArgumentParser) -> None:
         "--control",
         choices=("passive", "pid", "skyhook", "lqr"),
         default="passive",
-        help="active suspension in the loop: none, the paper's PID (gains from --gains, "
-        "default the paper's Table 2), skyhook, or LQR on the rigid-track model "
-        "(default passive)",
+        help="active suspension in the loop: none, a PID (the paper's with the gains of "
+        "--gains, default its Table 2, or the engineering design of --gains), skyhook, or LQR "
+        "on the rigid-track model (default passive)",
     )
     p.add_argument(
         "--gains",
         metavar="FILE.json",
-        help="PID gains for --control pid: the output of `rrvctl tune --formulation paper --json`",
+        help="for --control pid: the output of `rrvctl tune --formulation paper --json` (the "
+        "paper's PID gains) or of `rrvctl tune --json` (the engineering design: its discrete "
+        "controller, controller_ss, on the preset's actuator)",
     )
     p.add_argument(
         "--force",
@@ -393,11 +395,50 @@ def _note(args: argparse.Namespace, text: str, *, kind: str = "note") -> None:
     print(f"rrvctl {args.command}: {kind}: {text}", file=sys.stderr)
 
 
-def _read_gains(
-    args: argparse.Namespace, params: Parameters
-) -> dict[str, tuple[float, float, float]]:
-    """The ``channels`` of a ``rrvctl tune --json`` output (or ``{"u1": {...}, "u2": {...}}``),
-    refused when tuned for other parameters than ``params`` unless ``--force`` (a warning)."""
+def _read_design(args: argparse.Namespace, params: Parameters, data: dict[str, Any]) -> Any:
+    """The engineering design of a ``rrvctl tune --json`` output: its exported discrete
+    controller (``controller_ss``), refused when designed for another actuator or damper than
+    the preset's (which the command runs) unless ``--force`` (a warning)."""
+    import dataclasses
+
+    from ._validation import number
+    from .digital import DiscreteController
+
+    path = args.gains
+    settings = data.get("settings") if isinstance(data.get("settings"), dict) else {}
+    ours = dataclasses.asdict(params.actuator)
+    differs = [
+        f"actuator.{key} {value!r} (the preset's {ours.get(key)!r})"
+        for key, value in (settings.get("actuator") or {}).items()
+        if ours.get(key) != value
+    ]
+    if settings.get("damper_scale", 1.0) != 1.0:
+        differs.append(f"damper_scale {settings['damper_scale']!r} (the preset's damper: 1)")
+    if differs:
+        what = (
+            f"`--gains` file {path!r} was designed for another actuator or damper than the "
+            f"preset's, which {args.command} runs: {', '.join(differs)}"
+        )
+        if not args.force:
+            raise ParameterError(f"{what}; pass --force to apply it anyway")
+        _note(args, f"{what}; applied anyway (--force)", kind="warning")
+    force_limit = data.get("force_limit_n")
+    try:
+        return DiscreteController.from_dict(
+            data.get("controller_ss"),
+            force_limit=None if force_limit is None else number("force_limit_n", force_limit),
+            description={"design": "engineering", "gains_file": path},
+            what=f"`--gains` file {path!r}: controller_ss",
+        )
+    except ParameterError as err:
+        raise ParameterError(str(err)) from None
+
+
+def _read_gains(args: argparse.Namespace, params: Parameters) -> Any:
+    """The ``channels`` of a ``rrvctl tune --formulation paper --json`` output (or
+    ``{"u1": {...}, "u2": {...}}``) as gains per channel, or, for the output of the engineering
+    formulation, its discrete controller (:func:`_read_design`); refused when tuned for other
+    parameters than ``params`` unless ``--force`` (a warning)."""
     from ._io import read_json
     from ._validation import number
     from .tuning.tune import check_gains_provenance
@@ -410,11 +451,7 @@ def _read_gains(
     if warning:
         _note(args, warning, kind="warning")
     if isinstance(data, dict) and data.get("formulation") == "engineering":
-        raise ParameterError(
-            f"`--gains` file {path!r} is an engineering design (a discrete controller on the "
-            "measured signals, its `controller_ss`), not gains of the paper's displacement "
-            "PID: --gains takes `rrvctl tune --formulation paper --json`"
-        )
+        return _read_design(args, params, data)
     channels = data.get("channels", data) if isinstance(data, dict) else None
     if not isinstance(channels, dict) or not set(channels) <= {"u1", "u2"} or not channels:
         raise ParameterError(
@@ -453,6 +490,14 @@ def _controller(args: argparse.Namespace, params: Parameters) -> Any:
     if args.control == "pid":
         if args.gains:
             gains = _read_gains(args, params)
+            if not isinstance(gains, dict):  # the engineering design's discrete controller
+                if getattr(args, "ideal_actuator", False):
+                    raise ParameterError(
+                        f"`--ideal-actuator` is the paper's loop; `--gains` file {args.gains!r} "
+                        "is an engineering design, a discrete controller on the measured "
+                        "signals made for the preset's actuator: drop --ideal-actuator"
+                    )
+                return gains
         else:
             _note(args, PAPER_GAINS_NOTE)
             gains = {k: (v.kp, v.ki, v.kd) for k, v in PAPER_GAINS.items()}

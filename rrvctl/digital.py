@@ -506,6 +506,71 @@ class DiscreteController:
             "outputs": list(COMMAND_INPUTS),
         }
 
+    @classmethod
+    def from_dict(
+        cls,
+        data: Any,
+        *,
+        force_limit: float | None = None,
+        description: Mapping[str, Any] | None = None,
+        what: str = "controller_ss",
+    ) -> DiscreteController:
+        """The controller of an :meth:`as_dict` record (``controller_ss`` of ``rrvctl tune
+        --json``): ``A``, ``B``, ``C``, ``D`` (lists of rows), ``dt`` [s], ``inputs``, ``outputs``.
+
+        Raises
+        ------
+        ParameterError
+            Naming ``what`` and the key: a missing key, a non-numeric or non-finite matrix,
+            shapes that do not fit, ``dt`` <= 0, an input that is no measured signal.
+        """
+        if not isinstance(data, Mapping):
+            raise ParameterError(f"`{what}` must be an object with A, B, C, D, dt, inputs, outputs")
+        missing = [k for k in ("A", "B", "C", "D", "dt", "inputs", "outputs") if k not in data]
+        if missing:
+            raise ParameterError(f"`{what}` lacks {', '.join(missing)}")
+        mats = {}
+        for key in "ABCD":
+            try:
+                m = np.array(data[key], dtype=float, ndmin=2)
+            except (TypeError, ValueError):
+                raise ParameterError(f"`{what}.{key}` must be a matrix of numbers") from None
+            if m.ndim != 2 or not np.all(np.isfinite(m)):
+                raise ParameterError(f"`{what}.{key}` must be a 2-D matrix of finite numbers")
+            mats[key] = m
+        inputs, outputs = data["inputs"], data["outputs"]
+        if not all(isinstance(x, list) and all(isinstance(n, str) for n in x) for x in (
+            inputs, outputs
+        )):  # fmt: skip
+            raise ParameterError(f"`{what}.inputs` and `.outputs` must be lists of signal names")
+        unknown = [n for n in inputs if _dotted(n) not in MEASUREMENTS]
+        if unknown:
+            raise ParameterError(
+                f"`{what}.inputs` must be measured signals ({', '.join(MEASUREMENTS)}); got "
+                f"{', '.join(map(repr, unknown))}"
+            )
+        n = mats["A"].shape[0] if mats["A"].size else 0  # a static gain has no states
+        shapes = {
+            "A": (n, n), "B": (n, len(inputs)), "C": (len(outputs), n),
+            "D": (len(outputs), len(inputs)),
+        }  # fmt: skip
+        for key, shape in shapes.items():
+            m = mats[key]
+            if m.size == 0 and 0 in shape:
+                mats[key] = np.zeros(shape)
+            elif m.shape != shape:
+                raise ParameterError(
+                    f"`{what}.{key}` must be {shape[0]} x {shape[1]} ({n} states, "
+                    f"{len(inputs)} inputs, {len(outputs)} outputs); got "
+                    f"{m.shape[0]} x {m.shape[1]}"
+                )
+        dt = _positive(f"{what}.dt", data["dt"], "s")
+        system = ct.ss(
+            *(mats[key] for key in "ABCD"), dt,
+            inputs=control_names(inputs), outputs=control_names(outputs),
+        )  # fmt: skip
+        return cls(system, force_limit=force_limit, description=dict(description or {}))
+
     def describe(self) -> dict[str, Any]:
         """JSON-friendly description (simulation provenance): the state space and extras."""
         return {

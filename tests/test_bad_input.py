@@ -27,6 +27,16 @@ PRESET = (ROOT / "rrvctl" / "presets" / "talebitooti2017_road_rail.toml").read_t
 TRACK = (ROOT / "rrvctl" / "presets" / "zhai2004_ballasted_track.toml").read_text()
 
 GOOD_GAINS = {"channels": {"u1": {"kp": 1e5, "ki": 1e5, "kd": 1e4}}}
+DESIGN = {
+    "formulation": "engineering",
+    "controller_ss": {
+        "A": [], "B": [], "C": [], "D": [[0.0] * 4] * 2, "dt": 1e-3,
+        "inputs": ["sensor.acc_front", "sensor.acc_rear", "sensor.stroke_front",
+                   "sensor.stroke_rear"],
+        "outputs": ["actuator.u1", "actuator.u2"],
+    },
+    "force_limit_n": 1e4,
+}  # fmt: skip
 
 
 def _preset(old: str, new: str) -> str:
@@ -64,8 +74,22 @@ FIXTURES = {
     "u3.json": json.dumps({"channels": {"u3": {"kp": 1, "ki": 1, "kd": 1}}}).encode(),
     "no_channels.json": json.dumps({"channels": {}}).encode(),
     "gains.json": json.dumps(GOOD_GAINS).encode(),
-    # `rrvctl tune --json` of the engineering formulation: a discrete controller, not PID gains
-    "design.json": json.dumps({"formulation": "engineering", **GOOD_GAINS}).encode(),
+    # `rrvctl tune --json` of the engineering formulation: its discrete controller (here a
+    # static zero gain), the settings it was designed for
+    "design.json": json.dumps(DESIGN).encode(),
+    "design_noss.json": json.dumps({"formulation": "engineering", **GOOD_GAINS}).encode(),
+    "design_5hz.json": json.dumps(
+        {**DESIGN, "settings": {"actuator": {"bandwidth_hz": 5.0}, "damper_scale": 1.0}}
+    ).encode(),
+    "design_bad_d.json": json.dumps(
+        {**DESIGN, "controller_ss": {**DESIGN["controller_ss"], "D": [[0.0] * 4] * 3}}
+    ).encode(),
+    "design_nan.json": json.dumps(
+        {**DESIGN, "controller_ss": {**DESIGN["controller_ss"], "dt": "nan"}}
+    ).encode(),
+    "design_input.json": json.dumps(
+        {**DESIGN, "controller_ss": {**DESIGN["controller_ss"], "inputs": ["carbody.z"] * 4}}
+    ).encode(),
     "deep.json": b"[" * 100_000 + b"]" * 100_000,
     "one_row.csv": b"0,0\n",
     "three_columns.csv": b"0,0,0\n1,0,0\n",
@@ -535,14 +559,30 @@ CASES = [
         2,
         ["--checkpoint", "missing"],
     ),
+    # the engineering design as --gains: its discrete controller, on the preset's actuator only
     *[
         (
-            f"{argv[0]}-gains-of-the-engineering-design",
-            [*argv, "--control", "pid", "--gains", "design.json"],
+            f"{argv[0]}-ideal-actuator-with-the-engineering-design",
+            [*argv, "--control", "pid", "--gains", "design.json", "--ideal-actuator"],
             2,
-            ["--gains", "design.json", "engineering", "--formulation paper"],
+            ["--ideal-actuator", "design.json", "engineering"],
         )
         for argv in (SIM, BODE, COMFORT)
+    ],
+    *[
+        (
+            f"bode-engineering-design-{name}",
+            [*BODE, "--control", "pid", "--gains", f"design_{name}.json"],
+            2,
+            ["--gains", f"design_{name}.json", *words],
+        )
+        for name, words in (
+            ("noss", ["controller_ss"]),
+            ("5hz", ["actuator.bandwidth_hz", "--force"]),
+            ("bad_d", ["controller_ss.D", "2 x 4"]),
+            ("nan", ["controller_ss.dt"]),
+            ("input", ["controller_ss.inputs", "carbody.z"]),
+        )
     ],
     (
         "tune-resume-missing",

@@ -461,3 +461,42 @@ def test_tune_text_says_the_paper_loop_holds_an_absolute_height(capsys):
     code, out, err = run(capsys, *argv, "--generations", "1")
     assert code == 0, err
     assert "gradient stroke: unbounded: the loop holds an absolute height" in out
+
+
+def test_engineering_design_runs_in_bode_simulate_and_comfort(capsys, tmp_path):
+    """The output of ``rrvctl tune --json`` (the engineering design) as ``--gains``: its exported
+    discrete controller runs on the preset's actuator, and bode reports the very margins and
+    spectral radius that tune did, comfort the Wb r.m.s. that tune did (same sampled loop)."""
+    design = tmp_path / "design.json"
+    code, out, _ = run(
+        capsys, "tune", "--population", "4", "--generations", "1", "--speeds", "10", "--json"
+    )
+    assert code == 0
+    design.write_text(out)
+    tuned = json.loads(out)
+    pid = ["--control", "pid", "--gains", str(design)]
+    code, out, err = run(
+        capsys, "bode", "--input", "track.profile", "--output", "carbody.acc_z", "--n", "50",
+        *pid, "--json",
+    )  # fmt: skip
+    assert code == 0 and err == ""
+    loop = json.loads(out)["loop"]
+    assert loop["sampled_spectral_radius"] == pytest.approx(tuned["sampled_spectral_radius"])
+    for ch in ("u1", "u2"):
+        for key in ("gain_margin_db", "phase_margin_deg", "sensitivity_peak"):
+            assert loop["margins"][ch][key] == pytest.approx(tuned["margins"][ch][key], rel=1e-9)
+    code, out, err = run(
+        capsys, "comfort", "--irregularity", "fra:class=4", "--speed", "10", "--method",
+        "spectral", *pid, "--json",
+    )  # fmt: skip
+    assert code == 0 and err == ""
+    wb = json.loads(out)["spectral"]["weighted_rms_wb"]
+    assert wb == pytest.approx(tuned["comfort"]["active"]["carbody.acc_z"][0], rel=2e-3)
+    code, out, err = run(
+        capsys, "simulate", "--irregularity", "dip", "--speed", "7.5", "--duration", "1",
+        "--model", "linear", "--track", "rigid", *pid, "--json",
+    )  # fmt: skip
+    assert code == 0 and err == ""
+    data = json.loads(out)["linear"]
+    assert data["success"] and data["actuator"]["bandwidth_hz"] == 10.0
+    assert 0.0 < data["peak"]["actuator.front"] <= 1.2 * tuned["force_limit_n"]  # it acts

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import control as ct
 import numpy as np
 import pytest
@@ -409,3 +411,24 @@ def test_margins_of_cross_coupled_channels_match_python_control(rigid):
         assert ours[ch]["phase_margin_deg"] == pytest.approx(pm, abs=0.05)
         moved = abs(ours[ch]["gain_margin_db"] - decoupled[ch]["gain_margin_db"])
         assert moved + abs(ours[ch]["phase_margin_deg"] - decoupled[ch]["phase_margin_deg"]) > 0.5
+
+
+def test_discrete_controller_from_its_json_record_is_the_same_controller():
+    """``DiscreteController.from_dict(as_dict())`` through JSON: the same matrices, names and
+    sample time (what ``--gains`` reads from ``rrvctl tune --json``); a record that does not fit
+    is refused naming the key."""
+    from rrvctl.sensors import SensorSet
+    from rrvctl.tuning.engineering import engineering_controller
+
+    k = engineering_controller(
+        PIDGains(2e5, 3e3, 5e3), PIDGains(6e5, 5e4, 1e4), sensors=SensorSet(), l1=3.0, dt=DT
+    )
+    back = DiscreteController.from_dict(json.loads(json.dumps(k.as_dict())), force_limit=1e4)
+    for m in "ABCD":
+        np.testing.assert_array_equal(getattr(back.system, m), getattr(k.system, m))
+    assert back.dt == DT and back.measurements == k.measurements and back.force_limit == 1e4
+    record = k.as_dict()
+    with pytest.raises(ParameterError, match=r"`controller_ss.B` must be 6 x 4"):
+        DiscreteController.from_dict({**record, "B": record["B"][:-1]})
+    with pytest.raises(ParameterError, match=r"`controller_ss` lacks dt"):
+        DiscreteController.from_dict({key: v for key, v in record.items() if key != "dt"})
