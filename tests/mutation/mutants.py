@@ -482,6 +482,13 @@ MUTANTS: tuple[Mutant, ...] = (
         "force rating checked against the r.m.s. force instead of the peak", LQG_SEARCH,
     ),
     _m(
+        "force-peak-without-quasi-static", "rrvctl/tuning/engineering.py",
+        "\n    force_peak = np.max([3.0 * resp.rms(n) + qs.bound(n) for n in FORCES], axis=0)",
+        "\n    force_peak = np.max([3.0 * resp.rms(n) for n in FORCES], axis=0)",
+        "loop report: the force peak without the quasi-static force of a vertical curve",
+        "tests/unit/test_engineering.py::test_evaluation_agrees_with_the_loop_report",
+    ),
+    _m(
         "holds-level-flipped", "rrvctl/ridecost.py",
         "self._output(name)]) >= 1.0 - tol))",
         "self._output(name)]) < 1.0 - tol))",
