@@ -21,3 +21,30 @@ def test_tutorial_session_runs(tmp_path):
     )
     assert done.returncode == 0, done.stderr[-2000:]
     assert "carbody.bounce" in done.stdout
+
+
+def test_the_python_control_check_of_the_exported_controller_runs(tmp_path):
+    """The block of docs/cli.md that checks ``controller_ss`` with python-control alone, run
+    as written on a fresh (small) design: it prints the margins ``tune`` reported."""
+    import json
+    import re
+
+    text = (SESSION.parent / "cli.md").read_text(encoding="utf-8")
+    section = text.split("{#check-controller-ss}", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    argv = ["tune", "--population", "4", "--generations", "1", "--speeds", "10", "--json"]
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    run = {"cwd": tmp_path, "env": env, "capture_output": True, "text": True, "timeout": 600}
+    made = subprocess.run([sys.executable, "-m", "rrvctl", *argv], **run)
+    assert made.returncode == 0, made.stderr[-2000:]
+    (tmp_path / "design.json").write_text(made.stdout)
+    done = subprocess.run([sys.executable, "-c", code], **run)
+    assert done.returncode == 0, done.stderr[-2000:]
+    margins = json.loads(made.stdout)["margins"]
+    printed = dict(line.split(": ", 1) for line in done.stdout.strip().splitlines())
+    for channel in ("u1", "u2"):
+        m = margins[channel]
+        assert printed[channel] == (
+            f"{m['gain_margin_db']:.2f} dB, {m['phase_margin_deg']:.1f} deg, "
+            f"Ms {m['sensitivity_peak']:.2f}"
+        )
