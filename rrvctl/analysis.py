@@ -113,7 +113,8 @@ def closed_loop_frequency_response(
     actuator : ActuatorParameters, optional
         The actuator of the sampled loop; default ``model.params.actuator`` (the preset's servo
         and computation delay). A controller's own ``actuator_time_constant`` is its first-order
-        lag (:func:`rrvctl.digital.loop_actuator`).
+        lag (:func:`rrvctl.digital.loop_actuator`). The passive vehicle has no loop: there it
+        has no effect (so one call serves passive and active alike).
     sensors : SensorSet, optional
         Sensors of the sampled loop (their noise does not enter a frequency response).
     ideal : bool

@@ -891,17 +891,15 @@ def _run_actuator(args: argparse.Namespace, params: Parameters, controller: Any)
 def _warn_unstable_loop(args: argparse.Namespace, model: Any, controller: Any) -> None:
     """A warning when the sampled linear loop of ``controller`` on the preset's actuator is
     unstable: a run then grows until the force saturation or the bump stops bound it."""
-    from .analysis import _sampled_loop_plant
-    from .digital import sampled_stability
+    from .analysis import sampled_loop_analysis
 
-    plant, ctrl = _sampled_loop_plant(model, controller, None, None, 100.0)
-    verdict = sampled_stability(plant, ctrl)
-    if verdict["classification"] == "unstable":
+    loop = sampled_loop_analysis(model, controller)
+    if loop["stability"] == "unstable":
         _note(
             args,
             f"the sampled closed loop on the preset's actuator is unstable (spectral radius "
-            f"{verdict['spectral_radius']:.6g}, growing at {verdict['growth_rate']:.3g} 1/s "
-            f"near {verdict['frequency_hz']:.3g} Hz): the run is bounded only by the force "
+            f"{loop['sampled_spectral_radius']:.6g}, growing at {loop['growth_rate']:.3g} 1/s "
+            f"near {loop['dominant_pole_hz']:.3g} Hz): the run is bounded only by the force "
             "saturation and the bump stops",
             kind="warning",
         )
