@@ -471,6 +471,11 @@ def _read_gains(args: argparse.Namespace, params: Parameters) -> Any:
     return out
 
 
+UNSTABLE_MARGINS_NOTE = (
+    "  (the closed loop is unstable: these are the crossings of its loop gain, not margins; "
+    "negative values say how far the loop is from stable)"
+)
+
 PAPER_GAINS_NOTE = (
     "--control pid without --gains uses the paper's Table 2 gains, tuned on the paper's own "
     "model; for gains tuned on this preset run `rrvctl tune --formulation paper --json > "
@@ -875,6 +880,8 @@ def run_bode(args: argparse.Namespace) -> Result:
                     f"{m['phase_margin_deg']:.1f} deg, delay margin "
                     f"{1e3 * m['delay_margin_s']:.3g} ms, Ms {m['sensitivity_peak']:.3g}"
                 )
+            if loop["stability"] == "unstable":
+                lines.append(UNSTABLE_MARGINS_NOTE)
         return "\n".join(lines) + "\n"
 
     return payload, text
@@ -1317,6 +1324,9 @@ def run_tune(args: argparse.Namespace) -> Result:
                     f"  {ch}: gain margin {num('gain_margin_db')} dB, phase margin "
                     f"{num('phase_margin_deg')} deg, Ms {num('sensitivity_peak')}"
                 )
+        verdict = p.get("sampled_stability") or {}
+        if verdict.get("classification") == "unstable" and margins:
+            lines.append(UNSTABLE_MARGINS_NOTE)
         comfort = p.get("comfort") or {}
         if comfort.get("active"):
             lines.append("speed [m/s]  Wb front / rear end, active vs passive [%]  3-sigma "

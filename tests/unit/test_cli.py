@@ -441,6 +441,8 @@ def test_bode_control_draws_and_judges_the_sampled_loop(capsys, tmp_path):
     assert data["loop"]["stability"] == "unstable" and not data["loop"]["ideal_actuator"]
     assert data["active"]["loop"] == "sampled" and data["active"]["control"] == "pid"
     assert "closed loop is unstable" in err
+    code, text, _ = run(capsys, *argv[:-1])  # the text says the crossings are no margins
+    assert code == 0 and "unstable: these are the crossings of its loop gain, not margins" in text
     code, out, err = run(capsys, *argv, "--ideal-actuator")
     ideal = json.loads(out)
     assert code == 0 and "unstable" not in err
@@ -500,3 +502,14 @@ def test_engineering_design_runs_in_bode_simulate_and_comfort(capsys, tmp_path):
     data = json.loads(out)["linear"]
     assert data["success"] and data["actuator"]["bandwidth_hz"] == 10.0
     assert 0.0 < data["peak"]["actuator.front"] <= 1.2 * tuned["force_limit_n"]  # it acts
+
+
+def test_tune_text_says_an_unstable_loop_has_no_margins(capsys):
+    """The paper formulation behind a slow first-order lag: the sampled loop that tune reports
+    is unstable, and its text says the printed crossings are no margins."""
+    argv = ["tune", "--formulation", "paper", "--channel", "u1", "--population", "4"]
+    argv += ["--generations", "1", "--actuator-bandwidth", "2", "--duration", "0.5"]
+    code, text, err = run(capsys, *argv)
+    assert code == 0, err
+    assert "sampled loop: unstable, spectral radius 1.0" in text
+    assert "unstable: these are the crossings of its loop gain, not margins" in text
