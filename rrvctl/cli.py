@@ -1309,8 +1309,23 @@ def run_tune(args: argparse.Namespace) -> Result:
         lines = []
         radius = p["sampled_spectral_radius"]
         verdict = (p.get("sampled_stability") or {}).get("classification", "")
+        settings = p.get("settings") or {}
+        act = p.get("actuator") or settings.get("actuator") or {}
+        dt = act.get("sample_time", settings.get("sample_time_s"))
+        at = f" at {dt:g} s" if dt else ""
+        if act.get("order") == 0:  # the paper formulation's loop
+            what = f"the paper's ideal actuator, the PID sampled{at}, no computation delay"
+        elif act.get("order") is not None:
+            delay = act.get("computation_delay_samples", 0)
+            what = (
+                f"{act['order']}-order actuator {act['bandwidth_hz']:g} Hz, {delay} sample "
+                f"delay{at}"
+            )
+        else:
+            what = ""
         lines.append(
-            f"sampled loop: {verdict + ', ' if verdict else ''}spectral radius {radius:.6g}"
+            f"sampled loop{f' ({what})' if what else ''}: {verdict + ', ' if verdict else ''}"
+            f"spectral radius {radius:.6g}"
         )
         margins = p.get("margins") or {}
         for ch in ("u1", "u2"):

@@ -463,6 +463,8 @@ def test_tune_text_says_the_paper_loop_holds_an_absolute_height(capsys):
     code, out, err = run(capsys, *argv, "--generations", "1")
     assert code == 0, err
     assert "gradient stroke: unbounded: the loop holds an absolute height" in out
+    # the loop its margins belong to is named: the paper's ideal actuator, not a real one
+    assert "sampled loop (the paper's ideal actuator, the PID sampled at 0.001 s" in out
 
 
 def test_engineering_design_runs_in_bode_simulate_and_comfort(capsys, tmp_path):
@@ -511,5 +513,5 @@ def test_tune_text_says_an_unstable_loop_has_no_margins(capsys):
     argv += ["--generations", "1", "--actuator-bandwidth", "2", "--duration", "0.5"]
     code, text, err = run(capsys, *argv)
     assert code == 0, err
-    assert "sampled loop: unstable, spectral radius 1.0" in text
+    assert "sampled loop (1-order actuator 2 Hz, 0 sample delay at 0.001 s): unstable" in text
     assert "unstable: these are the crossings of its loop gain, not margins" in text
