@@ -887,11 +887,6 @@ class _MonteCarloRun:
 
         index, speed, t_cut, profile = job
         controller = self.controllers[index]
-        actuator = self.actuator
-        if actuator is None and controller is not None:
-            # the loop that runs: the preset's actuator, unless the controller has its own lag
-            if not getattr(controller, "actuator_time_constant", None):
-                actuator = self.model.params.actuator
         result = simulate(
             self.model,
             profile,
@@ -901,7 +896,7 @@ class _MonteCarloRun:
             integrator=self.integrator,
             dt=self.dt,
             controller=controller,
-            actuator=actuator,
+            actuator=self.actuator,  # None: simulate's default, the preset's for a controller
             sensors=self.sensors,
             seed=int(getattr(profile, "seed", 0) or 0),
         )

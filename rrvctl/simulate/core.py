@@ -322,9 +322,10 @@ first-order ``actuator_time_constant``) without computation delay or bump stops.
 def _run_actuator(model: CoupledModel, controller: Any, actuator: Any) -> tuple[Any, Any]:
     """The actuator of a run and its controller (see :func:`simulate` ``actuator``).
 
-    ``"ideal"`` and None: None downstream (the paper's ideal force or the controller's
-    lag). With an actuator, a controller without a ``sample_time`` is sampled at the
-    actuator's (the loop of :mod:`rrvctl.digital`).
+    ``"ideal"``: None downstream (the paper's ideal force or the controller's lag). None:
+    the preset's actuator for a controller without a lag of its own, else as ``"ideal"``.
+    With an actuator, a controller without a ``sample_time`` is sampled at the actuator's
+    (the loop of :mod:`rrvctl.digital`).
     """
     if isinstance(actuator, str):
         if actuator != IDEAL_ACTUATOR_RUN:
@@ -334,7 +335,9 @@ def _run_actuator(model: CoupledModel, controller: Any, actuator: Any) -> tuple[
             )
         return None, controller
     if actuator is None:
-        return None, controller
+        if controller is None or getattr(controller, "actuator_time_constant", None):
+            return None, controller
+        actuator = model.params.actuator  # the loop that runs: the preset's servo and delay
     if not isinstance(actuator, ActuatorParameters):
         raise ParameterError(
             "`actuator` must be ActuatorParameters, 'ideal' (the paper's ideal force) or "
@@ -1021,8 +1024,10 @@ def simulate(
         ``+-stroke_limit`` (also on a passive run); a controller without a ``sample_time`` is
         sampled at the actuator's. ``"ideal"``: the paper's loop, an ideal force (or the
         controller's own ``actuator_time_constant`` as a first-order lag) without computation
-        delay, no bump stops (the provenance says ``"ideal"``). None: the same as ``"ideal"``
-        (``rrvctl simulate --control`` passes the preset's actuator).
+        delay, no bump stops (the provenance says ``"ideal"``). None (default): with a
+        controller, ``model.params.actuator``, the loop that runs, unless the controller has
+        its own ``actuator_time_constant`` (then as ``"ideal"``); passive, no actuator and no
+        bump stops.
     sensors : SensorSet, optional
         Sensor noise (:class:`rrvctl.sensors.SensorSet`): white noise of its rms levels added
         to the controller's ``sensor.acc_*`` and ``sensor.stroke_*`` measurements at every

@@ -199,7 +199,7 @@ def test_controller_comparison_runs_everyone_behind_the_preset_actuator(params, 
             assert 0.0 < force <= params.actuator.force_limit
         assert result.stability[label]["spectral_radius"] < 1.0
     # the paper's PID: only under its own label, on its ideal force
-    assert result.runs[PAPER_LABEL]["nonlinear"].provenance["actuator"] is None
+    assert result.runs[PAPER_LABEL]["nonlinear"].provenance["actuator"] == "ideal"
     assert result.paper_real["classification"] == "unstable"
     assert result.lqg["meets"]
     rendered = study.render(result, _context(params, tmp_path))

@@ -112,7 +112,7 @@ def compute(context: Context) -> ControllersResult:
     # the paper's formulation: its digital PID on an ideal force (no servo, no delay)
     paper = tuned_controller(ga)
     runs[PAPER_LABEL] = simulate_both(
-        loop.model, excitation, speed=speed, duration=duration, controller=paper
+        loop.model, excitation, speed=speed, duration=duration, controller=paper, actuator="ideal"
     )
     ideal, paper_loop, _ = paper_formulation(loop, ga)
     stability[PAPER_LABEL] = sampled_stability(ideal, paper_loop)
