@@ -476,10 +476,14 @@ UNSTABLE_MARGINS_NOTE = (
     "negative values say how far the loop is from stable)"
 )
 
+TUNE_ADVICE = (
+    "`rrvctl tune --json > design.json` (the engineering design, for the preset's actuator) or "
+    "`rrvctl tune --formulation paper --json > gains.json` (the paper's, in its ideal loop: "
+    "--ideal-actuator), then --gains FILE"
+)
 PAPER_GAINS_NOTE = (
     "--control pid without --gains uses the paper's Table 2 gains, tuned on the paper's own "
-    "model; for gains tuned on this preset run `rrvctl tune --formulation paper --json > "
-    "gains.json` and pass --gains gains.json"
+    f"model; for a PID tuned on this preset run {TUNE_ADVICE}"
 )
 
 
@@ -523,7 +527,7 @@ def _paper_gains_context(args: argparse.Namespace, err: RrvctlError) -> RrvctlEr
     if getattr(args, "control", None) == "pid" and not args.gains:
         return type(err)(
             f"{err}; the paper's Table 2 gains were used (no --gains): tune this preset's with "
-            "`rrvctl tune --formulation paper --json > gains.json`, then --gains gains.json"
+            f"{TUNE_ADVICE}"
         )
     return err
 
@@ -1484,6 +1488,10 @@ def run_comfort(args: argparse.Namespace) -> Result:
             )
             payload["montecarlo"] = runs.as_dict()
     except RrvctlError as err:
+        if str(err).startswith("`controller` ") and controller is not None:
+            # the Python parameter is the command's --control (and --gains)
+            given = f"--control {args.control}" + (f" --gains {args.gains}" if args.gains else "")
+            err = type(err)(f"`{given}`{str(err)[len('`controller`') :]}")
         raise _paper_gains_context(args, err) from None
 
     def text(p: Payload) -> str:

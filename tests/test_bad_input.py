@@ -77,6 +77,8 @@ FIXTURES = {
     # `rrvctl tune --json` of the engineering formulation: its discrete controller (here a
     # static zero gain), the settings it was designed for
     "design.json": json.dumps(DESIGN).encode(),
+    # the ideal-actuator optimum: unstable behind the preset's servo and delay
+    "corner.json": json.dumps({"channels": {"u1": {"kp": 8.2e7, "ki": 1e6, "kd": 9.2e5}}}).encode(),
     "design_noss.json": json.dumps({"formulation": "engineering", **GOOD_GAINS}).encode(),
     "design_5hz.json": json.dumps(
         {**DESIGN, "settings": {"actuator": {"bandwidth_hz": 5.0}, "damper_scale": 1.0}}
@@ -558,6 +560,12 @@ CASES = [
         [*TUNE, "--checkpoint", "missing/run", "--resume"],
         2,
         ["--checkpoint", "missing"],
+    ),
+    (
+        "comfort-unstable-sampled-loop",
+        [*COMFORT, "--track", "rigid", "--control", "pid", "--gains", "corner.json"],
+        2,
+        ["`--control pid --gains corner.json` gives an unstable sampled closed loop"],
     ),
     # the engineering design as --gains: its discrete controller, on the preset's actuator only
     *[

@@ -415,8 +415,9 @@ def test_simulate_paper_gains_divergence_says_which_gains_ran(capsys):
     assert "the paper's Table 2 gains were used (no --gains)" in error
     # the advice names the command whose output --gains takes (the default tune is the
     # engineering design, which --gains refuses)
-    assert "`rrvctl tune --formulation paper --json > gains.json`" in note
-    assert "`rrvctl tune --formulation paper --json > gains.json`" in error
+    for line in (note, error):
+        assert "`rrvctl tune --formulation paper --json > gains.json`" in line
+        assert "`rrvctl tune --json > design.json` (the engineering design" in line
     code, out, err = run(capsys, *argv)
     note, warning = err.splitlines()
     assert code == 0 and warning.startswith("rrvctl simulate: warning: the sampled closed loop")
