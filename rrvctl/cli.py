@@ -1383,6 +1383,11 @@ def run_tune(args: argparse.Namespace) -> Result:
                 f"cost {ch['cost']:.4g} after {ch['n_evaluations']} evaluations, "
                 f"{ch['penalised']} penalised"
             )
+            if p["formulation"] == "engineering" and ch["cost"] >= INFEASIBLE:
+                lines.append(
+                    f"  {name}: no candidate met every constraint; these are the least "
+                    "infeasible gains (the design's checks below judge the two channels together)"
+                )
         if p["formulation"] == "paper":
             lines.append(
                 "continuous closed loop (the paper's ideal actuator, full model): "

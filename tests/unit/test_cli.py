@@ -516,3 +516,14 @@ def test_tune_text_says_an_unstable_loop_has_no_margins(capsys):
     assert code == 0, err
     assert "sampled loop (1-order actuator 2 Hz, 0 sample delay at 0.001 s): unstable" in text
     assert "unstable: these are the crossings of its loop gain, not margins" in text
+
+
+def test_tune_text_says_when_no_candidate_was_feasible(capsys):
+    """A 20 mm stroke at 20 m/s, below what the bounce channel alone can hold: every candidate
+    of u1 is penalised, and the text says its gains are only the least infeasible."""
+    argv = ["tune", "--population", "4", "--generations", "1", "--speeds", "20"]
+    code, out, err = run(capsys, *argv, "--stroke-limit", "0.02")
+    assert code == 0, err
+    assert "u1: no candidate met every constraint; these are the least infeasible" in out
+    code, out, err = run(capsys, *argv)  # 50 mm: u1 has feasible candidates, no such line
+    assert code == 0 and "u1: no candidate met" not in out
