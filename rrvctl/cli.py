@@ -506,6 +506,12 @@ def _controller(args: argparse.Namespace, params: Parameters) -> Any:
                         "is an engineering design, a discrete controller on the measured "
                         "signals made for the preset's actuator: drop --ideal-actuator"
                     )
+                if not np.isclose(args.sample_time, gains.dt, rtol=1e-9):
+                    raise ParameterError(
+                        f"`--sample-time` {args.sample_time:g} s differs from the sample time "
+                        f"{gains.dt:g} s of the design in `--gains` file {args.gains!r}, which "
+                        "its discrete controller was made for"
+                    )
                 return gains
         else:
             _note(args, PAPER_GAINS_NOTE)

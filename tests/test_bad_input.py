@@ -577,6 +577,12 @@ CASES = [
         )
         for argv in (SIM, BODE, COMFORT)
     ],
+    (
+        "bode-engineering-design-sample-time",
+        [*BODE, "--control", "pid", "--gains", "design.json", "--sample-time", "0.002"],
+        2,
+        ["--sample-time", "0.002", "0.001", "design.json"],
+    ),
     *[
         (
             f"bode-engineering-design-{name}",
