@@ -52,7 +52,7 @@ from .exceptions import ParameterError
 from .linear import IRREGULARITY_INPUTS, MIXING, linearize
 from .parameters import ActuatorParameters
 from .reduction import modal_reduction
-from .sensors import MEASUREMENTS, NOISE_INPUTS, SensorSet
+from .sensors import MEASUREMENTS, NOISE_INPUTS, SensorSet, antialias_filter
 from .signals import control_name, control_names
 from .stability import DEFAULT_RTOL, classify_stability
 
@@ -143,7 +143,8 @@ class SampledPlant:
         Modal truncation frequency [Hz] (None: full order).
     n_plant, n_actuator, n_delay : int
         State counts of the vehicle-track modes, the actuator servos and the delay chain; the
-        state is ``(plant modes, actuator states, delayed commands)``.
+        state is ``(plant modes, actuator states, anti-aliasing filter states, delayed
+        commands)``.
     inputs, outputs : tuple of str
         Dotted names.
     """
@@ -163,6 +164,8 @@ class SampledPlant:
     inputs: tuple[str, ...]
     outputs: tuple[str, ...]
     l1: float
+    n_antialias: int = 0
+    """States of the anti-aliasing filters (2 per measured channel; 0 without filters)."""
     _index: dict[str, int] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -207,7 +210,8 @@ def sampled_plant(
     actuator : ActuatorParameters, optional
         Default ``model.params.actuator`` (the preset's ``[actuator]``).
     sensors : SensorSet, optional
-        Default :class:`~rrvctl.sensors.SensorSet` ``()`` (no noise).
+        Default :class:`~rrvctl.sensors.SensorSet` ``()`` (no noise, the 200 Hz
+        anti-aliasing filters).
     dt : float, optional
         Sample time [s]; default ``actuator.sample_time``.
     f_max : float or None
@@ -230,6 +234,10 @@ def sampled_plant(
 
         [x; x_a]' = [[A, B_f C_a], [0, A_a]] [x; x_a] + [B_eta; 0] eta + [B_f D_a; B_a] c
 
+    and, with the sensors' anti-aliasing filter (:func:`rrvctl.sensors.antialias_filter`,
+    ``sensors.antialias_hz``), its states ``x_f`` driven by the continuous measured signals
+    ``m = C_m [x; x_a] + D_m,eta eta + D_m,c c``: ``x_f' = A_F x_f + B_F m``; the measurement
+    outputs are then the filter outputs ``C_F x_f`` (no feedthrough). The whole is
     sampled as one with ``exp([[A_aug, B_aug], [0, 0]] dt)``; the irregularities are held over
     the sample like the command (at 1 kHz the hold of a track input is well resolved). With
     ``computation_delay_samples = d`` the command ``u[k]`` computed from the measurements of
@@ -324,32 +332,55 @@ def _sampled_plant(model, actuator, sensors, dt, f_max, extra=()) -> SampledPlan
     b_aug[:n_p, :4] = b_eta
     b_aug[:n_p, 4:] = b_f @ d_a
     b_aug[n_p:, 4:] = b_a
-    block = np.zeros((n_x + 6, n_x + 6))
-    block[:n_x, :n_x] = a_aug
-    block[:n_x, n_x:] = b_aug
-    phi = sla.expm(block * dt)
-    ad, bd = phi[:n_x, :n_x], phi[:n_x, n_x:]
-    g_eta, g_c = bd[:, :4], bd[:, 4:] @ MIXING  # command columns in (u1, u2)
 
     out_names = list(MEASUREMENTS) + list(PERFORMANCE_OUTPUTS) + list(extra)
     n_y = len(out_names)
     c_x = np.zeros((n_y, n_x))
     d_eta = np.zeros((n_y, 4))
-    d_c = np.zeros((n_y, 2))  # from the applied command (u1, u2)
+    d_fr = np.zeros((n_y, 2))  # from the applied (front, rear) command
     d_noise = np.zeros((n_y, 4))
     for r, name in enumerate(out_names):
         if name in ("actuator.front", "actuator.rear"):
             j = 0 if name == "actuator.front" else 1
             c_x[r, n_p:] = c_a[j]
-            d_c[r] = (d_a @ MIXING)[j]
+            d_fr[r] = d_a[j]
             continue
         src = sensor_of.get(name, name)
         dr = drow[src]
         c_x[r, :n_p] = row[src]
         c_x[r, n_p:] = dr[4:] @ c_a
         d_eta[r] = dr[:4]
-        d_c[r] = dr[4:] @ d_a @ MIXING
+        d_fr[r] = dr[4:] @ d_a
     d_noise[:4] = np.diag(sensors.noise_levels)
+    # the analogue anti-aliasing filter of each measured channel, driven by the continuous
+    # signal (feedthrough included), is part of the continuous plant; the converter samples
+    # its output (no feedthrough), the noise adds at the converter
+    sensors.check_sampling(dt)
+    a_f1, b_f1, c_f1 = antialias_filter(sensors)
+    n_m = len(MEASUREMENTS)
+    n_f1 = a_f1.shape[0]
+    n_f = n_m * n_f1
+    if n_f:
+        a_f, b_f_in = np.kron(np.eye(n_m), a_f1), np.kron(np.eye(n_m), b_f1)
+        grown = np.zeros((n_x + n_f, n_x + n_f))
+        grown[:n_x, :n_x] = a_aug
+        grown[n_x:, :n_x] = b_f_in @ c_x[:n_m]
+        grown[n_x:, n_x:] = a_f
+        a_aug = grown
+        b_aug = np.vstack([b_aug, b_f_in @ np.hstack([d_eta[:n_m], d_fr[:n_m]])])
+        c_x = np.hstack([c_x, np.zeros((n_y, n_f))])
+        c_x[:n_m] = 0.0
+        c_x[:n_m, n_x:] = np.kron(np.eye(n_m), c_f1)
+        d_eta[:n_m] = 0.0
+        d_fr[:n_m] = 0.0
+        n_x += n_f
+    d_c = d_fr @ MIXING  # from the applied command (u1, u2)
+    block = np.zeros((n_x + 6, n_x + 6))
+    block[:n_x, :n_x] = a_aug
+    block[:n_x, n_x:] = b_aug
+    phi = sla.expm(block * dt)
+    ad, bd = phi[:n_x, :n_x], phi[:n_x, n_x:]
+    g_eta, g_c = bd[:, :4], bd[:, 4:] @ MIXING  # command columns in (u1, u2)
 
     n_d = 2 * actuator.computation_delay_samples
     n = n_x + n_d
@@ -376,6 +407,7 @@ def _sampled_plant(model, actuator, sensors, dt, f_max, extra=()) -> SampledPlan
     states = (
         [f"mode[{k}]" for k in range(n_p)]
         + [f"actuator.{side}[{k}]" for side in ("front", "rear") for k in range(n1)]
+        + [f"antialias.{m.partition('.')[2]}[{k}]" for m in MEASUREMENTS for k in range(n_f1)]
         + [f"delay.{u}[{k}]" for k in range(1, n_d // 2 + 1) for u in ("u1", "u2")]
     )
     a, b, c, d = (np.ascontiguousarray(m) for m in (a, b, c, d))
@@ -403,6 +435,7 @@ def _sampled_plant(model, actuator, sensors, dt, f_max, extra=()) -> SampledPlan
         n_plant=n_p,
         n_actuator=n_a,
         n_delay=n_d,
+        n_antialias=n_f,
         inputs=inputs,
         outputs=tuple(out_names),
         l1=l1,
@@ -974,7 +1007,8 @@ class _LoopResponse:
     ``T(z) = K(z) P(z)`` (2 x 2, command -> controller output) from which each channel's
     broken loop follows. The plant's modes are 2x2 blocks (rotation-like, well conditioned):
     their response is written in closed form, so no large solve is needed per frequency; the
-    actuator (<= 4 states) and the controller are solved directly.
+    actuator (<= 4 states), the anti-aliasing filters (driven by modes and actuator, 8 states)
+    and the controller are solved directly.
     """
 
     def __init__(self, plant: SampledPlant, controller: Any):
@@ -989,7 +1023,9 @@ class _LoopResponse:
         self.dt = plant.dt
         self.ctrl = (ac, bc, cc, dc)
         n, n_p, n_a, n_d = plant.n_states, plant.n_plant, plant.n_actuator, plant.n_delay
-        n_x = n_p + n_a
+        n_r = n_p + n_a  # the states the anti-aliasing filters, if any, are driven by
+        n_x = n_r + plant.n_antialias
+        self.n_r = n_r
         self.delay = n_d // 2
         if n_d:
             gam, d_c = plant.a[:n_x, n - 2 :], cm[:, n - 2 :]
@@ -1004,7 +1040,9 @@ class _LoopResponse:
         if self.blocks is None:
             self.full = _Resolvent(phi, gam)
         else:
-            self.servo = _Resolvent(phi[n_p:, n_p:], gam[n_p:])
+            self.servo = _Resolvent(phi[n_p:n_r, n_p:n_r], gam[n_p:n_r])
+            # the filters: driven by modes and servo, feeding nothing back
+            self.filters = _Resolvent(phi[n_r:, n_r:], np.eye(n_x - n_r))
         self.controller = _Resolvent(ac, bc)
 
     def plant_response(self, z: NDArray) -> NDArray:
@@ -1015,8 +1053,9 @@ class _LoopResponse:
             x = self.full(z)
         else:
             phi = self.phi
+            n_r = self.n_r
             x_a = self.servo(z)  # (n_z, n_a, 2)
-            r = self.gam[None, :n_p, :] + phi[:n_p, n_p:] @ x_a
+            r = self.gam[None, :n_p, :] + phi[:n_p, n_p:n_r] @ x_a
             x_p = np.empty_like(r)
             i1, i2, a, b, c, d, singles, s_val = self.blocks
             zz = z[:, None, None]
@@ -1026,6 +1065,9 @@ class _LoopResponse:
             x_p[:, i2, :] = (c[None, :, None] * r1 + (zz - a[None, :, None]) * r2) / det
             x_p[:, singles, :] = r[:, singles, :] / (zz - s_val[None, :, None])
             x = np.concatenate([x_p, x_a], axis=1)
+            if phi.shape[0] > n_r:  # x_f = (z I - Phi_ff)^-1 (Phi_fr x_r + Gamma_f)
+                drive = phi[n_r:, :n_r] @ x + self.gam[None, n_r:, :]
+                x = np.concatenate([x, self.filters(z) @ drive], axis=1)
         y = self.c_x @ x + self.d_c[None]
         return y * c_app[:, None, None]
 

@@ -8,6 +8,12 @@ Measured signals (outputs of :func:`rrvctl.digital.sampled_plant`, inputs of the
   and rear secondary suspensions (``secondary1.stroke``, ``secondary2.stroke``, extension
   positive) [m].
 
+Each measured channel passes an analogue anti-aliasing filter before the converter samples it
+(:attr:`SensorSet.antialias_hz`, :func:`antialias_filter`: second-order Butterworth, 200 Hz by
+default for the 1 kHz sampling); it is part of the continuous plant that
+:func:`rrvctl.digital.sampled_plant` samples, and the simulator integrates it on the
+measurements it hands to the controller.
+
 No sensor gives the absolute car-body displacement or velocity. The absolute velocity comes
 from a band-limited integration of the acceleration, ``s / (s + omega_c)^2`` (an integrator
 behind a second-order high-pass, so neither an accelerometer offset nor a steady
@@ -44,6 +50,7 @@ __all__ = [
     "STROKE_SENSORS",
     "SensorSet",
     "absolute_velocity_estimator",
+    "antialias_filter",
     "bounce_pitch_controller",
     "complementary_velocity",
     "stroke_estimator",
@@ -80,17 +87,33 @@ class SensorSet:
         Rms noise of each accelerometer sample, >= 0 [m/s^2].
     stroke_noise : float
         Rms noise of each stroke sample, >= 0 [m].
+    antialias_hz : float or None
+        Cutoff of the analogue anti-aliasing filter on every measured channel, a second-order
+        Butterworth low pass ``w^2 / (s^2 + sqrt(2) w s + w^2)`` [Hz], below the Nyquist
+        frequency of the sampling; None: no filter (an ideal sampler). Default 200 Hz, a fifth
+        of the 1 kHz sampling rate (see Notes).
 
     Notes
     -----
     Noise is white from sample to sample (a converter's quantisation and electronic noise),
     uncorrelated between sensors; the sampled plant has one unit-variance input per sensor
-    (:data:`NOISE_INPUTS`) scaled by these levels.
+    (:data:`NOISE_INPUTS`) scaled by these levels. It enters at the converter, after the
+    anti-aliasing filter.
+
+    The anti-aliasing cutoff is a compromise: at 200 Hz the filter attenuates by 16 dB at the
+    500 Hz Nyquist frequency and by 28 dB at 1 kHz (what would alias to DC): the wheel-rail
+    and rail-mode content of the accelerometer signals, hundreds of Hz and above, reaches the
+    controller 6-25 times smaller; below the 10 Hz servo its phase lag is ``sqrt(2) f /
+    f_c`` rad (4 deg at 10 Hz), about a 1.1 ms delay, of the order of the one-sample
+    computation delay already in the loop. A cutoff of 100 Hz would halve the aliased
+    amplitude again but double the lag; 250 Hz and above leaves the Nyquist band
+    barely attenuated by a second-order filter.
     """
 
     highpass_hz: float = 0.2
     acceleration_noise: float = 0.0
     stroke_noise: float = 0.0
+    antialias_hz: float | None = 200.0
 
     def __post_init__(self) -> None:
         object.__setattr__(
@@ -99,12 +122,54 @@ class SensorSet:
         for name, unit in (("acceleration_noise", "m/s^2"), ("stroke_noise", "m")):
             value = _non_negative(f"sensors.{name}", getattr(self, name), unit)
             object.__setattr__(self, name, value)
+        if self.antialias_hz is not None:
+            value = _positive("sensors.antialias_hz", self.antialias_hz, "Hz")
+            if value <= 10.0 * self.highpass_hz:
+                raise ParameterError(
+                    "`sensors.antialias_hz` must be > 10 `sensors.highpass_hz` = "
+                    f"{10.0 * self.highpass_hz:g} Hz (the measured band lies between them); "
+                    f"got {value:g}"
+                )
+            object.__setattr__(self, "antialias_hz", value)
+
+    def check_sampling(self, dt: float) -> None:
+        """Refuse an anti-aliasing cutoff at or above the Nyquist frequency ``1 / (2 dt)``.
+
+        Raises
+        ------
+        ParameterError
+            Naming ``sensors.antialias_hz``, the Nyquist frequency and the value.
+        """
+        if self.antialias_hz is not None and self.antialias_hz >= 0.5 / dt:
+            raise ParameterError(
+                f"`sensors.antialias_hz` must be below the Nyquist frequency 1/(2 dt) = "
+                f"{0.5 / dt:g} Hz of the {dt:g} s sampling (a filter above it does not stop "
+                f"aliasing); got {self.antialias_hz:g}"
+            )
 
     @property
     def noise_levels(self) -> NDArray[np.float64]:
         """Rms noise of :data:`MEASUREMENTS`, in order [m/s^2, m/s^2, m, m]."""
         a, s = self.acceleration_noise, self.stroke_noise
         return np.array([a, a, s, s])
+
+
+def antialias_filter(
+    sensors: SensorSet,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The anti-aliasing filter of one measured channel, ``(A, B, C)`` (no feedthrough).
+
+    ``H(s) = w^2 / (s^2 + sqrt(2) w s + w^2)``, ``w = 2 pi antialias_hz``, with the states
+    ``(y, y' / w)`` (both of the signal's size: well conditioned); unit DC gain. Empty
+    matrices (shapes ``(0, 0)``, ``(0, 1)``, ``(1, 0)``) when ``antialias_hz`` is None.
+    """
+    if sensors.antialias_hz is None:
+        return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0))
+    w, r2 = 2.0 * np.pi * sensors.antialias_hz, np.sqrt(2.0)
+    a = np.array([[0.0, w], [-w, -r2 * w]])
+    b = np.array([[0.0], [w]])
+    c = np.array([[1.0, 0.0]])
+    return a, b, c
 
 
 def zoh(

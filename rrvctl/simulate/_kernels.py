@@ -20,7 +20,8 @@ measurements of a controller sample at step ``k0 + j``, or an empty array), so t
 inputs in chunks and its memory does not grow with the duration. Everything a step leaves for the
 next lives in in/out arrays the caller keeps across chunks: ``y, v, a``, ``carry`` (the controller
 state, the last command, the actuator forces, the integrator's own: Newmark's compressions, Zhai's
-previous acceleration, then the servo states, the delayed commands and the applied command),
+previous acceleration, then the servo states, the delayed commands, the applied command, the
+anti-aliasing filter states and the measured signals they were last driven by),
 ``loss`` (the contact-loss state and intervals), the record buffer ``rows`` and the running
 ``peaks`` and sums of squares. The call with ``k0 = 0`` records the initial state; a run over
 chunks does the same floating-point operations in the same order as one call over all steps, so
@@ -410,6 +411,27 @@ def _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue
 
 
 @numba.njit(**_JIT)
+def _antialias_read(aaf_c, aaf_pass, xf, meas):
+    """The sampled measurements, in place: ``meas`` holds the signals at the sampling instant,
+    and becomes the anti-aliasing filter outputs ``C_F x_f`` on the filtered channels (the
+    others, ``aaf_pass = 1``, pass as they are)."""
+    for i in range(meas.size):
+        s = aaf_pass[i] * meas[i]
+        for k in range(xf.size):
+            s += aaf_c[i, k] * xf[k]
+        meas[i] = s
+
+
+@numba.njit(**_JIT)
+def _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw):
+    """The analogue anti-aliasing filters over one time step, in place: exact for the measured
+    signals linear over the step (first-order hold), ``x_f+ = Phi x_f + G0 m_k + G1 m_k+1``;
+    then ``raw_prev = raw``."""
+    xf[:] = aaf_phi @ xf + aaf_g0 @ raw_prev + aaf_g1 @ raw
+    raw_prev[:] = raw
+
+
+@numba.njit(**_JIT)
 def _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act):
     """Servo states over one time step with the applied command held (exact ZOH), in place.
 
@@ -605,6 +627,7 @@ def run_newmark(
     a,
     max_disp,
     control_every,
+    antialias,
     contact_tol,
     carry,
     loss,
@@ -620,9 +643,12 @@ def run_newmark(
     (:func:`rhs_forward`), their vectors made in the previous step's update loop.
 
     Runs steps ``k0 .. k1 - 1`` (see the module notes on chunks); ``carry = (xc, cmd, f_act,
-    delta, xa, queue, applied)`` holds the controller state, the last command, the actuator
-    forces, the compressions (the Newton warm start), the servo states, the delayed commands
-    and the command being applied.
+    delta, xa, queue, applied, xf, raw_prev)`` holds the controller state, the last command,
+    the actuator forces, the compressions (the Newton warm start), the servo states, the
+    delayed commands, the command being applied, the anti-aliasing filter states and the
+    measured signals at the end of the last step; ``antialias = (Phi, G0, G1, C_F, pass,
+    X0)`` is the filters' step (:func:`_antialias_step`, empty without filters), output
+    (:func:`_antialias_read`) and steady state on the initial signals.
     """
     n = y.size
     beta, gamma = 0.25, 0.5
@@ -632,7 +658,7 @@ def run_newmark(
     a3 = 1.0 / (2.0 * beta) - 1.0
     a4 = gamma / beta - 1.0
     a5 = dt * (gamma / (2.0 * beta) - 1.0)
-    xc, cmd, f_act, delta, xa, queue, applied = carry
+    xc, cmd, f_act, delta, xa, queue, applied, xf, raw_prev = carry
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
     n_out = out_ptr.size - 1 + N_EXTRA
     yva = np.zeros(n_out)
@@ -672,12 +698,19 @@ def run_newmark(
             peaks,
             sumsq,
         )
+    aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, aaf_x0 = antialias
+    raw = np.zeros(n_meas)
+    if k0 == 0 and aaf_phi.shape[0] > 0:  # the filters in steady state on the initial signals
+        _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw_prev)
+        xf[:] = aaf_x0 @ raw_prev
     for step in range(k0, k1):
         t_next = (step + 1) * dt
         col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
         # controller on the measurements of the current step, held for its sample time
         if n_meas > 0 and step % control_every == 0:
             _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
+            if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
+                _antialias_read(aaf_c, aaf_pass, xf, meas)
             if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
                 for i in range(n_meas):
                     meas[i] += meas_noise[i, step - k0]
@@ -716,6 +749,9 @@ def run_newmark(
         worst = _diverged(y, max_disp)
         if worst >= 0:
             return 1, step + 1, worst
+        if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
+            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
+            _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
         _extras(p0, force, eta[:, col], f_act, cmd, bump, extra)
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0
@@ -782,6 +818,7 @@ def run_zhai(
     a,
     max_disp,
     control_every,
+    antialias,
     carry,
     loss,
     rows,
@@ -795,12 +832,13 @@ def run_zhai(
     ``psi = phi = 0``.
 
     Runs steps ``k0 .. k1 - 1`` (see the module notes on chunks); ``carry = (xc, cmd, f_act,
-    a_prev, xa, queue, applied)`` holds the controller state, the last command, the actuator
-    forces, the previous step's acceleration, the servo states, the delayed commands and the
-    command being applied.
+    a_prev, xa, queue, applied, xf, raw_prev)`` holds the controller state, the last command,
+    the actuator forces, the previous step's acceleration, the servo states, the delayed
+    commands, the command being applied and the anti-aliasing filters' states and inputs
+    (``antialias``: as :func:`run_newmark`).
     """
     n = y.size
-    xc, cmd, f_act, a_prev, xa, queue, applied = carry
+    xc, cmd, f_act, a_prev, xa, queue, applied, xf, raw_prev = carry
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
     n_out = out_ptr.size - 1 + N_EXTRA
     yva = np.zeros(n_out)
@@ -837,11 +875,18 @@ def run_zhai(
             peaks,
             sumsq,
         )
+    aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, aaf_x0 = antialias
+    raw = np.zeros(n_meas)
+    if k0 == 0 and aaf_phi.shape[0] > 0:  # the filters in steady state on the initial signals
+        _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw_prev)
+        xf[:] = aaf_x0 @ raw_prev
     for step in range(k0, k1):
         t_next = (step + 1) * dt
         col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
         if n_meas > 0 and step % control_every == 0:
             _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
+            if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
+                _antialias_read(aaf_c, aaf_pass, xf, meas)
             if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
                 for i in range(n_meas):
                     meas[i] += meas_noise[i, step - k0]
@@ -877,6 +922,9 @@ def run_zhai(
         band_solve(m_fwd, m_back, m_inv, rhs, m_pad)
         for i in range(n):
             a[i] = m_pad[m_w + i]
+        if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
+            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
+            _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
         _extras(p0, force, eta[:, col], f_act, cmd, bump, extra)
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0
@@ -990,6 +1038,7 @@ def run_newmark_moving(
     a,
     max_disp,
     control_every,
+    antialias,
     contact_tol,
     carry,
     loss,
@@ -1030,7 +1079,7 @@ def run_newmark_moving(
     a3 = 1.0 / (2.0 * beta) - 1.0
     a4 = gamma / beta - 1.0
     a5 = dt * (gamma / (2.0 * beta) - 1.0)
-    xc, cmd, f_act, delta, xa, queue, applied = carry
+    xc, cmd, f_act, delta, xa, queue, applied, xf, raw_prev = carry
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
     n_out = out_ptr.size - 1 + N_EXTRA
     yva = np.zeros(n_out)
@@ -1078,11 +1127,18 @@ def run_newmark_moving(
             sumsq,
         )
         delta[:] = delta0 + eta[:, 0]
+    aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, aaf_x0 = antialias
+    raw = np.zeros(n_meas)
+    if k0 == 0 and aaf_phi.shape[0] > 0:  # the filters in steady state on the initial signals
+        _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw_prev)
+        xf[:] = aaf_x0 @ raw_prev
     for step in range(k0, k1):
         t_next = (step + 1) * dt
         col = step + 1 - k0
         if n_meas > 0 and step % control_every == 0:
             _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
+            if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
+                _antialias_read(aaf_c, aaf_pass, xf, meas)
             if meas_noise.shape[1] > 0:
                 for i in range(n_meas):
                     meas[i] += meas_noise[i, step - k0]
@@ -1158,6 +1214,9 @@ def run_newmark_moving(
         worst = _diverged(y, max_disp)
         if worst >= 0:
             return 1, step + 1, worst
+        if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
+            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
+            _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
         _extras(zero4, force, eta[:, col], f_act, cmd, bump, extra)
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0

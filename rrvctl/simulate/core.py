@@ -478,6 +478,49 @@ def _noise_levels(controller, sensors) -> NDArray[np.float64] | None:
     return levels if np.any(levels > 0) else None
 
 
+def _antialias_data(controller, sensors, dt: float) -> tuple[NDArray[np.float64], ...]:
+    """The anti-aliasing filters of the controller's measured channels (``sensor.*``), one time
+    step ``dt`` of the simulation: ``(Phi, G0, G1, C_F, pass, X0)`` (see
+    :func:`rrvctl.simulate._kernels.run_newmark`).
+
+    ``x_f+ = Phi x_f + G0 m_k + G1 m_k+1`` is exact for the measured signals ``m`` linear over
+    the step (first-order hold: the block exponential of ``[[A h, B h, 0], [0, 0, I], [0, 0,
+    0]]``); ``C_F x_f + pass m`` is what the converter samples (``pass = 1`` on a channel
+    without filter, e.g. the paper's ideal displacement); ``X0 = -A^-1 B`` the steady state.
+    Empty arrays without filters: the kernels then read the signals directly.
+    """
+    from ..sensors import SensorSet, antialias_filter
+
+    names = tuple(controller.measurements) if controller is not None else ()
+    n_m = len(names)
+    sensors = SensorSet() if sensors is None else sensors
+    a1, b1, c1 = antialias_filter(sensors)
+    n1 = a1.shape[0]
+    filtered = [i for i, m in enumerate(names) if m.startswith("sensor.")] if n1 else []
+    n_f = n1 * len(filtered)
+    passed = np.ones(n_m)
+    if n_f == 0:
+        empty = (np.zeros((0, 0)), np.zeros((0, n_m)), np.zeros((0, n_m)), np.zeros((n_m, 0)))
+        return (*empty, passed, np.zeros((0, n_m)))
+    sensors.check_sampling(dt * _control_every(controller, dt))
+    a = np.kron(np.eye(len(filtered)), a1)
+    sel = np.zeros((len(filtered), n_m))  # filtered channel <- measurement
+    sel[np.arange(len(filtered)), filtered] = 1.0
+    b = np.kron(np.eye(len(filtered)), b1) @ sel
+    c = sel.T @ np.kron(np.eye(len(filtered)), c1)
+    passed[filtered] = 0.0
+    block = np.zeros((n_f + 2 * n_m, n_f + 2 * n_m))
+    block[:n_f, :n_f] = a * dt
+    block[:n_f, n_f : n_f + n_m] = b * dt
+    block[n_f : n_f + n_m, n_f + n_m :] = np.eye(n_m)
+    phi = sla.expm(block)
+    g_a, g_b = phi[:n_f, n_f : n_f + n_m], phi[:n_f, n_f + n_m :]
+    x0 = -np.linalg.solve(a, b)
+    return tuple(
+        np.ascontiguousarray(m) for m in (phi[:n_f, :n_f], g_a - g_b, g_b, c, passed, x0)
+    )
+
+
 def _kernel_run(
     kind,
     prepared,
@@ -505,6 +548,7 @@ def _kernel_run(
     bump_limit = servo.stroke_limit if bump_stops else 0.0
     bump_k = servo.bump_stop_stiffness if bump_stops else 0.0
     n_delay = servo.computation_delay_samples if controller is not None else 0
+    antialias = _antialias_data(controller, sensors, dt)
     out = prepared.rows
     frame = getattr(inputs, "frame", "fixed")
     if kind == "newmark" and frame in ("moving", "window"):
@@ -524,6 +568,8 @@ def _kernel_run(
         np.zeros((2, act_phi.shape[0])),
         np.zeros((n_delay, 2)),
         np.zeros(2),
+        np.zeros(antialias[0].shape[0]),
+        np.zeros(antialias[1].shape[1]),
     )
     intervals = np.zeros((4, MAX_LOSS_INTERVALS, 2))
     in_loss = np.zeros(4, dtype=np.bool_)
@@ -568,6 +614,7 @@ def _kernel_run(
         a,
         max_disp,
         every,
+        antialias,
     )
     m, c, k = prepared.mass, prepared.damping, prepared.stiffness
     if kind == "newmark":
@@ -1029,9 +1076,14 @@ def simulate(
         its own ``actuator_time_constant`` (then as ``"ideal"``); passive, no actuator and no
         bump stops.
     sensors : SensorSet, optional
-        Sensor noise (:class:`rrvctl.sensors.SensorSet`): white noise of its rms levels added
-        to the controller's ``sensor.acc_*`` and ``sensor.stroke_*`` measurements at every
-        sample; None: noiseless.
+        The sensors (:class:`rrvctl.sensors.SensorSet`): the controller's ``sensor.acc_*`` and
+        ``sensor.stroke_*`` measurements pass its analogue anti-aliasing filters (integrated
+        over every time step, exact for signals linear over the step) before they are
+        sampled, and white noise of its rms levels adds at every sample. None:
+        ``SensorSet()``, noiseless with the default 200 Hz filters, as
+        :func:`rrvctl.digital.sampled_plant`; ``SensorSet(antialias_hz=None)`` samples the
+        signals themselves. Other measurements (the paper's ideal displacement) are read
+        unfiltered.
     seed : int or numpy Generator, optional
         Seed of the sensor noise.
     output_dt : float, optional

@@ -165,7 +165,9 @@ class EngineeringSettings:
     stroke_limit, force_limit : float, optional
         [m], [N]; default the actuator's.
     sensors : SensorSet
-        Accelerometer integration / complementary-filter corner and noise.
+        Accelerometer integration / complementary-filter corner, noise and the analogue
+        anti-aliasing filters (200 Hz second-order Butterworth by default), all part of the
+        sampled plant the design is judged on.
     gain_margin_db, phase_margin_deg : float
         Required sampled-loop margins per channel [dB, deg] (6 dB, 45 deg).
     derivative_time_constant : float
@@ -943,6 +945,7 @@ class EngineeringResult:
                     "derivative_time_constant_s": s.derivative_time_constant,
                     "damper_scale": s.damper_scale,
                     "highpass_hz": s.sensors.highpass_hz,
+                    "antialias_hz": s.sensors.antialias_hz,
                     "actuator": dataclasses.asdict(s.actuator) if s.actuator else None,
                     "population_size": s.ga.population_size,
                     "generations": s.ga.generations,

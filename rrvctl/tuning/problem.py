@@ -31,6 +31,7 @@ from ..exceptions import ParameterError
 from ..linear import MIXING
 from ..model.coupled import CoupledModel
 from ..parameters import ActuatorParameters
+from ..sensors import SensorSet
 from ..stability import UNSTABLE_RADIUS
 
 __all__ = [
@@ -114,7 +115,9 @@ def reduced_plant(
     thread makes results the same on every machine (and is faster at this size).
     """
     actuator = IDEAL_ACTUATOR if actuator is None else actuator
-    sampled = sampled_plant(model, actuator=actuator, dt=dt, f_max=f_max)
+    # the paper's PID reads the true car-body displacement: no sensors, no anti-aliasing filter
+    sensors = SensorSet(antialias_hz=None)
+    sampled = sampled_plant(model, actuator=actuator, sensors=sensors, dt=dt, f_max=f_max)
     rows = [sampled.output_index(name) for name in PLANT_OUTPUTS]
     com = sampled.input_slice("command")
     to_u = np.linalg.inv(MIXING)  # (u1, u2) = MIXING^-1 (front, rear)

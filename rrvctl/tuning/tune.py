@@ -568,6 +568,7 @@ def tune(
 def _paper_report(model, controller, settings, engineering, loop_report):
     """The paper's tuned PID in its own sampled loop, judged as a design (see TuneResult)."""
     from ..digital import DiscreteController, discrete_controller, sampled_plant
+    from ..sensors import SensorSet
     from .engineering import EngineeringSettings, _channel_ss
 
     actuator = lag_actuator(settings.actuator_time_constant, settings.sample_time)
@@ -579,7 +580,9 @@ def _paper_report(model, controller, settings, engineering, loop_report):
         force_limit=base.force_limit or real.force_limit,
     )
     with threadpool_limits(1):
-        plant = sampled_plant(model, actuator=actuator, f_max=settings.f_max)
+        # the paper's PID reads the true displacement: no sensors, no anti-aliasing filter
+        ideal = SensorSet(antialias_hz=None)
+        plant = sampled_plant(model, actuator=actuator, sensors=ideal, f_max=settings.f_max)
         digital = replace(controller, actuator_time_constant=None, sample_time=None)
         report = loop_report(
             plant,

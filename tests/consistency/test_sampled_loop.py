@@ -330,3 +330,39 @@ def test_monte_carlo_runs_on_the_given_actuator_and_sensors(rigid):
     assert ideal.per_seed[0].output_rms["actuator.front"] != pytest.approx(
         mc.per_seed[0].output_rms["actuator.front"], rel=1e-3
     )
+
+
+def test_simulator_filters_the_measurements_as_the_sampled_plant(rigid):
+    """A 100 Hz anti-aliasing filter (a 2.3 ms lag) on the sensors of the complementary
+    skyhook: the simulator's run is the sampled closed loop's with the same filter, and
+    differs from the loop without it by much more than that agreement."""
+    import control as ct
+
+    from rrvctl.baselines import complementary_skyhook
+    from rrvctl.digital import sampled_closed_loop
+    from rrvctl.sensors import SensorSet
+
+    params = load_preset()
+    act = replace(params.actuator, force_limit=1e9, bump_stop_stiffness=0.0)
+    sky = complementary_skyhook(4e4, 1.5e5, l1=params.vehicle.bogie_semi_spacing, dt=DT)
+    exc = surface_irregularity()
+    names = ["carbody.acc_z", "actuator.front"]
+    t = np.arange(2000) * DT
+    eta = exc.wheel_inputs(t + DT / 2, 7.5, rigid.params.vehicle.wheel_positions)
+    slow = SensorSet(antialias_hz=100.0)
+    res = simulate(
+        rigid, exc, speed=7.5, duration=2.0, dt=1e-4, contact="linear", controller=sky,
+        actuator=act, output_dt=DT, sensors=slow,
+    )  # fmt: skip
+    errors = {}
+    for label, sensors in (("same", slow), ("none", SensorSet(antialias_hz=None))):
+        plant = sampled_plant(rigid, actuator=act, sensors=sensors, f_max=None)
+        lin = ct.forced_response(
+            sampled_closed_loop(plant, sky, outputs=names), timepts=t, inputs=eta
+        )
+        errors[label] = [
+            np.max(np.abs(res.signals[n][:2000] - lin.outputs[i])) / np.max(np.abs(lin.outputs[i]))
+            for i, n in enumerate(names)
+        ]
+    assert max(errors["same"]) < 1e-3, errors
+    assert min(errors["none"]) > 10 * max(errors["same"]), errors

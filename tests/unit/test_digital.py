@@ -432,3 +432,77 @@ def test_discrete_controller_from_its_json_record_is_the_same_controller():
         DiscreteController.from_dict({**record, "B": record["B"][:-1]})
     with pytest.raises(ParameterError, match=r"`controller_ss` lacks dt"):
         DiscreteController.from_dict({key: v for key, v in record.items() if key != "dt"})
+
+
+# --------------------------------------------------------------------------------------------
+# the anti-aliasing filters of the measured channels
+
+
+def test_antialias_filter_is_the_second_order_butterworth():
+    """``H = w^2 / (s^2 + sqrt(2) w s + w^2)``: unit DC gain, -3 dB and -90 deg at the cutoff,
+    ``1 / sqrt(1 + (f / f_c)^4)`` above it (16 dB down at the 500 Hz Nyquist frequency)."""
+    from rrvctl.sensors import SensorSet, antialias_filter
+
+    a, b, c = antialias_filter(SensorSet())
+    filt = ct.ss(a, b, c, 0.0)
+    assert SensorSet().antialias_hz == 200.0
+    assert filt(0.0).real == pytest.approx(1.0, rel=1e-12)
+    at_cut = complex(filt(2j * np.pi * 200.0))
+    assert abs(at_cut) == pytest.approx(1 / np.sqrt(2), rel=1e-12)
+    assert np.angle(at_cut, deg=True) == pytest.approx(-90.0, abs=1e-9)
+    for f in (20.0, 500.0, 1000.0):
+        assert abs(complex(filt(2j * np.pi * f))) == pytest.approx(
+            1 / np.sqrt(1 + (f / 200.0) ** 4), rel=1e-12
+        )
+    a, b, c = antialias_filter(SensorSet(antialias_hz=None))
+    assert a.shape == (0, 0) and b.shape == (0, 1) and c.shape == (1, 0)
+
+
+def test_sampled_measurements_are_the_zoh_of_plant_then_filter(rigid):
+    """The sampled sensors are the ZOH of the continuous chain built by python-control: the
+    plant (``linearize``, reduced), the accelerometer and stroke signals, each through the
+    continuous Butterworth filter, then sampled; and the filter is why they differ from the
+    unfiltered sampling."""
+    from rrvctl.sensors import SensorSet
+
+    ideal = ActuatorParameters(order=0, computation_delay_samples=0)
+    sensors = SensorSet(antialias_hz=150.0)
+    plant = sampled_plant(rigid, actuator=ideal, sensors=sensors, f_max=60.0)
+    bare = sampled_plant(rigid, actuator=ideal, sensors=SensorSet(antialias_hz=None), f_max=60.0)
+    assert plant.n_antialias == 8 and plant.n_states == bare.n_states + 8
+    outputs = ["carbody.acc_front", "carbody.acc_rear", "secondary1.stroke", "secondary2.stroke"]
+    red = modal_reduction(linearize(rigid, outputs=outputs), f_max=60.0)
+    w = 2 * np.pi * 150.0
+    aaf = ct.ss(ct.tf([w**2], [1.0, np.sqrt(2.0) * w, w**2]))
+    mix = np.zeros((6, 6))
+    mix[:4, :4] = np.eye(4)
+    mix[4:, 4:] = [[1.0, 1.0], [1.0, -1.0]]  # (eta, u1, u2) -> (eta, front, rear)
+    cont = ct.append(aaf, aaf, aaf, aaf) * red * ct.ss([], [], [], mix)
+    ref = ct.sample_system(cont, DT, method="zoh")
+    rows = [plant.output_index(m) for m in
+            ("sensor.acc_front", "sensor.acc_rear", "sensor.stroke_front", "sensor.stroke_rear")]
+    cols = [0, 1, 2, 3, 8, 9]  # the irregularities, u1, u2
+    for f_hz in (0.5, 1.2, 8.0, 40.0, 300.0):
+        z = np.exp(2j * np.pi * f_hz * DT)
+        ours = plant.system(z)[np.ix_(rows, cols)]
+        theirs = ref(z)
+        np.testing.assert_allclose(ours, theirs, rtol=1e-7, atol=1e-9 * np.abs(theirs).max())
+        unfiltered = bare.system(z)[np.ix_(rows, cols)]
+        if f_hz >= 8.0:  # 1 ms of lag shows: the filter is there
+            assert np.max(np.abs(unfiltered - theirs)) > 1e-2 * np.abs(theirs).max()
+    # the true performance outputs are not filtered
+    row = plant.output_index("carbody.acc_front")
+    z = np.exp(2j * np.pi * 40.0 * DT)
+    np.testing.assert_allclose(plant.system(z)[row, cols], bare.system(z)[row, cols], rtol=1e-8)
+
+
+def test_antialias_cutoff_is_validated(rigid):
+    from rrvctl.sensors import SensorSet
+
+    with pytest.raises(ParameterError, match=r"`sensors.antialias_hz` must be > 0 \[Hz\]"):
+        SensorSet(antialias_hz=-100.0)
+    with pytest.raises(ParameterError, match=r"`sensors.antialias_hz` must be > 10 `sensors"):
+        SensorSet(antialias_hz=1.0)
+    nyquist = r"`sensors.antialias_hz` must be below the Nyquist frequency 1/\(2 dt\) = 500 Hz"
+    with pytest.raises(ParameterError, match=nyquist):
+        sampled_plant(rigid, sensors=SensorSet(antialias_hz=600.0), f_max=30.0)

@@ -141,8 +141,9 @@ def test_ga_counts_every_penalised_candidate():
     assert ga.n_evaluations == len(seen)
 
 
-def _sampled_plant_python_control(model, actuator, dt, l1):
-    """The plant with python-control alone: linearise, put the servo in series, mix, sample."""
+def _sampled_plant_python_control(model, actuator, dt, l1, antialias_hz):
+    """The plant with python-control alone: linearise, put the servo in series, mix, the
+    sensors' second-order Butterworth anti-aliasing filters after the measurements, sample."""
     sys = linearize(
         model,
         actuators="bounce_pitch",
@@ -156,7 +157,9 @@ def _sampled_plant_python_control(model, actuator, dt, l1):
     forces = ct.ss(
         sys.A, sys.B[:, 4:] @ np.linalg.inv(mix), sys.C, sys.D[:, 4:] @ np.linalg.inv(mix)
     )
-    cont = meas * forces * act
+    w_f = 2 * np.pi * antialias_hz
+    aaf = ct.ss(ct.tf([w_f**2], [1.0, np.sqrt(2.0) * w_f, w_f**2]))
+    cont = ct.append(aaf, aaf, aaf, aaf) * meas * forces * act
     disc = ct.sample_system(cont, dt, method="zoh")
     delay = ct.ss(np.zeros((2, 2)), np.eye(2), np.eye(2), np.zeros((2, 2)), dt)  # one sample
     return disc * delay
@@ -174,7 +177,10 @@ def test_exported_controller_margins_against_python_control_alone(setup, model):
     assert exported["inputs"] == [
         "sensor.acc_front", "sensor.acc_rear", "sensor.stroke_front", "sensor.stroke_rear",
     ]  # fmt: skip
-    pd = _sampled_plant_python_control(model, plant.actuator, plant.dt, plant.l1)
+    assert settings.sensors.antialias_hz == 200.0
+    pd = _sampled_plant_python_control(
+        model, plant.actuator, plant.dt, plant.l1, settings.sensors.antialias_hz
+    )
     omega = np.concatenate(
         [
             np.geomspace(2 * np.pi * 0.05, 2 * np.pi * 200, 1500),
