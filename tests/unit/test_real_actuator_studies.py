@@ -40,12 +40,13 @@ GA = {
 
 DESIGN = {
     "channels": {
-        "u1": {"kp": 1.0e5, "ki": 2.88e3, "kd": 8.47e3},
-        "u2": {"kp": 5.13e5, "ki": 8.49e5, "kd": 43.2},
+        "u1": {"kp": 1.92e5, "ki": 5.11e3, "kd": 6.64e3},
+        "u2": {"kp": 5.77e5, "ki": 7.37e5, "kd": 1.74e3},
     },
     "settings": {"derivative_time_constant_s": 5e-3},
 }
-"""An engineering design of the quick GA (within the limits, 6 dB / 45 deg)."""
+"""The engineering design of ``rrvctl tune`` (seed 0, 20 x 100; within the limits, 6 dB / 45 deg
+with the sensors' anti-aliasing filters in the loop)."""
 
 
 @pytest.fixture(scope="module")

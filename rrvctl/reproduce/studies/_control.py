@@ -354,14 +354,19 @@ def failed_checks(report: Mapping[str, Any]) -> list[str]:
 def limited_lqg(loop: RealLoop) -> LimitedLQG:
     """The LQG on the real actuator and sensors with weights that meet the loop's limits.
 
-    Designed on the same vehicle reduced to its modes below 30 Hz (18 states); judged by the
+    Designed on the same vehicle reduced to its modes below 30 Hz (18 states), its sensors
+    without their anti-aliasing filters (see the comment below); judged by the
     full sampled loop's :meth:`RealLoop.report` (:func:`rrvctl.baselines.lqg_within_limits`:
     the best worst-end Wb reduction among the weights that keep the 3-sigma and quasi-static
     stroke within the stroke limit, the force peak within the rating and the margins).
     """
-    design = sampled_plant(
-        loop.model, actuator=loop.plant.actuator, sensors=loop.plant.sensors, f_max=30.0
-    )
+    # The design model leaves out the sensors' 200 Hz anti-aliasing filters as it leaves out
+    # the modes above 30 Hz (the judge runs the loop with both): a Kalman filter that models
+    # them trusts the filtered accelerometers for the absolute car-body position and, with
+    # the white track model, levels the car body on a vertical curve (0.2 m of quasi-static
+    # stroke at 20 m/s): no weight of the grid then meets the limits.
+    sensors = dataclasses.replace(loop.plant.sensors, antialias_hz=None)
+    design = sampled_plant(loop.model, actuator=loop.plant.actuator, sensors=sensors, f_max=30.0)
     _, force_limit = loop.settings.limits(loop.plant.actuator)
 
     def judge(controller: DiscreteController) -> tuple[dict[str, bool], float]:
