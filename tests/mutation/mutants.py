@@ -71,7 +71,8 @@ DIGITAL = "rrvctl/digital.py"
 VEHICLE = "rrvctl/model/vehicle.py"
 CONTACT = "rrvctl/model/contact.py"
 COUPLED = "rrvctl/model/coupled.py"
-_FIXED_FRAME = '    and the command being applied.\n    """\n    n = y.size\n    '  # Newmark kernel
+# the end of the Newmark kernel's docstring
+_FIXED_FRAME = ' and steady state on the initial signals.\n    """\n    n = y.size\n    '
 
 
 @dataclass(frozen=True)
@@ -516,9 +517,9 @@ MUTANTS: tuple[Mutant, ...] = (
     ),
     _m(
         "lqg-designed-without-the-servo", "rrvctl/reproduce/studies/_control.py",
-        "loop.model, actuator=loop.plant.actuator, sensors=loop.plant.sensors, f_max=30.0",
+        "loop.model, actuator=loop.plant.actuator, sensors=sensors, f_max=30.0",
         "loop.model, actuator=dataclasses.replace(loop.plant.actuator, order=0), "
-        "sensors=loop.plant.sensors, f_max=30.0",
+        "sensors=sensors, f_max=30.0",
         "studies: the LQG designed without the actuator servo (delay kept), run behind it",
         LQG_SEARCH,
     ),
