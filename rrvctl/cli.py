@@ -476,6 +476,36 @@ UNSTABLE_MARGINS_NOTE = (
     "negative values say how far the loop is from stable)"
 )
 
+def _short_margins(margins: Any) -> str | None:
+    """A note when a stable loop misses the usual robustness margins (the engineering
+    formulation's constraints, 6 dB and 45 deg per channel), else None."""
+    from .tuning.engineering import EngineeringSettings
+
+    rule = EngineeringSettings()
+    short = []
+    for ch, m in (margins or {}).items():
+        if not isinstance(m, dict):
+            continue
+        gm, pm = m.get("gain_margin_db"), m.get("phase_margin_deg")
+        misses = [
+            f"{label} {value:.3g} {unit}"
+            for label, value, limit, unit in (
+                ("gain margin", gm, rule.gain_margin_db, "dB"),
+                ("phase margin", pm, rule.phase_margin_deg, "deg"),
+            )
+            if value is not None and np.isfinite(value) and value < limit
+        ]
+        if misses:
+            short.append(f"{ch} ({', '.join(misses)})")
+    if not short:
+        return None
+    return (
+        f"  (stable, but {'; '.join(short)} below {rule.gain_margin_db:g} dB / "
+        f"{rule.phase_margin_deg:g} deg: a small change of the plant, e.g. of the car-body mass, "
+        "can destabilise it; not a loop to build)"
+    )
+
+
 TUNE_ADVICE = (
     "`rrvctl tune --json > design.json` (the engineering design, for the preset's actuator) or "
     "`rrvctl tune --formulation paper --json > gains.json` (the paper's, in its ideal loop: "
@@ -892,6 +922,8 @@ def run_bode(args: argparse.Namespace) -> Result:
                 )
             if loop["stability"] == "unstable":
                 lines.append(UNSTABLE_MARGINS_NOTE)
+            elif note := _short_margins(loop["margins"]):
+                lines.append(note)
         return "\n".join(lines) + "\n"
 
     return payload, text
@@ -1352,6 +1384,8 @@ def run_tune(args: argparse.Namespace) -> Result:
         verdict = p.get("sampled_stability") or {}
         if verdict.get("classification") == "unstable" and margins:
             lines.append(UNSTABLE_MARGINS_NOTE)
+        elif margins and (note := _short_margins(margins)):
+            lines.append(note)
         comfort = p.get("comfort") or {}
         if comfort.get("active"):
             lines.append("speed [m/s]  Wb front / rear end, active vs passive [%]  3-sigma "

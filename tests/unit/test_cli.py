@@ -527,3 +527,16 @@ def test_tune_text_says_when_no_candidate_was_feasible(capsys):
     assert "u1: no candidate met every constraint; these are the least infeasible" in out
     code, out, err = run(capsys, *argv)  # 50 mm: u1 has feasible candidates, no such line
     assert code == 0 and "u1: no candidate met" not in out
+
+
+def test_a_stable_loop_short_of_the_margins_is_said_so():
+    from rrvctl.cli import _short_margins
+
+    good = {"gain_margin_db": 6.3, "phase_margin_deg": 46.0}
+    assert _short_margins({"u1": good, "u2": good}) is None
+    assert (
+        _short_margins({"u1": {"gain_margin_db": None, "phase_margin_deg": float("inf")}}) is None
+    )
+    note = _short_margins({"u1": good, "u2": {"gain_margin_db": 5.9, "phase_margin_deg": -18.4}})
+    assert "u1" not in note
+    assert "u2 (gain margin 5.9 dB, phase margin -18.4 deg) below 6 dB / 45 deg" in note
