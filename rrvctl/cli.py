@@ -476,6 +476,7 @@ UNSTABLE_MARGINS_NOTE = (
     "negative values say how far the loop is from stable)"
 )
 
+
 def _short_margins(margins: Any) -> str | None:
     """A note when a stable loop misses the usual robustness margins (the engineering
     formulation's constraints, 6 dB and 45 deg per channel), else None."""
@@ -1156,20 +1157,32 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--actuator-bandwidth",
-        type=float_range(0.0, unit="Hz"),
+        type=float_range(
+            0.0,
+            limits.MAX_ACTUATOR_BANDWIDTH,
+            unit="Hz",
+            why="half the Nyquist frequency of the 1 kHz controller",
+        ),
         metavar="HZ",
         help="servo bandwidth of the actuator [Hz] (default the preset's [actuator]); with "
         "--formulation paper, a first-order lag of this bandwidth instead of the ideal force",
     )
     p.add_argument(
         "--force-limit",
-        type=float_range(0.0, unit="N"),
+        type=float_range(
+            0.0,
+            limits.MAX_ACTUATOR_FORCE,
+            unit="N",
+            why="beyond any secondary-suspension actuator",
+        ),
         metavar="N",
         help="actuator force rating [N] (default the preset's [actuator] force_limit)",
     )
     p.add_argument(
         "--stroke-limit",
-        type=float_range(0.0, unit="m"),
+        type=float_range(
+            0.0, limits.MAX_STROKE, unit="m", why="more than any secondary suspension travel"
+        ),
         metavar="M",
         help="available secondary stroke [m], to the bump stops (default the preset's "
         "[actuator] stroke_limit)",

@@ -63,6 +63,19 @@ TUNE_DURATION = (0.5, 60.0)
 car-body bounce the PID acts on, at most 20 times the paper's 3 s (each of the thousands of
 evaluations runs it)."""
 
+MAX_ACTUATOR_BANDWIDTH = 250.0
+"""Highest servo bandwidth of a design actuator [Hz]: half the Nyquist frequency of the 1 kHz
+controller. Electro-hydraulic and electro-mechanical secondary actuators of a few tens of kN
+reach some 10-30 Hz; a faster servo than this is a loop faster than the one that samples it."""
+
+MAX_ACTUATOR_FORCE = 500e3
+"""Highest force rating of a design actuator [N]: several times a car body's weight on one
+bogie, beyond any secondary-suspension actuator (ratings are some 5-50 kN)."""
+
+MAX_STROKE = 0.3
+"""Largest secondary stroke to the bump stops [m]: air and coil secondary springs allow some
+30-100 mm; 0.3 m is more than any secondary suspension travel."""
+
 MAX_EVALUATIONS = 1_000_000
 """Most GA evaluations per channel (population x generations) [-]: at ~2 ms each, about half an
 hour on one core; the paper's GA makes 2 000."""

@@ -532,6 +532,14 @@ CASES = [
         ["--actuator-bandwidth", "> 0"],
     ),
     ("tune-force-limit-zero", ["tune", "--force-limit", "0"], 2, ["--force-limit", "> 0"]),
+    ("tune-force-limit-huge", ["tune", "--force-limit", "1e7"], 2, ["--force-limit", "<= 500000"]),
+    ("tune-stroke-limit-huge", ["tune", "--stroke-limit", "10"], 2, ["--stroke-limit", "<= 0.3"]),
+    (
+        "tune-actuator-bandwidth-huge",
+        ["tune", "--actuator-bandwidth", "1e9"],
+        2,
+        ["--actuator-bandwidth", "<= 250", "Nyquist"],
+    ),
     ("tune-stroke-limit-text", ["tune", "--stroke-limit", "abc"], 2, ["--stroke-limit", "abc"]),
     ("tune-speeds-text", ["tune", "--speeds", "5,fast"], 2, ["--speeds"]),
     (
