@@ -122,6 +122,17 @@ def _speed_list(text: str) -> tuple[float, ...]:
     return tuple(parse(item) for item in items)
 
 
+def _mass_scale_list(text: str) -> tuple[float, ...]:
+    """An argparse type: comma-separated car-body mass factors in [0.5, 2]."""
+    parse = float_range(
+        0.5, 2.0, unit="-", low_open=False, why="a car body half to twice the preset's mass"
+    )
+    items = [item.strip() for item in text.split(",")]
+    if any(not item for item in items):
+        raise argparse.ArgumentTypeError(f"must be factors F1,F2,... in [0.5, 2]; got {text!r}")
+    return tuple(parse(item) for item in items)
+
+
 def _positive_int(text: str) -> int:
     value = _integer(text)
     if value <= 0:
@@ -1202,6 +1213,15 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
         help="design speeds [m/s] (default 5,10,15,20)",
     )
     p.add_argument(
+        "--mass-scales",
+        type=_mass_scale_list,
+        metavar="F1,F2,...",
+        help="car-body mass factors (pitch inertia scaled alike), each in [0.5, 2], at which "
+        "the sampled loop must also meet the 6 dB / 45 deg margins and be stable, e.g. "
+        "0.8,1.0,1.2 for a payload range; the preset's mass is always checked, comfort, stroke "
+        "and force are judged at it (default: the preset's mass only)",
+    )
+    p.add_argument(
         "--channel",
         choices=("u1", "u2", "both"),
         default="both",
@@ -1282,6 +1302,12 @@ def run_tune(args: argparse.Namespace) -> Result:
                 f"paper`); the engineering design is judged on random track at `--speeds`; got "
                 f"{option} {value:g}"
             )
+    if not engineering and args.mass_scales is not None:
+        raise ParameterError(
+            "`--mass-scales` constrains the engineering design's margins over the car-body "
+            "mass (`--formulation engineering`); the paper formulation has no margin constraint; "
+            f"got --mass-scales {','.join(f'{v:g}' for v in args.mass_scales)}"
+        )
     channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
     if args.checkpoint:
         for channel in channels:
@@ -1319,6 +1345,7 @@ def run_tune(args: argparse.Namespace) -> Result:
         force_limit=args.force_limit,
         ga=ga if engineering else dataclasses.replace(ga, penalty=INFEASIBLE),
         crossover_fractions=fractions,
+        carbody_mass_scales=args.mass_scales or (1.0,),
     )
     workers = 1 if args.scheduler else args.workers
     if engineering:
@@ -1394,6 +1421,20 @@ def run_tune(args: argparse.Namespace) -> Result:
                     f"  {ch}: gain margin {num('gain_margin_db')} dB, phase margin "
                     f"{num('phase_margin_deg')} deg, Ms {num('sensitivity_peak')}"
                 )
+        for scale, by in (p.get("margins_by_mass_scale") or {}).items():
+            radius_f = (p.get("spectral_radius_by_mass_scale") or {}).get(scale)
+            cells = []
+            for ch in ("u1", "u2"):
+                m = by.get(ch) if isinstance(by, dict) else None
+                if m:
+                    gm, pm = m.get("gain_margin_db"), m.get("phase_margin_deg")
+                    gm_s = "inf" if gm is None else f"{gm:.3g}"
+                    pm_s = "inf" if pm is None else f"{pm:.3g}"
+                    cells.append(f"{ch} {gm_s} dB / {pm_s} deg")
+            if isinstance(by, dict) and "error" in by:
+                cells.append(f"margins not computed: {by['error']}")
+            rad = "" if radius_f is None else f", spectral radius {radius_f:.6g}"
+            lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
         verdict = p.get("sampled_stability") or {}
         if verdict.get("classification") == "unstable" and margins:
             lines.append(UNSTABLE_MARGINS_NOTE)

@@ -41,6 +41,7 @@ __all__ = [
     "from_dict",
     "hertz_constant",
     "replace_path",
+    "scale_carbody_mass",
     "scale_track_stiffness",
     "to_dict",
     "track_from_dict",
@@ -813,6 +814,36 @@ TRACK_STIFFNESSES = (
     "track.subgrade.stiffness",
 )
 """Every stiffness of the track: rail bending (through ``E``), pad, ballast, shear, subgrade."""
+
+
+def scale_carbody_mass(params: Parameters, factor: float) -> Parameters:
+    """Copy of ``params`` with the car-body mass and pitch inertia times ``factor``.
+
+    A change of payload: the load is spread along the car body like its own mass, so the pitch
+    inertia scales with the mass (the radius of gyration is kept). Bogies, suspensions and
+    the track are unchanged.
+
+    Parameters
+    ----------
+    params : Parameters
+    factor : float
+        Multiplier of the car-body mass and pitch inertia, > 0 [-].
+
+    Returns
+    -------
+    Parameters
+    """
+    factor = _positive("factor", factor, "-")
+    body = params.vehicle.carbody
+    return dataclasses.replace(
+        params,
+        vehicle=dataclasses.replace(
+            params.vehicle,
+            carbody=dataclasses.replace(
+                body, mass=body.mass * factor, pitch_inertia=body.pitch_inertia * factor
+            ),
+        ),
+    )
 
 
 def scale_track_stiffness(params: Parameters, factor: float) -> Parameters:

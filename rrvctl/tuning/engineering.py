@@ -32,7 +32,13 @@ built:
   (:class:`rrvctl.ridecost.DesignGeometry`) within the stroke limit; actuator force
   ``3 sigma + quasi-static`` within the force rating; sampled-loop gain margin >= 6 dB and phase
   margin >= 45 deg per channel (plant ZOH + actuator + delay + discrete controller, the other
-  channel closed); closed loop asymptotically stable.
+  channel closed); closed loop asymptotically stable. With ``carbody_mass_scales`` the
+  margin and stability constraints hold on the sampled plant of every scaled car body too
+  (mass and pitch inertia scaled together, :func:`rrvctl.parameters.scale_carbody_mass`: a
+  change of payload); the comfort cost and the stroke and force constraints stay at the
+  preset's mass, the design point (a lighter body rides a little differently, but what can
+  make a built loop unsafe is the loss of margin, and the comfort a payload changes is not
+  the designer's to choose).
 * **Constraint handling**: a penalty method with a constant offset, i.e. Deb's feasibility
   rule (Deb 2000, as MATLAB ``ga``'s ``NonlinearConstraintAlgorithm = "penalty"``) with the
   worst feasible cost bounded: a feasible candidate costs its comfort ratio (< ``INFEASIBLE``),
@@ -101,6 +107,7 @@ __all__ = [
     "engineering_controller",
     "finite_json",
     "loop_report",
+    "scaled_plants",
     "tune_engineering",
 ]
 
@@ -187,6 +194,14 @@ class EngineeringSettings:
         The GA requires this much more than the margins above (its fast margin estimate is
         within a fraction of it of the exact :func:`rrvctl.digital.sampled_margins`, which
         checks the result).
+    carbody_mass_scales : tuple of float
+        Factors on the car-body mass (and pitch inertia, scaled alike:
+        :func:`rrvctl.parameters.scale_carbody_mass`), each in [0.5, 2.0], at which the
+        sampled loop must also meet ``gain_margin_db``, ``phase_margin_deg`` and be
+        asymptotically stable: the payload range the controller must be safe over. The
+        preset's mass (1.0) is always checked, whether listed or not; the comfort cost and the
+        stroke and force constraints are judged at it only (the design point). Default
+        ``(1.0,)``: the preset's mass only. Stored sorted, without repeats.
     """
 
     speeds: tuple[float, ...] = (5.0, 10.0, 15.0, 20.0)
@@ -209,6 +224,7 @@ class EngineeringSettings:
     crossover_fractions: dict[str, float] = field(default_factory=lambda: {"u1": 0.8, "u2": 0.4})
     margin_guard_db: float = 0.2
     margin_guard_deg: float = 1.0
+    carbody_mass_scales: tuple[float, ...] = (1.0,)
 
     def __post_init__(self) -> None:
         speeds = tuple(
@@ -233,11 +249,34 @@ class EngineeringSettings:
                 f"`lower` and `upper` must be 3 gains with 0 < lower < upper; got {self.lower}, "
                 f"{self.upper}"
             )
+        try:
+            scales = [float(v) for v in np.atleast_1d(np.asarray(self.carbody_mass_scales))]
+        except (TypeError, ValueError):
+            raise ParameterError(
+                "`carbody_mass_scales` must be factors on the car-body mass in [0.5, 2.0]; got "
+                f"{self.carbody_mass_scales!r}"
+            ) from None
+        if not scales:
+            raise ParameterError(
+                "`carbody_mass_scales` must hold at least one factor in [0.5, 2.0]; got none"
+            )
+        for i, v in enumerate(scales):
+            if not 0.5 <= v <= 2.0:  # also refuses nan
+                raise ParameterError(
+                    f"`carbody_mass_scales[{i}]` must be in [0.5, 2.0] (a car body half to "
+                    f"twice the preset's mass); got {v!r}"
+                )
+        object.__setattr__(self, "carbody_mass_scales", tuple(sorted(set(scales))))
         if self.ga.penalty != INFEASIBLE:
             raise ParameterError(
                 f"`ga.penalty` must be INFEASIBLE = {INFEASIBLE:g} (every infeasible candidate "
                 f"is counted as penalised); got {self.ga.penalty:g}"
             )
+
+    @property
+    def off_nominal_scales(self) -> tuple[float, ...]:
+        """The factors of ``carbody_mass_scales`` other than the preset's 1.0."""
+        return tuple(v for v in self.carbody_mass_scales if v != 1.0)
 
     def bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Search-space bounds, log10 of the gains."""
@@ -455,8 +494,13 @@ class DesignEvaluation:
         Per channel ``(gain_margin_db, phase_margin_deg)`` of the fast estimate.
     spectral_radius : float
     violations : dict of str to float
-        Normalised violation of each constraint (> 0 violated).
+        Normalised violation of each constraint (> 0 violated); ``<channel>.gain_margin@0.8``
+        and ``stability@0.8`` at an off-nominal car-body mass factor.
     cost : float
+    scaled_margins : dict of float to dict
+        Per off-nominal car-body mass factor, the fast margins as ``margins``.
+    scaled_radius : dict of float to float
+        Per off-nominal car-body mass factor, the closed loop's spectral radius.
     """
 
     speeds: tuple[float, ...]
@@ -471,6 +515,8 @@ class DesignEvaluation:
     spectral_radius: float
     violations: dict[str, float]
     cost: float
+    scaled_margins: dict[float, dict[str, tuple[float, float]]] = field(default_factory=dict)
+    scaled_radius: dict[float, float] = field(default_factory=dict)
 
     @property
     def feasible(self) -> bool:
@@ -493,6 +539,9 @@ class EngineeringProblem:
         Gains of the other channel (None: that channel off).
     passive : SampledPlant, optional
         The passive reference (the preset's vehicle); default ``plant`` (same damper).
+    scaled : dict of float to SampledPlant, optional
+        Per off-nominal car-body mass factor, the active plant of the scaled car body
+        (:func:`scaled_plants`), on which the margin and stability constraints are checked too.
     """
 
     def __init__(
@@ -504,6 +553,7 @@ class EngineeringProblem:
         channel: str = "u1",
         fixed: PIDGains | None = None,
         passive: SampledPlant | None = None,
+        scaled: dict[float, SampledPlant] | None = None,
     ) -> None:
         if channel not in ("u1", "u2"):
             raise ParameterError(f"`channel` must be one of u1, u2; got {channel!r}")
@@ -534,18 +584,25 @@ class EngineeringProblem:
         )
         self._z_margin = np.exp(1j * omega * plant.dt)
         meas = [plant.output_index(name) for name in MEASUREMENTS]
-        com = plant.input_slice("command")
-        eye = np.eye(plant.n_states)
-        x = np.linalg.solve(
-            self._z_margin[:, None, None] * eye[None] - plant.a[None],
-            np.broadcast_to(plant.b[:, com], (omega.size, plant.n_states, 2)),
-        )
-        self._plant_margin = plant.c[meas][None] @ x + plant.d[meas][:, com][None]
+        self._plant_margin = self._command_response(plant)
+        self.scaled = dict(sorted((scaled or {}).items()))
+        self._scaled_margin = {f: self._command_response(p) for f, p in self.scaled.items()}
         self._zero = PIDGains(0.0, 0.0, 0.0)
         self.basis = ControllerBasis.make(
             sensors=plant.sensors, l1=plant.l1, dt=plant.dt, tau=settings.derivative_time_constant
         )
         self._meas = meas
+
+    def _command_response(self, plant: SampledPlant) -> NDArray[np.complex128]:
+        """``P(z)`` from the commands to the measurements on the margin grid, ``(m, 4, 2)``."""
+        meas = [plant.output_index(name) for name in MEASUREMENTS]
+        com = plant.input_slice("command")
+        eye = np.eye(plant.n_states)
+        x = np.linalg.solve(
+            self._z_margin[:, None, None] * eye[None] - plant.a[None],
+            np.broadcast_to(plant.b[:, com], (self._z_margin.size, plant.n_states, 2)),
+        )
+        return plant.c[meas][None] @ x + plant.d[meas][:, com][None]
 
     def gains(self, x: NDArray[np.float64]) -> PIDGains:
         """PID gains of a search point (``10**x``)."""
@@ -575,29 +632,45 @@ class EngineeringProblem:
         a, b, c, d = self.closed_loop(*ctrl)
         gm_req = s.gain_margin_db + s.margin_guard_db
         pm_req = s.phase_margin_deg + s.margin_guard_deg
-        margins = self.fast_margins(*ctrl, active=(u1, u2))
+        k = self._controller_response(*ctrl)
+        margins = self._loop_margins(k, self._plant_margin, (u1, u2))
         violations: dict[str, float] = {}
         for ch, (gm, pm) in margins.items():
             violations[f"{ch}.gain_margin"] = (gm_req - gm) / gm_req
             violations[f"{ch}.phase_margin"] = (pm_req - pm) / pm_req
+        # the same margins on every off-nominal car body, and its closed loop's stability
+        scaled_margins: dict[float, dict[str, tuple[float, float]]] = {}
+        scaled_radius: dict[float, float] = {}
+        for f, response in self._scaled_margin.items():
+            scaled_margins[f] = self._loop_margins(k, response, (u1, u2))
+            for ch, (gm, pm) in scaled_margins[f].items():
+                violations[f"{ch}.gain_margin@{f:g}"] = (gm_req - gm) / gm_req
+                violations[f"{ch}.phase_margin@{f:g}"] = (pm_req - pm) / pm_req
+            a_f = self._state_matrix(self.scaled[f], *ctrl)
+            scaled_radius[f] = float(np.max(np.abs(np.linalg.eigvals(a_f))))
+        worst_scaled = max(scaled_radius.values(), default=0.0)
         short = sum(max(v, 0.0) for v in violations.values())
         resp = None
-        if short == 0.0:
+        if short == 0.0 and worst_scaled < 1.0:
             try:
                 resp = self.ride.evaluate(a, b, c, d)
             except ParameterError:  # not asymptotically stable: no stationary response
                 pass
         if resp is None:
             radius = float(np.max(np.abs(np.linalg.eigvals(a))))
-            if radius >= 1.0:
+            worst = max(radius, worst_scaled)
+            if worst >= 1.0:
+                unstable = {"stability": radius - 1.0}
+                unstable.update({f"stability@{f:g}": r - 1.0 for f, r in scaled_radius.items()})
                 return DesignEvaluation(
                     s.speeds, self.passive_wb, None, None, None, None, None, None, margins,
-                    radius, {"stability": radius - 1.0}, UNSTABLE + 1e3 * (radius - 1.0),
+                    radius, unstable, UNSTABLE + 1e3 * (worst - 1.0), scaled_margins,
+                    scaled_radius,
                 )  # fmt: skip
             # stable but short of margin: infeasible, the ride not evaluated
             return DesignEvaluation(
                 s.speeds, self.passive_wb, None, None, None, None, None, None, margins, radius,
-                violations, INFEASIBLE + short,
+                violations, INFEASIBLE + short, scaled_margins, scaled_radius,
             )  # fmt: skip
         radius = resp.spectral_radius
         qs = quasi_static(
@@ -622,8 +695,23 @@ class EngineeringProblem:
         cost = INFEASIBLE + excess if excess > 0.0 else float(np.max(ratio))
         return DesignEvaluation(
             s.speeds, self.passive_wb, active, ratio, stroke3, stroke_qs, force_rms, force_peak,
-            margins, radius, violations, cost,
+            margins, radius, violations, cost, scaled_margins, scaled_radius,
         )  # fmt: skip
+
+    def _state_matrix(
+        self, p: SampledPlant, ac: NDArray, bc: NDArray, cc: NDArray, dc: NDArray
+    ) -> NDArray:
+        """The state matrix of the sampled closed loop on the plant ``p`` (as
+        :meth:`closed_loop`'s ``A``)."""
+        meas = [p.output_index(name) for name in MEASUREMENTS]
+        cm, bu = p.c[meas], p.b[:, p.input_slice("command")]
+        n = p.n_states
+        a = np.empty((n + ac.shape[0],) * 2)
+        a[:n, :n] = p.a + bu @ (dc @ cm)
+        a[:n, n:] = bu @ cc
+        a[n:, :n] = bc @ cm
+        a[n:, n:] = ac
+        return a
 
     def closed_loop(
         self, ac: NDArray, bc: NDArray, cc: NDArray, dc: NDArray
@@ -662,11 +750,26 @@ class EngineeringProblem:
         the other channel closed, as :func:`rrvctl.digital.loop_transfer`; the plant's response
         is computed once, the controller's (six states) per candidate.
         """
+        k = self._controller_response(ac, bc, cc, dc)
+        return self._loop_margins(k, self._plant_margin, active)
+
+    def _controller_response(
+        self, ac: NDArray, bc: NDArray, cc: NDArray, dc: NDArray
+    ) -> NDArray[np.complex128]:
+        """``K(z)`` from the measurements to the commands on the margin grid, ``(m, 2, 4)``."""
         n = ac.shape[0]
         mats = self._z_margin[:, None, None] * np.eye(n)[None] - ac[None]
         k = cc[None] @ np.linalg.solve(mats, np.broadcast_to(bc, (self._z_margin.size, *bc.shape)))
-        k = k + dc[None]
-        g = k @ self._plant_margin  # (m, 2, 2): command -> controller output
+        return k + dc[None]
+
+    @staticmethod
+    def _loop_margins(
+        k: NDArray[np.complex128],
+        plant_response: NDArray[np.complex128],
+        active: Sequence[PIDGains],
+    ) -> dict[str, tuple[float, float]]:
+        """Per active channel, the fast margins of ``K(z) P(z)`` (:meth:`fast_margins`)."""
+        g = k @ plant_response  # (m, 2, 2): command -> controller output
         out = {}
         for j, ch in enumerate(("u1", "u2")):
             if not any((active[j].kp, active[j].ki, active[j].kd)):
@@ -698,9 +801,19 @@ def design_plant(model: Any, settings: EngineeringSettings) -> tuple[SampledPlan
     )
     if settings.damper_scale == 1.0:
         return passive, passive
-    params = model.params
+    active = sampled_plant(
+        build_model(_softened(model.params, settings), track=model.track_kind),
+        actuator=actuator,
+        sensors=settings.sensors,
+        f_max=settings.f_max,
+    )
+    return active, passive
+
+
+def _softened(params: Any, settings: EngineeringSettings) -> Any:
+    """``params`` with the secondary damping times ``damper_scale``."""
     secondary = params.vehicle.secondary
-    softened = dataclasses.replace(
+    return dataclasses.replace(
         params,
         vehicle=dataclasses.replace(
             params.vehicle,
@@ -709,13 +822,29 @@ def design_plant(model: Any, settings: EngineeringSettings) -> tuple[SampledPlan
             ),
         ),
     )
-    active = sampled_plant(
-        build_model(softened, track=model.track_kind),
-        actuator=actuator,
-        sensors=settings.sensors,
-        f_max=settings.f_max,
-    )
-    return active, passive
+
+
+def scaled_plants(model: Any, settings: EngineeringSettings) -> dict[float, SampledPlant]:
+    """Per off-nominal factor of ``carbody_mass_scales``, the active sampled plant of that car body.
+
+    The car-body mass and pitch inertia times the factor
+    (:func:`rrvctl.parameters.scale_carbody_mass`), the design's actuator, sensors and damper
+    as :func:`design_plant`'s active plant. Empty for the default ``(1.0,)``.
+    """
+    from ..model import build_model
+    from ..parameters import scale_carbody_mass
+
+    actuator = settings.actuator or model.params.actuator
+    params = model.params if settings.damper_scale == 1.0 else _softened(model.params, settings)
+    return {
+        f: sampled_plant(
+            build_model(scale_carbody_mass(params, f), track=model.track_kind),
+            actuator=actuator,
+            sensors=settings.sensors,
+            f_max=settings.f_max,
+        )
+        for f in settings.off_nominal_scales
+    }
 
 
 # --------------------------------------------------------------------------------------------
@@ -777,6 +906,7 @@ def loop_report(
     settings: EngineeringSettings,
     wheel_positions: Sequence[float],
     passive: SampledPlant | None = None,
+    scaled: dict[float, SampledPlant] | None = None,
 ) -> dict[str, Any]:
     """Margins, stability, comfort, stroke and force of a digital loop, as in the JSON.
 
@@ -795,8 +925,19 @@ def loop_report(
         ``gradient_stroke_unbounded`` True when the loop holds an absolute height (``F(0) =
         -1`` of a stroke, :meth:`rrvctl.ridecost.QuasiStatic.holds_level`): the stroke then
         follows every change of track level, unbounded on a gradient.
+        With ``scaled`` (per off-nominal car-body mass factor, the plant of
+        :func:`scaled_plants`), also ``margins_by_mass_scale`` (``{"0.8": {"u1": {...},
+        "u2": {...}}, "1.0": ...}``, the preset's mass included) and
+        ``spectral_radius_by_mass_scale``, and the checks ``u1.gain_margin@0.8`` ...
+        and ``stable@0.8`` decide ``feasible`` too.
     """
     from ..digital import closed_loop_matrices, sampled_margins, sampled_stability
+
+    def margins_of(p: SampledPlant) -> dict[str, Any]:
+        try:
+            return sampled_margins(p, controller)
+        except (ParameterError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+            return {"error": str(err)}
 
     stroke_limit, force_limit = settings.limits(plant.actuator)
     grid = SpectralGrid.from_profile(
@@ -818,11 +959,24 @@ def loop_report(
         "profile": {k: v for k, v in settings.profile.describe().items() if k != "seed"},
         "geometry": settings.geometry.as_dict(),
     }
-    try:
-        margins = sampled_margins(plant, controller)
-    except (ParameterError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
-        margins = {"error": str(err)}
+    margins = margins_of(plant)
     report["margins"] = margins
+    scaled_checks: dict[str, bool] = {}
+    if scaled:
+        by_scale = {1.0: margins} | {f: margins_of(p) for f, p in scaled.items()}
+        radii = {1.0: stability["spectral_radius"]}
+        for f, p in scaled.items():
+            verdict = sampled_stability(p, controller)
+            radii[f] = verdict["spectral_radius"]
+            scaled_checks[f"stable@{f:g}"] = verdict["classification"] == "stable"
+            if "error" not in by_scale[f]:
+                for ch, m in by_scale[f].items():
+                    gm_ok = m["gain_margin_db"] >= settings.gain_margin_db
+                    pm_ok = m["phase_margin_deg"] >= settings.phase_margin_deg
+                    scaled_checks[f"{ch}.gain_margin@{f:g}"] = bool(gm_ok)
+                    scaled_checks[f"{ch}.phase_margin@{f:g}"] = bool(pm_ok)
+        report["margins_by_mass_scale"] = {str(f): by_scale[f] for f in sorted(by_scale)}
+        report["spectral_radius_by_mass_scale"] = {str(f): radii[f] for f in sorted(radii)}
     rows = [plant.output_index(o) for o in _OUTPUTS]
     a, b, c, d = closed_loop_matrices(plant, controller, outputs=rows)
     if stability["classification"] != "stable":
@@ -859,6 +1013,7 @@ def loop_report(
         for ch, m in margins.items():
             checks[f"{ch}.gain_margin"] = bool(m["gain_margin_db"] >= settings.gain_margin_db)
             checks[f"{ch}.phase_margin"] = bool(m["phase_margin_deg"] >= settings.phase_margin_deg)
+    checks.update(scaled_checks)
     report.update(
         comfort={"passive": passive_wb, "active": active_wb, "reduction_pct": reduction},
         stroke_3sigma_m=stroke3.tolist(),
@@ -944,6 +1099,7 @@ class EngineeringResult:
                     "phase_margin_deg": s.phase_margin_deg,
                     "derivative_time_constant_s": s.derivative_time_constant,
                     "damper_scale": s.damper_scale,
+                    "carbody_mass_scales": list(s.carbody_mass_scales),
                     "highpass_hz": s.sensors.highpass_hz,
                     "antialias_hz": s.sensors.antialias_hz,
                     "actuator": dataclasses.asdict(s.actuator) if s.actuator else None,
@@ -1045,6 +1201,7 @@ def tune_engineering(
     model = build_model(params)
     with threadpool_limits(1):
         plant, passive = design_plant(model, settings)
+        scaled = scaled_plants(model, settings)
     wheels = params.vehicle.wheel_positions
     lower, upper = settings.bounds()
     seeds = _channel_seeds(seed)
@@ -1058,7 +1215,7 @@ def tune_engineering(
             other = "u2" if channel == "u1" else "u1"
             problem = EngineeringProblem(
                 plant, settings, wheel_positions=wheels, channel=channel,
-                fixed=found.get(other), passive=passive,
+                fixed=found.get(other), passive=passive, scaled=scaled,
             )  # fmt: skip
             ga_settings = dataclasses.replace(
                 settings.ga, crossover_fraction=settings.crossover_fractions[channel]
@@ -1094,8 +1251,9 @@ def tune_engineering(
     )  # fmt: skip
     with threadpool_limits(1):
         report = loop_report(
-            plant, controller, settings=settings, wheel_positions=wheels, passive=passive
-        )
+            plant, controller, settings=settings, wheel_positions=wheels, passive=passive,
+            scaled=scaled,
+        )  # fmt: skip
     return EngineeringResult(
         channels=results,
         controller=controller,

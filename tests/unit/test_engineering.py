@@ -5,6 +5,7 @@ must-shows (slow)."""
 
 import dataclasses
 import json
+import re
 
 import control as ct
 import numpy as np
@@ -14,6 +15,8 @@ from rrvctl.cli import main
 from rrvctl.controllers import PIDGains, PIDSuspension
 from rrvctl.digital import closed_loop_matrices, sampled_margins
 from rrvctl.linear import linearize
+from rrvctl.model import build_model
+from rrvctl.parameters import scale_carbody_mass
 from rrvctl.stochastic import spectral_response
 from rrvctl.tuning.engineering import (
     COMFORT_SIGNALS,
@@ -25,6 +28,7 @@ from rrvctl.tuning.engineering import (
     design_plant,
     engineering_controller,
     loop_report,
+    scaled_plants,
     tune_engineering,
 )
 from rrvctl.tuning.ga import GASettings, run_ga
@@ -314,3 +318,156 @@ def test_gradient_stroke_of_a_loop_holding_an_absolute_height_is_unbounded(model
     )  # fmt: skip
     assert eng["gradient_stroke_unbounded"] is False
     assert 0.0 < max(eng["gradient_stroke_m"]) <= eng["stroke_limit_m"]
+
+
+# --- margins over a car-body mass range
+
+
+def _small_ga_settings(**kw):
+    ga = GASettings(
+        population_size=6, generations=3, mutation="adaptive_feasible", penalty=INFEASIBLE
+    )
+    return EngineeringSettings(speeds=(5.0, 15.0), ga=ga, **kw)
+
+
+def test_default_mass_scales_give_todays_gains(params):
+    """The preset's mass only, ``(1.0,)``: the gains and costs of a small GA are those of the
+    formulation before mass scales existed (pinned from that code, seed 1)."""
+    result = tune_engineering(params, settings=_small_ga_settings(), seed=1)
+    pinned = {
+        "u1": (181426.27372661847, 6242.749579323476, 2249.6851315764447, 0.7580886815873604),
+        "u2": (165798.09402163434, 154406.9364863149, 1291.8145118445211, 0.687707323259611),
+    }
+    for ch, (kp, ki, kd, cost) in pinned.items():
+        got = result.channels[ch]
+        assert (got.gains.kp, got.gains.ki, got.gains.kd) == pytest.approx((kp, ki, kd), rel=1e-12)
+        assert got.cost == pytest.approx(cost, rel=1e-12)
+    assert "margins_by_mass_scale" not in result.as_dict()
+
+
+def test_mass_scales_are_validated_and_make_another_run():
+    from rrvctl._provenance import content_hash
+    from rrvctl.exceptions import ParameterError
+
+    assert EngineeringSettings(carbody_mass_scales=(1.2, 0.8, 1.2)).carbody_mass_scales == (
+        0.8,
+        1.2,
+    )
+    assert EngineeringSettings(carbody_mass_scales=(0.8, 1.0)).off_nominal_scales == (0.8,)
+    for bad, where in (((), "carbody_mass_scales"), ((0.8, 2.5), "carbody_mass_scales[1]"),
+                       ((0.4,), "carbody_mass_scales[0]"), ((float("nan"),), "[0]"),
+                       ("heavy", "carbody_mass_scales")):  # fmt: skip
+        with pytest.raises(ParameterError, match=re.escape(where)):
+            EngineeringSettings(carbody_mass_scales=bad)
+    # the checkpoint's settings hash is that of the dataclass: the factors are part of it
+    assert content_hash(EngineeringSettings()) != content_hash(
+        EngineeringSettings(carbody_mass_scales=(0.8, 1.2))
+    )
+
+
+@pytest.fixture(scope="module")
+def scaled_setup(model):
+    settings = EngineeringSettings(speeds=(5.0, 15.0), carbody_mass_scales=(0.8, 1.0, 1.2))
+    plant, passive = design_plant(model, settings)
+    scaled = scaled_plants(model, settings)
+    kw = dict(wheel_positions=model.params.vehicle.wheel_positions, channel="u2", fixed=U1)
+    problem = EngineeringProblem(plant, settings, passive=passive, scaled=scaled, **kw)
+    nominal = EngineeringProblem(
+        plant, dataclasses.replace(settings, carbody_mass_scales=(1.0,)), passive=passive, **kw
+    )
+    return settings, plant, passive, scaled, problem, nominal
+
+
+def test_scaled_plants_are_the_scaled_car_body(model, scaled_setup):
+    """Each off-nominal plant is the design plant of the preset with the car-body mass and
+    pitch inertia (only) scaled: the rigid car-body bounce on the secondary springs moves by
+    ``1/sqrt(factor)``."""
+    settings, *_, scaled, _, _ = scaled_setup
+    assert sorted(scaled) == [0.8, 1.2]
+    body = model.params.vehicle.carbody
+    for f, p in scaled.items():
+        varied = scale_carbody_mass(model.params, f)
+        assert varied.vehicle.carbody.mass == pytest.approx(body.mass * f, rel=1e-15)
+        assert varied.vehicle.carbody.pitch_inertia == pytest.approx(
+            body.pitch_inertia * f, rel=1e-15
+        )
+        assert varied.vehicle.bogie == model.params.vehicle.bogie
+        ref, _ = design_plant(build_model(varied), settings)
+        np.testing.assert_array_equal(p.a, ref.a)
+
+
+def test_margins_are_constrained_at_every_car_body_mass(scaled_setup):
+    """A design that meets 6 dB / 45 deg at the preset's mass (U1, U2) but not at 0.8 x the
+    mass (u1 about 5.9 dB / 42.6 deg there) is feasible with the preset's mass only and
+    infeasible over 0.8-1.2, its cost counting the violations at 0.8; the fast margins at each
+    factor are within the guard of the exact sampled margins of that car body's loop."""
+    _, _, _, scaled, problem, nominal = scaled_setup
+    assert nominal.evaluate(U1, U2).feasible
+    ev = problem.evaluate(U1, U2)
+    assert not ev.feasible and ev.active_wb is None
+    assert sorted(ev.scaled_margins) == [0.8, 1.2] and sorted(ev.scaled_radius) == [0.8, 1.2]
+    assert ev.violations["u1.gain_margin@0.8"] > 0 and ev.violations["u1.phase_margin@0.8"] > 0
+    assert all(ev.violations[f"{ch}.{m}@1.2"] < 0 for ch in ("u1", "u2")
+               for m in ("gain_margin", "phase_margin"))  # fmt: skip
+    short = sum(max(v, 0.0) for v in ev.violations.values())
+    assert ev.cost == pytest.approx(INFEASIBLE + short, rel=1e-12)
+    ctrl = problem.controller(U1, U2)
+    for f, p in scaled.items():
+        exact = sampled_margins(p, ctrl)
+        for ch in ("u1", "u2"):
+            assert ev.scaled_margins[f][ch][0] == pytest.approx(
+                exact[ch]["gain_margin_db"], abs=0.05
+            )
+            assert ev.scaled_margins[f][ch][1] == pytest.approx(
+                exact[ch]["phase_margin_deg"], abs=0.2
+            )
+        assert ev.scaled_radius[f] == pytest.approx(
+            np.max(np.abs(np.linalg.eigvals(closed_loop_matrices(p, ctrl, outputs=[0])[0]))),
+            rel=1e-12,
+        )
+    # a milder bounce skyhook keeps the margins at 0.8 x the mass: feasible over the range,
+    # with the nominal comfort cost
+    mild = PIDGains(1.6e5, 3.0e3, 5.0e3)
+    ev_mild, ev_nominal = problem.evaluate(mild, U2), nominal.evaluate(mild, U2)
+    assert ev_mild.feasible and ev_mild.cost == ev_nominal.cost
+
+
+def test_loop_report_gives_the_margins_per_car_body_mass(model, scaled_setup):
+    settings, plant, passive, scaled, problem, _ = scaled_setup
+    ctrl = problem.controller(U1, U2)
+    report = loop_report(
+        plant, ctrl, settings=settings, wheel_positions=model.params.vehicle.wheel_positions,
+        passive=passive, scaled=scaled,
+    )  # fmt: skip
+    by = report["margins_by_mass_scale"]
+    assert list(by) == ["0.8", "1.0", "1.2"]
+    assert by["1.0"] == report["margins"]
+    for f in (0.8, 1.2):
+        ref, _ = design_plant(build_model(scale_carbody_mass(model.params, f)), settings)
+        assert by[str(f)] == sampled_margins(ref, ctrl)
+        assert report["spectral_radius_by_mass_scale"][str(f)] < 1.0
+        assert report["checks"][f"stable@{f:g}"] is True
+    assert report["checks"]["u1.gain_margin@0.8"] is False
+    assert report["checks"]["u1.gain_margin@1.2"] is True
+    assert report["checks"]["u1.gain_margin"] is True and report["feasible"] is False
+
+
+def test_cli_tune_mass_scales(capsys):
+    code = main([
+        "tune", "--population", "4", "--generations", "1", "--speeds", "5", "--channel", "u1",
+        "--mass-scales", "0.8,1.2", "--json",
+    ])  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    data = json.loads(out)
+    assert list(data["margins_by_mass_scale"]) == ["0.8", "1.0", "1.2"]
+    assert data["margins_by_mass_scale"]["1.0"] == data["margins"]
+    assert data["margins_by_mass_scale"]["0.8"]["u1"]["gain_margin_db"] < data["margins"]["u1"][
+        "gain_margin_db"
+    ]  # a lighter car body: less margin
+    assert data["settings"]["carbody_mass_scales"] == [0.8, 1.2]
+    code = main(["tune", "--population", "4", "--generations", "1", "--speeds", "5",
+                 "--channel", "u1", "--mass-scales", "0.8,1.2"])  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert "car-body mass x 0.8: u1 " in out and "car-body mass x 1.2: u1 " in out

@@ -11,12 +11,12 @@ absolute displacement measured) and behind the preset's real actuator.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
 from ...exceptions import RrvctlError
 from ...excitation import surface_irregularity
+from ...parameters import scale_carbody_mass
 from ...simulate import simulate
 from ...tuning.engineering import loop_report, tune_engineering
 from .._study import Comparison, Context, Study, StudyResult, Table
@@ -120,17 +120,7 @@ def compute(context: Context) -> EngineeringResult:
     reports["paper's PID, real actuator"] = loop.report(paper)
     robustness: dict[str, dict[float, dict[str, Any]]] = {label: {} for label in controllers}
     for factor in MASS_FACTORS:
-        body = params.vehicle.carbody  # a load change scales the mass and the pitch inertia
-        heavier = dataclasses.replace(
-            params,
-            vehicle=dataclasses.replace(
-                params.vehicle,
-                carbody=dataclasses.replace(
-                    body, mass=body.mass * factor, pitch_inertia=body.pitch_inertia * factor
-                ),
-            ),
-        )
-        varied = real_loop(heavier, settings)
+        varied = real_loop(scale_carbody_mass(params, factor), settings)
         for label, ctrl in controllers.items():
             robustness[label][factor] = varied.report(ctrl)
     speed, duration = run_conditions(ga)
