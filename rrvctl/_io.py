@@ -26,6 +26,7 @@ folder no other process is writing to.
 
 from __future__ import annotations
 
+import errno
 import os
 import re
 import secrets
@@ -41,17 +42,26 @@ __all__ = ["atomic_path", "remove_stale_temporaries", "write_text_atomic"]
 _ATTEMPTS = 100  # unique names to try before giving up, as tempfile's TMP_MAX
 
 
-def _create_temporary(path: Path, suffix: str) -> Path:
-    """A new, empty file ``.<name>.<random><suffix>`` next to ``path``, mode 0o666 & ~umask."""
+def _create_temporary(path: Path, suffix: str, made: list[Path]) -> Path:
+    """A new, empty file ``.<name>.<random><suffix>`` next to ``path``, mode 0o666 & ~umask.
+
+    Its name goes into ``made`` before the file exists, so that an interruption (a signal's
+    exception, which may come between any two bytecodes) once it does exist is cleaned up by
+    the caller; a name that turns out to be another's file is taken out again.
+    """
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
     for _ in range(_ATTEMPTS):
         tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}{suffix}")
+        made.append(tmp)
         try:
             os.close(os.open(tmp, flags, 0o666))
         except FileExistsError:
+            made.pop()
             continue
         return tmp
-    raise FileExistsError(f"no unused temporary name for {str(path)!r} after {_ATTEMPTS} tries")
+    raise FileExistsError(
+        errno.EEXIST, f"no unused temporary name after {_ATTEMPTS} tries", str(path)
+    )
 
 
 @contextmanager
@@ -91,8 +101,9 @@ def atomic_path(
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _create_temporary(path, suffix)
+    made: list[Path] = []  # the temporary file, named before it exists (see _create_temporary)
     try:
+        tmp = _create_temporary(path, suffix, made)
         yield tmp
         if fsync:
             handle = os.open(tmp, os.O_RDWR)  # write access: Windows' fsync needs it
@@ -106,12 +117,14 @@ def atomic_path(
             pass
         os.replace(tmp, path)
     except OSError as err:  # named by the target, not by the temporary file
-        tmp.unlink(missing_ok=True)
-        if err.filename in (None, str(tmp), tmp):
+        for tmp in made:
+            tmp.unlink(missing_ok=True)
+        if err.filename is None or err.filename in (*made, *map(str, made)):
             raise OSError(err.errno, err.strerror, str(path)) from err
         raise
     except BaseException:
-        tmp.unlink(missing_ok=True)
+        for tmp in made:
+            tmp.unlink(missing_ok=True)
         raise
 
 
@@ -314,12 +327,15 @@ def check_output_path(path: str | os.PathLike, *, what: str) -> Path:
         raise ParameterError(f"{where}: the folder {str(parent)!r} does not exist")
     if not parent.is_dir():
         raise ParameterError(f"{where}: {str(parent)!r} is not a folder")
+    made: list[Path] = []
     try:
-        probe = _create_temporary(path, ".probe")
+        _create_temporary(path, ".probe", made)
     except OSError as err:
         reason = "permission denied" if isinstance(err, PermissionError) else err.strerror
         raise ParameterError(
             f"{where} cannot be written: the folder {str(parent)!r}: {reason or err}"
         ) from None
-    probe.unlink(missing_ok=True)
+    finally:
+        for probe in made:
+            probe.unlink(missing_ok=True)
     return path

@@ -110,6 +110,34 @@ def test_temporary_names_do_not_collide(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["same.txt"]
 
 
+def test_a_signal_just_after_the_temporary_file_is_made_leaves_nothing(tmp_path, monkeypatch):
+    """A signal's exception can come between any two bytecodes, e.g. right after ``os.open``
+    has created the temporary file and before the write's clean-up is armed."""
+    real_open = os.open
+
+    def interrupted_open(*args, **kwargs):
+        os.close(real_open(*args, **kwargs))
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("rrvctl._io.os.open", interrupted_open)
+    with pytest.raises(KeyboardInterrupt):
+        write_text_atomic(tmp_path / "run.u1.json", "{}")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_name_taken_by_another_file_is_never_removed(tmp_path, monkeypatch):
+    import rrvctl._io as io_module
+
+    taken = tmp_path / ".run.json.00000000.tmp"
+    taken.write_text("another writer's")
+    names = iter(["00000000", "11111111"])
+    monkeypatch.setattr(io_module.secrets, "token_hex", lambda n: next(names))
+    with pytest.raises(RuntimeError), atomic_path(tmp_path / "run.json") as tmp:
+        assert tmp.name == ".run.json.11111111.tmp"
+        raise RuntimeError
+    assert sorted(p.name for p in tmp_path.iterdir()) == [taken.name]
+
+
 def test_fsync_flushes_the_temporary_file_before_the_rename(tmp_path, monkeypatch):
     target = tmp_path / "checkpoint.json"
     synced = []
