@@ -50,3 +50,26 @@ def dask_cluster():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         cluster.close()
+
+
+@pytest.fixture
+def corner_ga():
+    """A paper-formulation GA study result (``fig10_11_ga``): gains near the corner of its search
+    box (Table 2's size), for the studies that take the paper's tuned PID as upstream."""
+    from rrvctl.reproduce._study import StudyResult
+
+    data = {
+        "gains": {
+            "u1": {"kp": 8.2e7, "ki": 1e6, "kd": 9.2e5},
+            "u2": {"kp": 8e7, "ki": 1e6, "kd": 9e5},
+        },
+        "controller": {
+            "derivative_time_constant_s": 1e-3,
+            "sample_time_s": 1e-3,
+            "actuator_time_constant_s": None,
+            "force_limit_n": None,
+            "measured": "displacement",
+        },
+        "settings": {"speed": 7.5, "duration": 2.0},
+    }
+    return StudyResult("fig10_11_ga", "t", "s", data=data)

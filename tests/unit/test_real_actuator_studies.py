@@ -22,22 +22,6 @@ from rrvctl.reproduce.studies._control import PAPER_LABEL, REAL_LABELS
 from rrvctl.stochastic import DEFAULT_OUTPUTS
 from rrvctl.tuning.engineering import EngineeringSettings
 
-GA = {
-    "gains": {
-        "u1": {"kp": 8.2e7, "ki": 1e6, "kd": 9.2e5},
-        "u2": {"kp": 8e7, "ki": 1e6, "kd": 9e5},
-    },
-    "controller": {
-        "derivative_time_constant_s": 1e-3,
-        "sample_time_s": 1e-3,
-        "actuator_time_constant_s": None,
-        "force_limit_n": None,
-        "measured": "displacement",
-    },
-    "settings": {"speed": 7.5, "duration": 2.0},
-}
-"""A paper-formulation GA result: gains near the corner of its search box (Table 2's size)."""
-
 DESIGN = {
     "channels": {
         "u1": {"kp": 1.92e5, "ki": 5.11e3, "kd": 6.64e3},
@@ -68,9 +52,9 @@ def real(loop):
     return _control.real_controllers(loop, design)
 
 
-def _context(params, tmp_path):
+def _context(params, tmp_path, corner_ga):
     upstream = {
-        "fig10_11_ga": StudyResult("fig10_11_ga", "t", "s", data=GA),
+        "fig10_11_ga": corner_ga,
         "engineering_design": StudyResult("engineering_design", "t", "s", data={"design": DESIGN}),
     }
     return Context(
@@ -141,14 +125,13 @@ def test_the_weight_search_says_when_no_weight_meets_the_limits(loop):
     assert len(found.trials) == 1
 
 
-def test_every_real_controller_runs_the_real_loop(loop, real):
+def test_every_real_controller_runs_the_real_loop(loop, real, corner_ga):
     """The three real controllers in the sampled loop: stable, within the rating, and a comfort
     gain below 90 %; the paper's formulation, on an ideal force, shows the number no built
     system reaches, and its PID behind the real actuator is unstable."""
     real, _ = real
     assert tuple(real) == REAL_LABELS
-    ga = StudyResult("fig10_11_ga", "t", "s", data=GA)
-    ideal, paper, _ = _control.paper_formulation(loop, ga)
+    ideal, paper, _ = _control.paper_formulation(loop, corner_ga)
     assert ideal.actuator.order == 0 and loop.plant.actuator.order == 2
     systems = {"passive": (loop.passive, None), **{k: (loop.plant, c) for k, c in real.items()}}
     systems[PAPER_LABEL] = (ideal, paper)
@@ -186,10 +169,12 @@ def test_sampled_spectra_match_the_ride_cost(loop):
     np.testing.assert_allclose(wb, report["comfort"]["active"]["carbody.acc_z"], rtol=2e-3)
 
 
-def test_controller_comparison_runs_everyone_behind_the_preset_actuator(params, tmp_path):
+def test_controller_comparison_runs_everyone_behind_the_preset_actuator(
+    params, tmp_path, corner_ga
+):
     from rrvctl.reproduce.studies import controller_comparison as study
 
-    result = study.compute(_context(params, tmp_path))
+    result = study.compute(_context(params, tmp_path, corner_ga))
     actuator = dataclasses.asdict(params.actuator)
     assert set(result.runs) == {"passive", *REAL_LABELS, PAPER_LABEL}
     for label in REAL_LABELS:
@@ -203,7 +188,7 @@ def test_controller_comparison_runs_everyone_behind_the_preset_actuator(params, 
     assert result.runs[PAPER_LABEL]["nonlinear"].provenance["actuator"] == "ideal"
     assert result.paper_real["classification"] == "unstable"
     assert result.lqg["meets"]
-    rendered = study.render(result, _context(params, tmp_path))
+    rendered = study.render(result, _context(params, tmp_path, corner_ga))
     labels = [row[0] for row in rendered.tables[0].rows]
     assert labels == ["passive", *REAL_LABELS, PAPER_LABEL]
     assert not any("PID" in label for label in labels if label != PAPER_LABEL)
@@ -211,7 +196,9 @@ def test_controller_comparison_runs_everyone_behind_the_preset_actuator(params, 
 
 
 @pytest.mark.slow
-def test_comfort_sweep_runs_everyone_behind_the_preset_actuator(params, tmp_path, monkeypatch):
+def test_comfort_sweep_runs_everyone_behind_the_preset_actuator(
+    params, tmp_path, monkeypatch, corner_ga
+):
     from rrvctl.reproduce.studies import comfort_speed_sweep as study
 
     calls = []
@@ -222,7 +209,7 @@ def test_comfort_sweep_runs_everyone_behind_the_preset_actuator(params, tmp_path
         return real_montecarlo(*args, **kwargs)
 
     monkeypatch.setattr(study, "montecarlo", spy)
-    result = study.compute(_context(params, tmp_path))
+    result = study.compute(_context(params, tmp_path, corner_ga))
     assert result.labels == ("passive", *REAL_LABELS)
     assert result.spectral.controllers == (*result.labels, PAPER_LABEL)
     table = result.spectral.table("weighted_rms")
@@ -233,6 +220,6 @@ def test_comfort_sweep_runs_everyone_behind_the_preset_actuator(params, tmp_path
     assert len(calls) == len(result.mc)  # one per cell (workers=1: in this process)
     for kwargs in calls:
         assert kwargs["actuator"] == params.actuator and kwargs["contact"] == "nonlinear"
-    rendered = study.render(result, _context(params, tmp_path))
+    rendered = study.render(result, _context(params, tmp_path, corner_ga))
     assert rendered.tables[0].rows[-1][0] == PAPER_LABEL
     assert "no built system reaches" in rendered.summary

@@ -114,34 +114,15 @@ def test_the_new_plots_draw(tmp_path):
 
 
 @pytest.mark.slow
-def test_engineering_design_study_quick(tmp_path):
+def test_engineering_design_study_quick(tmp_path, corner_ga):
     """The study in quick mode: the engineering design within limits and stable, the paper's
     PID unstable behind the real actuator, every controller judged and rendered."""
     from rrvctl.reproduce._study import Context
     from rrvctl.reproduce.studies import engineering_design as study
 
-    ga = StudyResult(
-        "fig10_11_ga",
-        "t",
-        "s",
-        data={
-            "gains": {
-                "u1": {"kp": 8.2e7, "ki": 1e6, "kd": 9.2e5},
-                "u2": {"kp": 8e7, "ki": 1e6, "kd": 9e5},
-            },
-            "controller": {
-                "derivative_time_constant_s": 1e-3,
-                "sample_time_s": 1e-3,
-                "actuator_time_constant_s": None,
-                "force_limit_n": None,
-                "measured": "displacement",
-            },
-            "settings": {"speed": 7.5, "duration": 2.0},
-        },
-    )
     context = Context(
         params=load_preset(), preset="p", quick=True, seed=0, workers=1,
-        figures_dir=tmp_path, upstream={"fig10_11_ga": ga},
+        figures_dir=tmp_path, upstream={"fig10_11_ga": corner_ga},
     )  # fmt: skip
     result = study.compute(context)
     eng = result.reports["engineering design"]
@@ -170,34 +151,15 @@ def test_engineering_design_study_quick(tmp_path):
     json.dumps(rendered.as_dict())
 
 
-def test_closed_loop_poles_study_judges_the_sampled_loop_too(tmp_path):
+def test_closed_loop_poles_study_judges_the_sampled_loop_too(tmp_path, corner_ga):
     """The study's poles are the paper's continuous ideal-actuator loop; beside them it gives
     the sampled loop on the preset's actuator: the tuned corner gains are stable in the first
     and unstable in the second, and the text says so."""
     from rrvctl.reproduce._study import Context
 
-    ga = StudyResult(
-        "fig10_11_ga",
-        "t",
-        "s",
-        data={
-            "gains": {
-                "u1": {"kp": 8.2e7, "ki": 1e6, "kd": 9.2e5},
-                "u2": {"kp": 8e7, "ki": 1e6, "kd": 9e5},
-            },
-            "controller": {
-                "derivative_time_constant_s": 1e-3,
-                "sample_time_s": 1e-3,
-                "actuator_time_constant_s": None,
-                "force_limit_n": None,
-                "measured": "displacement",
-            },
-            "settings": {"speed": 7.5, "duration": 2.0},
-        },
-    )
     context = Context(
         params=load_preset(), preset="p", quick=True, seed=0, workers=1,
-        figures_dir=tmp_path, upstream={"fig10_11_ga": ga},
+        figures_dir=tmp_path, upstream={"fig10_11_ga": corner_ga},
     )  # fmt: skip
     result = closed_loop_poles.compute(context)
     assert result.sampled["PID (tuned)"]["stability"] == "unstable"
