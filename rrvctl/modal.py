@@ -260,8 +260,7 @@ def _energy_shares(model: CoupledModel, phi: NDArray) -> list[dict[str, float]]:
     totals[totals == 0.0] = 1.0
     table = table / totals
     return [
-        {label: float(table[g, j]) for g, label in enumerate(labels)}
-        for j in range(table.shape[1])
+        {label: float(table[g, j]) for g, label in enumerate(labels)} for j in range(table.shape[1])
     ]
 
 
@@ -431,9 +430,7 @@ def modal_analysis(
     label_poles : the same for a closed loop (or any state matrix extending the model's).
     """
     if method not in MODAL_METHODS:
-        raise ParameterError(
-            f"`method` must be one of {', '.join(MODAL_METHODS)}; got {method!r}"
-        )
+        raise ParameterError(f"`method` must be one of {', '.join(MODAL_METHODS)}; got {method!r}")
     if fmax is not None and not (np.isfinite(fmax) and fmax > 0):
         raise ParameterError(f"`fmax` must be a finite frequency > 0 [Hz]; got {fmax!r}")
     if method == "auto":

@@ -32,7 +32,11 @@ from .exceptions import ParameterError
 __all__ = [
     "DEFAULT_RTOL",
     "UNSTABLE_RADIUS",
-    "PoleInfo", "Stability", "classify_stability", "pole_classes"]
+    "PoleInfo",
+    "Stability",
+    "classify_stability",
+    "pole_classes",
+]
 
 DEFAULT_RTOL = 1e-8
 """Default relative tolerance: a damping ratio below ``1e-8`` is no damping. Physical damping of
@@ -317,8 +321,7 @@ def classify_stability(
     if dt is None and own_dt is not None and own_dt is not False and own_dt != 0:
         if own_dt is True:
             raise ParameterError(
-                "`dt` must be given for a discrete StateSpace of unspecified sample time "
-                "(dt=True)"
+                "`dt` must be given for a discrete StateSpace of unspecified sample time (dt=True)"
             )
         dt = float(own_dt)
     if dt is not None and not (math.isfinite(dt) and dt > 0):

@@ -303,6 +303,7 @@ p.provenance { font-size: 0.85rem; color: #666; font-style: italic; }
 p.table-note { font-size: 0.9rem; color: #444; margin-bottom: 0.2rem; }
 """
 
+
 @functools.cache
 def _markdown() -> Any:
     """The Markdown renderer of the report page: markdown-it-py's CommonMark, raw HTML off

@@ -516,9 +516,7 @@ def _antialias_data(controller, sensors, dt: float) -> tuple[NDArray[np.float64]
     phi = sla.expm(block)
     g_a, g_b = phi[:n_f, n_f : n_f + n_m], phi[:n_f, n_f + n_m :]
     x0 = -np.linalg.solve(a, b)
-    return tuple(
-        np.ascontiguousarray(m) for m in (phi[:n_f, :n_f], g_a - g_b, g_b, c, passed, x0)
-    )
+    return tuple(np.ascontiguousarray(m) for m in (phi[:n_f, :n_f], g_a - g_b, g_b, c, passed, x0))
 
 
 def _kernel_run(

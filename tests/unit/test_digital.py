@@ -479,8 +479,15 @@ def test_sampled_measurements_are_the_zoh_of_plant_then_filter(rigid):
     mix[4:, 4:] = [[1.0, 1.0], [1.0, -1.0]]  # (eta, u1, u2) -> (eta, front, rear)
     cont = ct.append(aaf, aaf, aaf, aaf) * red * ct.ss([], [], [], mix)
     ref = ct.sample_system(cont, DT, method="zoh")
-    rows = [plant.output_index(m) for m in
-            ("sensor.acc_front", "sensor.acc_rear", "sensor.stroke_front", "sensor.stroke_rear")]
+    rows = [
+        plant.output_index(m)
+        for m in (
+            "sensor.acc_front",
+            "sensor.acc_rear",
+            "sensor.stroke_front",
+            "sensor.stroke_rear",
+        )
+    ]
     cols = [0, 1, 2, 3, 8, 9]  # the irregularities, u1, u2
     for f_hz in (0.5, 1.2, 8.0, 40.0, 300.0):
         z = np.exp(2j * np.pi * f_hz * DT)

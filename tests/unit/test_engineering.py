@@ -462,9 +462,10 @@ def test_cli_tune_mass_scales(capsys):
     data = json.loads(out)
     assert list(data["margins_by_mass_scale"]) == ["0.8", "1.0", "1.2"]
     assert data["margins_by_mass_scale"]["1.0"] == data["margins"]
-    assert data["margins_by_mass_scale"]["0.8"]["u1"]["gain_margin_db"] < data["margins"]["u1"][
-        "gain_margin_db"
-    ]  # a lighter car body: less margin
+    assert (
+        data["margins_by_mass_scale"]["0.8"]["u1"]["gain_margin_db"]
+        < data["margins"]["u1"]["gain_margin_db"]
+    )  # a lighter car body: less margin
     assert data["settings"]["carbody_mass_scales"] == [0.8, 1.2]
     code = main(["tune", "--population", "4", "--generations", "1", "--speeds", "5",
                  "--channel", "u1", "--mass-scales", "0.8,1.2"])  # fmt: skip

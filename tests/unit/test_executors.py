@@ -137,9 +137,7 @@ def test_montecarlo_identical_on_every_executor(dask_client):
         result = montecarlo(
             model, profile, 10.0, seeds=3, duration=0.4, discard=0.1, dt=1e-4, **where
         )
-        return np.array(
-            [[s.rms, s.weighted_rms, *s.output_rms.values()] for s in result.per_seed]
-        )
+        return np.array([[s.rms, s.weighted_rms, *s.output_rms.values()] for s in result.per_seed])
 
     serial = table()
     np.testing.assert_array_equal(table(workers=2), serial)

@@ -136,7 +136,6 @@ def _chain(*springs: float) -> np.ndarray:
     return k
 
 
-
 def _first_order(m, c, k):
     n = len(m)
     a = np.zeros((2 * n, 2 * n))

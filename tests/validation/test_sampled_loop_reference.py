@@ -140,9 +140,7 @@ def test_sampled_margins_are_the_hand_z_domain_loop(setup):
         assert got["gain_margin_db"] == pytest.approx(ref["gain_margin_db"], abs=1e-4)
 
 
-@pytest.mark.parametrize(
-    "change", ["dt", "delay", "kp", "ki", "kd", "tau", "bandwidth", "zeta"]
-)
+@pytest.mark.parametrize("change", ["dt", "delay", "kp", "ki", "kd", "tau", "bandwidth", "zeta"])
 def test_a_ten_percent_error_moves_the_hand_margins(setup, change):
     """What the comparison above would catch: each of these errors moves the hand margins of
     the bounce loop by more than the tolerances."""
