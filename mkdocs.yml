@@ -24,7 +24,10 @@ nav:
   - The model: model.md
   - Assumptions: assumptions.md
   - Validation: validation.md
+  - The active suspension: active-suspension.md
+  - The engineering design: engineering-design.md
   - Reproducing the paper: reproduce.md
+  - Performance: performance.md
   - Command line: cli.md
   - API reference:
       - Overview: api/index.md

@@ -21,7 +21,7 @@
 # irregularity at 7.5 m/s. Each evaluation is a ~2 ms closed-loop run of a modal reduction of the
 # coupled model; the best gains are then checked on the full linear and nonlinear models.
 #
-# Two things to know before reading the numbers (see the README):
+# Two things to know before reading the numbers (see `docs/active-suspension.md`):
 #
 # - With an ideal actuator and a cost on displacement only, stiffer control is always better, so
 #   the GA drives `Kp` and `Kd` to the upper bounds of the search (1e8 N/m, 1e6 N s/m). The
