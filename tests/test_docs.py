@@ -48,3 +48,81 @@ def test_the_python_control_check_of_the_exported_controller_runs(tmp_path):
             f"{m['gain_margin_db']:.2f} dB, {m['phase_margin_deg']:.1f} deg, "
             f"Ms {m['sensitivity_peak']:.2f}"
         )
+
+
+README = SESSION.parent.parent / "README.md"
+README_MAX_LINES = 220  # a page a newcomer reads in five minutes; the detail lives in docs/
+
+
+def _anchors(markdown: str) -> set[str]:
+    """The heading anchors of a Markdown page: explicit ``{#id}`` or Python-Markdown's slug."""
+    import re
+    import unicodedata
+
+    found = set()
+    for heading in re.findall(r"^#{1,6} +(.+?) *$", markdown, flags=re.M):
+        explicit = re.search(r"\{#([\w-]+)\}$", heading)
+        if explicit:
+            found.add(explicit.group(1))
+            continue
+        text = unicodedata.normalize("NFKD", heading).encode("ascii", "ignore").decode()
+        text = re.sub(r"[^\w\s-]", "", text).strip().lower()
+        found.add(re.sub(r"[-\s]+", "-", text))
+    return found
+
+
+def test_readme_stays_short():
+    lines = README.read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= README_MAX_LINES, (
+        f"README.md has {len(lines)} lines (at most {README_MAX_LINES}): move detail into docs/"
+    )
+
+
+def test_readme_links_resolve():
+    """The docs build checks the links of docs/ but not the README's: every relative link of
+    the README names an existing file and, with ``#anchor``, a heading of that page."""
+    import re
+
+    text = README.read_text(encoding="utf-8")
+    links = re.findall(r"\]\(([^)\s]+)\)", text)
+    local = [link for link in links if "://" not in link]
+    assert len(local) >= 10
+    for link in local:
+        path, _, anchor = link.partition("#")
+        target = README.parent / path
+        assert target.is_file(), f"README.md links to {path}, which does not exist"
+        if anchor:
+            assert anchor in _anchors(target.read_text(encoding="utf-8")), (
+                f"README.md links to {link}: no such heading in {path}"
+            )
+
+
+def test_readme_test_command_is_what_ci_runs():
+    """The README tells a newcomer to run the suite as CI does: ``pip install ".[test]"``, then
+    ``python -m pytest``."""
+    readme = README.read_text(encoding="utf-8")
+    ci = (README.parent / ".ci" / "run").read_text(encoding="utf-8")
+    assert 'pip install ".[test]" && python -m pytest\n' in readme
+    assert 'pip install --quiet ".[test]"' in ci
+    assert "\npython -m pytest\n" in ci
+
+
+def test_readme_python_example_runs(tmp_path):
+    """The README's Python example runs as written."""
+    import re
+
+    blocks = re.findall(r"^```python\n(.*?)^```", README.read_text(encoding="utf-8"), re.M | re.S)
+    assert len(blocks) == 1
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    done = subprocess.run(
+        [sys.executable, "-c", blocks[0]],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    loads, bounce_hz = done.stdout.strip().splitlines()[-2:]
+    assert "[" in loads and float(bounce_hz) > 0
+    assert list(tmp_path.iterdir()) == []
