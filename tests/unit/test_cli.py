@@ -530,7 +530,7 @@ def test_tune_text_says_when_no_candidate_was_feasible(capsys):
 
 
 def test_a_stable_loop_short_of_the_margins_is_said_so():
-    from rrvctl.cli import _short_margins
+    from rrvctl.cli._control import _short_margins
 
     good = {"gain_margin_db": 6.3, "phase_margin_deg": 46.0}
     assert _short_margins({"u1": good, "u2": good}) is None

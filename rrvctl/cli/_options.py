@@ -1,0 +1,392 @@
+"""The shared options of the sub-commands, their argument types and what they give: one name,
+one meaning, in every sub-command."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import limits
+from ..exceptions import ParameterError
+from ..parameters import Parameters, replace_path
+from ..presets import DEFAULT_PRESET, load_preset
+from ._output import EXIT_USAGE, Payload
+
+INTEGRATOR_CHOICES = ("newmark", "zhai", "solve_ivp")
+"""Keys of :data:`rrvctl.simulate.INTEGRATORS` (spelt out: ``--help`` imports no solver)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with rrvctl's one-line errors: ``rrvctl <command>: error: ...``, exit 2."""
+
+    def error(self, message: str) -> None:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _integer(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer; got {text!r}") from None
+
+
+def int_range(low: int, high: int | None = None, *, why: str = "") -> Callable[[str], int]:
+    """An argparse type: an integer in ``[low, high]``; ``why`` explains the upper limit."""
+
+    def parse(text: str) -> int:
+        value = _integer(text)
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be >= {low}; got {value}")
+        if high is not None and value > high:
+            reason = f" ({why})" if why else ""
+            raise argparse.ArgumentTypeError(f"must be <= {high}{reason}; got {value}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def float_range(
+    low: float,
+    high: float | None = None,
+    *,
+    unit: str,
+    low_open: bool = True,
+    why: str = "",
+) -> Callable[[str], float]:
+    """An argparse type: a finite number in ``(low, high]`` (``[low, high]`` if not ``low_open``)
+    in ``unit``; ``why`` explains the limits."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number [{unit}]; got {text!r}") from None
+        if not np.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be finite [{unit}]; got {text!r}")
+        reason = f" ({why})" if why else ""
+        if value < low or (low_open and value == low):
+            rule = ">" if low_open else ">="
+            raise argparse.ArgumentTypeError(f"must be {rule} {low:g} [{unit}]{reason}; got {text}")
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"must be <= {high:g} [{unit}]{reason}; got {text}")
+        return value
+
+    parse.__name__ = "number"
+    return parse
+
+
+def _speed_list(text: str) -> tuple[float, ...]:
+    """An argparse type: comma-separated speeds > 0 [m/s]."""
+    parse = float_range(0.0, limits.MAX_SPEED, unit="m/s", why=_SPEED_WHY)
+    items = [item.strip() for item in text.split(",")]
+    if not items or any(not item for item in items):
+        raise argparse.ArgumentTypeError(f"must be speeds V1,V2,... [m/s]; got {text!r}")
+    return tuple(parse(item) for item in items)
+
+
+def _mass_scale_list(text: str) -> tuple[float, ...]:
+    """An argparse type: comma-separated car-body mass factors in [0.5, 2]."""
+    parse = float_range(
+        0.5, 2.0, unit="-", low_open=False, why="a car body half to twice the preset's mass"
+    )
+    items = [item.strip() for item in text.split(",")]
+    if any(not item for item in items):
+        raise argparse.ArgumentTypeError(f"must be factors F1,F2,... in [0.5, 2]; got {text!r}")
+    return tuple(parse(item) for item in items)
+
+
+def _positive_int(text: str) -> int:
+    value = _integer(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0; got {value}")
+    return value
+
+
+@dataclass(frozen=True)
+class OutputOption:
+    """An output-file option: its flag, ``args`` attribute and the formats it writes."""
+
+    flag: str
+    dest: str
+    formats: tuple[str, ...]
+
+
+def add_output_option(
+    p: argparse.ArgumentParser,
+    flag: str,
+    *,
+    formats: tuple[str, ...],
+    help: str,
+    dest: str | None = None,
+    metavar: str | None = None,
+) -> None:
+    """An output file whose extension (case-insensitive) names its format, one of ``formats``.
+
+    :func:`main` checks the extension and that the file can be written before the command
+    runs; the command finds the format in ``args.formats[dest]``.
+    """
+    dest = dest or flag.lstrip("-").replace("-", "_")
+    metavar = metavar or "FILE." + "|".join(formats).upper()
+    p.add_argument(flag, dest=dest, metavar=metavar, help=help)
+    outputs = [*(p.get_default("outputs") or ()), OutputOption(flag, dest, formats)]
+    p.set_defaults(outputs=outputs)
+
+
+def add_json(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print the result as JSON to stdout")
+
+
+def add_preset(
+    p: argparse.ArgumentParser, *, track_preset: bool = True, what: str = "vehicle"
+) -> None:
+    p.add_argument(
+        "--preset",
+        default=DEFAULT_PRESET,
+        metavar="NAME|FILE.toml",
+        help=f"{what} preset: a name from `rrvctl presets` or a .toml file (default "
+        f"{DEFAULT_PRESET})",
+    )
+    if track_preset:
+        p.add_argument(
+            "--track-preset",
+            metavar="NAME|FILE.toml",
+            help="track preset (name or .toml file) replacing the one the vehicle preset names",
+        )
+
+
+def add_sleepers(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--sleepers",
+        type=_positive_int,
+        metavar="N",
+        help="number of sleepers of the finite-element track (default the preset's)",
+    )
+
+
+def add_track(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--track",
+        choices=("elastic", "rigid"),
+        default="elastic",
+        help="track model under the vehicle: the finite-element track or rigid rails "
+        "(default elastic)",
+    )
+
+
+def add_model_options(p: argparse.ArgumentParser, *, track: bool = True) -> None:
+    """``--preset``, ``--track-preset``, ``--sleepers`` and (with ``track``) ``--track``."""
+    add_preset(p)
+    add_sleepers(p)
+    if track:
+        add_track(p)
+
+
+IRREGULARITY_SPECS = (
+    "dip:length=1,depth=0.005 | bump:length=,height= | joint:length=,depth=[,shape=cosine|"
+    "triangular] | sine:wavelength=W,amplitude=A[,start=0][,ramp_length=2W] | flat:length="
+    "[,wheel=K][,shape=rounded|new] | fra:class=K[,seed=S] | german:low|high[,seed=S] | "
+    "file:PATH.csv (distance [m], height [m])"
+)
+
+
+RANDOM_SPECS = "fra:class=K[,seed=S] | german:low|high[,seed=S]"
+
+
+def add_irregularity(p: argparse.ArgumentParser, *, random_only: bool = False) -> None:
+    p.add_argument(
+        "--irregularity",
+        required=True,
+        metavar="SPEC",
+        help=(
+            f"random track irregularity: {RANDOM_SPECS} (S: the first Monte Carlo seed, default 0)"
+            if random_only
+            else f"rail irregularity under the wheels: {IRREGULARITY_SPECS}"
+        ),
+    )
+
+
+_SPEED_WHY = "the fastest rail vehicles run at ~100 m/s; the model is not meant beyond"
+
+
+def add_speed(p: argparse.ArgumentParser, *, default: float | None = None, note: str = "") -> None:
+    p.add_argument(
+        "--speed",
+        type=float_range(0.0, limits.MAX_SPEED, unit="m/s", why=_SPEED_WHY),
+        required=default is None,
+        default=default,
+        metavar="V",
+        help=f"vehicle speed [m/s]{note}" + ("" if default is None else f" (default {default:g})"),
+    )
+
+
+def add_duration(p: argparse.ArgumentParser, *, default: float | None = None, what: str) -> None:
+    p.add_argument(
+        "--duration",
+        type=float_range(0.0, unit="s"),
+        required=default is None,
+        default=default,
+        metavar="T",
+        help=f"{what} [s]" + ("" if default is None else f" (default {default:g})"),
+    )
+
+
+def add_frequencies(p: argparse.ArgumentParser, *, fmin: float, fmax: float, n: int) -> None:
+    p.add_argument(
+        "--fmin",
+        type=float_range(0.0, unit="Hz"),
+        default=fmin,
+        metavar="HZ",
+        help=f"lowest frequency [Hz] (default {fmin:g})",
+    )
+    p.add_argument(
+        "--fmax",
+        type=float_range(0.0, unit="Hz"),
+        default=fmax,
+        metavar="HZ",
+        help=f"highest frequency [Hz] (default {fmax:g})",
+    )
+    p.add_argument(
+        "--n",
+        type=int_range(
+            1, limits.MAX_FREQUENCIES, why="each is a sparse solve; 1e5 resolve any peak"
+        ),
+        default=n,
+        metavar="N",
+        help=f"number of frequencies, log-spaced (default {n})",
+    )
+
+
+def add_plot(p: argparse.ArgumentParser) -> None:
+    add_output_option(
+        p, "--plot", formats=("png", "pdf", "svg"), help="also write a figure (.png, .pdf, .svg)"
+    )
+
+
+def add_workers(p: argparse.ArgumentParser, *, default: int | None, what: str) -> None:
+    default_text = "all cores" if default is None else str(default)
+    p.add_argument(
+        "--workers",
+        type=int_range(1, limits.max_workers(), why="4 per core; more only add memory"),
+        default=max(1, os.cpu_count() or 1) if default is None else default,
+        metavar="N",
+        help=f"processes {what} (default {default_text}; the result does not depend on it)",
+    )
+
+
+def add_scheduler(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="run on this Dask distributed cluster instead of local processes (needs "
+        "rrvctl[dask]; the result does not depend on it)",
+    )
+
+
+def add_seed(p: argparse.ArgumentParser, *, what: str) -> None:
+    p.add_argument(
+        "--seed",
+        type=int_range(0, 2**63 - 1, why="a 64-bit seed"),
+        default=0,
+        metavar="S",
+        help=f"seed of {what}, an integer >= 0 (default 0; the same seed gives the same result)",
+    )
+
+
+def add_control(p: argparse.ArgumentParser) -> None:
+    """``--control``, ``--gains``, ``--sample-time``, ``--skyhook``."""
+    p.add_argument(
+        "--control",
+        choices=("passive", "pid", "skyhook", "lqr"),
+        default="passive",
+        help="active suspension in the loop: none, a PID (the paper's with the gains of "
+        "--gains, default its Table 2, or the engineering design of --gains), skyhook, or LQR "
+        "on the rigid-track model (default passive)",
+    )
+    p.add_argument(
+        "--gains",
+        metavar="FILE.json",
+        help="for --control pid: the output of `rrvctl tune --formulation paper --json` (the "
+        "paper's PID gains) or of `rrvctl tune --json` (the engineering design: its discrete "
+        "controller, controller_ss, on the preset's actuator)",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="apply --gains tuned for another preset or other parameters (with a warning)",
+    )
+    p.add_argument(
+        "--sample-time",
+        type=float_range(
+            0.0, 0.1, unit="s", why="a suspension controller samples at 10 Hz or faster"
+        ),
+        default=1e-3,
+        metavar="S",
+        help="PID sample time [s], zero-order hold (default 1e-3)",
+    )
+    p.add_argument(
+        "--skyhook",
+        type=float_range(0.0, unit="N s/m, N s/rad"),
+        nargs=2,
+        default=(3e4, 1e5),
+        metavar=("C_BOUNCE", "C_PITCH"),
+        help="skyhook damping gains for --control skyhook [N s/m, N s m/rad] (default 3e4 1e5)",
+    )
+    p.add_argument(
+        "--ideal-actuator",
+        action="store_true",
+        help="the paper's loop with --control: an ideal force at once, no servo and no "
+        "computation delay (bode and spectral comfort: the continuous loop; simulate and "
+        "Monte Carlo: no bump stops either); default the preset's [actuator] servo and delay "
+        "in the sampled loop that runs",
+    )
+
+
+def _params(args: argparse.Namespace, *, dense: str | None = None) -> Parameters:
+    """The parameter set of ``--preset``, ``--track-preset``, ``--sleepers``, refused at once if
+    its model is too large to build or (``dense``: what the command does) to analyse densely."""
+    params = load_preset(args.preset, track=getattr(args, "track_preset", None))
+    if getattr(args, "sleepers", None) is not None:
+        params = replace_path(params, "track.n_sleepers", args.sleepers)
+    limits.check_model_size(params, track=getattr(args, "track", "elastic"), dense=dense)
+    return params
+
+
+def _check_frequencies(args: argparse.Namespace) -> np.ndarray:
+    if args.fmin >= args.fmax:
+        raise ParameterError(f"`--fmin` must be < `--fmax`; got {args.fmin:g} >= {args.fmax:g}")
+    return np.geomspace(args.fmin, args.fmax, args.n)
+
+
+Result = tuple[Payload, Callable[[Payload], str]]
+
+
+def _random_track(spec: str, wheel_radius: float) -> Any:
+    """The ``--irregularity`` of ``comfort``: a random profile (fra or german) only."""
+    from ..excitation import parse_spec
+
+    if spec.partition(":")[0].strip().lower() not in ("fra", "german"):  # before any file read
+        raise ParameterError(
+            f"`--irregularity` must be a random profile, {RANDOM_SPECS.replace(' | ', ' or ')}; "
+            f"got {spec!r}"
+        )
+    try:
+        return parse_spec(spec, wheel_radius=wheel_radius)  # a RandomProfile for fra, german
+    except ParameterError as err:
+        raise ParameterError(f"`--irregularity` {spec!r}: {err}") from None
+
+
+@dataclass(frozen=True)
+class Command:
+    """A sub-command: its name, one-line summary, description, options and body."""
+
+    name: str
+    summary: str
+    description: str
+    configure: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], Result]

@@ -1,0 +1,166 @@
+"""``rrvctl comfort``: ride comfort on a random track."""
+
+from __future__ import annotations
+
+import argparse
+import re
+
+from .. import limits
+from ..exceptions import RrvctlError
+from ._control import _controller, _paper_gains_context, _run_actuator
+from ._options import (
+    Command,
+    Result,
+    _params,
+    _random_track,
+    add_control,
+    add_duration,
+    add_irregularity,
+    add_json,
+    add_model_options,
+    add_scheduler,
+    add_speed,
+    add_workers,
+    int_range,
+)
+from ._output import Payload
+
+_SEED_KEY = re.compile(r"[:,]\s*seed\s*=", re.IGNORECASE)
+
+
+def configure_comfort(p: argparse.ArgumentParser) -> None:
+    add_model_options(p)
+    add_json(p)
+    add_irregularity(p, random_only=True)
+    add_speed(p)
+    p.add_argument(
+        "--method",
+        choices=("spectral", "montecarlo", "both"),
+        default="both",
+        help="spectral: output PSD of the linear model from the track PSD; montecarlo: "
+        "nonlinear time-domain runs on random profiles; both side by side (default both)",
+    )
+    p.add_argument(
+        "--seeds",
+        type=int_range(1, limits.MAX_SEEDS, why="1000 give the mean to ~3 % of one run's spread"),
+        default=3,
+        metavar="N",
+        help="number of Monte Carlo runs, seeds S, S+1, ... (default 3)",
+    )
+    add_duration(p, default=20.0, what="simulated time of each Monte Carlo run")
+    p.add_argument(
+        "--contact",
+        choices=("nonlinear", "linear"),
+        default="nonlinear",
+        help="contact law of the Monte Carlo runs (default nonlinear)",
+    )
+    add_workers(p, default=1, what="running the Monte Carlo seeds")
+    add_scheduler(p)
+    add_control(p)
+
+
+def run_comfort(args: argparse.Namespace) -> Result:
+    from ..model import build_model
+    from ..stochastic import montecarlo, spectral_response
+
+    active = args.control != "passive"
+    params = _params(args, dense="the closed-loop state-space model" if active else None)
+    profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
+    model = build_model(params, track=args.track)
+    controller = _controller(args, params)
+    payload: Payload = {
+        "preset": params.name,
+        "irregularity": args.irregularity,
+        "track": args.track,
+        "speed_m_per_s": args.speed,
+        "control": args.control,
+        "loop": "passive" if controller is None else "ideal" if args.ideal_actuator else "sampled",
+    }
+    try:
+        if args.method in ("spectral", "both"):
+            resp = spectral_response(
+                model, profile, args.speed, controller=controller, ideal=args.ideal_actuator
+            )
+            payload["spectral"] = resp.as_dict()
+        if args.method in ("montecarlo", "both"):
+            first = profile.seed if _SEED_KEY.search(args.irregularity) else 0
+            runs = montecarlo(
+                model,
+                profile,
+                args.speed,
+                seeds=range(first, first + args.seeds),
+                duration=args.duration,
+                controller=controller,
+                actuator=_run_actuator(args, params, controller),
+                contact=args.contact,
+                workers=1 if args.scheduler else args.workers,
+                scheduler=args.scheduler,
+            )
+            payload["montecarlo"] = runs.as_dict()
+    except RrvctlError as err:
+        if str(err).startswith("`controller` ") and controller is not None:
+            # the Python parameter is the command's --control (and --gains)
+            given = f"--control {args.control}" + (f" --gains {args.gains}" if args.gains else "")
+            err = type(err)(f"`{given}`{str(err)[len('`controller`') :]}")
+        raise _paper_gains_context(args, err) from None
+
+    def text(p: Payload) -> str:
+        methods = [m for m in ("spectral", "montecarlo") if m in p]
+        rows = [
+            ("rms", "rms [m/s^2]"),
+            ("weighted_rms", "Wk-weighted rms [m/s^2]"),
+            ("weighted_rms_wb", "Wb-weighted rms [m/s^2]"),
+            ("sperling_wz", "Sperling Wz [-]"),
+            ("nmv", "N_MV vertical [-]"),
+        ]
+        loop = {
+            "passive": "",
+            "sampled": " (sampled loop with the preset's actuator)",
+            "ideal": " (the paper's ideal actuator)",
+        }[p["loop"]]
+        lines = [
+            f"{p['preset']} ({p['track']} track), {p['irregularity']} at {p['speed_m_per_s']:g} "
+            f"m/s, {p['control']}{loop}: car-body vertical acceleration",
+            f"{'':<26}" + "".join(f"{m:>20}" for m in methods),
+        ]
+        for key, label in rows:
+            cells = []
+            for m in methods:
+                value = p[m][key]
+                cell = "-" if value is None else f"{value:.4g}"
+                if m == "montecarlo" and value is not None and p[m]["std"][key] is not None:
+                    cell += f" +-{p[m]['std'][key]:.2g}"
+                cells.append(f"{cell:>20}")
+            lines.append(f"{label:<26}" + "".join(cells))
+        for name in ("secondary1.stroke", "secondary2.stroke"):
+            cells = "".join(f"{p[m]['output_rms'][name] * 1e3:>20.4g}" for m in methods)
+            lines.append(f"{'rms ' + name + ' [mm]':<26}{cells}")
+        if "montecarlo" in p:
+            mc = p["montecarlo"]
+            lines.append(
+                f"Monte Carlo: {mc['n_seeds']} seeds x {mc['duration_s']:g} s ({mc['contact']} "
+                f"contact, first {mc['discard_s']:.2f} s dropped); contact loss "
+                f"{mc['contact_loss_total_s'] * 1e3:.2f} ms in all"
+            )
+        if "spectral" in p:
+            lines.append(
+                "spectral N_MV = 6 a_Wb,rms (Gaussian stationary estimate); with the scatter "
+                f"of the 5-s blocks, P95: {p['spectral']['nmv_p95']:.4g}"
+            )
+        return "\n".join(lines) + "\n"
+
+    return payload, text
+
+
+COMMAND = Command(
+    "comfort",
+    "ride comfort on a random track: spectral, Monte Carlo",
+    "Ride comfort of the car body on a random track (ISO 2631-1, EN 12299, Sperling): the "
+    "spectral estimate of the linear model and Monte Carlo runs of the nonlinear simulator. "
+    "With --control both run the loop that runs: the preset's [actuator] servo, computation "
+    "delay and the digital controller (the spectral estimate from the exact sampled loop, "
+    "refused when that loop is unstable; the Monte Carlo runs with force saturation and "
+    "bump stops); --ideal-actuator gives the paper's loop with an ideal actuator.",
+    configure_comfort,
+    run_comfort,
+)

@@ -1,0 +1,221 @@
+"""``rrvctl simulate``: time-domain run, linear and nonlinear contact."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from .. import limits
+from ..exceptions import ParameterError, SimulationError
+from ._control import _controller, _paper_gains_context, _run_actuator, _warn_unstable_loop
+from ._options import (
+    INTEGRATOR_CHOICES,
+    Command,
+    Result,
+    _params,
+    add_control,
+    add_duration,
+    add_irregularity,
+    add_json,
+    add_model_options,
+    add_output_option,
+    add_plot,
+    add_speed,
+    float_range,
+)
+from ._output import Payload
+
+SUMMARY_SIGNALS = (
+    "carbody.acc_z",
+    "carbody.acc_pitch",
+    "carbody.z",
+    "carbody.pitch",
+    "contact1.force",
+    "contact2.force",
+    "contact3.force",
+    "contact4.force",
+    "secondary1.stroke",
+    "secondary2.stroke",
+    "actuator.front",
+    "actuator.rear",
+)
+
+
+def _law_path(path: str, law: str, both: bool) -> str:
+    """``run.npz`` -> ``run.linear.npz`` when both contact laws are written."""
+    if not both:
+        return path
+    stem, dot, suffix = path.rpartition(".")
+    return f"{stem}.{law}.{suffix}" if dot else f"{path}.{law}"
+
+
+def configure_simulate(p: argparse.ArgumentParser) -> None:
+    add_model_options(p)
+    add_json(p)
+    add_irregularity(p)
+    add_speed(p)
+    add_duration(p, what="simulated time")
+    p.add_argument(
+        "--model",
+        choices=("linear", "nonlinear", "both"),
+        default="both",
+        help="wheel-rail contact law: linearised at equilibrium, nonlinear Hertz with loss of "
+        "contact, or both side by side (default both)",
+    )
+    p.add_argument(
+        "--integrator",
+        choices=INTEGRATOR_CHOICES,
+        default="newmark",
+        help="newmark: implicit average acceleration (default); zhai: explicit two-step, dt "
+        "below its stability limit; solve_ivp: scipy's Radau, a slow reference",
+    )
+    p.add_argument(
+        "--dt",
+        type=float_range(0.0, unit="s"),
+        metavar="S",
+        help="time step [s] (default: chosen from the model's highest frequency, the "
+        "excitation's wavelength and the controller's sample time)",
+    )
+    p.add_argument(
+        "--frame",
+        choices=("fixed", "moving", "window"),
+        default="fixed",
+        help="fixed: the vehicle stands and the irregularity passes under it (the paper's, "
+        "default); moving: the vehicle travels along a track made long enough for the run, "
+        "its contact points crossing the sleepers (nonlinear contact, newmark); window: the "
+        "same on the track window that follows the vehicle (an endless track, fast)",
+    )
+    p.add_argument(
+        "--moving",
+        dest="frame",
+        action="store_const",
+        const="moving",
+        help="the same as --frame moving",
+    )
+    add_output_option(
+        p,
+        "--out",
+        formats=("npz", "csv"),
+        help="also write the time histories (.npz or .csv); with --model both, "
+        "FILE.linear.EXT and FILE.nonlinear.EXT",
+    )
+    add_plot(p)
+    add_control(p)
+
+
+def run_simulate(args: argparse.Namespace) -> Result:
+    from .._io import check_output_path
+    from ..excitation import parse_spec
+    from ..model import build_model
+    from ..simulate import moving_parameters, simulate
+
+    laws = ["linear", "nonlinear"] if args.model == "both" else [args.model]
+    if args.frame != "fixed":
+        if args.model == "linear":
+            raise ParameterError(
+                f"`--frame {args.frame}` runs the nonlinear contact (the linearisation holds at "
+                "one place only); got --model linear"
+            )
+        laws = ["nonlinear"]
+    outputs = {law: _law_path(args.out, law, len(laws) > 1) for law in laws} if args.out else {}
+    for path in outputs.values():
+        check_output_path(path, what="`--out`")
+    params = _params(args)
+    if args.frame == "moving":  # a track for the whole run, the vehicle at its start
+        params = moving_parameters(params, speed=args.speed, duration=args.duration)
+        limits.check_model_size(params, track=args.track)
+    try:
+        excitation = parse_spec(args.irregularity, wheel_radius=params.vehicle.wheel_radius)
+    except ParameterError as err:
+        raise ParameterError(f"`--irregularity` {args.irregularity!r}: {err}") from None
+    if args.dt is not None:  # the grid checked before the model is built (again in simulate)
+        shortest = float(excitation.shortest_length()) if excitation is not None else np.inf
+        limits.check_time_grid(
+            args.duration,
+            args.dt,
+            feature_time=shortest / args.speed if np.isfinite(shortest) else None,
+            n_dof=limits.model_dofs(params, track=args.track),
+        )
+    model = build_model(params, track=args.track)
+    controller = _controller(args, params)
+    if controller is not None and not args.ideal_actuator:
+        _warn_unstable_loop(args, model, controller)
+    try:
+        results = {
+            law: simulate(
+                model,
+                excitation,
+                speed=args.speed,
+                duration=args.duration,
+                contact=law,
+                integrator=args.integrator,
+                dt=args.dt,
+                controller=controller,
+                actuator=_run_actuator(args, params, controller),
+                frame=args.frame,
+            )
+            for law in laws
+        }
+    except SimulationError as err:
+        raise _paper_gains_context(args, err) from None
+    if args.plot:
+        from ..plots import plot_time_histories, save_figure
+
+        artists = plot_time_histories(results)
+        artists[0].figure.suptitle(
+            f"{params.name}, {args.irregularity} at {args.speed:g} m/s ({args.track} track)"
+        )
+        save_figure(artists[0].figure, args.plot)
+    for law, path in outputs.items():
+        if args.formats["out"] == "csv":
+            results[law].to_csv(path)
+        else:
+            results[law].to_npz(path)
+    payload = {law: r.summary(list(SUMMARY_SIGNALS)) for law, r in results.items()}
+    for law, result in results.items():
+        payload[law]["dt_s"] = result.provenance["dt_s"]
+        payload[law]["integrator"] = result.provenance["integrator"]
+        payload[law]["actuator"] = result.provenance["actuator"]
+
+    def text(p: Payload) -> str:
+        rows = (
+            ("carbody.acc_z", "m/s^2", 1.0),
+            ("carbody.acc_pitch", "rad/s^2", 1.0),
+            ("contact1.force", "kN", 1e-3),
+        )
+        lines = [f"{params.name}, {args.irregularity} at {args.speed:g} m/s, {args.duration:g} s"]
+        lines.append(f"{'peak':<28}" + "".join(f"{law:>14}" for law in p))
+        for name, unit, scale in rows:
+            label = f"{name} [{unit}]"
+            lines.append(
+                f"{label:<28}" + "".join(f"{p[law]['peak'][name] * scale:>14.5g}" for law in p)
+            )
+        if "nonlinear" in p:
+            loss = ", ".join(f"{x * 1e3:.2f}" for x in p["nonlinear"]["contact_loss_s"])
+            lines.append(f"contact loss per wheel [ms]: {loss}")
+        act = next(iter(p.values()))["actuator"]
+        if isinstance(act, dict) and "order" in act:
+            lines.append(
+                f"actuator: the preset's, {act['order']}-order {act['bandwidth_hz']:g} Hz servo, "
+                f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s, "
+                f"{act['force_limit'] / 1e3:g} kN, bump stops at +-{act['stroke_limit'] * 1e3:g} mm"
+            )
+        elif act == "ideal":
+            lines.append("actuator: the paper's ideal force (no servo, no delay, no bump stops)")
+        return "\n".join(lines) + "\n"
+
+    return payload, text
+
+
+COMMAND = Command(
+    "simulate",
+    "time-domain run, linear and nonlinear contact",
+    "Time-domain run of the coupled model over a rail irregularity, with the linearised and "
+    "the nonlinear Hertz contact side by side, passive or with an active suspension. With "
+    "--control the actuators are the preset's [actuator]: servo, computation delay, force "
+    "saturation and bump stops, the controller sampled at its sample time; "
+    "--ideal-actuator gives the paper's ideal force without delay or bump stops.",
+    configure_simulate,
+    run_simulate,
+)

@@ -1,0 +1,389 @@
+"""``rrvctl tune``: GA tuning of the PID active suspension."""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+import numpy as np
+
+from .. import limits
+from ..exceptions import ParameterError
+from ._control import UNSTABLE_MARGINS_NOTE, _short_margins
+from ._options import (
+    _SPEED_WHY,
+    RANDOM_SPECS,
+    Command,
+    Result,
+    _mass_scale_list,
+    _params,
+    _random_track,
+    _speed_list,
+    add_json,
+    add_model_options,
+    add_scheduler,
+    add_seed,
+    add_workers,
+    float_range,
+    int_range,
+)
+from ._output import Payload, _on_terminal
+
+
+def configure_tune(p: argparse.ArgumentParser) -> None:
+    add_model_options(p, track=False)
+    add_json(p)
+    p.add_argument(
+        "--formulation",
+        choices=("engineering", "paper"),
+        default="engineering",
+        help="engineering (default): PID on the complementary-filtered car-body velocity, the "
+        "preset's actuator and sensors in the exact sampled loop, Wb comfort over --speeds on "
+        "--irregularity with stroke, force and margin constraints; paper: the paper's PID on "
+        "the car-body displacement, ideal actuator, displacement cost on one dip",
+    )
+    p.add_argument(
+        "--actuator-bandwidth",
+        type=float_range(
+            0.0,
+            limits.MAX_ACTUATOR_BANDWIDTH,
+            unit="Hz",
+            why="half the Nyquist frequency of the 1 kHz controller",
+        ),
+        metavar="HZ",
+        help="servo bandwidth of the actuator [Hz] (default the preset's [actuator]); with "
+        "--formulation paper, a first-order lag of this bandwidth instead of the ideal force",
+    )
+    p.add_argument(
+        "--force-limit",
+        type=float_range(
+            0.0,
+            limits.MAX_ACTUATOR_FORCE,
+            unit="N",
+            why="beyond any secondary-suspension actuator",
+        ),
+        metavar="N",
+        help="actuator force rating [N] (default the preset's [actuator] force_limit)",
+    )
+    p.add_argument(
+        "--stroke-limit",
+        type=float_range(
+            0.0, limits.MAX_STROKE, unit="m", why="more than any secondary suspension travel"
+        ),
+        metavar="M",
+        help="available secondary stroke [m], to the bump stops (default the preset's "
+        "[actuator] stroke_limit)",
+    )
+    p.add_argument(
+        "--irregularity",
+        metavar="SPEC",
+        default="fra:class=4",
+        help=f"design random track irregularity: {RANDOM_SPECS} (default fra:class=4; only its "
+        "spectrum is used)",
+    )
+    p.add_argument(
+        "--speeds",
+        type=_speed_list,
+        metavar="V1,V2,...",
+        default=(5.0, 10.0, 15.0, 20.0),
+        help="design speeds [m/s] (default 5,10,15,20)",
+    )
+    p.add_argument(
+        "--mass-scales",
+        type=_mass_scale_list,
+        metavar="F1,F2,...",
+        help="car-body mass factors (pitch inertia scaled alike), each in [0.5, 2], at which "
+        "the sampled loop must also meet the 6 dB / 45 deg margins and be stable, e.g. "
+        "0.8,1.0,1.2 for a payload range; the preset's mass is always checked, comfort, stroke "
+        "and force are judged at it (default: the preset's mass only)",
+    )
+    p.add_argument(
+        "--channel",
+        choices=("u1", "u2", "both"),
+        default="both",
+        help="PID to tune: u1 (car-body bounce), u2 (pitch), or both, u1 first (default both)",
+    )
+    p.add_argument(
+        "--population",
+        type=int_range(
+            4, 10_000, why="the elite and the crossover need a few; 1e4 is 500 times the paper's"
+        ),
+        default=20,
+        metavar="N",
+        help="GA population size (default 20, the paper's)",
+    )
+    p.add_argument(
+        "--generations",
+        type=int_range(1, limits.MAX_EVALUATIONS, why="population x generations evaluations"),
+        default=100,
+        metavar="N",
+        help="most GA generations; the stall test may stop earlier (default 100, the paper's)",
+    )
+    p.add_argument(
+        "--crossover-fraction",
+        type=float_range(0.0, 1.0, unit="-", low_open=False),
+        metavar="F",
+        help="crossover fraction of both channels, in [0, 1] (default the paper's 0.8 for u1, "
+        "0.4 for u2)",
+    )
+    add_seed(p, what="the GA runs")
+    add_workers(p, default=None, what="evaluating each generation")
+    p.add_argument(
+        "--checkpoint",
+        metavar="BASE",
+        help="GA checkpoint files BASE.u1.json and BASE.u2.json, rewritten after every generation",
+    )
+    p.add_argument("--resume", action="store_true", help="continue from the --checkpoint files")
+    # the paper formulation's run over the dip; None until given, so that the engineering
+    # formulation (whose design speeds are --speeds) can refuse them rather than ignore them
+    p.add_argument(
+        "--speed",
+        type=float_range(0.0, limits.MAX_SPEED, unit="m/s", why=_SPEED_WHY),
+        metavar="V",
+        help="--formulation paper: vehicle speed over the dip [m/s] (default 7.5, the paper's; "
+        "the engineering design's speeds are --speeds)",
+    )
+    low, high = limits.TUNE_DURATION
+    p.add_argument(
+        "--duration",
+        type=float_range(
+            low,
+            high,
+            unit="s",
+            low_open=False,
+            why="half a car-body bounce period at least, 20 times the paper's 3 s at most",
+        ),
+        metavar="T",
+        help=f"--formulation paper: simulated time of each GA evaluation [s], in "
+        f"[{low:g}, {high:g}] (default 3, the paper's)",
+    )
+    add_scheduler(p)
+
+
+def run_tune(args: argparse.Namespace) -> Result:
+    import dataclasses
+
+    from .._io import check_output_path, read_json
+    from ..tuning import GASettings
+    from ..tuning.engineering import INFEASIBLE, EngineeringSettings
+    from ..tuning.tune import TuneSettings, tune
+
+    if args.resume and not args.checkpoint:
+        raise ParameterError("`--resume` needs `--checkpoint FILE`")
+    engineering = args.formulation == "engineering"
+    for option, value in (("--speed", args.speed), ("--duration", args.duration)):
+        if engineering and value is not None:
+            raise ParameterError(
+                f"`{option}` sets the paper formulation's run over the dip (with `--formulation "
+                f"paper`); the engineering design is judged on random track at `--speeds`; got "
+                f"{option} {value:g}"
+            )
+    if not engineering and args.mass_scales is not None:
+        raise ParameterError(
+            "`--mass-scales` constrains the engineering design's margins over the car-body "
+            "mass (`--formulation engineering`); the paper formulation has no margin constraint; "
+            f"got --mass-scales {','.join(f'{v:g}' for v in args.mass_scales)}"
+        )
+    channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
+    if args.checkpoint:
+        for channel in channels:
+            path = f"{args.checkpoint}.{channel}.json"
+            # readable JSON before any work (its contents are checked on resume); a later
+            # channel's file exists only if the interrupted run had reached it
+            if args.resume and (channel == channels[0] or os.path.lexists(path)):
+                read_json(path, what="`--checkpoint` file")
+            check_output_path(path, what="`--checkpoint`")
+    if args.population * args.generations > limits.MAX_EVALUATIONS:
+        raise ParameterError(
+            f"`--population` x `--generations` = {args.population * args.generations} GA "
+            f"evaluations per channel, more than {limits.MAX_EVALUATIONS:.0e} (at ~2 ms each, "
+            "over half an hour on one core; the paper's GA makes 2000)"
+        )
+    params = _params(args, dense="the modal reduction of the GA plant")
+    profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
+    fractions = {"u1": 0.8, "u2": 0.4}
+    if args.crossover_fraction is not None:
+        fractions = {"u1": args.crossover_fraction, "u2": args.crossover_fraction}
+    ga = GASettings(
+        population_size=args.population,
+        generations=args.generations,
+        mutation="adaptive_feasible",
+        penalty=INFEASIBLE if engineering else GASettings().penalty,
+    )
+    actuator = params.actuator
+    if args.actuator_bandwidth is not None and engineering:
+        actuator = dataclasses.replace(actuator, bandwidth_hz=args.actuator_bandwidth)
+    design = EngineeringSettings(
+        speeds=args.speeds,
+        profile=profile,
+        actuator=actuator,
+        stroke_limit=args.stroke_limit,
+        force_limit=args.force_limit,
+        ga=ga if engineering else dataclasses.replace(ga, penalty=INFEASIBLE),
+        crossover_fractions=fractions,
+        carbody_mass_scales=args.mass_scales or (1.0,),
+    )
+    workers = 1 if args.scheduler else args.workers
+    if engineering:
+        result = tune(
+            params,
+            formulation="engineering",
+            engineering=design,
+            channels=channels,
+            seed=args.seed,
+            workers=workers,
+            scheduler=args.scheduler,
+            checkpoint=args.checkpoint,
+            resume=args.resume,
+            progress=_on_terminal(),
+        )
+    else:
+        lag = (
+            None if args.actuator_bandwidth is None else 1.0 / (2 * np.pi * args.actuator_bandwidth)
+        )
+        run = {"speed": args.speed, "duration": args.duration}  # TuneSettings' defaults if None
+        settings = TuneSettings(
+            **{key: value for key, value in run.items() if value is not None},
+            ga=ga,
+            crossover_fractions=fractions,
+            actuator_time_constant=lag,
+            force_limit=args.force_limit,
+        )
+        result = tune(
+            params,
+            channels=channels,
+            settings=settings,
+            engineering=design,
+            seed=args.seed,
+            workers=workers,
+            scheduler=args.scheduler,
+            checkpoint=args.checkpoint,
+            resume=args.resume,
+            progress=_on_terminal(),
+        )
+    payload = result.as_dict()
+
+    def design_lines(p: Payload) -> list[str]:
+        lines = []
+        radius = p["sampled_spectral_radius"]
+        verdict = (p.get("sampled_stability") or {}).get("classification", "")
+        settings = p.get("settings") or {}
+        act = p.get("actuator") or settings.get("actuator") or {}
+        dt = act.get("sample_time", settings.get("sample_time_s"))
+        at = f" at {dt:g} s" if dt else ""
+        if act.get("order") == 0:  # the paper formulation's loop
+            what = f"the paper's ideal actuator, the PID sampled{at}, no computation delay"
+        elif act.get("order") is not None:
+            delay = act.get("computation_delay_samples", 0)
+            what = (
+                f"{act['order']}-order actuator {act['bandwidth_hz']:g} Hz, {delay} sample "
+                f"delay{at}"
+            )
+        else:
+            what = ""
+        lines.append(
+            f"sampled loop{f' ({what})' if what else ''}: {verdict + ', ' if verdict else ''}"
+            f"spectral radius {radius:.6g}"
+        )
+        margins = p.get("margins") or {}
+        for ch in ("u1", "u2"):
+            m = margins.get(ch) if isinstance(margins, dict) else None
+            if m:
+
+                def num(key: str, m: dict = m) -> str:  # null in the JSON: infinite (no crossover)
+                    return "inf" if m.get(key) is None else f"{m[key]:.3g}"
+
+                lines.append(
+                    f"  {ch}: gain margin {num('gain_margin_db')} dB, phase margin "
+                    f"{num('phase_margin_deg')} deg, Ms {num('sensitivity_peak')}"
+                )
+        for scale, by in (p.get("margins_by_mass_scale") or {}).items():
+            radius_f = (p.get("spectral_radius_by_mass_scale") or {}).get(scale)
+            cells = []
+            for ch in ("u1", "u2"):
+                m = by.get(ch) if isinstance(by, dict) else None
+                if m:
+                    gm, pm = m.get("gain_margin_db"), m.get("phase_margin_deg")
+                    gm_s = "inf" if gm is None else f"{gm:.3g}"
+                    pm_s = "inf" if pm is None else f"{pm:.3g}"
+                    cells.append(f"{ch} {gm_s} dB / {pm_s} deg")
+            if isinstance(by, dict) and "error" in by:
+                cells.append(f"margins not computed: {by['error']}")
+            rad = "" if radius_f is None else f", spectral radius {radius_f:.6g}"
+            lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
+        verdict = p.get("sampled_stability") or {}
+        if verdict.get("classification") == "unstable" and margins:
+            lines.append(UNSTABLE_MARGINS_NOTE)
+        elif margins and (note := _short_margins(margins)):
+            lines.append(note)
+        comfort = p.get("comfort") or {}
+        if comfort.get("active"):
+            lines.append("speed [m/s]  Wb front / rear end, active vs passive [%]  3-sigma "
+                         "stroke [mm]  force peak [kN]")  # fmt: skip
+            red = comfort["reduction_pct"]
+            for i, v in enumerate(p["speeds_m_per_s"]):
+                lines.append(
+                    f"  {v:6.3g}      {-red['carbody.acc_front_end'][i]:+6.1f} / "
+                    f"{-red['carbody.acc_rear_end'][i]:+6.1f}                  "
+                    f"{1e3 * p['stroke_3sigma_m'][i]:6.1f}            "
+                    f"{1e-3 * p['force_peak_n'][i]:6.2f}"
+                )
+        if p.get("gradient_stroke_unbounded"):
+            lines.append(
+                "gradient stroke: unbounded: the loop holds an absolute height (F(0) = -1: the "
+                "stroke follows every change of track level)"
+            )
+        elif p.get("gradient_stroke_m"):
+            qs = ", ".join(f"{1e3 * s:.3g}" for s in p["gradient_stroke_m"])
+            lines.append(f"gradient stroke (quasi-static, per speed) [mm]: {qs}")
+        lines.append(
+            f"limits: stroke {1e3 * p['stroke_limit_m']:.3g} mm, force "
+            f"{1e-3 * p['force_limit_n']:.3g} kN; feasible: {p.get('feasible')}"
+        )
+        return lines
+
+    def text(p: Payload) -> str:
+        lines = [
+            f"{p['preset']}: PID gains tuned by the GA, {p['formulation']} formulation "
+            f"(seed {p['seed']})"
+        ]
+        for name, ch in p["channels"].items():
+            lines.append(
+                f"  {name}: Kp = {ch['kp']:.4g}, Ki = {ch['ki']:.4g}, Kd = {ch['kd']:.4g}, "
+                f"cost {ch['cost']:.4g} after {ch['n_evaluations']} evaluations, "
+                f"{ch['penalised']} penalised"
+            )
+            if p["formulation"] == "engineering" and ch["cost"] >= INFEASIBLE:
+                lines.append(
+                    f"  {name}: no candidate met every constraint; these are the least "
+                    "infeasible gains (the design's checks below judge the two channels together)"
+                )
+        if p["formulation"] == "paper":
+            lines.append(
+                "continuous closed loop (the paper's ideal actuator, full model): "
+                f"{result.stability.summary()}"
+            )
+            for law in ("linear_check", "nonlinear_check"):
+                red = p[law]["reduction_pct"]
+                lines.append(
+                    f"{law.split('_')[0]:>9}: peak reduction vertical "
+                    f"{red['carbody.acc_z']:.1f} %, pitch {red['carbody.acc_pitch']:.1f} %"
+                )
+        lines.extend(design_lines(p))
+        return "\n".join(lines) + "\n"
+
+    return payload, text
+
+
+COMMAND = Command(
+    "tune",
+    "GA tuning of the PID active suspension (engineering or the paper's formulation)",
+    "Tune the PID gains of the active secondary suspension with the genetic algorithm (u1 "
+    "then u2). The engineering formulation (default) designs for Wb comfort on random "
+    "track with the real actuator and sensors under stroke, force and margin constraints; "
+    "the paper's reproduces its displacement cost on the ideal plant and checks the gains "
+    "on the full linear and nonlinear models (its --json output is the --gains file of "
+    "simulate, bode and comfort).",
+    configure_tune,
+    run_tune,
+)
