@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ._options import Command, Result, add_json, add_output_option, add_scheduler, add_workers
+from ._options import Result, add_json, add_output_option, add_scheduler, add_workers
 
 
 def configure_bench(p: argparse.ArgumentParser) -> None:
@@ -29,13 +29,3 @@ def run_bench(args: argparse.Namespace) -> Result:
     if args.out:
         write_text_atomic(args.out, json.dumps(result, indent=2) + "\n")
     return result, format_table
-
-
-COMMAND = Command(
-    "bench",
-    "performance benchmark: each case against its baseline",
-    "Performance benchmark: each case (time step, GA evaluation, frequency response, ...) "
-    "timed against its baseline, target against achieved.",
-    configure_bench,
-    run_bench,
-)

@@ -9,7 +9,6 @@ import numpy as np
 from ..exceptions import ParameterError
 from ._control import UNSTABLE_MARGINS_NOTE, _controller, _short_margins
 from ._options import (
-    Command,
     Result,
     _check_frequencies,
     _params,
@@ -212,18 +211,3 @@ def _grouped(unit: str) -> str:
     """``m/s^2/m`` -> ``(m/s^2)/m``: a compound unit over another, unambiguous."""
     top, _, bottom = unit.rpartition("/")
     return f"({top})/{bottom}" if "/" in top else unit
-
-
-COMMAND = Command(
-    "bode",
-    "frequency response between any named input and output",
-    "Frequency response H = output / input of the linearised coupled model between any "
-    "named input and output, passive and, with --control, active side by side. The active "
-    "curve is the sampled loop that runs (the preset's [actuator] servo, computation delay, "
-    "zero-order hold and the discrete controller) at z = exp(j w dt), up to the Nyquist "
-    "frequency; above ~0.1-0.2 of the sampling frequency it is the zero-order-hold "
-    "equivalent of the continuous output. --ideal-actuator draws the paper's continuous "
-    "loop with an ideal actuator instead.",
-    configure_bode,
-    run_bode,
-)

@@ -9,7 +9,6 @@ from .. import limits
 from ..exceptions import RrvctlError
 from ._control import _controller, _paper_gains_context, _run_actuator
 from ._options import (
-    Command,
     Result,
     _params,
     _random_track,
@@ -150,17 +149,3 @@ def run_comfort(args: argparse.Namespace) -> Result:
         return "\n".join(lines) + "\n"
 
     return payload, text
-
-
-COMMAND = Command(
-    "comfort",
-    "ride comfort on a random track: spectral, Monte Carlo",
-    "Ride comfort of the car body on a random track (ISO 2631-1, EN 12299, Sperling): the "
-    "spectral estimate of the linear model and Monte Carlo runs of the nonlinear simulator. "
-    "With --control both run the loop that runs: the preset's [actuator] servo, computation "
-    "delay and the digital controller (the spectral estimate from the exact sampled loop, "
-    "refused when that loop is unstable; the Monte Carlo runs with force saturation and "
-    "bump stops); --ideal-actuator gives the paper's loop with an ideal actuator.",
-    configure_comfort,
-    run_comfort,
-)

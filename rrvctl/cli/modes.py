@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._options import Command, Result, _params, add_json, add_model_options, float_range
+from ._options import Result, _params, add_json, add_model_options, float_range
 from ._output import Payload
 
 
@@ -59,13 +59,3 @@ def run_modes(args: argparse.Namespace) -> Result:
         return "\n".join(lines) + "\n"
 
     return payload, text
-
-
-COMMAND = Command(
-    "modes",
-    "natural frequencies and damping of the coupled model",
-    "Modal analysis of the vehicle on the track (or on rigid rails): natural "
-    "frequencies [Hz] and damping ratios, each mode labelled by the body that dominates it.",
-    configure_modes,
-    run_modes,
-)

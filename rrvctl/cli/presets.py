@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..presets import DEFAULT_PRESET, list_presets
-from ._options import Command, Result, add_json
+from ._options import Result, add_json
 from ._output import Payload
 
 
@@ -32,12 +32,3 @@ def run_presets(args: argparse.Namespace) -> Result:
         return "\n".join(lines) + "\n"
 
     return payload, text
-
-
-COMMAND = Command(
-    "presets",
-    "list the shipped parameter presets",
-    "List the shipped vehicle and track presets with the published source of each.",
-    configure_presets,
-    run_presets,
-)

@@ -9,7 +9,6 @@ import numpy as np
 from .. import limits
 from ..presets import load_track
 from ._options import (
-    Command,
     Result,
     _check_frequencies,
     add_frequencies,
@@ -67,13 +66,3 @@ def run_receptance(args: argparse.Namespace) -> Result:
         )
 
     return payload, text
-
-
-COMMAND = Command(
-    "receptance",
-    "direct receptance of the track alone at the rail top",
-    "Direct receptance |w/F| [m/N] of the track alone (no vehicle) at the rail top near the "
-    "track centre, over a sleeper or at midspan, and its static stiffness.",
-    configure_receptance,
-    run_receptance,
-)

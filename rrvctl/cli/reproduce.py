@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._options import Command, Result, add_preset, add_scheduler, add_seed, add_workers
+from ._options import Result, add_preset, add_scheduler, add_seed, add_workers
 from ._output import Payload
 
 
@@ -63,14 +63,3 @@ def run_reproduce(args: argparse.Namespace) -> Result:
         )
 
     return payload, text
-
-
-COMMAND = Command(
-    "reproduce",
-    "every study of the paper: report.md, report.html, results.json",
-    "Run every study of the paper and beyond into a folder: report.md, report.html, "
-    "results.json and figures/. Finished studies are cached, so a run picks up where an "
-    "interrupted one stopped.",
-    configure_reproduce,
-    run_reproduce,
-)

@@ -11,7 +11,6 @@ from ..exceptions import ParameterError, SimulationError
 from ._control import _controller, _paper_gains_context, _run_actuator, _warn_unstable_loop
 from ._options import (
     INTEGRATOR_CHOICES,
-    Command,
     Result,
     _params,
     add_control,
@@ -206,16 +205,3 @@ def run_simulate(args: argparse.Namespace) -> Result:
         return "\n".join(lines) + "\n"
 
     return payload, text
-
-
-COMMAND = Command(
-    "simulate",
-    "time-domain run, linear and nonlinear contact",
-    "Time-domain run of the coupled model over a rail irregularity, with the linearised and "
-    "the nonlinear Hertz contact side by side, passive or with an active suspension. With "
-    "--control the actuators are the preset's [actuator]: servo, computation delay, force "
-    "saturation and bump stops, the controller sampled at its sample time; "
-    "--ideal-actuator gives the paper's ideal force without delay or bump stops.",
-    configure_simulate,
-    run_simulate,
-)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._options import Command, Result, _params, add_json, add_model_options
+from ._options import Result, _params, add_json, add_model_options
 from ._output import Payload
 
 
@@ -50,13 +50,3 @@ def run_static(args: argparse.Namespace) -> Result:
         return "\n".join(lines) + "\n"
 
     return payload, text
-
-
-COMMAND = Command(
-    "static",
-    "static equilibrium under gravity (nonlinear contact)",
-    "Static equilibrium under gravity with the nonlinear Hertz contact: wheel loads, "
-    "contact compression and stiffness, and the displacement of each body.",
-    configure_static,
-    run_static,
-)

@@ -13,7 +13,6 @@ from ._control import UNSTABLE_MARGINS_NOTE, _short_margins
 from ._options import (
     _SPEED_WHY,
     RANDOM_SPECS,
-    Command,
     Result,
     _mass_scale_list,
     _params,
@@ -373,17 +372,3 @@ def run_tune(args: argparse.Namespace) -> Result:
         return "\n".join(lines) + "\n"
 
     return payload, text
-
-
-COMMAND = Command(
-    "tune",
-    "GA tuning of the PID active suspension (engineering or the paper's formulation)",
-    "Tune the PID gains of the active secondary suspension with the genetic algorithm (u1 "
-    "then u2). The engineering formulation (default) designs for Wb comfort on random "
-    "track with the real actuator and sensors under stroke, force and margin constraints; "
-    "the paper's reproduces its displacement cost on the ideal plant and checks the gains "
-    "on the full linear and nonlinear models (its --json output is the --gains file of "
-    "simulate, bode and comfort).",
-    configure_tune,
-    run_tune,
-)
