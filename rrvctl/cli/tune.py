@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import os
+from typing import Any
 
 import numpy as np
 
 from .. import limits
 from ..exceptions import ParameterError
+from ..parameters import Parameters
 from ._control import UNSTABLE_MARGINS_NOTE, _short_margins
 from ._options import (
     _SPEED_WHY,
@@ -32,6 +35,15 @@ from ._output import Payload, _on_terminal
 def configure_tune(p: argparse.ArgumentParser) -> None:
     add_model_options(p, track=False)
     add_json(p)
+    _add_actuator_options(p)
+    _add_design_options(p)
+    _add_ga_options(p)
+    _add_paper_run_options(p)
+    add_scheduler(p)
+
+
+def _add_actuator_options(p: argparse.ArgumentParser) -> None:
+    """``--formulation`` and the actuator's limits."""
     p.add_argument(
         "--formulation",
         choices=("engineering", "paper"),
@@ -73,6 +85,10 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
         help="available secondary stroke [m], to the bump stops (default the preset's "
         "[actuator] stroke_limit)",
     )
+
+
+def _add_design_options(p: argparse.ArgumentParser) -> None:
+    """What the engineering design is judged on, and the channels to tune."""
     p.add_argument(
         "--irregularity",
         metavar="SPEC",
@@ -102,6 +118,10 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
         default="both",
         help="PID to tune: u1 (car-body bounce), u2 (pitch), or both, u1 first (default both)",
     )
+
+
+def _add_ga_options(p: argparse.ArgumentParser) -> None:
+    """The GA's size, seed, workers and checkpoint files."""
     p.add_argument(
         "--population",
         type=int_range(
@@ -133,8 +153,11 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
         help="GA checkpoint files BASE.u1.json and BASE.u2.json, rewritten after every generation",
     )
     p.add_argument("--resume", action="store_true", help="continue from the --checkpoint files")
-    # the paper formulation's run over the dip; None until given, so that the engineering
-    # formulation (whose design speeds are --speeds) can refuse them rather than ignore them
+
+
+def _add_paper_run_options(p: argparse.ArgumentParser) -> None:
+    """The paper formulation's run over the dip; None until given, so that the engineering
+    formulation (whose design speeds are --speeds) can refuse them rather than ignore them."""
     p.add_argument(
         "--speed",
         type=float_range(0.0, limits.MAX_SPEED, unit="m/s", why=_SPEED_WHY),
@@ -156,16 +179,19 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
         help=f"--formulation paper: simulated time of each GA evaluation [s], in "
         f"[{low:g}, {high:g}] (default 3, the paper's)",
     )
-    add_scheduler(p)
 
 
 def run_tune(args: argparse.Namespace) -> Result:
-    import dataclasses
+    channels = _check_run(args)
+    params = _params(args, dense="the modal reduction of the GA plant")
+    result = _tune(args, params, channels)
+    return result.as_dict(), functools.partial(_text, result=result)
 
+
+def _check_run(args: argparse.Namespace) -> list[str]:
+    """The channels to tune, once the options that do not go together are refused and the
+    checkpoint files checked, before any work."""
     from .._io import check_output_path, read_json
-    from ..tuning import GASettings
-    from ..tuning.engineering import INFEASIBLE, EngineeringSettings
-    from ..tuning.tune import TuneSettings, tune
 
     if args.resume and not args.checkpoint:
         raise ParameterError("`--resume` needs `--checkpoint FILE`")
@@ -198,177 +224,199 @@ def run_tune(args: argparse.Namespace) -> Result:
             f"evaluations per channel, more than {limits.MAX_EVALUATIONS:.0e} (at ~2 ms each, "
             "over half an hour on one core; the paper's GA makes 2000)"
         )
-    params = _params(args, dense="the modal reduction of the GA plant")
+    return channels
+
+
+def _ga(args: argparse.Namespace, *, penalty: float | None = None) -> Any:
+    """The GA of ``--population`` and ``--generations``; ``penalty`` the cost of an infeasible
+    candidate (default the GA's)."""
+    from ..tuning import GASettings
+
+    return GASettings(
+        population_size=args.population,
+        generations=args.generations,
+        mutation="adaptive_feasible",
+        penalty=GASettings().penalty if penalty is None else penalty,
+    )
+
+
+def _design(args: argparse.Namespace, params: Parameters) -> Any:
+    """The :class:`~rrvctl.tuning.engineering.EngineeringSettings` of the options: the
+    engineering design, or with ``--formulation paper`` the check of its gains in the loop that
+    runs."""
+    import dataclasses
+
+    from ..tuning.engineering import INFEASIBLE, EngineeringSettings
+
     profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
     fractions = {"u1": 0.8, "u2": 0.4}
     if args.crossover_fraction is not None:
         fractions = {"u1": args.crossover_fraction, "u2": args.crossover_fraction}
-    ga = GASettings(
-        population_size=args.population,
-        generations=args.generations,
-        mutation="adaptive_feasible",
-        penalty=INFEASIBLE if engineering else GASettings().penalty,
-    )
     actuator = params.actuator
-    if args.actuator_bandwidth is not None and engineering:
+    if args.actuator_bandwidth is not None and args.formulation == "engineering":
         actuator = dataclasses.replace(actuator, bandwidth_hz=args.actuator_bandwidth)
-    design = EngineeringSettings(
+    return EngineeringSettings(
         speeds=args.speeds,
         profile=profile,
         actuator=actuator,
         stroke_limit=args.stroke_limit,
         force_limit=args.force_limit,
-        ga=ga if engineering else dataclasses.replace(ga, penalty=INFEASIBLE),
+        ga=_ga(args, penalty=INFEASIBLE),
         crossover_fractions=fractions,
         carbody_mass_scales=args.mass_scales or (1.0,),
     )
-    workers = 1 if args.scheduler else args.workers
-    if engineering:
-        result = tune(
-            params,
-            formulation="engineering",
-            engineering=design,
-            channels=channels,
-            seed=args.seed,
-            workers=workers,
-            scheduler=args.scheduler,
-            checkpoint=args.checkpoint,
-            resume=args.resume,
-            progress=_on_terminal(),
-        )
+
+
+def _paper_settings(args: argparse.Namespace, design: Any) -> Any:
+    """The :class:`~rrvctl.tuning.tune.TuneSettings` of ``--formulation paper``: its run over
+    the dip (the defaults where not given), the GA with its own penalty and the crossover
+    fractions of ``design``."""
+    from ..tuning.tune import TuneSettings
+
+    lag = None if args.actuator_bandwidth is None else 1.0 / (2 * np.pi * args.actuator_bandwidth)
+    run = {"speed": args.speed, "duration": args.duration}  # TuneSettings' defaults if None
+    return TuneSettings(
+        **{key: value for key, value in run.items() if value is not None},
+        ga=_ga(args),
+        crossover_fractions=design.crossover_fractions,
+        actuator_time_constant=lag,
+        force_limit=args.force_limit,
+    )
+
+
+def _tune(args: argparse.Namespace, params: Parameters, channels: list[str]) -> Any:
+    """The GA run of the options' formulation, on local processes or the Dask cluster."""
+    from ..tuning.tune import tune
+
+    design = _design(args, params)
+    if args.formulation == "engineering":
+        formulation: dict[str, Any] = {"formulation": "engineering"}
     else:
-        lag = (
-            None if args.actuator_bandwidth is None else 1.0 / (2 * np.pi * args.actuator_bandwidth)
-        )
-        run = {"speed": args.speed, "duration": args.duration}  # TuneSettings' defaults if None
-        settings = TuneSettings(
-            **{key: value for key, value in run.items() if value is not None},
-            ga=ga,
-            crossover_fractions=fractions,
-            actuator_time_constant=lag,
-            force_limit=args.force_limit,
-        )
-        result = tune(
-            params,
-            channels=channels,
-            settings=settings,
-            engineering=design,
-            seed=args.seed,
-            workers=workers,
-            scheduler=args.scheduler,
-            checkpoint=args.checkpoint,
-            resume=args.resume,
-            progress=_on_terminal(),
-        )
-    payload = result.as_dict()
+        formulation = {"settings": _paper_settings(args, design)}
+    return tune(
+        params,
+        **formulation,
+        engineering=design,
+        channels=channels,
+        seed=args.seed,
+        workers=1 if args.scheduler else args.workers,
+        scheduler=args.scheduler,
+        checkpoint=args.checkpoint,
+        resume=args.resume,
+        progress=_on_terminal(),
+    )
 
-    def design_lines(p: Payload) -> list[str]:
-        lines = []
-        radius = p["sampled_spectral_radius"]
-        verdict = (p.get("sampled_stability") or {}).get("classification", "")
-        settings = p.get("settings") or {}
-        act = p.get("actuator") or settings.get("actuator") or {}
-        dt = act.get("sample_time", settings.get("sample_time_s"))
-        at = f" at {dt:g} s" if dt else ""
-        if act.get("order") == 0:  # the paper formulation's loop
-            what = f"the paper's ideal actuator, the PID sampled{at}, no computation delay"
-        elif act.get("order") is not None:
-            delay = act.get("computation_delay_samples", 0)
-            what = (
-                f"{act['order']}-order actuator {act['bandwidth_hz']:g} Hz, {delay} sample "
-                f"delay{at}"
-            )
-        else:
-            what = ""
+
+def _text(p: Payload, *, result: Any) -> str:
+    """The text of ``rrvctl tune``: the gains, the paper's checks, the design's."""
+    from ..tuning.engineering import INFEASIBLE
+
+    lines = [
+        f"{p['preset']}: PID gains tuned by the GA, {p['formulation']} formulation "
+        f"(seed {p['seed']})"
+    ]
+    for name, ch in p["channels"].items():
         lines.append(
-            f"sampled loop{f' ({what})' if what else ''}: {verdict + ', ' if verdict else ''}"
-            f"spectral radius {radius:.6g}"
+            f"  {name}: Kp = {ch['kp']:.4g}, Ki = {ch['ki']:.4g}, Kd = {ch['kd']:.4g}, "
+            f"cost {ch['cost']:.4g} after {ch['n_evaluations']} evaluations, "
+            f"{ch['penalised']} penalised"
         )
-        margins = p.get("margins") or {}
-        for ch in ("u1", "u2"):
-            m = margins.get(ch) if isinstance(margins, dict) else None
-            if m:
-
-                def num(key: str, m: dict = m) -> str:  # null in the JSON: infinite (no crossover)
-                    return "inf" if m.get(key) is None else f"{m[key]:.3g}"
-
-                lines.append(
-                    f"  {ch}: gain margin {num('gain_margin_db')} dB, phase margin "
-                    f"{num('phase_margin_deg')} deg, Ms {num('sensitivity_peak')}"
-                )
-        for scale, by in (p.get("margins_by_mass_scale") or {}).items():
-            radius_f = (p.get("spectral_radius_by_mass_scale") or {}).get(scale)
-            cells = []
-            for ch in ("u1", "u2"):
-                m = by.get(ch) if isinstance(by, dict) else None
-                if m:
-                    gm, pm = m.get("gain_margin_db"), m.get("phase_margin_deg")
-                    gm_s = "inf" if gm is None else f"{gm:.3g}"
-                    pm_s = "inf" if pm is None else f"{pm:.3g}"
-                    cells.append(f"{ch} {gm_s} dB / {pm_s} deg")
-            if isinstance(by, dict) and "error" in by:
-                cells.append(f"margins not computed: {by['error']}")
-            rad = "" if radius_f is None else f", spectral radius {radius_f:.6g}"
-            lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
-        verdict = p.get("sampled_stability") or {}
-        if verdict.get("classification") == "unstable" and margins:
-            lines.append(UNSTABLE_MARGINS_NOTE)
-        elif margins and (note := _short_margins(margins)):
-            lines.append(note)
-        comfort = p.get("comfort") or {}
-        if comfort.get("active"):
-            lines.append("speed [m/s]  Wb front / rear end, active vs passive [%]  3-sigma "
-                         "stroke [mm]  force peak [kN]")  # fmt: skip
-            red = comfort["reduction_pct"]
-            for i, v in enumerate(p["speeds_m_per_s"]):
-                lines.append(
-                    f"  {v:6.3g}      {-red['carbody.acc_front_end'][i]:+6.1f} / "
-                    f"{-red['carbody.acc_rear_end'][i]:+6.1f}                  "
-                    f"{1e3 * p['stroke_3sigma_m'][i]:6.1f}            "
-                    f"{1e-3 * p['force_peak_n'][i]:6.2f}"
-                )
-        if p.get("gradient_stroke_unbounded"):
+        if p["formulation"] == "engineering" and ch["cost"] >= INFEASIBLE:
             lines.append(
-                "gradient stroke: unbounded: the loop holds an absolute height (F(0) = -1: the "
-                "stroke follows every change of track level)"
+                f"  {name}: no candidate met every constraint; these are the least "
+                "infeasible gains (the design's checks below judge the two channels together)"
             )
-        elif p.get("gradient_stroke_m"):
-            qs = ", ".join(f"{1e3 * s:.3g}" for s in p["gradient_stroke_m"])
-            lines.append(f"gradient stroke (quasi-static, per speed) [mm]: {qs}")
+    if p["formulation"] == "paper":
         lines.append(
-            f"limits: stroke {1e3 * p['stroke_limit_m']:.3g} mm, force "
-            f"{1e-3 * p['force_limit_n']:.3g} kN; feasible: {p.get('feasible')}"
+            "continuous closed loop (the paper's ideal actuator, full model): "
+            f"{result.stability.summary()}"
         )
-        return lines
+        for law in ("linear_check", "nonlinear_check"):
+            red = p[law]["reduction_pct"]
+            lines.append(
+                f"{law.split('_')[0]:>9}: peak reduction vertical "
+                f"{red['carbody.acc_z']:.1f} %, pitch {red['carbody.acc_pitch']:.1f} %"
+            )
+    lines.extend(_loop_lines(p))
+    lines.extend(_design_lines(p))
+    return "\n".join(lines) + "\n"
 
-    def text(p: Payload) -> str:
-        lines = [
-            f"{p['preset']}: PID gains tuned by the GA, {p['formulation']} formulation "
-            f"(seed {p['seed']})"
+
+def _margin(m: dict, key: str) -> str:
+    """A margin of the JSON, null there meaning infinite (no crossover)."""
+    return "inf" if m.get(key) is None else f"{m[key]:.3g}"
+
+
+def _loop_lines(p: Payload) -> list[str]:
+    """The sampled loop of the design: its actuator, stability and margins (per car-body mass)."""
+    radius = p["sampled_spectral_radius"]
+    verdict = (p.get("sampled_stability") or {}).get("classification", "")
+    settings = p.get("settings") or {}
+    act = p.get("actuator") or settings.get("actuator") or {}
+    dt = act.get("sample_time", settings.get("sample_time_s"))
+    at = f" at {dt:g} s" if dt else ""
+    if act.get("order") == 0:  # the paper formulation's loop
+        what = f"the paper's ideal actuator, the PID sampled{at}, no computation delay"
+    elif act.get("order") is not None:
+        delay = act.get("computation_delay_samples", 0)
+        what = f"{act['order']}-order actuator {act['bandwidth_hz']:g} Hz, {delay} sample delay{at}"
+    else:
+        what = ""
+    lines = [
+        f"sampled loop{f' ({what})' if what else ''}: {verdict + ', ' if verdict else ''}"
+        f"spectral radius {radius:.6g}"
+    ]
+    margins = p.get("margins") or {}
+    for ch in ("u1", "u2"):
+        if m := margins.get(ch) if isinstance(margins, dict) else None:
+            lines.append(
+                f"  {ch}: gain margin {_margin(m, 'gain_margin_db')} dB, phase margin "
+                f"{_margin(m, 'phase_margin_deg')} deg, Ms {_margin(m, 'sensitivity_peak')}"
+            )
+    for scale, by in (p.get("margins_by_mass_scale") or {}).items():
+        radius_f = (p.get("spectral_radius_by_mass_scale") or {}).get(scale)
+        cells = [
+            f"{ch} {_margin(m, 'gain_margin_db')} dB / {_margin(m, 'phase_margin_deg')} deg"
+            for ch in ("u1", "u2")
+            if (m := by.get(ch) if isinstance(by, dict) else None)
         ]
-        for name, ch in p["channels"].items():
-            lines.append(
-                f"  {name}: Kp = {ch['kp']:.4g}, Ki = {ch['ki']:.4g}, Kd = {ch['kd']:.4g}, "
-                f"cost {ch['cost']:.4g} after {ch['n_evaluations']} evaluations, "
-                f"{ch['penalised']} penalised"
-            )
-            if p["formulation"] == "engineering" and ch["cost"] >= INFEASIBLE:
-                lines.append(
-                    f"  {name}: no candidate met every constraint; these are the least "
-                    "infeasible gains (the design's checks below judge the two channels together)"
-                )
-        if p["formulation"] == "paper":
-            lines.append(
-                "continuous closed loop (the paper's ideal actuator, full model): "
-                f"{result.stability.summary()}"
-            )
-            for law in ("linear_check", "nonlinear_check"):
-                red = p[law]["reduction_pct"]
-                lines.append(
-                    f"{law.split('_')[0]:>9}: peak reduction vertical "
-                    f"{red['carbody.acc_z']:.1f} %, pitch {red['carbody.acc_pitch']:.1f} %"
-                )
-        lines.extend(design_lines(p))
-        return "\n".join(lines) + "\n"
+        if isinstance(by, dict) and "error" in by:
+            cells.append(f"margins not computed: {by['error']}")
+        rad = "" if radius_f is None else f", spectral radius {radius_f:.6g}"
+        lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
+    verdict = p.get("sampled_stability") or {}
+    if verdict.get("classification") == "unstable" and margins:
+        lines.append(UNSTABLE_MARGINS_NOTE)
+    elif margins and (note := _short_margins(margins)):
+        lines.append(note)
+    return lines
 
-    return payload, text
+
+def _design_lines(p: Payload) -> list[str]:
+    """Comfort, stroke and force of the design per speed, its gradient stroke and its limits."""
+    lines = []
+    comfort = p.get("comfort") or {}
+    if comfort.get("active"):
+        lines.append("speed [m/s]  Wb front / rear end, active vs passive [%]  3-sigma "
+                     "stroke [mm]  force peak [kN]")  # fmt: skip
+        red = comfort["reduction_pct"]
+        for i, v in enumerate(p["speeds_m_per_s"]):
+            lines.append(
+                f"  {v:6.3g}      {-red['carbody.acc_front_end'][i]:+6.1f} / "
+                f"{-red['carbody.acc_rear_end'][i]:+6.1f}                  "
+                f"{1e3 * p['stroke_3sigma_m'][i]:6.1f}            "
+                f"{1e-3 * p['force_peak_n'][i]:6.2f}"
+            )
+    if p.get("gradient_stroke_unbounded"):
+        lines.append(
+            "gradient stroke: unbounded: the loop holds an absolute height (F(0) = -1: the "
+            "stroke follows every change of track level)"
+        )
+    elif p.get("gradient_stroke_m"):
+        qs = ", ".join(f"{1e3 * s:.3g}" for s in p["gradient_stroke_m"])
+        lines.append(f"gradient stroke (quasi-static, per speed) [mm]: {qs}")
+    lines.append(
+        f"limits: stroke {1e3 * p['stroke_limit_m']:.3g} mm, force "
+        f"{1e-3 * p['force_limit_n']:.3g} kN; feasible: {p.get('feasible')}"
+    )
+    return lines
