@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 import numpy as np
 
 from ..exceptions import ParameterError
+from ..parameters import Parameters
 from ._control import UNSTABLE_MARGINS_NOTE, _controller, _short_margins
 from ._options import (
     Result,
@@ -47,9 +49,9 @@ def configure_bode(p: argparse.ArgumentParser) -> None:
 
 
 def run_bode(args: argparse.Namespace) -> Result:
-    from ..frequency import PROFILE_INPUT, frequency_response
+    from ..frequency import frequency_response
     from ..model import build_model
-    from ..signals import canonical_name, signal_unit
+    from ..signals import signal_unit
 
     freq = _check_frequencies(args)
     active = args.control != "passive"
@@ -64,31 +66,7 @@ def run_bode(args: argparse.Namespace) -> Result:
     controller = _controller(args, params)
     label = args.control if not args.ideal_actuator else f"{args.control}-ideal"
     if controller is not None:
-        from ..analysis import closed_loop_frequency_response
-
-        name = canonical_name(
-            args.input,
-            ["track.profile", *[f"contact{i}.irregularity" for i in range(1, 5)]],
-            what="input with --control",
-        )
-        if not args.ideal_actuator:
-            dt = getattr(controller, "sample_time", None) or params.actuator.sample_time
-            if args.fmax > 0.5 / dt * (1 + 1e-12):
-                raise ParameterError(
-                    f"`--fmax` must not exceed the Nyquist frequency {0.5 / dt:g} Hz of the "
-                    f"sampled loop (sample time {dt:g} s) with --control; got {args.fmax:g} "
-                    "(--ideal-actuator for the paper's continuous loop)"
-                )
-        active = closed_loop_frequency_response(
-            model,
-            controller,
-            omega,
-            outputs=[args.output],
-            speed=args.speed if name == PROFILE_INPUT else None,
-            ideal=args.ideal_actuator,
-        )
-        wheel = None if name == PROFILE_INPUT else int(name[len("contact")]) - 1
-        curves[label] = active[:, 0] if wheel is None else active[:, 0, wheel]
+        curves[label] = _active_curve(args, params, model, controller, omega)
     unit = _grouped(f"{signal_unit(args.output)}/{signal_unit(args.input)}")
     if args.plot:
         from ..plots import plot_bode, save_figure
@@ -101,13 +79,6 @@ def run_bode(args: argparse.Namespace) -> Result:
             unit=unit,
         )
         save_figure(artists[0].figure, args.plot)
-
-    def curve(values: np.ndarray) -> Payload:
-        return {
-            "magnitude": np.abs(values).tolist(),
-            "phase_deg": np.degrees(np.unwrap(np.angle(values))).tolist(),
-        }
-
     payload = {
         "preset": params.name,
         "track": args.track,
@@ -115,96 +86,144 @@ def run_bode(args: argparse.Namespace) -> Result:
         "output": args.output,
         "unit": unit,
         "freq_hz": freq.tolist(),
-        **curve(h),
+        **_curve(h),
     }
     if controller is not None:
-        from ..actuator import IDEAL_ACTUATOR
-        from ..analysis import sampled_loop_analysis
+        payload.update(_loop_payload(args, model, controller, label, curves[label]))
+    return payload, _text
 
-        ideal = args.ideal_actuator
-        loop = sampled_loop_analysis(model, controller, actuator=IDEAL_ACTUATOR if ideal else None)
-        payload["active"] = {
-            "control": label,
-            "loop": "ideal" if ideal else "sampled",
-            **curve(curves[label]),
-        }
-        payload["loop"] = {
+
+def _active_curve(
+    args: argparse.Namespace, params: Parameters, model: Any, controller: Any, omega: np.ndarray
+) -> np.ndarray:
+    """The closed-loop response of ``--output`` to ``--input`` (a track input) at ``omega``:
+    the sampled loop that runs, refused above its Nyquist frequency, or the ideal one."""
+    from ..analysis import closed_loop_frequency_response
+    from ..frequency import PROFILE_INPUT
+    from ..signals import canonical_name
+
+    name = canonical_name(
+        args.input,
+        ["track.profile", *[f"contact{i}.irregularity" for i in range(1, 5)]],
+        what="input with --control",
+    )
+    if not args.ideal_actuator:
+        dt = getattr(controller, "sample_time", None) or params.actuator.sample_time
+        if args.fmax > 0.5 / dt * (1 + 1e-12):
+            raise ParameterError(
+                f"`--fmax` must not exceed the Nyquist frequency {0.5 / dt:g} Hz of the "
+                f"sampled loop (sample time {dt:g} s) with --control; got {args.fmax:g} "
+                "(--ideal-actuator for the paper's continuous loop)"
+            )
+    active = closed_loop_frequency_response(
+        model,
+        controller,
+        omega,
+        outputs=[args.output],
+        speed=args.speed if name == PROFILE_INPUT else None,
+        ideal=args.ideal_actuator,
+    )
+    wheel = None if name == PROFILE_INPUT else int(name[len("contact")]) - 1
+    return active[:, 0] if wheel is None else active[:, 0, wheel]
+
+
+def _curve(values: np.ndarray) -> Payload:
+    """Magnitude and unwrapped phase [deg] of a complex frequency response."""
+    return {
+        "magnitude": np.abs(values).tolist(),
+        "phase_deg": np.degrees(np.unwrap(np.angle(values))).tolist(),
+    }
+
+
+def _loop_payload(
+    args: argparse.Namespace, model: Any, controller: Any, label: str, values: np.ndarray
+) -> Payload:
+    """The active curve and the loop's margins and stability, with a warning when unstable."""
+    from ..actuator import IDEAL_ACTUATOR
+    from ..analysis import sampled_loop_analysis
+
+    ideal = args.ideal_actuator
+    loop = sampled_loop_analysis(model, controller, actuator=IDEAL_ACTUATOR if ideal else None)
+    payload = {
+        "active": {"control": label, "loop": "ideal" if ideal else "sampled", **_curve(values)},
+        "loop": {
             "margins": loop["margins"],
             "sampled_spectral_radius": loop["sampled_spectral_radius"],
             "stability": loop["stability"],
             "actuator": loop["actuator"],
             "ideal_actuator": ideal,
-        }
-        if loop["stability"] == "unstable":
-            _note(
-                args,
-                f"the {'ideal-actuator' if ideal else 'sampled'} closed loop is unstable "
-                f"(spectral radius {loop['sampled_spectral_radius']:.6g}): its curve is no "
-                "steady-state response",
-                kind="warning",
-            )
-
-    def text(p: Payload) -> str:
-        columns = {"passive": p}
-        if "active" in p:
-            columns[p["active"]["control"]] = p["active"]
-        f = np.asarray(p["freq_hz"])
-        rows: list[tuple[str, list[str]]] = [("", list(columns))]
-        peaks = [int(np.argmax(c["magnitude"])) for c in columns.values()]
-        mags = [c["magnitude"] for c in columns.values()]
-        rows.append(
-            (f"peak |H| [{p['unit']}]", [f"{m[i]:.4g}" for m, i in zip(mags, peaks, strict=True)])
+        },
+    }
+    if loop["stability"] == "unstable":
+        _note(
+            args,
+            f"the {'ideal-actuator' if ideal else 'sampled'} closed loop is unstable "
+            f"(spectral radius {loop['sampled_spectral_radius']:.6g}): its curve is no "
+            "steady-state response",
+            kind="warning",
         )
-        rows.append(("at [Hz]", [f"{f[i]:.3f}" for i in peaks]))
-        rows.append((f"|H| at {f[0]:g} Hz", [f"{c['magnitude'][0]:.4g}" for c in columns.values()]))
-        rows.append(
-            (f"|H| at {f[-1]:g} Hz", [f"{c['magnitude'][-1]:.4g}" for c in columns.values()])
-        )
-        if "active" in p:
-            passive, active = np.asarray(p["magnitude"]), np.asarray(p["active"]["magnitude"])
-            rows.append(
-                (
-                    "peak reduction [%]",
-                    ["", f"{100 * (1 - active.max() / passive.max()):.1f}"],
-                )
-            )
-        width = max(len(label) for label, _ in rows) + 2
-        lines = [f"{p['preset']} ({p['track']} track): {p['input']} -> {p['output']}"]
-        lines += [f"{label:<{width}}" + "".join(f"{c:>14}" for c in cells) for label, cells in rows]
-        if "loop" in p:
-            loop, act = p["loop"], p["loop"]["actuator"]
-            if loop["ideal_actuator"]:
-                lines.append(
-                    f"{p['active']['control']}: the paper's continuous loop, ideal actuator (no "
-                    "servo, no sampling, no computation delay)"
-                )
-                what = f"ideal actuator sampled at {act['sample_time']:g} s, no delay"
-            else:
-                lines.append(
-                    f"{p['active']['control']}: the sampled loop that runs, at z = exp(j w dt) "
-                    "(zero-order-hold equivalent towards the Nyquist frequency)"
-                )
-                what = (
-                    f"{act['order']}-order servo {act['bandwidth_hz']:g} Hz, "
-                    f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s"
-                )
-            lines.append(
-                f"sampled loop ({what}): "
-                f"{loop['stability']}, spectral radius {loop['sampled_spectral_radius']:.6f}"
-            )
-            for ch, m in loop["margins"].items():
-                lines.append(
-                    f"  {ch}: gain margin {m['gain_margin_db']:.2f} dB, phase margin "
-                    f"{m['phase_margin_deg']:.1f} deg, delay margin "
-                    f"{1e3 * m['delay_margin_s']:.3g} ms, Ms {m['sensitivity_peak']:.3g}"
-                )
-            if loop["stability"] == "unstable":
-                lines.append(UNSTABLE_MARGINS_NOTE)
-            elif note := _short_margins(loop["margins"]):
-                lines.append(note)
-        return "\n".join(lines) + "\n"
+    return payload
 
-    return payload, text
+
+def _text(p: Payload) -> str:
+    """The text of ``rrvctl bode``: peaks and ends of each curve, the loop's margins."""
+    columns = {"passive": p}
+    if "active" in p:
+        columns[p["active"]["control"]] = p["active"]
+    f = np.asarray(p["freq_hz"])
+    rows: list[tuple[str, list[str]]] = [("", list(columns))]
+    peaks = [int(np.argmax(c["magnitude"])) for c in columns.values()]
+    mags = [c["magnitude"] for c in columns.values()]
+    rows.append(
+        (f"peak |H| [{p['unit']}]", [f"{m[i]:.4g}" for m, i in zip(mags, peaks, strict=True)])
+    )
+    rows.append(("at [Hz]", [f"{f[i]:.3f}" for i in peaks]))
+    rows.append((f"|H| at {f[0]:g} Hz", [f"{c['magnitude'][0]:.4g}" for c in columns.values()]))
+    rows.append((f"|H| at {f[-1]:g} Hz", [f"{c['magnitude'][-1]:.4g}" for c in columns.values()]))
+    if "active" in p:
+        passive, active = np.asarray(p["magnitude"]), np.asarray(p["active"]["magnitude"])
+        rows.append(("peak reduction [%]", ["", f"{100 * (1 - active.max() / passive.max()):.1f}"]))
+    width = max(len(label) for label, _ in rows) + 2
+    lines = [f"{p['preset']} ({p['track']} track): {p['input']} -> {p['output']}"]
+    lines += [f"{label:<{width}}" + "".join(f"{c:>14}" for c in cells) for label, cells in rows]
+    if "loop" in p:
+        lines += _loop_lines(p)
+    return "\n".join(lines) + "\n"
+
+
+def _loop_lines(p: Payload) -> list[str]:
+    """Which loop the active curve is, its stability and its margins per channel."""
+    loop, act = p["loop"], p["loop"]["actuator"]
+    if loop["ideal_actuator"]:
+        lines = [
+            f"{p['active']['control']}: the paper's continuous loop, ideal actuator (no "
+            "servo, no sampling, no computation delay)"
+        ]
+        what = f"ideal actuator sampled at {act['sample_time']:g} s, no delay"
+    else:
+        lines = [
+            f"{p['active']['control']}: the sampled loop that runs, at z = exp(j w dt) "
+            "(zero-order-hold equivalent towards the Nyquist frequency)"
+        ]
+        what = (
+            f"{act['order']}-order servo {act['bandwidth_hz']:g} Hz, "
+            f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s"
+        )
+    lines.append(
+        f"sampled loop ({what}): "
+        f"{loop['stability']}, spectral radius {loop['sampled_spectral_radius']:.6f}"
+    )
+    for ch, m in loop["margins"].items():
+        lines.append(
+            f"  {ch}: gain margin {m['gain_margin_db']:.2f} dB, phase margin "
+            f"{m['phase_margin_deg']:.1f} deg, delay margin "
+            f"{1e3 * m['delay_margin_s']:.3g} ms, Ms {m['sensitivity_peak']:.3g}"
+        )
+    if loop["stability"] == "unstable":
+        lines.append(UNSTABLE_MARGINS_NOTE)
+    elif note := _short_margins(loop["margins"]):
+        lines.append(note)
+    return lines
 
 
 def _grouped(unit: str) -> str:
