@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import functools
+from typing import Any
 
 import numpy as np
 
 from .. import limits
 from ..exceptions import ParameterError, SimulationError
+from ..parameters import Parameters
 from ._control import _controller, _paper_gains_context, _run_actuator, _warn_unstable_loop
 from ._options import (
     INTEGRATOR_CHOICES,
@@ -104,60 +107,20 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
 
 
 def run_simulate(args: argparse.Namespace) -> Result:
-    from .._io import check_output_path
-    from ..excitation import parse_spec
     from ..model import build_model
-    from ..simulate import moving_parameters, simulate
+    from ..simulate import moving_parameters
 
-    laws = ["linear", "nonlinear"] if args.model == "both" else [args.model]
-    if args.frame != "fixed":
-        if args.model == "linear":
-            raise ParameterError(
-                f"`--frame {args.frame}` runs the nonlinear contact (the linearisation holds at "
-                "one place only); got --model linear"
-            )
-        laws = ["nonlinear"]
-    outputs = {law: _law_path(args.out, law, len(laws) > 1) for law in laws} if args.out else {}
-    for path in outputs.values():
-        check_output_path(path, what="`--out`")
+    laws, outputs = _laws_and_outputs(args)
     params = _params(args)
     if args.frame == "moving":  # a track for the whole run, the vehicle at its start
         params = moving_parameters(params, speed=args.speed, duration=args.duration)
         limits.check_model_size(params, track=args.track)
-    try:
-        excitation = parse_spec(args.irregularity, wheel_radius=params.vehicle.wheel_radius)
-    except ParameterError as err:
-        raise ParameterError(f"`--irregularity` {args.irregularity!r}: {err}") from None
-    if args.dt is not None:  # the grid checked before the model is built (again in simulate)
-        shortest = float(excitation.shortest_length()) if excitation is not None else np.inf
-        limits.check_time_grid(
-            args.duration,
-            args.dt,
-            feature_time=shortest / args.speed if np.isfinite(shortest) else None,
-            n_dof=limits.model_dofs(params, track=args.track),
-        )
+    excitation = _excitation(args, params)
     model = build_model(params, track=args.track)
     controller = _controller(args, params)
     if controller is not None and not args.ideal_actuator:
         _warn_unstable_loop(args, model, controller)
-    try:
-        results = {
-            law: simulate(
-                model,
-                excitation,
-                speed=args.speed,
-                duration=args.duration,
-                contact=law,
-                integrator=args.integrator,
-                dt=args.dt,
-                controller=controller,
-                actuator=_run_actuator(args, params, controller),
-                frame=args.frame,
-            )
-            for law in laws
-        }
-    except SimulationError as err:
-        raise _paper_gains_context(args, err) from None
+    results = _simulate(args, params, model, excitation, controller, laws)
     if args.plot:
         from ..plots import plot_time_histories, save_figure
 
@@ -176,32 +139,103 @@ def run_simulate(args: argparse.Namespace) -> Result:
         payload[law]["dt_s"] = result.provenance["dt_s"]
         payload[law]["integrator"] = result.provenance["integrator"]
         payload[law]["actuator"] = result.provenance["actuator"]
+    title = f"{params.name}, {args.irregularity} at {args.speed:g} m/s, {args.duration:g} s"
+    return payload, functools.partial(_text, title=title)
 
-    def text(p: Payload) -> str:
-        rows = (
-            ("carbody.acc_z", "m/s^2", 1.0),
-            ("carbody.acc_pitch", "rad/s^2", 1.0),
-            ("contact1.force", "kN", 1e-3),
+
+def _laws_and_outputs(args: argparse.Namespace) -> tuple[list[str], dict[str, str]]:
+    """The contact laws to run and the ``--out`` file of each, checked writable."""
+    from .._io import check_output_path
+
+    laws = ["linear", "nonlinear"] if args.model == "both" else [args.model]
+    if args.frame != "fixed":
+        if args.model == "linear":
+            raise ParameterError(
+                f"`--frame {args.frame}` runs the nonlinear contact (the linearisation holds at "
+                "one place only); got --model linear"
+            )
+        laws = ["nonlinear"]
+    outputs = {law: _law_path(args.out, law, len(laws) > 1) for law in laws} if args.out else {}
+    for path in outputs.values():
+        check_output_path(path, what="`--out`")
+    return laws, outputs
+
+
+def _excitation(args: argparse.Namespace, params: Parameters) -> Any:
+    """The ``--irregularity``, with ``--dt`` checked against it before the model is built
+    (again in the simulation)."""
+    from ..excitation import parse_spec
+
+    try:
+        excitation = parse_spec(args.irregularity, wheel_radius=params.vehicle.wheel_radius)
+    except ParameterError as err:
+        raise ParameterError(f"`--irregularity` {args.irregularity!r}: {err}") from None
+    if args.dt is not None:
+        shortest = float(excitation.shortest_length()) if excitation is not None else np.inf
+        limits.check_time_grid(
+            args.duration,
+            args.dt,
+            feature_time=shortest / args.speed if np.isfinite(shortest) else None,
+            n_dof=limits.model_dofs(params, track=args.track),
         )
-        lines = [f"{params.name}, {args.irregularity} at {args.speed:g} m/s, {args.duration:g} s"]
-        lines.append(f"{'peak':<28}" + "".join(f"{law:>14}" for law in p))
-        for name, unit, scale in rows:
-            label = f"{name} [{unit}]"
-            lines.append(
-                f"{label:<28}" + "".join(f"{p[law]['peak'][name] * scale:>14.5g}" for law in p)
-            )
-        if "nonlinear" in p:
-            loss = ", ".join(f"{x * 1e3:.2f}" for x in p["nonlinear"]["contact_loss_s"])
-            lines.append(f"contact loss per wheel [ms]: {loss}")
-        act = next(iter(p.values()))["actuator"]
-        if isinstance(act, dict) and "order" in act:
-            lines.append(
-                f"actuator: the preset's, {act['order']}-order {act['bandwidth_hz']:g} Hz servo, "
-                f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s, "
-                f"{act['force_limit'] / 1e3:g} kN, bump stops at +-{act['stroke_limit'] * 1e3:g} mm"
-            )
-        elif act == "ideal":
-            lines.append("actuator: the paper's ideal force (no servo, no delay, no bump stops)")
-        return "\n".join(lines) + "\n"
+    return excitation
 
-    return payload, text
+
+def _simulate(
+    args: argparse.Namespace,
+    params: Parameters,
+    model: Any,
+    excitation: Any,
+    controller: Any,
+    laws: list[str],
+) -> dict[str, Any]:
+    """One run per contact law, a divergence reported with the paper's gains where they ran."""
+    from ..simulate import simulate
+
+    try:
+        return {
+            law: simulate(
+                model,
+                excitation,
+                speed=args.speed,
+                duration=args.duration,
+                contact=law,
+                integrator=args.integrator,
+                dt=args.dt,
+                controller=controller,
+                actuator=_run_actuator(args, params, controller),
+                frame=args.frame,
+            )
+            for law in laws
+        }
+    except SimulationError as err:
+        raise _paper_gains_context(args, err) from None
+
+
+def _text(p: Payload, *, title: str) -> str:
+    """The text of ``rrvctl simulate``: the peaks of each contact law, contact loss, actuator."""
+    rows = (
+        ("carbody.acc_z", "m/s^2", 1.0),
+        ("carbody.acc_pitch", "rad/s^2", 1.0),
+        ("contact1.force", "kN", 1e-3),
+    )
+    lines = [title]
+    lines.append(f"{'peak':<28}" + "".join(f"{law:>14}" for law in p))
+    for name, unit, scale in rows:
+        label = f"{name} [{unit}]"
+        lines.append(
+            f"{label:<28}" + "".join(f"{p[law]['peak'][name] * scale:>14.5g}" for law in p)
+        )
+    if "nonlinear" in p:
+        loss = ", ".join(f"{x * 1e3:.2f}" for x in p["nonlinear"]["contact_loss_s"])
+        lines.append(f"contact loss per wheel [ms]: {loss}")
+    act = next(iter(p.values()))["actuator"]
+    if isinstance(act, dict) and "order" in act:
+        lines.append(
+            f"actuator: the preset's, {act['order']}-order {act['bandwidth_hz']:g} Hz servo, "
+            f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s, "
+            f"{act['force_limit'] / 1e3:g} kN, bump stops at +-{act['stroke_limit'] * 1e3:g} mm"
+        )
+    elif act == "ideal":
+        lines.append("actuator: the paper's ideal force (no servo, no delay, no bump stops)")
+    return "\n".join(lines) + "\n"
