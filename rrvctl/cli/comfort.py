@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import re
+from typing import Any
 
 from .. import limits
 from ..exceptions import RrvctlError
+from ..parameters import Parameters
 from ._control import _controller, _paper_gains_context, _run_actuator
 from ._options import (
     Result,
@@ -60,7 +62,6 @@ def configure_comfort(p: argparse.ArgumentParser) -> None:
 
 def run_comfort(args: argparse.Namespace) -> Result:
     from ..model import build_model
-    from ..stochastic import montecarlo, spectral_response
 
     active = args.control != "passive"
     params = _params(args, dense="the closed-loop state-space model" if active else None)
@@ -76,76 +77,88 @@ def run_comfort(args: argparse.Namespace) -> Result:
         "loop": "passive" if controller is None else "ideal" if args.ideal_actuator else "sampled",
     }
     try:
-        if args.method in ("spectral", "both"):
-            resp = spectral_response(
-                model, profile, args.speed, controller=controller, ideal=args.ideal_actuator
-            )
-            payload["spectral"] = resp.as_dict()
-        if args.method in ("montecarlo", "both"):
-            first = profile.seed if _SEED_KEY.search(args.irregularity) else 0
-            runs = montecarlo(
-                model,
-                profile,
-                args.speed,
-                seeds=range(first, first + args.seeds),
-                duration=args.duration,
-                controller=controller,
-                actuator=_run_actuator(args, params, controller),
-                contact=args.contact,
-                workers=1 if args.scheduler else args.workers,
-                scheduler=args.scheduler,
-            )
-            payload["montecarlo"] = runs.as_dict()
+        payload.update(_estimates(args, params, model, profile, controller))
     except RrvctlError as err:
         if str(err).startswith("`controller` ") and controller is not None:
             # the Python parameter is the command's --control (and --gains)
             given = f"--control {args.control}" + (f" --gains {args.gains}" if args.gains else "")
             err = type(err)(f"`{given}`{str(err)[len('`controller`') :]}")
         raise _paper_gains_context(args, err) from None
+    return payload, _text
 
-    def text(p: Payload) -> str:
-        methods = [m for m in ("spectral", "montecarlo") if m in p]
-        rows = [
-            ("rms", "rms [m/s^2]"),
-            ("weighted_rms", "Wk-weighted rms [m/s^2]"),
-            ("weighted_rms_wb", "Wb-weighted rms [m/s^2]"),
-            ("sperling_wz", "Sperling Wz [-]"),
-            ("nmv", "N_MV vertical [-]"),
-        ]
-        loop = {
-            "passive": "",
-            "sampled": " (sampled loop with the preset's actuator)",
-            "ideal": " (the paper's ideal actuator)",
-        }[p["loop"]]
-        lines = [
-            f"{p['preset']} ({p['track']} track), {p['irregularity']} at {p['speed_m_per_s']:g} "
-            f"m/s, {p['control']}{loop}: car-body vertical acceleration",
-            f"{'':<26}" + "".join(f"{m:>20}" for m in methods),
-        ]
-        for key, label in rows:
-            cells = []
-            for m in methods:
-                value = p[m][key]
-                cell = "-" if value is None else f"{value:.4g}"
-                if m == "montecarlo" and value is not None and p[m]["std"][key] is not None:
-                    cell += f" +-{p[m]['std'][key]:.2g}"
-                cells.append(f"{cell:>20}")
-            lines.append(f"{label:<26}" + "".join(cells))
-        for name in ("secondary1.stroke", "secondary2.stroke"):
-            cells = "".join(f"{p[m]['output_rms'][name] * 1e3:>20.4g}" for m in methods)
-            lines.append(f"{'rms ' + name + ' [mm]':<26}{cells}")
-        if "montecarlo" in p:
-            mc = p["montecarlo"]
-            lines.append(
-                f"Monte Carlo: {mc['n_seeds']} seeds x {mc['duration_s']:g} s ({mc['contact']} "
-                f"contact, first {mc['discard_s']:.2f} s dropped); contact loss "
-                f"{mc['contact_loss_total_s'] * 1e3:.2f} ms in all"
-            )
-        if "spectral" in p:
-            lines.append(
-                "spectral N_MV = 6 a_Wb,rms (Gaussian stationary estimate); with the scatter "
-                f"of the 5-s blocks, P95: {p['spectral']['nmv_p95']:.4g}"
-            )
-        return "\n".join(lines) + "\n"
 
-    return payload, text
+def _estimates(
+    args: argparse.Namespace, params: Parameters, model: Any, profile: Any, controller: Any
+) -> Payload:
+    """The ``--method`` estimates: the spectral one and the Monte Carlo runs."""
+    from ..stochastic import montecarlo, spectral_response
+
+    out: Payload = {}
+    if args.method in ("spectral", "both"):
+        resp = spectral_response(
+            model, profile, args.speed, controller=controller, ideal=args.ideal_actuator
+        )
+        out["spectral"] = resp.as_dict()
+    if args.method in ("montecarlo", "both"):
+        first = profile.seed if _SEED_KEY.search(args.irregularity) else 0
+        runs = montecarlo(
+            model,
+            profile,
+            args.speed,
+            seeds=range(first, first + args.seeds),
+            duration=args.duration,
+            controller=controller,
+            actuator=_run_actuator(args, params, controller),
+            contact=args.contact,
+            workers=1 if args.scheduler else args.workers,
+            scheduler=args.scheduler,
+        )
+        out["montecarlo"] = runs.as_dict()
+    return out
+
+
+def _text(p: Payload) -> str:
+    """The text of ``rrvctl comfort``: each estimate's comfort indices and stroke."""
+    methods = [m for m in ("spectral", "montecarlo") if m in p]
+    rows = [
+        ("rms", "rms [m/s^2]"),
+        ("weighted_rms", "Wk-weighted rms [m/s^2]"),
+        ("weighted_rms_wb", "Wb-weighted rms [m/s^2]"),
+        ("sperling_wz", "Sperling Wz [-]"),
+        ("nmv", "N_MV vertical [-]"),
+    ]
+    loop = {
+        "passive": "",
+        "sampled": " (sampled loop with the preset's actuator)",
+        "ideal": " (the paper's ideal actuator)",
+    }[p["loop"]]
+    lines = [
+        f"{p['preset']} ({p['track']} track), {p['irregularity']} at {p['speed_m_per_s']:g} "
+        f"m/s, {p['control']}{loop}: car-body vertical acceleration",
+        f"{'':<26}" + "".join(f"{m:>20}" for m in methods),
+    ]
+    for key, label in rows:
+        cells = []
+        for m in methods:
+            value = p[m][key]
+            cell = "-" if value is None else f"{value:.4g}"
+            if m == "montecarlo" and value is not None and p[m]["std"][key] is not None:
+                cell += f" +-{p[m]['std'][key]:.2g}"
+            cells.append(f"{cell:>20}")
+        lines.append(f"{label:<26}" + "".join(cells))
+    for name in ("secondary1.stroke", "secondary2.stroke"):
+        cells = "".join(f"{p[m]['output_rms'][name] * 1e3:>20.4g}" for m in methods)
+        lines.append(f"{'rms ' + name + ' [mm]':<26}{cells}")
+    if "montecarlo" in p:
+        mc = p["montecarlo"]
+        lines.append(
+            f"Monte Carlo: {mc['n_seeds']} seeds x {mc['duration_s']:g} s ({mc['contact']} "
+            f"contact, first {mc['discard_s']:.2f} s dropped); contact loss "
+            f"{mc['contact_loss_total_s'] * 1e3:.2f} ms in all"
+        )
+    if "spectral" in p:
+        lines.append(
+            "spectral N_MV = 6 a_Wb,rms (Gaussian stationary estimate); with the scatter "
+            f"of the 5-s blocks, P95: {p['spectral']['nmv_p95']:.4g}"
+        )
+    return "\n".join(lines) + "\n"
