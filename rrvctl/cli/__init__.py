@@ -23,26 +23,14 @@ output file. Progress goes to stderr: tqdm bars on a terminal, one log line per 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Sequence
 from typing import Any
 
 from .. import __version__
-from ..exceptions import ParameterError, RrvctlError
 from . import bench, bode, comfort, modes, presets, receptance, reproduce, simulate, static, tune
 from ._options import INTEGRATOR_CHOICES, Command, _Parser
-from ._output import (
-    EXIT_FAILURE,
-    EXIT_USAGE,
-    _check_environment,
-    _check_outputs,
-    _interrupted,
-    _progress_log,
-    _silence_stdout,
-    _StdoutError,
-    _write_stdout,
-)
+from ._output import EXIT_FAILURE, EXIT_USAGE, run_command
 
 __all__ = [
     "COMMANDS",
@@ -175,8 +163,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``rrvctl`` console script; returns the exit code."""
-    from .._signals import EXIT_SIGINT, EXIT_SIGTERM, Terminated, handling_signals
-
     parser = build_parser()
     try:
         args, extra = parser.parse_known_args(argv)
@@ -189,40 +175,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_USAGE
-    prefix = f"rrvctl {args.command}: error:"
-    try:
-        with handling_signals():
-            _check_environment()
-            _check_outputs(args)
-            with _progress_log(args.command):
-                payload, text = args.run(args)
-            as_json = getattr(args, "json", False)
-            _write_stdout(json.dumps(payload, indent=2) + "\n" if as_json else text(payload))
-    except KeyboardInterrupt:
-        return _interrupted(args, argv, EXIT_SIGINT)
-    except Terminated:
-        return _interrupted(args, argv, EXIT_SIGTERM)
-    except ParameterError as err:
-        print(f"{prefix} {err}", file=sys.stderr)
-        return EXIT_USAGE
-    except RrvctlError as err:
-        print(f"{prefix} {err}", file=sys.stderr)
-        return EXIT_FAILURE
-    except BrokenPipeError:  # e.g. `rrvctl modes --json | head`
-        _silence_stdout()
-        return 0
-    except MemoryError:
-        print(f"{prefix} out of memory; try a smaller problem", file=sys.stderr)
-        return EXIT_FAILURE
-    except _StdoutError as err:
-        _silence_stdout()
-        print(f"{prefix} cannot write to standard output: {err}", file=sys.stderr)
-        return EXIT_FAILURE
-    except OSError as err:  # a write that failed after the checks (disk full, ...)
-        where = f" {str(err.filename)!r}" if err.filename else ""
-        print(f"{prefix} cannot write{where}: {err.strerror or err}", file=sys.stderr)
-        return EXIT_FAILURE
-    return 0
+    return run_command(args, argv)
 
 
 def _run() -> Any:  # pragma: no cover - python -m rrvctl

@@ -1,9 +1,11 @@
-"""Running a sub-command: exit codes, standard output, output-file checks, progress lines and
-the one-line report of an interruption."""
+"""Running a sub-command: its output files checked before any work, its payload to standard
+output, its progress lines on stderr, and every error or interruption as one line and an exit
+code."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import logging
 import os
 import sys
@@ -12,15 +14,12 @@ from contextlib import contextmanager
 from typing import Any
 
 from .. import limits
-from ..exceptions import ParameterError
+from ..exceptions import ParameterError, RrvctlError
 
 EXIT_FAILURE = 1
 """Exit code of a run that failed (divergence, a write that failed)."""
-
-
 EXIT_USAGE = 2
 """Exit code of bad usage or a bad parameter, refused before any work."""
-
 
 Payload = dict[str, Any]
 
@@ -130,3 +129,44 @@ def _interrupted(args: argparse.Namespace, argv: Sequence[str] | None, code: int
         hint = ""
     print(f"rrvctl {args.command}: interrupted{hint}", file=sys.stderr)
     return code
+
+
+def run_command(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
+    """Run the parsed sub-command: its output files checked first, its payload to stdout (text
+    or ``--json``); every error one line on stderr and its exit code, no traceback."""
+    from .._signals import EXIT_SIGINT, EXIT_SIGTERM, Terminated, handling_signals
+
+    prefix = f"rrvctl {args.command}: error:"
+    try:
+        with handling_signals():
+            _check_environment()
+            _check_outputs(args)
+            with _progress_log(args.command):
+                payload, text = args.run(args)
+            as_json = getattr(args, "json", False)
+            _write_stdout(json.dumps(payload, indent=2) + "\n" if as_json else text(payload))
+    except KeyboardInterrupt:
+        return _interrupted(args, argv, EXIT_SIGINT)
+    except Terminated:
+        return _interrupted(args, argv, EXIT_SIGTERM)
+    except ParameterError as err:
+        print(f"{prefix} {err}", file=sys.stderr)
+        return EXIT_USAGE
+    except RrvctlError as err:
+        print(f"{prefix} {err}", file=sys.stderr)
+        return EXIT_FAILURE
+    except BrokenPipeError:  # e.g. `rrvctl modes --json | head`
+        _silence_stdout()
+        return 0
+    except MemoryError:
+        print(f"{prefix} out of memory; try a smaller problem", file=sys.stderr)
+        return EXIT_FAILURE
+    except _StdoutError as err:
+        _silence_stdout()
+        print(f"{prefix} cannot write to standard output: {err}", file=sys.stderr)
+        return EXIT_FAILURE
+    except OSError as err:  # a write that failed after the checks (disk full, ...)
+        where = f" {str(err.filename)!r}" if err.filename else ""
+        print(f"{prefix} cannot write{where}: {err.strerror or err}", file=sys.stderr)
+        return EXIT_FAILURE
+    return 0

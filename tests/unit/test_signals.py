@@ -117,7 +117,8 @@ def test_main_turns_a_signal_into_one_line_and_its_exit_code(monkeypatch, capsys
         raise AssertionError("the signal did not interrupt the command")
 
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    monkeypatch.setattr(cli, "_check_outputs", interrupted)  # the first step of every command
+    # the first step of every command
+    monkeypatch.setattr(cli._output, "_check_outputs", interrupted)
     start = time.monotonic()
     assert cli.main(["presets"]) == code
     assert time.monotonic() - start < 2
