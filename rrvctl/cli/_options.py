@@ -237,20 +237,15 @@ def add_duration(p: argparse.ArgumentParser, *, default: float | None = None, wh
 
 
 def add_frequencies(p: argparse.ArgumentParser, *, fmin: float, fmax: float, n: int) -> None:
-    p.add_argument(
-        "--fmin",
-        type=float_range(0.0, unit="Hz"),
-        default=fmin,
-        metavar="HZ",
-        help=f"lowest frequency [Hz] (default {fmin:g})",
-    )
-    p.add_argument(
-        "--fmax",
-        type=float_range(0.0, unit="Hz"),
-        default=fmax,
-        metavar="HZ",
-        help=f"highest frequency [Hz] (default {fmax:g})",
-    )
+    """``--fmin`` and ``--fmax`` [Hz], ``--n``: log-spaced frequencies, see `_check_frequencies`."""
+    for flag, which, default in (("--fmin", "lowest", fmin), ("--fmax", "highest", fmax)):
+        p.add_argument(
+            flag,
+            type=float_range(0.0, unit="Hz"),
+            default=default,
+            metavar="HZ",
+            help=f"{which} frequency [Hz] (default {default:g})",
+        )
     p.add_argument(
         "--n",
         type=int_range(

@@ -14,6 +14,10 @@ def run(capsys, *argv):
     return code, out, err
 
 
+DIP_RUN = ("simulate", "--irregularity", "dip", "--speed", "7.5", "--duration", "1")
+"""One second over the default dip at the paper's speed."""
+
+
 def test_presets(capsys):
     code, out, _ = run(capsys, "presets", "--json")
     assert code == 0
@@ -249,21 +253,7 @@ def test_tune_json_and_simulate_with_the_gains(capsys, tmp_path):
     assert data["gradient_stroke_m"] is None and data["gradient_stroke_unbounded"] is True
     gains = tmp_path / "gains.json"
     gains.write_text(out)
-    code, out, _ = run(
-        capsys,
-        "simulate",
-        "--irregularity",
-        "dip",
-        "--speed",
-        "7.5",
-        "--duration",
-        "1",
-        "--control",
-        "pid",
-        "--gains",
-        str(gains),
-        "--json",
-    )
+    code, out, _ = run(capsys, *DIP_RUN, "--control", "pid", "--gains", str(gains), "--json")
     assert code == 0
     active = json.loads(out)
     assert active["nonlinear"]["peak"]["actuator.front"] > 0
@@ -271,54 +261,16 @@ def test_tune_json_and_simulate_with_the_gains(capsys, tmp_path):
 
 @pytest.mark.parametrize("control", ["skyhook", "lqr"])
 def test_simulate_with_baseline_controllers(capsys, control):
-    code, out, _ = run(
-        capsys,
-        "simulate",
-        "--irregularity",
-        "dip",
-        "--speed",
-        "7.5",
-        "--duration",
-        "1",
-        "--control",
-        control,
-        "--model",
-        "linear",
-        "--json",
-    )
+    code, out, _ = run(capsys, *DIP_RUN, "--control", control, "--model", "linear", "--json")
     assert code == 0 and json.loads(out)["linear"]["peak"]["actuator.front"] > 0
 
 
 def test_control_and_tune_bad_input(capsys, tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{"channels": {"u3": {}}}')
-    code, _, err = run(
-        capsys,
-        "simulate",
-        "--irregularity",
-        "dip",
-        "--speed",
-        "7.5",
-        "--duration",
-        "1",
-        "--control",
-        "pid",
-        "--gains",
-        str(bad),
-    )
+    code, _, err = run(capsys, *DIP_RUN, "--control", "pid", "--gains", str(bad))
     assert code == 2 and "`--gains` file" in err
-    code, _, err = run(
-        capsys,
-        "simulate",
-        "--irregularity",
-        "dip",
-        "--speed",
-        "7.5",
-        "--duration",
-        "1",
-        "--gains",
-        str(bad),
-    )
+    code, _, err = run(capsys, *DIP_RUN, "--gains", str(bad))
     assert code == 2 and "`--gains` goes with `--control pid`" in err
     code, _, err = run(capsys, "tune", "--resume")
     assert code == 2 and "`--resume` needs `--checkpoint FILE`" in err
@@ -498,8 +450,7 @@ def test_engineering_design_runs_in_bode_simulate_and_comfort(capsys, tmp_path):
     wb = json.loads(out)["spectral"]["weighted_rms_wb"]
     assert wb == pytest.approx(tuned["comfort"]["active"]["carbody.acc_z"][0], rel=2e-3)
     code, out, err = run(
-        capsys, "simulate", "--irregularity", "dip", "--speed", "7.5", "--duration", "1",
-        "--model", "linear", "--track", "rigid", *pid, "--json",
+        capsys, *DIP_RUN, "--model", "linear", "--track", "rigid", *pid, "--json",
     )  # fmt: skip
     assert code == 0 and err == ""
     data = json.loads(out)["linear"]
