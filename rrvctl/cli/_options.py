@@ -15,10 +15,29 @@ from .. import limits
 from ..exceptions import ParameterError
 from ..parameters import Parameters, replace_path
 from ..presets import DEFAULT_PRESET, load_preset
-from ._output import EXIT_USAGE, Payload
+from ._output import EXIT_USAGE
 
 INTEGRATOR_CHOICES = ("newmark", "zhai", "solve_ivp")
 """Keys of :data:`rrvctl.simulate.INTEGRATORS` (spelt out: ``--help`` imports no solver)."""
+
+# --------------------------------------------------------------------------------------------
+# a sub-command: its options, its run, the text of its result
+
+Payload = dict[str, Any]
+"""The JSON-able result of a sub-command (``--json`` prints it)."""
+Result = tuple[Payload, Callable[[Payload], str]]
+"""What a sub-command's ``run(args)`` returns: its payload and the function rendering it as text."""
+
+
+@dataclass(frozen=True)
+class Command:
+    """A sub-command: its name, one-line summary, description, options and body."""
+
+    name: str
+    summary: str
+    description: str
+    configure: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], Result]
 
 
 class _Parser(argparse.ArgumentParser):
@@ -26,6 +45,10 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+# --------------------------------------------------------------------------------------------
+# argument types (argparse ``type=``): each refuses with the rule and the value
 
 
 def _integer(text: str) -> int:
@@ -106,6 +129,10 @@ def _positive_int(text: str) -> int:
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be > 0; got {value}")
     return value
+
+
+# --------------------------------------------------------------------------------------------
+# shared options: one name, one meaning, in every sub-command
 
 
 @dataclass(frozen=True)
@@ -342,6 +369,10 @@ def add_control(p: argparse.ArgumentParser) -> None:
     )
 
 
+# --------------------------------------------------------------------------------------------
+# what the shared options give
+
+
 def _params(args: argparse.Namespace, *, dense: str | None = None) -> Parameters:
     """The parameter set of ``--preset``, ``--track-preset``, ``--sleepers``, refused at once if
     its model is too large to build or (``dense``: what the command does) to analyse densely."""
@@ -358,9 +389,6 @@ def _check_frequencies(args: argparse.Namespace) -> np.ndarray:
     return np.geomspace(args.fmin, args.fmax, args.n)
 
 
-Result = tuple[Payload, Callable[[Payload], str]]
-
-
 def _random_track(spec: str, wheel_radius: float) -> Any:
     """The ``--irregularity`` of ``comfort``: a random profile (fra or german) only."""
     from ..excitation import parse_spec
@@ -374,14 +402,3 @@ def _random_track(spec: str, wheel_radius: float) -> Any:
         return parse_spec(spec, wheel_radius=wheel_radius)  # a RandomProfile for fra, german
     except ParameterError as err:
         raise ParameterError(f"`--irregularity` {spec!r}: {err}") from None
-
-
-@dataclass(frozen=True)
-class Command:
-    """A sub-command: its name, one-line summary, description, options and body."""
-
-    name: str
-    summary: str
-    description: str
-    configure: Callable[[argparse.ArgumentParser], None]
-    run: Callable[[argparse.Namespace], Result]

@@ -11,7 +11,6 @@ import os
 import sys
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from typing import Any
 
 from .. import limits
 from ..exceptions import ParameterError, RrvctlError
@@ -20,8 +19,6 @@ EXIT_FAILURE = 1
 """Exit code of a run that failed (divergence, a write that failed)."""
 EXIT_USAGE = 2
 """Exit code of bad usage or a bad parameter, refused before any work."""
-
-Payload = dict[str, Any]
 
 
 def _note(args: argparse.Namespace, text: str, *, kind: str = "note") -> None:

@@ -11,6 +11,7 @@ from ..exceptions import ParameterError
 from ..parameters import Parameters
 from ._control import UNSTABLE_MARGINS_NOTE, _controller, _short_margins
 from ._options import (
+    Payload,
     Result,
     _check_frequencies,
     _params,
@@ -21,7 +22,7 @@ from ._options import (
     add_plot,
     add_speed,
 )
-from ._output import Payload, _note
+from ._output import _note
 
 
 def configure_bode(p: argparse.ArgumentParser) -> None:

@@ -11,6 +11,7 @@ from ..exceptions import RrvctlError
 from ..parameters import Parameters
 from ._control import _controller, _paper_gains_context, _run_actuator
 from ._options import (
+    Payload,
     Result,
     _params,
     _random_track,
@@ -24,7 +25,6 @@ from ._options import (
     add_workers,
     int_range,
 )
-from ._output import Payload
 
 _SEED_KEY = re.compile(r"[:,]\s*seed\s*=", re.IGNORECASE)
 

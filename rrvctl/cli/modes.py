@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._options import Result, _params, add_json, add_model_options, float_range
-from ._output import Payload
+from ._options import Payload, Result, _params, add_json, add_model_options, float_range
 
 
 def configure_modes(p: argparse.ArgumentParser) -> None:

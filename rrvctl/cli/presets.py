@@ -5,8 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..presets import DEFAULT_PRESET, list_presets
-from ._options import Result, add_json
-from ._output import Payload
+from ._options import Payload, Result, add_json
 
 
 def configure_presets(p: argparse.ArgumentParser) -> None:

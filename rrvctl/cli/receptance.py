@@ -9,6 +9,7 @@ import numpy as np
 from .. import limits
 from ..presets import load_track
 from ._options import (
+    Payload,
     Result,
     _check_frequencies,
     add_frequencies,
@@ -17,7 +18,6 @@ from ._options import (
     add_preset,
     add_sleepers,
 )
-from ._output import Payload
 
 
 def configure_receptance(p: argparse.ArgumentParser) -> None:

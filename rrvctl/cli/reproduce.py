@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._options import Result, add_preset, add_scheduler, add_seed, add_workers
-from ._output import Payload
+from ._options import Payload, Result, add_preset, add_scheduler, add_seed, add_workers
 
 
 def configure_reproduce(p: argparse.ArgumentParser) -> None:

@@ -14,6 +14,7 @@ from ..parameters import Parameters
 from ._control import _controller, _paper_gains_context, _run_actuator, _warn_unstable_loop
 from ._options import (
     INTEGRATOR_CHOICES,
+    Payload,
     Result,
     _params,
     add_control,
@@ -26,7 +27,6 @@ from ._options import (
     add_speed,
     float_range,
 )
-from ._output import Payload
 
 SUMMARY_SIGNALS = (
     "carbody.acc_z",

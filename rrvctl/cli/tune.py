@@ -16,6 +16,7 @@ from ._control import UNSTABLE_MARGINS_NOTE, _short_margins
 from ._options import (
     _SPEED_WHY,
     RANDOM_SPECS,
+    Payload,
     Result,
     _mass_scale_list,
     _params,
@@ -29,7 +30,7 @@ from ._options import (
     float_range,
     int_range,
 )
-from ._output import Payload, _on_terminal
+from ._output import _on_terminal
 
 
 def configure_tune(p: argparse.ArgumentParser) -> None:
