@@ -88,6 +88,7 @@ from ..ridecost import DesignGeometry, RideCost, SpectralGrid, quasi_static
 from ..sensors import MEASUREMENTS, SensorSet, zoh
 from ..signals import control_names
 from .ga import GASettings
+from .result import ChannelResult, _channel_seeds, finite_json
 
 _log = logging.getLogger("rrvctl.tuning.tune")
 
@@ -851,18 +852,6 @@ def scaled_plants(model: Any, settings: EngineeringSettings) -> dict[float, Samp
 # the report of a loop and the engineering GA
 
 
-def finite_json(value: Any) -> Any:
-    """``value`` with every non-finite float replaced by None (JSON has no inf or NaN: an
-    infinite margin, no crossover, becomes null)."""
-    if isinstance(value, dict):
-        return {k: finite_json(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [finite_json(v) for v in value]
-    if isinstance(value, float | np.floating):
-        return float(value) if math.isfinite(value) else None
-    return value
-
-
 def _gains_list(gains: PIDGains) -> list[float]:
     return [gains.kp, gains.ki, gains.kd]
 
@@ -1177,7 +1166,6 @@ def tune_engineering(
     from ..executors import resolve_executor
     from ..model import build_model
     from .ga import run_ga
-    from .tune import ChannelResult, _channel_seeds
 
     settings = settings or EngineeringSettings()
     if not isinstance(settings, EngineeringSettings):

@@ -28,8 +28,9 @@ from ..model import build_model
 from ..model.coupled import CoupledModel
 from ..parameters import Parameters
 from ..stability import Stability, classify_stability
-from .ga import GAResult, GASettings, run_ga
+from .ga import GASettings, run_ga
 from .problem import CHANNELS, TuningProblem, lag_actuator, reduced_plant
+from .result import ChannelResult, _channel_seeds, finite_json
 
 _log = logging.getLogger(__name__)
 
@@ -131,32 +132,6 @@ class TuneSettings:
         """Search-space bounds (log10 when ``log_space``)."""
         low, high = np.asarray(self.lower, float), np.asarray(self.upper, float)
         return (np.log10(low), np.log10(high)) if self.log_space else (low, high)
-
-
-@dataclass(frozen=True)
-class ChannelResult:
-    """Best gains of one channel and its GA run."""
-
-    gains: PIDGains
-    cost: float
-    ga: GAResult
-
-    def as_dict(self) -> dict[str, Any]:
-        """``{"kp", "ki", "kd", "cost", "n_evaluations", "history", ...}``."""
-        return {
-            "kp": self.gains.kp,
-            "ki": self.gains.ki,
-            "kd": self.gains.kd,
-            "cost": self.cost,
-            "n_evaluations": self.ga.n_evaluations,
-            "n_generations": self.ga.n_generations,
-            "penalised": self.ga.n_penalised,
-            "history": [float(h) for h in self.ga.history],
-            "mean_history": [float(h) for h in self.ga.mean_history],
-            "seed": self.ga.seed,
-            "crossover_fraction": self.ga.settings.crossover_fraction,
-            "stop_reason": self.ga.stop_reason,
-        }
 
 
 @dataclass(frozen=True)
@@ -288,8 +263,6 @@ class TuneResult:
         """
         linear = self.evaluation.get("linear")
         nonlinear = self.evaluation.get("nonlinear")
-        from .engineering import finite_json
-
         channels = {name: result.as_dict() for name, result in self.channels.items()}
         for name, entry in channels.items():
             entry["controller_ss"] = (self.controller_ss or {}).get(name)
@@ -368,11 +341,6 @@ def _wheel_midpoints(model, excitation, speed, dt, duration) -> np.ndarray:
     return np.ascontiguousarray(
         excitation.wheel_inputs(times, speed, model.params.vehicle.wheel_positions)
     )
-
-
-def _channel_seeds(seed: int) -> dict[str, int]:
-    words = np.random.SeedSequence(seed).generate_state(2)
-    return {"u1": int(words[0]), "u2": int(words[1])}
 
 
 def tune(

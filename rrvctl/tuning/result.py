@@ -1,0 +1,64 @@
+"""What a tuning run returns, shared by both formulations (:mod:`rrvctl.tuning.tune` and
+:mod:`rrvctl.tuning.engineering`): the best gains of a channel with its GA run, the channels'
+seeds and the JSON form of a report.
+
+The dispatcher :func:`rrvctl.tuning.tune.tune` imports the engineering formulation; both import
+this module, which imports neither, so the two never import each other.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..controllers import PIDGains
+from .ga import GAResult
+
+__all__ = ["ChannelResult", "finite_json"]
+
+
+@dataclass(frozen=True)
+class ChannelResult:
+    """Best gains of one channel and its GA run."""
+
+    gains: PIDGains
+    cost: float
+    ga: GAResult
+
+    def as_dict(self) -> dict[str, Any]:
+        """``{"kp", "ki", "kd", "cost", "n_evaluations", "history", ...}``."""
+        return {
+            "kp": self.gains.kp,
+            "ki": self.gains.ki,
+            "kd": self.gains.kd,
+            "cost": self.cost,
+            "n_evaluations": self.ga.n_evaluations,
+            "n_generations": self.ga.n_generations,
+            "penalised": self.ga.n_penalised,
+            "history": [float(h) for h in self.ga.history],
+            "mean_history": [float(h) for h in self.ga.mean_history],
+            "seed": self.ga.seed,
+            "crossover_fraction": self.ga.settings.crossover_fraction,
+            "stop_reason": self.ga.stop_reason,
+        }
+
+
+def _channel_seeds(seed: int) -> dict[str, int]:
+    """The GA seed of each channel (``u1``, ``u2``), drawn from the run's ``seed``."""
+    words = np.random.SeedSequence(seed).generate_state(2)
+    return {"u1": int(words[0]), "u2": int(words[1])}
+
+
+def finite_json(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None (JSON has no inf or NaN: an
+    infinite margin, no crossover, becomes null)."""
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [finite_json(v) for v in value]
+    if isinstance(value, float | np.floating):
+        return float(value) if math.isfinite(value) else None
+    return value
