@@ -1,5 +1,11 @@
 """The secondary actuators as a linear system: command -> force, for the front and rear pair.
 
+Owns the servo as a linear system (command to force) built from
+:class:`~rrvctl.parameters.ActuatorParameters`. Must not: sample it, close a loop or apply a
+nonlinearity (the sampled plant is :mod:`rrvctl.digital`, saturation and bump stops the
+simulator's, :mod:`rrvctl.simulate`). Neighbours: the parameters in :mod:`rrvctl.parameters`,
+the sampled plant in :mod:`rrvctl.digital`, the sensors in :mod:`rrvctl.sensors`.
+
 :class:`~rrvctl.parameters.ActuatorParameters` (the ``[actuator]`` table of a preset, also
 ``params.actuator``) gives the servo's order, bandwidth and damping, the force and stroke
 limits and the controller's sample time and computation delay. :func:`actuator_system` is the

@@ -1,5 +1,12 @@
 """LTI analysis of the active suspension: closed-loop frequency responses, loop margins, steps.
 
+Owns the LTI views of a controller in its loop that a report or a plot asks for: frequency
+responses, steps, poles and margins as results. Must not: compute a sampled margin or form the
+sampled plant itself (it calls :mod:`rrvctl.digital`, which owns them), simulate, or judge a
+ride cost (:mod:`rrvctl.ridecost`). Neighbours: the loop in :mod:`rrvctl.digital`, the
+continuous controllers and :func:`~rrvctl.controllers.closed_loop` in
+:mod:`rrvctl.controllers`.
+
 Every active result is that of the digital loop that runs (:mod:`rrvctl.digital`): the plant
 and the actuator servo (default the preset's ``[actuator]``) sampled together by a zero-order
 hold, the computation delay and the discrete controller. :func:`closed_loop_frequency_response`

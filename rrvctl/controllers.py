@@ -1,5 +1,11 @@
 """Active secondary suspension controllers: the paper's PID, skyhook and LQR.
 
+Owns the paper's continuous controllers and their closed loop with the continuous plant.
+Must not: sample a loop or compute its margins (:mod:`rrvctl.digital`), know the sensors'
+filters (:mod:`rrvctl.sensors`) or the GA (:mod:`rrvctl.tuning`). Neighbours: the digital
+baselines in :mod:`rrvctl.baselines`, the sampled loop that discretises these controllers in
+:mod:`rrvctl.digital`, their LTI reports in :mod:`rrvctl.analysis`.
+
 Every controller here is a frozen dataclass that implements the simulator's
 :class:`rrvctl.simulate.Controller` protocol (``measurements``, ``force_limit``,
 ``actuator_time_constant``, ``discretize(dt)``, ``describe()``) and also gives its continuous

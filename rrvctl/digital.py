@@ -1,5 +1,12 @@
 """The digital loop exactly as it runs: sampled plant, actuator, delay and discrete controller.
 
+Owns the sampled loop itself: the plant and servo sampled together, the delay chain, the
+discrete controller and the loop's poles and margins (the one place margins are computed).
+Must not: hold a controller design (that is :mod:`rrvctl.controllers`, :mod:`rrvctl.baselines`),
+a ride cost (:mod:`rrvctl.ridecost`) or a report wrapper (:mod:`rrvctl.analysis`), nor import
+any of them. Neighbours: the servo's matrices in :mod:`rrvctl.actuator`, the measured signals
+and their filters in :mod:`rrvctl.sensors`, the pole classes in :mod:`rrvctl.stability`.
+
 One computation of the sampled-data loop serves every path (tuning, analysis, Bode, comfort,
 the simulator's check): the continuous vehicle-track plant (modal reduction of
 :func:`rrvctl.linear.linearize`) in series with the actuator servo

@@ -1,5 +1,11 @@
 """Ride cost of a sampled linear loop on a random track, without simulation.
 
+Owns the ride cost of a sampled loop: weighted r.m.s. on a random track and the quasi-static
+response to the design geometry, from the loop's matrices alone. Must not: build the loop (it
+receives the discrete system from :mod:`rrvctl.digital`), tune, or simulate. Neighbours: the
+weightings in :mod:`rrvctl.comfort`, the track spectra in :mod:`rrvctl.stochastic`, the loop
+in :mod:`rrvctl.digital`.
+
 For a stable discrete-time linear system (the sampled plant with its actuator, sensors and
 digital controller, :mod:`rrvctl.digital`) whose first inputs are the irregularities under the
 four wheels, :class:`RideCost` gives, at several speeds at once:

@@ -1,5 +1,12 @@
 """What an active secondary suspension can measure, and the digital filters that use it.
 
+Owns what can be measured and the filters on the measurements: the sensor set, its noise
+and anti-aliasing filters, the velocity estimators and the bounce/pitch wiring of channel
+controllers. Must not: form or sample the plant (:mod:`rrvctl.digital` does), design gains
+(:mod:`rrvctl.baselines`, :mod:`rrvctl.controllers`), or import the loop. Neighbours: the
+servo in :mod:`rrvctl.actuator`, the sampled plant whose outputs these signals are in
+:mod:`rrvctl.digital`.
+
 Measured signals (outputs of :func:`rrvctl.digital.sampled_plant`, inputs of the controllers):
 
 - ``sensor.acc_front``, ``sensor.acc_rear``: car-body accelerometers above the front and rear

@@ -1,5 +1,11 @@
 """Stability of a linear system, classified with an explicit tolerance.
 
+Owns the classification of poles (stable, marginal, unstable) with its tolerance, for
+continuous and sampled systems. Must not: know a model, a controller or a loop (it works on
+arrays of poles and imports nothing of the package but its exceptions). Neighbours: the
+sampled loop's poles come from :mod:`rrvctl.digital`, their reports from
+:mod:`rrvctl.analysis`.
+
 A pole exactly on the stability boundary (an undamped mode: the pinned-pinned modes of a rail
 without damping, a pure integrator) comes out of an eigenvalue solver with a real part of
 round-off size and either sign, ``-1e-16`` damping or ``+1e-10`` 1/s. Testing
