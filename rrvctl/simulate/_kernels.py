@@ -28,6 +28,21 @@ chunks does the same floating-point operations in the same order as one call ove
 its results are bit-identical. The caller closes the loss intervals still open at the end
 (:func:`_close_loss`).
 
+Both kernels take ``(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state)`` (Newmark
+also the frame, ``moving``), the inputs grouped in tuples:
+
+- ``contact = (B, delta0, P0, k_H, G, linear)``: the contact rows, static compressions [m] and
+  wheel loads [N], the linearised stiffnesses [N/m], the Hertz constant [m/N^(2/3)] and the
+  contact law;
+- ``loop = (F_a, (A, B, C, D), meas, limit, servo, (bump_limit, bump_k), out, record_every,
+  max_disp, control_every, antialias)``: the actuator map, the discrete controller, its
+  measurement rows (a CSR triplet over ``[y, v, a]``), the command limit [N], the servo's
+  exact step ``(Phi, Gamma, C, D)`` (:func:`_actuator_step`), the bump stops [m, N/m], the
+  recorded rows, the record interval [steps], the divergence limit [m], the controller's
+  sample [steps] and the anti-aliasing filters ``(Phi, G0, G1, C_F, pass, X0)``
+  (:func:`_antialias_step`, :func:`_antialias_read`, empty arrays without filters);
+- ``state = (y, v, a, carry, loss, rows, peaks, sumsq)``: the in/out arrays above.
+
 Status codes (the first of the returned ``(status, steps_done, fail_dof)``): 0 success,
 1 divergence (a displacement beyond the limit or not finite), 2 the contact iteration did not
 converge.
@@ -567,11 +582,38 @@ def _track_loss(force_total, t, in_loss, loss_start, intervals, n_intervals, los
             n_intervals[w] += 1
 
 
+# --------------------------------------------------------------------------------------------
+# the pieces of a time step both integrators share
+
+
 @numba.njit(**_JIT)
-def _start(
-    y, v, a, eta0, delta0, bmat, p0, k_h, hertz_g, linear, delta, f_act, cmd, out, peaks, sumsq
-):
-    """Contact forces and record 0 at the initial state (the first chunk only)."""
+def _scratch(loop):
+    """Work arrays of a call: ``(yva, extra, bump, f_total, meas, raw)``, the recorded
+    signals, the non-linear ones, the bump-stop and total actuator-line forces, the sampled
+    and the filtered measurements."""
+    out_ptr = loop[6][0]
+    n_meas = loop[2][0].size - 1
+    return (
+        np.zeros(out_ptr.size - 1 + N_EXTRA),
+        np.zeros(N_EXTRA),
+        np.zeros(2),
+        np.zeros(2),
+        np.zeros(n_meas),
+        np.zeros(n_meas),
+    )
+
+
+@numba.njit(**_INLINE)
+def _begin(eta0, contact, delta, loop, state):
+    """The first chunk's start: the contact forces and record 0 at the initial state
+    (``delta``: the compressions, written), and the anti-aliasing filters in steady state on
+    the initial signals."""
+    bmat, delta0, p0, k_h, hertz_g, linear = contact
+    y, v, a, carry, _, rows, peaks, sumsq = state
+    cmd, f_act, xf, raw_prev = carry[1], carry[2], carry[7], carry[8]
+    meas_ptr, meas_idx, meas_val = loop[2]
+    out_ptr, out_idx, out_val = loop[6]
+    aaf_x0 = loop[10][5]
     n = y.size
     force = np.zeros(4)
     stiffness = np.zeros(4)
@@ -580,375 +622,73 @@ def _start(
     extra = np.zeros(N_EXTRA)
     yva = np.zeros(peaks.size)
     _extras(p0, force, eta0, f_act, cmd, np.zeros(2), extra)
-    out_ptr, out_idx, out_val, rows = out
     _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, 0, peaks, sumsq, True)
-
-
-@numba.njit(**_JIT)
-def run_newmark(
-    dt,
-    k0,
-    k1,
-    mc_idx,
-    mc_m,
-    mc_c,
-    keff_band,
-    gmat,
-    s_inv,
-    bmat,
-    delta0,
-    p0,
-    k_h,
-    hertz_g,
-    linear,
-    eta,
-    meas_noise,
-    f_a,
-    ctrl_a,
-    ctrl_b,
-    ctrl_c,
-    ctrl_d,
-    meas_ptr,
-    meas_idx,
-    meas_val,
-    limit,
-    act_phi,
-    act_gam,
-    act_c,
-    act_d,
-    bump_limit,
-    bump_k,
-    out_ptr,
-    out_idx,
-    out_val,
-    record_every,
-    y,
-    v,
-    a,
-    max_disp,
-    control_every,
-    antialias,
-    contact_tol,
-    carry,
-    loss,
-    rows,
-    peaks,
-    sumsq,
-):
-    """Newmark average acceleration (gamma = 1/2, beta = 1/4), contact solved each step.
-
-    ``y_{n+1} = K_eff^-1 r - G (P - P0)``, ``G = K_eff^-1 B^T``: only the four contact forces
-    are unknown, found from ``delta = d - S (P(delta) - P0)`` with ``S = B G``. The products
-    ``M (a0 y + a2 v + a3 a)`` and ``C (a1 y + a4 v + a5 a)`` run inside the forward sweep
-    (:func:`rhs_forward`), their vectors made in the previous step's update loop.
-
-    Runs steps ``k0 .. k1 - 1`` (see the module notes on chunks); ``carry = (xc, cmd, f_act,
-    delta, xa, queue, applied, xf, raw_prev)`` holds the controller state, the last command,
-    the actuator forces, the compressions (the Newton warm start), the servo states, the
-    delayed commands, the command being applied, the anti-aliasing filter states and the
-    measured signals at the end of the last step; ``antialias = (Phi, G0, G1, C_F, pass,
-    X0)`` is the filters' step (:func:`_antialias_step`, empty without filters), output
-    (:func:`_antialias_read`) and steady state on the initial signals.
-    """
-    n = y.size
-    beta, gamma = 0.25, 0.5
-    a0 = 1.0 / (beta * dt * dt)
-    a1 = gamma / (beta * dt)
-    a2 = 1.0 / (beta * dt)
-    a3 = 1.0 / (2.0 * beta) - 1.0
-    a4 = gamma / beta - 1.0
-    a5 = dt * (gamma / (2.0 * beta) - 1.0)
-    xc, cmd, f_act, delta, xa, queue, applied, xf, raw_prev = carry
-    in_loss, loss_start, intervals, n_intervals, loss_time = loss
-    n_out = out_ptr.size - 1 + N_EXTRA
-    yva = np.zeros(n_out)
-    extra = np.zeros(N_EXTRA)
-    bump = np.zeros(2)
-    f_total = np.zeros(2)
-    tmp = a0 * y + a2 * v + a3 * a  # the next step's M and C products act on these
-    tmp2 = a1 * y + a4 * v + a5 * a
-    n_meas = meas_ptr.size - 1
-    meas = np.zeros(n_meas)
-    d = np.zeros(4)
-    work = np.zeros((8, 4))
-    b_ptr, b_idx, b_val = _dense_to_csr(bmat)
-    k_fwd, k_back, k_inv = band_rows(keff_band)
-    k_w = k_fwd.shape[1]
-    k_pad = np.zeros(n + 2 * k_w)
-    ylin = k_pad[k_w : k_w + n]
-    force = np.zeros(4)
-    stiffness = np.zeros(4)
-
-    if k0 == 0:
-        _start(
-            y,
-            v,
-            a,
-            eta[:, 0],
-            delta0,
-            bmat,
-            p0,
-            k_h,
-            hertz_g,
-            linear,
-            delta,
-            f_act,
-            cmd,
-            (out_ptr, out_idx, out_val, rows),
-            peaks,
-            sumsq,
-        )
-    aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, aaf_x0 = antialias
-    raw = np.zeros(n_meas)
-    if k0 == 0 and aaf_phi.shape[0] > 0:  # the filters in steady state on the initial signals
+    if loop[10][0].shape[0] > 0:
         _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw_prev)
         xf[:] = aaf_x0 @ raw_prev
-    for step in range(k0, k1):
-        t_next = (step + 1) * dt
-        col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
-        # controller on the measurements of the current step, held for its sample time
-        if n_meas > 0 and step % control_every == 0:
-            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
-            if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
-                _antialias_read(aaf_c, aaf_pass, xf, meas)
-            if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
-                for i in range(n_meas):
-                    meas[i] += meas_noise[i, step - k0]
-            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
-        # servo force at the end of the step, bump stops on the strokes at its start
-        _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
-        _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
-        # K_eff ylin = r = F_a f + M (a0 y + a2 v + a3 a) + C (a1 y + a4 v + a5 a), the product
-        # fused with the forward sweep; tmp, tmp2 were made with y, v, a
-        rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_total, k_fwd, k_inv, k_pad)
-        band_back(k_back, k_inv, k_pad)  # ylin: a view into k_pad
-        for w in range(4):
-            s = delta0[w] + eta[w, col]
-            for k in range(b_ptr[w], b_ptr[w + 1]):
-                s += b_val[k] * ylin[b_idx[k]]
-            d[w] = s
-        iterations = solve_contact(
-            d, s_inv, delta0, p0, k_h, hertz_g, linear, delta, force, stiffness, contact_tol, work
-        )
-        if iterations < 0:
-            return 2, step + 1, -1
-        for i in range(n):
-            y_new = ylin[i] - (
-                gmat[i, 0] * force[0]
-                + gmat[i, 1] * force[1]
-                + gmat[i, 2] * force[2]
-                + gmat[i, 3] * force[3]
-            )
-            a_new = a0 * (y_new - y[i]) - a2 * v[i] - a3 * a[i]
-            v_new = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a_new)
-            v[i] = v_new
-            a[i] = a_new
-            y[i] = y_new
-            tmp[i] = a0 * y_new + a2 * v_new + a3 * a_new
-            tmp2[i] = a1 * y_new + a4 * v_new + a5 * a_new
-        worst = _diverged(y, max_disp)
-        if worst >= 0:
-            return 1, step + 1, worst
-        if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
-            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
-            _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
-        _extras(p0, force, eta[:, col], f_act, cmd, bump, extra)
-        _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
-        record = (step + 1) % record_every == 0
-        _record(
-            out_idx,
-            out_ptr,
-            out_val,
-            yva,
-            n,
-            y,
-            v,
-            a,
-            extra,
-            rows,
-            (step + 1) // record_every,
-            peaks,
-            sumsq,
-            record,
-        )
-    return 0, k1, -1
 
 
-@numba.njit(**_JIT)
-def run_zhai(
-    dt,
-    k0,
-    k1,
-    k_ptr,
-    k_idx,
-    k_val,
-    c_ptr,
-    c_idx,
-    c_val,
-    m_band,
-    bmat,
-    delta0,
-    p0,
-    k_h,
-    hertz_g,
-    linear,
-    eta,
-    meas_noise,
-    f_a,
-    ctrl_a,
-    ctrl_b,
-    ctrl_c,
-    ctrl_d,
-    meas_ptr,
-    meas_idx,
-    meas_val,
-    limit,
-    act_phi,
-    act_gam,
-    act_c,
-    act_d,
-    bump_limit,
-    bump_k,
-    out_ptr,
-    out_idx,
-    out_val,
-    record_every,
-    y,
-    v,
-    a,
-    max_disp,
-    control_every,
-    antialias,
-    carry,
-    loss,
-    rows,
-    peaks,
-    sumsq,
-):
-    """Zhai's explicit two-step method (Int. J. Numer. Meth. Eng. 39, 1996), psi = phi = 1/2.
+@numba.njit(**_INLINE)
+def _sample(step, k0, meas_noise, loop, state, meas):
+    """The controller's sample when one falls on ``step``: the measurements at the current
+    state (through the anti-aliasing filters, plus this sample's sensor noise), the new
+    command held for the sample time (:func:`_controller_step`)."""
+    ctrl_a, ctrl_b, ctrl_c, ctrl_d = loop[1]
+    meas_ptr, meas_idx, meas_val = loop[2]
+    limit, control_every = loop[3], loop[9]
+    aaf_phi, _, _, aaf_c, aaf_pass, _ = loop[10]
+    y, v, a, carry = state[0], state[1], state[2], state[3]
+    xc, cmd, queue, applied, xf = carry[0], carry[1], carry[5], carry[6], carry[7]
+    if meas.size > 0 and step % control_every == 0:
+        _rows_yva(meas_ptr, meas_idx, meas_val, y.size, y, v, a, meas)
+        if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
+            _antialias_read(aaf_c, aaf_pass, xf, meas)
+        if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
+            for i in range(meas.size):
+                meas[i] += meas_noise[i, step - k0]
+        _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
 
-    ``X+ = X + V dt + (1/2 + psi) A dt^2 - psi A- dt^2``,
-    ``V+ = V + (1 + phi) A dt - phi A- dt``, then ``A+ = M^-1 F(X+, V+)``; on the first step
-    ``psi = phi = 0``.
 
-    Runs steps ``k0 .. k1 - 1`` (see the module notes on chunks); ``carry = (xc, cmd, f_act,
-    a_prev, xa, queue, applied, xf, raw_prev)`` holds the controller state, the last command,
-    the actuator forces, the previous step's acceleration, the servo states, the delayed
-    commands, the command being applied and the anti-aliasing filters' states and inputs
-    (``antialias``: as :func:`run_newmark`).
-    """
-    n = y.size
-    xc, cmd, f_act, a_prev, xa, queue, applied, xf, raw_prev = carry
+@numba.njit(**_INLINE)
+def _servo_and_stops(loop, state, bump, f_total):
+    """The servo forces at the end of the step (:func:`_actuator_step`) and the bump stops on
+    the current strokes (:func:`_bump_stop`)."""
+    f_a, servo, bump_limit, bump_k = loop[0], loop[4], loop[5][0], loop[5][1]
+    y, carry = state[0], state[3]
+    f_act, xa, applied = carry[2], carry[4], carry[6]
+    _actuator_step(servo[0], servo[1], servo[2], servo[3], xa, applied, f_act)
+    _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
+
+
+@numba.njit(**_INLINE)
+def _end_step(step, k0, dt, p_ref, force, eta, loop, state, scratch):
+    """After the state update of ``step``: the filters over the step on the signals at its
+    ends, the non-linear signals, the contact-loss intervals and the record of step + 1.
+    Returns ``(recorded, column)``."""
+    meas_ptr, meas_idx, meas_val = loop[2]
+    out_ptr, out_idx, out_val = loop[6]
+    record_every = loop[7]
+    aaf_phi, aaf_g0, aaf_g1 = loop[10][0], loop[10][1], loop[10][2]
+    y, v, a, carry, loss, rows, peaks, sumsq = state
+    cmd, f_act, xf, raw_prev = carry[1], carry[2], carry[7], carry[8]
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
-    n_out = out_ptr.size - 1 + N_EXTRA
-    yva = np.zeros(n_out)
-    extra = np.zeros(N_EXTRA)
-    bump = np.zeros(2)
-    f_total = np.zeros(2)
-    m_fwd, m_back, m_inv = band_rows(m_band)
-    m_w = m_fwd.shape[1]
-    m_pad = np.zeros(n + 2 * m_w)
-    kx = np.zeros(n)
-    cv = np.zeros(n)
-    rhs = np.zeros(n)
-    n_meas = meas_ptr.size - 1
-    meas = np.zeros(n_meas)
-    force = np.zeros(4)
-    stiffness = np.zeros(4)
-
-    if k0 == 0:
-        _start(
-            y,
-            v,
-            a,
-            eta[:, 0],
-            delta0,
-            bmat,
-            p0,
-            k_h,
-            hertz_g,
-            linear,
-            np.zeros(4),
-            f_act,
-            cmd,
-            (out_ptr, out_idx, out_val, rows),
-            peaks,
-            sumsq,
-        )
-    aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, aaf_x0 = antialias
-    raw = np.zeros(n_meas)
-    if k0 == 0 and aaf_phi.shape[0] > 0:  # the filters in steady state on the initial signals
-        _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw_prev)
-        xf[:] = aaf_x0 @ raw_prev
-    for step in range(k0, k1):
-        t_next = (step + 1) * dt
-        col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
-        if n_meas > 0 and step % control_every == 0:
-            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
-            if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
-                _antialias_read(aaf_c, aaf_pass, xf, meas)
-            if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
-                for i in range(n_meas):
-                    meas[i] += meas_noise[i, step - k0]
-            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
-        psi = 0.0 if step == 0 else 0.5
-        for i in range(n):
-            y[i] += v[i] * dt + (0.5 + psi) * a[i] * dt * dt - psi * a_prev[i] * dt * dt
-            v[i] += (1.0 + psi) * a[i] * dt - psi * a_prev[i] * dt
-            a_prev[i] = a[i]
-        worst = _diverged(y, max_disp)
-        if worst >= 0:
-            return 1, step + 1, worst
-        delta = delta0 + bmat @ y + eta[:, col]
-        contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
-        # servo force at the end of the step, bump stops on the new strokes
-        _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
-        _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
-        csr_matvec(k_ptr, k_idx, k_val, y, kx)
-        csr_matvec(c_ptr, c_idx, c_val, v, cv)
-        for i in range(n):
-            rhs[i] = (
-                f_a[i, 0] * f_total[0]
-                + f_a[i, 1] * f_total[1]
-                - kx[i]
-                - cv[i]
-                - (
-                    bmat[0, i] * force[0]
-                    + bmat[1, i] * force[1]
-                    + bmat[2, i] * force[2]
-                    + bmat[3, i] * force[3]
-                )
-            )
-        band_solve(m_fwd, m_back, m_inv, rhs, m_pad)
-        for i in range(n):
-            a[i] = m_pad[m_w + i]
-        if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
-            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
-            _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
-        _extras(p0, force, eta[:, col], f_act, cmd, bump, extra)
-        _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
-        record = (step + 1) % record_every == 0
-        _record(
-            out_idx,
-            out_ptr,
-            out_val,
-            yva,
-            n,
-            y,
-            v,
-            a,
-            extra,
-            rows,
-            (step + 1) // record_every,
-            peaks,
-            sumsq,
-            record,
-        )
-    return 0, k1, -1
+    yva, extra, bump, _, _, raw = scratch
+    n = y.size
+    col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
+    if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
+        _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
+        _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
+    _extras(p_ref, force, eta[:, col], f_act, cmd, bump, extra)
+    t_next = (step + 1) * dt
+    _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
+    record = (step + 1) % record_every == 0
+    column = (step + 1) // record_every
+    _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, column, peaks, sumsq, record)
+    return record, column
 
 
 # --------------------------------------------------------------------------------------------
-# the moving vehicle: contact points that travel along the rail
+# the moving frame: contact points that travel along the rail
 
 
 @numba.njit(**_JIT)
@@ -995,82 +735,148 @@ def _spd_inverse(s, out, work):
             out[i, k] = col[i]
 
 
-@numba.njit(**_JIT)
-def run_newmark_moving(
-    dt,
-    k0,
-    k1,
-    mc_idx,
-    mc_m,
-    mc_c,
-    keff_band,
-    gmat,
-    s_inv,
-    bmat,
-    delta0,
-    p0,
-    k_h,
-    hertz_g,
-    linear,
-    eta,
-    meas_noise,
-    f_a,
-    ctrl_a,
-    ctrl_b,
-    ctrl_c,
-    ctrl_d,
-    meas_ptr,
-    meas_idx,
-    meas_val,
-    limit,
-    act_phi,
-    act_gam,
-    act_c,
-    act_d,
-    bump_limit,
-    bump_k,
-    out_ptr,
-    out_idx,
-    out_val,
-    record_every,
-    y,
-    v,
-    a,
-    max_disp,
-    control_every,
-    antialias,
-    contact_tol,
-    carry,
-    loss,
-    rows,
-    peaks,
-    sumsq,
-    moving,
-):
-    """:func:`run_newmark` with the vehicle travelling along the rail at ``speed``.
+@numba.njit(**_INLINE)
+def _contact_points(t, moving, k_rows, shape, dofs, unit, unit_pad):
+    """The wheels' elements and shape functions at time ``t`` [s]; a wheel entering an
+    element: the columns of ``K_eff^-1`` at its four DOFs, into the cache ``cols``."""
+    _, _, _, cols, elem, node_x, node_dofs, _, x0, speed, phi_coef, _, _ = moving
+    k_fwd, k_back, k_inv = k_rows
+    k_w = k_fwd.shape[1]
+    n = unit.size
+    for w in range(4):
+        e = rail_shape(x0[w] + speed * t, node_x, phi_coef, shape[w])
+        for j in range(4):
+            dofs[w, j] = node_dofs[e + j // 2, j % 2]
+        if e != elem[w]:
+            elem[w] = e
+            for j in range(4):
+                dof = dofs[w, j]
+                if dof < 0:
+                    cols[:, w, j] = 0.0
+                    continue
+                unit[dof] = 1.0
+                band_solve(k_fwd, k_back, k_inv, unit, unit_pad)
+                unit[dof] = 0.0
+                cols[:, w, j] = unit_pad[k_w : k_w + n]
 
-    Wheel ``w`` is at ``x_w(t) = x0_w + V t``; its contact row ``b_w(t)`` holds the shape
-    functions of the element under it (:func:`rail_shape`), so the contact forces move across
-    the elements and the sleepers. In deviations ``y`` from the static equilibrium ``q0`` at
-    the start, ``M y'' + C y' + K y = B0^T P0 - B(t)^T P(B(t) (q0 + y) + eta)``: the start's
-    static contact forces stay as a constant load ``f0 = B0^T P0``, and the contact forces
-    ``P`` are total ones. ``G(t) = K_eff^-1 B(t)^T`` is made each step from the columns of
-    ``K_eff^-1`` at the four DOFs of each wheel's element (four band solves when a wheel enters
-    an element, cached) and at the wheelset DOFs (fixed): a low-rank update, so a step costs
-    little more than the fixed-frame one and stays linear in the track length.
+
+@numba.njit(**_INLINE)
+def _moving_gap(eta, col, ylin, moving, shape, dofs, d):
+    """The compressions without the step's contact forces, ``d``, at the moving points."""
+    q0, u0, wheel_dofs = moving[0], moving[1], moving[7]
+    for w in range(4):
+        wd = wheel_dofs[w]
+        s = eta[w, col] - (q0[wd] + ylin[wd] + u0[wd])
+        for j in range(4):
+            dof = dofs[w, j]
+            if dof >= 0:
+                s += shape[w, j] * (q0[dof] + ylin[dof] + u0[dof])
+        d[w] = s
+
+
+@numba.njit(**_INLINE)
+def _moving_flexibility(moving, shape, dofs, g_loc, s_mat, s_sym, s_inv, work):
+    """``S = B G`` at the moving points and its inverse into ``s_inv``: row ``w`` of ``B`` on
+    column ``k`` of ``G = K_eff^-1 B^T``, at wheel ``w``'s five DOFs."""
+    colw, cols, wheel_dofs = moving[2], moving[3], moving[7]
+    for k in range(4):
+        for w in range(4):
+            for m in range(5):
+                dof = wheel_dofs[w] if m == 4 else dofs[w, m]
+                if dof < 0:
+                    g_loc[m] = 0.0
+                    continue
+                g = -colw[dof, k]
+                for j in range(4):
+                    g += shape[k, j] * cols[dof, k, j]
+                g_loc[m] = g
+            s = -g_loc[4]
+            for j in range(4):
+                s += shape[w, j] * g_loc[j]
+            s_mat[w, k] = s
+    for w in range(4):
+        for k in range(4):
+            s_sym[w, k] = 0.5 * (s_mat[w, k] + s_mat[k, w])
+    _spd_inverse(s_sym, s_inv, work)
+
+
+@numba.njit(**_INLINE)
+def _rail_under_wheels(moving, shape, dofs, y, rows, peaks, sumsq, record, column):
+    """``contact<w>.rail_z`` of the moving frame: the rail under the moving wheel less its
+    value at the start (its rows are zero in the linear outputs)."""
+    q0, rail0, rz = moving[0], moving[11], moving[12]
+    for w in range(4):
+        r = -rail0[w]
+        for j in range(4):
+            dof = dofs[w, j]
+            if dof >= 0:
+                r += shape[w, j] * (q0[dof] + y[dof])
+        peaks[rz[w]] = max(peaks[rz[w]], abs(r))
+        sumsq[rz[w]] += r * r
+        if record:
+            rows[rz[w], column] = r
+
+
+# --------------------------------------------------------------------------------------------
+# the integrators
+
+
+@numba.njit(**_INLINE)
+def _newmark_update(i, y_new, c, dt, gamma, y, v, a, tmp, tmp2):
+    """DOF ``i`` to ``y_new``: Newmark's acceleration and velocity, and the vectors of the
+    next step's ``M`` and ``C`` products (``c = (a0 .. a5)``)."""
+    a0, a1, a2, a3, a4, a5 = c
+    a_new = a0 * (y_new - y[i]) - a2 * v[i] - a3 * a[i]
+    v_new = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a_new)
+    v[i] = v_new
+    a[i] = a_new
+    y[i] = y_new
+    tmp[i] = a0 * y_new + a2 * v_new + a3 * a_new
+    tmp2[i] = a1 * y_new + a4 * v_new + a5 * a_new
+
+
+@numba.njit(**_JIT)
+def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, moving):
+    """Newmark average acceleration (gamma = 1/2, beta = 1/4), contact solved each step, in
+    the fixed frame or with the vehicle travelling along the rail (the frame: ``moving``).
+
+    ``y_{n+1} = K_eff^-1 r - G (P - P0)``, ``G = K_eff^-1 B^T``: only the four contact forces
+    are unknown, found from ``delta = d - S (P(delta) - P0)`` with ``S = B G``. The products
+    ``M (a0 y + a2 v + a3 a)`` and ``C (a1 y + a4 v + a5 a)`` run inside the forward sweep
+    (:func:`rhs_forward`), their vectors made in the previous step's update loop.
+
+    ``matrices = (mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol)``: ``M`` and ``C``
+    (:func:`merge_ell`), the band Cholesky factor of ``K_eff``, ``G``, ``S^-1`` and the
+    tolerance on the compressions [m]; ``contact``, ``loop`` and ``state``: see the module
+    notes. Newmark's own ``carry[3]`` holds the compressions (the Newton warm start).
+
+    The moving frame (``moving[5]``, the rail mesh, not empty): wheel ``w`` is at ``x_w(t) =
+    x0_w + V t``; its contact row ``b_w(t)`` holds the shape functions of the element under it
+    (:func:`rail_shape`), so the contact forces move across the elements and the sleepers. In
+    deviations ``y`` from the static equilibrium ``q0`` at the start, ``M y'' + C y' + K y =
+    B0^T P0 - B(t)^T P(B(t) (q0 + y) + eta)``: the start's static contact forces stay as a
+    constant load ``f0 = B0^T P0``, and the contact forces ``P`` are total ones. ``G(t) =
+    K_eff^-1 B(t)^T`` is made each step from the columns of ``K_eff^-1`` at the four DOFs of
+    each wheel's element (four band solves when a wheel enters an element, cached) and at the
+    wheelset DOFs (fixed): a low-rank update, so a step costs little more than the
+    fixed-frame one and stays linear in the track length.
 
     ``moving = (q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef,
     rail0, rz_idx)``: ``u0 = K_eff^-1 f0``, ``colw[:, w] = K_eff^-1 e_wheel``, the column cache
     ``cols[:, w, j]`` of element ``elem[w]`` (DOF-major: one step reads 20 contiguous values
-    a DOF) (in/out, carried across chunks), the rail mesh and
-    its DOF table (bandwidth-reduced order, -1 where constrained), the start positions
-    ``x0`` [m], ``V`` [m/s], the shear parameter ``12 EI / kappa G A`` [m^2], the initial
-    rail displacements under the wheels and the rows of ``contact<w>.rail_z``, which here is
-    the rail displacement under the moving wheel less its value at the start.
+    a DOF) (in/out, carried across chunks), the rail mesh and its DOF table (bandwidth-reduced
+    order, -1 where constrained), the start positions ``x0`` [m], ``V`` [m/s], the shear
+    parameter ``12 EI / kappa G A`` [m^2], the initial rail displacements under the wheels
+    and the rows of ``contact<w>.rail_z``, which here is the rail displacement under the
+    moving wheel less its value at the start. The fixed frame: empty arrays.
     """
-    (q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef, rail0, rz) = (
-        moving
-    )
+    mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol = matrices
+    bmat, delta0, p0, k_h, hertz_g, linear = contact
+    f_a, max_disp = loop[0], loop[8]
+    y, v, a, carry, _, rows, peaks, sumsq = state
+    travel = moving[5].size > 0  # the rail mesh of the moving frame
+    u0 = moving[1]
+    colw, cols = moving[2], moving[3]
     n = y.size
     beta, gamma = 0.25, 0.5
     a0 = 1.0 / (beta * dt * dt)
@@ -1079,172 +885,167 @@ def run_newmark_moving(
     a3 = 1.0 / (2.0 * beta) - 1.0
     a4 = gamma / beta - 1.0
     a5 = dt * (gamma / (2.0 * beta) - 1.0)
-    xc, cmd, f_act, delta, xa, queue, applied, xf, raw_prev = carry
-    in_loss, loss_start, intervals, n_intervals, loss_time = loss
-    n_out = out_ptr.size - 1 + N_EXTRA
-    yva = np.zeros(n_out)
-    extra = np.zeros(N_EXTRA)
-    bump = np.zeros(2)
-    f_total = np.zeros(2)
-    tmp = a0 * y + a2 * v + a3 * a
+    coef = (a0, a1, a2, a3, a4, a5)
+    delta = carry[3]
+    scratch = _scratch(loop)
+    bump, f_total, meas = scratch[2], scratch[3], scratch[4]
+    tmp = a0 * y + a2 * v + a3 * a  # the next step's M and C products act on these
     tmp2 = a1 * y + a4 * v + a5 * a
-    n_meas = meas_ptr.size - 1
-    meas = np.zeros(n_meas)
     d = np.zeros(4)
     work = np.zeros((8, 4))
-    zero4 = np.zeros(4)
-    s_mat = np.zeros((4, 4))
-    s_now = np.zeros((4, 4))
-    k_fwd, k_back, k_inv = band_rows(keff_band)
+    b_ptr, b_idx, b_val = _dense_to_csr(bmat)
+    k_rows = band_rows(keff_band)
+    k_fwd, k_back, k_inv = k_rows
     k_w = k_fwd.shape[1]
     k_pad = np.zeros(n + 2 * k_w)
     ylin = k_pad[k_w : k_w + n]
-    unit_pad = np.zeros(n + 2 * k_w)
-    unit = np.zeros(n)
     force = np.zeros(4)
     stiffness = np.zeros(4)
+    # The moving frame solves the contact in total compressions and forces (no reference
+    # state, the Hertz law itself); the fixed frame in deviations from the static ones.
+    zero4 = np.zeros(4)
+    delta_ref = zero4 if travel else delta0
+    p_ref = zero4 if travel else p0
+    law_linear = linear and not travel
+    unit_pad = np.zeros(n + 2 * k_w if travel else 0)
+    unit = np.zeros(n if travel else 0)
     shape = np.zeros((4, 4))
     dofs = np.zeros((4, 4), dtype=np.int64)
     g_loc = np.zeros(5)
+    s_mat = np.zeros((4, 4))
+    s_sym = np.zeros((4, 4))
 
     if k0 == 0:
-        _start(
-            y,
-            v,
-            a,
-            eta[:, 0],
-            delta0,
-            bmat,
-            p0,
+        _begin(eta[:, 0], contact, delta, loop, state)
+        if travel:
+            delta[:] = delta0 + eta[:, 0]
+    for step in range(k0, k1):
+        col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
+        # controller on the measurements of the current step, held for its sample time
+        _sample(step, k0, meas_noise, loop, state, meas)
+        # servo force at the end of the step, bump stops on the strokes at its start
+        _servo_and_stops(loop, state, bump, f_total)
+        if travel:  # the contact points at the end of the step
+            _contact_points((step + 1) * dt, moving, k_rows, shape, dofs, unit, unit_pad)
+        # K_eff ylin = r = F_a f + M (a0 y + a2 v + a3 a) + C (a1 y + a4 v + a5 a), the product
+        # fused with the forward sweep; tmp, tmp2 were made with y, v, a
+        rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_total, k_fwd, k_inv, k_pad)
+        band_back(k_back, k_inv, k_pad)  # ylin: a view into k_pad
+        if travel:
+            _moving_gap(eta, col, ylin, moving, shape, dofs, d)
+            _moving_flexibility(moving, shape, dofs, g_loc, s_mat, s_sym, s_inv, work)
+        else:
+            for w in range(4):
+                s = delta0[w] + eta[w, col]
+                for k in range(b_ptr[w], b_ptr[w + 1]):
+                    s += b_val[k] * ylin[b_idx[k]]
+                d[w] = s
+        iterations = solve_contact(
+            d,
+            s_inv,
+            delta_ref,
+            p_ref,
             k_h,
             hertz_g,
-            linear,
+            law_linear,
             delta,
-            f_act,
-            cmd,
-            (out_ptr, out_idx, out_val, rows),
-            peaks,
-            sumsq,
-        )
-        delta[:] = delta0 + eta[:, 0]
-    aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, aaf_x0 = antialias
-    raw = np.zeros(n_meas)
-    if k0 == 0 and aaf_phi.shape[0] > 0:  # the filters in steady state on the initial signals
-        _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw_prev)
-        xf[:] = aaf_x0 @ raw_prev
-    for step in range(k0, k1):
-        t_next = (step + 1) * dt
-        col = step + 1 - k0
-        if n_meas > 0 and step % control_every == 0:
-            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
-            if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
-                _antialias_read(aaf_c, aaf_pass, xf, meas)
-            if meas_noise.shape[1] > 0:
-                for i in range(n_meas):
-                    meas[i] += meas_noise[i, step - k0]
-            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
-        _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
-        _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
-        # the contact points at the end of the step; a wheel entering an element: its columns
-        for w in range(4):
-            e = rail_shape(x0[w] + speed * t_next, node_x, phi_coef, shape[w])
-            for j in range(4):
-                dofs[w, j] = node_dofs[e + j // 2, j % 2]
-            if e != elem[w]:
-                elem[w] = e
-                for j in range(4):
-                    dof = dofs[w, j]
-                    if dof < 0:
-                        cols[:, w, j] = 0.0
-                        continue
-                    unit[dof] = 1.0
-                    band_solve(k_fwd, k_back, k_inv, unit, unit_pad)
-                    unit[dof] = 0.0
-                    cols[:, w, j] = unit_pad[k_w : k_w + n]
-        rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_total, k_fwd, k_inv, k_pad)
-        band_back(k_back, k_inv, k_pad)
-        for w in range(4):
-            wd = wheel_dofs[w]
-            s = eta[w, col] - (q0[wd] + ylin[wd] + u0[wd])
-            for j in range(4):
-                dof = dofs[w, j]
-                if dof >= 0:
-                    s += shape[w, j] * (q0[dof] + ylin[dof] + u0[dof])
-            d[w] = s
-        # S = B G: row w of B on column k of G = K_eff^-1 B^T, at wheel w's five DOFs
-        for k in range(4):
-            for w in range(4):
-                for m in range(5):
-                    dof = wheel_dofs[w] if m == 4 else dofs[w, m]
-                    if dof < 0:
-                        g_loc[m] = 0.0
-                        continue
-                    g = -colw[dof, k]
-                    for j in range(4):
-                        g += shape[k, j] * cols[dof, k, j]
-                    g_loc[m] = g
-                s = -g_loc[4]
-                for j in range(4):
-                    s += shape[w, j] * g_loc[j]
-                s_mat[w, k] = s
-        for w in range(4):
-            for k in range(4):
-                s_now[w, k] = 0.5 * (s_mat[w, k] + s_mat[k, w])
-        _spd_inverse(s_now, s_inv, work)
-        iterations = solve_contact(
-            d, s_inv, zero4, zero4, k_h, hertz_g, False, delta, force, stiffness, contact_tol, work
+            force,
+            stiffness,
+            contact_tol,
+            work,
         )
         if iterations < 0:
             return 2, step + 1, -1
-        for i in range(n):
-            g_sum = 0.0
-            for k in range(4):
-                g = -colw[i, k]
-                for j in range(4):
-                    g += shape[k, j] * cols[i, k, j]
-                g_sum += g * force[k]
-            y_new = ylin[i] + u0[i] - g_sum
-            a_new = a0 * (y_new - y[i]) - a2 * v[i] - a3 * a[i]
-            v_new = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a_new)
-            v[i] = v_new
-            a[i] = a_new
-            y[i] = y_new
-            tmp[i] = a0 * y_new + a2 * v_new + a3 * a_new
-            tmp2[i] = a1 * y_new + a4 * v_new + a5 * a_new
+        if travel:
+            for i in range(n):
+                g_sum = 0.0
+                for k in range(4):
+                    g = -colw[i, k]
+                    for j in range(4):
+                        g += shape[k, j] * cols[i, k, j]
+                    g_sum += g * force[k]
+                _newmark_update(i, ylin[i] + u0[i] - g_sum, coef, dt, gamma, y, v, a, tmp, tmp2)
+        else:
+            for i in range(n):
+                y_new = ylin[i] - (
+                    gmat[i, 0] * force[0]
+                    + gmat[i, 1] * force[1]
+                    + gmat[i, 2] * force[2]
+                    + gmat[i, 3] * force[3]
+                )
+                _newmark_update(i, y_new, coef, dt, gamma, y, v, a, tmp, tmp2)
         worst = _diverged(y, max_disp)
         if worst >= 0:
             return 1, step + 1, worst
-        if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
-            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
-            _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
-        _extras(zero4, force, eta[:, col], f_act, cmd, bump, extra)
-        _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
-        record = (step + 1) % record_every == 0
-        column = (step + 1) // record_every
-        _record(
-            out_idx,
-            out_ptr,
-            out_val,
-            yva,
-            n,
-            y,
-            v,
-            a,
-            extra,
-            rows,
-            column,
-            peaks,
-            sumsq,
-            record,
-        )
-        for w in range(4):  # the rail under the moving wheel (its rows are zero in ``out``)
-            r = -rail0[w]
-            for j in range(4):
-                dof = dofs[w, j]
-                if dof >= 0:
-                    r += shape[w, j] * (q0[dof] + y[dof])
-            peaks[rz[w]] = max(peaks[rz[w]], abs(r))
-            sumsq[rz[w]] += r * r
-            if record:
-                rows[rz[w], column] = r
+        record, column = _end_step(step, k0, dt, p_ref, force, eta, loop, state, scratch)
+        if travel:
+            _rail_under_wheels(moving, shape, dofs, y, rows, peaks, sumsq, record, column)
+    return 0, k1, -1
+
+
+@numba.njit(**_JIT)
+def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
+    """Zhai's explicit two-step method (Int. J. Numer. Meth. Eng. 39, 1996), psi = phi = 1/2.
+
+    ``X+ = X + V dt + (1/2 + psi) A dt^2 - psi A- dt^2``,
+    ``V+ = V + (1 + phi) A dt - phi A- dt``, then ``A+ = M^-1 F(X+, V+)``; on the first step
+    ``psi = phi = 0``.
+
+    ``matrices = (k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band)``: ``K`` and ``C`` as CSR
+    triplets and the band Cholesky factor of ``M``; ``contact``, ``loop`` and ``state``: see
+    the module notes. Zhai's own ``carry[3]`` holds the previous step's acceleration.
+    """
+    k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band = matrices
+    bmat, delta0, p0, k_h, hertz_g, linear = contact
+    f_a, max_disp = loop[0], loop[8]
+    y, v, a, carry = state[0], state[1], state[2], state[3]
+    a_prev = carry[3]
+    n = y.size
+    scratch = _scratch(loop)
+    f_total, meas = scratch[3], scratch[4]
+    m_fwd, m_back, m_inv = band_rows(m_band)
+    m_w = m_fwd.shape[1]
+    m_pad = np.zeros(n + 2 * m_w)
+    kx = np.zeros(n)
+    cv = np.zeros(n)
+    rhs = np.zeros(n)
+    force = np.zeros(4)
+    stiffness = np.zeros(4)
+
+    if k0 == 0:
+        _begin(eta[:, 0], contact, np.zeros(4), loop, state)
+    for step in range(k0, k1):
+        col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
+        _sample(step, k0, meas_noise, loop, state, meas)
+        psi = 0.0 if step == 0 else 0.5
+        for i in range(n):
+            y[i] += v[i] * dt + (0.5 + psi) * a[i] * dt * dt - psi * a_prev[i] * dt * dt
+            v[i] += (1.0 + psi) * a[i] * dt - psi * a_prev[i] * dt
+            a_prev[i] = a[i]
+        worst = _diverged(y, max_disp)
+        if worst >= 0:
+            return 1, step + 1, worst
+        delta = delta0 + bmat @ y + eta[:, col]
+        contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
+        # servo force at the end of the step, bump stops on the new strokes
+        _servo_and_stops(loop, state, scratch[2], f_total)
+        csr_matvec(k_ptr, k_idx, k_val, y, kx)
+        csr_matvec(c_ptr, c_idx, c_val, v, cv)
+        for i in range(n):
+            rhs[i] = (
+                f_a[i, 0] * f_total[0]
+                + f_a[i, 1] * f_total[1]
+                - kx[i]
+                - cv[i]
+                - (
+                    bmat[0, i] * force[0]
+                    + bmat[1, i] * force[1]
+                    + bmat[2, i] * force[2]
+                    + bmat[3, i] * force[3]
+                )
+            )
+        band_solve(m_fwd, m_back, m_inv, rhs, m_pad)
+        for i in range(n):
+            a[i] = m_pad[m_w + i]
+        _end_step(step, k0, dt, p0, force, eta, loop, state, scratch)
     return 0, k1, -1

@@ -426,6 +426,32 @@ class _Run:
     intervals: list[list[tuple[float, float]]]
 
 
+@dataclass(frozen=True)
+class _RunSpec:
+    """What an integrator of :data:`INTEGRATORS` runs: one signature for all of them."""
+
+    prepared: _Prepared
+    inputs: _WheelInputs
+    dt: float
+    """Time step [s]."""
+    n_steps: int
+    linear: bool
+    """The linearised contact law instead of Hertz's."""
+    controller: Controller | None
+    record_every: int
+    """Steps between records."""
+    max_disp: float
+    """Divergence limit on any displacement [m]."""
+    options: dict[str, Any]
+    """Options of the ``solve_ivp`` reference (method, rtol, atol, max_step)."""
+    actuator: ActuatorParameters | None
+    sensors: Any = None
+    seed: Any = None
+    """Seed of the sensor noise."""
+    frame: str = "fixed"
+    """One of :data:`FRAMES`."""
+
+
 class _WheelInputs:
     """The wheel inputs ``eta`` [m] of a run on its step grid ``t_k = k dt``, made on demand."""
 
@@ -519,43 +545,30 @@ def _antialias_data(controller, sensors, dt: float) -> tuple[NDArray[np.float64]
     return tuple(np.ascontiguousarray(m) for m in (phi[:n_f, :n_f], g_a - g_b, g_b, c, passed, x0))
 
 
-def _kernel_run(
-    kind,
-    prepared,
-    inputs,
-    dt,
-    n_steps,
-    linear,
-    controller,
-    record_every,
-    max_disp,
-    actuator,
-    sensors=None,
-    seed=None,
-):
+def _kernel_run(kind: str, spec: _RunSpec) -> _Run:
     """Run a compiled kernel over chunks of :data:`CHUNK_STEPS` steps, carrying its state."""
     from . import _kernels
 
+    prepared, inputs, dt, n_steps = spec.prepared, spec.inputs, spec.dt, spec.n_steps
+    controller, sensors, frame = spec.controller, spec.sensors, spec.frame
     n = prepared.model.n_dof
     every = _control_every(controller, dt)
     ctrl_a, ctrl_b, ctrl_c, ctrl_d, meas, limit = _controller_data(prepared, controller, dt * every)
-    servo, bump_stops = _actuator_of(controller, actuator)
+    servo, bump_stops = _actuator_of(controller, spec.actuator)
     if bump_stops and controller is not None and limit == 0.0:
         limit = servo.force_limit
-    act_phi, act_gam, act_c, act_d = _servo_data(servo, dt)
     bump_limit = servo.stroke_limit if bump_stops else 0.0
     bump_k = servo.bump_stop_stiffness if bump_stops else 0.0
     n_delay = servo.computation_delay_samples if controller is not None else 0
     antialias = _antialias_data(controller, sensors, dt)
-    out = prepared.rows
-    frame = getattr(inputs, "frame", "fixed")
-    if kind == "newmark" and frame in ("moving", "window"):
-        out = _moving_rows(prepared)
+    travel = kind == "newmark" and frame in ("moving", "window")
+    out = _moving_rows(prepared) if travel else prepared.rows
     chunk = max(1, int(CHUNK_STEPS))
     eta = inputs.grid(0, min(chunk, n_steps))
     y = np.zeros(n)
     v = np.zeros(n)
-    a = _initial_acceleration(prepared, eta[:, 0], linear)
+    a = _initial_acceleration(prepared, eta[:, 0], spec.linear)
+    servo_step = _servo_data(servo, dt)
     # state carried across chunks: controller state, held command, actuator forces, and the
     # integrator's own (Newmark: compressions; Zhai: previous acceleration)
     carry = (
@@ -563,7 +576,7 @@ def _kernel_run(
         np.zeros(2),
         np.zeros(2),
         np.zeros(4) if kind == "newmark" else a.copy(),
-        np.zeros((2, act_phi.shape[0])),
+        np.zeros((2, servo_step[0].shape[0])),
         np.zeros((n_delay, 2)),
         np.zeros(2),
         np.zeros(antialias[0].shape[0]),
@@ -576,41 +589,28 @@ def _kernel_run(
     loss_time = np.zeros(4)
     loss = (in_loss, loss_start, intervals, n_intervals, loss_time)
     n_out = out.shape[0] + len(EXTRA_SIGNALS)
-    rows = np.zeros((n_out, n_steps // record_every + 1))
+    rows = np.zeros((n_out, n_steps // spec.record_every + 1))
     peaks = np.zeros(n_out)
     sumsq = np.zeros(n_out)
+    state = (y, v, a, carry, loss, rows, peaks, sumsq)
     contact_data = (
         prepared.contact,
         prepared.delta0,
         prepared.p0,
         prepared.k_h,
         prepared.model.hertz_constant,
-        linear,
+        spec.linear,
     )
     loop_data = (
         prepared.actuators,
-        ctrl_a,
-        ctrl_b,
-        ctrl_c,
-        ctrl_d,
-        meas.indptr.astype(np.int64),
-        meas.indices.astype(np.int64),
-        meas.data.astype(float),
+        (ctrl_a, ctrl_b, ctrl_c, ctrl_d),
+        _csr_triplet(meas),
         limit,
-        act_phi,
-        act_gam,
-        act_c,
-        act_d,
-        bump_limit,
-        bump_k,
-        out.indptr.astype(np.int64),
-        out.indices.astype(np.int64),
-        out.data.astype(float),
-        record_every,
-        y,
-        v,
-        a,
-        max_disp,
+        servo_step,
+        (bump_limit, bump_k),
+        _csr_triplet(out),
+        spec.record_every,
+        spec.max_disp,
         every,
         antialias,
     )
@@ -639,17 +639,9 @@ def _kernel_run(
             c_s.indices.astype(np.int64),
             c_s.data.astype(float),
         )
-        matrices = (
-            *mc,
-            band,
-            gmat,
-            s_inv,
-        )
-        tail = (tol, carry, loss, rows, peaks, sumsq)
-        if frame in ("moving", "window"):
-            kernel = _kernels.run_newmark_moving
-            moving = _moving_data(prepared, band, inputs.speed)
-            tail = (*tail, moving)
+        matrices = (*mc, band, gmat, s_inv, tol)
+        moving = _moving_data(prepared, band, inputs.speed) if travel else _FIXED_FRAME
+        frame_data = (moving,)
     else:
         kernel = _kernels.run_zhai
         matrices = (
@@ -661,9 +653,9 @@ def _kernel_run(
             c.data,
             _cholesky_band(m),
         )
-        tail = (carry, loss, rows, peaks, sumsq)
+        frame_data = ()
     noise_levels = _noise_levels(controller, sensors)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(spec.seed)
     shift = _WindowShift(prepared, moving, inputs.speed, dt) if frame == "window" else None
     k0 = 0
     while True:
@@ -677,7 +669,7 @@ def _kernel_run(
         else:  # drawn chunk by chunk in step order: the same sequence as one draw
             noise = noise_levels[:, None] * rng.standard_normal((noise_levels.size, k1 - k0))
         status, steps_done, fail_dof = kernel(
-            dt, k0, k1, *matrices, *contact_data, eta, noise, *loop_data, *tail
+            dt, k0, k1, matrices, contact_data, eta, noise, loop_data, state, *frame_data
         )
         if status != 0 or k1 >= n_steps:
             break
@@ -687,8 +679,8 @@ def _kernel_run(
     if status == 0:
         _kernels._close_loss(in_loss, loss_start, intervals, n_intervals, n_steps * dt)
     n_taken = steps_done + 1
-    n_rec = min(rows.shape[1], steps_done // record_every + 1)
-    time = np.arange(n_rec) * dt * record_every
+    n_rec = min(rows.shape[1], steps_done // spec.record_every + 1)
+    time = np.arange(n_rec) * dt * spec.record_every
     loss_intervals = [
         [
             tuple(map(float, intervals[w, i]))
@@ -709,9 +701,38 @@ def _kernel_run(
     )
 
 
+def _csr_triplet(matrix: sp.csr_array) -> tuple[NDArray[np.int64], NDArray[np.int64], Any]:
+    """``(indptr, indices, data)`` of a CSR matrix, in the kernels' dtypes."""
+    return (
+        matrix.indptr.astype(np.int64),
+        matrix.indices.astype(np.int64),
+        matrix.data.astype(float),
+    )
+
+
+_NO_INTS = np.zeros(0, dtype=np.int64)
+_FIXED_FRAME = (
+    np.zeros(0),  # q0
+    np.zeros(0),  # u0
+    np.zeros((0, 4)),  # colw
+    np.zeros((0, 4, 4)),  # cols
+    _NO_INTS,  # elem
+    np.zeros(0),  # node_x: empty, the fixed frame
+    np.zeros((0, 2), dtype=np.int64),  # node_dofs
+    _NO_INTS,  # wheel_dofs
+    np.zeros(0),  # x0
+    0.0,  # speed
+    0.0,  # phi_coef
+    np.zeros(0),  # rail0
+    _NO_INTS,  # rz_idx
+)
+"""The frame argument of :func:`rrvctl.simulate._kernels.run_newmark` in the fixed frame: the
+moving frame's data (:func:`_moving_data`), every array empty."""
+
+
 def _moving_data(prepared: _Prepared, band: NDArray[np.float64], speed: float):
-    """The data of :func:`rrvctl.simulate._kernels.run_newmark_moving`, in the kernel's
-    (bandwidth-reduced) order."""
+    """The moving frame's data of :func:`rrvctl.simulate._kernels.run_newmark`, in the
+    kernel's (bandwidth-reduced) order."""
     model = prepared.model
     track = model.track
     n = model.n_dof
@@ -818,87 +839,23 @@ def _moving_rows(prepared: _Prepared) -> sp.csr_array:
     return sp.csr_array(sp.diags_array(keep) @ prepared.rows)
 
 
-def _newmark(
-    prepared,
-    inputs,
-    dt,
-    n_steps,
-    linear,
-    controller,
-    record_every,
-    max_disp,
-    options,
-    actuator,
-    sensors=None,
-    seed=None,
-):
-    return _kernel_run(
-        "newmark",
-        prepared,
-        inputs,
-        dt,
-        n_steps,
-        linear,
-        controller,
-        record_every,
-        max_disp,
-        actuator,
-        sensors,
-        seed,
-    )
+def _newmark(spec: _RunSpec) -> _Run:
+    return _kernel_run("newmark", spec)
 
 
-def _zhai(
-    prepared,
-    inputs,
-    dt,
-    n_steps,
-    linear,
-    controller,
-    record_every,
-    max_disp,
-    options,
-    actuator,
-    sensors=None,
-    seed=None,
-):
-    limit = explicit_step_limit(prepared.model)
+def _zhai(spec: _RunSpec) -> _Run:
+    limit = explicit_step_limit(spec.prepared.model)
+    dt = spec.dt
     if dt > limit:
         raise ParameterError(
             f"`dt` = {dt:.3g} s is above the stability limit of Zhai's explicit method for this "
             f"model, 2/omega_max = {limit:.3g} s; use dt <= {limit:.3g} s or the newmark "
             "integrator"
         )
-    return _kernel_run(
-        "zhai",
-        prepared,
-        inputs,
-        dt,
-        n_steps,
-        linear,
-        controller,
-        record_every,
-        max_disp,
-        actuator,
-        sensors,
-        seed,
-    )
+    return _kernel_run("zhai", spec)
 
 
-def _solve_ivp(
-    prepared,
-    inputs,
-    dt,
-    n_steps,
-    linear,
-    controller,
-    record_every,
-    max_disp,
-    options,
-    actuator,
-    sensors=None,
-    seed=None,
-):
+def _solve_ivp(spec: _RunSpec) -> _Run:
     """Reference path: scipy's ``solve_ivp`` (Radau by default) on the first-order system.
 
     Unlike the compiled kernels it makes the wheel inputs of the whole run at once (32 bytes a
@@ -906,7 +863,9 @@ def _solve_ivp(
     """
     from scipy.integrate import solve_ivp
 
-    if controller is not None or actuator is not None:
+    prepared, inputs, dt, n_steps = spec.prepared, spec.inputs, spec.dt, spec.n_steps
+    linear, record_every, options = spec.linear, spec.record_every, spec.options
+    if spec.controller is not None or spec.actuator is not None:
         raise ParameterError(
             "the solve_ivp reference integrator runs passive cases only (no controller, no "
             "actuator or bump stops)"
@@ -998,7 +957,8 @@ INTEGRATORS = {
     "zhai": _zhai,
     "solve_ivp": _solve_ivp,
 }
-"""Integrator name -> implementation: ``newmark`` (implicit, average acceleration, the default),
+"""Integrator name -> implementation, each a function of a :class:`_RunSpec` returning the raw
+:class:`_Run`: ``newmark`` (implicit, average acceleration, the default),
 ``zhai`` (explicit two-step, needs ``dt`` below its stability limit) and ``solve_ivp`` (scipy's
 Radau, the reference for cross-checks; slow)."""
 
@@ -1163,22 +1123,22 @@ def simulate(
         _check_moving(model, contact, integrator, speed, n_steps * dt if frame == "moving" else 0)
         _check_moving_measurements(controller)
     prepared = _prepare(model)
-    inputs = _WheelInputs(excitation, model, speed, dt, n_steps)
-    inputs.frame = frame
-    run = INTEGRATORS[integrator](
-        prepared,
-        inputs,
-        dt,
-        n_steps,
-        contact == "linear",
-        controller,
-        record_every,
-        max_displacement,
-        options or {},
-        actuator,
-        sensors,
-        seed,
+    spec = _RunSpec(
+        prepared=prepared,
+        inputs=_WheelInputs(excitation, model, speed, dt, n_steps),
+        dt=dt,
+        n_steps=n_steps,
+        linear=contact == "linear",
+        controller=controller,
+        record_every=record_every,
+        max_disp=max_displacement,
+        options=options or {},
+        actuator=actuator,
+        sensors=sensors,
+        seed=seed,
+        frame=frame,
     )
+    run = INTEGRATORS[integrator](spec)
     names = prepared.names + list(EXTRA_SIGNALS)
     provenance = {
         "preset": model.params.name,

@@ -71,8 +71,6 @@ DIGITAL = "rrvctl/digital.py"
 VEHICLE = "rrvctl/model/vehicle.py"
 CONTACT = "rrvctl/model/contact.py"
 COUPLED = "rrvctl/model/coupled.py"
-# the end of the Newmark kernel's docstring
-_FIXED_FRAME = ' and steady state on the initial signals.\n    """\n    n = y.size\n    '
 
 
 @dataclass(frozen=True)
@@ -464,9 +462,9 @@ MUTANTS: tuple[Mutant, ...] = (
     _m(
         "newmark-gamma",
         "rrvctl/simulate/_kernels.py",
-        _FIXED_FRAME + "beta, gamma = 0.25, 0.5\n",
-        _FIXED_FRAME + "beta, gamma = 0.25, 0.6\n",
-        "Newmark gamma 0.6 (fixed-frame kernel): first-order, numerically damped integrator",
+        "    beta, gamma = 0.25, 0.5\n",
+        "    beta, gamma = 0.25, 0.6\n",
+        "Newmark gamma 0.6 (both frames' kernel): first-order, numerically damped integrator",
         "tests/unit/test_simulate.py::test_linear_run_is_the_statespace",
     ),
     _m(
