@@ -96,6 +96,21 @@ def _targets_met(name: str, case: dict[str, Any]) -> dict[str, bool]:
     return met
 
 
+def _simulator_timing(
+    seconds: float, baseline: float, error: float, simulated: float
+) -> dict[str, float]:
+    """The figures every simulator case reports: its time and its baseline's [s], the speedup,
+    the error against the baseline, the real-time factor and the simulated time [s]."""
+    return {
+        "seconds": seconds,
+        "baseline_seconds": baseline,
+        "speedup": baseline / seconds,
+        "error": error,
+        "realtime_factor": simulated / seconds,
+        "simulated_s": simulated,
+    }
+
+
 # --------------------------------------------------------------------------------------------
 # case 1
 
@@ -157,12 +172,7 @@ def _case_simulation(params, quick: bool) -> dict[str, Any]:
     baseline = elapsed * duration / window
     return {
         "name": "nonlinear_simulation",
-        "seconds": seconds,
-        "baseline_seconds": baseline,
-        "speedup": baseline / seconds,
-        "error": error,
-        "realtime_factor": duration / seconds,
-        "simulated_s": duration,
+        **_simulator_timing(seconds, baseline, error, duration),
         "dt_s": dt,
         "n_dof": model.n_dof,
         "peak_acc_z": peak,
@@ -585,12 +595,7 @@ def _case_moving(params, quick: bool) -> dict[str, Any]:
     error = max(abs(run.peak[n] - ref.peak[n]) / ref.peak[n] for n in names)
     return {
         "name": "moving_vehicle",
-        "seconds": seconds,
-        "baseline_seconds": baseline,
-        "speedup": baseline / seconds,
-        "error": error,
-        "realtime_factor": duration / seconds,
-        "simulated_s": duration,
+        **_simulator_timing(seconds, baseline, error, duration),
         "distance_m": speed * duration,
         "dt_s": float(run.provenance["dt_s"]),
         "n_dof": window.n_dof,

@@ -672,46 +672,16 @@ class RandomProfile(TrackProfile):
     # ---- constructors
 
     @classmethod
-    def fra(
-        cls,
-        track_class: int,
-        *,
-        seed: int | np.random.Generator | None = None,
-        wavelength_min: float = 1.524,
-        wavelength_max: float = 304.8,
-        n_components: int = 8192,
-        ramp_length: float = 5.0,
-    ) -> RandomProfile:
-        """Random profile of US FRA track class ``track_class`` (1-6); see the class docs."""
-        return cls(
-            FRASpectrum(track_class),
-            seed=seed,
-            wavelength_min=wavelength_min,
-            wavelength_max=wavelength_max,
-            n_components=n_components,
-            ramp_length=ramp_length,
-        )
+    def fra(cls, track_class: int, **options: Any) -> RandomProfile:
+        """Random profile of US FRA track class ``track_class`` (1-6); ``options``: the
+        keyword fields of the class (``seed``, ``wavelength_min``, ...)."""
+        return cls(FRASpectrum(track_class), **options)
 
     @classmethod
-    def german(
-        cls,
-        level: str,
-        *,
-        seed: int | np.random.Generator | None = None,
-        wavelength_min: float = 1.524,
-        wavelength_max: float = 304.8,
-        n_components: int = 8192,
-        ramp_length: float = 5.0,
-    ) -> RandomProfile:
-        """Random profile of the German high-speed spectrum, ``level`` "low" or "high"."""
-        return cls(
-            GermanSpectrum(level),
-            seed=seed,
-            wavelength_min=wavelength_min,
-            wavelength_max=wavelength_max,
-            n_components=n_components,
-            ramp_length=ramp_length,
-        )
+    def german(cls, level: str, **options: Any) -> RandomProfile:
+        """Random profile of the German high-speed spectrum, ``level`` "low" or "high";
+        ``options``: the keyword fields of the class (``seed``, ``wavelength_min``, ...)."""
+        return cls(GermanSpectrum(level), **options)
 
     # ---- description
 

@@ -527,15 +527,22 @@ def _extras(p0, force, eta_now, f_act, cmd, bump, extra):
 
 
 @numba.njit(**_JIT)
+def _end_interval(w, t_end, loss_start, intervals, n_intervals):
+    """Close wheel ``w``'s open contact-loss interval at ``t_end`` [s] (counted, and kept while
+    the buffer has room)."""
+    k = n_intervals[w]
+    if k < intervals.shape[1]:
+        intervals[w, k, 0] = loss_start[w]
+        intervals[w, k, 1] = t_end
+    n_intervals[w] += 1
+
+
+@numba.njit(**_JIT)
 def _close_loss(in_loss, loss_start, intervals, n_intervals, t_end):
     """Close the contact-loss intervals still open at the end of the run."""
     for w in range(4):
         if in_loss[w]:
-            k = n_intervals[w]
-            if k < intervals.shape[1]:
-                intervals[w, k, 0] = loss_start[w]
-                intervals[w, k, 1] = t_end
-            n_intervals[w] += 1
+            _end_interval(w, t_end, loss_start, intervals, n_intervals)
 
 
 @numba.njit(**_JIT)
@@ -575,11 +582,7 @@ def _track_loss(force_total, t, in_loss, loss_start, intervals, n_intervals, los
             loss_start[w] = t
         elif not lost and in_loss[w]:
             in_loss[w] = False
-            k = n_intervals[w]
-            if k < intervals.shape[1]:
-                intervals[w, k, 0] = loss_start[w]
-                intervals[w, k, 1] = t
-            n_intervals[w] += 1
+            _end_interval(w, t, loss_start, intervals, n_intervals)
 
 
 # --------------------------------------------------------------------------------------------

@@ -6,6 +6,7 @@ them: the workers receive them too.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import random
@@ -65,20 +66,32 @@ def _kill_group(pgid: int) -> None:
         os.killpg(pgid, signal.SIGKILL)
 
 
-@pytest.mark.parametrize(
-    ("signum", "code"),
-    [(signal.SIGINT, 130), pytest.param(signal.SIGTERM, 143, marks=pytest.mark.slow)],
-)
-def test_signal_on_tune_with_two_workers(tmp_path, signum, code):
-    base = tmp_path / "run"
+@contextlib.contextmanager
+def _process_group(args: list[str]):
+    """``python args`` in a process group of its own, its output piped; on leaving, the group
+    killed if it is still there and the pipes closed."""
     process = subprocess.Popen(
-        [sys.executable, "-m", "rrvctl", *TUNE, "--checkpoint", str(base)],
+        [sys.executable, *args],
         env=_env(),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         start_new_session=True,
     )
     try:
+        yield process
+    finally:
+        _kill_group(process.pid)
+        process.stdout.close()
+        process.stderr.close()
+
+
+@pytest.mark.parametrize(
+    ("signum", "code"),
+    [(signal.SIGINT, 130), pytest.param(signal.SIGTERM, 143, marks=pytest.mark.slow)],
+)
+def test_signal_on_tune_with_two_workers(tmp_path, signum, code):
+    base = tmp_path / "run"
+    with _process_group(["-m", "rrvctl", *TUNE, "--checkpoint", str(base)]) as process:
         _wait_for(tmp_path / "run.u1.json", process)
         time.sleep(random.uniform(0.0, 0.2))  # inside a generation or between two
         sent = time.monotonic()
@@ -88,10 +101,6 @@ def test_signal_on_tune_with_two_workers(tmp_path, signum, code):
         out, err = (stream.read().decode() for stream in (process.stdout, process.stderr))
         time.sleep(0.1)
         assert _group_gone(process.pid), "worker processes left behind"
-    finally:
-        _kill_group(process.pid)
-        process.stdout.close()
-        process.stderr.close()
     assert process.returncode == code and elapsed < 5
     assert out == ""
     # progress lines (stderr is not a terminal), then the one line of the interruption
@@ -143,14 +152,7 @@ def test_sigint_on_tune_with_two_workers_twenty_times_in_a_row(tmp_path):
     within 5 s of the signal. One interpreter runs the 20 commands (``main`` in a loop), so the
     test pays the start-up once; the interpreter's own exit is the test above."""
     n = 20
-    process = subprocess.Popen(
-        [sys.executable, "-c", DRIVER, str(n), str(tmp_path), *TUNE],
-        env=_env(),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        start_new_session=True,
-    )
-    try:
+    with _process_group(["-c", DRIVER, str(n), str(tmp_path), *TUNE]) as process:
         for i in range(n):
             _wait_for(tmp_path / f"run{i}.u1.json", process)
             time.sleep(random.uniform(0.0, 0.2))
@@ -165,10 +167,6 @@ def test_sigint_on_tune_with_two_workers_twenty_times_in_a_row(tmp_path):
         err = process.stderr.read().decode()
         time.sleep(0.1)
         assert _group_gone(process.pid), "worker processes left behind"
-    finally:
-        _kill_group(process.pid)
-        process.stdout.close()
-        process.stderr.close()
     assert process.returncode == 0
     assert "Traceback" not in err
     lines = [x for x in err.splitlines() if "interrupted" in x]

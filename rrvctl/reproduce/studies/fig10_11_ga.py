@@ -79,17 +79,6 @@ def tune_settings(quick: bool) -> TuneSettings:
 
 
 def _controller_data(controller: PIDSuspension) -> dict[str, Any]:
-    """What :func:`tuned_controller` needs to rebuild ``controller`` exactly."""
-    return {
-        "measured": controller.measured,
-        "derivative_time_constant_s": controller.bounce.derivative_time_constant,
-        "sample_time_s": controller.sample_time,
-        "actuator_time_constant_s": controller.actuator_time_constant,
-        "force_limit_n": controller.force_limit,
-    }
-
-
-def _controller_data(controller: PIDSuspension) -> dict[str, Any]:
     """What :func:`~rrvctl.reproduce.studies._control.tuned_controller` needs to rebuild
     ``controller`` exactly."""
     return {
