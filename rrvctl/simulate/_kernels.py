@@ -586,27 +586,10 @@ def _track_loss(force_total, t, in_loss, loss_start, intervals, n_intervals, los
 
 
 # --------------------------------------------------------------------------------------------
-# the pieces of a time step both integrators share
+# the integrators
 
 
 @numba.njit(**_JIT)
-def _scratch(loop):
-    """Work arrays of a call: ``(yva, extra, bump, f_total, meas, raw)``, the recorded
-    signals, the non-linear ones, the bump-stop and total actuator-line forces, the sampled
-    and the filtered measurements."""
-    out_ptr = loop[6][0]
-    n_meas = loop[2][0].size - 1
-    return (
-        np.zeros(out_ptr.size - 1 + N_EXTRA),
-        np.zeros(N_EXTRA),
-        np.zeros(2),
-        np.zeros(2),
-        np.zeros(n_meas),
-        np.zeros(n_meas),
-    )
-
-
-@numba.njit(**_INLINE)
 def _begin(eta0, contact, delta, loop, state):
     """The first chunk's start: the contact forces and record 0 at the initial state
     (``delta``: the compressions, written), and the anti-aliasing filters in steady state on
@@ -629,69 +612,6 @@ def _begin(eta0, contact, delta, loop, state):
     if loop[10][0].shape[0] > 0:
         _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw_prev)
         xf[:] = aaf_x0 @ raw_prev
-
-
-@numba.njit(**_INLINE)
-def _sample(step, k0, meas_noise, loop, state, meas):
-    """The controller's sample when one falls on ``step``: the measurements at the current
-    state (through the anti-aliasing filters, plus this sample's sensor noise), the new
-    command held for the sample time (:func:`_controller_step`)."""
-    ctrl_a, ctrl_b, ctrl_c, ctrl_d = loop[1]
-    meas_ptr, meas_idx, meas_val = loop[2]
-    limit, control_every = loop[3], loop[9]
-    aaf_phi, _, _, aaf_c, aaf_pass, _ = loop[10]
-    y, v, a, carry = state[0], state[1], state[2], state[3]
-    xc, cmd, queue, applied, xf = carry[0], carry[1], carry[5], carry[6], carry[7]
-    if meas.size > 0 and step % control_every == 0:
-        _rows_yva(meas_ptr, meas_idx, meas_val, y.size, y, v, a, meas)
-        if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
-            _antialias_read(aaf_c, aaf_pass, xf, meas)
-        if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
-            for i in range(meas.size):
-                meas[i] += meas_noise[i, step - k0]
-        _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
-
-
-@numba.njit(**_INLINE)
-def _servo_and_stops(loop, state, bump, f_total):
-    """The servo forces at the end of the step (:func:`_actuator_step`) and the bump stops on
-    the current strokes (:func:`_bump_stop`)."""
-    f_a, servo, bump_limit, bump_k = loop[0], loop[4], loop[5][0], loop[5][1]
-    y, carry = state[0], state[3]
-    f_act, xa, applied = carry[2], carry[4], carry[6]
-    _actuator_step(servo[0], servo[1], servo[2], servo[3], xa, applied, f_act)
-    _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
-
-
-@numba.njit(**_INLINE)
-def _end_step(step, k0, dt, p_ref, force, eta, loop, state, scratch):
-    """After the state update of ``step``: the filters over the step on the signals at its
-    ends, the non-linear signals, the contact-loss intervals and the record of step + 1.
-    Returns ``(recorded, column)``."""
-    meas_ptr, meas_idx, meas_val = loop[2]
-    out_ptr, out_idx, out_val = loop[6]
-    record_every = loop[7]
-    aaf_phi, aaf_g0, aaf_g1 = loop[10][0], loop[10][1], loop[10][2]
-    y, v, a, carry, loss, rows, peaks, sumsq = state
-    cmd, f_act, xf, raw_prev = carry[1], carry[2], carry[7], carry[8]
-    in_loss, loss_start, intervals, n_intervals, loss_time = loss
-    yva, extra, bump, _, _, raw = scratch
-    n = y.size
-    col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
-    if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
-        _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
-        _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
-    _extras(p_ref, force, eta[:, col], f_act, cmd, bump, extra)
-    t_next = (step + 1) * dt
-    _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
-    record = (step + 1) % record_every == 0
-    column = (step + 1) // record_every
-    _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, column, peaks, sumsq, record)
-    return record, column
-
-
-# --------------------------------------------------------------------------------------------
-# the moving frame: contact points that travel along the rail
 
 
 @numba.njit(**_JIT)
@@ -736,92 +656,6 @@ def _spd_inverse(s, out, work):
         _spd_solve(work[:n], unit, col)
         for i in range(n):
             out[i, k] = col[i]
-
-
-@numba.njit(**_INLINE)
-def _contact_points(t, moving, k_rows, shape, dofs, unit, unit_pad):
-    """The wheels' elements and shape functions at time ``t`` [s]; a wheel entering an
-    element: the columns of ``K_eff^-1`` at its four DOFs, into the cache ``cols``."""
-    _, _, _, cols, elem, node_x, node_dofs, _, x0, speed, phi_coef, _, _ = moving
-    k_fwd, k_back, k_inv = k_rows
-    k_w = k_fwd.shape[1]
-    n = unit.size
-    for w in range(4):
-        e = rail_shape(x0[w] + speed * t, node_x, phi_coef, shape[w])
-        for j in range(4):
-            dofs[w, j] = node_dofs[e + j // 2, j % 2]
-        if e != elem[w]:
-            elem[w] = e
-            for j in range(4):
-                dof = dofs[w, j]
-                if dof < 0:
-                    cols[:, w, j] = 0.0
-                    continue
-                unit[dof] = 1.0
-                band_solve(k_fwd, k_back, k_inv, unit, unit_pad)
-                unit[dof] = 0.0
-                cols[:, w, j] = unit_pad[k_w : k_w + n]
-
-
-@numba.njit(**_INLINE)
-def _moving_gap(eta, col, ylin, moving, shape, dofs, d):
-    """The compressions without the step's contact forces, ``d``, at the moving points."""
-    q0, u0, wheel_dofs = moving[0], moving[1], moving[7]
-    for w in range(4):
-        wd = wheel_dofs[w]
-        s = eta[w, col] - (q0[wd] + ylin[wd] + u0[wd])
-        for j in range(4):
-            dof = dofs[w, j]
-            if dof >= 0:
-                s += shape[w, j] * (q0[dof] + ylin[dof] + u0[dof])
-        d[w] = s
-
-
-@numba.njit(**_INLINE)
-def _moving_flexibility(moving, shape, dofs, g_loc, s_mat, s_sym, s_inv, work):
-    """``S = B G`` at the moving points and its inverse into ``s_inv``: row ``w`` of ``B`` on
-    column ``k`` of ``G = K_eff^-1 B^T``, at wheel ``w``'s five DOFs."""
-    colw, cols, wheel_dofs = moving[2], moving[3], moving[7]
-    for k in range(4):
-        for w in range(4):
-            for m in range(5):
-                dof = wheel_dofs[w] if m == 4 else dofs[w, m]
-                if dof < 0:
-                    g_loc[m] = 0.0
-                    continue
-                g = -colw[dof, k]
-                for j in range(4):
-                    g += shape[k, j] * cols[dof, k, j]
-                g_loc[m] = g
-            s = -g_loc[4]
-            for j in range(4):
-                s += shape[w, j] * g_loc[j]
-            s_mat[w, k] = s
-    for w in range(4):
-        for k in range(4):
-            s_sym[w, k] = 0.5 * (s_mat[w, k] + s_mat[k, w])
-    _spd_inverse(s_sym, s_inv, work)
-
-
-@numba.njit(**_INLINE)
-def _rail_under_wheels(moving, shape, dofs, y, rows, peaks, sumsq, record, column):
-    """``contact<w>.rail_z`` of the moving frame: the rail under the moving wheel less its
-    value at the start (its rows are zero in the linear outputs)."""
-    q0, rail0, rz = moving[0], moving[11], moving[12]
-    for w in range(4):
-        r = -rail0[w]
-        for j in range(4):
-            dof = dofs[w, j]
-            if dof >= 0:
-                r += shape[w, j] * (q0[dof] + y[dof])
-        peaks[rz[w]] = max(peaks[rz[w]], abs(r))
-        sumsq[rz[w]] += r * r
-        if record:
-            rows[rz[w], column] = r
-
-
-# --------------------------------------------------------------------------------------------
-# the integrators
 
 
 @numba.njit(**_INLINE)
@@ -873,13 +707,23 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     and the rows of ``contact<w>.rail_z``, which here is the rail displacement under the
     moving wheel less its value at the start. The fixed frame: empty arrays.
     """
+    # The tuples are unpacked here, once a call: an array taken out of a tuple inside the step
+    # loop costs a reference count each step.
     mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol = matrices
     bmat, delta0, p0, k_h, hertz_g, linear = contact
-    f_a, max_disp = loop[0], loop[8]
-    y, v, a, carry, _, rows, peaks, sumsq = state
-    travel = moving[5].size > 0  # the rail mesh of the moving frame
-    u0 = moving[1]
-    colw, cols = moving[2], moving[3]
+    f_a, ctrl, meas_rows, limit, servo, bumps, out_rows, record_every = loop[:8]
+    max_disp, control_every, antialias = loop[8:]
+    ctrl_a, ctrl_b, ctrl_c, ctrl_d = ctrl
+    meas_ptr, meas_idx, meas_val = meas_rows
+    act_phi, act_gam, act_c, act_d = servo
+    bump_limit, bump_k = bumps
+    out_ptr, out_idx, out_val = out_rows
+    aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, _ = antialias
+    y, v, a, carry, loss, rows, peaks, sumsq = state
+    xc, cmd, f_act, delta, xa, queue, applied, xf, raw_prev = carry
+    in_loss, loss_start, intervals, n_intervals, loss_time = loss
+    q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef, rail0, rz = moving
+    travel = node_x.size > 0  # the moving frame
     n = y.size
     beta, gamma = 0.25, 0.5
     a0 = 1.0 / (beta * dt * dt)
@@ -889,23 +733,27 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     a4 = gamma / beta - 1.0
     a5 = dt * (gamma / (2.0 * beta) - 1.0)
     coef = (a0, a1, a2, a3, a4, a5)
-    delta = carry[3]
-    scratch = _scratch(loop)
-    bump, f_total, meas = scratch[2], scratch[3], scratch[4]
+    n_out = out_ptr.size - 1 + N_EXTRA
+    yva = np.zeros(n_out)
+    extra = np.zeros(N_EXTRA)
+    bump = np.zeros(2)
+    f_total = np.zeros(2)
     tmp = a0 * y + a2 * v + a3 * a  # the next step's M and C products act on these
     tmp2 = a1 * y + a4 * v + a5 * a
+    n_meas = meas_ptr.size - 1
+    meas = np.zeros(n_meas)
+    raw = np.zeros(n_meas)
     d = np.zeros(4)
     work = np.zeros((8, 4))
     b_ptr, b_idx, b_val = _dense_to_csr(bmat)
-    k_rows = band_rows(keff_band)
-    k_fwd, k_back, k_inv = k_rows
+    k_fwd, k_back, k_inv = band_rows(keff_band)
     k_w = k_fwd.shape[1]
     k_pad = np.zeros(n + 2 * k_w)
     ylin = k_pad[k_w : k_w + n]
     force = np.zeros(4)
     stiffness = np.zeros(4)
-    # The moving frame solves the contact in total compressions and forces (no reference
-    # state, the Hertz law itself); the fixed frame in deviations from the static ones.
+    # The moving frame solves the contact in total compressions and forces (the Hertz law
+    # itself, no reference state); the fixed frame in deviations from the static ones.
     zero4 = np.zeros(4)
     delta_ref = zero4 if travel else delta0
     p_ref = zero4 if travel else p0
@@ -923,20 +771,69 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
         if travel:
             delta[:] = delta0 + eta[:, 0]
     for step in range(k0, k1):
+        t_next = (step + 1) * dt
         col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
         # controller on the measurements of the current step, held for its sample time
-        _sample(step, k0, meas_noise, loop, state, meas)
+        if n_meas > 0 and step % control_every == 0:
+            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
+            if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
+                _antialias_read(aaf_c, aaf_pass, xf, meas)
+            if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
+                for i in range(n_meas):
+                    meas[i] += meas_noise[i, step - k0]
+            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
         # servo force at the end of the step, bump stops on the strokes at its start
-        _servo_and_stops(loop, state, bump, f_total)
-        if travel:  # the contact points at the end of the step
-            _contact_points((step + 1) * dt, moving, k_rows, shape, dofs, unit, unit_pad)
+        _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
+        _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
+        if travel:  # the contact points at the end of the step; a wheel entering an element:
+            for w in range(4):  # its columns of K_eff^-1, into the cache
+                e = rail_shape(x0[w] + speed * t_next, node_x, phi_coef, shape[w])
+                for j in range(4):
+                    dofs[w, j] = node_dofs[e + j // 2, j % 2]
+                if e != elem[w]:
+                    elem[w] = e
+                    for j in range(4):
+                        dof = dofs[w, j]
+                        if dof < 0:
+                            cols[:, w, j] = 0.0
+                            continue
+                        unit[dof] = 1.0
+                        band_solve(k_fwd, k_back, k_inv, unit, unit_pad)
+                        unit[dof] = 0.0
+                        cols[:, w, j] = unit_pad[k_w : k_w + n]
         # K_eff ylin = r = F_a f + M (a0 y + a2 v + a3 a) + C (a1 y + a4 v + a5 a), the product
         # fused with the forward sweep; tmp, tmp2 were made with y, v, a
         rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_total, k_fwd, k_inv, k_pad)
         band_back(k_back, k_inv, k_pad)  # ylin: a view into k_pad
-        if travel:
-            _moving_gap(eta, col, ylin, moving, shape, dofs, d)
-            _moving_flexibility(moving, shape, dofs, g_loc, s_mat, s_sym, s_inv, work)
+        if travel:  # the compressions without this step's forces, at the moving points
+            for w in range(4):
+                wd = wheel_dofs[w]
+                s = eta[w, col] - (q0[wd] + ylin[wd] + u0[wd])
+                for j in range(4):
+                    dof = dofs[w, j]
+                    if dof >= 0:
+                        s += shape[w, j] * (q0[dof] + ylin[dof] + u0[dof])
+                d[w] = s
+            # S = B G: row w of B on column k of G = K_eff^-1 B^T, at wheel w's five DOFs
+            for k in range(4):
+                for w in range(4):
+                    for m in range(5):
+                        dof = wheel_dofs[w] if m == 4 else dofs[w, m]
+                        if dof < 0:
+                            g_loc[m] = 0.0
+                            continue
+                        g = -colw[dof, k]
+                        for j in range(4):
+                            g += shape[k, j] * cols[dof, k, j]
+                        g_loc[m] = g
+                    s = -g_loc[4]
+                    for j in range(4):
+                        s += shape[w, j] * g_loc[j]
+                    s_mat[w, k] = s
+            for w in range(4):
+                for k in range(4):
+                    s_sym[w, k] = 0.5 * (s_mat[w, k] + s_mat[k, w])
+            _spd_inverse(s_sym, s_inv, work)
         else:
             for w in range(4):
                 s = delta0[w] + eta[w, col]
@@ -980,9 +877,27 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
         worst = _diverged(y, max_disp)
         if worst >= 0:
             return 1, step + 1, worst
-        record, column = _end_step(step, k0, dt, p_ref, force, eta, loop, state, scratch)
-        if travel:
-            _rail_under_wheels(moving, shape, dofs, y, rows, peaks, sumsq, record, column)
+        if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
+            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
+            _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
+        _extras(p_ref, force, eta[:, col], f_act, cmd, bump, extra)
+        _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
+        record = (step + 1) % record_every == 0
+        column = (step + 1) // record_every
+        _record(
+            out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, column, peaks, sumsq, record
+        )
+        if travel:  # contact<w>.rail_z: the rail under the moving wheel (zero rows in ``out``)
+            for w in range(4):
+                r = -rail0[w]
+                for j in range(4):
+                    dof = dofs[w, j]
+                    if dof >= 0:
+                        r += shape[w, j] * (q0[dof] + y[dof])
+                peaks[rz[w]] = max(peaks[rz[w]], abs(r))
+                sumsq[rz[w]] += r * r
+                if record:
+                    rows[rz[w], column] = r
     return 0, k1, -1
 
 
@@ -1000,26 +915,48 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     """
     k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band = matrices
     bmat, delta0, p0, k_h, hertz_g, linear = contact
-    f_a, max_disp = loop[0], loop[8]
-    y, v, a, carry = state[0], state[1], state[2], state[3]
-    a_prev = carry[3]
+    f_a, ctrl, meas_rows, limit, servo, bumps, out_rows, record_every = loop[:8]
+    max_disp, control_every, antialias = loop[8:]
+    ctrl_a, ctrl_b, ctrl_c, ctrl_d = ctrl
+    meas_ptr, meas_idx, meas_val = meas_rows
+    act_phi, act_gam, act_c, act_d = servo
+    bump_limit, bump_k = bumps
+    out_ptr, out_idx, out_val = out_rows
+    aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, _ = antialias
+    y, v, a, carry, loss, rows, peaks, sumsq = state
+    xc, cmd, f_act, a_prev, xa, queue, applied, xf, raw_prev = carry
+    in_loss, loss_start, intervals, n_intervals, loss_time = loss
     n = y.size
-    scratch = _scratch(loop)
-    f_total, meas = scratch[3], scratch[4]
+    n_out = out_ptr.size - 1 + N_EXTRA
+    yva = np.zeros(n_out)
+    extra = np.zeros(N_EXTRA)
+    bump = np.zeros(2)
+    f_total = np.zeros(2)
     m_fwd, m_back, m_inv = band_rows(m_band)
     m_w = m_fwd.shape[1]
     m_pad = np.zeros(n + 2 * m_w)
     kx = np.zeros(n)
     cv = np.zeros(n)
     rhs = np.zeros(n)
+    n_meas = meas_ptr.size - 1
+    meas = np.zeros(n_meas)
+    raw = np.zeros(n_meas)
     force = np.zeros(4)
     stiffness = np.zeros(4)
 
     if k0 == 0:
         _begin(eta[:, 0], contact, np.zeros(4), loop, state)
     for step in range(k0, k1):
+        t_next = (step + 1) * dt
         col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
-        _sample(step, k0, meas_noise, loop, state, meas)
+        if n_meas > 0 and step % control_every == 0:
+            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
+            if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
+                _antialias_read(aaf_c, aaf_pass, xf, meas)
+            if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
+                for i in range(n_meas):
+                    meas[i] += meas_noise[i, step - k0]
+            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
         psi = 0.0 if step == 0 else 0.5
         for i in range(n):
             y[i] += v[i] * dt + (0.5 + psi) * a[i] * dt * dt - psi * a_prev[i] * dt * dt
@@ -1031,7 +968,8 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
         delta = delta0 + bmat @ y + eta[:, col]
         contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
         # servo force at the end of the step, bump stops on the new strokes
-        _servo_and_stops(loop, state, scratch[2], f_total)
+        _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
+        _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
         csr_matvec(k_ptr, k_idx, k_val, y, kx)
         csr_matvec(c_ptr, c_idx, c_val, v, cv)
         for i in range(n):
@@ -1050,5 +988,14 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
         band_solve(m_fwd, m_back, m_inv, rhs, m_pad)
         for i in range(n):
             a[i] = m_pad[m_w + i]
-        _end_step(step, k0, dt, p0, force, eta, loop, state, scratch)
+        if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
+            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
+            _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
+        _extras(p0, force, eta[:, col], f_act, cmd, bump, extra)
+        _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
+        record = (step + 1) % record_every == 0
+        column = (step + 1) // record_every
+        _record(
+            out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, column, peaks, sumsq, record
+        )
     return 0, k1, -1
