@@ -96,19 +96,21 @@ def _targets_met(name: str, case: dict[str, Any]) -> dict[str, bool]:
     return met
 
 
-def _simulator_timing(
-    seconds: float, baseline: float, error: float, simulated: float
-) -> dict[str, float]:
-    """The figures every simulator case reports: its time and its baseline's [s], the speedup,
-    the error against the baseline, the real-time factor and the simulated time [s]."""
-    return {
+def _timing(
+    seconds: float, baseline: float, error: float | None, simulated: float | None = None
+) -> dict[str, Any]:
+    """The figures every case reports: its time and its baseline's [s], the speedup and the
+    error against the baseline; a simulator case also the real-time factor and the simulated
+    time [s]."""
+    out = {
         "seconds": seconds,
         "baseline_seconds": baseline,
         "speedup": baseline / seconds,
         "error": error,
-        "realtime_factor": simulated / seconds,
-        "simulated_s": simulated,
     }
+    if simulated is not None:
+        out.update(realtime_factor=simulated / seconds, simulated_s=simulated)
+    return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -172,7 +174,7 @@ def _case_simulation(params, quick: bool) -> dict[str, Any]:
     baseline = elapsed * duration / window
     return {
         "name": "nonlinear_simulation",
-        **_simulator_timing(seconds, baseline, error, duration),
+        **_timing(seconds, baseline, error, duration),
         "dt_s": dt,
         "n_dof": model.n_dof,
         "peak_acc_z": peak,
@@ -253,10 +255,7 @@ def _case_ga_evaluation(params, quick: bool) -> dict[str, Any]:
     baseline, _ = _best_time(baseline_cost, 1 if quick else 3)
     return {
         "name": "ga_evaluation",
-        "seconds": seconds,
-        "baseline_seconds": baseline,
-        "speedup": baseline / seconds,
-        "error": abs(value - reference) / abs(reference),
+        **_timing(seconds, baseline, abs(value - reference) / abs(reference)),
         "cost": value,
         "baseline_cost": reference,
         "reduced_states": int(plant.a.shape[0]),
@@ -301,10 +300,7 @@ def _case_paper_ga(params, quick: bool, workers: int, scheduler: Any) -> dict[st
     evaluations = sum(ch.ga.n_evaluations for ch in serial.channels.values())
     return {
         "name": "paper_ga",
-        "seconds": parallel_s,
-        "baseline_seconds": serial_s,
-        "speedup": serial_s / parallel_s,
-        "error": 0.0 if same else cost_gap,
+        **_timing(parallel_s, serial_s, 0.0 if same else cost_gap),
         "workers": "dask" if scheduler else workers,
         "identical": same,
         "evaluations": evaluations,
@@ -372,10 +368,7 @@ def _case_engineering_ga(params, quick: bool, workers: int, scheduler: Any) -> d
     evaluations = sum(ch.ga.n_evaluations for ch in parallel.channels.values())
     return {
         "name": "engineering_ga",
-        "seconds": parallel_s,
-        "baseline_seconds": serial_s,
-        "speedup": serial_s / parallel_s,
-        "error": max(errors) if errors else None,
+        **_timing(parallel_s, serial_s, max(errors) if errors else None),
         "workers": "dask" if scheduler else workers,
         "identical": same,
         "evaluations": evaluations,
@@ -442,10 +435,7 @@ def _case_scaling(params, quick: bool) -> dict[str, Any]:
     base_exponent = float(np.polyfit(np.log(n), np.log(tb), 1)[0])
     return {
         "name": "scaling",
-        "seconds": float(t[-1]),
-        "baseline_seconds": float(tb[-1]),
-        "speedup": float(tb[-1] / t[-1]),
-        "error": None,
+        **_timing(float(t[-1]), float(tb[-1]), None),
         "scaling_exponent": exponent,
         "baseline_scaling_exponent": base_exponent,
         "simulated_s": duration,
@@ -488,10 +478,7 @@ def _case_frequency(params, quick: bool) -> dict[str, Any]:
     error = float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
     return {
         "name": "frequency_response",
-        "seconds": seconds,
-        "baseline_seconds": baseline,
-        "speedup": baseline / seconds,
-        "error": error,
+        **_timing(seconds, baseline, error),
         "n_frequencies": int(omega.size),
         "n_states": int(sys.nstates),
         "shape": [*a.shape[:2], int(omega.size)],
@@ -595,7 +582,7 @@ def _case_moving(params, quick: bool) -> dict[str, Any]:
     error = max(abs(run.peak[n] - ref.peak[n]) / ref.peak[n] for n in names)
     return {
         "name": "moving_vehicle",
-        **_simulator_timing(seconds, baseline, error, duration),
+        **_timing(seconds, baseline, error, duration),
         "distance_m": speed * duration,
         "dt_s": float(run.provenance["dt_s"]),
         "n_dof": window.n_dof,

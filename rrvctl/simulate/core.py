@@ -833,7 +833,8 @@ def _rail_z_rows(prepared: _Prepared) -> NDArray[np.int64]:
 
 
 def _moving_rows(prepared: _Prepared) -> sp.csr_array:
-    """The output rows with ``contact<w>.rail_z`` zeroed: the moving kernel writes them."""
+    """The output rows with ``contact<w>.rail_z`` zeroed: the kernel writes them in the moving
+    frame."""
     keep = np.ones(prepared.rows.shape[0])
     keep[_rail_z_rows(prepared)] = 0.0
     return sp.csr_array(sp.diags_array(keep) @ prepared.rows)
