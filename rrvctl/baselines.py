@@ -2,9 +2,9 @@
 
 Owns the reference digital controllers on the measurable signals (complementary skyhook,
 LQG and its limited search). Must not: compute a loop's poles or margins of its own (it asks
-:mod:`rrvctl.digital`), nor hold the paper's continuous controllers. Neighbours: the sensors and filters in :mod:`rrvctl.sensors`, the paper's PID,
-skyhook and LQR in :mod:`rrvctl.controllers`, the GA-tuned design in
-:mod:`rrvctl.tuning.engineering`.
+:mod:`rrvctl.digital`), nor hold the paper's continuous controllers. Neighbours: the sensors
+and filters in :mod:`rrvctl.sensors`, the paper's PID, skyhook and LQR in
+:mod:`rrvctl.controllers`, the GA-tuned design in :mod:`rrvctl.tuning.engineering`.
 
 Both act on the sensors of :mod:`rrvctl.sensors` (car-body accelerometers above the bogies,
 secondary stroke sensors), command ``actuator.u1`` (bounce) and ``actuator.u2`` (pitch), and
