@@ -20,8 +20,9 @@
 5. ``frequency_response``: the sparse second-order frequency response of the full coupled
    model at 1 000 frequencies, against ``control.frequency_response`` of its dense StateSpace.
 6. ``engineering_ga``: the engineering GA (:func:`rrvctl.tuning.engineering.tune_engineering`:
-   u1 then u2, population 20, 100 generations each, then the exact report of the design) on 2
-   worker processes, against the serial run; the error is the largest relative difference,
+   both channels' six gains in one GA of the design's defaults, population 30, 50 generations,
+   the Nelder-Mead refinement of its best, then the exact report of the design) on 2 worker
+   processes, against the serial run; the error is the largest relative difference,
    over every output, speed and metric of the ride cost of candidates of the final
    population, between the fast evaluation and the brute-force reference
    (:func:`rrvctl.ridecost.reference_ride_cost`: direct solves on a grid 8 times finer).
@@ -318,14 +319,12 @@ def _case_engineering_ga(params, quick: bool, workers: int, scheduler: Any) -> d
         tune_engineering,
     )
 
-    size = (6, 3) if quick else (20, 100)
-    ga = GASettings(
-        population_size=size[0],
-        generations=size[1],
-        mutation="adaptive_feasible",
-        penalty=INFEASIBLE,
-    )
-    settings = EngineeringSettings(ga=ga)
+    settings = EngineeringSettings()  # the design's defaults; a small GA in quick mode
+    if quick:
+        ga = GASettings(
+            population_size=6, generations=3, mutation="adaptive_feasible", penalty=INFEASIBLE
+        )
+        settings = EngineeringSettings(ga=ga, refine_evaluations=100)
     where = {"scheduler": scheduler} if scheduler else {"workers": workers}
     _log(f"case 6: the engineering GA, {'Dask' if scheduler else f'{workers} workers'}")
     start = time.perf_counter()
@@ -341,17 +340,17 @@ def _case_engineering_ga(params, quick: bool, workers: int, scheduler: Any) -> d
     model = build_model(params)
     plant, passive = design_plant(model, settings)
     wheels = params.vehicle.wheel_positions
-    u1 = parallel.channels["u1"].gains
     problem = EngineeringProblem(
-        plant, settings, wheel_positions=wheels, channel="u2", fixed=u1, passive=passive
+        plant, settings, wheel_positions=wheels, channel="u2", passive=passive
     )
-    ga_u2 = parallel.channels["u2"].ga
-    order = np.argsort(ga_u2.costs)
-    picked = [ga_u2.population[i] for i in order if ga_u2.costs[i] < UNSTABLE]  # stable ones
+    ga = parallel.channels["u2"].ga  # the six genes of both channels
+    order = np.argsort(ga.costs)
+    picked = [ga.population[i] for i in order if ga.costs[i] < UNSTABLE]  # stable ones
     picked = picked[: 2 if quick else 5]
     errors = []
     for x in picked:
-        a, b, c, d = problem.closed_loop(*problem.basis.matrices(u1, problem.gains(x)))
+        pair = problem.gains(x[:3]), problem.gains(x[3:])
+        a, b, c, d = problem.closed_loop(*problem.basis.matrices(*pair))
         fast = problem.ride.evaluate(a, b, c, d)
         ref = reference_ride_cost(
             settings.profile, settings.speeds, a, b, c, d, outputs=problem.ride.outputs,
@@ -359,7 +358,9 @@ def _case_engineering_ga(params, quick: bool, workers: int, scheduler: Any) -> d
         )  # fmt: skip
         keep = ref.mean_square > 0.0
         errors.append(float(np.max(np.abs(fast.mean_square[keep] / ref.mean_square[keep] - 1))))
-    evaluations = sum(ch.ga.n_evaluations for ch in parallel.channels.values())
+    evaluations = ga.n_evaluations + (
+        parallel.refinement.n_evaluations if parallel.refinement else 0
+    )
     return {
         "name": "engineering_ga",
         "seconds": parallel_s,

@@ -32,7 +32,8 @@ def test_the_python_control_check_of_the_exported_controller_runs(tmp_path):
     text = (SESSION.parent / "cli.md").read_text(encoding="utf-8")
     section = text.split("{#check-controller-ss}", 1)[1]
     code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
-    argv = ["tune", "--population", "4", "--generations", "1", "--speeds", "10", "--json"]
+    argv = ["tune", "--population", "4", "--generations", "1", "--speeds", "5,20"]
+    argv += ["--refine-evaluations", "300", "--json"]  # both loops cross 0 dB
     env = {**os.environ, "MPLBACKEND": "Agg"}
     run = {"cwd": tmp_path, "env": env, "capture_output": True, "text": True, "timeout": 600}
     made = subprocess.run([sys.executable, "-m", "rrvctl", *argv], **run)
@@ -42,9 +43,13 @@ def test_the_python_control_check_of_the_exported_controller_runs(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     margins = json.loads(made.stdout)["margins"]
     printed = dict(line.split(": ", 1) for line in done.stdout.strip().splitlines())
+
+    def num(value, spec):  # null in the JSON: an infinite margin (no crossover), inf here
+        return format(float("inf") if value is None else value, spec)
+
     for channel in ("u1", "u2"):
         m = margins[channel]
         assert printed[channel] == (
-            f"{m['gain_margin_db']:.2f} dB, {m['phase_margin_deg']:.1f} deg, "
-            f"Ms {m['sensitivity_peak']:.2f}"
+            f"{num(m['gain_margin_db'], '.2f')} dB, {num(m['phase_margin_deg'], '.1f')} deg, "
+            f"Ms {num(m['sensitivity_peak'], '.2f')}"
         )

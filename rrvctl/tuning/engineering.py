@@ -96,17 +96,21 @@ __all__ = [
     "COMFORT_SIGNALS",
     "ENGINEERING_BOUNDS",
     "INFEASIBLE",
+    "STRATEGIES",
     "UNSTABLE",
     "ControllerBasis",
     "DesignEvaluation",
     "EngineeringProblem",
     "EngineeringResult",
     "EngineeringSettings",
+    "JointProblem",
+    "Refinement",
     "bound_proximity",
     "design_plant",
     "engineering_controller",
     "finite_json",
     "loop_report",
+    "refine",
     "scaled_plants",
     "tune_engineering",
 ]
@@ -147,6 +151,8 @@ REPORTED_SIGNALS = (
 STROKES = ("secondary1.stroke", "secondary2.stroke")
 FORCES = ("actuator.front", "actuator.rear")
 _OUTPUTS = (*PERFORMANCE_OUTPUTS[:8], *COMFORT_SIGNALS)  # accelerations, strokes, forces
+STRATEGIES = ("joint", "sequential")
+"""How both channels are tuned (:class:`EngineeringSettings` ``strategy``)."""
 _MARGIN_GRID = 500  # log-spaced points of the fast margin estimate, 0.02 Hz to Nyquist
 
 
@@ -187,9 +193,10 @@ class EngineeringSettings:
     f_max : float
         Modes kept in the sampled plant [Hz].
     ga : GASettings
-        20 x 100, MATLAB's adaptive-feasible mutation, penalty :data:`INFEASIBLE`.
+        30 x 50 on the six genes (the paper's 20 x 100 is per channel), MATLAB's
+        adaptive-feasible mutation, penalty :data:`INFEASIBLE`.
     crossover_fractions : dict
-        Per channel (the paper's 0.8 / 0.4).
+        Per channel (the paper's 0.8 / 0.4) and for the six-gene run, ``"joint"`` (0.8).
     margin_guard_db, margin_guard_deg : float
         The GA requires this much more than the margins above (its fast margin estimate is
         within a fraction of it of the exact :func:`rrvctl.digital.sampled_margins`, which
@@ -202,6 +209,21 @@ class EngineeringSettings:
         preset's mass (1.0) is always checked, whether listed or not; the comfort cost and the
         stroke and force constraints are judged at it only (the design point). Default
         ``(1.0,)``: the preset's mass only. Stored sorted, without repeats.
+    strategy : {"joint", "sequential"}
+        ``"joint"`` (default): one GA on the six log10 gains of both channels, costed by the
+        worst car-body end at the worst speed (:data:`CHANNEL_SIGNALS` ``"u2"``), with
+        ``crossover_fractions["joint"]`` (default MATLAB's 0.8). ``"sequential"``: ``u1``
+        on the bounce then ``u2`` on the ends with ``u1`` held, as the paper's order; each
+        channel's GA may take the whole force rating, and the second then finds the budget
+        spent (kept to measure the difference, module Notes).
+    refine_evaluations : int
+        Most cost evaluations of the local refinement of the GA's best, all six gains
+        together (:func:`refine`, Nelder-Mead in log10-gain space inside the box, on the
+        same penalised cost: MATLAB ``ga``'s ``HybridFcn``); 0 keeps the GA's best as it is.
+    ga_runs : int
+        ``"joint"``: independent GA runs (the first with the run's seed, the others with seeds
+        drawn from it), each refined; the best is the design (default 1: with the refinement's
+        one-decade simplex, one run reaches the same design from every seed, module Notes).
     """
 
     speeds: tuple[float, ...] = (5.0, 10.0, 15.0, 20.0)
@@ -219,14 +241,45 @@ class EngineeringSettings:
     upper: tuple[float, float, float] = ENGINEERING_BOUNDS[1]
     f_max: float = 100.0
     ga: GASettings = field(
-        default_factory=lambda: GASettings(mutation="adaptive_feasible", penalty=INFEASIBLE)
+        default_factory=lambda: GASettings(
+            population_size=30, generations=50, mutation="adaptive_feasible", penalty=INFEASIBLE
+        )
     )
-    crossover_fractions: dict[str, float] = field(default_factory=lambda: {"u1": 0.8, "u2": 0.4})
+    crossover_fractions: dict[str, float] = field(
+        default_factory=lambda: {"u1": 0.8, "u2": 0.4, "joint": 0.8}
+    )
     margin_guard_db: float = 0.2
     margin_guard_deg: float = 1.0
     carbody_mass_scales: tuple[float, ...] = (1.0,)
+    strategy: str = "joint"
+    refine_evaluations: int = 1500
+    ga_runs: int = 1
 
     def __post_init__(self) -> None:
+        if self.strategy not in STRATEGIES:
+            raise ParameterError(
+                f"`strategy` must be one of {', '.join(STRATEGIES)}; got {self.strategy!r}"
+            )
+        if (
+            isinstance(self.refine_evaluations, bool)
+            or not isinstance(self.refine_evaluations, int | np.integer)
+            or self.refine_evaluations < 0
+        ):
+            raise ParameterError(
+                "`refine_evaluations` must be an integer >= 0 (0: no local refinement); got "
+                f"{self.refine_evaluations!r}"
+            )
+        object.__setattr__(self, "refine_evaluations", int(self.refine_evaluations))
+        if (
+            isinstance(self.ga_runs, bool)
+            or not isinstance(self.ga_runs, int | np.integer)
+            or self.ga_runs < 1
+        ):
+            raise ParameterError(
+                f"`ga_runs` must be an integer >= 1 (independent joint GA runs); got "
+                f"{self.ga_runs!r}"
+            )
+        object.__setattr__(self, "ga_runs", int(self.ga_runs))
         speeds = tuple(
             _positive(f"speeds[{i}]", v, "m/s") for i, v in enumerate(np.atleast_1d(self.speeds))
         )
@@ -787,6 +840,176 @@ class EngineeringProblem:
         return self.cost_of(self.gains(x))
 
 
+class JointProblem:
+    """Cost of both channels' gains together, six log10 genes ``(u1 k_p, k_i, k_d, u2 ...)``.
+
+    The worst Wb ratio of the car-body ends at the worst design speed with every constraint of
+    :class:`EngineeringProblem` on the two-channel loop; a picklable GA callable.
+
+    Parameters
+    ----------
+    problem : EngineeringProblem
+        Of channel ``"u2"`` (its cost signals are the car-body ends), ``fixed`` None.
+    """
+
+    def __init__(self, problem: EngineeringProblem) -> None:
+        if problem.channel != "u2" or problem.fixed is not None:
+            raise ParameterError(
+                "`problem` must be the EngineeringProblem of channel 'u2' with no fixed gains "
+                f"(its cost is the car-body ends'); got channel {problem.channel!r}"
+            )
+        self.problem = problem
+
+    def gains(self, x: NDArray[np.float64]) -> tuple[PIDGains, PIDGains]:
+        """``(u1, u2)`` of a six-gene search point."""
+        x = np.asarray(x, dtype=float)
+        return self.problem.gains(x[:3]), self.problem.gains(x[3:])
+
+    def evaluate(self, x: NDArray[np.float64]) -> DesignEvaluation:
+        """:meth:`EngineeringProblem.evaluate` of the pair."""
+        return self.problem.evaluate(*self.gains(x))
+
+    def __call__(self, x: NDArray[np.float64]) -> float:
+        return self.evaluate(x).cost
+
+
+@dataclass(frozen=True, eq=False)
+class Refinement:
+    """Outcome of :func:`refine`.
+
+    Attributes
+    ----------
+    x : ndarray
+        Best point [log10 gains].
+    cost : float
+        Its cost (never above ``start_cost``).
+    start, start_cost
+        The point it started from (the GA's best) and its cost.
+    n_evaluations : int
+        Cost evaluations made.
+    n_restarts : int
+        Nelder-Mead runs after the first (each from the best so far, a fresh simplex).
+    """
+
+    x: NDArray[np.float64]
+    cost: float
+    start: NDArray[np.float64]
+    start_cost: float
+    n_evaluations: int
+    n_restarts: int
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly."""
+        return {
+            "method": "nelder-mead (adaptive), log10 gains inside the box, restarted",
+            "start_cost": self.start_cost,
+            "cost": self.cost,
+            "n_evaluations": self.n_evaluations,
+            "n_restarts": self.n_restarts,
+        }
+
+
+def refine(
+    cost: Any,
+    x0: Sequence[float],
+    lower: Sequence[float],
+    upper: Sequence[float],
+    *,
+    max_evaluations: int = 1500,
+    step: float = 1.0,
+    run_evaluations: int = 300,
+    start_cost: float | None = None,
+) -> Refinement:
+    """Local refinement of a GA's best on the same penalised cost (MATLAB ``ga``'s ``HybridFcn``).
+
+    Nelder-Mead (the adaptive coefficients of Gao & Han 2012, for more than a few dimensions)
+    in the search space (log10 gains: a step is a factor), inside the box, from ``x0`` with a
+    simplex of ``step`` decades along each axis; each run makes at most ``run_evaluations``
+    evaluations and the next restarts from the best point with a fresh simplex (a restart
+    undoes a collapsed simplex, Kelley 1999), of the same size after a run that improved the
+    cost by more than 1e-4 of it, of half the size otherwise, until the size falls below 0.01
+    decade or the evaluations run out. A penalised point costs more than any feasible one
+    (Deb's rule), so from a feasible start the refinement stays feasible.
+
+    Parameters
+    ----------
+    cost : callable
+        ``cost(x) -> float``, deterministic.
+    x0 : sequence of float
+        Start [search units].
+    lower, upper : sequence of float
+        The box.
+    max_evaluations : int
+        Most cost evaluations, >= 0.
+    step : float
+        First simplex size [search units], > 0.
+    run_evaluations : int
+        Most evaluations of one Nelder-Mead run before a restart.
+    start_cost : float, optional
+        ``cost(x0)`` if known (saves one evaluation).
+
+    Returns
+    -------
+    Refinement
+
+    References
+    ----------
+    Gao, F., Han, L. (2012). Implementing the Nelder-Mead simplex algorithm with adaptive
+    parameters. Computational Optimization and Applications 51, 259-277.
+    Kelley, C. T. (1999). Detection and remediation of stagnation in the Nelder-Mead algorithm
+    using a sufficient decrease condition. SIAM J. Optimization 10(1), 43-55.
+    """
+    from scipy.optimize import minimize
+
+    lo, up = np.asarray(lower, float), np.asarray(upper, float)
+    start = np.clip(np.asarray(x0, dtype=float), lo, up)
+    count = [0]
+    best = [start.copy(), float(cost(start)) if start_cost is None else float(start_cost)]
+    if start_cost is None:
+        count[0] += 1
+    first = best[1]
+
+    class _Budget(Exception):
+        pass
+
+    def counted(x: NDArray[np.float64]) -> float:
+        if count[0] >= max_evaluations:
+            raise _Budget
+        count[0] += 1
+        x = np.clip(x, lo, up)
+        value = float(cost(x))
+        if not math.isfinite(value):
+            value = math.inf
+        if value < best[1]:
+            best[0], best[1] = x.copy(), value
+        return value
+
+    restarts, size = -1, float(step)
+    while count[0] < max_evaluations and size > 1e-2:
+        restarts += 1
+        before = best[1]
+        x = best[0]
+        simplex = [x.copy()]
+        for i in range(x.size):
+            y = x.copy()
+            y[i] = y[i] + size if y[i] + size <= up[i] else y[i] - size
+            simplex.append(y)
+        try:
+            minimize(
+                counted, x, method="Nelder-Mead", bounds=list(zip(lo, up, strict=True)),
+                options={
+                    "initial_simplex": np.array(simplex), "adaptive": True,
+                    "xatol": 1e-3, "fatol": 1e-6,
+                    "maxfev": min(max_evaluations - count[0], run_evaluations),
+                },
+            )  # fmt: skip
+        except _Budget:
+            break
+        if before - best[1] <= 1e-4 * max(abs(before), 1e-12):
+            size *= 0.5  # no progress at this size: a finer simplex
+    return Refinement(best[0], best[1], start, first, count[0], max(restarts, 0))
+
+
 def design_plant(model: Any, settings: EngineeringSettings) -> tuple[SampledPlant, SampledPlant]:
     """``(active, passive)`` sampled plants: with the design's actuator, and the preset's.
 
@@ -984,7 +1207,8 @@ def loop_report(
             comfort={"passive": passive_wb, "active": None, "reduction_pct": None},
             stroke_3sigma_m=None, gradient_stroke_m=None, gradient_stroke_unbounded=None,
             force_rms_n=None, force_peak_n=None,
-            feasible=False, checks={"stable": False},
+            feasible=False, checks={"stable": False}, binding_constraints=["stable"],
+            advice=advice({"stable": False}),
         )  # fmt: skip
         return report
     resp = ride.evaluate(a, b, c, d)
@@ -1014,6 +1238,26 @@ def loop_report(
             checks[f"{ch}.gain_margin"] = bool(m["gain_margin_db"] >= settings.gain_margin_db)
             checks[f"{ch}.phase_margin"] = bool(m["phase_margin_deg"] >= settings.phase_margin_deg)
     checks.update(scaled_checks)
+    # how much of each limit is left, a fraction of it (< 0: violated)
+    slack = {
+        "stroke_3sigma": 1.0 - float(np.max(stroke3)) / stroke_limit,
+        "gradient_stroke": -math.inf
+        if holds_level
+        else 1.0 - float(np.max(stroke_qs)) / stroke_limit,
+        "force_peak": 1.0 - float(np.max(force_peak)) / force_limit,
+    }
+    for f, by in (
+        {1.0: margins} | {f: by_scale[f] for f in scaled} if scaled else {1.0: margins}
+    ).items():
+        if "error" in by:
+            continue
+        at = "" if f == 1.0 else f"@{f:g}"
+        for ch, m in by.items():
+            slack[f"{ch}.gain_margin{at}"] = m["gain_margin_db"] / settings.gain_margin_db - 1.0
+            slack[f"{ch}.phase_margin{at}"] = (
+                m["phase_margin_deg"] / settings.phase_margin_deg - 1.0
+            )
+    feasible = all(checks.values())
     report.update(
         comfort={"passive": passive_wb, "active": active_wb, "reduction_pct": reduction},
         stroke_3sigma_m=stroke3.tolist(),
@@ -1021,10 +1265,52 @@ def loop_report(
         gradient_stroke_unbounded=holds_level,
         force_rms_n=force_rms.tolist(),
         force_peak_n=force_peak.tolist(),
-        feasible=all(checks.values()),
+        feasible=feasible,
         checks=checks,
+        constraint_slack=slack,
+        binding_constraints=binding_constraints(checks, slack),
+        advice=[] if feasible else advice(checks),
     )
     return report
+
+
+BINDING_SLACK = 0.03
+"""A constraint within this fraction of its limit is reported as binding."""
+
+_ADVICE = (
+    ("stable", "the sampled loop is not stable: a faster servo (--actuator-bandwidth)"),
+    ("stroke", "more stroke to the bump stops (--stroke-limit) or lower design speeds (--speeds)"),
+    ("force", "a larger actuator force rating (--force-limit) or lower design speeds (--speeds)"),
+    ("margin@", "a narrower car-body mass range (--mass-scales) or a faster servo "
+                "(--actuator-bandwidth)"),
+    ("margin", "a faster servo (--actuator-bandwidth) or a larger GA (--population, "
+               "--generations)"),
+)  # fmt: skip
+
+
+def binding_constraints(checks: dict[str, bool], slack: dict[str, float]) -> list[str]:
+    """The failed checks, then the met ones within :data:`BINDING_SLACK` of their limit."""
+    failed = [name for name, ok in checks.items() if not ok]
+    close = sorted(
+        (name for name, v in slack.items() if 0.0 <= v < BINDING_SLACK and name not in failed),
+        key=lambda name: slack[name],
+    )
+    return failed + close
+
+
+def advice(checks: dict[str, bool]) -> list[str]:
+    """What to change for each kind of failed check (:data:`_ADVICE`), once each."""
+    out: list[str] = []
+    for name, ok in checks.items():
+        if ok:
+            continue
+        for key, text in _ADVICE:
+            if key in name:
+                line = f"{name}: {text}"
+                if text not in " ".join(out):
+                    out.append(line)
+                break
+    return out
 
 
 def _relevant_gains(gains: PIDGains) -> bool:
@@ -1048,6 +1334,10 @@ class EngineeringResult:
     seed : int
     preset : str
     parameters_sha256 : str
+    refinement : Refinement or None
+        The local refinement of the best GA run's best (None: none ran).
+    runs : list of dict
+        Per joint GA run: its ``seed``, ``ga_cost`` and ``cost`` after the refinement.
     """
 
     channels: dict[str, Any]
@@ -1058,6 +1348,8 @@ class EngineeringResult:
     seed: int
     preset: str
     parameters_sha256: str = ""
+    refinement: Refinement | None = None
+    runs: list[dict[str, Any]] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON of ``rrvctl tune --formulation engineering`` (keys are an interface).
@@ -1092,6 +1384,11 @@ class EngineeringResult:
                 if "error" not in margins
                 else margins,
                 "penalised": {name: r.ga.n_penalised for name, r in self.channels.items()},
+                "strategy": s.strategy
+                if set(self.channels) == {"u1", "u2"}
+                else f"channel {next(iter(self.channels))} only",
+                "refinement": None if self.refinement is None else self.refinement.as_dict(),
+                "ga_runs": list(self.runs),
                 **{k: v for k, v in self.report.items() if k != "margins"},
                 "settings": {
                     "speeds_m_per_s": list(s.speeds),
@@ -1106,12 +1403,21 @@ class EngineeringResult:
                     "population_size": s.ga.population_size,
                     "generations": s.ga.generations,
                     "crossover_fractions": dict(s.crossover_fractions),
+                    "refine_evaluations": s.refine_evaluations,
+                    "ga_runs": s.ga_runs,
                     "mutation": s.ga.mutation,
                     "constraint_handling": "penalty (Deb's feasibility rule, offset "
                     f"{INFEASIBLE:g} + normalised violations; unstable {UNSTABLE:g})",
                 },
             }
         )
+
+
+def _run_seed(seed: int, k: int) -> int:
+    """The seed of joint GA run ``k`` (run 0 keeps the channel seed)."""
+    if k == 0:
+        return int(seed)
+    return int(np.random.SeedSequence([int(seed), k]).generate_state(1)[0])
 
 
 def bound_proximity(
@@ -1207,41 +1513,107 @@ def tune_engineering(
     seeds = _channel_seeds(seed)
     found: dict[str, PIDGains] = dict(fixed or {})
     results: dict[str, Any] = {}
+    joint = settings.strategy == "joint" and set(channels) == {"u1", "u2"}
+    refinement = None
+    runs: list[dict[str, Any]] = []
     pool = resolve_executor(executor, workers=workers, scheduler=scheduler, map=map)
     with pool, threadpool_limits(1):
-        for channel in ("u1", "u2"):
-            if channel not in channels:
-                continue
-            other = "u2" if channel == "u1" else "u1"
-            problem = EngineeringProblem(
-                plant, settings, wheel_positions=wheels, channel=channel,
-                fixed=found.get(other), passive=passive, scaled=scaled,
+        if joint:
+            problem = JointProblem(
+                EngineeringProblem(
+                    plant, settings, wheel_positions=wheels, channel="u2", passive=passive,
+                    scaled=scaled,
+                )
             )  # fmt: skip
             ga_settings = dataclasses.replace(
-                settings.ga, crossover_fraction=settings.crossover_fractions[channel]
+                settings.ga, crossover_fraction=settings.crossover_fractions.get("joint", 0.8)
             )
             _log.info(
-                "tune: channel %s, population %d, at most %d generations",
-                channel,
+                "tune: u1 and u2 together (6 genes), population %d, at most %d generations",
                 ga_settings.population_size,
                 ga_settings.generations,
             )
-            path = None if checkpoint is None else Path(f"{checkpoint}.{channel}.json")
-            held = found.get(other)
-            with pool.bind(problem) as (cost, mapper):
-                ga = run_ga(
-                    cost, lower, upper, ga_settings, seed=seeds[channel], map=mapper,
-                    progress=progress, checkpoint=path,
-                    resume=resume and (channel == first or path.exists()),
-                    context={
-                        **made_for,
-                        "channel": channel,
-                        "held_gains": None if held is None else _gains_list(held),
-                    },
+            box = np.tile(lower, 2), np.tile(upper, 2)
+            best = None
+            for k in range(settings.ga_runs):
+                name = "joint" if k == 0 else f"joint{k}"
+                path = None if checkpoint is None else Path(f"{checkpoint}.{name}.json")
+                with pool.bind(problem) as (cost, mapper):
+                    ga = run_ga(
+                        cost, *box, ga_settings, seed=_run_seed(seeds["u1"], k), map=mapper,
+                        progress=progress, checkpoint=path,
+                        resume=resume and (k == 0 or path.exists()),
+                        context={**made_for, "channel": name, "held_gains": None},
+                    )  # fmt: skip
+                run = {"seed": ga.seed, "ga_cost": float(ga.cost)}
+                x_k, cost_k, refined = np.asarray(ga.x, float), float(ga.cost), None
+                if settings.refine_evaluations:
+                    _log.info("tune: refining GA run %d's best (Nelder-Mead, at most %d "
+                              "evaluations)", k + 1, settings.refine_evaluations)  # fmt: skip
+                    refined = refine(
+                        problem, x_k, *box, max_evaluations=settings.refine_evaluations,
+                        start_cost=cost_k,
+                    )  # fmt: skip
+                    x_k, cost_k = refined.x, refined.cost
+                run["cost"] = cost_k
+                runs.append(run)
+                if best is None or cost_k < best[1]:
+                    best = (x_k, cost_k, ga, refined)
+            x_best, cost_best, ga, refinement = best
+            found["u1"], found["u2"] = problem.gains(x_best)
+            for channel in ("u1", "u2"):
+                results[channel] = ChannelResult(gains=found[channel], cost=cost_best, ga=ga)
+        else:
+            for channel in ("u1", "u2"):
+                if channel not in channels:
+                    continue
+                other = "u2" if channel == "u1" else "u1"
+                problem = EngineeringProblem(
+                    plant, settings, wheel_positions=wheels, channel=channel,
+                    fixed=found.get(other), passive=passive, scaled=scaled,
                 )  # fmt: skip
-            gains = problem.gains(ga.x)
-            found[channel] = gains
-            results[channel] = ChannelResult(gains=gains, cost=float(ga.cost), ga=ga)
+                ga_settings = dataclasses.replace(
+                    settings.ga, crossover_fraction=settings.crossover_fractions[channel]
+                )
+                _log.info(
+                    "tune: channel %s, population %d, at most %d generations",
+                    channel,
+                    ga_settings.population_size,
+                    ga_settings.generations,
+                )
+                path = None if checkpoint is None else Path(f"{checkpoint}.{channel}.json")
+                held = found.get(other)
+                with pool.bind(problem) as (cost, mapper):
+                    ga = run_ga(
+                        cost, lower, upper, ga_settings, seed=seeds[channel], map=mapper,
+                        progress=progress, checkpoint=path,
+                        resume=resume and (channel == first or path.exists()),
+                        context={
+                            **made_for,
+                            "channel": channel,
+                            "held_gains": None if held is None else _gains_list(held),
+                        },
+                    )  # fmt: skip
+                gains = problem.gains(ga.x)
+                found[channel] = gains
+                results[channel] = ChannelResult(gains=gains, cost=float(ga.cost), ga=ga)
+            if settings.refine_evaluations and set(channels) == {"u1", "u2"}:
+                both = JointProblem(
+                    EngineeringProblem(
+                        plant, settings, wheel_positions=wheels, channel="u2",
+                        passive=passive, scaled=scaled,
+                    )
+                )  # fmt: skip
+                x0 = np.log10([*_gains_list(found["u1"]), *_gains_list(found["u2"])])
+                refinement = refine(
+                    both, x0, np.tile(lower, 2), np.tile(upper, 2),
+                    max_evaluations=settings.refine_evaluations,
+                )  # fmt: skip
+                found["u1"], found["u2"] = both.gains(refinement.x)
+                for channel in ("u1", "u2"):
+                    results[channel] = ChannelResult(
+                        gains=found[channel], cost=refinement.cost, ga=results[channel].ga
+                    )
     zero = PIDGains(0.0, 0.0, 0.0)
     _, force_limit = settings.limits(plant.actuator)
     controller = engineering_controller(
@@ -1267,4 +1639,6 @@ def tune_engineering(
         seed=seed,
         preset=params.name,
         parameters_sha256=parameters_hash(params),
+        refinement=refinement,
+        runs=runs,
     )

@@ -253,7 +253,45 @@ def _engineering_tiny():
     ga = GASettings(
         population_size=4, generations=2, mutation="adaptive_feasible", penalty=INFEASIBLE
     )
-    return EngineeringSettings(speeds=(10.0,), ga=ga)
+    return EngineeringSettings(speeds=(10.0,), ga=ga, strategy="sequential", refine_evaluations=0)
+
+
+def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, monkeypatch):
+    """The default strategy, both channels in one six-gene GA then the refinement: interrupted
+    inside the GA's second generation and resumed from ``<base>.joint.json``, the same design
+    bit for bit; the checkpoint says what it is made for."""
+    from rrvctl.tuning.engineering import JointProblem
+
+    tiny = dataclasses.replace(_engineering_tiny(), strategy="joint", refine_evaluations=20)
+    kw = {"formulation": "engineering", "engineering": tiny, "seed": 4}
+    calls = []
+    cost = JointProblem.__call__
+
+    def counted(self, x):
+        calls.append(len(x))
+        if len(calls) == stop_at:
+            raise KeyboardInterrupt
+        return cost(self, x)
+
+    monkeypatch.setattr(JointProblem, "__call__", counted)
+    stop_at = 0
+    whole = tune(params, **kw)
+    assert set(calls) == {6} and len(calls) == (4 + 2 * 3) + whole.refinement.n_evaluations
+    calls.clear()
+    stop_at = 4 + 3 + 1  # the population, one generation, one child of the next
+    with pytest.raises(KeyboardInterrupt):
+        tune(params, checkpoint=tmp_path / "run", **kw)
+    saved = json.loads((tmp_path / "run.joint.json").read_text())
+    assert saved["generation"] == 1 and saved["context"]["channel"] == "joint"
+    calls.clear()
+    stop_at = 0
+    resumed = tune(params, checkpoint=tmp_path / "run", resume=True, **kw)
+    assert len(calls) == 3 + whole.refinement.n_evaluations  # the last generation, refined
+    for ch in ("u1", "u2"):
+        a, b = resumed.channels[ch], whole.channels[ch]
+        assert a.gains == b.gains and a.cost == b.cost
+        np.testing.assert_array_equal(a.ga.history, b.ga.history)
+    assert resumed.as_dict()["comfort"] == whole.as_dict()["comfort"]
 
 
 def test_engineering_resume_is_the_uninterrupted_run(params, tmp_path, monkeypatch):

@@ -259,9 +259,10 @@ def test_cli_tune_engineering_json_contract(capsys):
 
 @pytest.mark.slow
 def test_engineering_design_must_show(params):
-    """The default engineering GA (20 x 100): gains inside the box and away from the upper
-    bounds, Wb at the car-body ends >= 25 % below passive at every design speed, 3-sigma and
-    quasi-static stroke within the stroke limit, force peak within the rating, margins."""
+    """The default engineering design (six genes, 30 x 50, refined): gains inside the box and
+    away from the upper bounds, Wb at the car-body ends >= 40 % below passive at every design
+    speed, 3-sigma and quasi-static stroke within the stroke limit, force peak within the
+    rating, margins."""
     result = tune_engineering(params, workers=2)
     data = result.as_dict()
     for ch in ("u1", "u2"):
@@ -273,7 +274,7 @@ def test_engineering_design_must_show(params):
     red = data["comfort"]["reduction_pct"]
     assert COMFORT_SIGNALS == ("carbody.acc_front_end", "carbody.acc_rear_end")
     for name in COMFORT_SIGNALS:
-        assert min(red[name]) >= 25.0, (name, red[name])
+        assert min(red[name]) >= 40.0, (name, red[name])
     assert max(data["stroke_3sigma_m"]) <= data["stroke_limit_m"]
     assert max(data["gradient_stroke_m"]) <= data["stroke_limit_m"]
     assert max(data["force_peak_n"]) <= data["force_limit_n"]
@@ -327,12 +328,14 @@ def _small_ga_settings(**kw):
     ga = GASettings(
         population_size=6, generations=3, mutation="adaptive_feasible", penalty=INFEASIBLE
     )
+    kw = {"strategy": "sequential", "refine_evaluations": 0, **kw}
     return EngineeringSettings(speeds=(5.0, 15.0), ga=ga, **kw)
 
 
 def test_default_mass_scales_give_todays_gains(params):
     """The preset's mass only, ``(1.0,)``: the gains and costs of a small GA are those of the
-    formulation before mass scales existed (pinned from that code, seed 1)."""
+    formulation before mass scales existed (pinned from that code, seed 1; the sequential
+    strategy without refinement, which is that code's)."""
     result = tune_engineering(params, settings=_small_ga_settings(), seed=1)
     pinned = {
         "u1": (181426.27372661847, 6242.749579323476, 2249.6851315764447, 0.7580886815873604),
@@ -340,8 +343,9 @@ def test_default_mass_scales_give_todays_gains(params):
     }
     for ch, (kp, ki, kd, cost) in pinned.items():
         got = result.channels[ch]
-        assert (got.gains.kp, got.gains.ki, got.gains.kd) == pytest.approx((kp, ki, kd), rel=1e-12)
-        assert got.cost == pytest.approx(cost, rel=1e-12)
+        # cross-CPU round-off (BLAS) moves the costs in the 11th digit
+        assert (got.gains.kp, got.gains.ki, got.gains.kd) == pytest.approx((kp, ki, kd), rel=1e-6)
+        assert got.cost == pytest.approx(cost, rel=1e-6)
     assert "margins_by_mass_scale" not in result.as_dict()
 
 
@@ -472,3 +476,144 @@ def test_cli_tune_mass_scales(capsys):
     out, err = capsys.readouterr()
     assert code == 0, err
     assert "car-body mass x 0.8: u1 " in out and "car-body mass x 1.2: u1 " in out
+
+
+# --- one design problem: both channels together, refined inside the constraints
+
+
+def test_refine_reaches_a_minimum_inside_the_box_within_its_budget():
+    """A quadratic whose minimum lies outside the box on one axis: the refinement ends on the
+    bound there and at the minimum on the others, never above its start, within the budget."""
+    from rrvctl.tuning.engineering import refine
+
+    centre = np.array([0.3, -0.2, 2.0])
+    calls = []
+
+    def cost(x):
+        calls.append(np.array(x))
+        return float(np.sum((np.asarray(x) - centre) ** 2))
+
+    lo, up = np.full(3, -1.0), np.full(3, 1.0)
+    r = refine(cost, [0.9, 0.9, -0.9], lo, up, max_evaluations=400)
+    np.testing.assert_allclose(r.x, [0.3, -0.2, 1.0], atol=2e-3)
+    assert r.cost <= r.start_cost and r.n_evaluations == len(calls) <= 400
+    assert all(np.all(c >= lo) and np.all(c <= up) for c in calls)
+    short = refine(cost, [0.9, 0.9, -0.9], lo, up, max_evaluations=10)
+    assert short.n_evaluations == 10 and short.cost <= short.start_cost
+    same = refine(cost, [0.9, 0.9, -0.9], lo, up, max_evaluations=0, start_cost=cost([0.9] * 3))
+    assert same.n_evaluations == 0 and same.cost == same.start_cost
+
+
+def test_refine_keeps_a_feasible_design_feasible():
+    """With the penalty rule every infeasible point costs more than any feasible one: from a
+    feasible start the refined point is feasible, on the constraint ``x0 + x1 >= 1``."""
+    from rrvctl.tuning.engineering import refine
+
+    def cost(x):
+        short = 1.0 - (x[0] + x[1])
+        return INFEASIBLE + short if short > 0 else float(x[0] ** 2 + x[1] ** 2)
+
+    r = refine(cost, [0.9, 0.9], [-2.0, -2.0], [2.0, 2.0], max_evaluations=300)
+    assert r.cost < INFEASIBLE and r.x.sum() >= 1.0
+    np.testing.assert_allclose(r.x, [0.5, 0.5], atol=5e-3)
+
+
+def test_joint_problem_is_the_pair_evaluation(setup, model):
+    settings, plant, passive, _ = setup
+    from rrvctl.tuning.engineering import JointProblem
+
+    wheels = model.params.vehicle.wheel_positions
+    problem = EngineeringProblem(
+        plant, settings, wheel_positions=wheels, channel="u2", passive=passive
+    )
+    joint = JointProblem(problem)
+    x = np.log10([U1.kp, U1.ki, U1.kd, U2.kp, U2.ki, U2.kd])
+    assert joint(x) == problem.evaluate(*joint.gains(x)).cost
+    u1, u2 = joint.gains(x)
+    assert (u1.kp, u2.ki) == pytest.approx((U1.kp, U2.ki), rel=1e-12)
+    with pytest.raises(Exception, match="channel 'u2'"):
+        JointProblem(
+            EngineeringProblem(
+                plant, settings, wheel_positions=wheels, channel="u1", passive=passive
+            )
+        )
+
+
+def _joint_tiny(**kw):
+    ga = GASettings(
+        population_size=6, generations=2, mutation="adaptive_feasible", penalty=INFEASIBLE
+    )
+    return EngineeringSettings(speeds=(5.0, 15.0), ga=ga, **kw)
+
+
+def test_both_channels_are_tuned_together_and_refined(params):
+    """The default strategy: six genes in each GA run, the best run refined (its cost never
+    above its GA's, and here strictly below: a 6 x 2 GA is far from a minimum); the design's
+    channels carry the refined gains and the report judges them."""
+    result = tune_engineering(
+        params, settings=_joint_tiny(refine_evaluations=120, ga_runs=2), seed=3
+    )
+    data = result.as_dict()
+    assert data["strategy"] == "joint" and len(data["ga_runs"]) == 2
+    ref = data["refinement"]
+    assert ref["n_evaluations"] <= 120 and ref["cost"] < ref["start_cost"]
+    costs = [run["cost"] for run in data["ga_runs"]]
+    assert data["channels"]["u1"]["cost"] == data["channels"]["u2"]["cost"] == min(costs)
+    for run in data["ga_runs"]:
+        assert run["cost"] <= run["ga_cost"]
+    assert result.channels["u1"].ga.settings.population_size == 6
+    assert len(result.channels["u1"].ga.x) == 6  # both channels' genes in one GA
+    if ref["cost"] < INFEASIBLE:
+        red = data["comfort"]["reduction_pct"]
+        worst = min(min(red[n]) for n in COMFORT_SIGNALS)
+        assert worst == pytest.approx(100.0 * (1.0 - ref["cost"]), rel=1e-6)
+    # without refinement the design is the best GA run's
+    plain = tune_engineering(params, settings=_joint_tiny(refine_evaluations=0, ga_runs=2), seed=3)
+    assert plain.refinement is None
+    assert plain.channels["u1"].cost == min(r["ga_cost"] for r in plain.runs)
+    assert plain.channels["u1"].cost > result.channels["u1"].cost
+
+
+def test_settings_refuse_a_bad_strategy_or_budget():
+    from rrvctl.exceptions import ParameterError
+
+    with pytest.raises(ParameterError, match="`strategy` must be one of joint, sequential"):
+        EngineeringSettings(strategy="u2-first")
+    with pytest.raises(ParameterError, match="`refine_evaluations` must be an integer >= 0"):
+        EngineeringSettings(refine_evaluations=-1)
+    with pytest.raises(ParameterError, match="`ga_runs` must be an integer >= 1"):
+        EngineeringSettings(ga_runs=0)
+
+
+def test_an_infeasible_design_names_its_binding_constraints_and_what_to_change(setup, model):
+    settings, plant, passive, _ = setup
+    weak = dataclasses.replace(settings, force_limit=500.0)
+    ctrl = engineering_controller(U1, U2, sensors=plant.sensors, l1=plant.l1, dt=plant.dt)
+    kw = {"wheel_positions": model.params.vehicle.wheel_positions, "passive": passive}
+    report = loop_report(plant, ctrl, settings=weak, **kw)
+    assert report["feasible"] is False and report["checks"]["force_peak"] is False
+    assert report["binding_constraints"][0] == "force_peak"
+    assert report["constraint_slack"]["force_peak"] < 0
+    assert any("--force-limit" in line for line in report["advice"])
+    ok = loop_report(plant, ctrl, settings=settings, **kw)
+    assert ok["advice"] == [] and "force_peak" not in ok["binding_constraints"]
+    for name in ok["binding_constraints"]:  # met, within 3 % of the limit
+        assert 0.0 <= ok["constraint_slack"][name] < 0.03
+
+
+def test_cli_tune_infeasible_exits_3_naming_what_to_change(capsys):
+    argv = ["tune", "--population", "4", "--generations", "1", "--speeds", "15",
+            "--channel", "u1", "--force-limit", "100"]  # fmt: skip
+    code = main([*argv, "--json"])
+    out, err = capsys.readouterr()
+    assert code == 3, err
+    data = json.loads(out)
+    assert data["feasible"] is False and "force_peak" in data["binding_constraints"]
+    assert any("--force-limit" in line for line in data["advice"])
+    code = main(argv)
+    out, err = capsys.readouterr()
+    assert code == 3 and "binding constraints: " in out and "to change: " in out
+    assert "force_peak" in out and "--force-limit" in out
+    code = main(["tune", "--formulation", "paper", "--ga-runs", "2"])
+    _, err = capsys.readouterr()
+    assert code == 2 and "--ga-runs" in err and len(err.strip().splitlines()) == 1

@@ -92,6 +92,7 @@ REAL_LABELS = ("engineering design", "complementary skyhook", "LQG")
 COMFORT_ENDS = COMFORT_SIGNALS
 """The accelerations that judge comfort: the car-body ends (``x = +-L/2``)."""
 QUICK_ENGINEERING_GENERATIONS = 12
+QUICK_REFINE_EVALUATIONS = 300
 """GA generations per channel of the engineering design in quick mode (100 in full)."""
 LAWS = ("linear", "nonlinear")
 ACC = ("carbody.acc_z", "carbody.acc_pitch")
@@ -263,16 +264,17 @@ ZOH_CAPTION = (
 
 def engineering_settings(quick: bool):
     """The engineering formulation's settings of the studies (the defaults; fewer generations
-    in quick mode)."""
-    from ...tuning import GASettings
-    from ...tuning.engineering import INFEASIBLE, EngineeringSettings
+    and refinement evaluations in quick mode)."""
+    from ...tuning.engineering import EngineeringSettings
 
-    ga = GASettings(
-        generations=QUICK_ENGINEERING_GENERATIONS if quick else 100,
-        mutation="adaptive_feasible",
-        penalty=INFEASIBLE,
+    default = EngineeringSettings()
+    if not quick:
+        return default
+    return dataclasses.replace(
+        default,
+        ga=dataclasses.replace(default.ga, generations=QUICK_ENGINEERING_GENERATIONS),
+        refine_evaluations=QUICK_REFINE_EVALUATIONS,
     )
-    return EngineeringSettings(ga=ga)
 
 
 @dataclass(frozen=True, eq=False)
