@@ -36,12 +36,23 @@ from .exceptions import ParameterError, RrvctlError, SimulationError
 from .parameters import Parameters, replace_path
 from .presets import DEFAULT_PRESET, list_presets, load_preset, load_track
 
-__all__ = ["COMMANDS", "EXIT_FAILURE", "EXIT_USAGE", "Command", "build_parser", "main"]
+__all__ = [
+    "COMMANDS",
+    "EXIT_FAILURE",
+    "EXIT_INFEASIBLE",
+    "EXIT_USAGE",
+    "Command",
+    "build_parser",
+    "main",
+]
 
 EXIT_FAILURE = 1
 """Exit code of a run that failed (divergence, a write that failed)."""
 EXIT_USAGE = 2
 """Exit code of bad usage or a bad parameter, refused before any work."""
+EXIT_INFEASIBLE = 3
+"""Exit code of ``rrvctl tune`` (engineering formulation) whose design misses a constraint: the
+output is written, names the binding constraints and what to change."""
 
 INTEGRATOR_CHOICES = ("newmark", "zhai", "solve_ivp")
 """Keys of :data:`rrvctl.simulate.INTEGRATORS` (spelt out: ``--help`` imports no solver)."""
@@ -1232,16 +1243,30 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
         type=int_range(
             4, 10_000, why="the elite and the crossover need a few; 1e4 is 500 times the paper's"
         ),
-        default=20,
         metavar="N",
-        help="GA population size (default 20, the paper's)",
+        help="GA population size (default: the engineering design's 30, six genes; the paper's "
+        "20 with --formulation paper)",
     )
     p.add_argument(
         "--generations",
         type=int_range(1, limits.MAX_EVALUATIONS, why="population x generations evaluations"),
-        default=100,
         metavar="N",
-        help="most GA generations; the stall test may stop earlier (default 100, the paper's)",
+        help="most GA generations; the stall test may stop earlier (default: the engineering "
+        "design's 50; the paper's 100 with --formulation paper)",
+    )
+    p.add_argument(
+        "--ga-runs",
+        type=int_range(1, 20, why="each run costs a whole GA"),
+        metavar="N",
+        help="engineering design: independent six-gene GA runs, each refined, the best kept "
+        "(default 1)",
+    )
+    p.add_argument(
+        "--refine-evaluations",
+        type=int_range(0, limits.MAX_EVALUATIONS, why="as many as a GA"),
+        metavar="N",
+        help="engineering design: most evaluations of the Nelder-Mead refinement of each GA "
+        "run's best, all six gains together inside the constraints; 0: none (default 1500)",
     )
     p.add_argument(
         "--crossover-fraction",
@@ -1255,7 +1280,9 @@ def configure_tune(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--checkpoint",
         metavar="BASE",
-        help="GA checkpoint files BASE.u1.json and BASE.u2.json, rewritten after every generation",
+        help="GA checkpoint files, rewritten after every generation: BASE.joint.json, "
+        "BASE.joint1.json, ... (the engineering design: both channels together, one file per "
+        "GA run), else BASE.u1.json and BASE.u2.json",
     )
     p.add_argument("--resume", action="store_true", help="continue from the --checkpoint files")
     # the paper formulation's run over the dip; None until given, so that the engineering
@@ -1302,6 +1329,15 @@ def run_tune(args: argparse.Namespace) -> Result:
                 f"paper`); the engineering design is judged on random track at `--speeds`; got "
                 f"{option} {value:g}"
             )
+    for option, value in (
+        ("--ga-runs", args.ga_runs),
+        ("--refine-evaluations", args.refine_evaluations),
+    ):
+        if not engineering and value is not None:
+            raise ParameterError(
+                f"`{option}` sets the engineering design's search (`--formulation "
+                f"engineering`); the paper formulation keeps its GA alone; got {option} {value}"
+            )
     if not engineering and args.mass_scales is not None:
         raise ParameterError(
             "`--mass-scales` constrains the engineering design's margins over the car-body "
@@ -1310,13 +1346,20 @@ def run_tune(args: argparse.Namespace) -> Result:
         )
     channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
     if args.checkpoint:
-        for channel in channels:
+        # the engineering design tunes both channels in one run: one file
+        runs = args.ga_runs or EngineeringSettings().ga_runs
+        joint = ["joint", *(f"joint{k}" for k in range(1, runs))]
+        files = joint if engineering and args.channel == "both" else channels
+        for channel in files:
             path = f"{args.checkpoint}.{channel}.json"
             # readable JSON before any work (its contents are checked on resume); a later
             # channel's file exists only if the interrupted run had reached it
-            if args.resume and (channel == channels[0] or os.path.lexists(path)):
+            if args.resume and (channel == files[0] or os.path.lexists(path)):
                 read_json(path, what="`--checkpoint` file")
             check_output_path(path, what="`--checkpoint`")
+    ga_default = EngineeringSettings().ga if engineering else GASettings()
+    args.population = args.population or ga_default.population_size
+    args.generations = args.generations or ga_default.generations
     if args.population * args.generations > limits.MAX_EVALUATIONS:
         raise ParameterError(
             f"`--population` x `--generations` = {args.population * args.generations} GA "
@@ -1325,9 +1368,9 @@ def run_tune(args: argparse.Namespace) -> Result:
         )
     params = _params(args, dense="the modal reduction of the GA plant")
     profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
-    fractions = {"u1": 0.8, "u2": 0.4}
+    fractions = {"u1": 0.8, "u2": 0.4, "joint": 0.8}
     if args.crossover_fraction is not None:
-        fractions = {"u1": args.crossover_fraction, "u2": args.crossover_fraction}
+        fractions = dict.fromkeys(fractions, args.crossover_fraction)
     ga = GASettings(
         population_size=args.population,
         generations=args.generations,
@@ -1346,6 +1389,14 @@ def run_tune(args: argparse.Namespace) -> Result:
         ga=ga if engineering else dataclasses.replace(ga, penalty=INFEASIBLE),
         crossover_fractions=fractions,
         carbody_mass_scales=args.mass_scales or (1.0,),
+        **{
+            key: value
+            for key, value in (
+                ("ga_runs", args.ga_runs),
+                ("refine_evaluations", args.refine_evaluations),
+            )
+            if value is not None
+        },
     )
     workers = 1 if args.scheduler else args.workers
     if engineering:
@@ -1369,7 +1420,7 @@ def run_tune(args: argparse.Namespace) -> Result:
         settings = TuneSettings(
             **{key: value for key, value in run.items() if value is not None},
             ga=ga,
-            crossover_fractions=fractions,
+            crossover_fractions={ch: fractions[ch] for ch in ("u1", "u2")},
             actuator_time_constant=lag,
             force_limit=args.force_limit,
         )
@@ -1435,6 +1486,10 @@ def run_tune(args: argparse.Namespace) -> Result:
                 cells.append(f"margins not computed: {by['error']}")
             rad = "" if radius_f is None else f", spectral radius {radius_f:.6g}"
             lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
+        if p.get("formulation") == "engineering" and p.get("binding_constraints"):
+            lines.append(f"binding constraints: {', '.join(p['binding_constraints'])}")
+        for line in p.get("advice") or []:
+            lines.append(f"  to change: {line}")
         verdict = p.get("sampled_stability") or {}
         if verdict.get("classification") == "unstable" and margins:
             lines.append(UNSTABLE_MARGINS_NOTE)
@@ -1985,6 +2040,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 payload, text = args.run(args)
             as_json = getattr(args, "json", False)
             _write_stdout(json.dumps(payload, indent=2) + "\n" if as_json else text(payload))
+            if payload.get("formulation") == "engineering" and payload.get("feasible") is False:
+                return EXIT_INFEASIBLE
     except KeyboardInterrupt:
         return _interrupted(args, argv, EXIT_SIGINT)
     except Terminated:

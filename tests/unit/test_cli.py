@@ -474,8 +474,9 @@ def test_engineering_design_runs_in_bode_simulate_and_comfort(capsys, tmp_path):
     spectral radius that tune did, comfort the Wb r.m.s. that tune did (same sampled loop)."""
     design = tmp_path / "design.json"
     code, out, _ = run(
-        capsys, "tune", "--population", "4", "--generations", "1", "--speeds", "10", "--json"
-    )
+        capsys, "tune", "--population", "4", "--generations", "1", "--speeds", "5,20",
+        "--refine-evaluations", "300", "--json",
+    )  # fmt: skip
     assert code == 0
     design.write_text(out)
     tuned = json.loads(out)
@@ -491,7 +492,7 @@ def test_engineering_design_runs_in_bode_simulate_and_comfort(capsys, tmp_path):
         for key in ("gain_margin_db", "phase_margin_deg", "sensitivity_peak"):
             assert loop["margins"][ch][key] == pytest.approx(tuned["margins"][ch][key], rel=1e-9)
     code, out, err = run(
-        capsys, "comfort", "--irregularity", "fra:class=4", "--speed", "10", "--method",
+        capsys, "comfort", "--irregularity", "fra:class=4", "--speed", "5", "--method",
         "spectral", *pid, "--json",
     )  # fmt: skip
     assert code == 0 and err == ""
@@ -520,11 +521,13 @@ def test_tune_text_says_an_unstable_loop_has_no_margins(capsys):
 
 def test_tune_text_says_when_no_candidate_was_feasible(capsys):
     """A 20 mm stroke at 20 m/s, below what the bounce channel alone can hold: every candidate
-    of u1 is penalised, and the text says its gains are only the least infeasible."""
-    argv = ["tune", "--population", "4", "--generations", "1", "--speeds", "20"]
+    of u1 is penalised, and the text says its gains are only the least infeasible, names the
+    binding constraint and what to change; the run exits 3 (a design, but not a feasible one)."""
+    argv = ["tune", "--population", "4", "--generations", "1", "--speeds", "20", "--channel", "u1"]
     code, out, err = run(capsys, *argv, "--stroke-limit", "0.02")
-    assert code == 0, err
+    assert code == 3, err
     assert "u1: no candidate met every constraint; these are the least infeasible" in out
+    assert "binding constraints: stroke_3sigma" in out and "--stroke-limit" in out
     code, out, err = run(capsys, *argv)  # 50 mm: u1 has feasible candidates, no such line
     assert code == 0 and "u1: no candidate met" not in out
 
