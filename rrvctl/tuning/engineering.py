@@ -112,6 +112,8 @@ __all__ = [
     "loop_report",
     "refine",
     "scaled_plants",
+    "tolerance_key",
+    "tolerance_plants",
     "tune_engineering",
 ]
 
@@ -151,6 +153,11 @@ REPORTED_SIGNALS = (
 STROKES = ("secondary1.stroke", "secondary2.stroke")
 FORCES = ("actuator.front", "actuator.rear")
 _OUTPUTS = (*PERFORMANCE_OUTPUTS[:8], *COMFORT_SIGNALS)  # accelerations, strokes, forces
+TOLERANCE_STABILITY_CHECKS = 4
+"""Tolerance points whose closed-loop stability the GA's cost checks: those nearest to their
+margin requirements (the points with least margin are the ones a loop loses first); the loop
+report checks every point, so a design unstable at another is reported infeasible."""
+
 STRATEGIES = ("joint", "sequential")
 """How both channels are tuned (:class:`EngineeringSettings` ``strategy``)."""
 _MARGIN_GRID = 500  # log-spaced points of the fast margin estimate, 0.02 Hz to Nyquist
@@ -209,6 +216,17 @@ class EngineeringSettings:
         preset's mass (1.0) is always checked, whether listed or not; the comfort cost and the
         stroke and force constraints are judged at it only (the design point). Default
         ``(1.0,)``: the preset's mass only. Stored sorted, without repeats.
+    tolerance_mass_scales, tolerance_servo_scales : tuple of float
+        The tolerance set: car-body mass factors (default 0.8, 1.0, 1.2: a payload range,
+        :func:`rrvctl.parameters.scale_carbody_mass`) and servo-bandwidth factors (default 0.7,
+        1.0, 1.3: a servo 30 % slower or faster than designed for).
+    tolerance_extra_delays : tuple of int
+        Extra samples of computation delay (default 0 and 1).
+    tolerance_gain_margin_db, tolerance_phase_margin_deg : float
+        Margins required per channel at every point of the tolerance grid but the nominal
+        (:attr:`tolerance_points`, its corners included), with stability [dB, deg] (4 dB,
+        30 deg; the nominal loop keeps ``gain_margin_db`` / ``phase_margin_deg``). Empty
+        factors other than 1.0 and delays other than 0 switch the set off.
     strategy : {"joint", "sequential"}
         ``"joint"`` (default): one GA on the six log10 gains of both channels, costed by the
         worst car-body end at the worst speed (:data:`CHANNEL_SIGNALS` ``"u2"``), with
@@ -254,6 +272,11 @@ class EngineeringSettings:
     strategy: str = "joint"
     refine_evaluations: int = 1500
     ga_runs: int = 1
+    tolerance_mass_scales: tuple[float, ...] = (0.8, 1.0, 1.2)
+    tolerance_servo_scales: tuple[float, ...] = (0.7, 1.0, 1.3)
+    tolerance_extra_delays: tuple[int, ...] = (0, 1)
+    tolerance_gain_margin_db: float = 4.0
+    tolerance_phase_margin_deg: float = 30.0
 
     def __post_init__(self) -> None:
         if self.strategy not in STRATEGIES:
@@ -280,6 +303,32 @@ class EngineeringSettings:
                 f"{self.ga_runs!r}"
             )
         object.__setattr__(self, "ga_runs", int(self.ga_runs))
+        for name, low, high, what in (
+            ("tolerance_mass_scales", 0.5, 2.0, "factors on the car-body mass"),
+            ("tolerance_servo_scales", 0.25, 4.0, "factors on the servo bandwidth"),
+        ):
+            try:
+                values = [float(v) for v in np.atleast_1d(np.asarray(getattr(self, name)))]
+            except (TypeError, ValueError):
+                values = [math.nan]
+            if not values or not all(low <= v <= high for v in values):
+                raise ParameterError(
+                    f"`{name}` must be {what}, each in [{low:g}, {high:g}]; got "
+                    f"{getattr(self, name)!r}"
+                )
+            object.__setattr__(self, name, tuple(sorted(set(values))))
+        delays = list(np.atleast_1d(np.asarray(self.tolerance_extra_delays)))
+        if not delays or not all(
+            isinstance(v, int | np.integer) and not isinstance(v, bool) and 0 <= v <= 10
+            for v in delays
+        ):
+            raise ParameterError(
+                "`tolerance_extra_delays` must be whole samples of extra computation delay, "
+                f"each in [0, 10]; got {self.tolerance_extra_delays!r}"
+            )
+        object.__setattr__(self, "tolerance_extra_delays", tuple(sorted({int(v) for v in delays})))
+        _positive("tolerance_gain_margin_db", self.tolerance_gain_margin_db, "dB")
+        _positive("tolerance_phase_margin_deg", self.tolerance_phase_margin_deg, "deg")
         speeds = tuple(
             _positive(f"speeds[{i}]", v, "m/s") for i, v in enumerate(np.atleast_1d(self.speeds))
         )
@@ -325,6 +374,19 @@ class EngineeringSettings:
                 f"`ga.penalty` must be INFEASIBLE = {INFEASIBLE:g} (every infeasible candidate "
                 f"is counted as penalised); got {self.ga.penalty:g}"
             )
+
+    @property
+    def tolerance_points(self) -> tuple[tuple[float, float, int], ...]:
+        """Every ``(mass factor, servo-bandwidth factor, extra delay samples)`` of the
+        tolerance grid but the nominal ``(1, 1, 0)``, at which the sampled loop must be stable
+        with ``tolerance_gain_margin_db`` / ``tolerance_phase_margin_deg``."""
+        return tuple(
+            (m, w, d)
+            for m in self.tolerance_mass_scales
+            for w in self.tolerance_servo_scales
+            for d in self.tolerance_extra_delays
+            if (m, w, d) != (1.0, 1.0, 0)
+        )
 
     @property
     def off_nominal_scales(self) -> tuple[float, ...]:
@@ -595,6 +657,10 @@ class EngineeringProblem:
     scaled : dict of float to SampledPlant, optional
         Per off-nominal car-body mass factor, the active plant of the scaled car body
         (:func:`scaled_plants`), on which the margin and stability constraints are checked too.
+    tolerance : dict of str to SampledPlant, optional
+        Per point of the tolerance grid (:func:`tolerance_plants`), the active plant, on which
+        the tolerance margins and stability are required (checked after every other margin:
+        a candidate short of one is not integrated further).
     """
 
     def __init__(
@@ -607,6 +673,7 @@ class EngineeringProblem:
         fixed: PIDGains | None = None,
         passive: SampledPlant | None = None,
         scaled: dict[float, SampledPlant] | None = None,
+        tolerance: dict[str, SampledPlant] | None = None,
     ) -> None:
         if channel not in ("u1", "u2"):
             raise ParameterError(f"`channel` must be one of u1, u2; got {channel!r}")
@@ -640,6 +707,8 @@ class EngineeringProblem:
         self._plant_margin = self._command_response(plant)
         self.scaled = dict(sorted((scaled or {}).items()))
         self._scaled_margin = {f: self._command_response(p) for f, p in self.scaled.items()}
+        self.tolerance = dict(tolerance or {})
+        self._tolerance_margin = {k: self._command_response(p) for k, p in self.tolerance.items()}
         self._zero = PIDGains(0.0, 0.0, 0.0)
         self.basis = ControllerBasis.make(
             sensors=plant.sensors, l1=plant.l1, dt=plant.dt, tau=settings.derivative_time_constant
@@ -702,6 +771,21 @@ class EngineeringProblem:
             a_f = self._state_matrix(self.scaled[f], *ctrl)
             scaled_radius[f] = float(np.max(np.abs(np.linalg.eigvals(a_f))))
         worst_scaled = max(scaled_radius.values(), default=0.0)
+        closest: list[str] = []  # tolerance points by their smallest margin, nearest first
+        if self.tolerance and not any(v > 0.0 for v in violations.values()):
+            # the tolerance grid: its margins here (cheap: the plants' responses are stored),
+            # the stability of its nearest points once the rest is feasible (below)
+            gm_tol = s.tolerance_gain_margin_db + s.margin_guard_db
+            pm_tol = s.tolerance_phase_margin_deg + s.margin_guard_deg
+            nearest = {}
+            for key, response in self._tolerance_margin.items():
+                for ch, (gm, pm) in self._loop_margins(k, response, (u1, u2)).items():
+                    violations[f"{ch}.gain_margin@{key}"] = (gm_tol - gm) / gm_tol
+                    violations[f"{ch}.phase_margin@{key}"] = (pm_tol - pm) / pm_tol
+                    worst = max(violations[f"{ch}.gain_margin@{key}"],
+                                violations[f"{ch}.phase_margin@{key}"])  # fmt: skip
+                    nearest[key] = max(nearest.get(key, -math.inf), worst)
+            closest = sorted(nearest, key=nearest.__getitem__, reverse=True)
         short = sum(max(v, 0.0) for v in violations.values())
         resp = None
         if short == 0.0 and worst_scaled < 1.0:
@@ -744,6 +828,12 @@ class EngineeringProblem:
             stroke_quasi_static=float(np.max(stroke_qs)) / self.stroke_limit - 1.0,
             force_peak=float(np.max(force_peak)) / self.force_limit - 1.0,
         )
+        if not any(v > 0.0 for v in violations.values()):
+            # stability on the tolerance points nearest to their margins (an eigenvalue
+            # problem each: the costliest check, made last; the report checks every point)
+            for key in closest[:TOLERANCE_STABILITY_CHECKS]:
+                a_t = self._state_matrix(self.tolerance[key], *ctrl)
+                violations[f"stability@{key}"] = float(np.max(np.abs(np.linalg.eigvals(a_t)))) - 1.0
         excess = sum(max(v, 0.0) for v in violations.values())
         cost = INFEASIBLE + excess if excess > 0.0 else float(np.max(ratio))
         return DesignEvaluation(
@@ -1070,6 +1160,43 @@ def scaled_plants(model: Any, settings: EngineeringSettings) -> dict[float, Samp
     }
 
 
+def tolerance_key(mass: float, servo: float, delay: int) -> str:
+    """The name of a tolerance point: ``"mass0.8,servo0.7,delay+1"``."""
+    return f"mass{mass:g},servo{servo:g},delay+{delay:d}"
+
+
+def tolerance_plants(model: Any, settings: EngineeringSettings) -> dict[str, SampledPlant]:
+    """Per point of :attr:`EngineeringSettings.tolerance_points`, the active sampled plant.
+
+    The car-body mass and pitch inertia times the mass factor, the design's servo with its
+    bandwidth times the servo factor and its computation delay plus the extra samples, the
+    design's sensors and damper as :func:`design_plant`'s active plant.
+    """
+    from ..model import build_model
+    from ..parameters import scale_carbody_mass
+
+    actuator = settings.actuator or model.params.actuator
+    params = model.params if settings.damper_scale == 1.0 else _softened(model.params, settings)
+    models: dict[float, Any] = {}
+    out = {}
+    for m, w, d in settings.tolerance_points:
+        if m not in models:
+            models[m] = (
+                model
+                if m == 1.0 and settings.damper_scale == 1.0
+                else build_model(scale_carbody_mass(params, m), track=model.track_kind)
+            )
+        act = dataclasses.replace(
+            actuator,
+            bandwidth_hz=actuator.bandwidth_hz * w,
+            computation_delay_samples=actuator.computation_delay_samples + d,
+        )
+        out[tolerance_key(m, w, d)] = sampled_plant(
+            models[m], actuator=act, sensors=settings.sensors, f_max=settings.f_max
+        )
+    return out
+
+
 # --------------------------------------------------------------------------------------------
 # the report of a loop and the engineering GA
 
@@ -1130,6 +1257,7 @@ def loop_report(
     wheel_positions: Sequence[float],
     passive: SampledPlant | None = None,
     scaled: dict[float, SampledPlant] | None = None,
+    tolerance: dict[str, SampledPlant] | None = None,
 ) -> dict[str, Any]:
     """Margins, stability, comfort, stroke and force of a digital loop, as in the JSON.
 
@@ -1153,6 +1281,12 @@ def loop_report(
         "u2": {...}}, "1.0": ...}``, the preset's mass included) and
         ``spectral_radius_by_mass_scale``, and the checks ``u1.gain_margin@0.8`` ...
         and ``stable@0.8`` decide ``feasible`` too.
+        With ``tolerance`` (per point of the tolerance grid, :func:`tolerance_plants`), also
+        ``margins_by_tolerance`` (``{"mass0.8,servo0.7,delay+1": {"u1": {...}, ...}}``),
+        ``spectral_radius_by_tolerance``, ``tolerance_worst`` (per channel the smallest
+        margins over the grid and where) and the checks ``u1.gain_margin@mass0.8,...``
+        (against ``tolerance_gain_margin_db`` / ``tolerance_phase_margin_deg``) and
+        ``stable@mass0.8,...``.
     """
     from ..digital import closed_loop_matrices, sampled_margins, sampled_stability
 
@@ -1200,6 +1334,38 @@ def loop_report(
                     scaled_checks[f"{ch}.phase_margin@{f:g}"] = bool(pm_ok)
         report["margins_by_mass_scale"] = {str(f): by_scale[f] for f in sorted(by_scale)}
         report["spectral_radius_by_mass_scale"] = {str(f): radii[f] for f in sorted(radii)}
+    tol_slack: dict[str, float] = {}
+    if tolerance:
+        by_point = {key: margins_of(p) for key, p in tolerance.items()}
+        radii_t = {}
+        worst: dict[str, dict[str, Any]] = {}
+        for key, p in tolerance.items():
+            verdict = sampled_stability(p, controller)
+            radii_t[key] = verdict["spectral_radius"]
+            scaled_checks[f"stable@{key}"] = verdict["classification"] == "stable"
+            if "error" in by_point[key]:
+                continue
+            for ch, m in by_point[key].items():
+                for name, req in (
+                    ("gain_margin_db", settings.tolerance_gain_margin_db),
+                    ("phase_margin_deg", settings.tolerance_phase_margin_deg),
+                ):
+                    check = f"{ch}.{name.rsplit('_', 1)[0]}@{key}"
+                    scaled_checks[check] = bool(m[name] >= req)
+                    tol_slack[check] = m[name] / req - 1.0
+                    w = worst.setdefault(ch, {})
+                    if name not in w or m[name] < w[name]:
+                        w[name], w[f"{name.rsplit('_', 1)[0]}_at"] = m[name], key
+        report["margins_by_tolerance"] = by_point
+        report["spectral_radius_by_tolerance"] = radii_t
+        report["tolerance_worst"] = worst
+        report["tolerance_set"] = {
+            "carbody_mass_scales": list(settings.tolerance_mass_scales),
+            "servo_bandwidth_scales": list(settings.tolerance_servo_scales),
+            "extra_delay_samples": list(settings.tolerance_extra_delays),
+            "gain_margin_db": settings.tolerance_gain_margin_db,
+            "phase_margin_deg": settings.tolerance_phase_margin_deg,
+        }
     rows = [plant.output_index(o) for o in _OUTPUTS]
     a, b, c, d = closed_loop_matrices(plant, controller, outputs=rows)
     if stability["classification"] != "stable":
@@ -1257,6 +1423,7 @@ def loop_report(
             slack[f"{ch}.phase_margin{at}"] = (
                 m["phase_margin_deg"] / settings.phase_margin_deg - 1.0
             )
+    slack.update(tol_slack)
     feasible = all(checks.values())
     report.update(
         comfort={"passive": passive_wb, "active": active_wb, "reduction_pct": reduction},
@@ -1397,6 +1564,11 @@ class EngineeringResult:
                     "derivative_time_constant_s": s.derivative_time_constant,
                     "damper_scale": s.damper_scale,
                     "carbody_mass_scales": list(s.carbody_mass_scales),
+                    "tolerance_mass_scales": list(s.tolerance_mass_scales),
+                    "tolerance_servo_scales": list(s.tolerance_servo_scales),
+                    "tolerance_extra_delays": list(s.tolerance_extra_delays),
+                    "tolerance_gain_margin_db": s.tolerance_gain_margin_db,
+                    "tolerance_phase_margin_deg": s.tolerance_phase_margin_deg,
                     "highpass_hz": s.sensors.highpass_hz,
                     "antialias_hz": s.sensors.antialias_hz,
                     "actuator": dataclasses.asdict(s.actuator) if s.actuator else None,
@@ -1508,6 +1680,7 @@ def tune_engineering(
     with threadpool_limits(1):
         plant, passive = design_plant(model, settings)
         scaled = scaled_plants(model, settings)
+        tolerance = tolerance_plants(model, settings)
     wheels = params.vehicle.wheel_positions
     lower, upper = settings.bounds()
     seeds = _channel_seeds(seed)
@@ -1522,7 +1695,7 @@ def tune_engineering(
             problem = JointProblem(
                 EngineeringProblem(
                     plant, settings, wheel_positions=wheels, channel="u2", passive=passive,
-                    scaled=scaled,
+                    scaled=scaled, tolerance=tolerance,
                 )
             )  # fmt: skip
             ga_settings = dataclasses.replace(
@@ -1571,6 +1744,7 @@ def tune_engineering(
                 problem = EngineeringProblem(
                     plant, settings, wheel_positions=wheels, channel=channel,
                     fixed=found.get(other), passive=passive, scaled=scaled,
+                    tolerance=tolerance,
                 )  # fmt: skip
                 ga_settings = dataclasses.replace(
                     settings.ga, crossover_fraction=settings.crossover_fractions[channel]
@@ -1601,7 +1775,7 @@ def tune_engineering(
                 both = JointProblem(
                     EngineeringProblem(
                         plant, settings, wheel_positions=wheels, channel="u2",
-                        passive=passive, scaled=scaled,
+                        passive=passive, scaled=scaled, tolerance=tolerance,
                     )
                 )  # fmt: skip
                 x0 = np.log10([*_gains_list(found["u1"]), *_gains_list(found["u2"])])
@@ -1624,7 +1798,7 @@ def tune_engineering(
     with threadpool_limits(1):
         report = loop_report(
             plant, controller, settings=settings, wheel_positions=wheels, passive=passive,
-            scaled=scaled,
+            scaled=scaled, tolerance=tolerance,
         )  # fmt: skip
     return EngineeringResult(
         channels=results,

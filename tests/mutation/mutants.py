@@ -667,6 +667,31 @@ MUTANTS: tuple[Mutant, ...] = (
         "studies: the LQG designed without the actuator servo (delay kept), run behind it",
         LQG_SEARCH,
     ),
+    # ---- the engineering design: one problem, refined, robust, infeasible said so
+    _m(
+        "tolerance-grid-dropped",
+        "rrvctl/tuning/engineering.py",
+        "        if self.tolerance and not any(v > 0.0 for v in violations.values()):\n",
+        "        if False:\n",
+        "engineering GA: the margins over the tolerance grid (mass, servo, delay) not required",
+        "tests/unit/test_engineering.py::test_the_tolerance_grid_is_a_constraint",
+    ),
+    _m(
+        "refinement-discarded",
+        "rrvctl/tuning/engineering.py",
+        "                    x_k, cost_k = refined.x, refined.cost\n",
+        "                    pass\n",
+        "engineering design: the refined gains computed but the GA's best kept",
+        "tests/unit/test_engineering.py::test_both_channels_are_tuned_together_and_refined",
+    ),
+    _m(
+        "infeasible-exits-0",
+        "rrvctl/cli.py",
+        "                return EXIT_INFEASIBLE\n",
+        "                pass\n",
+        "rrvctl tune: an infeasible engineering design exits 0",
+        "tests/unit/test_engineering.py::test_cli_tune_infeasible_exits_3_naming_what_to_change",
+    ),
     # ---- stability, modes, metrics
     _m(
         "marginal-one-sided",

@@ -617,3 +617,108 @@ def test_cli_tune_infeasible_exits_3_naming_what_to_change(capsys):
     code = main(["tune", "--formulation", "paper", "--ga-runs", "2"])
     _, err = capsys.readouterr()
     assert code == 2 and "--ga-runs" in err and len(err.strip().splitlines()) == 1
+
+
+# --- robust margins: the tolerance grid (car-body mass, servo bandwidth, extra delay)
+
+U1_SHARP = PIDGains(1.077e5, 2.434e3, 8.347e3)  # the best nominal design without a tolerance
+U2_SHARP = PIDGains(6.708e5, 1.385e7, 1.531e4)  # set (6.2 dB / 47 deg on u2, 59 % worst end)
+
+
+@pytest.fixture(scope="module")
+def tolerance_setup(model):
+    from rrvctl.tuning.engineering import tolerance_plants
+
+    settings = EngineeringSettings()
+    plant, passive = design_plant(model, settings)
+    return settings, plant, passive, tolerance_plants(model, settings)
+
+
+def test_tolerance_points_are_the_grid_but_the_nominal(tolerance_setup, model):
+    from rrvctl.exceptions import ParameterError
+    from rrvctl.tuning.engineering import tolerance_key
+
+    settings, plant, _, tolerance = tolerance_setup
+    points = settings.tolerance_points
+    assert len(points) == 3 * 3 * 2 - 1 and (1.0, 1.0, 0) not in points
+    assert set(tolerance) == {tolerance_key(*p) for p in points}
+    slow = tolerance["mass1,servo0.7,delay+1"]
+    assert slow.actuator.bandwidth_hz == pytest.approx(0.7 * plant.actuator.bandwidth_hz)
+    assert slow.actuator.computation_delay_samples == plant.actuator.computation_delay_samples + 1
+    light = tolerance["mass0.8,servo1,delay+0"]  # the car body of --mass-scales 0.8
+    same = scaled_plants(model, dataclasses.replace(settings, carbody_mass_scales=(0.8, 1.0)))
+    np.testing.assert_array_equal(light.a, same[0.8].a)
+    with pytest.raises(ParameterError, match="`tolerance_servo_scales` must be factors"):
+        EngineeringSettings(tolerance_servo_scales=(0.1,))
+    with pytest.raises(ParameterError, match="`tolerance_extra_delays` must be whole samples"):
+        EngineeringSettings(tolerance_extra_delays=(0.5,))
+    off = EngineeringSettings(
+        tolerance_mass_scales=(1.0,), tolerance_servo_scales=(1.0,), tolerance_extra_delays=(0,)
+    )
+    assert off.tolerance_points == ()
+
+
+def test_the_tolerance_grid_is_a_constraint(tolerance_setup, model):
+    """A design that meets 6 dB / 45 deg at the nominal point and is left with ~25 deg on u2
+    behind a 30 % slower servo with one more sample of delay: feasible without the tolerance
+    set, infeasible with it, the violation named at that point; and the loop report says the
+    same with the exact margins."""
+    settings, plant, passive, tolerance = tolerance_setup
+    settings = dataclasses.replace(settings, force_limit=11e3)  # the margins are the question
+    wheels = model.params.vehicle.wheel_positions
+    kw = {"wheel_positions": wheels, "channel": "u2", "passive": passive}
+    bare = EngineeringProblem(plant, settings, **kw).evaluate(U1_SHARP, U2_SHARP)
+    assert bare.cost < INFEASIBLE
+    robust = EngineeringProblem(plant, settings, tolerance=tolerance, **kw)
+    ev = robust.evaluate(U1_SHARP, U2_SHARP)
+    assert INFEASIBLE < ev.cost < UNSTABLE
+    assert ev.violations["u2.phase_margin@mass1,servo0.7,delay+1"] > 0.0
+    ctrl = engineering_controller(
+        U1_SHARP, U2_SHARP, sensors=plant.sensors, l1=plant.l1, dt=plant.dt
+    )
+    report = loop_report(
+        plant, ctrl, settings=settings, wheel_positions=wheels, passive=passive,
+        tolerance=tolerance,
+    )  # fmt: skip
+    assert report["feasible"] is False
+    assert report["checks"]["u2.phase_margin@mass1,servo0.7,delay+1"] is False
+    slow = report["margins_by_tolerance"]["mass1,servo0.7,delay+1"]["u2"]
+    assert slow["phase_margin_deg"] < settings.tolerance_phase_margin_deg
+    worst = report["tolerance_worst"]["u2"]
+    assert worst["phase_margin_deg"] <= slow["phase_margin_deg"]
+    assert "u2.phase_margin@" in report["binding_constraints"][0]
+    assert any("--actuator-bandwidth" in line for line in report["advice"])
+
+
+def test_cli_design_keeps_its_margins_behind_a_servo_30_percent_slower(capsys, tmp_path):
+    """The design of ``rrvctl tune`` run by ``rrvctl bode --preset <the preset with a 7 Hz
+    servo> --gains design.json --force``: >= 4 dB / 30 deg on both loops (a small GA here;
+    the default design's numbers are in the docs)."""
+    from pathlib import Path
+
+    import rrvctl.presets
+
+    code = main([
+        "tune", "--population", "4", "--generations", "1", "--speeds", "5,20",
+        "--refine-evaluations", "300", "--json",
+    ])  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    design = tmp_path / "design.json"
+    design.write_text(out)
+    shipped = Path(rrvctl.presets.__file__).parent / "presets" / "talebitooti2017_road_rail.toml"
+    text = shipped.read_text(encoding="utf-8")
+    assert text.count("bandwidth_hz = 10.0") == 1
+    slow = tmp_path / "slow_servo.toml"
+    slow.write_text(text.replace("bandwidth_hz = 10.0", "bandwidth_hz = 7.0"), encoding="utf-8")
+    code = main([
+        "bode", "--preset", str(slow), "--input", "track.profile", "--output", "carbody.acc_z",
+        "--n", "20", "--control", "pid", "--gains", str(design), "--force", "--json",
+    ])  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    loop = json.loads(out)["loop"]
+    for ch in ("u1", "u2"):
+        m = loop["margins"][ch]
+        assert m["gain_margin_db"] is None or m["gain_margin_db"] >= 4.0, (ch, m)
+        assert m["phase_margin_deg"] is None or m["phase_margin_deg"] >= 30.0, (ch, m)
