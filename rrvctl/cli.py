@@ -1486,6 +1486,25 @@ def run_tune(args: argparse.Namespace) -> Result:
                 cells.append(f"margins not computed: {by['error']}")
             rad = "" if radius_f is None else f", spectral radius {radius_f:.6g}"
             lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
+        tol, worst = p.get("tolerance_set"), p.get("tolerance_worst") or {}
+        if tol and worst:
+
+            def least(w: dict, key: str, unit: str) -> str:  # null: no crossover, infinite
+                v = w.get(f"{key}_{unit.lower()}")
+                return "inf" if v is None else f"{v:.3g} {unit} ({w.get(f'{key}_at')})"
+
+            cells = [
+                f"{ch} {least(w, 'gain_margin', 'dB')} / {least(w, 'phase_margin', 'deg')}"
+                for ch, w in worst.items()
+            ]
+            lines.append(
+                f"  tolerance set, {len(p.get('margins_by_tolerance') or {})} points (car-body "
+                f"mass x {', '.join(f'{v:g}' for v in tol['carbody_mass_scales'])}; servo "
+                f"bandwidth x {', '.join(f'{v:g}' for v in tol['servo_bandwidth_scales'])}; "
+                f"+{', +'.join(str(v) for v in tol['extra_delay_samples'])} samples of delay), "
+                f"required {tol['gain_margin_db']:g} dB / {tol['phase_margin_deg']:g} deg: "
+                f"least {'; '.join(cells)}"
+            )
         if p.get("formulation") == "engineering" and p.get("binding_constraints"):
             lines.append(f"binding constraints: {', '.join(p['binding_constraints'])}")
         for line in p.get("advice") or []:
