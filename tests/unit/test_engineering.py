@@ -614,6 +614,11 @@ def test_cli_tune_infeasible_exits_3_naming_what_to_change(capsys):
     out, err = capsys.readouterr()
     assert code == 3 and "binding constraints: " in out and "to change: " in out
     assert "force_peak" in out and "--force-limit" in out
+    assert "tolerance set, 17 points (car-body mass x 0.8, 1, 1.2; servo bandwidth x 0.7" in out
+    assert set(data["margins_by_tolerance"]) == {
+        f"mass{m:g},servo{w:g},delay+{d}"
+        for m in (0.8, 1.0, 1.2) for w in (0.7, 1.0, 1.3) for d in (0, 1)
+    } - {"mass1,servo1,delay+0"}  # fmt: skip
     code = main(["tune", "--formulation", "paper", "--ga-runs", "2"])
     _, err = capsys.readouterr()
     assert code == 2 and "--ga-runs" in err and len(err.strip().splitlines()) == 1
