@@ -335,8 +335,9 @@ def _case_engineering_ga(params, quick: bool, workers: int, scheduler: Any) -> d
     serial = tune_engineering(params, settings=settings, seed=0, workers=1)
     serial_s = time.perf_counter() - start
     same = all(serial.channels[c].gains == parallel.channels[c].gains for c in serial.channels)
-    # accuracy: the fast ride cost of the best stable candidates of the final population
-    # (feasible or not: the cost is defined for every stable loop) against the reference
+    # accuracy: the fast ride cost of the design and of the best stable candidates of the
+    # final population (feasible or not: the cost is defined for every stable loop) against
+    # the reference
     model = build_model(params)
     plant, passive = design_plant(model, settings)
     wheels = params.vehicle.wheel_positions
@@ -346,7 +347,9 @@ def _case_engineering_ga(params, quick: bool, workers: int, scheduler: Any) -> d
     ga = parallel.channels["u2"].ga  # the six genes of both channels
     order = np.argsort(ga.costs)
     picked = [ga.population[i] for i in order if ga.costs[i] < UNSTABLE]  # stable ones
-    picked = picked[: 2 if quick else 5]
+    design = np.log10([getattr(parallel.channels[c].gains, k) for c in ("u1", "u2")
+                       for k in ("kp", "ki", "kd")])  # fmt: skip
+    picked = [design, *picked][: 2 if quick else 5]  # the refined design first
     errors = []
     for x in picked:
         pair = problem.gains(x[:3]), problem.gains(x[3:])
@@ -371,8 +374,8 @@ def _case_engineering_ga(params, quick: bool, workers: int, scheduler: Any) -> d
         "identical": same,
         "evaluations": evaluations,
         "penalised": {c: ch.ga.n_penalised for c, ch in parallel.channels.items()},
-        "population": ga.population_size,
-        "generations": ga.generations,
+        "population": settings.ga.population_size,
+        "generations": settings.ga.generations,
         "candidates_checked": len(errors),
         "feasible": parallel.report["feasible"],
         "baseline": "the same GA, serial; error: fast ride cost vs the brute-force reference",
