@@ -35,6 +35,7 @@ API
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -67,6 +68,7 @@ __all__ = [
     "loop_actuator",
     "loop_transfer",
     "sampled_closed_loop",
+    "sampled_disk_margin",
     "sampled_frequency_response",
     "sampled_margins",
     "sampled_plant",
@@ -1258,3 +1260,70 @@ def sampled_margins(
     omega = _grid(plant.dt)
     grid = (omega, response.loop_matrix(omega))
     return {ch: _margins_of(_Loop(response, CHANNELS.index(ch), grid)) for ch in channels}
+
+
+def _structured_peak(m: NDArray[np.complex128]) -> tuple[NDArray, NDArray]:
+    """``mu`` of each 2 x 2 ``m`` for a diagonal complex perturbation, and its D-scaling.
+
+    ``min_d sigma_max(D m D^-1)`` with ``D = diag(d, 1)``, ``d > 0`` (golden-section search on
+    ``log d``): the upper bound of the structured singular value, exact for two complex scalar
+    blocks (Packard & Doyle 1993). ``m`` has shape ``(n, 2, 2)``.
+    """
+
+    def smax(logd: NDArray) -> NDArray:
+        d = np.exp(logd)
+        a, b, c, e = m[:, 0, 0], m[:, 0, 1] * d, m[:, 1, 0] / d, m[:, 1, 1]
+        fro = np.abs(a) ** 2 + np.abs(b) ** 2 + np.abs(c) ** 2 + np.abs(e) ** 2
+        det = np.abs(a * e - b * c) ** 2
+        return np.sqrt(0.5 * (fro + np.sqrt(np.maximum(fro**2 - 4.0 * det, 0.0))))
+
+    lo, hi = np.full(m.shape[0], -20.0), np.full(m.shape[0], 20.0)
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+    f1, f2 = smax(x1), smax(x2)
+    for _ in range(80):  # 40 decades of d narrowed to ~1e-15
+        left = f1 < f2  # the minimum lies in [lo, x2]; else in [x1, hi]
+        hi = np.where(left, x2, hi)
+        lo = np.where(left, lo, x1)
+        x1, x2 = np.where(left, hi - g * (hi - lo), x2), np.where(left, x1, lo + g * (hi - lo))
+        f1, f2 = smax(x1), smax(x2)
+    best = np.minimum(np.minimum(f1, f2), smax(np.zeros(m.shape[0])))
+    return best, 0.5 * (lo + hi)
+
+
+def sampled_disk_margin(plant: SampledPlant, controller: Any) -> dict[str, float]:
+    """The simultaneous (balanced, ``sigma = 0``) disk margin of the loop at the plant input.
+
+    Both commands ``u1``, ``u2`` perturbed at once, each by its own complex factor
+    ``f_i = (2 + delta_i) / (2 - delta_i)``, ``|delta_i| < alpha`` (gain and phase changes
+    together, Seiler, Packard & Gahinet 2020); the loop stays stable for every such pair while
+    ``alpha < alpha_max = 1 / max_omega mu((S - T) / 2)``, ``S = (I + L)^-1`` the input
+    sensitivity and ``T = I - S`` of the two-channel loop ``L = -K P`` at the plant input, ``mu``
+    for a diagonal perturbation (:func:`_structured_peak`), on the unit circle (0.01 Hz to the
+    Nyquist frequency, 4 000 log-spaced points). Meaningful for a loop that is stable when
+    closed (check :func:`sampled_stability`).
+
+    Returns
+    -------
+    dict
+        ``alpha``, ``gain_margin_db`` (``20 log10((2 + alpha) / (2 - alpha))``: each command
+        may be scaled by that factor up or down), ``phase_margin_deg``
+        (``2 atan(alpha / 2)``), both for the two channels at once, and ``frequency_hz``
+        where ``mu`` peaks.
+    """
+    response = _LoopResponse(plant, controller)
+    omega = _grid(plant.dt, 4 * N_GRID)
+    g = response.loop_matrix(omega)  # u = K P u: L = -g
+    eye = np.eye(2)[None]
+    s = np.linalg.inv(eye + (-g))
+    m = 0.5 * (s - (eye - s))  # (S - T) / 2 with T = I - S
+    mu, _ = _structured_peak(m)
+    k = int(np.argmax(mu))
+    alpha = 1.0 / float(mu[k])
+    gain_db = 20.0 * math.log10((2.0 + alpha) / (2.0 - alpha)) if alpha < 2.0 else math.inf
+    return {
+        "alpha": alpha,
+        "gain_margin_db": gain_db,
+        "phase_margin_deg": math.degrees(2.0 * math.atan(alpha / 2.0)),
+        "frequency_hz": float(omega[k] / (2.0 * math.pi)),
+    }

@@ -1272,10 +1272,13 @@ def loop_report(
         ``comfort`` (``passive`` / ``active`` Wb r.m.s. per speed and ``reduction_pct``),
         ``stroke_3sigma_m``, ``gradient_stroke_m``, ``force_rms_n``, ``force_peak_n`` (per
         speed, the worst side), ``stroke_limit_m``, ``force_limit_n``, ``speeds_m_per_s``,
-        ``feasible`` and the ``checks`` that decide it. ``gradient_stroke_m`` is None and
-        ``gradient_stroke_unbounded`` True when the loop holds an absolute height (``F(0) =
-        -1`` of a stroke, :meth:`rrvctl.ridecost.QuasiStatic.holds_level`): the stroke then
-        follows every change of track level, unbounded on a gradient.
+        ``feasible`` and the ``checks`` that decide it; ``disk_margin`` (a stable loop): the
+        simultaneous input disk margin of both channels
+        (:func:`rrvctl.digital.sampled_disk_margin`), reported, not constrained.
+        ``gradient_stroke_m`` is None and ``gradient_stroke_unbounded`` True when the loop
+        holds an absolute height (``F(0) = -1`` of a stroke,
+        :meth:`rrvctl.ridecost.QuasiStatic.holds_level`): the stroke then follows every
+        change of track level, unbounded on a gradient.
         With ``scaled`` (per off-nominal car-body mass factor, the plant of
         :func:`scaled_plants`), also ``margins_by_mass_scale`` (``{"0.8": {"u1": {...},
         "u2": {...}}, "1.0": ...}``, the preset's mass included) and
@@ -1318,6 +1321,13 @@ def loop_report(
     }
     margins = margins_of(plant)
     report["margins"] = margins
+    if stability["classification"] == "stable":
+        from ..digital import sampled_disk_margin
+
+        try:
+            report["disk_margin"] = sampled_disk_margin(plant, controller)
+        except (ParameterError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+            report["disk_margin"] = {"error": str(err)}
     scaled_checks: dict[str, bool] = {}
     if scaled:
         by_scale = {1.0: margins} | {f: margins_of(p) for f, p in scaled.items()}

@@ -692,6 +692,15 @@ MUTANTS: tuple[Mutant, ...] = (
         "rrvctl tune: an infeasible engineering design exits 0",
         "tests/unit/test_engineering.py::test_cli_tune_infeasible_exits_3_naming_what_to_change",
     ),
+    _m(
+        "disk-margin-unscaled",
+        "rrvctl/digital.py",
+        "    best = np.minimum(np.minimum(f1, f2), smax(np.zeros(m.shape[0])))\n",
+        "    best = smax(np.zeros(m.shape[0]))\n",
+        "disk margin: mu bounded by the unscaled largest singular value (no D-scaling)",
+        "tests/unit/test_digital.py"
+        "::test_disk_margin_is_the_smallest_destabilising_pair_of_input_perturbations",
+    ),
     # ---- stability, modes, metrics
     _m(
         "marginal-one-sided",

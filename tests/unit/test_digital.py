@@ -513,3 +513,58 @@ def test_antialias_cutoff_is_validated(rigid):
     nyquist = r"`sensors.antialias_hz` must be below the Nyquist frequency 1/\(2 dt\) = 500 Hz"
     with pytest.raises(ParameterError, match=nyquist):
         sampled_plant(rigid, sensors=SensorSet(antialias_hz=600.0), f_max=30.0)
+
+
+def test_disk_margin_is_the_smallest_destabilising_pair_of_input_perturbations():
+    """The simultaneous input disk margin against a brute-force search: at every frequency of
+    a grid, the smallest ``max(|d1|, |d2|)`` with ``det(I - M diag(d1, d2)) = 0`` (one solved
+    for each value of the other on a polar grid) is ``1 / mu(M)``; and the engineering design of
+    the previous release has the +-4.4 dB / +-28 deg its review measured."""
+    from rrvctl.controllers import PIDGains
+    from rrvctl.digital import _grid, _LoopResponse, _structured_peak, sampled_disk_margin
+    from rrvctl.model import build_model
+    from rrvctl.presets import load_preset
+    from rrvctl.tuning.engineering import EngineeringSettings, design_plant, engineering_controller
+
+    model = build_model(load_preset())
+    plant, _ = design_plant(model, EngineeringSettings())
+    old = engineering_controller(
+        PIDGains(1.92e5, 5.11e3, 6.64e3), PIDGains(5.77e5, 7.37e5, 1.74e3),
+        sensors=plant.sensors, l1=plant.l1, dt=plant.dt,
+    )  # fmt: skip
+    dm = sampled_disk_margin(plant, old)
+    assert dm["gain_margin_db"] == pytest.approx(4.4, abs=0.05)
+    assert dm["phase_margin_deg"] == pytest.approx(28.0, abs=0.5)
+    omega = _grid(plant.dt, 60)
+    g = _LoopResponse(plant, old).loop_matrix(omega)
+    s = np.linalg.inv(np.eye(2)[None] + g * -1.0)
+    m = 0.5 * (s - (np.eye(2)[None] - s))
+    mu, _ = _structured_peak(m)
+    r = np.geomspace(1e-2, 1e2, 400)[:, None]
+    d1 = (r * np.exp(1j * np.linspace(0.0, 2 * np.pi, 720, endpoint=False))[None]).ravel()
+    for k in range(omega.size):
+        (a, b), (c, e) = m[k]
+        det = a * e - b * c
+        d2 = (1.0 - a * d1) / (e - det * d1)  # d2 for each d1 of the grid, and d1 for each d2
+        d1_of_d2 = (1.0 - e * d1) / (a - det * d1)
+        smallest = min(
+            np.min(np.maximum(np.abs(d1), np.abs(d2))),
+            np.min(np.maximum(np.abs(d1), np.abs(d1_of_d2))),
+        )
+        assert 1.0 / mu[k] == pytest.approx(smallest, rel=2e-2), k
+    assert 1.0 / dm["alpha"] >= mu.max() * (1 - 1e-9)  # the fine grid sees the peak too
+    # unbalanced matrices, where the D-scaling matters (sigma_max is 10 to 100 times mu)
+    rng = np.random.default_rng(7)
+    m = rng.normal(size=(20, 2, 2)) + 1j * rng.normal(size=(20, 2, 2))
+    m[:, 0, 1] *= 1e3
+    m[:, 1, 0] *= 1e-3
+    mu, _ = _structured_peak(m)
+    assert np.all(np.linalg.norm(m, 2, axis=(1, 2)) > 10.0 * mu)
+    for k in range(m.shape[0]):
+        (a, b), (c, e) = m[k]
+        det = a * e - b * c
+        smallest = min(
+            np.min(np.maximum(np.abs(d1), np.abs((1.0 - a * d1) / (e - det * d1)))),
+            np.min(np.maximum(np.abs(d1), np.abs((1.0 - e * d1) / (a - det * d1)))),
+        )
+        assert 1.0 / mu[k] == pytest.approx(smallest, rel=2e-2), k
