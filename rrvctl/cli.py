@@ -1486,6 +1486,12 @@ def run_tune(args: argparse.Namespace) -> Result:
                 cells.append(f"margins not computed: {by['error']}")
             rad = "" if radius_f is None else f", spectral radius {radius_f:.6g}"
             lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
+        disk = p.get("disk_margin") or {}
+        if p.get("formulation") == "engineering" and disk.get("alpha") is not None:
+            lines.append(
+                f"  disk margin, both commands at once: +-{disk['gain_margin_db']:.3g} dB, "
+                f"+-{disk['phase_margin_deg']:.3g} deg (at {disk['frequency_hz']:.3g} Hz)"
+            )
         tol, worst = p.get("tolerance_set"), p.get("tolerance_worst") or {}
         if tol and worst:
 
