@@ -615,6 +615,7 @@ def test_cli_tune_infeasible_exits_3_naming_what_to_change(capsys):
     assert code == 3 and "binding constraints: " in out and "to change: " in out
     assert "force_peak" in out and "--force-limit" in out
     assert "tolerance set, 17 points (car-body mass x 0.8, 1, 1.2; servo bandwidth x 0.7" in out
+    assert "disk margin, both commands at once: +-" in out
     assert set(data["margins_by_tolerance"]) == {
         f"mass{m:g},servo{w:g},delay+{d}"
         for m in (0.8, 1.0, 1.2) for w in (0.7, 1.0, 1.3) for d in (0, 1)
@@ -711,6 +712,11 @@ def test_cli_design_keeps_its_margins_behind_a_servo_30_percent_slower(capsys, t
     assert code == 0, err
     design = tmp_path / "design.json"
     design.write_text(out)
+    disk = json.loads(out)["disk_margin"]  # both inputs at once: below the loop-at-a-time ones
+    assert 0.0 < disk["gain_margin_db"] and 0.0 < disk["phase_margin_deg"] < 90.0
+    assert disk["alpha"] == pytest.approx(
+        2.0 * np.tan(np.radians(disk["phase_margin_deg"]) / 2.0), rel=1e-12
+    )
     shipped = Path(rrvctl.presets.__file__).parent / "presets" / "talebitooti2017_road_rail.toml"
     text = shipped.read_text(encoding="utf-8")
     assert text.count("bandwidth_hz = 10.0") == 1
