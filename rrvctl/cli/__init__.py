@@ -30,11 +30,12 @@ from typing import Any
 from .. import __version__
 from . import bench, bode, comfort, modes, presets, receptance, reproduce, simulate, static, tune
 from ._options import INTEGRATOR_CHOICES, Command, _Parser
-from ._output import EXIT_FAILURE, EXIT_USAGE, run_command
+from ._output import EXIT_FAILURE, EXIT_INFEASIBLE, EXIT_USAGE, run_command
 
 __all__ = [
     "COMMANDS",
     "EXIT_FAILURE",
+    "EXIT_INFEASIBLE",
     "EXIT_USAGE",
     "INTEGRATOR_CHOICES",
     "Command",

@@ -19,6 +19,9 @@ EXIT_FAILURE = 1
 """Exit code of a run that failed (divergence, a write that failed)."""
 EXIT_USAGE = 2
 """Exit code of bad usage or a bad parameter, refused before any work."""
+EXIT_INFEASIBLE = 3
+"""Exit code of ``rrvctl tune`` (engineering formulation) whose design misses a constraint: the
+output is written, names the binding constraints and what to change."""
 
 
 def _note(args: argparse.Namespace, text: str, *, kind: str = "note") -> None:
@@ -142,6 +145,8 @@ def run_command(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
                 payload, text = args.run(args)
             as_json = getattr(args, "json", False)
             _write_stdout(json.dumps(payload, indent=2) + "\n" if as_json else text(payload))
+            if payload.get("formulation") == "engineering" and payload.get("feasible") is False:
+                return EXIT_INFEASIBLE
     except KeyboardInterrupt:
         return _interrupted(args, argv, EXIT_SIGINT)
     except Terminated:

@@ -128,16 +128,30 @@ def _add_ga_options(p: argparse.ArgumentParser) -> None:
         type=int_range(
             4, 10_000, why="the elite and the crossover need a few; 1e4 is 500 times the paper's"
         ),
-        default=20,
         metavar="N",
-        help="GA population size (default 20, the paper's)",
+        help="GA population size (default: the engineering design's 30, six genes; the paper's "
+        "20 with --formulation paper)",
     )
     p.add_argument(
         "--generations",
         type=int_range(1, limits.MAX_EVALUATIONS, why="population x generations evaluations"),
-        default=100,
         metavar="N",
-        help="most GA generations; the stall test may stop earlier (default 100, the paper's)",
+        help="most GA generations; the stall test may stop earlier (default: the engineering "
+        "design's 50; the paper's 100 with --formulation paper)",
+    )
+    p.add_argument(
+        "--ga-runs",
+        type=int_range(1, 20, why="each run costs a whole GA"),
+        metavar="N",
+        help="engineering design: independent six-gene GA runs, each refined, the best kept "
+        "(default 1)",
+    )
+    p.add_argument(
+        "--refine-evaluations",
+        type=int_range(0, limits.MAX_EVALUATIONS, why="as many as a GA"),
+        metavar="N",
+        help="engineering design: most evaluations of the Nelder-Mead refinement of each GA "
+        "run's best, all six gains together inside the constraints; 0: none (default 1500)",
     )
     p.add_argument(
         "--crossover-fraction",
@@ -151,7 +165,9 @@ def _add_ga_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--checkpoint",
         metavar="BASE",
-        help="GA checkpoint files BASE.u1.json and BASE.u2.json, rewritten after every generation",
+        help="GA checkpoint files, rewritten after every generation: BASE.joint.json, "
+        "BASE.joint1.json, ... (the engineering design: both channels together, one file per "
+        "GA run), else BASE.u1.json and BASE.u2.json",
     )
     p.add_argument("--resume", action="store_true", help="continue from the --checkpoint files")
 
@@ -193,6 +209,8 @@ def _check_run(args: argparse.Namespace) -> list[str]:
     """The channels to tune, once the options that do not go together are refused and the
     checkpoint files checked, before any work."""
     from .._io import check_output_path, read_json
+    from ..tuning import GASettings
+    from ..tuning.engineering import EngineeringSettings
 
     if args.resume and not args.checkpoint:
         raise ParameterError("`--resume` needs `--checkpoint FILE`")
@@ -204,6 +222,15 @@ def _check_run(args: argparse.Namespace) -> list[str]:
                 f"paper`); the engineering design is judged on random track at `--speeds`; got "
                 f"{option} {value:g}"
             )
+    for option, value in (
+        ("--ga-runs", args.ga_runs),
+        ("--refine-evaluations", args.refine_evaluations),
+    ):
+        if not engineering and value is not None:
+            raise ParameterError(
+                f"`{option}` sets the engineering design's search (`--formulation "
+                f"engineering`); the paper formulation keeps its GA alone; got {option} {value}"
+            )
     if not engineering and args.mass_scales is not None:
         raise ParameterError(
             "`--mass-scales` constrains the engineering design's margins over the car-body "
@@ -212,13 +239,20 @@ def _check_run(args: argparse.Namespace) -> list[str]:
         )
     channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
     if args.checkpoint:
-        for channel in channels:
+        # the engineering design tunes both channels in one run: one file per GA run
+        runs = args.ga_runs or EngineeringSettings().ga_runs
+        joint = ["joint", *(f"joint{k}" for k in range(1, runs))]
+        files = joint if engineering and args.channel == "both" else channels
+        for channel in files:
             path = f"{args.checkpoint}.{channel}.json"
             # readable JSON before any work (its contents are checked on resume); a later
             # channel's file exists only if the interrupted run had reached it
-            if args.resume and (channel == channels[0] or os.path.lexists(path)):
+            if args.resume and (channel == files[0] or os.path.lexists(path)):
                 read_json(path, what="`--checkpoint` file")
             check_output_path(path, what="`--checkpoint`")
+    ga_default = EngineeringSettings().ga if engineering else GASettings()
+    args.population = args.population or ga_default.population_size
+    args.generations = args.generations or ga_default.generations
     if args.population * args.generations > limits.MAX_EVALUATIONS:
         raise ParameterError(
             f"`--population` x `--generations` = {args.population * args.generations} GA "
@@ -250,9 +284,9 @@ def _design(args: argparse.Namespace, params: Parameters) -> Any:
     from ..tuning.engineering import INFEASIBLE, EngineeringSettings
 
     profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
-    fractions = {"u1": 0.8, "u2": 0.4}
+    fractions = {"u1": 0.8, "u2": 0.4, "joint": 0.8}
     if args.crossover_fraction is not None:
-        fractions = {"u1": args.crossover_fraction, "u2": args.crossover_fraction}
+        fractions = dict.fromkeys(fractions, args.crossover_fraction)
     actuator = params.actuator
     if args.actuator_bandwidth is not None and args.formulation == "engineering":
         actuator = dataclasses.replace(actuator, bandwidth_hz=args.actuator_bandwidth)
@@ -265,6 +299,14 @@ def _design(args: argparse.Namespace, params: Parameters) -> Any:
         ga=_ga(args, penalty=INFEASIBLE),
         crossover_fractions=fractions,
         carbody_mass_scales=args.mass_scales or (1.0,),
+        **{
+            key: value
+            for key, value in (
+                ("ga_runs", args.ga_runs),
+                ("refine_evaluations", args.refine_evaluations),
+            )
+            if value is not None
+        },
     )
 
 
@@ -279,7 +321,7 @@ def _paper_settings(args: argparse.Namespace, design: Any) -> Any:
     return TuneSettings(
         **{key: value for key, value in run.items() if value is not None},
         ga=_ga(args),
-        crossover_fractions=design.crossover_fractions,
+        crossover_fractions={ch: design.crossover_fractions[ch] for ch in ("u1", "u2")},
         actuator_time_constant=lag,
         force_limit=args.force_limit,
     )
@@ -385,11 +427,48 @@ def _loop_lines(p: Payload) -> list[str]:
             cells.append(f"margins not computed: {by['error']}")
         rad = "" if radius_f is None else f", spectral radius {radius_f:.6g}"
         lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
+    lines.extend(_robustness_lines(p))
     verdict = p.get("sampled_stability") or {}
     if verdict.get("classification") == "unstable" and margins:
         lines.append(UNSTABLE_MARGINS_NOTE)
     elif margins and (note := _short_margins(margins)):
         lines.append(note)
+    return lines
+
+
+def _least(w: dict, key: str, unit: str) -> str:
+    """The least margin over the tolerance set and where, null meaning no crossover."""
+    v = w.get(f"{key}_{unit.lower()}")
+    return "inf" if v is None else f"{v:.3g} {unit} ({w.get(f'{key}_at')})"
+
+
+def _robustness_lines(p: Payload) -> list[str]:
+    """The engineering design's disk margin, its least margins over the tolerance set, the
+    binding constraints and what to change."""
+    lines = []
+    disk = p.get("disk_margin") or {}
+    if p.get("formulation") == "engineering" and disk.get("alpha") is not None:
+        lines.append(
+            f"  disk margin, both commands at once: +-{disk['gain_margin_db']:.3g} dB, "
+            f"+-{disk['phase_margin_deg']:.3g} deg (at {disk['frequency_hz']:.3g} Hz)"
+        )
+    tol, worst = p.get("tolerance_set"), p.get("tolerance_worst") or {}
+    if tol and worst:
+        cells = [
+            f"{ch} {_least(w, 'gain_margin', 'dB')} / {_least(w, 'phase_margin', 'deg')}"
+            for ch, w in worst.items()
+        ]
+        lines.append(
+            f"  tolerance set, {len(p.get('margins_by_tolerance') or {})} points (car-body "
+            f"mass x {', '.join(f'{v:g}' for v in tol['carbody_mass_scales'])}; servo "
+            f"bandwidth x {', '.join(f'{v:g}' for v in tol['servo_bandwidth_scales'])}; "
+            f"+{', +'.join(str(v) for v in tol['extra_delay_samples'])} samples of delay), "
+            f"required {tol['gain_margin_db']:g} dB / {tol['phase_margin_deg']:g} deg: "
+            f"least {'; '.join(cells)}"
+        )
+    if p.get("formulation") == "engineering" and p.get("binding_constraints"):
+        lines.append(f"binding constraints: {', '.join(p['binding_constraints'])}")
+    lines.extend(f"  to change: {line}" for line in p.get("advice") or [])
     return lines
 
 

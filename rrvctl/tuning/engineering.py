@@ -97,18 +97,24 @@ __all__ = [
     "COMFORT_SIGNALS",
     "ENGINEERING_BOUNDS",
     "INFEASIBLE",
+    "STRATEGIES",
     "UNSTABLE",
     "ControllerBasis",
     "DesignEvaluation",
     "EngineeringProblem",
     "EngineeringResult",
     "EngineeringSettings",
+    "JointProblem",
+    "Refinement",
     "bound_proximity",
     "design_plant",
     "engineering_controller",
     "finite_json",
     "loop_report",
+    "refine",
     "scaled_plants",
+    "tolerance_key",
+    "tolerance_plants",
     "tune_engineering",
 ]
 
@@ -148,6 +154,13 @@ REPORTED_SIGNALS = (
 STROKES = ("secondary1.stroke", "secondary2.stroke")
 FORCES = ("actuator.front", "actuator.rear")
 _OUTPUTS = (*PERFORMANCE_OUTPUTS[:8], *COMFORT_SIGNALS)  # accelerations, strokes, forces
+TOLERANCE_STABILITY_CHECKS = 4
+"""Tolerance points whose closed-loop stability the GA's cost checks: those nearest to their
+margin requirements (the points with least margin are the ones a loop loses first); the loop
+report checks every point, so a design unstable at another is reported infeasible."""
+
+STRATEGIES = ("joint", "sequential")
+"""How both channels are tuned (:class:`EngineeringSettings` ``strategy``)."""
 _MARGIN_GRID = 500  # log-spaced points of the fast margin estimate, 0.02 Hz to Nyquist
 
 
@@ -188,9 +201,10 @@ class EngineeringSettings:
     f_max : float
         Modes kept in the sampled plant [Hz].
     ga : GASettings
-        20 x 100, MATLAB's adaptive-feasible mutation, penalty :data:`INFEASIBLE`.
+        30 x 50 on the six genes (the paper's 20 x 100 is per channel), MATLAB's
+        adaptive-feasible mutation, penalty :data:`INFEASIBLE`.
     crossover_fractions : dict
-        Per channel (the paper's 0.8 / 0.4).
+        Per channel (the paper's 0.8 / 0.4) and for the six-gene run, ``"joint"`` (0.8).
     margin_guard_db, margin_guard_deg : float
         The GA requires this much more than the margins above (its fast margin estimate is
         within a fraction of it of the exact :func:`rrvctl.digital.sampled_margins`, which
@@ -203,6 +217,32 @@ class EngineeringSettings:
         preset's mass (1.0) is always checked, whether listed or not; the comfort cost and the
         stroke and force constraints are judged at it only (the design point). Default
         ``(1.0,)``: the preset's mass only. Stored sorted, without repeats.
+    tolerance_mass_scales, tolerance_servo_scales : tuple of float
+        The tolerance set: car-body mass factors (default 0.8, 1.0, 1.2: a payload range,
+        :func:`rrvctl.parameters.scale_carbody_mass`) and servo-bandwidth factors (default 0.7,
+        1.0, 1.3: a servo 30 % slower or faster than designed for).
+    tolerance_extra_delays : tuple of int
+        Extra samples of computation delay (default 0 and 1).
+    tolerance_gain_margin_db, tolerance_phase_margin_deg : float
+        Margins required per channel at every point of the tolerance grid but the nominal
+        (:attr:`tolerance_points`, its corners included), with stability [dB, deg] (4 dB,
+        30 deg; the nominal loop keeps ``gain_margin_db`` / ``phase_margin_deg``). Empty
+        factors other than 1.0 and delays other than 0 switch the set off.
+    strategy : {"joint", "sequential"}
+        ``"joint"`` (default): one GA on the six log10 gains of both channels, costed by the
+        worst car-body end at the worst speed (:data:`CHANNEL_SIGNALS` ``"u2"``), with
+        ``crossover_fractions["joint"]`` (default MATLAB's 0.8). ``"sequential"``: ``u1``
+        on the bounce then ``u2`` on the ends with ``u1`` held, as the paper's order; each
+        channel's GA may take the whole force rating, and the second then finds the budget
+        spent (kept to measure the difference, module Notes).
+    refine_evaluations : int
+        Most cost evaluations of the local refinement of the GA's best, all six gains
+        together (:func:`refine`, Nelder-Mead in log10-gain space inside the box, on the
+        same penalised cost: MATLAB ``ga``'s ``HybridFcn``); 0 keeps the GA's best as it is.
+    ga_runs : int
+        ``"joint"``: independent GA runs (the first with the run's seed, the others with seeds
+        drawn from it), each refined; the best is the design (default 1: with the refinement's
+        one-decade simplex, one run reaches the same design from every seed, module Notes).
     """
 
     speeds: tuple[float, ...] = (5.0, 10.0, 15.0, 20.0)
@@ -220,14 +260,76 @@ class EngineeringSettings:
     upper: tuple[float, float, float] = ENGINEERING_BOUNDS[1]
     f_max: float = 100.0
     ga: GASettings = field(
-        default_factory=lambda: GASettings(mutation="adaptive_feasible", penalty=INFEASIBLE)
+        default_factory=lambda: GASettings(
+            population_size=30, generations=50, mutation="adaptive_feasible", penalty=INFEASIBLE
+        )
     )
-    crossover_fractions: dict[str, float] = field(default_factory=lambda: {"u1": 0.8, "u2": 0.4})
+    crossover_fractions: dict[str, float] = field(
+        default_factory=lambda: {"u1": 0.8, "u2": 0.4, "joint": 0.8}
+    )
     margin_guard_db: float = 0.2
     margin_guard_deg: float = 1.0
     carbody_mass_scales: tuple[float, ...] = (1.0,)
+    strategy: str = "joint"
+    refine_evaluations: int = 1500
+    ga_runs: int = 1
+    tolerance_mass_scales: tuple[float, ...] = (0.8, 1.0, 1.2)
+    tolerance_servo_scales: tuple[float, ...] = (0.7, 1.0, 1.3)
+    tolerance_extra_delays: tuple[int, ...] = (0, 1)
+    tolerance_gain_margin_db: float = 4.0
+    tolerance_phase_margin_deg: float = 30.0
 
     def __post_init__(self) -> None:
+        if self.strategy not in STRATEGIES:
+            raise ParameterError(
+                f"`strategy` must be one of {', '.join(STRATEGIES)}; got {self.strategy!r}"
+            )
+        if (
+            isinstance(self.refine_evaluations, bool)
+            or not isinstance(self.refine_evaluations, int | np.integer)
+            or self.refine_evaluations < 0
+        ):
+            raise ParameterError(
+                "`refine_evaluations` must be an integer >= 0 (0: no local refinement); got "
+                f"{self.refine_evaluations!r}"
+            )
+        object.__setattr__(self, "refine_evaluations", int(self.refine_evaluations))
+        if (
+            isinstance(self.ga_runs, bool)
+            or not isinstance(self.ga_runs, int | np.integer)
+            or self.ga_runs < 1
+        ):
+            raise ParameterError(
+                f"`ga_runs` must be an integer >= 1 (independent joint GA runs); got "
+                f"{self.ga_runs!r}"
+            )
+        object.__setattr__(self, "ga_runs", int(self.ga_runs))
+        for name, low, high, what in (
+            ("tolerance_mass_scales", 0.5, 2.0, "factors on the car-body mass"),
+            ("tolerance_servo_scales", 0.25, 4.0, "factors on the servo bandwidth"),
+        ):
+            try:
+                values = [float(v) for v in np.atleast_1d(np.asarray(getattr(self, name)))]
+            except (TypeError, ValueError):
+                values = [math.nan]
+            if not values or not all(low <= v <= high for v in values):
+                raise ParameterError(
+                    f"`{name}` must be {what}, each in [{low:g}, {high:g}]; got "
+                    f"{getattr(self, name)!r}"
+                )
+            object.__setattr__(self, name, tuple(sorted(set(values))))
+        delays = list(np.atleast_1d(np.asarray(self.tolerance_extra_delays)))
+        if not delays or not all(
+            isinstance(v, int | np.integer) and not isinstance(v, bool) and 0 <= v <= 10
+            for v in delays
+        ):
+            raise ParameterError(
+                "`tolerance_extra_delays` must be whole samples of extra computation delay, "
+                f"each in [0, 10]; got {self.tolerance_extra_delays!r}"
+            )
+        object.__setattr__(self, "tolerance_extra_delays", tuple(sorted({int(v) for v in delays})))
+        _positive("tolerance_gain_margin_db", self.tolerance_gain_margin_db, "dB")
+        _positive("tolerance_phase_margin_deg", self.tolerance_phase_margin_deg, "deg")
         speeds = tuple(
             _positive(f"speeds[{i}]", v, "m/s") for i, v in enumerate(np.atleast_1d(self.speeds))
         )
@@ -273,6 +375,19 @@ class EngineeringSettings:
                 f"`ga.penalty` must be INFEASIBLE = {INFEASIBLE:g} (every infeasible candidate "
                 f"is counted as penalised); got {self.ga.penalty:g}"
             )
+
+    @property
+    def tolerance_points(self) -> tuple[tuple[float, float, int], ...]:
+        """Every ``(mass factor, servo-bandwidth factor, extra delay samples)`` of the
+        tolerance grid but the nominal ``(1, 1, 0)``, at which the sampled loop must be stable
+        with ``tolerance_gain_margin_db`` / ``tolerance_phase_margin_deg``."""
+        return tuple(
+            (m, w, d)
+            for m in self.tolerance_mass_scales
+            for w in self.tolerance_servo_scales
+            for d in self.tolerance_extra_delays
+            if (m, w, d) != (1.0, 1.0, 0)
+        )
 
     @property
     def off_nominal_scales(self) -> tuple[float, ...]:
@@ -543,6 +658,10 @@ class EngineeringProblem:
     scaled : dict of float to SampledPlant, optional
         Per off-nominal car-body mass factor, the active plant of the scaled car body
         (:func:`scaled_plants`), on which the margin and stability constraints are checked too.
+    tolerance : dict of str to SampledPlant, optional
+        Per point of the tolerance grid (:func:`tolerance_plants`), the active plant, on which
+        the tolerance margins and stability are required (checked after every other margin:
+        a candidate short of one is not integrated further).
     """
 
     def __init__(
@@ -555,6 +674,7 @@ class EngineeringProblem:
         fixed: PIDGains | None = None,
         passive: SampledPlant | None = None,
         scaled: dict[float, SampledPlant] | None = None,
+        tolerance: dict[str, SampledPlant] | None = None,
     ) -> None:
         if channel not in ("u1", "u2"):
             raise ParameterError(f"`channel` must be one of u1, u2; got {channel!r}")
@@ -588,6 +708,8 @@ class EngineeringProblem:
         self._plant_margin = self._command_response(plant)
         self.scaled = dict(sorted((scaled or {}).items()))
         self._scaled_margin = {f: self._command_response(p) for f, p in self.scaled.items()}
+        self.tolerance = dict(tolerance or {})
+        self._tolerance_margin = {k: self._command_response(p) for k, p in self.tolerance.items()}
         self._zero = PIDGains(0.0, 0.0, 0.0)
         self.basis = ControllerBasis.make(
             sensors=plant.sensors, l1=plant.l1, dt=plant.dt, tau=settings.derivative_time_constant
@@ -650,6 +772,21 @@ class EngineeringProblem:
             a_f = self._state_matrix(self.scaled[f], *ctrl)
             scaled_radius[f] = float(np.max(np.abs(np.linalg.eigvals(a_f))))
         worst_scaled = max(scaled_radius.values(), default=0.0)
+        closest: list[str] = []  # tolerance points by their smallest margin, nearest first
+        if self.tolerance and not any(v > 0.0 for v in violations.values()):
+            # the tolerance grid: its margins here (cheap: the plants' responses are stored),
+            # the stability of its nearest points once the rest is feasible (below)
+            gm_tol = s.tolerance_gain_margin_db + s.margin_guard_db
+            pm_tol = s.tolerance_phase_margin_deg + s.margin_guard_deg
+            nearest = {}
+            for key, response in self._tolerance_margin.items():
+                for ch, (gm, pm) in self._loop_margins(k, response, (u1, u2)).items():
+                    violations[f"{ch}.gain_margin@{key}"] = (gm_tol - gm) / gm_tol
+                    violations[f"{ch}.phase_margin@{key}"] = (pm_tol - pm) / pm_tol
+                    worst = max(violations[f"{ch}.gain_margin@{key}"],
+                                violations[f"{ch}.phase_margin@{key}"])  # fmt: skip
+                    nearest[key] = max(nearest.get(key, -math.inf), worst)
+            closest = sorted(nearest, key=nearest.__getitem__, reverse=True)
         short = sum(max(v, 0.0) for v in violations.values())
         resp = None
         if short == 0.0 and worst_scaled < 1.0:
@@ -692,6 +829,12 @@ class EngineeringProblem:
             stroke_quasi_static=float(np.max(stroke_qs)) / self.stroke_limit - 1.0,
             force_peak=float(np.max(force_peak)) / self.force_limit - 1.0,
         )
+        if not any(v > 0.0 for v in violations.values()):
+            # stability on the tolerance points nearest to their margins (an eigenvalue
+            # problem each: the costliest check, made last; the report checks every point)
+            for key in closest[:TOLERANCE_STABILITY_CHECKS]:
+                a_t = self._state_matrix(self.tolerance[key], *ctrl)
+                violations[f"stability@{key}"] = float(np.max(np.abs(np.linalg.eigvals(a_t)))) - 1.0
         excess = sum(max(v, 0.0) for v in violations.values())
         cost = INFEASIBLE + excess if excess > 0.0 else float(np.max(ratio))
         return DesignEvaluation(
@@ -788,6 +931,176 @@ class EngineeringProblem:
         return self.cost_of(self.gains(x))
 
 
+class JointProblem:
+    """Cost of both channels' gains together, six log10 genes ``(u1 k_p, k_i, k_d, u2 ...)``.
+
+    The worst Wb ratio of the car-body ends at the worst design speed with every constraint of
+    :class:`EngineeringProblem` on the two-channel loop; a picklable GA callable.
+
+    Parameters
+    ----------
+    problem : EngineeringProblem
+        Of channel ``"u2"`` (its cost signals are the car-body ends), ``fixed`` None.
+    """
+
+    def __init__(self, problem: EngineeringProblem) -> None:
+        if problem.channel != "u2" or problem.fixed is not None:
+            raise ParameterError(
+                "`problem` must be the EngineeringProblem of channel 'u2' with no fixed gains "
+                f"(its cost is the car-body ends'); got channel {problem.channel!r}"
+            )
+        self.problem = problem
+
+    def gains(self, x: NDArray[np.float64]) -> tuple[PIDGains, PIDGains]:
+        """``(u1, u2)`` of a six-gene search point."""
+        x = np.asarray(x, dtype=float)
+        return self.problem.gains(x[:3]), self.problem.gains(x[3:])
+
+    def evaluate(self, x: NDArray[np.float64]) -> DesignEvaluation:
+        """:meth:`EngineeringProblem.evaluate` of the pair."""
+        return self.problem.evaluate(*self.gains(x))
+
+    def __call__(self, x: NDArray[np.float64]) -> float:
+        return self.evaluate(x).cost
+
+
+@dataclass(frozen=True, eq=False)
+class Refinement:
+    """Outcome of :func:`refine`.
+
+    Attributes
+    ----------
+    x : ndarray
+        Best point [log10 gains].
+    cost : float
+        Its cost (never above ``start_cost``).
+    start, start_cost
+        The point it started from (the GA's best) and its cost.
+    n_evaluations : int
+        Cost evaluations made.
+    n_restarts : int
+        Nelder-Mead runs after the first (each from the best so far, a fresh simplex).
+    """
+
+    x: NDArray[np.float64]
+    cost: float
+    start: NDArray[np.float64]
+    start_cost: float
+    n_evaluations: int
+    n_restarts: int
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly."""
+        return {
+            "method": "nelder-mead (adaptive), log10 gains inside the box, restarted",
+            "start_cost": self.start_cost,
+            "cost": self.cost,
+            "n_evaluations": self.n_evaluations,
+            "n_restarts": self.n_restarts,
+        }
+
+
+def refine(
+    cost: Any,
+    x0: Sequence[float],
+    lower: Sequence[float],
+    upper: Sequence[float],
+    *,
+    max_evaluations: int = 1500,
+    step: float = 1.0,
+    run_evaluations: int = 300,
+    start_cost: float | None = None,
+) -> Refinement:
+    """Local refinement of a GA's best on the same penalised cost (MATLAB ``ga``'s ``HybridFcn``).
+
+    Nelder-Mead (the adaptive coefficients of Gao & Han 2012, for more than a few dimensions)
+    in the search space (log10 gains: a step is a factor), inside the box, from ``x0`` with a
+    simplex of ``step`` decades along each axis; each run makes at most ``run_evaluations``
+    evaluations and the next restarts from the best point with a fresh simplex (a restart
+    undoes a collapsed simplex, Kelley 1999), of the same size after a run that improved the
+    cost by more than 1e-4 of it, of half the size otherwise, until the size falls below 0.01
+    decade or the evaluations run out. A penalised point costs more than any feasible one
+    (Deb's rule), so from a feasible start the refinement stays feasible.
+
+    Parameters
+    ----------
+    cost : callable
+        ``cost(x) -> float``, deterministic.
+    x0 : sequence of float
+        Start [search units].
+    lower, upper : sequence of float
+        The box.
+    max_evaluations : int
+        Most cost evaluations, >= 0.
+    step : float
+        First simplex size [search units], > 0.
+    run_evaluations : int
+        Most evaluations of one Nelder-Mead run before a restart.
+    start_cost : float, optional
+        ``cost(x0)`` if known (saves one evaluation).
+
+    Returns
+    -------
+    Refinement
+
+    References
+    ----------
+    Gao, F., Han, L. (2012). Implementing the Nelder-Mead simplex algorithm with adaptive
+    parameters. Computational Optimization and Applications 51, 259-277.
+    Kelley, C. T. (1999). Detection and remediation of stagnation in the Nelder-Mead algorithm
+    using a sufficient decrease condition. SIAM J. Optimization 10(1), 43-55.
+    """
+    from scipy.optimize import minimize
+
+    lo, up = np.asarray(lower, float), np.asarray(upper, float)
+    start = np.clip(np.asarray(x0, dtype=float), lo, up)
+    count = [0]
+    best = [start.copy(), float(cost(start)) if start_cost is None else float(start_cost)]
+    if start_cost is None:
+        count[0] += 1
+    first = best[1]
+
+    class _Budget(Exception):
+        pass
+
+    def counted(x: NDArray[np.float64]) -> float:
+        if count[0] >= max_evaluations:
+            raise _Budget
+        count[0] += 1
+        x = np.clip(x, lo, up)
+        value = float(cost(x))
+        if not math.isfinite(value):
+            value = math.inf
+        if value < best[1]:
+            best[0], best[1] = x.copy(), value
+        return value
+
+    restarts, size = -1, float(step)
+    while count[0] < max_evaluations and size > 1e-2:
+        restarts += 1
+        before = best[1]
+        x = best[0]
+        simplex = [x.copy()]
+        for i in range(x.size):
+            y = x.copy()
+            y[i] = y[i] + size if y[i] + size <= up[i] else y[i] - size
+            simplex.append(y)
+        try:
+            minimize(
+                counted, x, method="Nelder-Mead", bounds=list(zip(lo, up, strict=True)),
+                options={
+                    "initial_simplex": np.array(simplex), "adaptive": True,
+                    "xatol": 1e-3, "fatol": 1e-6,
+                    "maxfev": min(max_evaluations - count[0], run_evaluations),
+                },
+            )  # fmt: skip
+        except _Budget:
+            break
+        if before - best[1] <= 1e-4 * max(abs(before), 1e-12):
+            size *= 0.5  # no progress at this size: a finer simplex
+    return Refinement(best[0], best[1], start, first, count[0], max(restarts, 0))
+
+
 def design_plant(model: Any, settings: EngineeringSettings) -> tuple[SampledPlant, SampledPlant]:
     """``(active, passive)`` sampled plants: with the design's actuator, and the preset's.
 
@@ -848,6 +1161,43 @@ def scaled_plants(model: Any, settings: EngineeringSettings) -> dict[float, Samp
     }
 
 
+def tolerance_key(mass: float, servo: float, delay: int) -> str:
+    """The name of a tolerance point: ``"mass0.8,servo0.7,delay+1"``."""
+    return f"mass{mass:g},servo{servo:g},delay+{delay:d}"
+
+
+def tolerance_plants(model: Any, settings: EngineeringSettings) -> dict[str, SampledPlant]:
+    """Per point of :attr:`EngineeringSettings.tolerance_points`, the active sampled plant.
+
+    The car-body mass and pitch inertia times the mass factor, the design's servo with its
+    bandwidth times the servo factor and its computation delay plus the extra samples, the
+    design's sensors and damper as :func:`design_plant`'s active plant.
+    """
+    from ..model import build_model
+    from ..parameters import scale_carbody_mass
+
+    actuator = settings.actuator or model.params.actuator
+    params = model.params if settings.damper_scale == 1.0 else _softened(model.params, settings)
+    models: dict[float, Any] = {}
+    out = {}
+    for m, w, d in settings.tolerance_points:
+        if m not in models:
+            models[m] = (
+                model
+                if m == 1.0 and settings.damper_scale == 1.0
+                else build_model(scale_carbody_mass(params, m), track=model.track_kind)
+            )
+        act = dataclasses.replace(
+            actuator,
+            bandwidth_hz=actuator.bandwidth_hz * w,
+            computation_delay_samples=actuator.computation_delay_samples + d,
+        )
+        out[tolerance_key(m, w, d)] = sampled_plant(
+            models[m], actuator=act, sensors=settings.sensors, f_max=settings.f_max
+        )
+    return out
+
+
 # --------------------------------------------------------------------------------------------
 # the report of a loop and the engineering GA
 
@@ -896,6 +1246,7 @@ def loop_report(
     wheel_positions: Sequence[float],
     passive: SampledPlant | None = None,
     scaled: dict[float, SampledPlant] | None = None,
+    tolerance: dict[str, SampledPlant] | None = None,
 ) -> dict[str, Any]:
     """Margins, stability, comfort, stroke and force of a digital loop, as in the JSON.
 
@@ -910,15 +1261,24 @@ def loop_report(
         ``comfort`` (``passive`` / ``active`` Wb r.m.s. per speed and ``reduction_pct``),
         ``stroke_3sigma_m``, ``gradient_stroke_m``, ``force_rms_n``, ``force_peak_n`` (per
         speed, the worst side), ``stroke_limit_m``, ``force_limit_n``, ``speeds_m_per_s``,
-        ``feasible`` and the ``checks`` that decide it. ``gradient_stroke_m`` is None and
-        ``gradient_stroke_unbounded`` True when the loop holds an absolute height (``F(0) =
-        -1`` of a stroke, :meth:`rrvctl.ridecost.QuasiStatic.holds_level`): the stroke then
-        follows every change of track level, unbounded on a gradient.
+        ``feasible`` and the ``checks`` that decide it; ``disk_margin`` (a stable loop): the
+        simultaneous input disk margin of both channels
+        (:func:`rrvctl.digital.sampled_disk_margin`), reported, not constrained.
+        ``gradient_stroke_m`` is None and ``gradient_stroke_unbounded`` True when the loop
+        holds an absolute height (``F(0) = -1`` of a stroke,
+        :meth:`rrvctl.ridecost.QuasiStatic.holds_level`): the stroke then follows every
+        change of track level, unbounded on a gradient.
         With ``scaled`` (per off-nominal car-body mass factor, the plant of
         :func:`scaled_plants`), also ``margins_by_mass_scale`` (``{"0.8": {"u1": {...},
         "u2": {...}}, "1.0": ...}``, the preset's mass included) and
         ``spectral_radius_by_mass_scale``, and the checks ``u1.gain_margin@0.8`` ...
         and ``stable@0.8`` decide ``feasible`` too.
+        With ``tolerance`` (per point of the tolerance grid, :func:`tolerance_plants`), also
+        ``margins_by_tolerance`` (``{"mass0.8,servo0.7,delay+1": {"u1": {...}, ...}}``),
+        ``spectral_radius_by_tolerance``, ``tolerance_worst`` (per channel the smallest
+        margins over the grid and where) and the checks ``u1.gain_margin@mass0.8,...``
+        (against ``tolerance_gain_margin_db`` / ``tolerance_phase_margin_deg``) and
+        ``stable@mass0.8,...``.
     """
     from ..digital import closed_loop_matrices, sampled_margins, sampled_stability
 
@@ -950,6 +1310,13 @@ def loop_report(
     }
     margins = margins_of(plant)
     report["margins"] = margins
+    if stability["classification"] == "stable":
+        from ..digital import sampled_disk_margin
+
+        try:
+            report["disk_margin"] = sampled_disk_margin(plant, controller)
+        except (ParameterError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+            report["disk_margin"] = {"error": str(err)}
     scaled_checks: dict[str, bool] = {}
     if scaled:
         by_scale = {1.0: margins} | {f: margins_of(p) for f, p in scaled.items()}
@@ -966,6 +1333,38 @@ def loop_report(
                     scaled_checks[f"{ch}.phase_margin@{f:g}"] = bool(pm_ok)
         report["margins_by_mass_scale"] = {str(f): by_scale[f] for f in sorted(by_scale)}
         report["spectral_radius_by_mass_scale"] = {str(f): radii[f] for f in sorted(radii)}
+    tol_slack: dict[str, float] = {}
+    if tolerance:
+        by_point = {key: margins_of(p) for key, p in tolerance.items()}
+        radii_t = {}
+        worst: dict[str, dict[str, Any]] = {}
+        for key, p in tolerance.items():
+            verdict = sampled_stability(p, controller)
+            radii_t[key] = verdict["spectral_radius"]
+            scaled_checks[f"stable@{key}"] = verdict["classification"] == "stable"
+            if "error" in by_point[key]:
+                continue
+            for ch, m in by_point[key].items():
+                for name, req in (
+                    ("gain_margin_db", settings.tolerance_gain_margin_db),
+                    ("phase_margin_deg", settings.tolerance_phase_margin_deg),
+                ):
+                    check = f"{ch}.{name.rsplit('_', 1)[0]}@{key}"
+                    scaled_checks[check] = bool(m[name] >= req)
+                    tol_slack[check] = m[name] / req - 1.0
+                    w = worst.setdefault(ch, {})
+                    if name not in w or m[name] < w[name]:
+                        w[name], w[f"{name.rsplit('_', 1)[0]}_at"] = m[name], key
+        report["margins_by_tolerance"] = by_point
+        report["spectral_radius_by_tolerance"] = radii_t
+        report["tolerance_worst"] = worst
+        report["tolerance_set"] = {
+            "carbody_mass_scales": list(settings.tolerance_mass_scales),
+            "servo_bandwidth_scales": list(settings.tolerance_servo_scales),
+            "extra_delay_samples": list(settings.tolerance_extra_delays),
+            "gain_margin_db": settings.tolerance_gain_margin_db,
+            "phase_margin_deg": settings.tolerance_phase_margin_deg,
+        }
     rows = [plant.output_index(o) for o in _OUTPUTS]
     a, b, c, d = closed_loop_matrices(plant, controller, outputs=rows)
     if stability["classification"] != "stable":
@@ -973,7 +1372,8 @@ def loop_report(
             comfort={"passive": passive_wb, "active": None, "reduction_pct": None},
             stroke_3sigma_m=None, gradient_stroke_m=None, gradient_stroke_unbounded=None,
             force_rms_n=None, force_peak_n=None,
-            feasible=False, checks={"stable": False},
+            feasible=False, checks={"stable": False}, binding_constraints=["stable"],
+            advice=advice({"stable": False}),
         )  # fmt: skip
         return report
     resp = ride.evaluate(a, b, c, d)
@@ -1003,6 +1403,27 @@ def loop_report(
             checks[f"{ch}.gain_margin"] = bool(m["gain_margin_db"] >= settings.gain_margin_db)
             checks[f"{ch}.phase_margin"] = bool(m["phase_margin_deg"] >= settings.phase_margin_deg)
     checks.update(scaled_checks)
+    # how much of each limit is left, a fraction of it (< 0: violated)
+    slack = {
+        "stroke_3sigma": 1.0 - float(np.max(stroke3)) / stroke_limit,
+        "gradient_stroke": -math.inf
+        if holds_level
+        else 1.0 - float(np.max(stroke_qs)) / stroke_limit,
+        "force_peak": 1.0 - float(np.max(force_peak)) / force_limit,
+    }
+    for f, by in (
+        {1.0: margins} | {f: by_scale[f] for f in scaled} if scaled else {1.0: margins}
+    ).items():
+        if "error" in by:
+            continue
+        at = "" if f == 1.0 else f"@{f:g}"
+        for ch, m in by.items():
+            slack[f"{ch}.gain_margin{at}"] = m["gain_margin_db"] / settings.gain_margin_db - 1.0
+            slack[f"{ch}.phase_margin{at}"] = (
+                m["phase_margin_deg"] / settings.phase_margin_deg - 1.0
+            )
+    slack.update(tol_slack)
+    feasible = all(checks.values())
     report.update(
         comfort={"passive": passive_wb, "active": active_wb, "reduction_pct": reduction},
         stroke_3sigma_m=stroke3.tolist(),
@@ -1010,10 +1431,52 @@ def loop_report(
         gradient_stroke_unbounded=holds_level,
         force_rms_n=force_rms.tolist(),
         force_peak_n=force_peak.tolist(),
-        feasible=all(checks.values()),
+        feasible=feasible,
         checks=checks,
+        constraint_slack=slack,
+        binding_constraints=binding_constraints(checks, slack),
+        advice=[] if feasible else advice(checks),
     )
     return report
+
+
+BINDING_SLACK = 0.03
+"""A constraint within this fraction of its limit is reported as binding."""
+
+_ADVICE = (
+    ("stable", "the sampled loop is not stable: a faster servo (--actuator-bandwidth)"),
+    ("stroke", "more stroke to the bump stops (--stroke-limit) or lower design speeds (--speeds)"),
+    ("force", "a larger actuator force rating (--force-limit) or lower design speeds (--speeds)"),
+    ("margin@", "a narrower car-body mass range (--mass-scales) or a faster servo "
+                "(--actuator-bandwidth)"),
+    ("margin", "a faster servo (--actuator-bandwidth) or a larger GA (--population, "
+               "--generations)"),
+)  # fmt: skip
+
+
+def binding_constraints(checks: dict[str, bool], slack: dict[str, float]) -> list[str]:
+    """The failed checks, then the met ones within :data:`BINDING_SLACK` of their limit."""
+    failed = [name for name, ok in checks.items() if not ok]
+    close = sorted(
+        (name for name, v in slack.items() if 0.0 <= v < BINDING_SLACK and name not in failed),
+        key=lambda name: slack[name],
+    )
+    return failed + close
+
+
+def advice(checks: dict[str, bool]) -> list[str]:
+    """What to change for each kind of failed check (:data:`_ADVICE`), once each."""
+    out: list[str] = []
+    for name, ok in checks.items():
+        if ok:
+            continue
+        for key, text in _ADVICE:
+            if key in name:
+                line = f"{name}: {text}"
+                if text not in " ".join(out):
+                    out.append(line)
+                break
+    return out
 
 
 def _relevant_gains(gains: PIDGains) -> bool:
@@ -1037,6 +1500,10 @@ class EngineeringResult:
     seed : int
     preset : str
     parameters_sha256 : str
+    refinement : Refinement or None
+        The local refinement of the best GA run's best (None: none ran).
+    runs : list of dict
+        Per joint GA run: its ``seed``, ``ga_cost`` and ``cost`` after the refinement.
     """
 
     channels: dict[str, Any]
@@ -1047,6 +1514,8 @@ class EngineeringResult:
     seed: int
     preset: str
     parameters_sha256: str = ""
+    refinement: Refinement | None = None
+    runs: list[dict[str, Any]] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON of ``rrvctl tune --formulation engineering`` (keys are an interface).
@@ -1081,6 +1550,11 @@ class EngineeringResult:
                 if "error" not in margins
                 else margins,
                 "penalised": {name: r.ga.n_penalised for name, r in self.channels.items()},
+                "strategy": s.strategy
+                if set(self.channels) == {"u1", "u2"}
+                else f"channel {next(iter(self.channels))} only",
+                "refinement": None if self.refinement is None else self.refinement.as_dict(),
+                "ga_runs": list(self.runs),
                 **{k: v for k, v in self.report.items() if k != "margins"},
                 "settings": {
                     "speeds_m_per_s": list(s.speeds),
@@ -1089,18 +1563,32 @@ class EngineeringResult:
                     "derivative_time_constant_s": s.derivative_time_constant,
                     "damper_scale": s.damper_scale,
                     "carbody_mass_scales": list(s.carbody_mass_scales),
+                    "tolerance_mass_scales": list(s.tolerance_mass_scales),
+                    "tolerance_servo_scales": list(s.tolerance_servo_scales),
+                    "tolerance_extra_delays": list(s.tolerance_extra_delays),
+                    "tolerance_gain_margin_db": s.tolerance_gain_margin_db,
+                    "tolerance_phase_margin_deg": s.tolerance_phase_margin_deg,
                     "highpass_hz": s.sensors.highpass_hz,
                     "antialias_hz": s.sensors.antialias_hz,
                     "actuator": dataclasses.asdict(s.actuator) if s.actuator else None,
                     "population_size": s.ga.population_size,
                     "generations": s.ga.generations,
                     "crossover_fractions": dict(s.crossover_fractions),
+                    "refine_evaluations": s.refine_evaluations,
+                    "ga_runs": s.ga_runs,
                     "mutation": s.ga.mutation,
                     "constraint_handling": "penalty (Deb's feasibility rule, offset "
                     f"{INFEASIBLE:g} + normalised violations; unstable {UNSTABLE:g})",
                 },
             }
         )
+
+
+def _run_seed(seed: int, k: int) -> int:
+    """The seed of joint GA run ``k`` (run 0 keeps the channel seed)."""
+    if k == 0:
+        return int(seed)
+    return int(np.random.SeedSequence([int(seed), k]).generate_state(1)[0])
 
 
 def bound_proximity(
@@ -1190,46 +1678,114 @@ def tune_engineering(
     with threadpool_limits(1):
         plant, passive = design_plant(model, settings)
         scaled = scaled_plants(model, settings)
+        tolerance = tolerance_plants(model, settings)
     wheels = params.vehicle.wheel_positions
     lower, upper = settings.bounds()
     seeds = _channel_seeds(seed)
     found: dict[str, PIDGains] = dict(fixed or {})
     results: dict[str, Any] = {}
+    joint = settings.strategy == "joint" and set(channels) == {"u1", "u2"}
+    refinement = None
+    runs: list[dict[str, Any]] = []
     pool = resolve_executor(executor, workers=workers, scheduler=scheduler, map=map)
     with pool, threadpool_limits(1):
-        for channel in ("u1", "u2"):
-            if channel not in channels:
-                continue
-            other = "u2" if channel == "u1" else "u1"
-            problem = EngineeringProblem(
-                plant, settings, wheel_positions=wheels, channel=channel,
-                fixed=found.get(other), passive=passive, scaled=scaled,
+        if joint:
+            problem = JointProblem(
+                EngineeringProblem(
+                    plant, settings, wheel_positions=wheels, channel="u2", passive=passive,
+                    scaled=scaled, tolerance=tolerance,
+                )
             )  # fmt: skip
             ga_settings = dataclasses.replace(
-                settings.ga, crossover_fraction=settings.crossover_fractions[channel]
+                settings.ga, crossover_fraction=settings.crossover_fractions.get("joint", 0.8)
             )
             _log.info(
-                "tune: channel %s, population %d, at most %d generations",
-                channel,
+                "tune: u1 and u2 together (6 genes), population %d, at most %d generations",
                 ga_settings.population_size,
                 ga_settings.generations,
             )
-            path = None if checkpoint is None else Path(f"{checkpoint}.{channel}.json")
-            held = found.get(other)
-            with pool.bind(problem) as (cost, mapper):
-                ga = run_ga(
-                    cost, lower, upper, ga_settings, seed=seeds[channel], map=mapper,
-                    progress=progress, checkpoint=path,
-                    resume=resume and (channel == first or path.exists()),
-                    context={
-                        **made_for,
-                        "channel": channel,
-                        "held_gains": None if held is None else _gains_list(held),
-                    },
+            box = np.tile(lower, 2), np.tile(upper, 2)
+            best = None
+            for k in range(settings.ga_runs):
+                name = "joint" if k == 0 else f"joint{k}"
+                path = None if checkpoint is None else Path(f"{checkpoint}.{name}.json")
+                with pool.bind(problem) as (cost, mapper):
+                    ga = run_ga(
+                        cost, *box, ga_settings, seed=_run_seed(seeds["u1"], k), map=mapper,
+                        progress=progress, checkpoint=path,
+                        resume=resume and (k == 0 or path.exists()),
+                        context={**made_for, "channel": name, "held_gains": None},
+                    )  # fmt: skip
+                run = {"seed": ga.seed, "ga_cost": float(ga.cost)}
+                x_k, cost_k, refined = np.asarray(ga.x, float), float(ga.cost), None
+                if settings.refine_evaluations:
+                    _log.info("tune: refining GA run %d's best (Nelder-Mead, at most %d "
+                              "evaluations)", k + 1, settings.refine_evaluations)  # fmt: skip
+                    refined = refine(
+                        problem, x_k, *box, max_evaluations=settings.refine_evaluations,
+                        start_cost=cost_k,
+                    )  # fmt: skip
+                    x_k, cost_k = refined.x, refined.cost
+                run["cost"] = cost_k
+                runs.append(run)
+                if best is None or cost_k < best[1]:
+                    best = (x_k, cost_k, ga, refined)
+            x_best, cost_best, ga, refinement = best
+            found["u1"], found["u2"] = problem.gains(x_best)
+            for channel in ("u1", "u2"):
+                results[channel] = ChannelResult(gains=found[channel], cost=cost_best, ga=ga)
+        else:
+            for channel in ("u1", "u2"):
+                if channel not in channels:
+                    continue
+                other = "u2" if channel == "u1" else "u1"
+                problem = EngineeringProblem(
+                    plant, settings, wheel_positions=wheels, channel=channel,
+                    fixed=found.get(other), passive=passive, scaled=scaled,
+                    tolerance=tolerance,
                 )  # fmt: skip
-            gains = problem.gains(ga.x)
-            found[channel] = gains
-            results[channel] = ChannelResult(gains=gains, cost=float(ga.cost), ga=ga)
+                ga_settings = dataclasses.replace(
+                    settings.ga, crossover_fraction=settings.crossover_fractions[channel]
+                )
+                _log.info(
+                    "tune: channel %s, population %d, at most %d generations",
+                    channel,
+                    ga_settings.population_size,
+                    ga_settings.generations,
+                )
+                path = None if checkpoint is None else Path(f"{checkpoint}.{channel}.json")
+                held = found.get(other)
+                with pool.bind(problem) as (cost, mapper):
+                    ga = run_ga(
+                        cost, lower, upper, ga_settings, seed=seeds[channel], map=mapper,
+                        progress=progress, checkpoint=path,
+                        resume=resume and (channel == first or path.exists()),
+                        context={
+                            **made_for,
+                            "channel": channel,
+                            "held_gains": None if held is None else _gains_list(held),
+                        },
+                    )  # fmt: skip
+                gains = problem.gains(ga.x)
+                found[channel] = gains
+                results[channel] = ChannelResult(gains=gains, cost=float(ga.cost), ga=ga)
+            if settings.refine_evaluations and set(channels) == {"u1", "u2"}:
+                both = JointProblem(
+                    EngineeringProblem(
+                        plant, settings, wheel_positions=wheels, channel="u2",
+                        passive=passive, scaled=scaled, tolerance=tolerance,
+                    )
+                )  # fmt: skip
+                x0 = np.log10([*_gains_list(found["u1"]), *_gains_list(found["u2"])])
+                refinement = refine(
+                    both, x0, np.tile(lower, 2), np.tile(upper, 2),
+                    max_evaluations=settings.refine_evaluations,
+                )  # fmt: skip
+                found["u1"], found["u2"] = both.gains(refinement.x)
+                for channel in ("u1", "u2"):
+                    results[channel] = ChannelResult(
+                        gains=found[channel], cost=refinement.cost, ga=results[channel].ga
+                    )
     zero = PIDGains(0.0, 0.0, 0.0)
     _, force_limit = settings.limits(plant.actuator)
     controller = engineering_controller(
@@ -1240,7 +1796,7 @@ def tune_engineering(
     with threadpool_limits(1):
         report = loop_report(
             plant, controller, settings=settings, wheel_positions=wheels, passive=passive,
-            scaled=scaled,
+            scaled=scaled, tolerance=tolerance,
         )  # fmt: skip
     return EngineeringResult(
         channels=results,
@@ -1255,4 +1811,6 @@ def tune_engineering(
         seed=seed,
         preset=params.name,
         parameters_sha256=parameters_hash(params),
+        refinement=refinement,
+        runs=runs,
     )

@@ -259,9 +259,10 @@ def test_cli_tune_engineering_json_contract(capsys):
 
 @pytest.mark.slow
 def test_engineering_design_must_show(params):
-    """The default engineering GA (20 x 100): gains inside the box and away from the upper
-    bounds, Wb at the car-body ends >= 25 % below passive at every design speed, 3-sigma and
-    quasi-static stroke within the stroke limit, force peak within the rating, margins."""
+    """The default engineering design (six genes, 30 x 50, refined): gains inside the box and
+    away from the upper bounds, Wb at the car-body ends >= 40 % below passive at every design
+    speed, 3-sigma and quasi-static stroke within the stroke limit, force peak within the
+    rating, margins."""
     result = tune_engineering(params, workers=2)
     data = result.as_dict()
     for ch in ("u1", "u2"):
@@ -273,7 +274,7 @@ def test_engineering_design_must_show(params):
     red = data["comfort"]["reduction_pct"]
     assert COMFORT_SIGNALS == ("carbody.acc_front_end", "carbody.acc_rear_end")
     for name in COMFORT_SIGNALS:
-        assert min(red[name]) >= 25.0, (name, red[name])
+        assert min(red[name]) >= 40.0, (name, red[name])
     assert max(data["stroke_3sigma_m"]) <= data["stroke_limit_m"]
     assert max(data["gradient_stroke_m"]) <= data["stroke_limit_m"]
     assert max(data["force_peak_n"]) <= data["force_limit_n"]
@@ -327,12 +328,14 @@ def _small_ga_settings(**kw):
     ga = GASettings(
         population_size=6, generations=3, mutation="adaptive_feasible", penalty=INFEASIBLE
     )
+    kw = {"strategy": "sequential", "refine_evaluations": 0, **kw}
     return EngineeringSettings(speeds=(5.0, 15.0), ga=ga, **kw)
 
 
 def test_default_mass_scales_give_todays_gains(params):
     """The preset's mass only, ``(1.0,)``: the gains and costs of a small GA are those of the
-    formulation before mass scales existed (pinned from that code, seed 1)."""
+    formulation before mass scales existed (pinned from that code, seed 1; the sequential
+    strategy without refinement, which is that code's)."""
     result = tune_engineering(params, settings=_small_ga_settings(), seed=1)
     pinned = {
         "u1": (181426.27372661847, 6242.749579323476, 2249.6851315764447, 0.7580886815873604),
@@ -340,8 +343,9 @@ def test_default_mass_scales_give_todays_gains(params):
     }
     for ch, (kp, ki, kd, cost) in pinned.items():
         got = result.channels[ch]
-        assert (got.gains.kp, got.gains.ki, got.gains.kd) == pytest.approx((kp, ki, kd), rel=1e-12)
-        assert got.cost == pytest.approx(cost, rel=1e-12)
+        # cross-CPU round-off (BLAS) moves the costs in the 11th digit
+        assert (got.gains.kp, got.gains.ki, got.gains.kd) == pytest.approx((kp, ki, kd), rel=1e-6)
+        assert got.cost == pytest.approx(cost, rel=1e-6)
     assert "margins_by_mass_scale" not in result.as_dict()
 
 
@@ -472,3 +476,260 @@ def test_cli_tune_mass_scales(capsys):
     out, err = capsys.readouterr()
     assert code == 0, err
     assert "car-body mass x 0.8: u1 " in out and "car-body mass x 1.2: u1 " in out
+
+
+# --- one design problem: both channels together, refined inside the constraints
+
+
+def test_refine_reaches_a_minimum_inside_the_box_within_its_budget():
+    """A quadratic whose minimum lies outside the box on one axis: the refinement ends on the
+    bound there and at the minimum on the others, never above its start, within the budget."""
+    from rrvctl.tuning.engineering import refine
+
+    centre = np.array([0.3, -0.2, 2.0])
+    calls = []
+
+    def cost(x):
+        calls.append(np.array(x))
+        return float(np.sum((np.asarray(x) - centre) ** 2))
+
+    lo, up = np.full(3, -1.0), np.full(3, 1.0)
+    r = refine(cost, [0.9, 0.9, -0.9], lo, up, max_evaluations=400)
+    np.testing.assert_allclose(r.x, [0.3, -0.2, 1.0], atol=2e-3)
+    assert r.cost <= r.start_cost and r.n_evaluations == len(calls) <= 400
+    assert all(np.all(c >= lo) and np.all(c <= up) for c in calls)
+    short = refine(cost, [0.9, 0.9, -0.9], lo, up, max_evaluations=10)
+    assert short.n_evaluations == 10 and short.cost <= short.start_cost
+    same = refine(cost, [0.9, 0.9, -0.9], lo, up, max_evaluations=0, start_cost=cost([0.9] * 3))
+    assert same.n_evaluations == 0 and same.cost == same.start_cost
+
+
+def test_refine_keeps_a_feasible_design_feasible():
+    """With the penalty rule every infeasible point costs more than any feasible one: from a
+    feasible start the refined point is feasible, on the constraint ``x0 + x1 >= 1``."""
+    from rrvctl.tuning.engineering import refine
+
+    def cost(x):
+        short = 1.0 - (x[0] + x[1])
+        return INFEASIBLE + short if short > 0 else float(x[0] ** 2 + x[1] ** 2)
+
+    r = refine(cost, [0.9, 0.9], [-2.0, -2.0], [2.0, 2.0], max_evaluations=300)
+    assert r.cost < INFEASIBLE and r.x.sum() >= 1.0
+    np.testing.assert_allclose(r.x, [0.5, 0.5], atol=5e-3)
+
+
+def test_joint_problem_is_the_pair_evaluation(setup, model):
+    settings, plant, passive, _ = setup
+    from rrvctl.tuning.engineering import JointProblem
+
+    wheels = model.params.vehicle.wheel_positions
+    problem = EngineeringProblem(
+        plant, settings, wheel_positions=wheels, channel="u2", passive=passive
+    )
+    joint = JointProblem(problem)
+    x = np.log10([U1.kp, U1.ki, U1.kd, U2.kp, U2.ki, U2.kd])
+    assert joint(x) == problem.evaluate(*joint.gains(x)).cost
+    u1, u2 = joint.gains(x)
+    assert (u1.kp, u2.ki) == pytest.approx((U1.kp, U2.ki), rel=1e-12)
+    with pytest.raises(Exception, match="channel 'u2'"):
+        JointProblem(
+            EngineeringProblem(
+                plant, settings, wheel_positions=wheels, channel="u1", passive=passive
+            )
+        )
+
+
+def _joint_tiny(**kw):
+    ga = GASettings(
+        population_size=6, generations=2, mutation="adaptive_feasible", penalty=INFEASIBLE
+    )
+    return EngineeringSettings(speeds=(5.0, 15.0), ga=ga, **kw)
+
+
+def test_both_channels_are_tuned_together_and_refined(params):
+    """The default strategy: six genes in each GA run, the best run refined (its cost never
+    above its GA's, and here strictly below: a 6 x 2 GA is far from a minimum); the design's
+    channels carry the refined gains and the report judges them."""
+    result = tune_engineering(
+        params, settings=_joint_tiny(refine_evaluations=120, ga_runs=2), seed=3
+    )
+    data = result.as_dict()
+    assert data["strategy"] == "joint" and len(data["ga_runs"]) == 2
+    ref = data["refinement"]
+    assert ref["n_evaluations"] <= 120 and ref["cost"] < ref["start_cost"]
+    costs = [run["cost"] for run in data["ga_runs"]]
+    assert data["channels"]["u1"]["cost"] == data["channels"]["u2"]["cost"] == min(costs)
+    for run in data["ga_runs"]:
+        assert run["cost"] <= run["ga_cost"]
+    assert result.channels["u1"].ga.settings.population_size == 6
+    assert len(result.channels["u1"].ga.x) == 6  # both channels' genes in one GA
+    if ref["cost"] < INFEASIBLE:
+        red = data["comfort"]["reduction_pct"]
+        worst = min(min(red[n]) for n in COMFORT_SIGNALS)
+        assert worst == pytest.approx(100.0 * (1.0 - ref["cost"]), rel=1e-6)
+    # without refinement the design is the best GA run's
+    plain = tune_engineering(params, settings=_joint_tiny(refine_evaluations=0, ga_runs=2), seed=3)
+    assert plain.refinement is None
+    assert plain.channels["u1"].cost == min(r["ga_cost"] for r in plain.runs)
+    assert plain.channels["u1"].cost > result.channels["u1"].cost
+
+
+def test_settings_refuse_a_bad_strategy_or_budget():
+    from rrvctl.exceptions import ParameterError
+
+    with pytest.raises(ParameterError, match="`strategy` must be one of joint, sequential"):
+        EngineeringSettings(strategy="u2-first")
+    with pytest.raises(ParameterError, match="`refine_evaluations` must be an integer >= 0"):
+        EngineeringSettings(refine_evaluations=-1)
+    with pytest.raises(ParameterError, match="`ga_runs` must be an integer >= 1"):
+        EngineeringSettings(ga_runs=0)
+
+
+def test_an_infeasible_design_names_its_binding_constraints_and_what_to_change(setup, model):
+    settings, plant, passive, _ = setup
+    weak = dataclasses.replace(settings, force_limit=500.0)
+    ctrl = engineering_controller(U1, U2, sensors=plant.sensors, l1=plant.l1, dt=plant.dt)
+    kw = {"wheel_positions": model.params.vehicle.wheel_positions, "passive": passive}
+    report = loop_report(plant, ctrl, settings=weak, **kw)
+    assert report["feasible"] is False and report["checks"]["force_peak"] is False
+    assert report["binding_constraints"][0] == "force_peak"
+    assert report["constraint_slack"]["force_peak"] < 0
+    assert any("--force-limit" in line for line in report["advice"])
+    ok = loop_report(plant, ctrl, settings=settings, **kw)
+    assert ok["advice"] == [] and "force_peak" not in ok["binding_constraints"]
+    for name in ok["binding_constraints"]:  # met, within 3 % of the limit
+        assert 0.0 <= ok["constraint_slack"][name] < 0.03
+
+
+def test_cli_tune_infeasible_exits_3_naming_what_to_change(capsys):
+    argv = ["tune", "--population", "4", "--generations", "1", "--speeds", "15",
+            "--channel", "u1", "--force-limit", "100"]  # fmt: skip
+    code = main([*argv, "--json"])
+    out, err = capsys.readouterr()
+    assert code == 3, err
+    data = json.loads(out)
+    assert data["feasible"] is False and "force_peak" in data["binding_constraints"]
+    assert any("--force-limit" in line for line in data["advice"])
+    code = main(argv)
+    out, err = capsys.readouterr()
+    assert code == 3 and "binding constraints: " in out and "to change: " in out
+    assert "force_peak" in out and "--force-limit" in out
+    assert "tolerance set, 17 points (car-body mass x 0.8, 1, 1.2; servo bandwidth x 0.7" in out
+    assert "disk margin, both commands at once: +-" in out
+    assert set(data["margins_by_tolerance"]) == {
+        f"mass{m:g},servo{w:g},delay+{d}"
+        for m in (0.8, 1.0, 1.2) for w in (0.7, 1.0, 1.3) for d in (0, 1)
+    } - {"mass1,servo1,delay+0"}  # fmt: skip
+    code = main(["tune", "--formulation", "paper", "--ga-runs", "2"])
+    _, err = capsys.readouterr()
+    assert code == 2 and "--ga-runs" in err and len(err.strip().splitlines()) == 1
+
+
+# --- robust margins: the tolerance grid (car-body mass, servo bandwidth, extra delay)
+
+U1_SHARP = PIDGains(1.077e5, 2.434e3, 8.347e3)  # the best nominal design without a tolerance
+U2_SHARP = PIDGains(6.708e5, 1.385e7, 1.531e4)  # set (6.2 dB / 47 deg on u2, 59 % worst end)
+
+
+@pytest.fixture(scope="module")
+def tolerance_setup(model):
+    from rrvctl.tuning.engineering import tolerance_plants
+
+    settings = EngineeringSettings()
+    plant, passive = design_plant(model, settings)
+    return settings, plant, passive, tolerance_plants(model, settings)
+
+
+def test_tolerance_points_are_the_grid_but_the_nominal(tolerance_setup, model):
+    from rrvctl.exceptions import ParameterError
+    from rrvctl.tuning.engineering import tolerance_key
+
+    settings, plant, _, tolerance = tolerance_setup
+    points = settings.tolerance_points
+    assert len(points) == 3 * 3 * 2 - 1 and (1.0, 1.0, 0) not in points
+    assert set(tolerance) == {tolerance_key(*p) for p in points}
+    slow = tolerance["mass1,servo0.7,delay+1"]
+    assert slow.actuator.bandwidth_hz == pytest.approx(0.7 * plant.actuator.bandwidth_hz)
+    assert slow.actuator.computation_delay_samples == plant.actuator.computation_delay_samples + 1
+    light = tolerance["mass0.8,servo1,delay+0"]  # the car body of --mass-scales 0.8
+    same = scaled_plants(model, dataclasses.replace(settings, carbody_mass_scales=(0.8, 1.0)))
+    np.testing.assert_array_equal(light.a, same[0.8].a)
+    with pytest.raises(ParameterError, match="`tolerance_servo_scales` must be factors"):
+        EngineeringSettings(tolerance_servo_scales=(0.1,))
+    with pytest.raises(ParameterError, match="`tolerance_extra_delays` must be whole samples"):
+        EngineeringSettings(tolerance_extra_delays=(0.5,))
+    off = EngineeringSettings(
+        tolerance_mass_scales=(1.0,), tolerance_servo_scales=(1.0,), tolerance_extra_delays=(0,)
+    )
+    assert off.tolerance_points == ()
+
+
+def test_the_tolerance_grid_is_a_constraint(tolerance_setup, model):
+    """A design that meets 6 dB / 45 deg at the nominal point and is left with ~25 deg on u2
+    behind a 30 % slower servo with one more sample of delay: feasible without the tolerance
+    set, infeasible with it, the violation named at that point; and the loop report says the
+    same with the exact margins."""
+    settings, plant, passive, tolerance = tolerance_setup
+    settings = dataclasses.replace(settings, force_limit=11e3)  # the margins are the question
+    wheels = model.params.vehicle.wheel_positions
+    kw = {"wheel_positions": wheels, "channel": "u2", "passive": passive}
+    bare = EngineeringProblem(plant, settings, **kw).evaluate(U1_SHARP, U2_SHARP)
+    assert bare.cost < INFEASIBLE
+    robust = EngineeringProblem(plant, settings, tolerance=tolerance, **kw)
+    ev = robust.evaluate(U1_SHARP, U2_SHARP)
+    assert INFEASIBLE < ev.cost < UNSTABLE
+    assert ev.violations["u2.phase_margin@mass1,servo0.7,delay+1"] > 0.0
+    ctrl = engineering_controller(
+        U1_SHARP, U2_SHARP, sensors=plant.sensors, l1=plant.l1, dt=plant.dt
+    )
+    report = loop_report(
+        plant, ctrl, settings=settings, wheel_positions=wheels, passive=passive,
+        tolerance=tolerance,
+    )  # fmt: skip
+    assert report["feasible"] is False
+    assert report["checks"]["u2.phase_margin@mass1,servo0.7,delay+1"] is False
+    slow = report["margins_by_tolerance"]["mass1,servo0.7,delay+1"]["u2"]
+    assert slow["phase_margin_deg"] < settings.tolerance_phase_margin_deg
+    worst = report["tolerance_worst"]["u2"]
+    assert worst["phase_margin_deg"] <= slow["phase_margin_deg"]
+    assert "u2.phase_margin@" in report["binding_constraints"][0]
+    assert any("--actuator-bandwidth" in line for line in report["advice"])
+
+
+def test_cli_design_keeps_its_margins_behind_a_servo_30_percent_slower(capsys, tmp_path):
+    """The design of ``rrvctl tune`` run by ``rrvctl bode --preset <the preset with a 7 Hz
+    servo> --gains design.json --force``: >= 4 dB / 30 deg on both loops (a small GA here;
+    the default design's numbers are in the docs)."""
+    from pathlib import Path
+
+    import rrvctl.presets
+
+    code = main([
+        "tune", "--population", "4", "--generations", "1", "--speeds", "5,20",
+        "--refine-evaluations", "300", "--json",
+    ])  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    design = tmp_path / "design.json"
+    design.write_text(out)
+    disk = json.loads(out)["disk_margin"]  # both inputs at once: below the loop-at-a-time ones
+    assert 0.0 < disk["gain_margin_db"] and 0.0 < disk["phase_margin_deg"] < 90.0
+    assert disk["alpha"] == pytest.approx(
+        2.0 * np.tan(np.radians(disk["phase_margin_deg"]) / 2.0), rel=1e-12
+    )
+    shipped = Path(rrvctl.presets.__file__).parent / "presets" / "talebitooti2017_road_rail.toml"
+    text = shipped.read_text(encoding="utf-8")
+    assert text.count("bandwidth_hz = 10.0") == 1
+    slow = tmp_path / "slow_servo.toml"
+    slow.write_text(text.replace("bandwidth_hz = 10.0", "bandwidth_hz = 7.0"), encoding="utf-8")
+    code = main([
+        "bode", "--preset", str(slow), "--input", "track.profile", "--output", "carbody.acc_z",
+        "--n", "20", "--control", "pid", "--gains", str(design), "--force", "--json",
+    ])  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    loop = json.loads(out)["loop"]
+    for ch in ("u1", "u2"):
+        m = loop["margins"][ch]
+        assert m["gain_margin_db"] is None or m["gain_margin_db"] >= 4.0, (ch, m)
+        assert m["phase_margin_deg"] is None or m["phase_margin_deg"] >= 30.0, (ch, m)
