@@ -55,7 +55,8 @@ def test_fast_closed_loop_is_the_digital_one(setup):
     fast = problem.closed_loop(*problem.basis.matrices(U1, U2))
     generic = closed_loop_matrices(plant, ctrl, outputs=problem._rows)
     for mine, ref in zip(fast, generic, strict=True):
-        np.testing.assert_allclose(mine, ref, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref)))
+        # two assemblies through BLAS: equal to round-off, whose last bits depend on the build
+        np.testing.assert_allclose(mine, ref, rtol=1e-9, atol=1e-9 * np.max(np.abs(ref)))
 
 
 def test_fast_margins_match_the_exact_sampled_margins(setup):
@@ -340,8 +341,10 @@ def test_default_mass_scales_give_todays_gains(params):
     }
     for ch, (kp, ki, kd, cost) in pinned.items():
         got = result.channels[ch]
-        assert (got.gains.kp, got.gains.ki, got.gains.kd) == pytest.approx((kp, ki, kd), rel=1e-12)
-        assert got.cost == pytest.approx(cost, rel=1e-12)
+        # the cost goes through BLAS and the compiled kernels: its last bits differ between
+        # CPUs and builds (2.6e-11 relative seen), the gains only through the GA's selection
+        assert (got.gains.kp, got.gains.ki, got.gains.kd) == pytest.approx((kp, ki, kd), rel=1e-9)
+        assert got.cost == pytest.approx(cost, rel=1e-9)
     assert "margins_by_mass_scale" not in result.as_dict()
 
 
@@ -423,7 +426,7 @@ def test_margins_are_constrained_at_every_car_body_mass(scaled_setup):
             )
         assert ev.scaled_radius[f] == pytest.approx(
             np.max(np.abs(np.linalg.eigvals(closed_loop_matrices(p, ctrl, outputs=[0])[0]))),
-            rel=1e-12,
+            rel=1e-9,
         )
     # a milder bounce skyhook keeps the margins at 0.8 x the mass: feasible over the range,
     # with the nominal comfort cost

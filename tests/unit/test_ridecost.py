@@ -231,11 +231,13 @@ def test_quasi_static_matches_a_time_domain_run(plant, params):
         a, b, c, d, outputs=PLANT_OUTPUTS, dt=DT, speeds=[v], wheel_positions=x,
         geometry=qs.geometry, modal=modal,
     )  # fmt: skip
+    # an entry that is zero in exact arithmetic (the static gain of an acceleration) is
+    # round-off of either path: compare it against the scale of that output over the three
+    # terms, not against the largest entry of its own term (which mixes outputs)
+    scale = np.max([np.max(np.abs(getattr(qs, k)), axis=0) for k in ("f0", "f1", "f2")], axis=0)
     for k in ("f0", "f1", "f2"):
         ref = getattr(qs, k)
-        np.testing.assert_allclose(
-            getattr(via_modal, k), ref, rtol=1e-4, atol=1e-5 * np.max(np.abs(ref))
-        )
+        np.testing.assert_allclose(getattr(via_modal, k), ref, rtol=1e-4, atol=1e-5 * scale)
     # the car-body height of a PID on absolute displacement does not follow the track
     assert qs.f0[0, qs.outputs.index("carbody.z")] == pytest.approx(0.0, abs=1e-9)
     passive = quasi_static(
