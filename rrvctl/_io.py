@@ -19,9 +19,13 @@ even briefly, races with other threads creating files). Replacing an existing fi
 permission bits (a 0600 report stays private): they are copied onto the temporary file before
 the rename. Its owner and group are those of the writing process, as for any new file.
 
-A killed process (SIGKILL, a power cut) can leave its temporary file behind; they are named
-``.<name>.<8 hex digits><suffix>`` and :func:`remove_stale_temporaries` removes them from a
-folder no other process is writing to.
+A killed process (SIGKILL, a power cut) can leave its temporary file behind. They are named
+``.rrvctl-tmp-<name>-<16 hex digits>.partial<suffix>``, a prefix and an ending no user's file
+has, and :func:`remove_stale_temporaries` removes those names, and only those, from a folder no
+other process is writing to (optionally only those of one target file).
+
+Input files must be regular files: a FIFO (which would block the reader until a writer comes),
+a device (``/dev/zero``) or a directory is refused at once, before any byte is read.
 """
 
 from __future__ import annotations
@@ -37,13 +41,29 @@ from pathlib import Path
 
 from .exceptions import ParameterError
 
-__all__ = ["atomic_path", "remove_stale_temporaries", "write_text_atomic"]
+__all__ = [
+    "atomic_path",
+    "is_temporary_name",
+    "probe_folder",
+    "remove_stale_temporaries",
+    "write_text_atomic",
+]
 
 _ATTEMPTS = 100  # unique names to try before giving up, as tempfile's TMP_MAX
 
 
+_TEMPORARY_PREFIX = ".rrvctl-tmp-"
+_TEMPORARY_MARK = ".partial"
+
+
+def _temporary_name(target: str, suffix: str) -> str:
+    """``.rrvctl-tmp-<target>-<16 hex digits>.partial<suffix>``."""
+    return f"{_TEMPORARY_PREFIX}{target}-{secrets.token_hex(8)}{_TEMPORARY_MARK}{suffix}"
+
+
 def _create_temporary(path: Path, suffix: str, made: list[Path]) -> Path:
-    """A new, empty file ``.<name>.<random><suffix>`` next to ``path``, mode 0o666 & ~umask.
+    """A new, empty file ``.rrvctl-tmp-<name>-<random>.partial<suffix>`` next to ``path``,
+    mode 0o666 & ~umask.
 
     Its name goes into ``made`` before the file exists, so that an interruption (a signal's
     exception, which may come between any two bytecodes) once it does exist is cleaned up by
@@ -51,7 +71,7 @@ def _create_temporary(path: Path, suffix: str, made: list[Path]) -> Path:
     """
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
     for _ in range(_ATTEMPTS):
-        tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}{suffix}")
+        tmp = path.with_name(_temporary_name(path.name, suffix))
         made.append(tmp)
         try:
             os.close(os.open(tmp, flags, 0o666))
@@ -66,7 +86,7 @@ def _create_temporary(path: Path, suffix: str, made: list[Path]) -> Path:
 
 @contextmanager
 def atomic_path(
-    path: str | os.PathLike, *, suffix: str = ".tmp", fsync: bool = False
+    path: str | os.PathLike, *, suffix: str = "", fsync: bool = False
 ) -> Iterator[Path]:
     """Yield a temporary path to write; on success it is renamed onto ``path``.
 
@@ -74,10 +94,10 @@ def atomic_path(
     ----------
     path : str or path-like
         The file to write. Its parent folders are created if missing.
-    suffix : str, default ``".tmp"``
-        Ending of the temporary file's name. Pass the target's extension when the writer infers
-        the format from the name (matplotlib's ``savefig``) or appends one when it is missing
-        (``np.savez`` given a name without ``.npz``).
+    suffix : str, default ``""``
+        Ending of the temporary file's name after ``.partial``. Pass the target's extension
+        when the writer infers the format from the name (matplotlib's ``savefig``) or appends
+        one when it is missing (``np.savez`` given a name without ``.npz``).
     fsync : bool, default False
         Flush the temporary file to disk before the rename, so that after a power failure
         ``path`` holds either the old or the new content in full (for checkpoints).
@@ -85,7 +105,8 @@ def atomic_path(
     Yields
     ------
     pathlib.Path
-        A new, empty file in ``path``'s folder, named ``.<name>.<random><suffix>``, with mode
+        A new, empty file in ``path``'s folder, named
+        ``.rrvctl-tmp-<name>-<random>.partial<suffix>``, with mode
         ``0o666 & ~umask``. Write it by name (opening it for writing truncates it and keeps the
         mode); do not delete or rename it.
 
@@ -128,6 +149,17 @@ def atomic_path(
         raise
 
 
+def probe_folder(folder: str | os.PathLike) -> None:
+    """Create and remove a temporary file in ``folder``: raises the :class:`OSError` of a
+    folder that does not accept a new file (read-only, full, no permission)."""
+    made: list[Path] = []
+    try:
+        _create_temporary(Path(folder) / "probe", ".probe", made)
+    finally:
+        for probe in made:
+            probe.unlink(missing_ok=True)
+
+
 def write_text_atomic(
     path: str | os.PathLike, text: str, *, encoding: str = "utf-8", fsync: bool = False
 ) -> Path:
@@ -139,15 +171,30 @@ def write_text_atomic(
     return path
 
 
-_TEMPORARY = re.compile(r"^\..+\.[0-9a-f]{8}(\.[A-Za-z0-9]+)?$")
-"""Names :func:`_create_temporary` gives: ``.<name>.<8 hex digits><suffix>``."""
+_TEMPORARY = re.compile(r"^\.rrvctl-tmp-(?P<target>.+)-[0-9a-f]{16}\.partial(\.[A-Za-z0-9]+)?$")
+"""Names :func:`_create_temporary` gives: ``.rrvctl-tmp-<name>-<16 hex digits>.partial<suffix>``."""
 
 
-def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
+def is_temporary_name(name: str, target: str | None = None) -> bool:
+    """Whether ``name`` is that of a temporary file of :func:`atomic_path` (of ``target``)."""
+    match = _TEMPORARY.match(name)
+    return match is not None and (target is None or match["target"] == target)
+
+
+def remove_stale_temporaries(folder: str | os.PathLike, *, target: str | None = None) -> list[Path]:
     """Remove the temporary files of interrupted atomic writes from ``folder`` (not recursive).
 
-    Call it only while no other process writes into ``folder`` (e.g. holding a lock on it):
-    a temporary file being written is indistinguishable from a stale one.
+    Only names :func:`atomic_path` gives are removed (``.rrvctl-tmp-<name>-<16 hex
+    digits>.partial<suffix>``, regular files, not symbolic links): a user's ``.notes.20241231.txt``
+    or ``.draft.12345678`` stays. Call it only while no other process writes into ``folder``
+    (e.g. holding a lock on it): a temporary file being written is indistinguishable from a
+    stale one.
+
+    Parameters
+    ----------
+    folder : str or path-like
+    target : str, optional
+        Only the temporaries of the file of this name in ``folder`` (e.g. a checkpoint's).
 
     Returns
     -------
@@ -160,7 +207,7 @@ def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
     except FileNotFoundError:
         return removed
     for entry in entries:
-        if _TEMPORARY.match(entry.name) and entry.is_file(follow_symlinks=False):
+        if is_temporary_name(entry.name, target) and entry.is_file(follow_symlinks=False):
             Path(entry.path).unlink(missing_ok=True)
             removed.append(Path(entry.path))
     return removed
@@ -169,7 +216,7 @@ def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
 # --------------------------------------------------------------------------------------------
 # reading input files: one place, one kind of error
 
-__all__ += ["INPUT_LIMIT_BYTES", "read_json", "read_text", "read_toml"]
+__all__ += ["INPUT_LIMIT_BYTES", "check_input_file", "read_json", "read_text", "read_toml"]
 
 INPUT_LIMIT_BYTES = 256 * 2**20
 """Largest input file read [bytes]: a measured profile of ~10 million rows fits; reading
@@ -180,11 +227,60 @@ def _describe(what: str, path: str | os.PathLike) -> str:
     return f"{what} {str(path)!r}"
 
 
+def _not_regular(mode: int) -> str:
+    """What a file of ``mode`` is when it is not a regular file (``""`` when it is)."""
+    for test, kind in (
+        (stat.S_ISDIR, "a directory"),
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return kind
+    return "" if stat.S_ISREG(mode) else "a special file"
+
+
+def _refusal(where: str, kind: str) -> str:
+    if kind == "a directory":
+        return f"{where} is a directory, not a file"
+    return f"{where} is {kind}, not a regular file (read from a file, not a pipe or a device)"
+
+
+def check_input_file(path: str | os.PathLike, *, what: str) -> Path:
+    """Check that ``path`` is an existing regular file (symbolic links followed); return it.
+
+    For readers that open the file themselves (``numpy.load``); :func:`read_text` and the
+    others check it as they read.
+
+    Raises
+    ------
+    rrvctl.exceptions.ParameterError
+        Missing, or a directory, a FIFO, a device or a socket, naming ``what`` and the path.
+    """
+    where = _describe(what, path)
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise ParameterError(f"{where} does not exist") from None
+    except OSError as err:
+        raise ParameterError(f"{where} cannot be read: {err.strerror or err}") from None
+    kind = _not_regular(mode)
+    if kind:
+        raise ParameterError(_refusal(where, kind))
+    return Path(path)
+
+
 def _read_bytes(path: str | os.PathLike, what: str) -> bytes:
     """The bytes of ``path``; every failure a :class:`ParameterError` naming ``what`` and path."""
     where = _describe(what, path)
     try:
-        with open(path, "rb") as handle:
+        # O_NONBLOCK: opening a FIFO does not wait for a writer; it is refused below
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+        with open(fd, "rb", closefd=True) as handle:
+            kind = _not_regular(os.fstat(fd).st_mode)
+            if kind:
+                raise ParameterError(_refusal(where, kind))
             data = handle.read(INPUT_LIMIT_BYTES + 1)
     except FileNotFoundError:
         parent = Path(path).parent

@@ -102,7 +102,7 @@ def test_reports_mention_every_study(quick_run):
     assert "| Quantity | Unit | Paper | Linear | Nonlinear | Note |" in md
     for word in ("seed", "preset", "numba", "run time"):
         assert word in md and word in page
-    assert not list(out.glob(".*.tmp"))  # no temporary file left behind
+    assert not list(out.glob(".rrvctl-tmp-*"))  # no temporary file left behind
 
 
 def test_paper_study_values_are_physical(quick_run):

@@ -7,8 +7,9 @@
   figures). The operating system releases the lock when the holder exits, however it exits,
   so a killed run never leaves a stale lock. Advisory locks may not work across hosts on a
   network file system.
-- :func:`remove_leftovers`: the temporary files of a killed run (``figures/.NAME.png.XXXX.png``
-  and the like), removed under the lock at the next start.
+- :func:`remove_leftovers`: the temporary files of a killed run
+  (``figures/.rrvctl-tmp-NAME.png-<16 hex>.partial.png`` and the like, names no user file has),
+  removed under the lock at the next start; any other file stays.
 - The marker ``<out>/.rrvctl-report.json`` records the SHA-256 of each report file rrvctl
   wrote: :func:`foreign_reports` names the report files in the folder that rrvctl did not
   write (a user's own ``report.md``), or that were edited since, which a run does not overwrite
@@ -126,9 +127,6 @@ def remove_leftovers(out_dir: Path, folders: tuple[str, ...]) -> list[Path]:
     removed = []
     for folder in (out_dir, *(out_dir / f for f in folders)):
         removed += remove_stale_temporaries(folder)
-    removed += [p for p in out_dir.glob(".write-test.*") if p.is_file()]
-    for p in removed:
-        p.unlink(missing_ok=True)
     return removed
 
 

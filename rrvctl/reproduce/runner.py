@@ -23,7 +23,6 @@ import os
 import platform
 import re
 import sys
-import tempfile
 import time
 from collections.abc import Iterable, Sequence
 from datetime import UTC, datetime
@@ -32,7 +31,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from .._io import write_text_atomic
+from .._io import probe_folder, write_text_atomic
 from .._provenance import content_hash
 from .._version import __version__
 from ..exceptions import ParameterError
@@ -85,9 +84,7 @@ def _prepare_out_dir(out_dir: Path) -> None:
     try:
         for sub in (out_dir, out_dir / FIGURES_DIR, out_dir / CACHE_DIR):
             sub.mkdir(parents=True, exist_ok=True)
-        handle, probe = tempfile.mkstemp(dir=out_dir, prefix=".write-test.")
-        os.close(handle)
-        os.unlink(probe)
+        probe_folder(out_dir)
     except OSError as err:
         reason = err.strerror or type(err).__name__
         raise ParameterError(f"`out` folder {str(out_dir)!r} cannot be written: {reason}") from None

@@ -228,7 +228,7 @@ def test_resume_equals_uninterrupted_run(tmp_path, mutation):
         )
     saved = json.loads(path.read_text())
     assert saved["generation"] == 5 and len(saved["history"]) == 5
-    assert not list(tmp_path.glob("*.tmp"))  # atomic writes leave no temporary file
+    assert not list(tmp_path.glob(".rrvctl-tmp-*"))  # atomic writes leave no temporary file
     resumed = run_ga(shifted_sphere, LOWER3, UPPER3, settings, checkpoint=path, resume=True)
     assert_same_result(resumed, uninterrupted)
     assert resumed.seed == 7

@@ -90,8 +90,8 @@ def test_temporary_file_is_hidden_next_to_the_target_with_the_suffix(tmp_path):
     target = tmp_path / "run.npz"
     with atomic_path(target, suffix=".npz") as tmp:
         assert tmp.parent == tmp_path
-        assert tmp.name.startswith(".run.npz.")
-        assert tmp.name.endswith(".npz")
+        assert tmp.name.startswith(".rrvctl-tmp-run.npz-")
+        assert tmp.name.endswith(".partial.npz")
         assert tmp.is_file() and tmp.stat().st_size == 0
         assert not target.exists()  # nothing is renamed before the block ends
         np.savez(tmp, time=np.arange(3.0))  # name ends in .npz: numpy appends nothing
@@ -128,12 +128,12 @@ def test_a_signal_just_after_the_temporary_file_is_made_leaves_nothing(tmp_path,
 def test_a_name_taken_by_another_file_is_never_removed(tmp_path, monkeypatch):
     import rrvctl._io as io_module
 
-    taken = tmp_path / ".run.json.00000000.tmp"
+    taken = tmp_path / ".rrvctl-tmp-run.json-0000000000000000.partial"
     taken.write_text("another writer's")
-    names = iter(["00000000", "11111111"])
+    names = iter(["0000000000000000", "1111111111111111"])
     monkeypatch.setattr(io_module.secrets, "token_hex", lambda n: next(names))
     with pytest.raises(RuntimeError), atomic_path(tmp_path / "run.json") as tmp:
-        assert tmp.name == ".run.json.11111111.tmp"
+        assert tmp.name == ".rrvctl-tmp-run.json-1111111111111111.partial"
         raise RuntimeError
     assert sorted(p.name for p in tmp_path.iterdir()) == [taken.name]
 

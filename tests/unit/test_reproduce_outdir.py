@@ -128,9 +128,9 @@ def test_leftovers_of_a_killed_run_are_removed(tmp_path, stand_ins):
     out = tmp_path / "r"
     reproduce(out, studies=["a"], progress=False)
     stale = [
-        out / "figures" / ".a.png.1a2b3c4d.png",  # a figure write killed (0 bytes)
-        out / ".cache" / ".a.json.0badf00d.tmp",
-        out / ".report.md.deadbeef.tmp",
+        out / "figures" / ".rrvctl-tmp-a.png-1a2b3c4d1a2b3c4d.partial.png",  # a figure write
+        out / ".cache" / ".rrvctl-tmp-a.json-0badf00d0badf00d.partial",  # killed (0 bytes)
+        out / ".rrvctl-tmp-report.md-deadbeefdeadbeef.partial",
     ]
     for path in stale:
         path.write_bytes(b"")
