@@ -51,8 +51,8 @@ from deap import base, tools
 from numpy.typing import ArrayLike, NDArray
 from tqdm import tqdm
 
-from .._io import read_json, write_text_atomic
-from .._provenance import canonical, first_difference
+from .._io import read_json, remove_stale_temporaries, write_text_atomic
+from .._provenance import canonical, content_hash, first_difference
 from .._version import __version__
 from ..exceptions import ParameterError, RrvctlError
 
@@ -97,7 +97,12 @@ _STEP_GROWTH = 4.0
 """Factor of the adaptive-feasible step after a successful / unsuccessful generation (MATLAB)."""
 
 _CHECKPOINT_FORMAT = "rrvctl.tuning.ga checkpoint"
-_CHECKPOINT_VERSION = 1
+_CHECKPOINT_VERSION = 2
+"""Version 2: the content hash over the whole state (``content_hash``)."""
+
+_RESUME_COST_RTOL = 1e-9
+"""Relative difference allowed between ``best_cost`` and the cost of ``best_x`` evaluated again
+on resume: the same code on the same inputs, up to the round-off of another CPU or BLAS."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -691,6 +696,8 @@ def _write_checkpoint(
         "step": state.step,
         "random_state": [version, list(internal), gauss_next],
     }
+    # A SHA-256 over everything above (its canonical JSON): any edit is refused on resume.
+    payload["content_hash"] = content_hash(payload)
     # Atomic and flushed to disk: a crash leaves the previous checkpoint or this one, in full.
     write_text_atomic(path, json.dumps(payload), fsync=True)
 
@@ -713,6 +720,19 @@ def _read_checkpoint(
         raise ParameterError(
             f"{where} has format version {payload.get('format_version')!r}; "
             f"this rrvctl reads version {_CHECKPOINT_VERSION}"
+        )
+    sealed = payload.pop("content_hash", None)
+    if sealed != content_hash(payload):
+        raise ParameterError(
+            f"{where} fails its integrity check (its content hash does not match its contents: "
+            "edited or damaged since it was written); it cannot be resumed: start afresh "
+            "without resuming"
+        )
+    written_by = payload.get("rrvctl_version")
+    if written_by != __version__:
+        raise ParameterError(
+            f"{where} was written by rrvctl {written_by!r} and this is rrvctl {__version__!r}: "
+            "a checkpoint is resumed by the version that wrote it; start afresh without resuming"
         )
     try:
         _check_made_for(where, payload, settings, seed, lower, upper, context)
@@ -898,6 +918,27 @@ def _state_from_checkpoint(
     return state, int(payload["seed"]), random_state
 
 
+def _check_best_cost(
+    path: Path,
+    state: _RunState,
+    mapper: Callable[..., Iterable[Any]],
+    wrapped: _PenalisedCost,
+) -> None:
+    """Evaluate a resumed checkpoint's ``best_x`` again: its cost must be ``best_cost``.
+
+    Catches a checkpoint whose best candidate was never evaluated with this cost (another
+    problem's, or edited and sealed again); the evaluation does not count in the run.
+    """
+    # through the run's map: the cost may be a handle that only its workers hold
+    again, _ = _evaluate(mapper, wrapped, [state.best_x])[0]
+    if not math.isclose(again, state.best_cost, rel_tol=_RESUME_COST_RTOL, abs_tol=0.0):
+        raise ParameterError(
+            f"`checkpoint` {str(path)!r}: `best_x` {state.best_x.tolist()} evaluates to cost "
+            f"{again:.10g}, not the recorded `best_cost` {state.best_cost:.10g}; the checkpoint "
+            "is not of this problem: start afresh without resuming"
+        )
+
+
 # --------------------------------------------------------------------------------------------
 # the GA
 
@@ -1014,7 +1055,11 @@ def run_ga(
         ``context``, settings, bounds and seed (``seed=None`` takes the checkpoint's), and its
         contents must be consistent: shapes, finite values, candidates inside the bounds,
         histories and evaluation count that agree with its generation count, a well-formed
-        :mod:`random` state. A missing checkpoint is an error, not a fresh start.
+        :mod:`random` state. It must carry the SHA-256 of its contents (any edit is refused),
+        have been written by this rrvctl version, and its best candidate, evaluated once more
+        (not counted in ``n_evaluations``), must have its recorded cost. A missing checkpoint
+        is an error, not a fresh start. Temporary files a killed run left beside the
+        checkpoint are removed first.
     progress : bool
         Show a tqdm progress bar on stderr (only when stderr is a terminal).
     callback : callable, optional
@@ -1071,12 +1116,15 @@ def run_ga(
         raise ParameterError(f"`context` must be a mapping or None; got {context!r}")
     made_for = canonical(dict(context or {}))
 
+    if path is not None:  # the temporary files of a killed run's checkpoint writes
+        remove_stale_temporaries(path.parent, target=path.name)
     caller_random_state = random.getstate()
     try:
         if resume and path is not None:
             state, seed_used, random_state = _read_checkpoint(
                 path, settings, seed, lo, up, made_for
             )
+            _check_best_cost(path, state, mapper, wrapped)
             random.setstate(random_state)
         else:
             seed_used = _normalise_seed(seed)

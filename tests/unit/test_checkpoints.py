@@ -39,10 +39,15 @@ def resume(path, **kwargs):
     return run_ga(sphere, LOWER, UPPER, SETTINGS, checkpoint=path, resume=True, **kwargs)
 
 
-def edit(path, **changes):
+def edit(path, *, seal=True, **changes):
+    """Change entries of a checkpoint; ``seal`` recomputes its content hash, so that the checks
+    behind the hash (shapes, bounds, counters, the best cost evaluated again) are reached."""
     payload = json.loads(path.read_text())
     for key, value in changes.items():
         payload[key] = value(payload[key]) if callable(value) else value
+    if seal:
+        payload.pop("content_hash", None)
+        payload["content_hash"] = content_hash(payload)
     path.write_text(json.dumps(payload))
 
 
@@ -146,6 +151,89 @@ def test_checkpoint_contents_validated(checkpoint, changes, message):
     with pytest.raises(ParameterError, match=message) as info:
         resume(path)
     assert str(path) in str(info.value) or "differs" in str(info.value)
+
+
+# --------------------------------------------------------------------------------------------
+# GA checkpoints: integrity (a content hash over the whole state), version, best cost
+
+
+def _bump(values, i, factor=1.0, add=0.0):
+    return [v * factor + add if k == i else v for k, v in enumerate(values)]
+
+
+TAMPERED = {
+    # each silently used before the content hash: an edit that keeps the shapes and the
+    # consistency rules
+    "a non-best cost x1.001": {
+        "costs": lambda c: _bump(c, int(np.argmax(c)), factor=1.001),
+    },
+    "one gene +0.01": {  # of the last individual (the best is the first: elites lead)
+        "population": lambda p: [*p[:-1], _bump(p[-1], 0, add=0.01)],
+    },
+    "one word of the random state +1": {
+        "random_state": lambda r: [r[0], _bump(r[1], 5, add=1), r[2]],
+    },
+    "the history": {"history": lambda h: _bump(h, 0, factor=1.001)},
+    "the mean history": {"mean_history": lambda h: _bump(h, 1, factor=0.999)},
+    "n_penalised": {"n_penalised": lambda n: n + 1},
+    "the step": {"step": lambda x: x / 2},
+    "best_x never evaluated": {
+        "best_x": lambda x: _bump(x, 0, add=0.5),
+        "population": lambda p: [_bump(p[0], 0, add=0.5), *p[1:]],
+    },
+    "rrvctl_version": {"rrvctl_version": "0.0.1"},
+}
+
+
+@pytest.mark.parametrize("case", sorted(TAMPERED))
+def test_a_tampered_checkpoint_is_refused(checkpoint, case):
+    path, result = checkpoint
+    assert np.array_equal(result.population[0], result.x)  # the edits above rely on it
+    before = path.read_text()
+    edit(path, seal=False, **TAMPERED[case])
+    assert path.read_text() != before
+    with pytest.raises(ParameterError, match=r"fails its integrity check") as info:
+        resume(path)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_checkpoint_of_another_version_is_refused(checkpoint):
+    """Sealed again (as a checkpoint written by that version would be): the version decides."""
+    path, _ = checkpoint
+    edit(path, rrvctl_version="0.0.1")
+    with pytest.raises(ParameterError, match=r"written by rrvctl '0.0.1' and this is rrvctl '"):
+        resume(path)
+
+
+def test_best_x_is_evaluated_again_on_resume(checkpoint):
+    """A best candidate that was never evaluated, sealed again: its cost is not the recorded
+    one (``kp = 1e5`` beside cost 0.666723, in the paper's formulation)."""
+    path, result = checkpoint
+    moved = _bump(result.x.tolist(), 0, add=0.5)
+    edit(path, best_x=moved, population=lambda p: [moved, *p[1:]])
+    with pytest.raises(ParameterError, match=r"`best_x` \[.*\] evaluates to cost .*, not the "
+                       r"recorded `best_cost`"):  # fmt: skip
+        resume(path)
+
+
+def test_a_checkpoint_of_format_1_is_refused(checkpoint):
+    path, _ = checkpoint
+    edit(path, format_version=1)
+    with pytest.raises(ParameterError, match=r"has format version 1; this rrvctl reads version 2"):
+        resume(path)
+
+
+def test_stale_temporaries_of_the_checkpoint_are_removed(checkpoint):
+    """A temporary of a killed write beside the checkpoint goes at the next run; a user's file
+    named like the old temporaries, or another target's temporary, stays."""
+    path, _ = checkpoint
+    stale = path.with_name(f".rrvctl-tmp-{path.name}-0123456789abcdef.partial")
+    other = path.with_name(".rrvctl-tmp-other.json-0123456789abcdef.partial")
+    mine = [path.with_name(".ga.json.1a2b3c4d.tmp"), path.with_name(".notes.20241231.txt")]
+    for p in (stale, other, *mine):
+        p.write_text("x")
+    resume(path)
+    assert not stale.exists() and other.exists() and all(p.exists() for p in mine)
 
 
 # --------------------------------------------------------------------------------------------
@@ -292,7 +380,9 @@ def test_engineering_resume_is_the_uninterrupted_run(params, tmp_path, monkeypat
     calls.clear()
     stop_at = 0
     resumed = tune(params, checkpoint=tmp_path / "run", resume=True, **kw)
-    assert calls == ["u2"] * (3 * 3)  # u1 finished: nothing redone; u2 from its generation 0
+    # u1 finished: nothing redone but its best candidate evaluated again, as u2's; u2 from
+    # its generation 0
+    assert calls == ["u1", "u2", *["u2"] * (3 * 3)]
     for ch in ("u1", "u2"):
         a, b = resumed.channels[ch], whole.channels[ch]
         assert a.gains == b.gains and a.cost == b.cost
