@@ -18,8 +18,10 @@ __all__ = [
     "new_figure",
     "plot_bode",
     "plot_receptance",
+    "plain_text",
     "plot_time_histories",
     "save_figure",
+    "show_literally",
 ]
 
 
@@ -64,12 +66,54 @@ def new_figure(
     return fig, axes
 
 
-def save_figure(fig: Any, path: str | os.PathLike, *, dpi: int = 150) -> Path:
+def plain_text(text: Any) -> str:
+    """``text`` as matplotlib shows it literally: every ``$`` escaped (``\\$``).
+
+    Matplotlib parses the text between two ``$`` as mathtext, and a string from the user (a
+    preset's ``name``, a profile's file name) such as ``'a$\\undefinedmacro{x}$b'`` would
+    otherwise be parsed as markup, or fail to parse when the figure is drawn. Backslashes
+    outside ``$`` are shown as they are.
+    """
+    return str(text).replace("$", r"\$")
+
+
+def show_literally(fig: Any, literal: Any) -> None:
+    """Escape, in every text of ``fig``, each string of ``literal`` with :func:`plain_text`.
+
+    For figures whose titles, labels, legends or captions embed user strings (a preset's
+    name): they are shown as typed, never parsed as mathtext, while the figure's own markup
+    (``m/s$^2$``) is kept. Strings without ``$`` change nothing.
+    """
+    from matplotlib.text import Text
+
+    literal = sorted({str(s) for s in literal if "$" in str(s)}, key=len, reverse=True)
+    if not literal:
+        return
+    for artist in fig.findobj(Text):
+        text = artist.get_text()
+        new = text
+        for s in literal:
+            new = new.replace(s, plain_text(s))
+        if new != text:
+            artist.set_text(new)
+
+
+def save_figure(fig: Any, path: str | os.PathLike, *, dpi: int = 150, literal: Any = ()) -> Path:
     """Write ``fig`` to ``path`` atomically (see :func:`rrvctl._io.atomic_path`).
 
     An interrupted or failed save never leaves a half-written image behind. The format comes
     from the extension of ``path`` (PNG if it has none).
+
+    Parameters
+    ----------
+    fig : matplotlib Figure
+    path : str or path-like
+    dpi : int, default 150
+        Resolution of raster formats [dots per inch].
+    literal : iterable of str, optional
+        User strings in the figure's texts to show as typed (see :func:`show_literally`).
     """
+    show_literally(fig, literal)
     path = Path(path)
     suffix = path.suffix or ".png"
     with atomic_path(path, suffix=suffix) as tmp:

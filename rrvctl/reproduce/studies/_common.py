@@ -26,8 +26,9 @@ def gap_words(gap: float) -> str:
 
 
 def save(context: Context, fig: Any, name: str) -> str:
-    """Write ``fig`` as ``context.figures_dir / name``; return ``name``."""
+    """Write ``fig`` as ``context.figures_dir / name``; return ``name``. The preset's name
+    is shown as typed in every text of the figure (never parsed as mathtext)."""
     from ...plots import save_figure
 
-    save_figure(fig, context.figures_dir / name)
+    save_figure(fig, context.figures_dir / name, literal=(context.params.name,))
     return name
