@@ -16,9 +16,9 @@ from ._io import atomic_path
 
 __all__ = [
     "new_figure",
+    "plain_text",
     "plot_bode",
     "plot_receptance",
-    "plain_text",
     "plot_time_histories",
     "save_figure",
     "show_literally",
