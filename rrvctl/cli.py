@@ -834,7 +834,7 @@ def run_bode(args: argparse.Namespace) -> Result:
             ylabel="|H|",
             unit=unit,
         )
-        save_figure(artists[0].figure, args.plot)
+        save_figure(artists[0].figure, args.plot, literal=(params.name,))
 
     def curve(values: np.ndarray) -> Payload:
         return {
@@ -1112,7 +1112,7 @@ def run_simulate(args: argparse.Namespace) -> Result:
         artists[0].figure.suptitle(
             f"{params.name}, {args.irregularity} at {args.speed:g} m/s ({args.track} track)"
         )
-        save_figure(artists[0].figure, args.plot)
+        save_figure(artists[0].figure, args.plot, literal=(params.name, args.irregularity))
     for law, path in outputs.items():
         if args.formats["out"] == "csv":
             results[law].to_csv(path)
