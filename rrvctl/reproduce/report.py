@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import html
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -236,6 +237,16 @@ def _md_cell(text: str) -> str:
     return " ".join(str(text).split()).replace("|", "\\|")
 
 
+_MD_PUNCTUATION = re.compile(r"([\\`*_{}\[\]()<>#+\-.!~$&])")
+
+
+def md_literal(text: str) -> str:
+    """``text`` (a user string: a preset's name or file) shown as typed in Markdown: every
+    ASCII punctuation character that CommonMark could read as markup backslash-escaped
+    (``|`` is escaped by the table cell)."""
+    return _MD_PUNCTUATION.sub(r"\\\1", " ".join(str(text).split()))
+
+
 def _md_table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> list[str]:
     lines = ["| " + " | ".join(_md_cell(h) for h in header) + " |"]
     lines.append("|" + "|".join("---" for _ in header) + "|")
@@ -264,7 +275,9 @@ def _md_study(record: StudyRecord) -> list[str]:
 def render_markdown(report: Report) -> str:
     """``report.md``: header, contents, then every study."""
     lines = [f"# {TITLE}", ""]
-    lines += _md_table(("", ""), _header_rows(report))
+    rows = _header_rows(report)
+    rows[0] = (rows[0][0], md_literal(rows[0][1]))  # the preset: the user's name or file
+    lines += _md_table(("", ""), rows)
     lines += [
         "",
         "Every table gives the paper's value (where its text states one), this project's linear "
