@@ -561,9 +561,10 @@ class Skyhook:
     Parameters
     ----------
     c_bounce : float
-        Bounce gain, >= 0 [N s/m] (force of each actuator per m/s of car-body velocity).
+        Bounce gain, in [0, 1e12] [N s/m] (force of each actuator per m/s of car-body velocity;
+        :data:`rrvctl.limits.MAX_SKYHOOK_GAIN`).
     c_pitch : float
-        Pitch gain, >= 0 [N s/rad] (force pair ``u2`` per rad/s of car-body pitch rate).
+        Pitch gain, in [0, 1e12] [N s/rad] (force pair ``u2`` per rad/s of car-body pitch rate).
     force_limit : float, optional
         Saturation of each actuator command [N] (time-domain only).
     actuator_time_constant : float, optional
@@ -579,12 +580,16 @@ class Skyhook:
     measurements = MEASURED_SIGNALS["velocity"]
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "c_bounce", _non_negative("Skyhook.c_bounce", self.c_bounce, "N s/m")
-        )
-        object.__setattr__(
-            self, "c_pitch", _non_negative("Skyhook.c_pitch", self.c_pitch, "N s/rad")
-        )
+        from .limits import MAX_SKYHOOK_GAIN
+
+        for name, unit in (("c_bounce", "N s/m"), ("c_pitch", "N s/rad")):
+            value = _non_negative(f"Skyhook.{name}", getattr(self, name), unit)
+            if value > MAX_SKYHOOK_GAIN:
+                raise ParameterError(
+                    f"`Skyhook.{name}` must be <= {MAX_SKYHOOK_GAIN:g} [{unit}] (beyond, the "
+                    f"loop's response overflows); got {value:g}"
+                )
+            object.__setattr__(self, name, value)
         _check_actuator(self, "Skyhook")
 
     @property

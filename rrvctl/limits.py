@@ -76,6 +76,13 @@ MAX_STROKE = 0.3
 """Largest secondary stroke to the bump stops [m]: air and coil secondary springs allow some
 30-100 mm; 0.3 m is more than any secondary suspension travel."""
 
+MAX_SKYHOOK_GAIN = 1e12
+"""Largest skyhook damping gain [N s/m in bounce, N s/rad in pitch]: some 4 million times the
+critical damping of a car body's bounce (``2 sqrt(k m)``, about 2.4e5 N s/m for 14.8 t on 1 MN/m
+of secondary stiffness), far into an unstable sampled loop, which the commands warn of. Larger
+gains overflow the loop's frequency response in double precision (from about 1e150) and make
+nothing but overflow."""
+
 MAX_EVALUATIONS = 1_000_000
 """Most GA evaluations per channel (population x generations) [-]: at ~2 ms each, about half an
 hour on one core; the paper's GA makes 2 000."""
