@@ -365,7 +365,9 @@ def add_control(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--skyhook",
-        type=float_range(0.0, unit="N s/m, N s/rad"),
+        type=float_range(
+            0.0, limits.MAX_SKYHOOK_GAIN, unit="N s/m, N s/rad", why="beyond, the loop overflows"
+        ),
         nargs=2,
         default=(3e4, 1e5),
         metavar=("C_BOUNCE", "C_PITCH"),
