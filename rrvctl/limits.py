@@ -20,14 +20,17 @@ __all__ = [
     "MAX_FREQUENCIES",
     "MAX_MODEL_DOFS",
     "MAX_SEEDS",
+    "MAX_SKYHOOK_GAIN",
     "MAX_SPEED",
     "MAX_STEPS",
     "MIN_STEPS",
+    "MODEL_FREQUENCY_LIMIT",
     "STEPS_PER_FEATURE",
     "TUNE_DURATION",
     "check_model_size",
     "check_time_grid",
     "dense_bytes",
+    "frequency_range_warning",
     "max_workers",
     "memory_limit_bytes",
     "model_dofs",
@@ -82,6 +85,32 @@ critical damping of a car body's bounce (``2 sqrt(k m)``, about 2.4e5 N s/m for 
 of secondary stiffness), far into an unstable sampled loop, which the commands warn of. Larger
 gains overflow the loop's frequency response in double precision (from about 1e150) and make
 nothing but overflow."""
+
+MODEL_FREQUENCY_LIMIT = 5000.0
+"""Highest frequency the model is meant for [Hz]. The rail is a beam in vertical bending;
+above some 5 kHz its cross-section deforms (web and foot bending) and no beam model of it holds
+(D. Thompson, *Railway Noise and Vibration*, Elsevier 2009, ch. 3; K. Knothe and S. Grassie,
+Veh. Syst. Dyn. 22 (1993) 209-262). The vehicle's rigid bodies and the Hertz contact lose their
+meaning well before. A frequency range beyond is computed, with a warning."""
+
+
+def frequency_range_warning(fmax_hz: float) -> str:
+    """A one-line warning when a frequency range reaches above :data:`MODEL_FREQUENCY_LIMIT`,
+    ``""`` otherwise.
+
+    Parameters
+    ----------
+    fmax_hz : float
+        Highest frequency of the range [Hz].
+    """
+    if fmax_hz <= MODEL_FREQUENCY_LIMIT:
+        return ""
+    return (
+        f"`--fmax` {fmax_hz:g} Hz is above {MODEL_FREQUENCY_LIMIT:g} Hz, where the model's rail "
+        "(a beam) and rigid bodies stop describing the vehicle and track: the response there "
+        "is computed but means nothing physical"
+    )
+
 
 MAX_EVALUATIONS = 1_000_000
 """Most GA evaluations per channel (population x generations) [-]: at ~2 ms each, about half an
