@@ -400,6 +400,8 @@ def _params(args: argparse.Namespace, *, dense: str | None = None) -> Parameters
 def _check_frequencies(args: argparse.Namespace) -> np.ndarray:
     if args.fmin >= args.fmax:
         raise ParameterError(f"`--fmin` must be < `--fmax`; got {args.fmin:g} >= {args.fmax:g}")
+    if warning := limits.frequency_range_warning(args.fmax):
+        _note(args, warning, kind="warning")
     return np.geomspace(args.fmin, args.fmax, args.n)
 
 
