@@ -56,9 +56,16 @@ _TEMPORARY_PREFIX = ".rrvctl-tmp-"
 _TEMPORARY_MARK = ".partial"
 
 
+_TARGET_KEPT = 200
+"""Characters of the target's name kept in its temporary's name: with the prefix, the random
+part and a suffix it stays within the 255 bytes of a file name on common file systems."""
+
+
 def _temporary_name(target: str, suffix: str) -> str:
-    """``.rrvctl-tmp-<target>-<16 hex digits>.partial<suffix>``."""
-    return f"{_TEMPORARY_PREFIX}{target}-{secrets.token_hex(8)}{_TEMPORARY_MARK}{suffix}"
+    """``.rrvctl-tmp-<target>-<16 hex digits>.partial<suffix>`` (``target`` cut to 200
+    characters)."""
+    kept = target[:_TARGET_KEPT]
+    return f"{_TEMPORARY_PREFIX}{kept}-{secrets.token_hex(8)}{_TEMPORARY_MARK}{suffix}"
 
 
 def _create_temporary(path: Path, suffix: str, made: list[Path]) -> Path:
@@ -178,7 +185,7 @@ _TEMPORARY = re.compile(r"^\.rrvctl-tmp-(?P<target>.+)-[0-9a-f]{16}\.partial(\.[
 def is_temporary_name(name: str, target: str | None = None) -> bool:
     """Whether ``name`` is that of a temporary file of :func:`atomic_path` (of ``target``)."""
     match = _TEMPORARY.match(name)
-    return match is not None and (target is None or match["target"] == target)
+    return match is not None and (target is None or match["target"] == target[:_TARGET_KEPT])
 
 
 def remove_stale_temporaries(folder: str | os.PathLike, *, target: str | None = None) -> list[Path]:
@@ -397,13 +404,21 @@ def output_format(path: str | os.PathLike, allowed: tuple[str, ...], *, what: st
     return fmt
 
 
+def _name_max(folder: Path) -> int:
+    """Longest file name in ``folder`` [bytes] (``NAME_MAX``; 255 where it cannot be asked)."""
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (AttributeError, OSError, ValueError):
+        return 255
+
+
 def check_output_path(path: str | os.PathLike, *, what: str) -> Path:
     """Check, before any work, that ``path`` can be written atomically; return it.
 
     The folder must exist and accept a new file (a probe file is created and removed at
     once: the only test that is right for read-only mounts, ACLs and root alike); ``path`` must
     not be a directory nor an existing special file (a device such as ``/dev/full``, a pipe),
-    which the atomic rename would replace.
+    which the atomic rename would replace, and its name must fit the folder's file-name limit.
 
     Raises
     ------
@@ -413,9 +428,15 @@ def check_output_path(path: str | os.PathLike, *, what: str) -> Path:
     path = Path(path)
     where = _describe(what, path)
     parent = path.parent
-    if path.is_dir():
+    try:
+        mode = os.stat(path).st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        mode = None
+    except OSError as err:  # a name too long, a loop of symbolic links, ...
+        raise ParameterError(f"{where} cannot be written: {err.strerror or err}") from None
+    if mode is not None and stat.S_ISDIR(mode):
         raise ParameterError(f"{where} is an existing directory; give a file name")
-    if path.exists() and not path.is_file():
+    if mode is not None and not stat.S_ISREG(mode):
         raise ParameterError(
             f"{where} exists and is not a regular file (a device or a pipe); give a file name"
         )
@@ -423,6 +444,12 @@ def check_output_path(path: str | os.PathLike, *, what: str) -> Path:
         raise ParameterError(f"{where}: the folder {str(parent)!r} does not exist")
     if not parent.is_dir():
         raise ParameterError(f"{where}: {str(parent)!r} is not a folder")
+    name_max = _name_max(parent)
+    if len(os.fsencode(path.name)) > name_max:
+        raise ParameterError(
+            f"{where} cannot be written: its file name is {len(os.fsencode(path.name))} bytes "
+            f"long, above the {name_max} bytes of a file name in {str(parent)!r}"
+        )
     made: list[Path] = []
     try:
         _create_temporary(path, ".probe", made)

@@ -97,19 +97,23 @@ class OutDirLock:
                 f"`out` folder {str(self.path.parent)!r} is in use by another rrvctl reproduce "
                 f"({who}); wait for it to finish or choose another --out"
             )
-        handle.seek(0)
-        handle.truncate()
-        handle.write(
-            json.dumps(
-                {
-                    "pid": os.getpid(),
-                    "host": platform.node(),
-                    "started": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
-                    "command": " ".join(sys.argv) or "python",
-                }
+        try:
+            handle.seek(0)
+            handle.truncate()
+            handle.write(
+                json.dumps(
+                    {
+                        "pid": os.getpid(),
+                        "host": platform.node(),
+                        "started": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+                        "command": " ".join(sys.argv) or "python",
+                    }
+                )
             )
-        )
-        handle.flush()
+            handle.flush()
+        except OSError as err:  # a full disk: named by the lock file (a write error names none)
+            handle.close()
+            raise OSError(err.errno, err.strerror, str(self.path)) from err
         self._handle = handle
         return self
 

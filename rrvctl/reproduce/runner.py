@@ -79,6 +79,12 @@ def package_versions() -> dict[str, str]:
 
 
 def _prepare_out_dir(out_dir: Path) -> None:
+    too_long = [part for part in out_dir.parts if len(os.fsencode(part)) > 255]
+    if too_long:  # refused before any folder of the path is made
+        raise ParameterError(
+            f"`out` folder {str(out_dir)!r} cannot be written: a name in it is "
+            f"{len(os.fsencode(too_long[0]))} bytes long, above the 255 bytes of a file name"
+        )
     if out_dir.exists() and not out_dir.is_dir():
         raise ParameterError(f"`out` must be a folder; {str(out_dir)!r} is an existing file")
     try:
