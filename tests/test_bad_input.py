@@ -119,6 +119,8 @@ def _make_fixtures(root: Path) -> None:
             path.write_bytes(content)
     for name in ("pipe.csv", "pipe.svg"):  # special files the atomic rename would replace
         os.mkfifo(root / name)
+    for name in ("fifo.toml", "fifo.csv", "fifo.json"):  # inputs that would block a reader
+        os.mkfifo(root / name)
 
 
 def _tree(root: Path) -> set[str]:
@@ -689,6 +691,34 @@ CASES = [
     ("reproduce-quick-value", ["reproduce", "--out", "r", "--quick=yes"], 2, ["--quick"]),
     ("bench-workers-zero", ["bench", "--workers", "0"], 2, ["--workers"]),
     ("bench-workers-huge", ["bench", "--workers", "100000"], 2, ["--workers"]),
+    # --- inputs that are not regular files: refused at once, never read (a FIFO would block)
+    ("preset-fifo", ["static", "--preset", "./fifo.toml"], 2, ["fifo.toml", "FIFO"]),
+    ("preset-device", ["static", "--preset", "/dev/zero"], 2, ["/dev/zero", "device"]),
+    (
+        "irregularity-fifo",
+        ["simulate", "--irregularity", "file:fifo.csv", "--speed", "7.5", "--duration", "0.1"],
+        2,
+        ["fifo.csv", "FIFO"],
+    ),
+    ("gains-fifo", [*SIM, "--control", "pid", "--gains", "fifo.json"], 2, ["fifo.json", "FIFO"]),
+    # --- gains that overflow the loop (PID gains of an unstable loop are warned of)
+    (
+        "skyhook-overflow",
+        [*SIM, "--control", "skyhook", "--skyhook", "1e300", "1e300"],
+        2,
+        ["--skyhook", "1e300"],
+    ),
+    # --- file names beyond the file system's limit: refused before any work, exit 2
+    ("out-name-300", [*SIM, "--out", "x" * 300 + ".npz"], 2, ["--out", "too long"]),
+    ("plot-name-300", [*SIM, "--plot", "x" * 300 + ".png"], 2, ["--plot", "too long"]),
+    ("out-name-256", [*SIM, "--out", "x" * 252 + ".npz"], 2, ["--out", "too long"]),
+    (
+        "checkpoint-name-300",
+        [*TUNE, "--channel", "u1", "--checkpoint", "x" * 300],
+        2,
+        ["--checkpoint", "too long"],
+    ),
+    ("reproduce-out-300", ["reproduce", "--out", "d/" + "x" * 300], 2, ["`out` folder", "255"]),
 ]
 
 
@@ -882,3 +912,182 @@ def test_out_extension_is_case_insensitive(folder, capsys):
     assert text.startswith("# rrvctl simulation") and "time," in text
     assert main([*SIM, "--model", "linear", "--out", "run.NpZ"]) == 0
     assert (folder / "run.NpZ").read_bytes()[:2] == b"PK"
+
+
+# --------------------------------------------------------------------------------------------
+# names that fit, names that look like markup, frequencies beyond the model
+
+
+def test_a_long_name_that_fits_is_written(folder, capsys):
+    """A 240-character file name is valid: its temporary's name must fit too."""
+    name = "y" * 236 + ".npz"
+    assert main([*SIM, "--model", "linear", "--out", name]) == 0
+    assert (folder / name).read_bytes()[:2] == b"PK"
+    assert not [p for p in folder.iterdir() if p.name.startswith(".rrvctl-tmp-")]
+
+
+DOLLAR_NAME = "a$\\undefinedmacro{x}$b"
+
+
+def test_a_preset_name_with_dollars_plots(folder, capsys):
+    r"""A preset named ``a$\undefinedmacro{x}$b``: the figures are written, the name shown as
+    typed (never parsed as mathtext)."""
+    (folder / "dollar.toml").write_text(
+        _preset('name = "talebitooti2017_road_rail"', f"name = '{DOLLAR_NAME}'")
+    )
+    assert main([*SIM, "--preset", "./dollar.toml", "--plot", "s.png"]) == 0
+    assert main([*BODE, "--preset", "./dollar.toml", "--plot", "b.png"]) == 0
+    _, err = capsys.readouterr()
+    assert "Traceback" not in err and ": error: " not in err
+    assert (folder / "s.png").stat().st_size > 0 and (folder / "b.png").stat().st_size > 0
+
+
+def test_plain_text_is_shown_as_typed():
+    from matplotlib.figure import Figure
+
+    from rrvctl.plots import plain_text, show_literally
+
+    fig = Figure()
+    ax = fig.subplots()
+    ax.set_title(f"{DOLLAR_NAME} at 10 m/s")
+    ax.set_ylabel("acceleration [m/s$^2$]")  # the figure's own markup is kept
+    show_literally(fig, [DOLLAR_NAME, "plain"])
+    assert ax.get_title() == plain_text(DOLLAR_NAME) + " at 10 m/s"
+    assert ax.get_ylabel() == "acceleration [m/s$^2$]"
+    fig.canvas.draw()  # no mathtext error
+    assert ax.title._preprocess_math(ax.get_title()) == (f"{DOLLAR_NAME} at 10 m/s", False)
+
+
+def test_a_frequency_range_beyond_the_model_is_warned(folder, capsys):
+    assert main([*BODE, "--fmax", "1e15", "--n", "5"]) == 0
+    _, err = capsys.readouterr()
+    warnings = [line for line in err.splitlines() if ": warning: " in line]
+    assert len(warnings) == 1 and "`--fmax` 1e+15 Hz is above 5000 Hz" in warnings[0], err
+    assert main([*BODE, "--fmax", "4000", "--n", "5"]) == 0
+    assert ": warning: " not in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------------
+# reproduce: a full disk at start, a user's files named like temporaries, a preset's name
+
+STAND_IN = r"""
+from rrvctl.reproduce import Comparison, Study, StudyResult
+from rrvctl.reproduce.studies._common import save
+
+
+def _figure(context, name):
+    from rrvctl.plots import new_figure
+
+    fig, axes = new_figure(1, 1, height=1.0, width=1.5)
+    axes[0, 0].plot([0, 1], [0, 1])
+    axes[0, 0].set_title(f"{context.params.name}, acceleration [m/s$^2$]")
+    return save(context, fig, name)
+
+
+def _compute(context):
+    return 1.0
+
+
+def _render(value, context):
+    return StudyResult(key="s", title="Study s", summary="A stand-in.",
+                       comparisons=(Comparison("x", "m", None, value, 1.0),),
+                       figures=(_figure(context, "s.png"),))
+
+
+STUDY = Study("s", _compute, _render)
+"""
+
+
+@pytest.fixture
+def stand_in(tmp_path, monkeypatch):
+    from rrvctl.reproduce import runner
+
+    (tmp_path / "bad_input_stand_in.py").write_text(STAND_IN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import bad_input_stand_in
+
+    monkeypatch.setattr(runner, "registered_studies", lambda: (bad_input_stand_in.STUDY,))
+
+
+def test_reproduce_keeps_a_users_files_named_like_old_temporaries(tmp_path, stand_in):
+    """``.notes.20241231.txt`` or ``.draft.12345678`` are a user's; only names with rrvctl's
+    temporary prefix and ending are a killed run's."""
+    from rrvctl.reproduce import reproduce
+
+    out = tmp_path / "r"
+    reproduce(out, progress=False)
+    mine = [out / d / n for d in ("", "figures", ".cache")
+            for n in (".notes.20241231.txt", ".draft.12345678", ".a.png.1a2b3c4d.png")]  # fmt: skip
+    for path in mine:
+        path.write_text("mine")
+    stale = out / "figures" / ".rrvctl-tmp-s.png-0123456789abcdef.partial.png"
+    stale.write_bytes(b"")
+    reproduce(out, progress=False)
+    assert all(p.read_text() == "mine" for p in mine) and not stale.exists()
+
+
+def test_reproduce_with_a_dollar_preset_name(tmp_path, stand_in, params):
+    import dataclasses
+
+    from rrvctl.reproduce import reproduce
+
+    report = reproduce(
+        tmp_path / "r", preset=dataclasses.replace(params, name=DOLLAR_NAME), progress=False
+    )
+    assert (tmp_path / "r" / "figures" / "s.png").stat().st_size > 0
+    assert (tmp_path / "r" / ".cache" / "s.json").is_file()
+    md = report.report_md.read_text()
+    assert "a\\$\\\\undefinedmacro\\{x\\}\\$b" in md  # Markdown: shown as typed
+
+
+def test_reproduce_on_a_full_disk_names_the_file(folder, capsys, monkeypatch):
+    """The first write of a run (its lock) on a full disk: one line naming the file, exit 1."""
+    import rrvctl.reproduce._outdir as outdir
+
+    class FullDisk:
+        def __init__(self, handle):
+            self._handle = handle
+
+        def __getattr__(self, name):
+            return getattr(self._handle, name)
+
+        def flush(self):
+            raise OSError(28, "No space left on device")
+
+    real_open = open
+    monkeypatch.setattr(outdir, "open", lambda *a, **k: FullDisk(real_open(*a, **k)), raising=False)
+    assert main(["reproduce", "--out", "r", "--quick"]) == 1
+    out, err = capsys.readouterr()
+    assert out == "" and "Traceback" not in err
+    assert err.splitlines() == [
+        "rrvctl reproduce: error: cannot write 'r/.lock': No space left on device"
+    ]
+
+
+# --------------------------------------------------------------------------------------------
+# tune: a tampered checkpoint, in both formulations; a killed run's temporary
+
+
+@pytest.mark.parametrize(
+    "formulation",
+    [["--formulation", "paper", "--duration", "0.5"], ["--speeds", "10"]],
+    ids=["paper", "engineering"],
+)
+def test_a_tampered_checkpoint_is_refused_on_the_command_line(folder, capsys, formulation):
+    argv = [*TUNE, "--channel", "u1", *formulation, "--checkpoint", "ck", "--seed", "1"]
+    assert main(argv) == 0
+    capsys.readouterr()
+    path = folder / "ck.u1.json"
+    data = json.loads(path.read_text())
+    worst = max(range(len(data["costs"])), key=data["costs"].__getitem__)
+    data["costs"][worst] *= 1.001  # a non-best cost: every consistency rule still holds
+    path.write_text(json.dumps(data))
+    # a killed write's temporary beside it: the next run removes it
+    stale = folder / ".rrvctl-tmp-ck.u1.json-0123456789abcdef.partial"
+    stale.write_text("{")
+    assert main([*argv, "--resume"]) == 2
+    out, err = capsys.readouterr()
+    errors = [line for line in err.splitlines() if ": error: " in line]
+    assert out == "" and len(errors) == 1 and err.splitlines()[-1] == errors[0], err
+    assert "ck.u1.json' fails its integrity check" in errors[0] and "Traceback" not in err
+    assert not stale.exists()
