@@ -236,8 +236,11 @@ def test_quasi_static_matches_a_time_domain_run(plant, params):
     # terms, not against the largest entry of its own term (which mixes outputs)
     scale = np.max([np.max(np.abs(getattr(qs, k)), axis=0) for k in ("f0", "f1", "f2")], axis=0)
     for k in ("f0", "f1", "f2"):
-        ref = getattr(qs, k)
-        np.testing.assert_allclose(getattr(via_modal, k), ref, rtol=1e-4, atol=1e-5 * scale)
+        ref, got = getattr(qs, k), getattr(via_modal, k)
+        for i, name in enumerate(PLANT_OUTPUTS):
+            np.testing.assert_allclose(
+                got[:, i], ref[:, i], rtol=1e-4, atol=1e-5 * scale[i], err_msg=f"{k} {name}"
+            )
     # the car-body height of a PID on absolute displacement does not follow the track
     assert qs.f0[0, qs.outputs.index("carbody.z")] == pytest.approx(0.0, abs=1e-9)
     passive = quasi_static(
