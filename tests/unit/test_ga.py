@@ -267,9 +267,17 @@ def test_resume_refuses_a_different_run(tmp_path):
         )
     with pytest.raises(ParameterError, match=r"`resume=True` needs a `checkpoint`"):
         run_ga(shifted_sphere, LOWER3, UPPER3, settings, resume=True)
-    (tmp_path / "cut.json").write_text(
-        json.dumps({"format": "rrvctl.tuning.ga checkpoint", "format_version": 1})
-    )
+    from rrvctl import __version__
+    from rrvctl._provenance import content_hash
+
+    cut = {"format": "rrvctl.tuning.ga checkpoint", "format_version": 2}
+    (tmp_path / "cut.json").write_text(json.dumps(cut))
+    with pytest.raises(ParameterError, match=r"fails its integrity check"):
+        run_ga(
+            shifted_sphere, LOWER3, UPPER3, settings, checkpoint=tmp_path / "cut.json", resume=True
+        )
+    cut["rrvctl_version"] = __version__  # sealed, as if written so: its entries are missing
+    (tmp_path / "cut.json").write_text(json.dumps({**cut, "content_hash": content_hash(cut)}))
     with pytest.raises(ParameterError, match=r"is malformed \(KeyError"):
         run_ga(
             shifted_sphere,
