@@ -641,6 +641,22 @@ MUTANTS: tuple[Mutant, ...] = (
         RESUME,
     ),
     _m(
+        "checkpoint-hash-unchecked",
+        "rrvctl/tuning/ga.py",
+        "    if sealed != content_hash(payload):\n",
+        "    if sealed is content_hash:\n",
+        "a GA checkpoint's content hash not compared on resume (an edited one used)",
+        "tests/unit/test_checkpoints.py::test_a_tampered_checkpoint_is_refused",
+    ),
+    _m(
+        "checkpoint-best-cost-unchecked",
+        "rrvctl/tuning/ga.py",
+        "            _check_best_cost(path, state, mapper, wrapped)\n",
+        "            pass\n",
+        "a resumed checkpoint's best_x not evaluated again",
+        "tests/unit/test_checkpoints.py::test_best_x_is_evaluated_again_on_resume",
+    ),
+    _m(
         "complementary-crossover-x10",
         "rrvctl/sensors.py",
         "    w = 2.0 * np.pi * sensors.highpass_hz\n    den = [1.0, 2.0 * w, w * w]",
