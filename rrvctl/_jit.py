@@ -91,7 +91,8 @@ def jit_cache(source: str | None = None) -> bool:
     -------
     bool
         True when numba has (now) a writable cache folder; False when there is none (a note was
-        printed on stderr, once per process).
+        printed on stderr, once per process), and under ``NUMBA_OPT=0``, whose unoptimised
+        kernels numba cannot cache.
 
     Notes
     -----
@@ -101,6 +102,11 @@ def jit_cache(source: str | None = None) -> bool:
     """
     from numba.core import config
 
+    if config.OPT == 0:
+        # NUMBA_OPT=0 (a debugging build): the unoptimised code holds runtime addresses, which
+        # numba cannot cache ("Cannot cache compiled function ... dynamic globals", a
+        # NumbaWarning per kernel); compiled in each process instead, without a warning
+        return False
     path = Path(source) if source else Path(__file__).parent / "simulate" / "_kernels.py"
     if _numba_would_find_one(path):
         return True

@@ -145,3 +145,14 @@ def test_no_writable_folder_disables_the_cache_with_one_note(tmp_path, monkeypat
     (shared / f"rrvctl-{uid}").chmod(0o700)
     assert _jit.jit_cache.__wrapped__() is True
     assert config.CACHE_DIR == str(shared / f"rrvctl-{uid}" / "numba")
+
+
+def test_no_disk_cache_for_unoptimised_kernels(monkeypatch):
+    """``NUMBA_OPT=0``: numba cannot cache the unoptimised kernels (a NumbaWarning per kernel,
+    an error under ``filterwarnings = error``), so they are compiled without ``cache=True``."""
+    from numba.core import config
+
+    monkeypatch.setattr(config, "OPT", 0)
+    assert _jit.jit_cache.__wrapped__(str(ROOT / "rrvctl" / "simulate" / "_kernels.py")) is False
+    monkeypatch.setattr(config, "OPT", 3)
+    assert _jit.jit_cache.__wrapped__(str(ROOT / "rrvctl" / "simulate" / "_kernels.py")) is True
