@@ -1091,3 +1091,26 @@ def test_a_tampered_checkpoint_is_refused_on_the_command_line(folder, capsys, fo
     assert out == "" and len(errors) == 1 and err.splitlines()[-1] == errors[0], err
     assert "ck.u1.json' fails its integrity check" in errors[0] and "Traceback" not in err
     assert not stale.exists()
+
+
+def test_a_fifo_in_the_report_folder_is_never_read(tmp_path, stand_in):
+    """A FIFO where a cached figure was: the cache check does not wait for a writer, the
+    study is recomputed and its figure written over the FIFO."""
+    from rrvctl.reproduce import reproduce
+
+    out = tmp_path / "r"
+    reproduce(out, progress=False)
+    figure = out / "figures" / "s.png"
+    figure.unlink()
+    os.mkfifo(figure)
+    assert not reproduce(out, progress=False).studies["s"].cached
+    assert figure.is_file() and figure.stat().st_size > 0
+
+
+def test_a_fifo_result_file_is_refused(tmp_path):
+    from rrvctl.exceptions import ParameterError
+    from rrvctl.simulate.result import SimulationResult
+
+    os.mkfifo(tmp_path / "run.npz")
+    with pytest.raises(ParameterError, match=r"result file .*run.npz' is a FIFO"):
+        SimulationResult.from_npz(tmp_path / "run.npz")

@@ -141,8 +141,12 @@ def _select(registry: Sequence[Study], keys: Iterable[str] | None) -> list[Study
 
 
 def _file_hash(path: str | None) -> str:
+    """SHA-256 of a regular file; ``""`` for none, a FIFO or a device (never read: a FIFO
+    would block), which then counts as a changed file."""
     try:
-        return hashlib.sha256(Path(path).read_bytes()).hexdigest() if path else ""
+        if not path or not os.path.isfile(path):
+            return ""
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
     except OSError:
         return ""
 

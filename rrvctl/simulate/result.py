@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._io import atomic_path
+from .._io import atomic_path, check_input_file
 from ..exceptions import ParameterError
 
 __all__ = ["SimulationResult"]
@@ -103,7 +103,8 @@ class SimulationResult:
 
     @classmethod
     def from_npz(cls, path: str | os.PathLike) -> SimulationResult:
-        """Read a result written by :meth:`to_npz`."""
+        """Read a result written by :meth:`to_npz` (a regular file: a FIFO is refused)."""
+        check_input_file(path, what="result file")
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
             signals = {k.split(":", 1)[1]: data[k] for k in data.files if k.startswith("signal:")}
