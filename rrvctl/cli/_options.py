@@ -15,7 +15,7 @@ from .. import limits
 from ..exceptions import ParameterError
 from ..parameters import Parameters, replace_path
 from ..presets import DEFAULT_PRESET, load_preset
-from ._output import EXIT_USAGE
+from ._output import EXIT_USAGE, _note
 
 INTEGRATOR_CHOICES = ("newmark", "zhai", "solve_ivp")
 """Keys of :data:`rrvctl.simulate.INTEGRATORS` (spelt out: ``--help`` imports no solver)."""
@@ -353,7 +353,9 @@ def add_control(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--skyhook",
-        type=float_range(0.0, unit="N s/m, N s/rad"),
+        type=float_range(
+            0.0, limits.MAX_SKYHOOK_GAIN, unit="N s/m, N s/rad", why="beyond, the loop overflows"
+        ),
         nargs=2,
         default=(3e4, 1e5),
         metavar=("C_BOUNCE", "C_PITCH"),
@@ -386,6 +388,8 @@ def _params(args: argparse.Namespace, *, dense: str | None = None) -> Parameters
 def _check_frequencies(args: argparse.Namespace) -> np.ndarray:
     if args.fmin >= args.fmax:
         raise ParameterError(f"`--fmin` must be < `--fmax`; got {args.fmin:g} >= {args.fmax:g}")
+    if warning := limits.frequency_range_warning(args.fmax):
+        _note(args, warning, kind="warning")
     return np.geomspace(args.fmin, args.fmax, args.n)
 
 

@@ -79,7 +79,7 @@ def run_bode(args: argparse.Namespace) -> Result:
             ylabel="|H|",
             unit=unit,
         )
-        save_figure(artists[0].figure, args.plot)
+        save_figure(artists[0].figure, args.plot, literal=(params.name,))
     payload = {
         "preset": params.name,
         "track": args.track,

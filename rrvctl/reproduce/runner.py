@@ -23,7 +23,6 @@ import os
 import platform
 import re
 import sys
-import tempfile
 import time
 from collections.abc import Iterable, Sequence
 from datetime import UTC, datetime
@@ -32,7 +31,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from .._io import write_text_atomic
+from .._io import probe_folder, write_text_atomic
 from .._provenance import content_hash
 from .._version import __version__
 from ..exceptions import ParameterError
@@ -80,14 +79,18 @@ def package_versions() -> dict[str, str]:
 
 
 def _prepare_out_dir(out_dir: Path) -> None:
+    too_long = [part for part in out_dir.parts if len(os.fsencode(part)) > 255]
+    if too_long:  # refused before any folder of the path is made
+        raise ParameterError(
+            f"`out` folder {str(out_dir)!r} cannot be written: a name in it is "
+            f"{len(os.fsencode(too_long[0]))} bytes long, above the 255 bytes of a file name"
+        )
     if out_dir.exists() and not out_dir.is_dir():
         raise ParameterError(f"`out` must be a folder; {str(out_dir)!r} is an existing file")
     try:
         for sub in (out_dir, out_dir / FIGURES_DIR, out_dir / CACHE_DIR):
             sub.mkdir(parents=True, exist_ok=True)
-        handle, probe = tempfile.mkstemp(dir=out_dir, prefix=".write-test.")
-        os.close(handle)
-        os.unlink(probe)
+        probe_folder(out_dir)
     except OSError as err:
         reason = err.strerror or type(err).__name__
         raise ParameterError(f"`out` folder {str(out_dir)!r} cannot be written: {reason}") from None
@@ -138,8 +141,12 @@ def _select(registry: Sequence[Study], keys: Iterable[str] | None) -> list[Study
 
 
 def _file_hash(path: str | None) -> str:
+    """SHA-256 of a regular file; ``""`` for none, a FIFO or a device (never read: a FIFO
+    would block), which then counts as a changed file."""
     try:
-        return hashlib.sha256(Path(path).read_bytes()).hexdigest() if path else ""
+        if not path or not os.path.isfile(path):
+            return ""
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
     except OSError:
         return ""
 
