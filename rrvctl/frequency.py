@@ -30,12 +30,18 @@ from .parameters import Parameters, Track
 from .signals import canonical_name, control_names
 
 __all__ = [
+    "CARBODY_BAND_HZ",
     "PROFILE_INPUT",
     "Receptance",
     "frequency_response",
     "receptance",
     "wheel_delays",
 ]
+
+CARBODY_BAND_HZ = (0.1, 4.0)
+"""Frequency band of the car-body modes [Hz] (bounce and pitch near 1.1 Hz on the default
+preset; the bogies are near 8.5 Hz, the wheelsets on the elastic track near 41 Hz): where a
+secondary suspension acts on ride comfort, and where its peak reduction is read."""
 
 PROFILE_INPUT = "track.profile"
 

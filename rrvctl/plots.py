@@ -7,12 +7,14 @@ Every function takes ``ax=None`` (or ``axes``), draws, and returns the artists i
 from __future__ import annotations
 
 import os
+from collections.abc import Collection
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ._io import atomic_path
+from .exceptions import ParameterError
 
 __all__ = [
     "new_figure",
@@ -107,6 +109,7 @@ def plot_bode(
     ylabel: str = "magnitude",
     unit: str | None = None,
     axes: Any = None,
+    unstable: Collection[str] = (),
 ) -> list:
     """Bode plot (magnitude in dB, phase in degrees) of one or more complex responses.
 
@@ -121,20 +124,43 @@ def plot_bode(
         Unit of the responses, e.g. ``"(m/s^2)/m"``: the magnitude axis reads
         ``"<ylabel> [dB re 1 <unit>]"`` (``"<ylabel> [dB]"`` without it).
     axes : pair of matplotlib Axes, optional
+    unstable : collection of str, optional
+        Labels of ``responses`` whose closed loop is unstable: drawn dashed, their legend entry
+        and the title say "unstable" (the response of an unstable loop is no steady state; a
+        reader must not take its curve for a result).
+
+    Returns
+    -------
+    list of matplotlib artists
+        The magnitude and phase lines, in the order of ``responses``.
     """
+    unknown = sorted(set(unstable) - set(responses))
+    if unknown:
+        raise ParameterError(
+            f"`unstable` must name curves of `responses` ({', '.join(responses)}); got "
+            f"{', '.join(map(repr, unknown))}"
+        )
     if axes is None:
         _, axes = _new_axes(2)
     mag_ax, phase_ax = axes
     artists = []
     for label, h in responses.items():
         h = np.asarray(h)
-        artists += mag_ax.semilogx(
-            freq_hz, 20 * np.log10(np.maximum(np.abs(h), 1e-300)), label=label
-        )
-        artists += phase_ax.semilogx(freq_hz, np.degrees(np.unwrap(np.angle(h))), label=label)
+        style: dict[str, Any] = {"label": label}
+        if label in unstable:
+            style = {"label": f"{label}: UNSTABLE loop (no steady state)", "linestyle": "--"}
+        artists += mag_ax.semilogx(freq_hz, 20 * np.log10(np.maximum(np.abs(h), 1e-300)), **style)
+        artists += phase_ax.semilogx(freq_hz, np.degrees(np.unwrap(np.angle(h))), **style)
     mag_ax.set_ylabel(f"{ylabel} [dB re 1 {unit}]" if unit else f"{ylabel} [dB]")
     phase_ax.set_ylabel("phase [deg]")
     phase_ax.set_xlabel("frequency [Hz]")
+    if unstable:
+        which = ", ".join(label for label in responses if label in unstable)
+        title = (
+            f"{title}\n{which}: closed loop UNSTABLE"
+            if title
+            else (f"{which}: closed loop UNSTABLE")
+        )
     if title:
         mag_ax.set_title(title)
     for ax in axes:

@@ -41,6 +41,7 @@ __all__ = [
     "PoleInfo",
     "Stability",
     "classify_stability",
+    "format_spectral_radius",
     "pole_classes",
 ]
 
@@ -377,3 +378,33 @@ def classify_stability(
         unstable=unstable,
         n_poles=n,
     )
+
+
+NEAR_ONE = 1e-3
+"""A spectral radius within this of 1 is printed as its distance from 1
+(:func:`format_spectral_radius`)."""
+
+
+def format_spectral_radius(radius: float) -> str:
+    """A sampled loop's spectral radius [-] as text that does not round to the boundary.
+
+    ``0.99999985`` printed with six decimals reads ``1.000000``, as if the loop were marginal;
+    within :data:`NEAR_ONE` of 1 the radius is printed as its distance from 1 instead
+    (``"1 - 1.5e-07"``, ``"1 + 0.00915"``), elsewhere with six decimals (``"0.912345"``).
+
+    Parameters
+    ----------
+    radius : float
+        Largest pole modulus of a discrete-time system [-].
+
+    Returns
+    -------
+    str
+    """
+    radius = float(radius)
+    gap = radius - 1.0
+    if not math.isfinite(radius) or abs(gap) >= NEAR_ONE:
+        return f"{radius:.6f}"
+    if gap == 0.0:
+        return "1 (on the unit circle)"
+    return f"1 {'-' if gap < 0 else '+'} {abs(gap):.2g}"

@@ -9,7 +9,8 @@ import numpy as np
 
 from ..exceptions import ParameterError
 from ..parameters import Parameters
-from ._control import UNSTABLE_MARGINS_NOTE, _controller, _short_margins
+from ..stability import format_spectral_radius
+from ._control import _controller, _short_margins
 from ._options import (
     Payload,
     Result,
@@ -69,15 +70,18 @@ def run_bode(args: argparse.Namespace) -> Result:
     if controller is not None:
         curves[label] = _active_curve(args, params, model, controller, omega)
     unit = _grouped(f"{signal_unit(args.output)}/{signal_unit(args.input)}")
+    loop = None if controller is None else _loop_payload(args, model, controller, label, curves)
     if args.plot:
         from ..plots import plot_bode, save_figure
 
+        steady = loop is None or loop["loop"]["stability"] == "stable"
         artists = plot_bode(
             freq,
             curves,
             title=f"{params.name} ({args.track} track): H = {args.output} / {args.input}",
             ylabel="|H|",
             unit=unit,
+            unstable=() if steady else (label,),
         )
         save_figure(artists[0].figure, args.plot)
     payload = {
@@ -89,8 +93,8 @@ def run_bode(args: argparse.Namespace) -> Result:
         "freq_hz": freq.tolist(),
         **_curve(h),
     }
-    if controller is not None:
-        payload.update(_loop_payload(args, model, controller, label, curves[label]))
+    if loop is not None:
+        payload.update(loop)
     return payload, _text
 
 
@@ -137,7 +141,7 @@ def _curve(values: np.ndarray) -> Payload:
 
 
 def _loop_payload(
-    args: argparse.Namespace, model: Any, controller: Any, label: str, values: np.ndarray
+    args: argparse.Namespace, model: Any, controller: Any, label: str, curves: dict
 ) -> Payload:
     """The active curve and the loop's margins and stability, with a warning when unstable."""
     from ..actuator import IDEAL_ACTUATOR
@@ -146,44 +150,69 @@ def _loop_payload(
     ideal = args.ideal_actuator
     loop = sampled_loop_analysis(model, controller, actuator=IDEAL_ACTUATOR if ideal else None)
     payload = {
-        "active": {"control": label, "loop": "ideal" if ideal else "sampled", **_curve(values)},
+        "active": {
+            "control": label,
+            "loop": "ideal" if ideal else "sampled",
+            **_curve(curves[label]),
+        },
         "loop": {
             "margins": loop["margins"],
             "sampled_spectral_radius": loop["sampled_spectral_radius"],
             "stability": loop["stability"],
+            "dominant_pole_hz": loop["dominant_pole_hz"],
+            "growth_rate": loop["growth_rate"],
             "actuator": loop["actuator"],
             "ideal_actuator": ideal,
         },
     }
-    if loop["stability"] == "unstable":
+    if loop["stability"] != "stable":
         _note(
             args,
-            f"the {'ideal-actuator' if ideal else 'sampled'} closed loop is unstable "
-            f"(spectral radius {loop['sampled_spectral_radius']:.6g}): its curve is no "
-            "steady-state response",
+            f"the {'ideal-actuator' if ideal else 'sampled'} closed loop is "
+            f"{loop['stability']} (spectral radius {loop['sampled_spectral_radius']:.6g}): its "
+            "curve is no steady-state response",
             kind="warning",
         )
     return payload
 
 
+def _peak_in(f: np.ndarray, mag: np.ndarray, band: tuple[float, float]) -> tuple[float, float]:
+    """Largest ``mag`` with ``f`` in ``band`` [Hz] and its frequency; NaN when none is."""
+    inside = np.flatnonzero((f >= band[0]) & (f <= band[1]))
+    if inside.size == 0:
+        return float("nan"), float("nan")
+    i = inside[int(np.argmax(mag[inside]))]
+    return float(mag[i]), float(f[i])
+
+
 def _text(p: Payload) -> str:
-    """The text of ``rrvctl bode``: peaks and ends of each curve, the loop's margins."""
+    """The text of ``rrvctl bode``: peaks (the whole range, the car-body band) and ends of each
+    curve, the reductions where each peak is taken, the loop's stability and margins; no
+    active column, reduction or margins for a loop that is not stable."""
+    from ..frequency import CARBODY_BAND_HZ
+
+    steady = "loop" not in p or p["loop"]["stability"] == "stable"
     columns = {"passive": p}
-    if "active" in p:
+    if "active" in p and steady:
         columns[p["active"]["control"]] = p["active"]
     f = np.asarray(p["freq_hz"])
+    mags = [np.asarray(c["magnitude"]) for c in columns.values()]
+    lo, hi = CARBODY_BAND_HZ
+    bands = {f"whole range {f[0]:g}-{f[-1]:g} Hz": (f[0], f[-1])}
+    if np.any((f >= lo) & (f <= hi)) and (f[0] < lo or f[-1] > hi):
+        bands[f"car-body band {lo:g}-{hi:g} Hz"] = CARBODY_BAND_HZ
     rows: list[tuple[str, list[str]]] = [("", list(columns))]
-    peaks = [int(np.argmax(c["magnitude"])) for c in columns.values()]
-    mags = [c["magnitude"] for c in columns.values()]
-    rows.append(
-        (f"peak |H| [{p['unit']}]", [f"{m[i]:.4g}" for m, i in zip(mags, peaks, strict=True)])
-    )
-    rows.append(("at [Hz]", [f"{f[i]:.3f}" for i in peaks]))
-    rows.append((f"|H| at {f[0]:g} Hz", [f"{c['magnitude'][0]:.4g}" for c in columns.values()]))
-    rows.append((f"|H| at {f[-1]:g} Hz", [f"{c['magnitude'][-1]:.4g}" for c in columns.values()]))
-    if "active" in p:
-        passive, active = np.asarray(p["magnitude"]), np.asarray(p["active"]["magnitude"])
-        rows.append(("peak reduction [%]", ["", f"{100 * (1 - active.max() / passive.max()):.1f}"]))
+    peaks = {where: [_peak_in(f, m, band) for m in mags] for where, band in bands.items()}
+    for where, values in peaks.items():
+        rows.append((f"peak |H| [{p['unit']}], {where}", [f"{v:.4g}" for v, _ in values]))
+        rows.append(("  at [Hz]", [f"{at:.3f}" for _, at in values]))
+    rows.append((f"|H| at {f[0]:g} Hz", [f"{m[0]:.4g}" for m in mags]))
+    rows.append((f"|H| at {f[-1]:g} Hz", [f"{m[-1]:.4g}" for m in mags]))
+    if len(columns) == 2:
+        for where, ((passive, _), (active, _)) in peaks.items():
+            rows.append(
+                (f"peak reduction [%], {where}", ["", f"{100 * (1 - active / passive):.1f}"])
+            )
     width = max(len(label) for label, _ in rows) + 2
     lines = [f"{p['preset']} ({p['track']} track): {p['input']} -> {p['output']}"]
     lines += [f"{label:<{width}}" + "".join(f"{c:>14}" for c in cells) for label, cells in rows]
@@ -193,36 +222,48 @@ def _text(p: Payload) -> str:
 
 
 def _loop_lines(p: Payload) -> list[str]:
-    """Which loop the active curve is, its stability and its margins per channel."""
+    """Which loop the active curve is, its stability and, for a stable loop, its margins per
+    channel; for a loop that is not stable, why (spectral radius, dominant pole) and no
+    margins."""
     loop, act = p["loop"], p["loop"]["actuator"]
+    control = p["active"]["control"]
     if loop["ideal_actuator"]:
         lines = [
-            f"{p['active']['control']}: the paper's continuous loop, ideal actuator (no "
+            f"{control}: the paper's continuous loop, ideal actuator (no "
             "servo, no sampling, no computation delay)"
         ]
         what = f"ideal actuator sampled at {act['sample_time']:g} s, no delay"
     else:
         lines = [
-            f"{p['active']['control']}: the sampled loop that runs, at z = exp(j w dt) "
+            f"{control}: the sampled loop that runs, at z = exp(j w dt) "
             "(zero-order-hold equivalent towards the Nyquist frequency)"
         ]
         what = (
             f"{act['order']}-order servo {act['bandwidth_hz']:g} Hz, "
             f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s"
         )
-    lines.append(
-        f"sampled loop ({what}): "
-        f"{loop['stability']}, spectral radius {loop['sampled_spectral_radius']:.6f}"
-    )
+    radius = loop["sampled_spectral_radius"]
+    if loop["stability"] != "stable":
+        lines.append(
+            f"sampled loop ({what}): {loop['stability'].upper()}, spectral radius "
+            f"{format_spectral_radius(radius)} (a closed-loop pole on or outside the unit "
+            f"circle, near {loop['dominant_pole_hz']:.3g} Hz, growing at "
+            f"{loop['growth_rate']:.3g} 1/s)"
+        )
+        lines.append(
+            f"  not printed for a loop that is not stable: the {control} column, the peak "
+            "reductions and the margins (its curve is no steady-state response; the JSON "
+            "keeps it)"
+        )
+        return lines
+    lines.append(f"sampled loop ({what}): stable, spectral radius {format_spectral_radius(radius)}")
     for ch, m in loop["margins"].items():
         lines.append(
             f"  {ch}: gain margin {m['gain_margin_db']:.2f} dB, phase margin "
             f"{m['phase_margin_deg']:.1f} deg, delay margin "
             f"{1e3 * m['delay_margin_s']:.3g} ms, Ms {m['sensitivity_peak']:.3g}"
         )
-    if loop["stability"] == "unstable":
-        lines.append(UNSTABLE_MARGINS_NOTE)
-    elif note := _short_margins(loop["margins"]):
+    if note := _short_margins(loop["margins"]):
         lines.append(note)
     return lines
 

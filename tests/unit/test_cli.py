@@ -1,6 +1,7 @@
 """The command line, called in-process through ``main`` (as the console script does)."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -394,8 +395,8 @@ def test_bode_control_draws_and_judges_the_sampled_loop(capsys, tmp_path):
     assert data["loop"]["stability"] == "unstable" and not data["loop"]["ideal_actuator"]
     assert data["active"]["loop"] == "sampled" and data["active"]["control"] == "pid"
     assert "closed loop is unstable" in err
-    code, text, _ = run(capsys, *argv[:-1])  # the text says the crossings are no margins
-    assert code == 0 and "unstable: these are the crossings of its loop gain, not margins" in text
+    code, text, _ = run(capsys, *argv[:-1])  # the text prints no margins for it
+    assert code == 0 and "UNSTABLE, spectral radius" in text and "gain margin" not in text
     code, out, err = run(capsys, *argv, "--ideal-actuator")
     ideal = json.loads(out)
     assert code == 0 and "unstable" not in err
@@ -491,3 +492,73 @@ def test_a_stable_loop_short_of_the_margins_is_said_so():
     note = _short_margins({"u1": good, "u2": {"gain_margin_db": 5.9, "phase_margin_deg": -18.4}})
     assert "u1" not in note
     assert "u2 (gain margin 5.9 dB, phase margin -18.4 deg) below 6 dB / 45 deg" in note
+
+
+BODE_PROFILE = ["bode", "--input", "track.profile", "--output", "carbody.acc_z", "--n", "40"]
+
+
+def test_bode_of_an_unstable_loop_says_so_in_the_plot_and_prints_no_margins(
+    capsys, tmp_path, monkeypatch
+):
+    """The paper's Table 2 gains behind the preset's servo and delay: an unstable sampled loop.
+    The figure's title and legend say "UNSTABLE" (the curve dashed); the text has no active
+    column, no reduction, no margins, and says why (spectral radius, dominant pole)."""
+    import rrvctl.plots as plots
+
+    drawn = {}
+    original = plots.plot_bode
+
+    def spy(*args, **kwargs):
+        drawn["artists"] = original(*args, **kwargs)
+        return drawn["artists"]
+
+    monkeypatch.setattr(plots, "plot_bode", spy)
+    png = tmp_path / "x.png"
+    argv = [*BODE_PROFILE, "--track", "rigid", "--control", "pid", "--plot", str(png)]
+    code, text, err = run(capsys, *argv)
+    assert code == 0 and png.exists() and "closed loop is unstable" in err
+    mag_ax = drawn["artists"][0].axes
+    legend = [t.get_text() for t in mag_ax.get_legend().get_texts()]
+    assert legend[0] == "passive" and "UNSTABLE" in legend[1]
+    assert "pid: closed loop UNSTABLE" in mag_ax.get_title()
+    assert drawn["artists"][2].get_linestyle() == "--"
+    assert re.search(r"margin -?[0-9]|Ms [0-9]|reduction \[%\]|  u[12]: ", text) is None
+    assert text.splitlines()[1].split() == ["passive"]
+    assert "UNSTABLE, spectral radius 1.00" in text and "growing at" in text
+    code, out, _ = run(capsys, *argv[:-2], "--json")
+    loop = json.loads(out)["loop"]
+    assert loop["stability"] == "unstable" and loop["sampled_spectral_radius"] > 1.0
+    assert f"near {loop['dominant_pole_hz']:.3g} Hz" in text
+
+
+def test_bode_names_where_each_peak_reduction_is_taken(capsys, tmp_path, monkeypatch):
+    """A stable loop: the peak reduction of the car-body band (0.1-4 Hz) and of the whole range,
+    each from the peaks in its own range; the plot has no "unstable" in it."""
+    import rrvctl.plots as plots
+
+    drawn = {}
+    original = plots.plot_bode
+
+    def spy(*args, **kwargs):
+        drawn["artists"] = original(*args, **kwargs)
+        return drawn["artists"]
+
+    monkeypatch.setattr(plots, "plot_bode", spy)
+    argv = [*BODE_PROFILE, "--track", "rigid", "--control", "skyhook", "--fmax", "50"]
+    code, text, _ = run(capsys, *argv, "--plot", str(tmp_path / "x.png"))
+    assert code == 0
+    assert "UNSTABLE" not in drawn["artists"][0].axes.get_title()
+    rows = {line.split("  ")[0]: line.split()[-1] for line in text.splitlines()}
+    band = rows["peak reduction [%], car-body band 0.1-4 Hz"]
+    whole = rows["peak reduction [%], whole range 0.1-50 Hz"]
+    code, out, _ = run(capsys, *argv, "--json")
+    data = json.loads(out)
+    assert data["loop"]["stability"] == "stable" and "gain margin" in text
+    f = np.asarray(data["freq_hz"])
+    passive, active = np.asarray(data["magnitude"]), np.asarray(data["active"]["magnitude"])
+    inside = (f >= 0.1) & (f <= 4.0)
+    expect_band = 100 * (1 - active[inside].max() / passive[inside].max())
+    expect_whole = 100 * (1 - active.max() / passive.max())
+    assert abs(expect_band - expect_whole) > 0.1  # the two are different numbers here
+    assert float(band) == pytest.approx(expect_band, abs=0.051)
+    assert float(whole) == pytest.approx(expect_whole, abs=0.051)

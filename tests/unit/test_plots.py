@@ -79,3 +79,26 @@ def test_frequency_response_with_phase():
     assert np.all(np.abs(phase) <= 180.0)
     np.testing.assert_allclose(np.exp(1j * np.radians(phase)), h / np.abs(h), atol=1e-12)
     assert axes[1, 0].get_ylabel() == "phase [deg]"
+
+
+def test_bode_says_unstable_in_title_and_legend_and_dashes_the_curve():
+    """A curve whose closed loop is unstable is dashed, its legend entry and the title say so;
+    a stable curve is solid and its label unchanged."""
+    from rrvctl.exceptions import ParameterError
+    from rrvctl.plots import plot_bode
+
+    freq = np.geomspace(0.1, 10.0, 20)
+    curves = {"passive": 1.0 / (1.0 + 1j * freq), "pid": 0.1 / (1.0 + 1j * freq)}
+    artists = plot_bode(freq, curves, title="H", unstable=("pid",))
+    mag_ax = artists[0].axes
+    legend = [t.get_text() for t in mag_ax.get_legend().get_texts()]
+    assert legend[0] == "passive" and "UNSTABLE" in legend[1] and legend[1].startswith("pid")
+    assert "UNSTABLE" in mag_ax.get_title() and mag_ax.get_title().startswith("H")
+    styles = [line.get_linestyle() for line in artists]  # magnitude and phase of each curve
+    assert styles == ["-", "-", "--", "--"]
+    stable = plot_bode(freq, curves, title="H")
+    assert "UNSTABLE" not in stable[0].axes.get_title()
+    texts = [t.get_text() for t in stable[0].axes.get_legend().get_texts()]
+    assert texts == ["passive", "pid"]
+    with pytest.raises(ParameterError, match="`unstable` must name curves"):
+        plot_bode(freq, curves, unstable=("lqr",))

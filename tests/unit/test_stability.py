@@ -130,3 +130,21 @@ def test_unstable_radius_is_the_classifiers_rule():
     ):
         pole = radius * np.exp(0.3j)
         assert classify_stability([pole, np.conj(pole), 0.5], dt=1e-3).kind == kind
+
+
+@pytest.mark.parametrize(
+    ("radius", "text"),
+    [
+        (0.99999985, "1 - 1.5e-07"),
+        (1.00915, "1.009150"),
+        (1.00025, "1 + 0.00025"),
+        (0.912345, "0.912345"),
+        (0.9985, "0.998500"),
+        (1.0, "1 (on the unit circle)"),
+    ],
+)
+def test_a_spectral_radius_near_one_is_printed_as_its_distance_from_one(radius, text):
+    """Six decimals would print 0.99999985 as 1.000000, a stable loop read as marginal."""
+    from rrvctl.stability import format_spectral_radius
+
+    assert format_spectral_radius(radius) == text

@@ -21,6 +21,7 @@ import numpy as np
 from ...analysis import closed_loop_frequency_response, continuous_loop_margins
 from ...excitation import HarmonicProfile
 from ...executors import resolve_executor
+from ...frequency import CARBODY_BAND_HZ
 from ...model import build_model
 from ...model.coupled import CoupledModel
 from ...simulate import SimulationResult, simulate
@@ -44,9 +45,8 @@ __all__ = ["KEY", "STUDY", "BodeResult", "compute", "render"]
 
 KEY = "bode_passive_active"
 
-CARBODY_BAND = (0.1, 4.0)
-"""Frequency band of the car-body modes [Hz] (bounce and pitch near 1.1 Hz on the default
-preset; the bogies are near 8.5 Hz)."""
+CARBODY_BAND = CARBODY_BAND_HZ
+"""Frequency band of the car-body modes [Hz] (:data:`rrvctl.frequency.CARBODY_BAND_HZ`)."""
 
 SINE_AMPLITUDE = 2e-3
 """Amplitude of the harmonic track of the linear-vs-nonlinear frequency-response check [m]."""
