@@ -10,6 +10,7 @@ import numpy as np
 
 from ..exceptions import ParameterError, RrvctlError
 from ..parameters import Parameters
+from ..stability import format_spectral_radius
 from ._output import _note
 
 
@@ -207,7 +208,8 @@ def _warn_unstable_loop(args: argparse.Namespace, model: Any, controller: Any) -
         _note(
             args,
             f"the sampled closed loop on the preset's actuator is unstable (spectral radius "
-            f"{loop['sampled_spectral_radius']:.6g}, growing at {loop['growth_rate']:.3g} 1/s "
+            f"{format_spectral_radius(loop['sampled_spectral_radius'])}, growing at "
+            f"{loop['growth_rate']:.3g} 1/s "
             f"near {loop['dominant_pole_hz']:.3g} Hz): the run is bounded only by the force "
             "saturation and the bump stops",
             kind="warning",

@@ -169,7 +169,8 @@ def _loop_payload(
         _note(
             args,
             f"the {'ideal-actuator' if ideal else 'sampled'} closed loop is "
-            f"{loop['stability']} (spectral radius {loop['sampled_spectral_radius']:.6g}): its "
+            f"{loop['stability']} (spectral radius "
+            f"{format_spectral_radius(loop['sampled_spectral_radius'])}): its "
             "curve is no steady-state response",
             kind="warning",
         )

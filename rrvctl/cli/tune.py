@@ -12,6 +12,7 @@ import numpy as np
 from .. import limits
 from ..exceptions import ParameterError
 from ..parameters import Parameters
+from ..stability import format_spectral_radius
 from ._control import UNSTABLE_MARGINS_NOTE, _short_margins
 from ._options import (
     _SPEED_WHY,
@@ -365,7 +366,7 @@ def _loop_lines(p: Payload) -> list[str]:
         what = ""
     lines = [
         f"sampled loop{f' ({what})' if what else ''}: {verdict + ', ' if verdict else ''}"
-        f"spectral radius {radius:.6g}"
+        f"spectral radius {format_spectral_radius(radius)}"
     ]
     margins = p.get("margins") or {}
     for ch in ("u1", "u2"):
@@ -383,7 +384,7 @@ def _loop_lines(p: Payload) -> list[str]:
         ]
         if isinstance(by, dict) and "error" in by:
             cells.append(f"margins not computed: {by['error']}")
-        rad = "" if radius_f is None else f", spectral radius {radius_f:.6g}"
+        rad = "" if radius_f is None else f", spectral radius {format_spectral_radius(radius_f)}"
         lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
     verdict = p.get("sampled_stability") or {}
     if verdict.get("classification") == "unstable" and margins:

@@ -91,3 +91,14 @@ def test_the_penalty_text_is_what_the_ga_counted():
     assert "unstable" in text and "no candidate" not in text
     clean = _penalty_text(NS(channels={"u1": channel(0, 2 * history)}), settings)
     assert "u1 0 of 60" in clean and "beyond the plotted range" not in clean
+
+
+def test_the_controllers_table_does_not_round_a_stable_loop_to_the_unit_circle():
+    """0.99999985 with six decimals reads "1.000000", as if the loop were marginal."""
+    from rrvctl.reproduce.studies.controller_comparison import _stable_cell
+
+    cell = _stable_cell({"classification": "stable", "spectral_radius": 0.99999985})
+    assert cell == "stable (1 - 1.5e-07)"
+    assert _stable_cell({"classification": "stable", "spectral_radius": 0.95}) == (
+        "stable (0.950000)"
+    )

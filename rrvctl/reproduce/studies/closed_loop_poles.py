@@ -15,7 +15,7 @@ from ...linear import linearize
 from ...modal import VEHICLE_MODES, label_poles
 from ...model import build_model
 from ...model.coupled import CoupledModel
-from ...stability import classify_stability
+from ...stability import classify_stability, format_spectral_radius
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import save
 from ._control import GA_KEY, pole_data, tuned_controller
@@ -182,6 +182,7 @@ def render(result: PolesResult, context: Context) -> StudyResult:
                 None,
                 loop["sampled_spectral_radius"],
                 None,
+                f"{format_spectral_radius(loop['sampled_spectral_radius'])}, "
                 f"{loop['stability']}: {act['order']}-order {act['bandwidth_hz']:g} Hz servo, "
                 f"{act['computation_delay_samples']} sample of delay at {act['sample_time']:g} s"
                 + (
@@ -275,7 +276,7 @@ def render(result: PolesResult, context: Context) -> StudyResult:
             "; behind the preset's actuator (its servo and one sample of computation delay, "
             "the sampled loop that would run) the tuned PID's loop is "
             f"{result.sampled['PID (tuned)']['stability']} (spectral radius "
-            f"{result.sampled['PID (tuned)']['sampled_spectral_radius']:.5g})"
+            f"{format_spectral_radius(result.sampled['PID (tuned)']['sampled_spectral_radius'])})"
             if "PID (tuned)" in result.sampled
             else ""
         )
