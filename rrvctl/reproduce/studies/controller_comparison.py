@@ -20,6 +20,7 @@ from ...digital import sampled_stability
 from ...excitation import surface_irregularity
 from ...metrics import percent_reduction
 from ...simulate import SimulationResult, simulate_both
+from ...stability import format_spectral_radius
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import save
 from ._control import (
@@ -130,7 +131,7 @@ def compute(context: Context) -> ControllersResult:
 
 def _stable_cell(stability: dict[str, Any]) -> str:
     """The sampled loop's verdict and spectral radius."""
-    return f"{stability['classification']} ({stability['spectral_radius']:.6f})"
+    return f"{stability['classification']} ({format_spectral_radius(stability['spectral_radius'])})"
 
 
 def render(result: ControllersResult, context: Context) -> StudyResult:
@@ -262,7 +263,8 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
         f"{red[PAPER_LABEL]:.0f} % with {force[PAPER_LABEL] / 1e3:.2g} kN from an ideal force "
         "acting at once on a displacement no sensor measures; behind the real actuator its "
         f"sampled loop is {result.paper_real['classification']} (spectral radius "
-        f"{result.paper_real['spectral_radius']:.4g}). The paper compares PID with passive only."
+        f"{format_spectral_radius(result.paper_real['spectral_radius'])}). The paper compares "
+        "PID with passive only."
     )
     return StudyResult(
         key="controller_comparison",
