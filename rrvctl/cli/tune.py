@@ -53,7 +53,8 @@ def _add_actuator_options(p: argparse.ArgumentParser) -> None:
         help="engineering (default): PID on the complementary-filtered car-body velocity, the "
         "preset's actuator and sensors in the exact sampled loop, Wb comfort over --speeds on "
         "--irregularity with stroke, force and margin constraints; paper: the paper's PID on "
-        "the car-body displacement, ideal actuator, displacement cost on one dip",
+        "the car-body displacement, ideal actuator, displacement cost on one dip (the "
+        "Python API's rrvctl.tune() defaults to paper: pass formulation='engineering' there)",
     )
     p.add_argument(
         "--actuator-bandwidth",

@@ -399,7 +399,10 @@ def tune(
     check : bool
         Evaluate the result on the full linear and nonlinear models (default).
     formulation : {"paper", "engineering"}
-        ``"paper"`` (default here; ``rrvctl tune`` defaults to the engineering one): the
+        ``"paper"`` (the default of this function, whereas ``rrvctl tune`` defaults to
+        ``--formulation engineering``: here ``settings``, ``excitation`` and ``check`` are the
+        paper formulation's, and a call that passes them keeps meaning what it meant; pass
+        ``formulation="engineering"`` for the design the command line makes): the
         paper's cost and ideal plant, :class:`TuneSettings`. ``"engineering"``:
         :func:`rrvctl.tuning.engineering.tune_engineering` (``settings``, ``excitation`` and
         ``check`` do not apply; ``checkpoint`` and ``resume`` work as for the paper's, the

@@ -107,3 +107,21 @@ def test_help_and_version_exit_0(capsys):
         assert main([name, "--help"]) == 0
         out = capsys.readouterr().out
         assert out.startswith(f"usage: rrvctl {name}")
+
+
+def test_tune_defaults_differ_between_api_and_cli_and_both_say_so():
+    """``rrvctl.tune()`` keeps the paper's formulation (its ``settings``, ``excitation`` and
+    ``check`` are the paper's), ``rrvctl tune`` runs the engineering design: each text names
+    the other's default."""
+    import inspect
+
+    import rrvctl
+    from rrvctl.cli import build_parser
+
+    default = inspect.signature(rrvctl.tune).parameters["formulation"].default
+    sub = next(a for a in build_parser()._actions if a.dest == "command").choices["tune"]
+    option = next(a for a in sub._actions if a.dest == "formulation")
+    assert (default, option.default) == ("paper", "engineering")
+    assert "rrvctl.tune() defaults to paper" in option.help
+    doc = " ".join(rrvctl.tune.__doc__.split())
+    assert "``rrvctl tune`` defaults to ``--formulation engineering``" in doc
