@@ -74,7 +74,7 @@ SLOW_COMMANDS = {"reproduce", "bench"}
 """Sub-commands whose documented short run still takes a minute or more: marked ``slow``."""
 
 SLOW = {
-    "rrvctl modes --sleepers 1000 --fmax 200",
+    "rrvctl modes --sleepers 1000 --fmax 200 --json",
     "rrvctl simulate --irregularity flat:length=0.06,shape=new --speed 20 --duration 0.2 --dt 1e-5",
 }
 """Other documented commands of 20 s or more: marked ``slow``."""
@@ -132,8 +132,9 @@ def documented_commands() -> list[Documented]:
                 if line.startswith("rrvctl "):
                     found.append(Documented(name, *_split(line), inline=False))
         prose = re.sub(r"^ *```.*?^ *```", "", text, flags=re.S | re.M)
-        for span in re.findall(r"`(rrvctl [^`\n]+)`", prose):
-            found.append(Documented(name, span.strip(), None, inline=True))
+        for span in re.findall(r"`(rrvctl [^`]+)`", prose):  # a span may wrap a line
+            if "\n\n" not in span:
+                found.append(Documented(name, " ".join(span.split()), None, inline=True))
     return found
 
 
@@ -204,10 +205,13 @@ def inputs(tmp_path_factory) -> Path:
 def _cases() -> list:
     cases, seen = [], set()
     for doc in COMMANDS:
-        if doc.command in seen:
+        run = doc.command if _synopsis(doc.command) else tuple(short_variant(doc.command)[0])
+        if run in seen:  # the same command (or short variant) on another page
             continue
-        seen.add(doc.command)
-        slow = doc.command in SLOW or doc.command.split()[1] in SLOW_COMMANDS
+        seen.add(run)
+        slow = not _synopsis(doc.command) and (
+            doc.command in SLOW or doc.command.split()[1] in SLOW_COMMANDS
+        )
         marks = [pytest.mark.slow] if slow else []
         cases.append(pytest.param(doc, id=doc.id, marks=marks))
     return cases
@@ -220,6 +224,7 @@ def test_the_pages_document_commands():
         c + " " for c in commands
     )
     assert sum(not doc.inline for doc in COMMANDS) >= 20
+    assert "rrvctl modes --sleepers 1000 --fmax 200 --json" in commands  # wraps a line
     assert {doc.stdout for doc in COMMANDS} >= {"gains.json", "design.json"}
 
 
