@@ -396,3 +396,26 @@ def test_cli_reproduce_log_shows_studies_not_the_ga_blocks_inside(tmp_path, caps
     assert main(["reproduce", "--out", str(tmp_path / "r"), "--workers", "1"]) == 0
     err = capsys.readouterr().err
     assert "reproduce: study 1 of 1, g: computed" in err and "GA:" not in err
+
+
+def test_cli_reproduce_log_shows_the_timed_progress_inside_a_study(tmp_path, capsys, monkeypatch):
+    """Off a terminal, a long study's timed records (:mod:`rrvctl.progress`: fraction done,
+    time left) are lines of the log, on a fake clock."""
+    from rrvctl.progress import Progress
+
+    compute, render = _stand_in("g")
+    clock = iter([0.0, 20.0, 40.0]).__next__
+
+    def sweeping(context):
+        with Progress(3, "sweep", unit="points", clock=clock) as progress:
+            progress.update()
+            progress.update()
+        return compute(context)
+
+    monkeypatch.setattr(
+        runner_module, "registered_studies", lambda: (Study("g", sweeping, render),)
+    )
+    assert main(["reproduce", "--out", str(tmp_path / "r"), "--workers", "1"]) == 0
+    err = capsys.readouterr().err
+    assert "sweep: 1 of 3 points (33 %), about 40 s left" in err
+    assert "sweep: 2 of 3 points (67 %), about 20 s left" in err

@@ -31,9 +31,10 @@ def _on_terminal() -> bool:
     return bool(isatty and isatty())
 
 
-PROGRESS_LOGGERS = {"reproduce": ("rrvctl.reproduce",)}
+PROGRESS_LOGGERS = {"reproduce": ("rrvctl.reproduce", "rrvctl.progress")}
 """Sub-command -> the loggers whose progress it shows off a terminal (default all of rrvctl's):
-``reproduce`` shows one line per study, not the GA blocks of the studies inside it."""
+``reproduce`` shows one line per study and, inside a long study, the timed lines of
+:mod:`rrvctl.progress` (fraction done, time left), not the GA blocks of every run."""
 
 
 @contextmanager

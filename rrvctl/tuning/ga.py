@@ -55,6 +55,7 @@ from .._io import read_json, write_text_atomic
 from .._provenance import canonical, first_difference
 from .._version import __version__
 from ..exceptions import ParameterError, RrvctlError
+from ..progress import Progress
 
 _log = logging.getLogger(__name__)
 
@@ -1111,6 +1112,10 @@ def run_ga(
             disable=None if progress else True,
             leave=False,
         ) as bar:
+            timed = Progress(
+                settings.generations, "GA", unit="generations", initial=state.generation,
+                at_most=True,
+            )  # fmt: skip
             while True:
                 reason = _stop_reason(state, settings)
                 if reason:
@@ -1121,6 +1126,7 @@ def run_ga(
                 bar.update(1)
                 bar.set_postfix(best=f"{state.best_cost:.6g}", refresh=False)
                 _log_block(state.generation, settings.generations, state.best_cost)
+                timed.update()
                 if callback is not None:
                     run_random_state = random.getstate()
                     try:
@@ -1360,6 +1366,7 @@ def run_nsga2(
         with tqdm(
             total=n_gen, desc="nsga2", unit="gen", disable=None if progress else True, leave=False
         ) as bar:
+            timed = Progress(n_gen, "NSGA-II", unit="generations")
             for _ in range(n_gen):
                 offspring = [clone(ind) for ind in tools.selTournamentDCD(population, mu)]
                 for child1, child2 in zip(offspring[::2], offspring[1::2], strict=True):
@@ -1371,6 +1378,7 @@ def run_nsga2(
                 population = tools.selNSGA2(population + offspring, mu)
                 bar.update(1)
                 _log_block(bar.n, n_gen, None)
+                timed.update()
     finally:
         random.setstate(caller_random_state)
 

@@ -39,6 +39,7 @@ from ..excitation import Excitation, surface_irregularity
 from ..executors import Executor, resolve_executor
 from ..model import build_model
 from ..parameters import Parameters
+from ..progress import track
 from ..stability import UNSTABLE_RADIUS
 from .ga import run_ga, run_nsga2
 from .problem import CHANNELS, ReducedPlant, TuningProblem, lag_actuator, reduced_plant
@@ -194,7 +195,7 @@ class _Setup:
         results = []
         # small matrices: no BLAS threads; the problem shipped once
         with threadpool_limits(1), self.parallel.bind(problem) as (cost, mapper):
-            for fraction, seed in jobs:
+            for fraction, seed in track(jobs, f"GA runs {problem.channel}", unit="runs"):
                 ga = run_ga(
                     cost,
                     lower,

@@ -11,10 +11,12 @@ __all__ = ["bar", "gap_words", "save"]
 
 
 def bar(context: Context, items: Sequence[Any], desc: str) -> Iterable[Any]:
-    """``items`` with a progress bar on a terminal (``context.progress``)."""
-    from tqdm import tqdm
+    """``items`` with a progress bar on a terminal (``context.progress``) and, in a log, a
+    line every :data:`rrvctl.progress.PROGRESS_INTERVAL` seconds with the fraction done and
+    the time left (:func:`rrvctl.progress.track`)."""
+    from ...progress import track
 
-    return tqdm(items, desc=desc, leave=False, disable=not context.progress, unit="run")
+    return track(items, desc, bar=context.progress, unit="run")
 
 
 def gap_words(gap: float) -> str:

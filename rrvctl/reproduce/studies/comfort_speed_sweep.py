@@ -142,6 +142,20 @@ class ComfortResult:
     paper_real: str
 
 
+def _map_with_progress(executor: Any, runner: Any, items: list, context: Context) -> list:
+    """``executor.map(runner, items)`` one batch of ``executor.workers`` points at a time, the
+    progress (:class:`rrvctl.progress.Progress`) moved after each batch: the same results."""
+    from ...progress import Progress
+
+    step = max(1, int(getattr(executor, "workers", 1) or 1))
+    cells: list = []
+    with Progress(len(items), "comfort sweep", unit="points", bar=context.progress) as progress:
+        for lo in range(0, len(items), step):
+            cells += executor.map(runner, items[lo : lo + step])
+            progress.update(len(items[lo : lo + step]))
+    return cells
+
+
 def compute(context: Context) -> ComfortResult:
     """The spectral sweep, the Monte Carlo cells and the spectral responses at V."""
     ga = context.upstream[GA_KEY]
@@ -180,7 +194,7 @@ def compute(context: Context) -> ComfortResult:
     runner = MonteCarloRun(model, profile, controllers, seeds, record, loop.plant.actuator)
     items = [(label, float(v)) for label in controllers for v in mc_speeds]
     with resolve_executor(workers=context.workers, scheduler=context.scheduler) as executor:
-        cells = executor.map(runner, items)
+        cells = _map_with_progress(executor, runner, items, context)
     mc = {item: cell for item, cell in zip(items, cells, strict=True)}
     labels = tuple(controllers)
     mc_sweep = SpeedSweep(
