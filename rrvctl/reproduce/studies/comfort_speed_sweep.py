@@ -359,9 +359,12 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
     )
     add_caption(
         fig,
-        "N_MV: the vertical term 6 a_Wb,P95 of the EN 12299 mean comfort index only; the "
-        "standard adds lateral and longitudinal terms, which this vertical model has not, so "
-        "the values are lower bounds of the full index (EN 12299: below 1.5 very comfortable). "
+        "N_MV: the vertical term of the EN 12299 mean comfort index only, lines 6 a_Wb,rms "
+        "(the spectral stationary estimate), markers 6 x the P95 of the 5-s block r.m.s. of "
+        "the Monte Carlo records (the standard's form: another statistic than the lines', "
+        "compared with the P95 the spectrum predicts in the report's table); the standard "
+        "adds lateral and longitudinal terms, which this vertical model has not, so the "
+        "values are lower bounds of the full index (EN 12299: below 1.5 very comfortable). "
         "Dashed grey: the paper's tuned PID in its own formulation, an ideal force on the true "
         "absolute displacement, not a system that can be built.",
         width=110,
@@ -376,6 +379,7 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
     ]
     wk = {label: at_v[label].metrics().weighted_rms for label in labels}
     nmv = {label: at_v[label].nmv_percentile() for label in labels}
+    nmv_rms = {label: at_v[label].metrics().nmv for label in labels}
     # Monte Carlo against spectral at V, against the sampling scatter of the records
     rel, beyond = {}, []
     for label in labels:
@@ -400,13 +404,17 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
     summary = (
         f"Beyond the paper: ride comfort on a random track of FRA class "
         f"{COMFORT_TRACK_CLASS}, chosen because it is the usual class of the main lines such a "
-        "road-rail rescue vehicle would run on and its speed limit (60 mph freight, 27 m/s) "
+        "road-rail rescue vehicle would run on and its speed limit (60 mph freight, 26.8 m/s) "
         "covers the whole sweep, so every speed is a legal running condition; the German "
-        "spectra describe high-speed lines, far from 27 km/h. At V = "
+        "spectra describe high-speed lines, far from the paper's 7.5 m/s. At V = "
         f"{speed_v:g} m/s the Wk-weighted rms car-body acceleration is "
         + ", ".join(f"{label} {wk[label]:.3g} m/s^2" for label in labels)
-        + " (spectral), N_MV (P95 estimate) "
+        + " (spectral), N_MV "
+        + ", ".join(f"{label} {nmv_rms[label]:.3g}" for label in labels)
+        + " (6 a_Wb,rms, the stationary estimate of the table and the figure's lines; 6 x the "
+        "P95 of the 5-s block r.m.s., estimated from the spectrum with their scatter: "
         + ", ".join(f"{label} {nmv[label]:.2g}" for label in labels)
+        + ")"
         + " (vertical term only; EN 12299 rates the full index, which adds the lateral and "
         "longitudinal terms, below 1.5 very comfortable, so these are lower bounds on that "
         "scale): the weighted rms falls by "
@@ -453,11 +461,14 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
         comparison_note=(
             f"Linear: spectral, exact for the sampled linear loop; nonlinear: Monte Carlo, "
             f"{len(seeds)} seed(s) x {record:g} s analysed per cell. N_MV here is the vertical "
-            "term of the EN 12299 mean comfort index only, 6 a_Wb,P95 of the car-body vertical "
-            "acceleration: the standard's N_MV adds the lateral and longitudinal floor "
-            "accelerations (Wd-weighted), which this vertical model has not, so these values are "
-            "lower bounds of the full index and are read against its scale (below 1.5 very "
-            "comfortable) with that caveat."
+            "term of the EN 12299 mean comfort index only, of the car-body vertical "
+            "acceleration: in the linear column 6 a_Wb,rms (the spectral stationary estimate), "
+            "in the nonlinear column 6 a_Wb,P95 of the 5-s blocks of the record (the standard's "
+            "form, another statistic: the spectral P95 estimate is in each row's note); the "
+            "standard's N_MV adds the "
+            "lateral and longitudinal floor accelerations (Wd-weighted), which this vertical "
+            "model has not, so these values are lower bounds of the full index and are read "
+            "against its scale (below 1.5 very comfortable) with that caveat."
         ),
         tables=tuple(tables),
         figures=(figure,),
