@@ -257,9 +257,16 @@ def render(result: BodeResult, context: Context) -> StudyResult:
                         None,
                         frf,
                         amp["nonlinear"][name] / SINE_AMPLITUDE,
-                        f"the same run on the linear contact: {lin_td:.4g} "
+                        f"the same time-domain run on the linear contact: {lin_td:.4g} "
                         f"({100 * (amp['nonlinear'][name] / amp['linear'][name] - 1):+.2f} % "
-                        "nonlinear against linear contact)"
+                        "nonlinear against linear contact, both time domain); the linear "
+                        f"column, the frequency response, is {100 * (frf / lin_td - 1):+.1f} % "
+                        "from that linear run"
+                        + (
+                            " (it leaves out the digital controller's sampling and hold)"
+                            if label != "passive"
+                            else ""
+                        )
                         + (f"; {loss:.3g} s out of contact" if loss > 0 else ""),
                     )
                 )
