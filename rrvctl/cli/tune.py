@@ -12,6 +12,7 @@ import numpy as np
 from .. import limits
 from ..exceptions import ParameterError
 from ..parameters import Parameters
+from ..stability import format_spectral_radius
 from ._control import UNSTABLE_MARGINS_NOTE, _short_margins
 from ._options import (
     _SPEED_WHY,
@@ -52,7 +53,8 @@ def _add_actuator_options(p: argparse.ArgumentParser) -> None:
         help="engineering (default): PID on the complementary-filtered car-body velocity, the "
         "preset's actuator and sensors in the exact sampled loop, Wb comfort over --speeds on "
         "--irregularity with stroke, force and margin constraints; paper: the paper's PID on "
-        "the car-body displacement, ideal actuator, displacement cost on one dip",
+        "the car-body displacement, ideal actuator, displacement cost on one dip (the "
+        "Python API's rrvctl.tune() defaults to paper: pass formulation='engineering' there)",
     )
     p.add_argument(
         "--actuator-bandwidth",
@@ -407,7 +409,7 @@ def _loop_lines(p: Payload) -> list[str]:
         what = ""
     lines = [
         f"sampled loop{f' ({what})' if what else ''}: {verdict + ', ' if verdict else ''}"
-        f"spectral radius {radius:.6g}"
+        f"spectral radius {format_spectral_radius(radius)}"
     ]
     margins = p.get("margins") or {}
     for ch in ("u1", "u2"):
@@ -425,7 +427,7 @@ def _loop_lines(p: Payload) -> list[str]:
         ]
         if isinstance(by, dict) and "error" in by:
             cells.append(f"margins not computed: {by['error']}")
-        rad = "" if radius_f is None else f", spectral radius {radius_f:.6g}"
+        rad = "" if radius_f is None else f", spectral radius {format_spectral_radius(radius_f)}"
         lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
     lines.extend(_robustness_lines(p))
     verdict = p.get("sampled_stability") or {}
