@@ -567,10 +567,10 @@ class Skyhook:
     Parameters
     ----------
     c_bounce : float
-        Bounce gain, in [0, 1e12] [N s/m] (force of each actuator per m/s of car-body velocity;
+        Bounce gain, from 0 to 1e12 [N s/m] (force of each actuator per m/s of car-body velocity;
         :data:`rrvctl.limits.MAX_SKYHOOK_GAIN`).
     c_pitch : float
-        Pitch gain, in [0, 1e12] [N s/rad] (force pair ``u2`` per rad/s of car-body pitch rate).
+        Pitch gain, from 0 to 1e12 [N s/rad] (force pair ``u2`` per rad/s of car-body pitch rate).
     force_limit : float, optional
         Saturation of each actuator command [N] (time-domain only).
     actuator_time_constant : float, optional
