@@ -214,8 +214,13 @@ def add_model_options(p: argparse.ArgumentParser, *, track: bool = True) -> None
         add_track(p)
 
 
+SMOOTH_SPECS = ("none", "smooth")
+"""``--irregularity`` names of a perfectly smooth rail: no excitation but the track's own (the
+sleeper passing of ``--frame moving`` and ``window``)."""
+
 IRREGULARITY_SPECS = (
-    "dip:length=1,depth=0.005 | bump:length=,height= | joint:length=,depth=[,shape=cosine|"
+    "none (alias smooth: a smooth rail) | dip:length=1,depth=0.005 | bump:length=,height= | "
+    "joint:length=,depth=[,shape=cosine|"
     "triangular] | sine:wavelength=W,amplitude=A[,start=0][,ramp_length=2W] | flat:length="
     "[,wheel=K][,shape=rounded|new] | fra:class=K[,seed=S] | german:low|high[,seed=S] | "
     "file:PATH.csv (distance [m], height [m])"

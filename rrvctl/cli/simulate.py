@@ -14,6 +14,7 @@ from ..parameters import Parameters
 from ._control import _controller, _paper_gains_context, _run_actuator, _warn_unstable_loop
 from ._options import (
     INTEGRATOR_CHOICES,
+    SMOOTH_SPECS,
     Payload,
     Result,
     _params,
@@ -166,6 +167,8 @@ def _excitation(args: argparse.Namespace, params: Parameters) -> Any:
     (again in the simulation)."""
     from ..excitation import parse_spec
 
+    if args.irregularity.strip().lower() in SMOOTH_SPECS:  # a smooth rail: no excitation
+        return None
     try:
         excitation = parse_spec(args.irregularity, wheel_radius=params.vehicle.wheel_radius)
     except ParameterError as err:

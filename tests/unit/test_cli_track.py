@@ -1,0 +1,60 @@
+"""The track on the command line: a smooth rail, the track preset's name, the scope of a
+partial spectrum's stability verdict and the size limits of ``modes``."""
+
+import json
+
+import numpy as np
+import pytest
+
+from rrvctl.cli import main
+from rrvctl.presets import load_preset
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("name", ["none", "smooth", "None"])
+def test_smooth_rail_on_rigid_track_stays_at_equilibrium(capsys, name):
+    """No irregularity, no track: nothing moves, each wheel carries its static load."""
+    code, out, err = run(
+        capsys, "simulate", "--irregularity", name, "--track", "rigid", "--speed", "20",
+        "--duration", "0.2", "--json",
+    )  # fmt: skip
+    assert code == 0, err
+    data = json.loads(out)
+    for law in ("linear", "nonlinear"):
+        peak, rms = data[law]["peak"], data[law]["rms"]
+        static = rms["contact1.force"]
+        assert static > 10e3  # [N], a quarter of the vehicle's weight at least
+        for i in range(1, 5):
+            assert peak[f"contact{i}.force"] == pytest.approx(static, rel=1e-9)
+        for key in ("carbody.acc_z", "carbody.acc_pitch", "carbody.z", "secondary1.stroke"):
+            assert abs(peak[key]) < 1e-12  # exactly zero up to round-off of ~g-sized terms
+
+
+def test_smooth_rail_in_the_window_gives_the_sleeper_passing_lines_only(capsys, tmp_path):
+    """On the elastic track the moving contact points cross the sleepers: the only excitation
+    left is the sleeper-passing frequency V / d and its harmonics."""
+    out_file = tmp_path / "smooth.npz"
+    speed = 33.3
+    code, _, err = run(
+        capsys, "simulate", "--irregularity", "none", "--frame", "window", "--model",
+        "nonlinear", "--speed", str(speed), "--duration", "1", "--out", str(out_file),
+    )  # fmt: skip
+    assert code == 0, err
+    data = np.load(out_file)
+    t = data["time"]
+    f_pass = speed / load_preset("talebitooti2017_road_rail").track.sleeper_spacing  # [Hz]
+    steady = t > 0.2  # [s]
+    for name in ("contact1.force", "contact4.force", "wheelset1.acc_z"):
+        x = data[f"signal:{name}"][steady]
+        x = x - x.mean()
+        power = np.abs(np.fft.rfft(x * np.hanning(x.size))) ** 2
+        freq = np.fft.rfftfreq(x.size, t[1] - t[0])
+        order = np.round(freq / f_pass)
+        near = (order >= 1) & (np.abs(freq - order * f_pass) < 3.0)  # 3 Hz: ~2.5 bins
+        assert np.ptp(x) > 0  # the sleepers are felt
+        assert power[near].sum() > 0.99 * power.sum(), name
