@@ -35,6 +35,7 @@ __all__ = [
     "load_preset",
     "load_track",
     "newton_clark",
+    "preset_name",
 ]
 
 DEFAULT_PRESET = "talebitooti2017_road_rail"
@@ -133,6 +134,23 @@ def load_track(name: str) -> Track:
     if "track" not in data and data.get("preset", {}).get("track"):
         return load_track(data["preset"]["track"])  # a vehicle file naming its track
     return _track_of(path, data)
+
+
+def preset_name(name: str) -> str:
+    """The ``[preset] name`` of a preset or parameter file, the file's stem where it has none.
+
+    Parameters
+    ----------
+    name : str
+        A preset name (see :func:`list_presets`) or a path to a ``.toml`` file.
+
+    Returns
+    -------
+    str
+        The name results carry in their provenance (``Parameters.name`` for a vehicle).
+    """
+    path = _resolve(name)
+    return str(_read(path).get("preset", {}).get("name", path.stem))
 
 
 def is_track_file(name: str) -> bool:

@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from .. import limits
-from ..presets import load_track
+from ..presets import load_track, preset_name
 from ._options import (
     Payload,
     Result,
@@ -37,7 +37,6 @@ def configure_receptance(p: argparse.ArgumentParser) -> None:
 
 def run_receptance(args: argparse.Namespace) -> Result:
     import dataclasses
-    from pathlib import Path
 
     from ..frequency import receptance
 
@@ -54,7 +53,7 @@ def run_receptance(args: argparse.Namespace) -> Result:
 
         artists = plot_receptance(result)
         save_figure(artists[0].figure, args.plot)
-    payload = {"preset": Path(source).stem, **result.as_dict()}
+    payload = {"preset": preset_name(source), **result.as_dict()}
 
     def text(p: Payload) -> str:
         mag = np.asarray(p["magnitude_m_per_n"])

@@ -58,3 +58,21 @@ def test_smooth_rail_in_the_window_gives_the_sleeper_passing_lines_only(capsys, 
         near = (order >= 1) & (np.abs(freq - order * f_pass) < 3.0)  # 3 Hz: ~2.5 bins
         assert np.ptp(x) > 0  # the sleepers are felt
         assert power[near].sum() > 0.99 * power.sum(), name
+
+
+@pytest.mark.parametrize("preset", ["zhai2004_ballasted_track", "talebitooti2017_road_rail"])
+def test_receptance_json_names_the_preset_not_its_file(capsys, tmp_path, preset):
+    """A preset copied under another file name keeps its ``[preset] name`` in the result."""
+    from rrvctl.presets import _resolve
+
+    text = _resolve(preset).read_text(encoding="utf-8")
+    assert f'name = "{preset}"' in text
+    copy = tmp_path / "my_copy.toml"
+    copy.write_text(text.replace(f'name = "{preset}"', 'name = "renamed_track"'), "utf-8")
+    argv = ("receptance", "--sleepers", "20", "--n", "3", "--json", "--preset")
+    code, out, err = run(capsys, *argv, str(copy))
+    assert code == 0, err
+    assert json.loads(out)["preset"] == "renamed_track"
+    code, out, err = run(capsys, *argv, preset)
+    assert code == 0, err
+    assert json.loads(out)["preset"] == preset
