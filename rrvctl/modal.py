@@ -21,6 +21,7 @@ instance, the same way.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -120,11 +121,25 @@ class Mode:
 
 @dataclass(frozen=True)
 class ModalAnalysis:
-    """Modes sorted by frequency, with lookup by label."""
+    """Modes sorted by frequency, with lookup by label.
+
+    Attributes
+    ----------
+    modes : tuple of Mode
+        The modes, sorted by natural frequency.
+    n_dof : int
+        DOFs of the model.
+    track_kind : str
+        The model's track (``"elastic"`` or ``"rigid"``).
+    fmax : float or None
+        None if every mode was computed; else the frequency [Hz] the modes were computed up
+        to, the scope of :meth:`stability`'s verdict.
+    """
 
     modes: tuple[Mode, ...]
     n_dof: int
     track_kind: str
+    fmax: float | None = None
 
     def __iter__(self):
         return iter(self.modes)
@@ -168,7 +183,10 @@ class ModalAnalysis:
         **options
             ``rtol``, ``atol`` of :func:`rrvctl.stability.classify_stability`.
         """
-        return classify_stability(self, **options)
+        result = classify_stability(self, **options)
+        if self.fmax is None:
+            return result
+        return dataclasses.replace(result, fmax_hz=float(self.fmax))
 
 
 _REAL_POLE_RTOL = 1e-9
@@ -438,8 +456,12 @@ def modal_analysis(
     if method == "sparse":
         if fmax is None:
             raise ParameterError("the sparse modal analysis needs `fmax` [Hz]")
-        return _sparse(model, float(fmax))
-    return _dense(model, fmax)
+        analysis = _sparse(model, float(fmax))
+    else:
+        analysis = _dense(model, fmax)
+    if fmax is None:
+        return analysis
+    return dataclasses.replace(analysis, fmax=float(fmax))  # the verdict's scope
 
 
 def label_poles(model: CoupledModel, system: StateSpace | ArrayLike) -> ModalAnalysis:

@@ -118,6 +118,11 @@ class Stability:
         Poles beyond it (one per conjugate pair), by frequency.
     n_poles : int
         Number of poles classified.
+    fmax_hz : float or None
+        The verdict's scope: None if every pole of the system was classified; a frequency [Hz]
+        if only the modes up to it were computed (a partial spectrum, e.g. the sparse
+        :func:`rrvctl.modal.modal_analysis`), so that a mode above it may still be marginal or
+        unstable.
     """
 
     kind: str
@@ -130,6 +135,14 @@ class Stability:
     marginal: tuple[PoleInfo, ...]
     unstable: tuple[PoleInfo, ...]
     n_poles: int
+    fmax_hz: float | None = None
+
+    @property
+    def scope(self) -> str:
+        """What the verdict covers: ``"all N poles"`` or ``"of the N modes below F Hz"``."""
+        if self.fmax_hz is None:
+            return f"all {self.n_poles} poles"
+        return f"of the {self.n_poles} modes below {self.fmax_hz:g} Hz"
 
     @property
     def is_stable(self) -> bool:
@@ -154,16 +167,20 @@ class Stability:
             "rtol": self.rtol,
             "atol": self.atol,
             "n_poles": self.n_poles,
+            "scope": self.scope,
+            "scope_fmax_hz": self.fmax_hz,
             "marginal_modes": [p.as_dict() for p in self.marginal],
             "unstable_modes": [p.as_dict() for p in self.unstable],
         }
 
     def summary(self) -> str:
         """One line, e.g. ``"marginal (max Re = 1.4e-10 1/s; 12 undamped modes: track.rail
-        at 1030 Hz ...)"``."""
+        at 1030 Hz ...)"``; a partial spectrum's says so, ``"stable of the 57 modes below
+        200 Hz (...)"``."""
         name = "max Re" if self.dt is None else "spectral radius"
         unit = " 1/s" if self.dt is None else ""
-        text = f"{self.kind} ({name} = {self.figure:.4g}{unit}"
+        scope = "" if self.fmax_hz is None else f" {self.scope}"
+        text = f"{self.kind}{scope} ({name} = {self.figure:.4g}{unit}"
         for what, poles in (("undamped", self.marginal), ("unstable", self.unstable)):
             if poles:
                 first = ", ".join(

@@ -76,3 +76,30 @@ def test_receptance_json_names_the_preset_not_its_file(capsys, tmp_path, preset)
     code, out, err = run(capsys, *argv, preset)
     assert code == 0, err
     assert json.loads(out)["preset"] == preset
+
+
+def test_a_partial_spectrum_says_its_verdict_covers_only_the_modes_found(capsys, monkeypatch):
+    """``--fmax`` on the sparse path: the rail's undamped pinned-pinned modes lie above 200 Hz,
+    so the verdict "stable" holds for the modes below 200 Hz only, and says so."""
+    import rrvctl.modal
+
+    monkeypatch.setattr(rrvctl.modal, "SPARSE_ABOVE", 0)  # the sparse path on a short track
+    argv = ("modes", "--sleepers", "20", "--fmax", "200")
+    code, out, err = run(capsys, *argv, "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["method"] == "sparse"
+    verdict = data["stability"]
+    n = len(data["modes"])
+    assert verdict["n_poles"] == n and verdict["scope_fmax_hz"] == 200.0
+    assert verdict["scope"] == f"of the {n} modes below 200 Hz"
+    code, out, err = run(capsys, *argv)
+    assert code == 0, err
+    assert f"stability: {verdict['kind']} of the {n} modes below 200 Hz (" in out
+    # every mode: the scope is the whole spectrum, and the text does not restrict it
+    code, out, err = run(capsys, "modes", "--sleepers", "20", "--json")
+    whole = json.loads(out)["stability"]
+    assert whole["scope_fmax_hz"] is None and whole["scope"].startswith("all ")
+    assert whole["kind"] == "marginal"  # the undamped rail modes the partial run cannot see
+    code, out, err = run(capsys, "modes", "--sleepers", "20")
+    assert "modes below" not in out.splitlines()[-1]
