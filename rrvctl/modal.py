@@ -40,13 +40,17 @@ if TYPE_CHECKING:
     from control import StateSpace
 
 __all__ = [
+    "DENSE_SLOW_SECONDS",
+    "MAX_MODAL_SECONDS",
     "MODAL_METHODS",
     "SPARSE_ABOVE",
     "VEHICLE_MODES",
     "ModalAnalysis",
+    "ModalCost",
     "Mode",
     "label_poles",
     "modal_analysis",
+    "modal_cost",
 ]
 
 VEHICLE_MODES = (
@@ -338,6 +342,194 @@ SLICE_MODES = 60
 """Eigenpairs asked of each shift-invert Lanczos run of the sparse solver."""
 
 
+DENSE_SECONDS_PER_STATE3 = 1.5e-9
+"""Time of the dense eigen-analysis per cubed state count [s / (2 n_dof)^3], single-threaded
+LAPACK ``geev`` with eigenvectors, measured on one x86-64 core (2020s): 0.19 s for 254 DOF,
+2.0 s for 614 DOF, rounded up. An estimate, good to a factor of about two across machines."""
+
+SPARSE_SECONDS_PER_DOF_MODE = 3e-6
+"""Time of the sparse analysis per DOF and per mode found [s]: each shift-invert Lanczos run
+yields :data:`SLICE_MODES` modes at a cost proportional to the DOFs times the modes, so the
+whole costs ``n_dof x n_modes``; measured 3.6e-6 (614 DOF, 149 modes), 2.5e-6 (1514 DOF, 362
+modes), 2.4e-6 (3014 DOF, 717 modes) on one x86-64 core, rounded up."""
+
+SPARSE_BYTES_PER_DOF_MODE = 32
+"""Memory of the sparse analysis per DOF and per mode found [bytes]: the eigenvectors (8),
+their products with ``M`` and ``C`` and the energy shares (about three times more)."""
+
+_BASE_BYTES = 120 * 2**20
+"""Memory of the interpreter with numpy and scipy loaded and a model assembled [bytes]."""
+
+DENSE_SLOW_SECONDS = 30.0
+"""The dense analysis is "slow" beyond this estimate [s]: the default then computes the modes
+below :data:`DEFAULT_SPARSE_FMAX` by the sparse path instead."""
+
+DEFAULT_SPARSE_FMAX = 120.0
+"""Top of the modes [Hz] the default computes when the dense analysis would be slow or big:
+the frequencies ``rrvctl modes`` lists (vehicle modes and the track's first band)."""
+
+MAX_MODAL_SECONDS = 600.0
+"""Longest estimated modal analysis run without being asked to [s]: ten minutes."""
+
+_MAX_SPARSE_SHARE = 0.5
+"""Largest share of the spectrum the sparse path computes: beyond half the modes, a few dozen
+at a time by shift-invert cost more than the dense analysis of all of them."""
+
+
+@dataclass(frozen=True)
+class ModalCost:
+    """Estimate of a modal analysis before it runs (see :func:`modal_cost`).
+
+    Attributes
+    ----------
+    method : {"dense", "sparse"}
+        The path it estimates.
+    fmax : float or None
+        Top of the modes computed [Hz]; None: every mode.
+    n_dof : int
+        DOFs of the model.
+    n_modes : int
+        Modes the analysis computes (an estimate on the sparse path) [-].
+    seconds : float
+        Estimated time [s] (one core).
+    memory_bytes : float
+        Estimated peak memory [bytes].
+    refusal : str or None
+        Why this analysis is refused unless forced (the estimate beyond a limit), or None.
+    """
+
+    method: str
+    fmax: float | None
+    n_dof: int
+    n_modes: int
+    seconds: float
+    memory_bytes: float
+    refusal: str | None
+
+    def describe(self) -> str:
+        """One phrase, e.g. ``"the sparse analysis of the 700 modes below 200 Hz of 3014 DOF:
+        about 6 s and 200 MiB"``."""
+        what = (
+            f"the dense analysis of all {2 * self.n_dof} states of {self.n_dof} DOF"
+            if self.method == "dense"
+            else f"the sparse analysis of the ~{self.n_modes} modes below {self.fmax:g} Hz of "
+            f"{self.n_dof} DOF"
+        )
+        return f"{what}: about {_duration(self.seconds)} and {_bytes(self.memory_bytes)}"
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.2g} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.3g} min"
+    return f"{seconds / 3600:.3g} h"
+
+
+def _bytes(n: float) -> str:
+    for unit, scale in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if n >= scale:
+            return f"{n / scale:.3g} {unit}"
+    return f"{n / 2**10:.3g} KiB"
+
+
+def _modes_per_sleeper(params: Any, fmax: float, track: str) -> tuple[float, float]:
+    """Undamped modes below ``fmax`` of a model: ``(count at 0 sleepers, per sleeper)`` from
+    the exact counts of two short tracks of the same make-up (the count grows linearly with the
+    track length, as the DOFs do)."""
+    from .model import build_model
+
+    top = (2 * np.pi * fmax) ** 2
+    counts = []
+    sizes = (16, 32) if track == "elastic" else (0,)
+    for n in sizes:
+        short = (
+            dataclasses.replace(params, track=dataclasses.replace(params.track, n_sleepers=n))
+            if n
+            else params
+        )
+        model = build_model(short, track=track)
+        with threadpool_limits(1):
+            omega2 = sla.eigh(
+                model.linear_stiffness.toarray(), model.mass.toarray(), eigvals_only=True
+            )
+        counts.append(int(np.count_nonzero(omega2 <= top)))
+    if track != "elastic":
+        return float(counts[0]), 0.0
+    per = (counts[1] - counts[0]) / (sizes[1] - sizes[0])
+    return counts[0] - per * sizes[0], per
+
+
+def modal_cost(
+    params: Any,
+    *,
+    fmax: float | None = None,
+    method: str = "auto",
+    track: str = "elastic",
+) -> ModalCost:
+    """Estimate the time and memory of :func:`modal_analysis` before building the model.
+
+    Parameters
+    ----------
+    params : rrvctl.parameters.Parameters
+    fmax : float, optional
+        Top of the modes [Hz]; None: every mode.
+    method : {"auto", "dense", "sparse"}
+        ``"auto"``: with ``fmax``, sparse above :data:`SPARSE_ABOVE` DOFs or where the dense
+        analysis is estimated slower than :data:`DENSE_SLOW_SECONDS`, else dense; without
+        ``fmax``, dense (see the CLI for the switch to the sparse path).
+    track : {"elastic", "rigid"}
+
+    Returns
+    -------
+    ModalCost
+
+    Notes
+    -----
+    Dense: ``t = c_d (2 n)^3`` with ``c_d`` = :data:`DENSE_SECONDS_PER_STATE3` and the memory
+    of :func:`rrvctl.limits.dense_bytes`. Sparse: ``t = c_s n N`` with ``N`` the modes below
+    ``fmax`` (counted exactly on two short tracks and extrapolated per sleeper) and ``c_s`` =
+    :data:`SPARSE_SECONDS_PER_DOF_MODE`; memory ``b_s n N`` (:data:`SPARSE_BYTES_PER_DOF_MODE`).
+    Refused (``refusal`` set) beyond :data:`MAX_MODAL_SECONDS`, beyond the memory limit
+    (:func:`rrvctl.limits.memory_limit_bytes`) or, sparse, for more than half the spectrum.
+    """
+    from .limits import dense_bytes, memory_limit_bytes, model_dofs
+
+    if method not in MODAL_METHODS:
+        raise ParameterError(f"`method` must be one of {', '.join(MODAL_METHODS)}; got {method!r}")
+    n_dof = model_dofs(params, track=track)
+    dense_seconds = DENSE_SECONDS_PER_STATE3 * (2.0 * n_dof) ** 3
+    if method == "auto":
+        slow = n_dof > SPARSE_ABOVE or dense_seconds > DENSE_SLOW_SECONDS
+        method = "sparse" if fmax is not None and slow else "dense"
+    if method == "sparse" and fmax is None:
+        raise ParameterError("the sparse modal analysis needs `fmax` [Hz]")
+    limit = memory_limit_bytes()
+    if method == "dense":
+        seconds, memory, n_modes = dense_seconds, _BASE_BYTES + dense_bytes(n_dof), 2 * n_dof
+        over = None
+    else:
+        base, per = _modes_per_sleeper(params, float(fmax), track)
+        sleepers = params.track.n_sleepers if track == "elastic" else 0
+        n_modes = int(min(n_dof, max(0.0, round(base + per * sleepers))))
+        seconds = SPARSE_SECONDS_PER_DOF_MODE * n_dof * max(n_modes, 1)
+        memory = _BASE_BYTES + SPARSE_BYTES_PER_DOF_MODE * n_dof * max(n_modes, 1)
+        over = (
+            f"the ~{n_modes} modes below {fmax:g} Hz are more than half of the model's "
+            f"{n_dof}: the dense analysis (no `fmax`) is the one for them"
+            if n_modes > _MAX_SPARSE_SHARE * n_dof
+            else None
+        )
+    cost = ModalCost(method, fmax, n_dof, n_modes, seconds, memory, None)
+    if over is None and seconds > MAX_MODAL_SECONDS:
+        over = f"more than the {_duration(MAX_MODAL_SECONDS)} limit"
+    if over is None and memory > limit:
+        over = f"more than the {_bytes(limit)} memory limit (RRVCTL_MEMORY_LIMIT in GiB sets it)"
+    if over is None:
+        return cost
+    return dataclasses.replace(cost, refusal=f"{cost.describe()}; {over}")
+
+
 def _dense(model: CoupledModel, fmax: float | None) -> ModalAnalysis:
     check_dense_size(model.n_dof, "the dense modal analysis")
     n = model.n_dof
@@ -347,7 +539,10 @@ def _dense(model: CoupledModel, fmax: float | None) -> ModalAnalysis:
     a[:n, n:] = np.eye(n)
     a[n:, :n] = -lu.solve(model.linear_stiffness.toarray())
     a[n:, n:] = -lu.solve(model.damping.toarray())
-    eigenvalues, vectors = sla.eig(a)
+    # single-threaded LAPACK: on a busy machine threads contend (80x slower on 2 shared cores,
+    # measured), and the eigenvalues do not depend on the thread count
+    with threadpool_limits(1):
+        eigenvalues, vectors = sla.eig(a)
     return _modes(model, eigenvalues, vectors, fmax=fmax)
 
 

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from ..limits import memory_limit_bytes
 from ._options import Payload, Result, _params, add_json, add_model_options, float_range
+from ._output import _note
 
 
 def configure_modes(p: argparse.ArgumentParser) -> None:
@@ -16,20 +18,48 @@ def configure_modes(p: argparse.ArgumentParser) -> None:
         type=float_range(0.0, unit="Hz"),
         metavar="HZ",
         help="compute only the modes up to this frequency [Hz], by sparse shift-invert "
-        "solves on a model above 2000 DOF (long tracks); without it every mode is computed "
-        "(dense) and the text lists those up to 120 Hz",
+        "solves on a model above 2000 DOF or where the dense analysis would be slow (long "
+        "tracks); without it every mode is computed (dense) and the text lists those up to "
+        "120 Hz, unless the dense analysis would take over 30 s or too much memory: then the "
+        "modes up to 120 Hz, sparse (it says so)",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="run an analysis whose estimate (printed) exceeds the 10-minute limit, or the "
+        "sparse one of more than half the spectrum",
     )
 
 
 def run_modes(args: argparse.Namespace) -> Result:
-    from ..modal import SPARSE_ABOVE, modal_analysis
+    from ..exceptions import ParameterError
+    from ..modal import DEFAULT_SPARSE_FMAX, DENSE_SLOW_SECONDS, modal_analysis, modal_cost
     from ..model import build_model
 
     fmax = None if args.all else args.fmax
-    # every mode is a dense analysis: refused at once if too large; --fmax is sparse
-    params = _params(args, dense=None if fmax else "the dense modal analysis")
+    params = _params(args)
+    # the estimate before the work: the default leaves a slow or big dense analysis for the
+    # sparse one of the modes it lists; an estimate beyond the limits is refused
+    cost = modal_cost(params, fmax=fmax, track=args.track)
+    if fmax is None and not args.all:
+        slow = cost.seconds > DENSE_SLOW_SECONDS
+        if slow or cost.memory_bytes > memory_limit_bytes():
+            sparse = modal_cost(params, fmax=DEFAULT_SPARSE_FMAX, track=args.track)
+            _note(
+                args,
+                f"{cost.describe()}; computing the modes up to {DEFAULT_SPARSE_FMAX:g} Hz by the "
+                f"sparse path instead (--fmax to choose the range, --all for every mode)",
+            )
+            cost, fmax = sparse, DEFAULT_SPARSE_FMAX
+    if cost.refusal is not None:
+        if not args.force:
+            raise ParameterError(
+                f"refused: {cost.refusal}; use fewer `--sleepers` or a lower `--fmax`, or "
+                "--force to run it anyway"
+            )
+        _note(args, f"{cost.refusal}; running it anyway (--force)", kind="warning")
     model = build_model(params, track=args.track)
-    method = "dense" if fmax is None or model.n_dof <= SPARSE_ABOVE else "sparse"
+    method = cost.method
     analysis = modal_analysis(model, fmax=fmax, method=method)
     payload = {
         "preset": params.name,

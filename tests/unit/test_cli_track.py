@@ -103,3 +103,83 @@ def test_a_partial_spectrum_says_its_verdict_covers_only_the_modes_found(capsys,
     assert whole["kind"] == "marginal"  # the undamped rail modes the partial run cannot see
     code, out, err = run(capsys, "modes", "--sleepers", "20")
     assert "modes below" not in out.splitlines()[-1]
+
+
+@pytest.fixture
+def no_long_work(monkeypatch):
+    """Fail the test if a long track is assembled or any modal analysis runs."""
+    import rrvctl.modal
+    import rrvctl.model
+
+    build = rrvctl.model.build_model
+
+    def short_only(params, **kwargs):
+        assert params.track.n_sleepers <= 100, "a long track was assembled"
+        return build(params, **kwargs)
+
+    def never(*args, **kwargs):
+        raise AssertionError("the analysis ran")
+
+    monkeypatch.setattr(rrvctl.model, "build_model", short_only)
+    monkeypatch.setattr(rrvctl.modal, "modal_analysis", never)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (("--sleepers", "40000", "--fmax", "200"), r"sparse analysis of the ~\d+ modes below 200 "
+         r"Hz of 240014 DOF: about [\d.]+ h and [\d.]+ GiB; more than the 10 min limit"),
+        (("--sleepers", "1000", "--fmax", "1e9"), r"more than half of the model's 6014"),
+        (("--sleepers", "1000", "--all"), r"dense analysis of all 12028 states of 6014 DOF: "
+         r"about [\d.]+ min"),
+    ],
+)  # fmt: skip
+def test_modes_beyond_the_limits_are_refused_before_the_work(capsys, no_long_work, argv, message):
+    import re
+
+    code, out, err = run(capsys, "modes", *argv)
+    assert code == 2 and not out
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert re.search(message, err), err
+    assert "--force" in err
+
+
+def test_modes_force_runs_past_the_estimate_with_a_warning(capsys, monkeypatch):
+    import rrvctl.modal
+
+    monkeypatch.setattr(rrvctl.modal, "MAX_MODAL_SECONDS", 1e-9)
+    code, out, err = run(capsys, "modes", "--sleepers", "16", "--all")
+    assert code == 2 and "more than the" in err
+    code, out, err = run(capsys, "modes", "--sleepers", "16", "--all", "--force")
+    assert code == 0 and "carbody.bounce" in out
+    assert "warning:" in err and "running it anyway (--force)" in err
+
+
+def test_modes_default_takes_the_sparse_path_when_dense_is_slow_and_says_so(capsys, monkeypatch):
+    import rrvctl.modal
+
+    code, out, err = run(capsys, "modes", "--sleepers", "20", "--json")
+    assert code == 0 and json.loads(out)["method"] == "dense" and not err
+    monkeypatch.setattr(rrvctl.modal, "DENSE_SLOW_SECONDS", 1e-9)
+    code, out, err = run(capsys, "modes", "--sleepers", "20", "--json")
+    assert code == 0
+    data = json.loads(out)
+    assert data["method"] == "sparse" and data["fmax_hz"] == 120.0
+    assert data["stability"]["scope"].endswith("modes below 120 Hz")
+    assert "note: the dense analysis of all" in err and "by the sparse path instead" in err
+
+
+@pytest.mark.parametrize(("sleepers", "fmax"), [(60, 200.0), (90, 120.0)])
+def test_modal_cost_counts_the_modes_of_the_sparse_path(sleepers, fmax):
+    """The estimate's mode count, extrapolated from two short tracks, is the sparse path's."""
+    from rrvctl.modal import modal_analysis, modal_cost
+    from rrvctl.model import build_model
+    from rrvctl.parameters import replace_path
+
+    params = replace_path(load_preset(), "track.n_sleepers", sleepers)
+    cost = modal_cost(params, fmax=fmax, method="sparse")
+    found = len(modal_analysis(build_model(params), fmax=fmax, method="sparse"))
+    assert cost.method == "sparse" and cost.refusal is None
+    assert cost.n_modes == pytest.approx(found, rel=0.05)
+    dense = modal_cost(params, method="dense")
+    assert dense.n_modes == 2 * dense.n_dof and dense.seconds < cost.seconds * 1e3
