@@ -28,6 +28,7 @@ from ._options import (
     add_speed,
     float_range,
 )
+from ._output import _note
 
 SUMMARY_SIGNALS = (
     "carbody.acc_z",
@@ -113,6 +114,8 @@ def run_simulate(args: argparse.Namespace) -> Result:
 
     laws, outputs = _laws_and_outputs(args)
     params = _params(args)
+    if args.track == "elastic" and args.frame != "moving":
+        params = _track_for_the_vehicle(args, params)
     if args.frame == "moving":  # a track for the whole run, the vehicle at its start
         params = moving_parameters(params, speed=args.speed, duration=args.duration)
         limits.check_model_size(params, track=args.track)
@@ -142,6 +145,36 @@ def run_simulate(args: argparse.Namespace) -> Result:
         payload[law]["actuator"] = result.provenance["actuator"]
     title = f"{params.name}, {args.irregularity} at {args.speed:g} m/s, {args.duration:g} s"
     return payload, functools.partial(_text, title=title)
+
+
+def _track_for_the_vehicle(args: argparse.Namespace, params: Parameters) -> Parameters:
+    """The track long enough for the vehicle (:func:`rrvctl.simulate.track_sleepers_needed`):
+    the preset's lengthened, with a note, or ``--sleepers`` refused if too few."""
+    from ..model.track import decay_length
+    from ..parameters import replace_path
+    from ..simulate import END_DECAY_LENGTHS, track_sleepers_needed
+
+    needed = track_sleepers_needed(params, frame=args.frame)
+    track = params.track
+    if track.n_sleepers >= needed:
+        return params
+    d = track.sleeper_spacing
+    gap = (track.length - params.vehicle.length_over_wheels) / 2.0 - abs(params.vehicle_offset)
+    window = " plus the one sleeper spacing the window moves" if args.frame == "window" else ""
+    why = (
+        f"{track.n_sleepers} sleepers leave the outer wheels {gap:.2f} m from a rail end; the "
+        f"vehicle (length over wheels {params.vehicle.length_over_wheels:g} m) needs at least "
+        f"{needed} sleepers ({(needed - 1) * d + 2 * track.end_distance:.1f} m of track) to keep "
+        f"{END_DECAY_LENGTHS:g} rail decay lengths ({END_DECAY_LENGTHS:g} x "
+        f"{decay_length(track):.3f} m){window} to each end, where the end no longer changes "
+        "the response"
+    )
+    if args.sleepers is not None:
+        raise ParameterError(f"`--sleepers` = {args.sleepers} is too short a track: {why}")
+    _note(args, f"the preset's {why}: running on {needed} sleepers")
+    params = replace_path(params, "track.n_sleepers", needed)
+    limits.check_model_size(params, track=args.track)
+    return params
 
 
 def _laws_and_outputs(args: argparse.Namespace) -> tuple[list[str], dict[str, str]]:

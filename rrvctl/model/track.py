@@ -31,6 +31,8 @@ from ..parameters import Track
 __all__ = [
     "TrackMatrices",
     "beam_element",
+    "decay_length",
+    "foundation_stiffness",
     "hermite_shape",
     "rail_mesh",
     "shear_parameter",
@@ -38,6 +40,31 @@ __all__ = [
     "timoshenko_shape",
     "track_matrices",
 ]
+
+
+def foundation_stiffness(track: Track) -> float:
+    """Static stiffness of the rail's support smeared along the track, ``k`` [N/m^2].
+
+    The pad, the ballast and (with a ballast mass) the subgrade of one support in series,
+    per sleeper spacing: ``k = (1/k_p + 1/k_b + 1/k_f)^-1 / d``; the ballast shear coupling,
+    which only spreads the load between neighbouring supports, is left out.
+    """
+    springs = [track.pad.stiffness, track.ballast.stiffness]
+    if track.subgrade is not None:
+        springs.append(track.subgrade.stiffness)
+    return 1.0 / sum(1.0 / k for k in springs) / track.sleeper_spacing
+
+
+def decay_length(track: Track) -> float:
+    """Decay length ``1 / beta`` [m] of the rail on its support as a Winkler beam.
+
+    ``beta = (k / 4 E I)^(1/4)`` with ``k`` the :func:`foundation_stiffness` and ``E I`` the
+    rail's bending stiffness: the static deflection under a point load falls as
+    ``exp(-beta x) (cos beta x + sin beta x)`` (Hetenyi, *Beams on Elastic Foundation*, 1946,
+    ch. 2; Esveld, *Modern Railway Track*, 2001, sec. 6.3), to 4 % of its peak at ``pi / beta``.
+    """
+    bending = track.rail.youngs_modulus * track.rail.second_moment
+    return (4.0 * bending / foundation_stiffness(track)) ** 0.25
 
 
 def shear_parameter(bending_stiffness: float, shear_stiffness: float, length: float) -> float:

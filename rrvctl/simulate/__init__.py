@@ -2,6 +2,7 @@
 
 from .core import (
     CONTACT_LAWS,
+    END_DECAY_LENGTHS,
     FRAMES,
     INTEGRATORS,
     Controller,
@@ -11,11 +12,13 @@ from .core import (
     signal_names,
     simulate,
     simulate_both,
+    track_sleepers_needed,
 )
 from .result import SimulationResult
 
 __all__ = [
     "CONTACT_LAWS",
+    "END_DECAY_LENGTHS",
     "FRAMES",
     "INTEGRATORS",
     "Controller",
@@ -26,4 +29,5 @@ __all__ = [
     "signal_names",
     "simulate",
     "simulate_both",
+    "track_sleepers_needed",
 ]

@@ -1266,6 +1266,48 @@ def _check_moving(model: CoupledModel, contact: str, integrator: str, speed, t_e
         )
 
 
+END_DECAY_LENGTHS = 6.0
+"""Rail decay lengths ``1 / beta`` (:func:`rrvctl.model.track.decay_length`) kept between every
+wheel and each rail end [-]. The static deflection of a Winkler beam under a point load falls to
+0.2 % of its peak at ``6 / beta`` (``exp(-6) |cos 6 + sin 6|``), so what the end reflects is
+below that; measured on the Manchester benchmark vehicle over a 2 mm dip at 33.3 m/s in the
+track window, the contact-force peak is within 0.3 % of a 100-sleeper window at 4.5 decay
+lengths and within 0.01 % at 8; at 1.75 (its preset's 40 sleepers) it is 92 % too high."""
+
+
+def track_sleepers_needed(params: Any, *, frame: str = "fixed") -> int:
+    """Fewest sleepers that keep every wheel :data:`END_DECAY_LENGTHS` rail decay lengths from
+    both rail ends, on the track of ``params`` with the vehicle where it stands.
+
+    Parameters
+    ----------
+    params : Parameters
+    frame : {"fixed", "moving", "window"}
+        ``"window"`` adds one sleeper spacing: the window moves one bay back each spacing
+        travelled, so the front wheels come up to ``d`` nearer its end. ``"moving"``: the
+        count for the vehicle at its place (:func:`moving_parameters` sizes the whole run).
+
+    Returns
+    -------
+    int
+        ``N >= 2 (a + c - e) / d + 1`` with ``a`` the reach of the outer wheels from the
+        track centre (half the length over wheels plus ``|vehicle_offset|``) [m], ``c`` the
+        clearance [m], ``e`` the end distance [m] and ``d`` the sleeper spacing [m]; at least
+        :func:`rrvctl.parameters.minimum_sleepers`.
+    """
+    from ..model.track import decay_length
+    from ..parameters import minimum_sleepers
+
+    if frame not in FRAMES:
+        raise ParameterError(f"`frame` must be one of {', '.join(FRAMES)}; got {frame!r}")
+    track = params.track
+    d = track.sleeper_spacing
+    clear = END_DECAY_LENGTHS * decay_length(track) + (d if frame == "window" else 0.0)
+    reach = params.vehicle.length_over_wheels / 2.0 + abs(params.vehicle_offset)
+    needed = math.ceil(2.0 * (reach + clear - track.end_distance) / d - 1e-9) + 1
+    return max(needed, minimum_sleepers(params.vehicle, d, params.vehicle_offset))
+
+
 def moving_parameters(params: Any, *, speed: float, duration: float, margin: int = 20) -> Any:
     """Parameters with a track long enough for a moving-vehicle run, the vehicle at its start.
 
@@ -1279,7 +1321,7 @@ def moving_parameters(params: Any, *, speed: float, duration: float, margin: int
     margin : int
         Sleepers between the rear wheel and the track's start, and between the front wheel at
         the end of the run and the track's end (20: the end conditions no longer matter, see
-        the track tests).
+        the track tests); raised to keep :data:`END_DECAY_LENGTHS` rail decay lengths.
 
     Returns
     -------
@@ -1287,11 +1329,14 @@ def moving_parameters(params: Any, *, speed: float, duration: float, margin: int
         ``track.n_sleepers`` for the run's ``V T`` [m] plus the vehicle and the margins, and
         ``vehicle_offset`` that puts the rear wheel ``margin`` sleepers from the first.
     """
+    from ..model.track import decay_length
     from ..parameters import replace_path
 
     speed = _positive("speed", speed, "m/s")
     duration = _positive("duration", duration, "s")
     d = params.track.sleeper_spacing
+    clear = END_DECAY_LENGTHS * decay_length(params.track) - params.track.end_distance
+    margin = max(int(margin), math.ceil(clear / d - 1e-9))  # the decay lengths to each end
     run = speed * duration + params.vehicle.length_over_wheels
     n = int(np.ceil(run / d)) + 2 * margin + 1
     params = replace_path(params, "track.n_sleepers", n)
