@@ -183,3 +183,89 @@ def test_modal_cost_counts_the_modes_of_the_sparse_path(sleepers, fmax):
     assert cost.n_modes == pytest.approx(found, rel=0.05)
     dense = modal_cost(params, method="dense")
     assert dense.n_modes == 2 * dense.n_dof and dense.seconds < cost.seconds * 1e3
+
+
+def _vehicle_presets():
+    from rrvctl.presets import list_presets
+
+    return [p.name for p in list_presets() if p.kind == "vehicle"]
+
+
+def test_decay_length_is_the_winkler_closed_form():
+    """``1 / beta = (4 E I / k)^(1/4)``, ``k`` the support springs in series per spacing."""
+    from rrvctl.model.track import decay_length, foundation_stiffness
+
+    track = load_preset("zhai2009_double_deck_coach").track
+    springs = [track.pad.stiffness, track.ballast.stiffness, track.subgrade.stiffness]
+    k = 1.0 / sum(1.0 / s for s in springs) / track.sleeper_spacing  # [N/m^2]
+    assert foundation_stiffness(track) == pytest.approx(k, rel=1e-12)
+    ei = track.rail.youngs_modulus * track.rail.second_moment  # [N m^2]
+    assert decay_length(track) == pytest.approx((4 * ei / k) ** 0.25, rel=1e-12)
+    assert 0.5 < decay_length(track) < 1.5  # [m], a ballasted main-line track
+
+
+@pytest.mark.parametrize("frame", ["fixed", "window"])
+@pytest.mark.parametrize("name", _vehicle_presets())
+def test_track_sleepers_needed_is_the_fewest_that_keep_the_clearance(name, frame):
+    from rrvctl.model.track import decay_length
+    from rrvctl.parameters import replace_path
+    from rrvctl.simulate import END_DECAY_LENGTHS, track_sleepers_needed
+
+    params = load_preset(name)
+    needed = track_sleepers_needed(params, frame=frame)
+    clear = END_DECAY_LENGTHS * decay_length(params.track)
+    clear += params.track.sleeper_spacing if frame == "window" else 0.0
+    for n, enough in ((needed, True), (needed - 1, False)):
+        track = replace_path(params, "track.n_sleepers", n).track
+        gap = (track.length - params.vehicle.length_over_wheels) / 2  # [m], wheel to rail end
+        assert (gap >= clear - 1e-9) is enough, (n, gap, clear)
+
+
+@pytest.mark.parametrize("name", _vehicle_presets())
+def test_window_on_every_vehicle_is_as_long_as_needed_or_refused(capsys, name):
+    """Every shipped vehicle: too few ``--sleepers`` refused naming the count; the preset's
+    track lengthened to the count, and then the window's contact force within 1 % of a window
+    30 sleepers longer, over a dip."""
+    from rrvctl.simulate import track_sleepers_needed
+
+    needed = track_sleepers_needed(load_preset(name), frame="window")
+    argv = ("simulate", "--preset", name, "--frame", "window", "--model", "nonlinear",
+            "--irregularity", "dip:length=2,depth=0.002", "--speed", "33.3", "--duration",
+            "0.8", "--json")  # fmt: skip
+    code, out, err = run(capsys, *argv, "--sleepers", str(needed - 1))
+    assert code == 2 and not out
+    assert f"needs at least {needed} sleepers" in err and "decay lengths" in err
+    code, out, err = run(capsys, *argv)
+    assert code == 0, err
+    short = load_preset(name).track.n_sleepers < needed
+    assert (f"running on {needed} sleepers" in err) is short
+    peak = json.loads(out)["nonlinear"]["peak"]
+    code, out, err = run(capsys, *argv, "--sleepers", str(needed + 30))
+    assert code == 0 and not err
+    long = json.loads(out)["nonlinear"]["peak"]
+    for key in ("contact1.force", "contact4.force", "carbody.acc_z"):
+        assert peak[key] == pytest.approx(long[key], rel=0.01), key
+
+
+def test_manchester_window_agrees_with_the_moving_vehicle(capsys):
+    """The issue's case: the Manchester vehicle over a 2 mm dip at 33.3 m/s; its preset's
+    40-sleeper track put the outer wheels 1.5 m from the rail ends (+92 % on the contact-force
+    peak). On the track sized for it the window is within 1 % of the moving vehicle; and on
+    smooth track the window's contact force swings as the long window's."""
+    argv = ("simulate", "--preset", "iwnicki1998_manchester_benchmark", "--model", "nonlinear",
+            "--speed", "33.3", "--duration", "2", "--json")  # fmt: skip
+    dip = ("--irregularity", "dip:length=2,depth=0.002")
+    peaks = {}
+    for frame in ("window", "moving"):
+        code, out, err = run(capsys, *argv, *dip, "--frame", frame)
+        assert code == 0, err
+        peaks[frame] = json.loads(out)["nonlinear"]["peak"]["contact1.force"]
+    assert 60e3 < peaks["moving"] < 75e3  # [N]
+    assert peaks["window"] == pytest.approx(peaks["moving"], rel=0.01)
+    smooth = ("--irregularity", "none", "--frame", "window", "--duration", "0.5")
+    code, out, err = run(capsys, *argv, *smooth)
+    assert code == 0, err
+    sized = json.loads(out)["nonlinear"]["peak"]["contact1.force"]
+    code, out, err = run(capsys, *argv, *smooth, "--sleepers", "100")
+    long = json.loads(out)["nonlinear"]["peak"]["contact1.force"]
+    assert sized == pytest.approx(long, rel=0.01)
