@@ -27,7 +27,8 @@ def configure_modes(p: argparse.ArgumentParser) -> None:
         "--force",
         action="store_true",
         help="run an analysis whose estimate (printed) exceeds the 10-minute limit, or the "
-        "sparse one of more than half the spectrum",
+        "sparse one of more than half the spectrum (the memory limit stays: "
+        "RRVCTL_MEMORY_LIMIT in GiB sets it)",
     )
 
 
@@ -52,6 +53,10 @@ def run_modes(args: argparse.Namespace) -> Result:
             )
             cost, fmax = sparse, DEFAULT_SPARSE_FMAX
     if cost.refusal is not None:
+        if cost.memory_bytes > memory_limit_bytes():  # a hard limit, with its own setting
+            raise ParameterError(
+                f"refused: {cost.refusal}; use fewer `--sleepers` or a lower `--fmax`"
+            )
         if not args.force:
             raise ParameterError(
                 f"refused: {cost.refusal}; use fewer `--sleepers` or a lower `--fmax`, or "

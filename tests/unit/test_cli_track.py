@@ -141,7 +141,12 @@ def test_modes_beyond_the_limits_are_refused_before_the_work(capsys, no_long_wor
     assert code == 2 and not out
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert re.search(message, err), err
-    assert "--force" in err
+    # --force goes past the time estimate, never past the memory limit
+    from rrvctl.limits import memory_limit_bytes
+
+    size = re.search(r"and ([\d.e+]+) (MiB|GiB)", err)
+    need = float(size.group(1)) * (2**30 if size.group(2) == "GiB" else 2**20)  # [bytes]
+    assert ("--force" in err) is (need <= memory_limit_bytes())
 
 
 def test_modes_force_runs_past_the_estimate_with_a_warning(capsys, monkeypatch):

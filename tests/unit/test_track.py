@@ -186,7 +186,8 @@ def test_cli_receptance_on_a_track_file(capsys, tmp_path):
     out, err = capsys.readouterr()
     assert code == 0, err
     data = json.loads(out)
-    assert data["preset"] == "two_layer" and len(data["freq_hz"]) == 20
+    # the file's `[preset] name` (it copies the ballasted track's), not its file name
+    assert data["preset"] == "zhai2004_ballasted_track" and len(data["freq_hz"]) == 20
     code = main(["receptance", "--preset", "zhai2004_ballasted_track", "--n", "5"])
     assert code == 0 and "static stiffness" in capsys.readouterr().out
 
@@ -231,9 +232,15 @@ def test_too_many_sleepers_refused_at_once(capsys):
 
 def test_all_modes_of_a_long_track_refused_before_assembly(capsys, monkeypatch):
     monkeypatch.setenv("RRVCTL_MEMORY_LIMIT", "0.5")
-    code = main(["modes", "--sleepers", "400"])
+    code = main(["modes", "--sleepers", "400", "--all"])
     err = capsys.readouterr().err
-    assert code == 2 and "the dense modal analysis" in err and "512 MiB limit" in err
+    assert code == 2 and "the dense analysis of all 4828 states" in err
+    assert "512 MiB memory limit" in err and "--force" not in err
+    # without --all the default leaves the big dense analysis for the sparse one, and says so
+    code = main(["modes", "--sleepers", "400", "--json"])
+    captured = capsys.readouterr()
+    assert code == 0 and json.loads(captured.out)["method"] == "sparse"
+    assert "by the sparse path instead" in captured.err
     # --fmax takes the sparse path, within the same limit
     code = main(["modes", "--sleepers", "400", "--fmax", "20", "--json"])
     assert code == 0 and json.loads(capsys.readouterr().out)["method"] == "sparse"
