@@ -253,7 +253,7 @@ def test_window_on_every_vehicle_is_as_long_as_needed_or_refused(capsys, name):
 
 
 def test_manchester_window_agrees_with_the_moving_vehicle(capsys):
-    """The issue's case: the Manchester vehicle over a 2 mm dip at 33.3 m/s; its preset's
+    """The Manchester vehicle over a 2 mm dip at 33.3 m/s; its preset's
     40-sleeper track put the outer wheels 1.5 m from the rail ends (+92 % on the contact-force
     peak). On the track sized for it the window is within 1 % of the moving vehicle; and on
     smooth track the window's contact force swings as the long window's."""
