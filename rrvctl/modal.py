@@ -521,13 +521,15 @@ def modal_cost(
             else None
         )
     cost = ModalCost(method, fmax, n_dof, n_modes, seconds, memory, None)
-    if over is None and seconds > MAX_MODAL_SECONDS:
-        over = f"more than the {_duration(MAX_MODAL_SECONDS)} limit"
-    if over is None and memory > limit:
-        over = f"more than the {_bytes(limit)} memory limit (RRVCTL_MEMORY_LIMIT in GiB sets it)"
-    if over is None:
+    beyond = []
+    if seconds > MAX_MODAL_SECONDS:
+        beyond.append(f"the {_duration(MAX_MODAL_SECONDS)} limit")
+    if memory > limit:
+        beyond.append(f"the {_bytes(limit)} memory limit (RRVCTL_MEMORY_LIMIT in GiB sets it)")
+    reasons = ([over] if over else []) + ([f"more than {' and '.join(beyond)}"] if beyond else [])
+    if not reasons:
         return cost
-    return dataclasses.replace(cost, refusal=f"{cost.describe()}; {over}")
+    return dataclasses.replace(cost, refusal=f"{cost.describe()}; {'; '.join(reasons)}")
 
 
 def _dense(model: CoupledModel, fmax: float | None) -> ModalAnalysis:

@@ -172,7 +172,7 @@ CASES = [
     ("sleepers-float", ["modes", "--sleepers", "1e5"], 2, ["--sleepers", "integer"]),
     ("sleepers-too-few", ["modes", "--sleepers", "5"], 2, ["track.n_sleepers", "16"]),
     ("sleepers-100000-modes", ["modes", "--sleepers", "100000"], 2, ["track.n_sleepers"]),
-    ("sleepers-dense-modes", ["modes", "--sleepers", "3000"], 2, ["track.n_sleepers", "memory"]),
+    ("sleepers-dense-modes", ["modes", "--sleepers", "3000", "--all"], 2, ["sleepers", "memory"]),
     ("sleepers-100000-static", ["static", "--sleepers", "100000"], 2, ["track.n_sleepers"]),
     ("sleepers-100000-simulate", [*SIM, "--sleepers", "100000"], 2, ["track.n_sleepers"]),
     ("sleepers-100000-receptance", ["receptance", "--sleepers", "100000"], 2, ["n_sleepers"]),
