@@ -338,8 +338,10 @@ SPARSE_ABOVE = 2000
 """Models above this many DOFs take the sparse solver when ``fmax`` is given (``method="auto"``):
 the dense one's time grows as ``n^3`` (a minute at some 3000 DOF), the sparse one's as ``n``."""
 
-SLICE_MODES = 60
-"""Eigenpairs asked of each shift-invert Lanczos run of the sparse solver."""
+SLICE_MODES = 30
+"""Eigenpairs asked of each shift-invert Lanczos run of the sparse solver: 30 ran the modes
+below 120 Hz of 1000 sleepers (686) in 5-8 s against 12 s with 60 and 14 s with 120 (ARPACK's
+orthogonalisation grows as the square of the Lanczos basis, twice the pairs asked)."""
 
 
 DENSE_SECONDS_PER_STATE3 = 1.5e-9
