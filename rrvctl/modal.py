@@ -408,6 +408,14 @@ class ModalCost:
     memory_bytes: float
     refusal: str | None
 
+    @property
+    def over_memory(self) -> bool:
+        """Whether the analysis' own arrays (the estimate less the interpreter's base) exceed
+        the memory limit (:func:`rrvctl.limits.memory_limit_bytes`)."""
+        from .limits import memory_limit_bytes
+
+        return self.memory_bytes - _BASE_BYTES > memory_limit_bytes()
+
     def describe(self) -> str:
         """One phrase, e.g. ``"the sparse analysis of the 700 modes below 200 Hz of 3014 DOF:
         about 6 s and 200 MiB"``."""
@@ -526,7 +534,7 @@ def modal_cost(
     beyond = []
     if seconds > MAX_MODAL_SECONDS:
         beyond.append(f"the {_duration(MAX_MODAL_SECONDS)} limit")
-    if memory > limit:
+    if memory - _BASE_BYTES > limit:  # the analysis' own arrays against the limit
         beyond.append(f"the {_bytes(limit)} memory limit (RRVCTL_MEMORY_LIMIT in GiB sets it)")
     reasons = ([over] if over else []) + ([f"more than {' and '.join(beyond)}"] if beyond else [])
     if not reasons:

@@ -777,13 +777,18 @@ def test_bad_environment_is_refused_in_one_line(folder, capsys, monkeypatch, nam
 
 def test_memory_limit_can_be_lowered(folder, capsys, monkeypatch):
     monkeypatch.setenv("RRVCTL_MEMORY_LIMIT", "0.001")  # 1 MiB: even 40 sleepers are too many
-    assert main(["modes"]) == 2
+    assert main(["modes", "--all"]) == 2  # every mode: the dense analysis
     err = capsys.readouterr().err
-    assert "`track.n_sleepers` = 40" in err and "1.02 MiB limit (set by RRVCTL_MEMORY_LIMIT)" in err
+    assert "254 DOF" in err and "`--sleepers`" in err
+    assert "1.02 MiB memory limit (RRVCTL_MEMORY_LIMIT in GiB sets it)" in err
     monkeypatch.setenv("RRVCTL_MEMORY_LIMIT", "0.01")  # 10 MiB: 40 sleepers need ~9.8 MiB
     assert main(["modes", "--track", "rigid", "--json"]) == 0
-    assert main(["modes", "--sleepers", "50"]) == 2
-    assert "use at most about 40 sleepers" in capsys.readouterr().err
+    assert main(["modes", "--sleepers", "50", "--all"]) == 2
+    assert "314 DOF" in capsys.readouterr().err
+    # without --all, the default leaves the dense analysis too big for the limit for the
+    # sparse one of the modes it lists, and says so
+    assert main(["modes", "--sleepers", "50"]) == 0
+    assert "by the sparse path instead" in capsys.readouterr().err
 
 
 @pytest.fixture
@@ -1075,7 +1080,8 @@ def test_reproduce_on_a_full_disk_names_the_file(folder, capsys, monkeypatch):
 )
 def test_a_tampered_checkpoint_is_refused_on_the_command_line(folder, capsys, formulation):
     argv = [*TUNE, "--channel", "u1", *formulation, "--checkpoint", "ck", "--seed", "1"]
-    assert main(argv) == 0
+    # a 4 x 1 GA's engineering design misses its constraints: exit 3, its checkpoint written
+    assert main(argv) == (0 if "paper" in formulation else 3)
     capsys.readouterr()
     path = folder / "ck.u1.json"
     data = json.loads(path.read_text())

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..limits import memory_limit_bytes
 from ._options import Payload, Result, _params, add_json, add_model_options, float_range
 from ._output import _note
 
@@ -44,8 +43,8 @@ def run_modes(args: argparse.Namespace) -> Result:
     cost = modal_cost(params, fmax=fmax, track=args.track)
     if fmax is None and not args.all:
         slow = cost.seconds > DENSE_SLOW_SECONDS
-        if slow or cost.memory_bytes > memory_limit_bytes():
-            sparse = modal_cost(params, fmax=DEFAULT_SPARSE_FMAX, track=args.track)
+        if slow or cost.over_memory:
+            sparse = modal_cost(params, fmax=DEFAULT_SPARSE_FMAX, method="sparse", track=args.track)
             _note(
                 args,
                 f"{cost.describe()}; computing the modes up to {DEFAULT_SPARSE_FMAX:g} Hz by the "
@@ -53,7 +52,7 @@ def run_modes(args: argparse.Namespace) -> Result:
             )
             cost, fmax = sparse, DEFAULT_SPARSE_FMAX
     if cost.refusal is not None:
-        if cost.memory_bytes > memory_limit_bytes():  # a hard limit, with its own setting
+        if cost.over_memory:  # a hard limit, with its own setting
             raise ParameterError(
                 f"refused: {cost.refusal}; use fewer `--sleepers` or a lower `--fmax`"
             )
