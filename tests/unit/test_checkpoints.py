@@ -325,10 +325,14 @@ def test_cli_gains_of_another_preset_refused_without_force(capsys, tmp_path, par
     )
     code, out, err = _simulate(capsys, gains)
     assert code == 2 and out == "" and "Traceback" not in err
-    assert err.count("\n") == 1 and "pass --force to apply them anyway" in err
+    # one error line (a note before it may say the preset's track was lengthened)
+    errors = [line for line in err.splitlines() if ": error: " in line]
+    assert len(errors) == 1 and err.splitlines()[-1] == errors[0]
+    assert "pass --force to apply them anyway" in errors[0]
     code, out, err = _simulate(capsys, gains, "--force")
     assert code == 0 and json.loads(out)["linear"]["peak"]["actuator.front"] > 0
-    assert err.count("\n") == 1 and err.startswith("rrvctl simulate: warning: `--gains` file")
+    warnings = [line for line in err.splitlines() if ": warning: " in line]
+    assert len(warnings) == 1 and warnings[0].startswith("rrvctl simulate: warning: `--gains` file")
 
 
 # --------------------------------------------------------------------------------------------
@@ -374,7 +378,8 @@ def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, mon
     calls.clear()
     stop_at = 0
     resumed = tune(params, checkpoint=tmp_path / "run", resume=True, **kw)
-    assert len(calls) == 3 + whole.refinement.n_evaluations  # the last generation, refined
+    # the checkpoint's best evaluated once more (its cost checked), the last generation, refined
+    assert len(calls) == 1 + 3 + whole.refinement.n_evaluations
     for ch in ("u1", "u2"):
         a, b = resumed.channels[ch], whole.channels[ch]
         assert a.gains == b.gains and a.cost == b.cost
