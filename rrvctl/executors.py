@@ -250,6 +250,10 @@ def _timed_get(result: multiprocessing.pool.AsyncResult) -> Any:
     return result.get()
 
 
+_LOCK_WAIT_S = 0.2
+"""Longest wait for the result queue's lock, which the pool's task thread holds for a moment [s]."""
+
+
 def _kill_workers(pool: Any) -> None:
     """Kill a pool's workers and free the queue locks they held, before ``pool.terminate()``.
 
@@ -271,13 +275,17 @@ def _kill_workers(pool: Any) -> None:
             p.join(timeout=5)
         if handler is not None:
             handler.join(timeout=1)
-    for queue, name in (
-        (getattr(pool, "_inqueue", None), "_rlock"),
-        (getattr(pool, "_outqueue", None), "_wlock"),
+    # the task queue's read lock is taken by workers only; the result queue's write lock also
+    # by the pool's own task thread, for a moment (its last ``put``): a timed wait tells that
+    # from a dead worker's hold for ever (an immediate release would free the task thread's
+    # hold under it: "semaphore or lock released too many times" in that thread)
+    for queue, name, wait in (
+        (getattr(pool, "_inqueue", None), "_rlock", 0.0),
+        (getattr(pool, "_outqueue", None), "_wlock", _LOCK_WAIT_S),
     ):
         lock = getattr(queue, name, None)
         if lock is not None:
-            lock.acquire(False)  # free or held by a dead worker: released below either way
+            lock.acquire(timeout=wait)  # free, or held by a dead worker: released below
             lock.release()
 
 
