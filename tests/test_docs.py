@@ -9,16 +9,16 @@ from pathlib import Path
 SESSION = Path(__file__).resolve().parent.parent / "docs" / "tutorial_session.py"
 
 
-def test_tutorial_session_runs(tmp_path):
+def _python(*args: str, cwd) -> subprocess.CompletedProcess:
+    """This interpreter on ``args`` in ``cwd``, with a non-interactive matplotlib backend."""
     env = {**os.environ, "MPLBACKEND": "Agg"}
-    done = subprocess.run(
-        [sys.executable, str(SESSION)],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=600,
+    return subprocess.run(
+        [sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=600
     )
+
+
+def test_tutorial_session_runs(tmp_path):
+    done = _python(str(SESSION), cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "carbody.bounce" in done.stdout
 
@@ -118,15 +118,7 @@ def test_readme_python_example_runs(tmp_path):
 
     blocks = re.findall(r"^```python\n(.*?)^```", README.read_text(encoding="utf-8"), re.M | re.S)
     assert len(blocks) == 1
-    env = {**os.environ, "MPLBACKEND": "Agg"}
-    done = subprocess.run(
-        [sys.executable, "-c", blocks[0]],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    done = _python("-c", blocks[0], cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]
     loads, bounce_hz = done.stdout.strip().splitlines()[-2:]
     assert "[" in loads and float(bounce_hz) > 0
