@@ -500,12 +500,8 @@ def test_a_stable_loop_short_of_the_margins_is_said_so():
 BODE_PROFILE = ["bode", "--input", "track.profile", "--output", "carbody.acc_z", "--n", "40"]
 
 
-def test_bode_of_an_unstable_loop_says_so_in_the_plot_and_prints_no_margins(
-    capsys, tmp_path, monkeypatch
-):
-    """The paper's Table 2 gains behind the preset's servo and delay: an unstable sampled loop.
-    The figure's title and legend say "UNSTABLE" (the curve dashed); the text has no active
-    column, no reduction, no margins, and says why (spectral radius, dominant pole)."""
+def _spy_on_plot_bode(monkeypatch) -> dict:
+    """``plots.plot_bode`` as it is, its artists kept under ``"artists"`` of the dict returned."""
     import rrvctl.plots as plots
 
     drawn = {}
@@ -516,6 +512,16 @@ def test_bode_of_an_unstable_loop_says_so_in_the_plot_and_prints_no_margins(
         return drawn["artists"]
 
     monkeypatch.setattr(plots, "plot_bode", spy)
+    return drawn
+
+
+def test_bode_of_an_unstable_loop_says_so_in_the_plot_and_prints_no_margins(
+    capsys, tmp_path, monkeypatch
+):
+    """The paper's Table 2 gains behind the preset's servo and delay: an unstable sampled loop.
+    The figure's title and legend say "UNSTABLE" (the curve dashed); the text has no active
+    column, no reduction, no margins, and says why (spectral radius, dominant pole)."""
+    drawn = _spy_on_plot_bode(monkeypatch)
     png = tmp_path / "x.png"
     argv = [*BODE_PROFILE, "--track", "rigid", "--control", "pid", "--plot", str(png)]
     code, text, err = run(capsys, *argv)
@@ -537,16 +543,7 @@ def test_bode_of_an_unstable_loop_says_so_in_the_plot_and_prints_no_margins(
 def test_bode_names_where_each_peak_reduction_is_taken(capsys, tmp_path, monkeypatch):
     """A stable loop: the peak reduction of the car-body band (0.1-4 Hz) and of the whole range,
     each from the peaks in its own range; the plot has no "unstable" in it."""
-    import rrvctl.plots as plots
-
-    drawn = {}
-    original = plots.plot_bode
-
-    def spy(*args, **kwargs):
-        drawn["artists"] = original(*args, **kwargs)
-        return drawn["artists"]
-
-    monkeypatch.setattr(plots, "plot_bode", spy)
+    drawn = _spy_on_plot_bode(monkeypatch)
     argv = [*BODE_PROFILE, "--track", "rigid", "--control", "skyhook", "--fmax", "50"]
     code, text, _ = run(capsys, *argv, "--plot", str(tmp_path / "x.png"))
     assert code == 0
