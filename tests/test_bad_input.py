@@ -21,6 +21,7 @@ from pathlib import Path
 import pytest
 
 from rrvctl.cli import main
+from tests._hang import hang_guard
 
 ROOT = Path(__file__).resolve().parent.parent
 PRESET = (ROOT / "rrvctl" / "presets" / "talebitooti2017_road_rail.toml").read_text()
@@ -846,7 +847,7 @@ def _rrvctl(*argv, stdout=subprocess.PIPE, env=None, cwd=None):
         text=True,
         env=environment,
         cwd=cwd,
-        timeout=120,
+        timeout=hang_guard(120),
         check=False,
     )
 

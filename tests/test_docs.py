@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from tests._hang import hang_guard
+
 SESSION = Path(__file__).resolve().parent.parent / "docs" / "tutorial_session.py"
 
 
@@ -13,7 +15,12 @@ def _python(*args: str, cwd) -> subprocess.CompletedProcess:
     """This interpreter on ``args`` in ``cwd``, with a non-interactive matplotlib backend."""
     env = {**os.environ, "MPLBACKEND": "Agg"}
     return subprocess.run(
-        [sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=600
+        [sys.executable, *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=hang_guard(600),
     )
 
 
@@ -35,7 +42,13 @@ def test_the_python_control_check_of_the_exported_controller_runs(tmp_path):
     argv = ["tune", "--population", "4", "--generations", "1", "--speeds", "5,20"]
     argv += ["--refine-evaluations", "300", "--json"]  # both loops cross 0 dB
     env = {**os.environ, "MPLBACKEND": "Agg"}
-    run = {"cwd": tmp_path, "env": env, "capture_output": True, "text": True, "timeout": 600}
+    run = {
+        "cwd": tmp_path,
+        "env": env,
+        "capture_output": True,
+        "text": True,
+        "timeout": hang_guard(600),
+    }
     made = subprocess.run([sys.executable, "-m", "rrvctl", *argv], **run)
     assert made.returncode == 0, made.stderr[-2000:]
     (tmp_path / "design.json").write_text(made.stdout)

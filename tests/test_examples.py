@@ -5,6 +5,8 @@ from pathlib import Path
 
 import pytest
 
+from tests._hang import hang_guard
+
 jupytext = pytest.importorskip("jupytext")
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
@@ -46,7 +48,7 @@ def test_notebook_runs(script, tmp_path, monkeypatch):
     notebook = nbformat.read(script.with_suffix(".ipynb"), as_version=4)
     client = nbclient.NotebookClient(
         notebook,
-        timeout=600,
+        timeout=hang_guard(600),
         kernel_name="python3",
         resources={"metadata": {"path": str(tmp_path)}},
     )

@@ -13,6 +13,7 @@ import pytest
 import rrvctl.reproduce
 from rrvctl.reproduce import Study, StudyResult
 from rrvctl.reproduce.runner import registered_studies, study_source_hash
+from tests._hang import hang_guard
 
 PACKAGE = Path(rrvctl.reproduce.__file__).parent
 ROOT = PACKAGE.parent.parent
@@ -125,7 +126,7 @@ def test_every_reproduce_module_imports_alone():
         capture_output=True,
         text=True,
         env=env,
-        timeout=300,
+        timeout=hang_guard(300),
     )
     assert out.returncode == 0 and out.stdout.strip() == "", out.stdout + out.stderr[-2000:]
     light = ["rrvctl.reproduce", "rrvctl.reproduce.report", "rrvctl.reproduce.runner"]

@@ -21,6 +21,7 @@ from rrvctl.exceptions import ParameterError
 from rrvctl.reproduce import reproduce
 from rrvctl.reproduce import runner as runner_module
 from rrvctl.reproduce.report import markdown_to_html
+from tests._hang import hang_guard
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -247,7 +248,7 @@ def test_two_concurrent_runs_never_mix_their_seeds(tmp_path):
         assert time.monotonic() < end and runs[0].poll() is None
         time.sleep(0.02)
     runs.append(start(1))
-    outcomes = [run.communicate(timeout=120) for run in runs]
+    outcomes = [run.communicate(timeout=hang_guard(120)) for run in runs]
     said = [out_.strip() for out_, _ in outcomes]
     assert all(run.returncode == 0 for run in runs), [err for _, err in outcomes]
     assert said[0] == "done", said
