@@ -7,7 +7,7 @@ from typing import Any
 
 from .._study import Context
 
-__all__ = ["bar", "gap_words", "save"]
+__all__ = ["bar", "change_cell", "change_words", "gap_words", "save", "worse_than"]
 
 
 def bar(context: Context, items: Sequence[Any], desc: str) -> Iterable[Any]:
@@ -25,6 +25,40 @@ def gap_words(gap: float) -> str:
     if gap <= 0:
         return "identical"
     return f"identical to {gap:.0e}" if gap < 1e-3 else f"within {100 * gap:.2g} %"
+
+
+def change_words(value: float, reference: float) -> str:
+    """The change of a quantity that is better lower (an acceleration, a force) against its
+    reference, in words: ``"+30 %, worse"``, ``"-20 %, better"``, ``"+0 %, the same"``."""
+    if reference == 0:
+        return "-" if value == 0 else "worse (reference 0)"
+    pct = 100.0 * (value / reference - 1.0)
+    if abs(pct) < 0.5:
+        return f"{pct:+.1f} %, the same"
+    return f"{pct:+.0f} %, {'worse' if pct > 0 else 'better'}"
+
+
+def change_cell(value: float | None, reference: float | None, digits: str = ".3g") -> str:
+    """A table cell ``"0.0539 (+30 %, worse)"``: ``value`` and its change against
+    ``reference`` (:func:`change_words`); only the value without a reference, ``-`` without a
+    value."""
+    if value is None:
+        return "-"
+    if reference is None:
+        return format(value, digits)
+    return f"{format(value, digits)} ({change_words(value, reference)})"
+
+
+def worse_than(values: dict[str, float], reference: dict[str, float], words: dict[str, str]) -> str:
+    """The quantities of ``values`` above their ``reference`` (each better lower), named by
+    ``words`` with their change: ``"peak pitch acceleration +30 %, bogie ... +12 %"``, or
+    ``"none"``."""
+    worse = [
+        f"{words[k]} {100.0 * (values[k] / reference[k] - 1.0):+.0f} %"
+        for k in words
+        if k in values and reference.get(k) and values[k] > reference[k] * 1.005
+    ]
+    return ", ".join(worse) or "none"
 
 
 def save(context: Context, fig: Any, name: str) -> str:

@@ -20,7 +20,7 @@ from ...parameters import scale_carbody_mass
 from ...simulate import simulate
 from ...tuning.engineering import loop_report, tune_engineering
 from .._study import Comparison, Context, Study, StudyResult, Table
-from ._common import save
+from ._common import change_cell, change_words, save, worse_than
 from ._control import (
     COMFORT_ENDS,
     GA_KEY,
@@ -49,6 +49,26 @@ change of load)."""
 
 _ENDS = COMFORT_ENDS
 
+DIP_QUANTITIES = {
+    "peak_acc_z": "peak car-body vertical acceleration [m/s^2]",
+    "peak_acc_pitch": "peak pitch acceleration [rad/s^2]",
+    "rms_acc_pitch": "rms pitch acceleration [rad/s^2]",
+    "peak_bogie_acc_z": "peak bogie vertical acceleration [m/s^2]",
+}
+"""What the dip table shows of each run, each better lower (the header of its column)."""
+
+SPECTRAL_WORDS = {
+    "carbody.acc_z": "centre vertical",
+    "carbody.acc_pitch": "pitch",
+    "carbody.acc_front": "front bolster",
+    "carbody.acc_rear": "rear bolster",
+    "carbody.acc_front_end": "front end",
+    "carbody.acc_rear_end": "rear end",
+}
+"""The car-body accelerations of :func:`loop_report`'s comfort, in words."""
+
+_DIP_WORDS = {k: v.rsplit(" [", 1)[0] for k, v in DIP_QUANTITIES.items()}
+
 
 @dataclass(frozen=True)
 class EngineeringResult:
@@ -63,8 +83,9 @@ class EngineeringResult:
     robustness : dict of str to dict of float to dict
         Per controller label and car-body mass factor, its :func:`loop_report`.
     dip : dict of str to dict
-        Per label, the nonlinear dip run's peak accelerations, force and stroke (or the
-        failure message).
+        Per label, the nonlinear dip run's peak car-body vertical, pitch and bogie vertical
+        accelerations [m/s^2, rad/s^2], rms pitch acceleration [rad/s^2] and peak force [N]
+        (or the failure message).
     speed : float
         Speed of the dip run [m/s] (the paper's V).
     """
@@ -91,6 +112,8 @@ def _dip_run(model, controller, actuator, speed, duration) -> dict[str, Any]:
     out = {
         "peak_acc_z": float(run.peak["carbody.acc_z"]),
         "peak_acc_pitch": float(run.peak["carbody.acc_pitch"]),
+        "rms_acc_pitch": float(run.rms["carbody.acc_pitch"]),
+        "peak_bogie_acc_z": float(max(run.peak["bogie1.acc_z"], run.peak["bogie2.acc_z"])),
     }
     if controller is not None:
         out["peak_force"] = float(max(run.peak["actuator.front"], run.peak["actuator.rear"]))
@@ -152,6 +175,45 @@ def _meets_cell(report: dict[str, Any]) -> str:
     return "yes" if not failed and report.get("feasible") else "no: " + ", ".join(failed)
 
 
+def _spectral_worse(rep: dict[str, Any], speeds: list[float]) -> str:
+    """The car-body accelerations whose Wb rms the loop raises above passive at some speed,
+    each at its worst speed: ``"pitch +12 % at 30 m/s"``, ``"none"`` (``-``: not stable)."""
+    red = (rep.get("comfort") or {}).get("reduction_pct")
+    if not red:
+        return "-"
+    cells = []
+    for name, words in SPECTRAL_WORDS.items():
+        if name not in red:
+            continue
+        k = min(range(len(speeds)), key=lambda i: red[name][i])
+        if red[name][k] < -0.5:
+            cells.append(f"{words} {-red[name][k]:+.0f} % at {speeds[k]:g} m/s")
+    return ", ".join(cells) or "none"
+
+
+def _trade_words(result: EngineeringResult, eng: dict[str, Any], speeds: list[float]) -> str:
+    """What the engineering design makes better and what it makes worse than passive: on
+    the dip and in the spectral Wb rms of the car body."""
+    run, ref = result.dip.get("engineering design", {}), result.dip.get("passive", {})
+    if "failed" in run or "failed" in ref or not run or not ref:
+        dip = ""
+    else:
+        dip = (
+            "On the dip, against passive, the engineering design changes "
+            + ", ".join(
+                f"the {_DIP_WORDS[k]} by {change_words(run[k], ref[k])}" for k in DIP_QUANTITIES
+            )
+            + ". "
+        )
+    worse = _spectral_worse(eng, speeds)
+    spectral = (
+        f"On the random track it raises the Wb rms of the car body's {worse} above passive. "
+        if worse not in ("none", "-")
+        else ""
+    )
+    return dip + spectral
+
+
 def _fmt(value: Any, scale: float = 1.0, digits: str = ".3g") -> str:
     if value is None:
         return "-"
@@ -180,6 +242,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
                 _fmt(max(rep["force_peak_n"]), 1e-3) if rep.get("force_peak_n") else "-",
                 _margin_cell(rep),
                 _meets_cell(rep),
+                _spectral_worse(rep, speeds),
             )
         )
     comfort = Table(
@@ -194,6 +257,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
             "force peak [kN]",
             "margins u1, u2",
             "meets constraints",
+            "worse than passive (Wb rms)",
         ),
         tuple(rows),
     )
@@ -223,22 +287,28 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
         ),
         tuple(robust_rows),
     )
+    passive_dip = result.dip.get("passive", {})
     dip_rows = []
     for label, run in result.dip.items():
         if "failed" in run:
-            dip_rows.append((label, "failed", run["failed"][:80], "-"))
+            dip_rows.append((label, "failed", run["failed"][:80], *["-"] * len(DIP_QUANTITIES)))
             continue
+        ref = None if label == "passive" or "failed" in passive_dip else passive_dip
         dip_rows.append(
             (
                 label,
-                _fmt(run["peak_acc_z"]),
-                _fmt(run["peak_acc_pitch"]),
+                *(
+                    change_cell(run.get(k), None if ref is None else ref.get(k))
+                    for k in DIP_QUANTITIES
+                ),
                 _fmt(run.get("peak_force"), 1e-3) if "peak_force" in run else "-",
+                "-" if ref is None else worse_than(run, ref, _DIP_WORDS),
             )
         )
     dip = Table(
-        f"The paper's dip at {result.speed:g} m/s, nonlinear simulator with the real actuator",
-        ("controller", "peak acc_z [m/s^2]", "peak acc_pitch [rad/s^2]", "peak force [kN]"),
+        f"The paper's dip at {result.speed:g} m/s, nonlinear simulator with the real actuator: "
+        "every quantity beside its change against passive (all better lower)",
+        ("controller", *DIP_QUANTITIES.values(), "peak force [kN]", "worse than passive"),
         tuple(dip_rows),
     )
 
@@ -282,16 +352,17 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
             )
         )
     for label, run in result.dip.items():
-        comparisons.append(
-            Comparison(
-                f"peak car-body vertical acceleration on the dip, {label}",
-                "m/s^2",
-                None,
-                None,
-                run.get("peak_acc_z"),
-                run.get("failed", "nonlinear simulator with the real actuator")[:200],
+        for key, unit in (("peak_acc_z", "m/s^2"), ("peak_acc_pitch", "rad/s^2")):
+            comparisons.append(
+                Comparison(
+                    f"{_DIP_WORDS[key]} on the dip, {label}",
+                    unit,
+                    None,
+                    None,
+                    run.get(key),
+                    run.get("failed", "nonlinear simulator with the real actuator")[:200],
+                )
             )
-        )
     design = result.design
     eng = result.reports["engineering design"]
     worst = _worst_reduction(eng)
@@ -344,7 +415,8 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
         "the true absolute displacement, is a corner of its search box; it is shown in its own "
         f'formulation ("{PAPER_LABEL}", not a system that can be built) and behind the real '
         f"actuator, where its sampled loop is {paper_real['sampled_stability']['classification']}. "
-        "Robustness to +-20 % car-body mass with the same controllers: "
+        + _trade_words(result, eng, speeds)
+        + "Robustness to +-20 % car-body mass with the same controllers: "
         + (
             "every loop meets every constraint."
             if not robust_bad

@@ -1,0 +1,110 @@
+"""The engineering study's tables name what a design makes worse, not only what it improves."""
+
+from __future__ import annotations
+
+import pytest
+
+from rrvctl import load_preset
+from rrvctl.reproduce._study import Context, StudyResult
+from rrvctl.reproduce.studies import _control, engineering_design
+from rrvctl.reproduce.studies._control import PAPER_LABEL
+from rrvctl.tuning.engineering import EngineeringSettings
+
+from .test_real_actuator_studies import DESIGN
+
+SPEEDS = (5.0, 20.0)
+PASSIVE_DIP = {
+    "peak_acc_z": 1.0,
+    "peak_acc_pitch": 0.0413,
+    "rms_acc_pitch": 0.0100,
+    "peak_bogie_acc_z": 2.0,
+}
+DESIGN_DIP = {
+    "peak_acc_z": 0.80,  # 20 % better
+    "peak_acc_pitch": 0.0539,  # 31 % worse, as measured on the dip of the paper's Fig. 4
+    "rms_acc_pitch": 0.0118,  # 18 % worse
+    "peak_bogie_acc_z": 2.0,  # the same
+    "peak_force": 5.0e3,
+}
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory):
+    params = load_preset()
+    loop = _control.real_loop(params, EngineeringSettings(speeds=SPEEDS))
+    design = _control.design_controller(
+        StudyResult("engineering_design", "t", "s", data={"design": DESIGN}), loop
+    )
+    report = loop.report(design)
+    reports = {"engineering design": report, PAPER_LABEL: report}
+    reports["paper's PID, real actuator"] = report
+    reports["LQG"] = report
+    reports["complementary skyhook"] = report
+    result = engineering_design.EngineeringResult(
+        design={
+            "speeds_m_per_s": list(SPEEDS),
+            "channels": DESIGN["channels"],
+            "settings": {"generations": 1},
+        },
+        reports=reports,
+        robustness={"engineering design": {f: report for f in engineering_design.MASS_FACTORS}},
+        dip={"passive": PASSIVE_DIP, "engineering design": DESIGN_DIP},
+        speed=27.0,
+    )
+    context = Context(
+        params=params, preset=params.name, quick=True, seed=0, workers=1,
+        figures_dir=tmp_path_factory.mktemp("figures"),
+    )  # fmt: skip
+    return engineering_design.render(result, context)
+
+
+def _dip_table(rendered):
+    (table,) = [t for t in rendered.tables if "dip" in t.title]
+    return table
+
+
+def _row(table, label):
+    return dict(zip(table.header, next(r for r in table.rows if r[0] == label), strict=True))
+
+
+def test_the_dip_table_shows_the_worse_pitch_peak_beside_the_better_vertical_peak(rendered):
+    table = _dip_table(rendered)
+    row = _row(table, "engineering design")
+    vertical = row["peak car-body vertical acceleration [m/s^2]"]
+    pitch = row["peak pitch acceleration [rad/s^2]"]
+    assert vertical == "0.8 (-20 %, better)"
+    assert pitch == "0.0539 (+31 %, worse)"
+    assert row["rms pitch acceleration [rad/s^2]"] == "0.0118 (+18 %, worse)"
+    assert row["peak bogie vertical acceleration [m/s^2]"] == "2 (+0.0 %, the same)"
+    assert row["worse than passive"] == (
+        "peak pitch acceleration +31 %, rms pitch acceleration +18 %"
+    )
+    passive = _row(table, "passive")
+    assert passive["peak pitch acceleration [rad/s^2]"] == "0.0413"
+
+
+def test_the_summary_says_what_the_design_makes_worse(rendered):
+    assert "the peak pitch acceleration by +31 %, worse" in rendered.summary
+    assert "the peak car-body vertical acceleration by -20 %, better" in rendered.summary
+
+
+def test_the_comfort_table_has_a_column_of_what_each_loop_makes_worse(rendered):
+    comfort = rendered.tables[0]
+    assert comfort.header[-1] == "worse than passive (Wb rms)"
+    for row in comfort.rows:
+        assert row[-1] == "none" or " % at " in row[-1], row
+
+
+def test_a_worse_spectral_rms_is_named_at_its_worst_speed():
+    rep = {
+        "comfort": {
+            "reduction_pct": {
+                "carbody.acc_z": [10.0, 20.0],
+                "carbody.acc_pitch": [-12.0, -3.0],
+                "carbody.acc_front_end": [-0.2, 5.0],
+            }
+        }
+    }
+    words = engineering_design._spectral_worse(rep, [5.0, 20.0])
+    assert words == "pitch +12 % at 5 m/s"
+    assert engineering_design._spectral_worse({"comfort": {}}, [5.0]) == "-"
