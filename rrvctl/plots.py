@@ -17,6 +17,8 @@ from ._io import atomic_path
 from .exceptions import ParameterError
 
 __all__ = [
+    "FIGURE_CHECKS",
+    "check_figure",
     "new_figure",
     "plain_text",
     "plot_bode",
@@ -121,6 +123,212 @@ def save_figure(fig: Any, path: str | os.PathLike, *, dpi: int = 150, literal: A
     with atomic_path(path, suffix=suffix) as tmp:
         fig.savefig(tmp, dpi=dpi, format=suffix.lstrip("."))
     return path
+
+
+FIGURE_CHECKS = (
+    "no title",
+    "legend over data",
+    "text overlap",
+    "text cut",
+    "coinciding entries",
+    "phase not a line",
+)
+"""What :func:`check_figure` looks for, each the first words of its messages."""
+
+_PX = 1.0  # [px] what a reader cannot resolve on a 150 dpi figure: the checks' tolerance
+
+
+def _drawn_points(ax: Any, step: float = 2.0) -> list[tuple[str, np.ndarray]]:
+    """Per visible line or scatter of ``ax``, its label and the display coordinates [px]
+    of every point drawn inside the axes (a line sampled every ``step`` px along it)."""
+    from matplotlib.collections import LineCollection, PathCollection
+    from matplotlib.lines import Line2D
+
+    box = ax.bbox
+    out = []
+
+    def inside(xy: np.ndarray) -> np.ndarray:
+        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        keep = (
+            (xy[:, 0] > box.x0 + _PX)
+            & (xy[:, 0] < box.x1 - _PX)
+            & (xy[:, 1] > box.y0 + _PX)
+            & (xy[:, 1] < box.y1 - _PX)
+        )
+        return xy[keep]
+
+    def along(xy: np.ndarray) -> np.ndarray:
+        if len(xy) < 2:
+            return xy
+        a, b = xy[:-1], xy[1:]
+        length = np.hypot(*(b - a).T)
+        n = np.where(np.isfinite(length), np.clip(length / step, 1, 5000), 1).astype(int)
+        seg = np.repeat(np.arange(len(n)), n)
+        t = (np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n) + 1) / n[seg]
+        return np.concatenate([xy[:1], a[seg] + t[:, None] * (b - a)[seg]])
+
+    for artist in ax.get_children():
+        if not artist.get_visible():
+            continue
+        if isinstance(artist, Line2D):
+            xy = artist.get_transform().transform(np.asarray(artist.get_xydata(), float))
+            if artist.get_linestyle() not in ("None", "", " ", "none"):
+                xy = along(xy)
+            out.append((artist.get_label(), inside(xy)))
+        elif isinstance(artist, PathCollection):
+            offsets = np.asarray(artist.get_offsets(), float)
+            if offsets.size:
+                xy = artist.get_offset_transform().transform(offsets)
+                out.append((artist.get_label(), inside(xy)))
+        elif isinstance(artist, LineCollection):
+            transform = artist.get_transform()
+            for path in artist.get_paths():
+                out.append((artist.get_label(), inside(along(transform.transform(path.vertices)))))
+    return out
+
+
+def _texts(fig: Any, renderer: Any) -> list[tuple[str, Any]]:
+    """Every visible non-empty text of ``fig`` (titles, labels, drawn tick labels,
+    annotations, legends as one box), named, with its display box."""
+    from matplotlib.text import Text
+
+    found: list[tuple[str, Any]] = []
+
+    def add(name: str, artist: Any) -> None:
+        if artist is None or not artist.get_visible():
+            return
+        if isinstance(artist, Text) and not artist.get_text().strip():
+            return
+        found.append((name, artist.get_window_extent(renderer)))
+
+    for t in fig.texts:
+        add(f"figure text {t.get_text()[:30]!r}", t)
+    if fig._suptitle is not None:
+        add("suptitle", fig._suptitle)
+    for leg in fig.legends:
+        add("figure legend", leg)
+    for i, ax in enumerate(fig.axes):
+        if not ax.get_visible():
+            continue
+        name = ax.get_title() or f"axes {i}"
+        for t in (ax.title, ax._left_title, ax._right_title):
+            add(f"title {t.get_text()[:30]!r}", t)
+        if ax.axison:
+            add(f"x label of {name!r}", ax.xaxis.label)
+            add(f"y label of {name!r}", ax.yaxis.label)
+            for axis, which in ((ax.xaxis, "x"), (ax.yaxis, "y")):
+                for tick in axis._update_ticks():  # the ticks drawn
+                    for label in (tick.label1, tick.label2):
+                        add(f"{which} tick {label.get_text()!r} of {name!r}", label)
+        for t in ax.texts:
+            add(f"text {t.get_text()[:30]!r} in {name!r}", t)
+        add(f"legend of {name!r}", ax.get_legend())
+    return found
+
+
+def _coincide(a: np.ndarray, b: np.ndarray) -> bool:
+    """Two drawn curves [px] within :data:`_PX` of each other over their common x range."""
+    if len(a) < 2 or len(b) < 2:
+        return False
+    if len(a) == len(b) and np.allclose(a, b, atol=_PX, rtol=0.0):
+        return True
+    if np.all(np.diff(a[:, 0]) > 0) and np.all(np.diff(b[:, 0]) > 0):
+        lo, hi = max(a[0, 0], b[0, 0]), min(a[-1, 0], b[-1, 0])
+        if hi - lo < 10 * _PX:
+            return False
+        x = a[(a[:, 0] >= lo) & (a[:, 0] <= hi), 0]
+        return bool(np.all(np.abs(np.interp(x, b[:, 0], b[:, 1]) - np.interp(x, *a.T)) < _PX))
+    return False
+
+
+def check_figure(fig: Any) -> list[str]:
+    """What a reader cannot read in ``fig``, in words (an empty list: nothing found).
+
+    Draws ``fig`` and looks, in display coordinates, for the defects of
+    :data:`FIGURE_CHECKS`: an axes without a title (a colour bar excepted); a legend whose
+    box covers a plotted point (lines sampled every 2 px, markers, scatter points inside the
+    axes); two texts (titles, axis labels, drawn tick labels, annotations, legends) whose
+    boxes overlap, or one cut by the figure's edge; two legend entries whose curves coincide
+    (within 1 px everywhere, the same marker: only the one drawn last shows); a phase axes
+    (its y label says phase) drawn as dots or wrapped (a jump of 180 deg or more between
+    neighbouring points).
+
+    Parameters
+    ----------
+    fig : matplotlib Figure
+
+    Returns
+    -------
+    list of str
+        One message per defect, each starting with its kind of :data:`FIGURE_CHECKS`.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.lines import Line2D
+
+    canvas = fig.canvas if hasattr(fig.canvas, "get_renderer") else FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    found: list[str] = []
+    drawn = {ax: _drawn_points(ax) for ax in fig.axes if ax.get_visible()}
+    for i, ax in enumerate(drawn):
+        name = ax.get_title() or f"axes {i}"
+        is_colorbar = hasattr(ax, "_colorbar")
+        twin_titled = any(
+            other is not ax and other.bbox.bounds == ax.bbox.bounds and other.get_title()
+            for other in drawn
+        )
+        if not (ax.get_title() or ax.get_title("left") or ax.get_title("right")):
+            if not is_colorbar and not twin_titled:
+                found.append(f"no title: axes {i} (y label {ax.get_ylabel()!r})")
+        legends = [ax.get_legend()] if ax.get_legend() else []
+        for leg in legends + list(fig.legends):
+            box = leg.get_window_extent(renderer).padded(-_PX)
+            for label, xy in drawn[ax]:
+                covered = int(
+                    np.sum(
+                        (xy[:, 0] > box.x0)
+                        & (xy[:, 0] < box.x1)
+                        & (xy[:, 1] > box.y0)
+                        & (xy[:, 1] < box.y1)
+                    )
+                )
+                if covered:
+                    found.append(
+                        f"legend over data: the legend of {name!r} covers {covered} point(s) "
+                        f"of {label!r}"
+                    )
+        labelled = [
+            line
+            for line in ax.get_lines()
+            if line.get_visible() and not line.get_label().startswith("_")
+        ]
+        px = {line: line.get_transform().transform(line.get_xydata()) for line in labelled}
+        for k, a in enumerate(labelled):
+            for b in labelled[k + 1 :]:
+                if a.get_marker() == b.get_marker() and _coincide(px[a], px[b]):
+                    found.append(
+                        f"coinciding entries: {a.get_label()!r} and {b.get_label()!r} in "
+                        f"{name!r} are one curve to the eye (merge them or draw them apart)"
+                    )
+        if "phase" in ax.get_ylabel().lower():
+            for line in ax.get_lines():
+                y = np.asarray(line.get_ydata(), float)
+                if line.get_label().startswith("_") or len(y) <= 3:
+                    continue
+                if not isinstance(line, Line2D) or line.get_linestyle() in ("None", "", " "):
+                    found.append(f"phase not a line: {line.get_label()!r} in {name!r} is dots")
+                elif np.nanmax(np.abs(np.diff(y)), initial=0.0) >= 180.0:
+                    found.append(f"phase not a line: {line.get_label()!r} in {name!r} wraps")
+    texts = _texts(fig, renderer)
+    page = fig.bbox.padded(_PX)
+    for k, (a, box_a) in enumerate(texts):
+        if not (page.contains(box_a.x0, box_a.y0) and page.contains(box_a.x1, box_a.y1)):
+            found.append(f"text cut: {a} runs off the figure")
+        for b, box_b in texts[k + 1 :]:
+            inner_a, inner_b = box_a.padded(-_PX), box_b.padded(-_PX)
+            if inner_a.width > 0 and inner_b.width > 0 and inner_a.overlaps(inner_b):
+                found.append(f"text overlap: {a} and {b}")
+    return found
 
 
 def plot_receptance(result: Any, ax: Any = None) -> list:

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from rrvctl.plots import (
+    check_figure,
     new_figure,
     plot_frequency_magnitude,
     plot_ga_convergence,
@@ -102,3 +103,101 @@ def test_bode_says_unstable_in_title_and_legend_and_dashes_the_curve():
     assert texts == ["passive", "pid"]
     with pytest.raises(ParameterError, match="`unstable` must name curves"):
         plot_bode(freq, curves, unstable=("lqr",))
+
+
+# check_figure: what a reader cannot read, found in display coordinates after a draw
+
+
+def _clean_figure():
+    """Two distinct curves, a title, the legend outside the axes: nothing to report."""
+    fig, axes = new_figure(1, 1, width=6.0, height=3.0)
+    ax = axes[0, 0]
+    x = np.linspace(0.0, 1.0, 50)
+    ax.plot(x, x, label="rising")
+    ax.plot(x, 1.0 - x, label="falling")
+    ax.set_title("two lines")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return fig, ax, x
+
+
+def test_a_clean_figure_has_no_defect():
+    fig, _, _ = _clean_figure()
+    assert check_figure(fig) == []
+
+
+def test_a_legend_over_a_curve_is_found():
+    fig, ax, _ = _clean_figure()
+    ax.legend(loc="center")  # both lines cross the centre
+    found = check_figure(fig)
+    assert found and all(f.startswith("legend over data") for f in found), found
+    assert any("'rising'" in f for f in found) and any("'falling'" in f for f in found)
+
+
+def test_a_legend_over_a_segment_between_two_points_is_found():
+    """A straight line of two points under the legend: found by sampling along the line."""
+    fig, axes = new_figure(1, 1, width=6.0, height=3.0)
+    ax = axes[0, 0]
+    ax.plot([0.0, 1.0], [0.5, 0.5], label="level")
+    ax.set_ylim(0.0, 1.0)
+    ax.set_title("one segment")
+    ax.legend(loc="center")
+    assert [f[:16] for f in check_figure(fig)] == ["legend over data"]
+
+
+def test_a_legend_where_no_curve_is_passes():
+    fig, axes = new_figure(1, 1, width=6.0, height=3.0)
+    ax = axes[0, 0]
+    x = np.linspace(0.0, 1.0, 50)
+    ax.plot(x, 0.1 * x, label="low")
+    ax.set_ylim(0.0, 1.0)
+    ax.set_title("room above")
+    ax.legend(loc="upper left")
+    assert check_figure(fig) == []
+
+
+def test_overlapping_texts_and_a_text_off_the_figure_are_found():
+    fig, ax, _ = _clean_figure()
+    ax.text(0.5, 0.5, "first label", transform=ax.transAxes)
+    ax.text(0.52, 0.5, "second label", transform=ax.transAxes)
+    found = check_figure(fig)
+    assert found == ["text overlap: text 'first label' in 'two lines' and text 'second label' "
+                     "in 'two lines'"]  # fmt: skip
+    fig, ax, _ = _clean_figure()
+    ax.text(1.6, 0.5, "far right of the figure", transform=ax.transAxes)
+    assert [f[:8] for f in check_figure(fig)] == ["text cut"]
+
+
+def test_coinciding_curves_with_two_entries_are_found_unless_drawn_apart():
+    fig, ax, x = _clean_figure()
+    ax.plot(x, x * (1.0 + 1e-6), label="rising again")
+    found = check_figure(fig)
+    assert found == ["coinciding entries: 'rising' and 'rising again' in 'two lines' are one "
+                     "curve to the eye (merge them or draw them apart)"]  # fmt: skip
+    fig, ax, x = _clean_figure()
+    ax.plot(x, x, label="rising, markers", ls="none", marker="o", mfc="none")
+    assert check_figure(fig) == []  # markers over the line: both show
+
+
+def test_an_axes_without_title_is_found():
+    fig, ax, _ = _clean_figure()
+    ax.set_title("")
+    assert check_figure(fig) == ["no title: axes 0 (y label 'y [m]')"]
+
+
+def test_a_phase_axes_must_be_an_unwrapped_line():
+    fig, axes = new_figure(1, 1, width=6.0, height=3.0)
+    ax = axes[0, 0]
+    f = np.linspace(1.0, 20.0, 200)
+    wrapped = np.degrees(np.angle(np.exp(-1j * 2.0 * f)))
+    ax.plot(f, wrapped, label="wrapped")
+    ax.plot(f, np.degrees(np.unwrap(np.radians(wrapped))) / 100.0, ".", label="dots")
+    ax.plot(f, np.degrees(np.unwrap(np.radians(wrapped))), label="unwrapped")
+    ax.set_ylabel("phase [deg]")
+    ax.set_title("phase")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    assert check_figure(fig) == [
+        "phase not a line: 'wrapped' in 'phase' wraps",
+        "phase not a line: 'dots' in 'phase' is dots",
+    ]
