@@ -7,7 +7,7 @@ Every function takes ``ax=None`` (or ``axes``), draws, and returns the artists i
 from __future__ import annotations
 
 import os
-from collections.abc import Collection
+from collections.abc import Collection, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +19,7 @@ from .exceptions import ParameterError
 __all__ = [
     "FIGURE_CHECKS",
     "check_figure",
+    "merge_coinciding",
     "new_figure",
     "plain_text",
     "plot_bode",
@@ -193,18 +194,20 @@ def _texts(fig: Any, renderer: Any) -> list[tuple[str, Any]]:
     from matplotlib.text import Text
 
     found: list[tuple[str, Any]] = []
+    seen: set[int] = set()
 
     def add(name: str, artist: Any) -> None:
-        if artist is None or not artist.get_visible():
+        if artist is None or not artist.get_visible() or id(artist) in seen:
             return
+        seen.add(id(artist))
         if isinstance(artist, Text) and not artist.get_text().strip():
             return
         found.append((name, artist.get_window_extent(renderer)))
 
-    for t in fig.texts:
-        add(f"figure text {t.get_text()[:30]!r}", t)
     if fig._suptitle is not None:
         add("suptitle", fig._suptitle)
+    for t in fig.texts:
+        add(f"figure text {t.get_text()[:30]!r}", t)
     for leg in fig.legends:
         add("figure legend", leg)
     for i, ax in enumerate(fig.axes):
@@ -241,15 +244,76 @@ def _coincide(a: np.ndarray, b: np.ndarray) -> bool:
     return False
 
 
+def _apart(a: Any, b: Any) -> bool:
+    """Two lines a reader tells apart where they coincide (``a`` drawn first): different
+    markers, the same marker in sizes 1.5 pt apart or one hollow and one filled (a ring round
+    a dot), or ``a`` 1 pt wider (a halo round ``b``)."""
+    if a.get_marker() != b.get_marker():
+        return True
+    if a.get_linewidth() - b.get_linewidth() >= 1.0:  # drawn first (a), a halo round b
+        return True
+    if a.get_marker() in ("None", "", " ", None):
+        return False
+    return abs(a.get_markersize() - b.get_markersize()) >= 1.5 or (
+        a.get_fillstyle() != b.get_fillstyle()
+    )
+
+
+def merge_coinciding(
+    curves: Sequence[tuple[str, Any, Any]], *, rtol: float = 5e-3
+) -> list[tuple[str, Any, Any]]:
+    """Curves that coincide on a figure merged into one, their labels joined.
+
+    Parameters
+    ----------
+    curves : sequence of (label, x, y)
+        Curves to draw, in order; ``x`` and ``y`` arrays of one curve have the same length.
+    rtol : float
+        Two curves on the same ``x`` coincide when they differ by at most ``rtol`` times the
+        largest ``|y|`` of all the curves (0.5 %: a fraction of a line width on a figure).
+
+    Returns
+    -------
+    list of (label, x, y)
+        One per group of coinciding curves, the first curve of the group, labelled
+        ``"a, b and c (they coincide)"``; a curve that coincides with no other keeps its label.
+    """
+    scale = max((float(np.nanmax(np.abs(y))) for _, _, y in curves if np.size(y)), default=0.0)
+    groups: list[list[tuple[str, Any, Any]]] = []
+    for label, x, y in curves:
+        for group in groups:
+            _, x0, y0 = group[0]
+            if (
+                np.shape(x0) == np.shape(x)
+                and np.allclose(x0, x, rtol=1e-12, atol=0.0)
+                and np.nanmax(np.abs(np.asarray(y) - y0), initial=0.0) <= rtol * scale
+            ):
+                group.append((label, x, y))
+                break
+        else:
+            groups.append([(label, x, y)])
+    merged = []
+    for group in groups:
+        labels = [g[0] for g in group]
+        if len(labels) > 1:
+            label = ", ".join(labels[:-1]) + f" and {labels[-1]} (they coincide)"
+        else:
+            label = labels[0]
+        merged.append((label, group[0][1], group[0][2]))
+    return merged
+
+
 def check_figure(fig: Any) -> list[str]:
     """What a reader cannot read in ``fig``, in words (an empty list: nothing found).
 
     Draws ``fig`` and looks, in display coordinates, for the defects of
-    :data:`FIGURE_CHECKS`: an axes without a title (a colour bar excepted); a legend whose
+    :data:`FIGURE_CHECKS`: a figure without a title, or an axes with neither a title nor
+    (in a titled figure, a panel) a y label (a colour bar excepted); a legend whose
     box covers a plotted point (lines sampled every 2 px, markers, scatter points inside the
     axes); two texts (titles, axis labels, drawn tick labels, annotations, legends) whose
     boxes overlap, or one cut by the figure's edge; two legend entries whose curves coincide
-    (within 1 px everywhere, the same marker: only the one drawn last shows); a phase axes
+    (within 1 px everywhere, drawn alike: only the one drawn last shows; see
+    :func:`merge_coinciding`); a phase axes
     (its y label says phase) drawn as dots or wrapped (a jump of 180 deg or more between
     neighbouring points).
 
@@ -270,6 +334,9 @@ def check_figure(fig: Any) -> list[str]:
     renderer = canvas.get_renderer()
     found: list[str] = []
     drawn = {ax: _drawn_points(ax) for ax in fig.axes if ax.get_visible()}
+    titled = bool(fig._suptitle and fig._suptitle.get_text()) or any(
+        ax.get_title(loc) for ax in drawn for loc in ("center", "left")
+    )
     for i, ax in enumerate(drawn):
         name = ax.get_title() or f"axes {i}"
         is_colorbar = hasattr(ax, "_colorbar")
@@ -278,12 +345,14 @@ def check_figure(fig: Any) -> list[str]:
             for other in drawn
         )
         if not (ax.get_title() or ax.get_title("left") or ax.get_title("right")):
-            if not is_colorbar and not twin_titled:
+            if not (is_colorbar or twin_titled or (titled and ax.get_ylabel())):
                 found.append(f"no title: axes {i} (y label {ax.get_ylabel()!r})")
         legends = [ax.get_legend()] if ax.get_legend() else []
-        for leg in legends + list(fig.legends):
+        if ax is next(iter(drawn)):
+            legends += list(fig.legends)
+        for leg in legends:
             box = leg.get_window_extent(renderer).padded(-_PX)
-            for label, xy in drawn[ax]:
+            for label, xy in (item for points in drawn.values() for item in points):
                 covered = int(
                     np.sum(
                         (xy[:, 0] > box.x0)
@@ -305,7 +374,7 @@ def check_figure(fig: Any) -> list[str]:
         px = {line: line.get_transform().transform(line.get_xydata()) for line in labelled}
         for k, a in enumerate(labelled):
             for b in labelled[k + 1 :]:
-                if a.get_marker() == b.get_marker() and _coincide(px[a], px[b]):
+                if not _apart(a, b) and _coincide(px[a], px[b]):
                     found.append(
                         f"coinciding entries: {a.get_label()!r} and {b.get_label()!r} in "
                         f"{name!r} are one curve to the eye (merge them or draw them apart)"
@@ -679,7 +748,8 @@ def plot_runs(
     for ax in axes:
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time [s]")
-    axes[0].legend(loc="upper right", fontsize="small")
+    # beside the axes, where no curve is
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     return artists
 
 
@@ -871,7 +941,8 @@ def plot_poles(
     )
     ax.set_ylabel("imaginary part / 2$\\pi$ [Hz]")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
+    # under the axes, where no pole is
+    ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=3)
     return artists
 
 
@@ -901,8 +972,8 @@ def plot_frequency_magnitude(
         Label -> (frequencies [Hz], magnitudes), e.g. amplitudes of time-domain runs.
     title : str
     phase_ax : matplotlib Axes, optional
-        Where to draw the phase [deg], wrapped to (-180, 180]: a response through wheelbase
-        delays turns by many revolutions, which an unwrapped axis would squash.
+        Where to draw the phase [deg], unwrapped: a line (a response through wheelbase
+        delays turns by many revolutions; wrapped, it would be a cloud of dots).
     """
     if ax is None:
         _, (ax,) = _new_axes(1, height=4.0)
@@ -912,13 +983,11 @@ def plot_frequency_magnitude(
         artists += ax.loglog(freq_hz, np.abs(h), lw=1.4, color=f"C{i}", label=label)
         if phase_ax is not None:
             artists += phase_ax.semilogx(
-                freq_hz, np.degrees(np.angle(h)), ".", ms=2.0, color=f"C{i}", label=label
+                freq_hz, np.degrees(np.unwrap(np.angle(h))), lw=1.2, color=f"C{i}", label=label
             )
     if phase_ax is not None:
-        phase_ax.set_ylim(-185.0, 185.0)
-        phase_ax.set_yticks([-180, -90, 0, 90, 180])
         phase_ax.set_xlabel("frequency [Hz]")
-        phase_ax.set_ylabel("phase [deg]")
+        phase_ax.set_ylabel("phase, unwrapped [deg]")
         phase_ax.grid(True, which="both", alpha=0.3)
     markers = ["o", "s", "^", "D", "v", "P"]
     for (label, (f, m)), marker in zip((points or {}).items(), markers * 4, strict=False):
@@ -930,7 +999,7 @@ def plot_frequency_magnitude(
     if title:
         ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return artists
 
 

@@ -77,9 +77,9 @@ def test_frequency_response_with_phase():
     _, axes = new_figure(2, 1)
     plot_frequency_magnitude(freq, {"h": h}, ax=axes[0, 0], phase_ax=axes[1, 0])
     phase = axes[1, 0].get_lines()[0].get_ydata()
-    assert np.all(np.abs(phase) <= 180.0)
+    assert np.all(np.abs(np.diff(phase)) < 180.0) and phase[-1] < -180.0  # a line, unwrapped
     np.testing.assert_allclose(np.exp(1j * np.radians(phase)), h / np.abs(h), atol=1e-12)
-    assert axes[1, 0].get_ylabel() == "phase [deg]"
+    assert axes[1, 0].get_ylabel() == "phase, unwrapped [deg]"
 
 
 def test_bode_says_unstable_in_title_and_legend_and_dashes_the_curve():
@@ -184,6 +184,13 @@ def test_an_axes_without_title_is_found():
     fig, ax, _ = _clean_figure()
     ax.set_title("")
     assert check_figure(fig) == ["no title: axes 0 (y label 'y [m]')"]
+    fig, axes = new_figure(2, 1, width=6.0, height=2.0)
+    for ax in axes[:, 0]:
+        ax.plot([0.0, 1.0], [0.0, 0.1])
+    axes[0, 0].set_title("the figure's title")
+    assert check_figure(fig) == ["no title: axes 1 (y label '')"]
+    axes[1, 0].set_ylabel("a panel [m]")  # a panel of a titled figure, named by its label
+    assert check_figure(fig) == []
 
 
 def test_a_phase_axes_must_be_an_unwrapped_line():

@@ -313,6 +313,8 @@ def render(result: BodeResult, context: Context) -> StudyResult:
             phase_ax=axes[1, k],
         )
         axes[0, k].set_xlabel("")
+        axes[1, k].set_title(f"phase, car-body {ACC_WORDS[name]}", fontsize=9)
+    axes[0, 0].get_legend().remove()  # the same entries: one legend, beside the right column
     fig.suptitle(
         f"Bode plot, track profile to car-body acceleration at V = {speed:g} m/s\n(linear "
         "frequency response; markers: nonlinear runs on a harmonic track)"
@@ -320,8 +322,8 @@ def render(result: BodeResult, context: Context) -> StudyResult:
     add_caption(
         fig,
         "|H|: acceleration amplitude per metre of track-profile amplitude, one profile under "
-        "the four wheels with the exact wheelbase delays. The phase (wrapped to +-180 deg, "
-        "relative to the profile at the leading wheel) turns by one revolution per wheel "
+        "the four wheels with the exact wheelbase delays. The phase (unwrapped, "
+        "relative to the profile at the leading wheel) falls by 360 deg per wheel "
         "passage period; the notches where |H| dips are the wheelbase filter: at those "
         "wavelengths the wheels see the profile in antiphase.",
     )

@@ -346,6 +346,8 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
             lw=1.2,
             label="paper formulation, spectral\n(ideal actuator, absolute\ndisplacement feedback)",
         )
+        if metric == "sperling_wz":  # an index that grows like a(V)^0.3: read it linearly
+            ax.set_yscale("linear")
         ax.set_ylabel(ylabels[metric])
         ax.set_xlabel("speed [m/s]" if k == len(COMFORT_METRICS) - 1 else "")
         if k:

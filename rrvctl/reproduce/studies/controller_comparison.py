@@ -188,11 +188,11 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
             styles[label] = {"color": "0.45", "ls": "--", "lw": 1.0}
         else:
             styles[label] = {"color": f"C{i}" if i else "0.2"}
-    fig, axes = new_figure(3, 1, width=10.0, height=2.6, sharex=True)
+    fig, axes = new_figure(4, 1, width=10.0, height=2.4, sharex=True)
     panels = list(axes[:, 0])
     plot_runs(
         results,
-        ["carbody.acc_z", "carbody.acc_pitch", "actuator.front"],
+        ["carbody.acc_z", "carbody.acc_pitch", "actuator.front", "actuator.rear"],
         styles=styles,
         axes=panels,
     )

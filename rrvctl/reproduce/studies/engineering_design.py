@@ -327,7 +327,12 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
             else {"color": f"C{i}", "marker": "o"}
         )
         ax.plot(speeds, worst, label=label.replace(" (", "\n("), **style)
-    ax.axhline(25.0, color="0.5", linestyle=":", label="25 % (the design's aim)")
+    ax.axhline(0.0, color="k", lw=0.8, label="passive (below: worse than passive)")
+    ax.set_title(
+        "Wb comfort gain of each controller in the sampled loop that runs, "
+        "FRA class 4 track\n(the worse car-body end at each speed; unstable loops not drawn)",
+        fontsize=9,
+    )
     ax.set_xlabel("speed [m/s]")
     ax.set_ylabel("Wb reduction at the\nworse car-body end [%]")
     ax.grid(True, alpha=0.3)

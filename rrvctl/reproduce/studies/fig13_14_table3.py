@@ -170,10 +170,12 @@ def render(result: SpeedsResult, context: Context) -> StudyResult:
                 "km/h)"
             )
             for ax in axes[:, j]:
-                ax.legend(loc="lower right", fontsize="x-small")
                 ax.set_xlim(0.0, end)
-                if j:
-                    ax.set_ylabel("")
+            # under the column, where no curve is (the same two entries for every row)
+            axes[0, j].get_legend().remove()
+            axes[-1, j].legend(
+                loc="upper center", bbox_to_anchor=(0.5, -0.32), ncols=2, fontsize="x-small"
+            )
         for row in axes:  # one scale per signal across the speeds
             lo = min(ax.get_ylim()[0] for ax in row)
             hi = max(ax.get_ylim()[1] for ax in row)

@@ -267,24 +267,18 @@ def render(result: SleepersResult, context: Context) -> StudyResult:
         rows,
     )
 
-    from ...plots import new_figure
+    from ...plots import merge_coinciding, new_figure
 
     fig, axes = new_figure(3, 1, width=9.0, height=2.6)
     ax_z, ax_a, ax_d = axes[:, 0]
-    for n, run in shown.items():
-        ax_z.plot(run.time, 1e3 * run["carbody.z"], lw=1.1, label=f"N = {n}")
-        ax_a.plot(run.time, run["carbody.acc_z"], lw=1.1, label=f"N = {n}")
+    for ax, name, scale in ((ax_z, "carbody.z", 1e3), (ax_a, "carbody.acc_z", 1.0)):
+        curves = [(f"N = {n}", run.time, scale * run[name]) for n, run in shown.items()]
+        for label, t, y in merge_coinciding(curves):
+            ax.plot(t, y, lw=1.1, label=label.replace(" and ", "\nand ", 1))
+        ax.set_xlabel("time [s]")
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax_z.set_ylabel("car-body vertical\ndisplacement [mm]")
     ax_a.set_ylabel("car-body vertical\nacceleration [m/s$^2$]")
-    for ax in (ax_z, ax_a):
-        ax.set_xlabel("time [s]")
-        ax.legend(
-            fontsize=8,
-            loc="upper left",
-            bbox_to_anchor=(1.01, 1.0),
-            title="the curves\ncoincide",
-            title_fontsize=8,
-        )
     ax_z.set_title(
         "Fig. 3 - car-body response against the number of sleepers\n"
         f"{params.name}, surface irregularity, nonlinear contact, V = {SPEED:g} m/s",

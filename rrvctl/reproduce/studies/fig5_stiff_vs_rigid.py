@@ -189,18 +189,23 @@ def render(result: StiffTrackResult, context: Context) -> StudyResult:
         ),
     )
 
-    from ...plots import new_figure
+    from ...plots import merge_coinciding, new_figure
 
     fig, axes = new_figure(3, 1, width=9.5, height=2.6)
     ax_z, ax_a, ax_d = axes[:, 0]
     base = r.rigid
-    ax_z.plot(base.time, 1e3 * base["carbody.z"], "k-", lw=2.4, alpha=0.35, label="rigid track")
-    ax_a.plot(base.time, base["carbody.acc_z"], "k-", lw=2.4, alpha=0.35, label="rigid track")
-    for f in (1.0, STIFF_FACTOR):
-        run = shown[f]
-        label = "coupled, track as is" if f == 1.0 else f"coupled, track stiffness x{f:g}"
-        ax_z.plot(run.time, 1e3 * run["carbody.z"], "--" if f == 1.0 else "-", lw=1.0, label=label)
-        ax_a.plot(run.time, run["carbody.acc_z"], "--" if f == 1.0 else "-", lw=1.0, label=label)
+    for ax, name, scale in ((ax_z, "carbody.z", 1e3), (ax_a, "carbody.acc_z", 1.0)):
+        ax.plot(base.time, scale * base[name], "k-", lw=2.4, alpha=0.35, label="rigid track")
+        curves = [
+            (
+                "coupled, track as is" if f == 1.0 else f"coupled, track stiffness x{f:g}",
+                shown[f].time,
+                scale * shown[f][name],
+            )
+            for f in (1.0, STIFF_FACTOR)
+        ]
+        for k, (label, t, y) in enumerate(merge_coinciding(curves)):
+            ax.plot(t, y, "--" if k else "-", lw=1.0, label=label.replace(" and ", "\nand "))
     ax_z.set_title(
         "Fig. 5 - high-stiffness track vs rigid-track 10-DOF model\n"
         f"{params.name}, surface irregularity, nonlinear contact, V = {SPEED:g} m/s",

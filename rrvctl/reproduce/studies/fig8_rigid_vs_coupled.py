@@ -260,35 +260,37 @@ def render(result: RigidCoupledResult, context: Context) -> StudyResult:
     ax_z, ax_a, ax_dz, ax_f, ax_zoom = axes[:, 0]
     colors = {"rigid": "tab:blue", "coupled": "tab:orange"}
     label_of = {"rigid": "rigid track (10 DOF)", "coupled": "coupled, elastic track"}
-    sparse = {"ls": "none", "marker": "o", "ms": 3.0, "mfc": "none", "mew": 0.7}
+    # the rigid track a wide pale line, the coupled one a thin line on it: both show where
+    # they coincide; the linear runs sparse markers, one shape per track
+    line_of = {"rigid": {"lw": 2.6, "alpha": 0.45}, "coupled": {"lw": 1.0}}
+    marker_of = {"rigid": "o", "coupled": "x"}
     for track in TRACKS:
         lin, non = runs[track]["linear"], runs[track]["nonlinear"]
-        gap = max(
-            float(np.max(np.abs(non[n] - lin[n])) / np.max(np.abs(lin[n])))
-            for n in ("carbody.z", "carbody.acc_z", "contact1.force")
-        )
-        for law, run in (("nonlinear", non), ("linear", lin)):
-            if law == "nonlinear":
-                style, lab = {"ls": "-", "lw": 1.1}, f"{label_of[track]}, nonlinear"
-            else:
-                style = {**sparse, "markevery": 0.03}
-                lab = f"{label_of[track]}, linear ({gap_words(gap)})"
-            for ax, name, scale in (
-                (ax_z, "carbody.z", 1e3),
-                (ax_a, "carbody.acc_z", 1.0),
-                (ax_f, "contact1.force", 1e-3),
-                (ax_zoom, "contact1.force", 1e-3),
-            ):
-                ax.plot(run.time, scale * run[name], color=colors[track], label=lab, **style)
+        for ax, name, scale in (
+            (ax_z, "carbody.z", 1e3),
+            (ax_a, "carbody.acc_z", 1.0),
+            (ax_f, "contact1.force", 1e-3),
+            (ax_zoom, "contact1.force", 1e-3),
+        ):
+            gap = float(np.max(np.abs(non[name] - lin[name])) / np.max(np.abs(lin[name])))
+            ax.plot(
+                non.time, scale * non[name], color=colors[track], ls="-",
+                label=f"{label_of[track]}, nonlinear", **line_of[track],
+            )  # fmt: skip
+            ax.plot(
+                lin.time, scale * lin[name], color=colors[track], ls="none",
+                marker=marker_of[track], ms=3.5, mfc="none", mew=0.8, markevery=0.03,
+                label=f"{label_of[track]}, linear ({gap_words(gap)} of the peak)",
+            )  # fmt: skip
     for law, style in (
         ("nonlinear", {"ls": "-", "lw": 1.0}),
-        ("linear", {**sparse, "markevery": 0.03}),
+        ("linear", {"ls": "none", "marker": "o", "ms": 3.0, "mfc": "none", "markevery": 0.03}),
     ):
         gap = runs["coupled"][law]["carbody.z"] - runs["rigid"][law]["carbody.z"]
         ax_dz.plot(runs["rigid"][law].time, 1e6 * gap, color="k", label=f"{law} contact", **style)
     ax_z.set_title(
         "Fig. 8 - car-body response, rigid-track 10-DOF vs coupled model\n"
-        f"{params.name}, surface irregularity, V = {SPEED:g} m/s; the two models coincide "
+        f"{params.name}, surface irregularity, V = {SPEED:g} m/s; the two models coincide\n"
         "(third panel: their difference)",
         fontsize=9,
     )
@@ -301,7 +303,7 @@ def render(result: RigidCoupledResult, context: Context) -> StudyResult:
     ax_zoom.set_xlim(start, start + 0.5)
     ax_zoom.set_title(
         f"zoom: the rigid track rings at {ring['measured_hz']:.0f} Hz, the wheelset on the Hertz "
-        f"spring (damping ratio {100 * ring['mode_damping']:.1f} %); the elastic track damps it",
+        f"spring (damping ratio {100 * ring['mode_damping']:.1f} %);\nthe elastic track damps it",
         fontsize=8,
     )
     for ax in (ax_z, ax_a, ax_dz, ax_f):
@@ -309,8 +311,8 @@ def render(result: RigidCoupledResult, context: Context) -> StudyResult:
     for ax in axes[:, 0]:
         ax.set_xlabel("time [s]")
         ax.grid(True, alpha=0.3)
-    for ax in (ax_z, ax_dz, ax_zoom):  # the same legend for the other panels
-        ax.legend(fontsize=6.5, loc="best")
+    for ax in axes[:, 0]:
+        ax.legend(fontsize=6.5, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     figures = (save(context, fig, "fig8_rigid_vs_coupled.png"),)
 
     rel_z = relative(
