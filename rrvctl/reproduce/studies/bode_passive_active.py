@@ -322,10 +322,10 @@ def render(result: BodeResult, context: Context) -> StudyResult:
     add_caption(
         fig,
         "|H|: acceleration amplitude per metre of track-profile amplitude, one profile under "
-        "the four wheels with the exact wheelbase delays. The phase (unwrapped, "
-        "relative to the profile at the leading wheel) falls by 360 deg per wheel "
-        "passage period; the notches where |H| dips are the wheelbase filter: at those "
-        "wavelengths the wheels see the profile in antiphase.",
+        "the four wheels with the exact wheelbase delays. The phase (unwrapped, relative to "
+        "the profile at the leading wheel) falls with the wheelbase delays and steps at the "
+        "notches where |H| dips, the wheelbase filter: at those wavelengths the wheels see "
+        "the profile in antiphase.",
     )
     figure = save(context, fig, "bode_passive_active.png")
 

@@ -219,7 +219,17 @@ def render(result: PolesResult, context: Context) -> StudyResult:
     plot_poles(poles, ax=axes[0, 0], styles=styles, freq_limit=80.0, symlog=10.0)
     axes[0, 0].set_title("every pole below 80 Hz: vehicle modes and the lowest track modes")
     plot_poles(poles, ax=axes[0, 1], styles=styles, real_limits=(-40.0, 10.0), freq_limit=12.0)
-    axes[0, 1].set_title("zoom: car body and bogies (linear axes)")
+    axes[0, 1].set_title("zoom: car body and bogies (linear axes),\npassive modes named")
+    named = set()
+    for p, mode in sets["passive (open loop)"]:
+        f = p.imag / (2 * np.pi)
+        if mode in named or not (oscillatory(p) and -40.0 < p.real < 10.0 and 0.0 < f < 12.0):
+            continue
+        named.add(mode)
+        axes[0, 1].annotate(
+            mode_words(mode), (p.real, f), xytext=(6, -10 - 9 * (len(named) % 2)),
+            textcoords="offset points", fontsize=7, color="0.3",
+        )  # fmt: skip
     fig.suptitle("Poles of the coupled model, passive and with the PID in the loop")
     figure = save(context, fig, "closed_loop_poles.png")
 

@@ -95,7 +95,7 @@ class MonteCarloRun:
 COMFORT_METRICS = {
     "weighted_rms": ("ISO 2631 Wk-weighted rms", "m/s^2"),
     "sperling_wz": ("Sperling Wz", ""),
-    "nmv": ("vertical N_MV (EN 12299 form, vertical term only)", ""),
+    "nmv": ("vertical N_MV, 6 x P95 of the 5-s block rms (EN 12299 form, vertical term only)", ""),
 }
 
 
@@ -156,6 +156,16 @@ def _map_with_progress(executor: Any, runner: Any, items: list, context: Context
     return cells
 
 
+def _p95_metrics(response: Any) -> Any:
+    """The metrics of a spectral response with N_MV the P95 estimate
+    (:meth:`~rrvctl.stochastic.SpectralResponse.nmv_percentile`, 6 x the P95 of the 5-s
+    block r.m.s.): the statistic the standard and the Monte Carlo records use, so the
+    spectral and the Monte Carlo N_MV compare like with like."""
+    import dataclasses
+
+    return dataclasses.replace(response.metrics(), nmv=response.nmv_percentile())
+
+
 def compute(context: Context) -> ComfortResult:
     """The spectral sweep, the Monte Carlo cells and the spectral responses at V."""
     ga = context.upstream[GA_KEY]
@@ -182,7 +192,7 @@ def compute(context: Context) -> ComfortResult:
     spectral = SpeedSweep(
         speeds=np.asarray(spectral_speeds, dtype=float),
         controllers=tuple(systems),
-        metrics={label: tuple(r.metrics() for r in rs) for label, rs in spectra.items()},
+        metrics={label: tuple(_p95_metrics(r) for r in rs) for label, rs in spectra.items()},
         std=None,
         method="spectral",
         provenance={
@@ -259,9 +269,10 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
             "weighted_rms": f"a record this short scatters by about +-{100 * scatter:.0f} % "
             "in the weighted rms",
             "sperling_wz": "",
-            "nmv": "spectral N_MV = 6 a_Wb,rms (Gaussian estimate; with the scatter of the "
-            f"5-s blocks, P95 = {resp.nmv_percentile():.3g}), Monte Carlo N_MV = 6 x the P95 of "
-            "the 5-s blocks of the record; vertical term only (see above)",
+            "nmv": "both 6 x the P95 of the 5-s block r.m.s.: spectral, estimated from the "
+            "spectrum with the blocks' scatter (the stationary 6 a_Wb,rms is "
+            f"{resp.metrics().nmv:.3g}), Monte Carlo, of the record's blocks; vertical term "
+            "only (see above)",
         }
         loss_v = cell.contact_loss_total_s
         for metric, (words, unit) in COMFORT_METRICS.items():
@@ -270,7 +281,7 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
                     f"{words}, {label}, V",
                     unit,
                     None,
-                    resp.metrics()[metric],
+                    _p95_metrics(resp)[metric],
                     cell.mean[metric],
                     "; ".join(
                         t
@@ -334,7 +345,7 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
     ylabels = {
         "weighted_rms": "Wk-weighted r.m.s. car-body\nvertical acceleration [m/s$^2$]",
         "sperling_wz": "Sperling ride index\nWz [-]",
-        "nmv": "vertical term of the mean\ncomfort index N$_{MV}$ [-]",
+        "nmv": "vertical term of the mean comfort\nindex N$_{MV}$, 6 a$_{Wb,P95}$ [-]",
     }
     for k, (ax, metric) in enumerate(zip(axes[:, 0], COMFORT_METRICS, strict=True)):
         plot_speed_sweep_comparison(real_sweep, mc_sweep, metric, ax=ax)
@@ -361,11 +372,10 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
     )
     add_caption(
         fig,
-        "N_MV: the vertical term of the EN 12299 mean comfort index only, lines 6 a_Wb,rms "
-        "(the spectral stationary estimate), markers 6 x the P95 of the 5-s block r.m.s. of "
-        "the Monte Carlo records (the standard's form: another statistic than the lines', "
-        "compared with the P95 the spectrum predicts in the report's table); the standard "
-        "adds lateral and longitudinal terms, which this vertical model has not, so the "
+        "N_MV: the vertical term of the EN 12299 mean comfort index only, lines and markers "
+        "alike 6 x the P95 of the 5-s block r.m.s. (the standard's form; lines: estimated from "
+        "the spectrum with the blocks' scatter, markers: of the Monte Carlo records); the "
+        "standard adds lateral and longitudinal terms, which this vertical model has not, so the "
         "values are lower bounds of the full index (EN 12299: below 1.5 very comfortable). "
         "Dashed grey: the paper's tuned PID in its own formulation, an ideal force on the true "
         "absolute displacement, not a system that can be built.",
@@ -412,10 +422,11 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
         f"{speed_v:g} m/s the Wk-weighted rms car-body acceleration is "
         + ", ".join(f"{label} {wk[label]:.3g} m/s^2" for label in labels)
         + " (spectral), N_MV "
+        + ", ".join(f"{label} {nmv[label]:.3g}" for label in labels)
+        + " (6 x the P95 of the 5-s block r.m.s., estimated from the spectrum with their "
+        "scatter, the statistic of the table and the figure; the stationary estimate "
+        "6 a_Wb,rms, another statistic: "
         + ", ".join(f"{label} {nmv_rms[label]:.3g}" for label in labels)
-        + " (6 a_Wb,rms, the stationary estimate of the table and the figure's lines; 6 x the "
-        "P95 of the 5-s block r.m.s., estimated from the spectrum with their scatter: "
-        + ", ".join(f"{label} {nmv[label]:.2g}" for label in labels)
         + ")"
         + " (vertical term only; EN 12299 rates the full index, which adds the lateral and "
         "longitudinal terms, below 1.5 very comfortable, so these are lower bounds on that "
@@ -464,10 +475,10 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
             f"Linear: spectral, exact for the sampled linear loop; nonlinear: Monte Carlo, "
             f"{len(seeds)} seed(s) x {record:g} s analysed per cell. N_MV here is the vertical "
             "term of the EN 12299 mean comfort index only, of the car-body vertical "
-            "acceleration: in the linear column 6 a_Wb,rms (the spectral stationary estimate), "
-            "in the nonlinear column 6 a_Wb,P95 of the 5-s blocks of the record (the standard's "
-            "form, another statistic: the spectral P95 estimate is in each row's note); the "
-            "standard's N_MV adds the "
+            "acceleration, in both columns 6 x the P95 of the 5-s block r.m.s. (the standard's "
+            "form): linear, estimated from the spectrum with the blocks' scatter (the "
+            "stationary 6 a_Wb,rms, another statistic, is in each row's note); nonlinear, of "
+            "the record's blocks; the standard's N_MV adds the "
             "lateral and longitudinal floor accelerations (Wd-weighted), which this vertical "
             "model has not, so these values are lower bounds of the full index and are read "
             "against its scale (below 1.5 very comfortable) with that caveat."
