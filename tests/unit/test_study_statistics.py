@@ -29,3 +29,29 @@ def test_the_spectral_n_mv_of_the_comfort_sweep_is_the_p95_like_the_monte_carlo_
     assert metrics.nmv == 0.49
     assert metrics.weighted_rms == stationary.weighted_rms == 0.343
     assert "P95" in comfort_speed_sweep.COMFORT_METRICS["nmv"][0]
+
+
+def test_the_bode_peak_does_not_depend_on_the_frequency_grid():
+    """The passive peak of |H| near 41 Hz read on two grids (the report's quick grid and the
+    CLI's) is the same number once refined; on the grids themselves it is not."""
+    import numpy as np
+
+    from rrvctl import build_model, load_preset
+    from rrvctl.analysis import closed_loop_frequency_response
+    from rrvctl.reproduce.studies import bode_passive_active as bode
+
+    model = build_model(load_preset())
+    found = []
+    for n in (31, 50):
+        freq = np.geomspace(30.0, 55.0, n)
+        h = {"passive": closed_loop_frequency_response(
+            model, None, 2 * np.pi * freq, outputs=list(bode.ACC), speed=7.5, ideal=True
+        )}  # fmt: skip
+        peaks = bode._refined_peaks(model, (("passive", None),), freq, h, 7.5)
+        grid = float(np.max(np.abs(h["passive"][:, 0])))
+        found.append((peaks[("passive", "carbody.acc_z", "overall")], grid))
+    (p1, f1), g1 = found[0]
+    (p2, f2), g2 = found[1]
+    assert abs(g1 / g2 - 1) > 5e-3  # the grids alone disagree
+    np.testing.assert_allclose(p1, p2, rtol=1e-3)
+    np.testing.assert_allclose(f1, f2, rtol=1e-3)

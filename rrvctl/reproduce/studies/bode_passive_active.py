@@ -125,6 +125,11 @@ class BodeResult:
         Index in :data:`ACC` of that output.
     gap_fine : float
         Relative gap there with the PID sampled at every simulation step [-].
+    peaks : dict of (str, str, str) to (float, float)
+        ``peaks[(label, output, band)]``: the peak of ``|H|`` and its frequency [Hz] in
+        ``band`` (``"car-body band"`` or ``"overall"``), refined between the grid's
+        neighbours of the grid maximum (:data:`PEAK_REFINE_POINTS` more frequencies), so
+        it does not depend on the grid.
     """
 
     speed: float
@@ -137,6 +142,38 @@ class BodeResult:
     worst_f: float
     worst_k: int
     gap_fine: float
+    peaks: dict[tuple[str, str, str], tuple[float, float]]
+
+
+PEAK_REFINE_POINTS = 81
+"""Frequencies between the two grid neighbours of a grid maximum where a peak of |H| is
+refined (a log step of the quick grid split 40-fold: the peak within 0.1 % in frequency)."""
+
+
+def _bands(freq: np.ndarray) -> dict[str, tuple[float, float]]:
+    return {"car-body band": CARBODY_BAND, "overall": (float(freq[0]), float(freq[-1]))}
+
+
+def _refined_peaks(model, controllers, freq, h, speed) -> dict:
+    """The peaks of every ``|H|`` per band the grid reaches, refined around the grid maxima."""
+    peaks = {}
+    for label, ctrl in controllers:
+        for k, name in enumerate(ACC):
+            for band_name, (lo, hi) in _bands(freq).items():
+                inside = np.flatnonzero((freq >= lo) & (freq <= hi))
+                if inside.size == 0:
+                    continue
+                i = inside[int(np.argmax(np.abs(h[label][inside, k])))]
+                a, b = freq[max(i - 1, inside[0])], freq[min(i + 1, inside[-1])]
+                local = np.geomspace(a, b, PEAK_REFINE_POINTS)
+                mag = np.abs(
+                    closed_loop_frequency_response(
+                        model, ctrl, 2 * np.pi * local, outputs=[name], speed=speed, ideal=True
+                    )[:, 0]
+                )
+                j = int(np.argmax(mag))
+                peaks[(label, name, band_name)] = (float(mag[j]), float(local[j]))
+    return peaks
 
 
 def compute(context: Context) -> BodeResult:
@@ -193,6 +230,7 @@ def compute(context: Context) -> BodeResult:
     fine = runner((worst_f, replace(controller, sample_time=None), "linear"))
     frf_worst = abs(frf_at["PID (tuned)"][check_freqs.index(worst_f), worst_k])
     gap_fine = fine[ACC[worst_k]] / SINE_AMPLITUDE / frf_worst - 1
+    peaks = _refined_peaks(model, (("passive", None), ("PID (tuned)", controller)), freq, h, speed)
 
     return BodeResult(
         speed=speed,
@@ -205,7 +243,16 @@ def compute(context: Context) -> BodeResult:
         worst_f=worst_f,
         worst_k=worst_k,
         gap_fine=float(gap_fine),
+        peaks=peaks,
     )
+
+
+_MARGIN_NOTE = (
+    "the continuous loop of the paper's formulation, broken at this channel with the other "
+    "open; the engineering study gives the same controller's margins in its sampled loop "
+    "(zero-order hold and one sample of computation delay, the other channel closed), "
+    "which differ (the sampling and the delay cost phase)"
+)
 
 
 def render(result: BodeResult, context: Context) -> StudyResult:
@@ -214,20 +261,13 @@ def render(result: BodeResult, context: Context) -> StudyResult:
     speed, freq, h, margins, check, frf_at = r.speed, r.freq, r.h, r.margins, r.check, r.frf_at
     check_freqs, worst_f, worst_k, gap_fine = r.check_freqs, r.worst_f, r.worst_k, r.gap_fine
 
-    def peak(label: str, k: int, band: tuple[float, float]) -> tuple[float, float]:
-        """Largest |H| of output ``k`` in ``band`` [Hz] and its frequency."""
-        inside = np.flatnonzero((freq >= band[0]) & (freq <= band[1]))
-        mag = np.abs(h[label][inside, k])
-        i = int(np.argmax(mag))
-        return float(mag[i]), float(freq[inside[i]])
-
     comparisons = []
     peaks = {}
-    for k, name in enumerate(ACC):
+    for name in ACC:
         unit = f"({ACC_UNITS[name]})/m"
-        for band, words in ((CARBODY_BAND, "car-body band"), ((freq[0], freq[-1]), "overall")):
+        for words, band in _bands(freq).items():
             for label in h:
-                value, at = peak(label, k, band)
+                value, at = r.peaks[(label, name, words)]
                 peaks[(name, words, label)] = (value, at)
                 comparisons.append(
                     Comparison(
@@ -238,7 +278,7 @@ def render(result: BodeResult, context: Context) -> StudyResult:
                         None,
                         value,
                         None,
-                        f"at {at:.2f} Hz",
+                        f"at {at:.2f} Hz (refined between the frequency grid's points)",
                     )
                 )
     for ctrl_label in check:
@@ -255,13 +295,13 @@ def render(result: BodeResult, context: Context) -> StudyResult:
                         f"{label}, {f:g} Hz",
                         f"({ACC_UNITS[name]})/m",
                         None,
-                        frf,
+                        lin_td,
                         amp["nonlinear"][name] / SINE_AMPLITUDE,
-                        f"the same time-domain run on the linear contact: {lin_td:.4g} "
+                        "both columns the same time-domain run on a harmonic track, linearised "
+                        f"and Hertz contact "
                         f"({100 * (amp['nonlinear'][name] / amp['linear'][name] - 1):+.2f} % "
-                        "nonlinear against linear contact, both time domain); the linear "
-                        f"column, the frequency response, is {100 * (frf / lin_td - 1):+.1f} % "
-                        "from that linear run"
+                        f"nonlinear against linear); the continuous frequency response gives "
+                        f"{frf:.4g}, {100 * (frf / lin_td - 1):+.1f} % from the linear run"
                         + (
                             " (it leaves out the digital controller's sampling and hold)"
                             if label != "passive"
@@ -278,7 +318,7 @@ def render(result: BodeResult, context: Context) -> StudyResult:
                 None,
                 finite(m["gain_margin"]),
                 None,
-                "",
+                _MARGIN_NOTE,
             ),
             Comparison(
                 f"phase margin, {channel} loop",
@@ -286,7 +326,7 @@ def render(result: BodeResult, context: Context) -> StudyResult:
                 None,
                 finite(m["phase_margin_deg"]),
                 None,
-                f"at the gain crossover {m['crossover_hz']:.3g} Hz",
+                f"at the gain crossover {m['crossover_hz']:.3g} Hz; {_MARGIN_NOTE}",
             ),
         ]
 
@@ -413,11 +453,13 @@ def render(result: BodeResult, context: Context) -> StudyResult:
         comparison_note=(
             "A frequency response is linear by nature: the peaks of |H| and the loop margins "
             "have no nonlinear value. The rows at single frequencies are the "
-            "linear-against-nonlinear check: linear = the frequency response (continuous "
-            "controller); nonlinear = the steady amplitude of a time-domain run on a "
-            f"{SINE_AMPLITUDE * 1e3:g} mm harmonic track on the Hertz contact, per metre of "
-            "profile; with the PID, the time domain runs the digital controller (sampled and "
-            "held every 1 ms), which the continuous frequency response leaves out. Margins: "
+            "linear-against-nonlinear check, as in every other study both columns time "
+            "domain: the steady amplitude of a run on a "
+            f"{SINE_AMPLITUDE * 1e3:g} mm harmonic track per metre of profile, linear = on the "
+            "linearised contact, nonlinear = on the Hertz contact; with the PID, the runs hold "
+            "the digital controller (sampled and held every 1 ms). The continuous frequency "
+            "response at that frequency, which leaves the sampling out, is in each row's note "
+            "(the figure's lines). Margins: "
             f"the loop broken at one channel, the other open; gain margin {MISSING}: the phase "
             "never crosses -180 deg (infinite margin)."
         ),
