@@ -128,8 +128,8 @@ class BodeResult:
     peaks : dict of (str, str, str) to (float, float)
         ``peaks[(label, output, band)]``: the peak of ``|H|`` and its frequency [Hz] in
         ``band`` (``"car-body band"`` or ``"overall"``), refined between the grid's
-        neighbours of the grid maximum (:data:`PEAK_REFINE_POINTS` more frequencies), so
-        it does not depend on the grid.
+        neighbours of the grid maximum (two zooms of :data:`PEAK_REFINE_POINTS`), so it
+        does not depend on the grid.
     """
 
     speed: float
@@ -145,9 +145,10 @@ class BodeResult:
     peaks: dict[tuple[str, str, str], tuple[float, float]]
 
 
-PEAK_REFINE_POINTS = 81
-"""Frequencies between the two grid neighbours of a grid maximum where a peak of |H| is
-refined (a log step of the quick grid split 40-fold: the peak within 0.1 % in frequency)."""
+PEAK_REFINE_POINTS = 11
+"""Frequencies of each of the two zooms that refine a peak of |H|: between the two grid
+neighbours of the grid maximum, then between the neighbours of the best of those (two log
+steps of the quick grid split 100-fold: the peak within 0.1 % in frequency)."""
 
 
 def _bands(freq: np.ndarray) -> dict[str, tuple[float, float]]:
@@ -165,13 +166,16 @@ def _refined_peaks(model, controllers, freq, h, speed) -> dict:
                     continue
                 i = inside[int(np.argmax(np.abs(h[label][inside, k])))]
                 a, b = freq[max(i - 1, inside[0])], freq[min(i + 1, inside[-1])]
-                local = np.geomspace(a, b, PEAK_REFINE_POINTS)
-                mag = np.abs(
-                    closed_loop_frequency_response(
-                        model, ctrl, 2 * np.pi * local, outputs=[name], speed=speed, ideal=True
-                    )[:, 0]
-                )
-                j = int(np.argmax(mag))
+                for _ in range(2):  # zoom twice
+                    local = np.geomspace(a, b, PEAK_REFINE_POINTS)
+                    mag = np.abs(
+                        closed_loop_frequency_response(
+                            model, ctrl, 2 * np.pi * local, outputs=[name], speed=speed,
+                            ideal=True,
+                        )[:, 0]
+                    )  # fmt: skip
+                    j = int(np.argmax(mag))
+                    a, b = local[max(j - 1, 0)], local[min(j + 1, len(local) - 1)]
                 peaks[(label, name, band_name)] = (float(mag[j]), float(local[j]))
     return peaks
 

@@ -301,7 +301,7 @@ def render(res: GAResult, context: Context) -> StudyResult:
             ours = getattr(gains, name)
             near = ours > upper[k] / NEAR_BOUND
             if near:
-                at_upper.append(f"{channel} {name.capitalize()}")
+                at_upper.append(f"{channel} {name.capitalize()} {ours / upper[k]:.2f}")
             rows.append(
                 (
                     channel,
@@ -447,10 +447,11 @@ def render(res: GAResult, context: Context) -> StudyResult:
         f"u2: {spread_text['u2']}"
     )
     bound_text = (
-        f"{', '.join(at_upper)} end within a factor {NEAR_BOUND:g} of the upper bound of the "
-        "search: with an ideal force actuator and a cost on displacement alone, a stiffer, "
-        "more damped spring to the inertial frame is always better, so the GA runs to the "
-        "bounds instead of the paper's interior optimum"
+        f"gains at the upper bound of the search (the table's note; a fraction of the bound, "
+        f"each above 1/{NEAR_BOUND:g}): {', '.join(at_upper)}. With an ideal force actuator "
+        "and a cost on displacement alone, a stiffer, more damped spring to the inertial "
+        "frame is always better, so the GA runs to the bounds instead of the paper's "
+        "interior optimum"
         if at_upper
         else f"no gain ends within a factor {NEAR_BOUND:g} of a bound of the search"
     )
