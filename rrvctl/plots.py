@@ -18,6 +18,7 @@ from .exceptions import ParameterError
 
 __all__ = [
     "FIGURE_CHECKS",
+    "FigureWarning",
     "check_figure",
     "merge_coinciding",
     "new_figure",
@@ -135,6 +136,11 @@ FIGURE_CHECKS = (
     "phase not a line",
 )
 """What :func:`check_figure` looks for, each the first words of its messages."""
+
+
+class FigureWarning(UserWarning):
+    """A figure has a defect a reader would stumble on (:func:`check_figure`)."""
+
 
 _PX = 1.0  # [px] what a reader cannot resolve on a 150 dpi figure: the checks' tolerance
 

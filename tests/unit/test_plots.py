@@ -208,3 +208,21 @@ def test_a_phase_axes_must_be_an_unwrapped_line():
         "phase not a line: 'wrapped' in 'phase' wraps",
         "phase not a line: 'dots' in 'phase' is dots",
     ]
+
+
+def test_every_study_figure_is_checked_when_saved(tmp_path):
+    """The studies save through one helper, which warns of every defect (an error here)."""
+    from rrvctl import load_preset
+    from rrvctl.plots import FigureWarning
+    from rrvctl.reproduce._study import Context
+    from rrvctl.reproduce.studies._common import save
+
+    params = load_preset()
+    context = Context(
+        params=params, preset=params.name, quick=True, seed=0, workers=1, figures_dir=tmp_path
+    )
+    fig, ax, _ = _clean_figure()
+    assert save(context, fig, "clean.png") == "clean.png"
+    ax.legend(loc="center")
+    with pytest.warns(FigureWarning, match=r"bad\.png: legend over data"):
+        save(context, fig, "bad.png")

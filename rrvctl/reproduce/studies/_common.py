@@ -63,8 +63,17 @@ def worse_than(values: dict[str, float], reference: dict[str, float], words: dic
 
 def save(context: Context, fig: Any, name: str) -> str:
     """Write ``fig`` as ``context.figures_dir / name``; return ``name``. The preset's name
-    is shown as typed in every text of the figure (never parsed as mathtext)."""
-    from ...plots import save_figure
+    is shown as typed in every text of the figure (never parsed as mathtext). Every defect
+    :func:`rrvctl.plots.check_figure` finds (a legend over data, overlapping text, coinciding
+    legend entries, a missing title, a wrapped phase) is a
+    :class:`rrvctl.plots.FigureWarning`: an error in the tests, so every figure every study
+    draws is checked."""
+    import warnings
 
-    save_figure(fig, context.figures_dir / name, literal=(context.params.name,))
+    from ...plots import FigureWarning, check_figure, save_figure, show_literally
+
+    show_literally(fig, (context.params.name,))
+    for defect in check_figure(fig):
+        warnings.warn(f"{name}: {defect}", FigureWarning, stacklevel=2)
+    save_figure(fig, context.figures_dir / name)
     return name
