@@ -7,7 +7,15 @@ from typing import Any
 
 from .._study import Context
 
-__all__ = ["bar", "change_cell", "change_words", "gap_words", "save", "worse_than"]
+__all__ = [
+    "bar",
+    "change_cell",
+    "change_words",
+    "gap_words",
+    "run_options",
+    "save",
+    "worse_than",
+]
 
 
 def bar(context: Context, items: Sequence[Any], desc: str) -> Iterable[Any]:
@@ -17,6 +25,11 @@ def bar(context: Context, items: Sequence[Any], desc: str) -> Iterable[Any]:
     from ...progress import track
 
     return track(items, desc, bar=context.progress, unit="run")
+
+
+def run_options(context: Context) -> dict[str, Any]:
+    """The keywords of a study's parallel runs: ``seed``, ``workers``, ``scheduler``."""
+    return {"seed": context.seed, "workers": context.workers, "scheduler": context.scheduler}
 
 
 def gap_words(gap: float) -> str:

@@ -20,7 +20,7 @@ from ...parameters import scale_carbody_mass
 from ...simulate import simulate
 from ...tuning.engineering import loop_report, tune_engineering
 from .._study import Comparison, Context, Study, StudyResult, Table
-from ._common import change_cell, change_words, save, worse_than
+from ._common import change_cell, change_words, run_options, save, worse_than
 from ._control import (
     COMFORT_ENDS,
     GA_KEY,
@@ -124,13 +124,7 @@ def compute(context: Context) -> EngineeringResult:
     """Tune the engineering design, build the baselines, judge everyone in the sampled loop."""
     params = context.params
     settings = engineering_settings(context.quick)
-    design = tune_engineering(
-        params,
-        settings=settings,
-        seed=context.seed,
-        workers=context.workers,
-        scheduler=context.scheduler,
-    )
+    design = tune_engineering(params, settings=settings, **run_options(context))
     loop = real_loop(params, settings)
     controllers, lqg = real_controllers(loop, design.controller)
     reports = {label: loop.report(ctrl) for label, ctrl in controllers.items()}

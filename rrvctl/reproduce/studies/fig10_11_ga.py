@@ -25,7 +25,7 @@ from ...tuning.ga import GASettings
 from ...tuning.studies import DEFAULT_FRACTIONS, CrossoverStudy, crossover_study
 from ...tuning.tune import PAPER_CROSSOVER_FRACTIONS, TuneResult, TuneSettings, tune
 from .._study import Comparison, Context, Study, StudyResult, Table
-from ._common import save
+from ._common import run_options, save
 from ._control import (
     ACC,
     ACC_UNITS,
@@ -178,13 +178,7 @@ def compute(context: Context) -> GAResult:
     params = context.params
     settings = tune_settings(context.quick)
     result = tune(
-        params,
-        settings=settings,
-        seed=context.seed,
-        workers=context.workers,
-        scheduler=context.scheduler,
-        progress=context.progress,
-        check=False,
+        params, settings=settings, progress=context.progress, check=False, **run_options(context)
     )
     controller = result.controller
     model = build_model(params)

@@ -209,25 +209,32 @@ def render(result: SleepersResult, context: Context) -> StudyResult:
             "Not in the paper. The wheel-rail force feels the track near the wheels more, yet "
             "converges as early.",
         ),
-        Comparison(
-            f"change of the peak car-body displacement from N = {counts[0]} to {ref}",
-            "%",
-            None,
-            100 * change["linear"]["carbody.z"],
-            100 * change["nonlinear"]["carbody.z"],
-            "The paper: 'by increasing the number of sleepers ... the car-body displacement "
-            f"increases' (no number). The direction here {sense['carbody.z']}; the size is "
-            "negligible: the rail ends are pinned one sleeper beyond the outer wheels, which "
-            "barely changes the track under them.",
-        ),
-        Comparison(
-            f"change of the peak car-body acceleration from N = {counts[0]} to {ref}",
-            "%",
-            None,
-            100 * change["linear"]["carbody.acc_z"],
-            100 * change["nonlinear"]["carbody.acc_z"],
-            "The paper: the car-body acceleration decreases as N grows (no number). The "
-            f"direction here {sense['carbody.acc_z']}; the size is negligible.",
+        *(
+            Comparison(
+                f"change of the peak car-body {words} from N = {counts[0]} to {ref}",
+                "%",
+                None,
+                100 * change["linear"][name],
+                100 * change["nonlinear"][name],
+                f"The paper: {paper}. The direction here {sense[name]}; the size is negligible"
+                + why,
+            )
+            for name, words, paper, why in (
+                (
+                    "carbody.z",
+                    "displacement",
+                    "'by increasing the number of sleepers ... the car-body displacement "
+                    "increases' (no number)",
+                    ": the rail ends are pinned one sleeper beyond the outer wheels, which "
+                    "barely changes the track under them.",
+                ),
+                (
+                    "carbody.acc_z",
+                    "acceleration",
+                    "the car-body acceleration decreases as N grows (no number)",
+                    ".",
+                ),
+            )
         ),
         Comparison(
             f"peak car-body acceleration, N = {ref}",
