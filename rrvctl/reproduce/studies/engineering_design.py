@@ -306,25 +306,27 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
         tuple(dip_rows),
     )
 
-    from ...plots import new_figure
+    from ...plots import merge_coinciding, new_figure
 
     fig, axes = new_figure(1, 1, width=9.5, height=3.4)
     ax = axes[0, 0]
-    for i, (label, rep) in enumerate(result.reports.items()):
+    curves = []
+    for label, rep in result.reports.items():
         red = (rep.get("comfort") or {}).get("reduction_pct")
-        if not red or rep["sampled_stability"]["classification"] != "stable":
-            continue
-        worst = [min(red[n][k] for n in _ENDS) for k in range(len(speeds))]
+        if red and rep["sampled_stability"]["classification"] == "stable":
+            worst = [min(red[n][k] for n in _ENDS) for k in range(len(speeds))]
+            curves.append((label, speeds, worst))
+    for i, (label, x, worst) in enumerate(merge_coinciding(curves)):
         style = (
             {"color": "0.45", "ls": "--", "marker": "s", "mfc": "none"}
-            if label == PAPER_LABEL
+            if label.startswith(PAPER_LABEL)
             else {"color": f"C{i}", "marker": "o"}
         )
-        ax.plot(speeds, worst, label=label.replace(" (", "\n("), **style)
+        ax.plot(x, worst, label=label.replace(" (", "\n("), **style)
     ax.axhline(0.0, color="k", lw=0.8, label="passive (below: worse than passive)")
-    ax.set_title(
-        "Wb comfort gain of each controller in the sampled loop that runs, "
-        "FRA class 4 track\n(the worse car-body end at each speed; unstable loops not drawn)",
+    fig.suptitle(
+        "Wb comfort gain of each controller in the sampled loop that runs, FRA class 4 track\n"
+        "(the worse car-body end at each speed; unstable loops not drawn)",
         fontsize=9,
     )
     ax.set_xlabel("speed [m/s]")
