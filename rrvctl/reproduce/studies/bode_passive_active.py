@@ -12,6 +12,8 @@ contact laws, against the linear frequency response there.
 
 from __future__ import annotations
 
+__all__ = ["KEY", "STUDY", "BodeResult", "compute", "render"]
+
 import math
 from dataclasses import dataclass, replace
 from typing import Any
@@ -40,8 +42,6 @@ from ._control import (
     run_conditions,
     tuned_controller,
 )
-
-__all__ = ["KEY", "STUDY", "BodeResult", "compute", "render"]
 
 KEY = "bode_passive_active"
 

@@ -4,6 +4,8 @@ the stability margin (beyond the paper, which shows no poles)."""
 
 from __future__ import annotations
 
+__all__ = ["KEY", "PAPER_LABEL", "STUDY", "PolesResult", "compute", "render"]
+
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -19,8 +21,6 @@ from ...stability import classify_stability, format_spectral_radius
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import save
 from ._control import GA_KEY, pole_data, tuned_controller
-
-__all__ = ["KEY", "PAPER_LABEL", "STUDY", "PolesResult", "compute", "render"]
 
 KEY = "closed_loop_poles"
 PAPER_LABEL = "PID (paper's Table 2 gains)"

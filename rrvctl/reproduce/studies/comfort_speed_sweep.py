@@ -15,6 +15,16 @@ force on the true absolute displacement), labelled so, in the spectral sweep.
 
 from __future__ import annotations
 
+__all__ = [
+    "COMFORT_METRICS",
+    "COMFORT_TRACK_CLASS",
+    "KEY",
+    "STUDY",
+    "ComfortResult",
+    "compute",
+    "render",
+]
+
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -48,16 +58,6 @@ from ._control import (
     run_conditions,
     sampled_spectra,
 )
-
-__all__ = [
-    "COMFORT_METRICS",
-    "COMFORT_TRACK_CLASS",
-    "KEY",
-    "STUDY",
-    "ComfortResult",
-    "compute",
-    "render",
-]
 
 KEY = "comfort_speed_sweep"
 

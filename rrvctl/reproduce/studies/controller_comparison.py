@@ -13,6 +13,8 @@ actuator its sampled loop is judged too.
 
 from __future__ import annotations
 
+__all__ = ["KEY", "STUDY", "ControllersResult", "compute", "render"]
+
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,8 +43,6 @@ from ._control import (
     run_conditions,
     tuned_controller,
 )
-
-__all__ = ["KEY", "STUDY", "ControllersResult", "compute", "render"]
 
 KEY = "controller_comparison"
 

@@ -11,6 +11,8 @@ absolute displacement measured) and behind the preset's real actuator.
 
 from __future__ import annotations
 
+__all__ = ["KEY", "QUICK_GENERATIONS", "STUDY", "EngineeringResult", "compute", "render"]
+
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,8 +37,6 @@ from ._control import (
     run_conditions,
     worst_reduction,
 )
-
-__all__ = ["KEY", "QUICK_GENERATIONS", "STUDY", "EngineeringResult", "compute", "render"]
 
 KEY = "engineering_design"
 

@@ -10,6 +10,16 @@ Table 2 gains on this vehicle. Every other control study builds on this one's ga
 
 from __future__ import annotations
 
+__all__ = [
+    "KEY",
+    "STUDY",
+    "GAResult",
+    "compute",
+    "off_scale_generations",
+    "render",
+    "tune_settings",
+]
+
 import dataclasses
 from dataclasses import dataclass, replace
 from typing import Any
@@ -40,16 +50,6 @@ from ._control import (
     pole_data,
     unstable_pole,
 )
-
-__all__ = [
-    "KEY",
-    "STUDY",
-    "GAResult",
-    "compute",
-    "off_scale_generations",
-    "render",
-    "tune_settings",
-]
 
 KEY = GA_KEY
 

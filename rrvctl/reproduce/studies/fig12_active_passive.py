@@ -3,6 +3,8 @@ the nonlinear contact, with the gains of ``fig10_11_ga``."""
 
 from __future__ import annotations
 
+__all__ = ["KEY", "STUDY", "ActivePassiveResult", "compute", "render"]
+
 from dataclasses import dataclass
 from typing import Any
 
@@ -29,8 +31,6 @@ from ._control import (
     tuned_controller,
     wheelbase,
 )
-
-__all__ = ["KEY", "STUDY", "ActivePassiveResult", "compute", "render"]
 
 KEY = "fig12_active_passive"
 

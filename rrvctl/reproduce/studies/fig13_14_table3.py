@@ -3,6 +3,8 @@ the nonlinear contact."""
 
 from __future__ import annotations
 
+__all__ = ["KEY", "STUDY", "SpeedsResult", "compute", "render"]
+
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,8 +29,6 @@ from ._control import (
     run_conditions,
     tuned_controller,
 )
-
-__all__ = ["KEY", "STUDY", "SpeedsResult", "compute", "render"]
 
 KEY = "fig13_14_table3"
 

@@ -8,6 +8,8 @@ which every larger track stays within :data:`TOLERANCE` of the reference.
 
 from __future__ import annotations
 
+__all__ = ["KEY", "STUDY", "SleepersResult", "compute", "converged", "render", "sleeper_counts"]
+
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -19,8 +21,6 @@ from ...simulate import choose_time_step
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import bar, save
 from ._verification import LAWS, SPEED, Series, relative, surface_runs, track_stiffness
-
-__all__ = ["KEY", "STUDY", "SleepersResult", "compute", "converged", "render", "sleeper_counts"]
 
 KEY = "fig3_sleepers"
 

@@ -9,6 +9,8 @@ modes of both. The coupled model must contain the rigid-track model as its limit
 
 from __future__ import annotations
 
+__all__ = ["KEY", "STUDY", "StiffTrackResult", "compute", "render"]
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,8 +21,6 @@ from ...simulate import choose_time_step
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import bar, save
 from ._verification import LAWS, SPEED, Series, frequencies, surface_runs, track_stiffness
-
-__all__ = ["KEY", "STUDY", "StiffTrackResult", "compute", "render"]
 
 KEY = "fig5_stiff_vs_rigid"
 

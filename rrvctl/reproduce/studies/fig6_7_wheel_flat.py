@@ -7,6 +7,8 @@ and Sun & Dhanasekar's model, not with its own vehicle.
 
 from __future__ import annotations
 
+__all__ = ["KEY", "STUDY", "WheelFlatResult", "compute", "render"]
+
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,8 +20,6 @@ from ...simulate import simulate
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import bar, save
 from ._verification import LAWS, Series, hand_wheel_load
-
-__all__ = ["KEY", "STUDY", "WheelFlatResult", "compute", "render"]
 
 KEY = "fig6_7_wheel_flat"
 

@@ -3,6 +3,8 @@ model against the coupled model on the elastic track."""
 
 from __future__ import annotations
 
+__all__ = ["KEY", "STUDY", "RigidCoupledResult", "compute", "render"]
+
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,8 +26,6 @@ from ._verification import (
     surface_runs,
     track_stiffness,
 )
-
-__all__ = ["KEY", "STUDY", "RigidCoupledResult", "compute", "render"]
 
 KEY = "fig8_rigid_vs_coupled"
 TRACKS = ("rigid", "coupled")
