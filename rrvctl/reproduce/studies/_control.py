@@ -75,6 +75,7 @@ __all__ = [
     "run_conditions",
     "sampled_spectra",
     "settling_note",
+    "surface_evaluations",
     "tuned_controller",
     "unstable_pole",
     "wheelbase",
@@ -146,6 +147,38 @@ def run_conditions(ga: StudyResult) -> tuple[float, float]:
     """Speed V [m/s] and duration [s] of the tuning runs."""
     s = ga.data["settings"]
     return float(s["speed"]), float(s["duration"])
+
+
+def surface_evaluations(
+    context: Context, factors: Sequence[float] = (1.0,)
+) -> tuple[float, float, dict[float, Any]]:
+    """The vehicle passive and with the tuned PID of ``fig10_11_ga`` over the surface
+    irregularity at ``factor`` x V, on both contact laws.
+
+    Returns
+    -------
+    speed, duration : float
+        V [m/s] and the duration of every run [s] (those of the tuning runs).
+    evaluations : dict of float to dict
+        Per factor, :func:`rrvctl.tuning.tune.evaluate_controller` (``[law].passive``,
+        ``[law].active``).
+    """
+    from ...excitation import surface_irregularity
+    from ...model import build_model
+    from ...tuning.tune import evaluate_controller
+
+    ga = context.upstream[GA_KEY]
+    controller = tuned_controller(ga)
+    speed, duration = run_conditions(ga)
+    model = build_model(context.params)
+    evaluations = {
+        factor: evaluate_controller(
+            model, controller, excitation=surface_irregularity(), speed=factor * speed,
+            duration=duration,
+        )
+        for factor in factors
+    }  # fmt: skip
+    return speed, duration, evaluations
 
 
 def finite(value: float | None) -> float | None:

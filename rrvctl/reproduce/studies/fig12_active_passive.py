@@ -9,8 +9,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from ...excitation import surface_irregularity
-from ...model import build_model
-from ...tuning.tune import evaluate_controller
 from .._study import Comparison, Context, Study, StudyResult
 from ._common import gap_words, save
 from ._control import (
@@ -26,9 +24,8 @@ from ._control import (
     law_styles,
     lost_time,
     peak_force,
-    run_conditions,
     settling_note,
-    tuned_controller,
+    surface_evaluations,
     wheelbase,
 )
 
@@ -61,13 +58,8 @@ class ActivePassiveResult:
 
 def compute(context: Context) -> ActivePassiveResult:
     """Run the vehicle passive and with the tuned PID over the surface irregularity at V."""
-    ga = context.upstream[GA_KEY]
-    controller = tuned_controller(ga)
-    speed, duration = run_conditions(ga)
-    model = build_model(context.params)
-    evaluation = evaluate_controller(
-        model, controller, excitation=surface_irregularity(), speed=speed, duration=duration
-    )
+    speed, duration, evaluations = surface_evaluations(context)
+    evaluation = evaluations[1.0]
     return ActivePassiveResult(
         speed=speed,
         duration=duration,

@@ -9,8 +9,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from ...excitation import surface_irregularity
-from ...model import build_model
-from ...tuning.tune import evaluate_controller
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import gap_words, save
 from ._control import (
@@ -26,8 +24,7 @@ from ._control import (
     law_styles,
     lost_time,
     peak_force,
-    run_conditions,
-    tuned_controller,
+    surface_evaluations,
 )
 
 KEY = "fig13_14_table3"
@@ -58,20 +55,7 @@ class SpeedsResult:
 
 def compute(context: Context) -> SpeedsResult:
     """Run the vehicle passive and with the tuned PID at 0.8V, V and 1.2V."""
-    ga = context.upstream[GA_KEY]
-    controller = tuned_controller(ga)
-    speed, duration = run_conditions(ga)
-    model = build_model(context.params)
-    evaluations = {
-        factor: evaluate_controller(
-            model,
-            controller,
-            excitation=surface_irregularity(),
-            speed=factor * speed,
-            duration=duration,
-        )
-        for factor in PAPER_TABLE3
-    }
+    speed, duration, evaluations = surface_evaluations(context, PAPER_TABLE3)
     return SpeedsResult(speed=speed, duration=duration, evaluations=evaluations)
 
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...excitation import surface_irregularity
 from ...model import build_model
 from ...parameters import Parameters, minimum_sleepers, replace_path
 from ...simulate import choose_time_step
@@ -114,8 +115,6 @@ class SleepersResult:
 
 def compute(context: Context) -> SleepersResult:
     """Run the sweep of :func:`sleeper_counts` on both contact laws."""
-    from ...excitation import surface_irregularity
-
     params = context.params
     counts = sleeper_counts(params, context.quick)
     excitation = surface_irregularity()

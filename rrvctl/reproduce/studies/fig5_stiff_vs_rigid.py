@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...excitation import surface_irregularity
 from ...model import build_model
 from ...parameters import scale_track_stiffness
 from ...simulate import choose_time_step
@@ -74,8 +75,6 @@ class StiffTrackResult:
 
 def compute(context: Context) -> StiffTrackResult:
     """Run the rigid-track model and the coupled model at every factor, on both laws."""
-    from ...excitation import surface_irregularity
-
     params = context.params
     factors = FACTORS_QUICK if context.quick else FACTORS_FULL
     excitation = surface_irregularity()

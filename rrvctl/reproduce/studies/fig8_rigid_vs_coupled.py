@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from ...excitation import surface_irregularity
 from ...modal import modal_analysis
 from ...model import build_model
 from ...simulate import choose_time_step
@@ -81,8 +82,6 @@ class RigidCoupledResult:
 
 def _ringing(params: Any, rigid: Any, run: Any, dt: float) -> dict[str, float]:
     """What rings in the rigid-track wheel force: measured, modal and by hand."""
-    from ...excitation import surface_irregularity
-
     v = params.vehicle
     k_h = float(rigid.equilibrium.contact_stiffness[0])
     m_w = v.wheelset_mass
@@ -115,8 +114,6 @@ def _ringing(params: Any, rigid: Any, run: Any, dt: float) -> dict[str, float]:
 
 def compute(context: Context) -> RigidCoupledResult:
     """Run both models on both contact laws at the same step."""
-    from ...excitation import surface_irregularity
-
     params = context.params
     excitation = surface_irregularity()
     models = {"rigid": build_model(params, track="rigid"), "coupled": build_model(params)}
