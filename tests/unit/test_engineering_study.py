@@ -84,15 +84,18 @@ def test_the_dip_table_shows_the_worse_pitch_peak_beside_the_better_vertical_pea
 
 
 def test_the_summary_says_what_the_design_makes_worse(rendered):
-    assert "the peak pitch acceleration by +31 %, worse" in rendered.summary
-    assert "the peak car-body vertical acceleration by -20 %, better" in rendered.summary
+    assert "the peak pitch acceleration by +31 % (worse)" in rendered.summary
+    assert "the peak car-body vertical acceleration by -20 % (better)" in rendered.summary
 
 
 def test_the_comfort_table_has_a_column_of_what_each_loop_makes_worse(rendered):
     comfort = rendered.tables[0]
     assert comfort.header[-1] == "worse than passive (Wb rms)"
+    assert comfort.header[-3] == "Ms u1, u2 (above 1: amplifies a band)"
     for row in comfort.rows:
         assert row[-1] == "none" or " % at " in row[-1], row
+        ms = [float(m) for m in row[-3].split(", ")]
+        assert len(ms) == 2 and all(m > 1.0 for m in ms), row  # every loop amplifies a band
 
 
 def test_a_worse_spectral_rms_is_named_at_its_worst_speed():

@@ -163,6 +163,20 @@ def _margin_cell(report: dict[str, Any]) -> str:
     return ", ".join(cells) or "-"
 
 
+def _sensitivity_cell(report: dict[str, Any]) -> str:
+    """The sensitivity peaks ``Ms = max |1 / (1 + L)|`` of the two channels: above 1, the
+    loop amplifies the disturbances of a band (the waterbed effect)."""
+    margins = report.get("margins") or {}
+    if "error" in margins:
+        return "-"
+    cells = [
+        f"{margins[ch]['sensitivity_peak']:.2g}"
+        for ch in ("u1", "u2")
+        if margins.get(ch) and margins[ch].get("sensitivity_peak") is not None
+    ]
+    return ", ".join(cells) or "-"
+
+
 def _meets_cell(report: dict[str, Any]) -> str:
     """``yes``, or ``no:`` and the constraints the loop violates."""
     failed = failed_checks(report)
@@ -194,8 +208,9 @@ def _trade_words(result: EngineeringResult, eng: dict[str, Any], speeds: list[fl
     else:
         dip = (
             "On the dip, against passive, the engineering design changes "
-            + ", ".join(
-                f"the {_DIP_WORDS[k]} by {change_words(run[k], ref[k])}" for k in DIP_QUANTITIES
+            + "; ".join(
+                "the {} by {} ({})".format(_DIP_WORDS[k], *change_words(run[k], ref[k]).split(", "))
+                for k in DIP_QUANTITIES
             )
             + ". "
         )
@@ -235,6 +250,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
                 _fmt(max(rep["gradient_stroke_m"]), 1e3) if rep.get("gradient_stroke_m") else "-",
                 _fmt(max(rep["force_peak_n"]), 1e-3) if rep.get("force_peak_n") else "-",
                 _margin_cell(rep),
+                _sensitivity_cell(rep),
                 _meets_cell(rep),
                 _spectral_worse(rep, speeds),
             )
@@ -250,6 +266,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
             "quasi-static stroke [mm]",
             "force peak [kN]",
             "margins u1, u2",
+            "Ms u1, u2 (above 1: amplifies a band)",
             "meets constraints",
             "worse than passive (Wb rms)",
         ),
