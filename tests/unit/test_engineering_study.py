@@ -86,6 +86,7 @@ def test_the_dip_table_shows_the_worse_pitch_peak_beside_the_better_vertical_pea
 def test_the_summary_says_what_the_design_makes_worse(rendered):
     assert "the peak pitch acceleration by +31 % (worse)" in rendered.summary
     assert "the peak car-body vertical acceleration by -20 % (better)" in rendered.summary
+    assert "Its sensitivity peaks Ms (u1, u2) " in rendered.summary
 
 
 def test_the_comfort_table_has_a_column_of_what_each_loop_makes_worse(rendered):

@@ -220,7 +220,14 @@ def _trade_words(result: EngineeringResult, eng: dict[str, Any], speeds: list[fl
         if worse not in ("none", "-")
         else ""
     )
-    return dip + spectral
+    ms = _sensitivity_cell(eng)
+    band = (
+        f"Its sensitivity peaks Ms (u1, u2) {ms}: above 1 the loop amplifies the disturbances "
+        "of a band near its crossover rather than reducing them. "
+        if ms != "-"
+        else ""
+    )
+    return dip + spectral + band
 
 
 def _fmt(value: Any, scale: float = 1.0, digits: str = ".3g") -> str:
