@@ -55,3 +55,50 @@ def test_the_bode_peak_does_not_depend_on_the_frequency_grid():
     assert abs(g1 / g2 - 1) > 5e-3  # the grids alone disagree
     np.testing.assert_allclose(p1, p2, rtol=1e-3)
     np.testing.assert_allclose(f1, f2, rtol=1e-3)
+
+
+def test_the_bode_rows_at_one_frequency_compare_two_time_domain_runs(tmp_path):
+    """Linear and nonlinear columns: the same harmonic-track run on the linearised and the
+    Hertz contact, as in every paper study; the frequency response goes to the note."""
+    import numpy as np
+
+    from rrvctl import load_preset
+    from rrvctl.reproduce._study import Context
+    from rrvctl.reproduce.studies import bode_passive_active as bode
+
+    freq = np.geomspace(0.1, 80.0, 40)
+    labels = ("passive", "PID (tuned)")
+    h = {lab: np.outer(1.0 / (1.0 + 1j * freq / (k + 1.0)), [1.0, 0.5]) for k, lab in
+         enumerate(labels)}  # fmt: skip
+    amplitude = bode.SINE_AMPLITUDE
+    runs = {
+        lab: {1.0: {
+            "linear": {"carbody.acc_z": 14.63 * amplitude, "carbody.acc_pitch": 1.0 * amplitude,
+                       "contact_loss_s": 0.0},
+            "nonlinear": {"carbody.acc_z": 14.63 * amplitude, "carbody.acc_pitch": amplitude,
+                          "contact_loss_s": 0.0},
+        }}
+        for lab in labels
+    }  # fmt: skip
+    margin = {"gain_margin": float("inf"), "phase_margin_deg": 61.0, "crossover_hz": 1.0}
+    result = bode.BodeResult(
+        speed=7.5, freq=freq, h=h, margins={"u1": margin, "u2": margin}, check_freqs=(1.0,),
+        check=runs, frf_at={lab: np.array([[11.57, 1.0]]) for lab in labels}, worst_f=1.0,
+        worst_k=0, gap_fine=0.0,
+        peaks={(lab, name, band): (2.0, 1.0) for lab in labels for name in bode.ACC
+               for band in ("car-body band", "overall")},
+    )  # fmt: skip
+    params = load_preset()
+    context = Context(
+        params=params, preset=params.name, quick=True, seed=0, workers=1, figures_dir=tmp_path
+    )
+    rendered = bode.render(result, context)
+    (row,) = [
+        c for c in rendered.comparisons
+        if c.quantity == "|H| track profile -> car-body vertical acceleration, PID (tuned), 1 Hz"
+    ]  # fmt: skip
+    assert row.linear == 14.63 and row.nonlinear == 14.63  # both time domain
+    assert "+0.00 % nonlinear against linear" in row.note
+    assert "the continuous frequency response gives 11.57" in row.note
+    margins = [c for c in rendered.comparisons if c.quantity.startswith("phase margin")]
+    assert margins and all("sampled loop" in c.note for c in margins)
