@@ -370,10 +370,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
                 None,
                 worst_red,
                 None,
-                "beyond the paper; spectral on the sampled linear loop (no value: the loop is "
-                "not stable)"
-                if worst_red is None
-                else "beyond the paper; spectral on the sampled linear loop",
+                "no value: the loop is not stable" if worst_red is None else "",
             )
         )
     for label, run in result.dip.items():
@@ -385,7 +382,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
                     None,
                     None,
                     run.get(key),
-                    run.get("failed", "nonlinear simulator with the real actuator")[:200],
+                    run.get("failed", "")[:200],
                 )
             )
     design = result.design
@@ -453,6 +450,11 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
         title="An engineering design on the same vehicle",
         summary=summary,
         comparisons=tuple(comparisons),
+        comparison_note=(
+            "Beyond the paper. The worst Wb reductions: spectral, on the sampled linear loop "
+            "(linear column); the dip: the nonlinear simulator with the real actuator "
+            "(nonlinear column)."
+        ),
         tables=(comfort, robust, dip),
         figures=(figure,),
         data={
