@@ -37,6 +37,7 @@ The parameters are in :data:`WK_PARAMETERS`, :data:`WD_PARAMETERS`,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -48,6 +49,7 @@ import scipy.fft
 import scipy.signal
 from numpy.typing import ArrayLike
 
+from ._docstrings import fill_doc
 from .exceptions import ParameterError
 
 __all__ = [
@@ -232,7 +234,17 @@ def _named_tf(
 # --------------------------------------------------------------------------------------------
 # weightings as transfer functions
 
+_SIGNAL_NAMES_DOC = """
+inputs : str, optional
+    Name of the input signal, an acceleration [m/s^2].
+outputs : str, optional
+    Name of the output signal, the weighted acceleration [m/s^2].
+name : str, optional
+    System name; python-control's generic ``sys[k]`` if omitted.
+"""
 
+
+@fill_doc(signal_names=_SIGNAL_NAMES_DOC)
 def iso2631_wk(
     *, inputs: str = "acc", outputs: str = "acc_weighted", name: str | None = None
 ) -> ct.TransferFunction:
@@ -240,12 +252,7 @@ def iso2631_wk(
 
     Parameters
     ----------
-    inputs : str, optional
-        Name of the input signal, an acceleration [m/s^2].
-    outputs : str, optional
-        Name of the output signal, the weighted acceleration [m/s^2].
-    name : str, optional
-        System name; python-control's generic ``sys[k]`` if omitted.
+    {signal_names}
 
     Returns
     -------
@@ -264,6 +271,7 @@ def iso2631_wk(
     return _named_tf(*_iso_polynomials(WK_PARAMETERS), inputs, outputs, name)
 
 
+@fill_doc(signal_names=_SIGNAL_NAMES_DOC)
 def iso2631_wd(
     *, inputs: str = "acc", outputs: str = "acc_weighted", name: str | None = None
 ) -> ct.TransferFunction:
@@ -271,12 +279,7 @@ def iso2631_wd(
 
     Parameters
     ----------
-    inputs : str, optional
-        Name of the input signal, an acceleration [m/s^2].
-    outputs : str, optional
-        Name of the output signal, the weighted acceleration [m/s^2].
-    name : str, optional
-        System name; python-control's generic ``sys[k]`` if omitted.
+    {signal_names}
 
     Returns
     -------
@@ -293,6 +296,7 @@ def iso2631_wd(
     return _named_tf(*_iso_polynomials(WD_PARAMETERS), inputs, outputs, name)
 
 
+@fill_doc(signal_names=_SIGNAL_NAMES_DOC)
 def en12299_wb(
     *,
     q_set: str = "en12299",
@@ -306,12 +310,7 @@ def en12299_wb(
     ----------
     q_set : {"en12299", "iso2631-4"}, optional
         Which of the two published Q sets to use (see Notes).
-    inputs : str, optional
-        Name of the input signal, an acceleration [m/s^2].
-    outputs : str, optional
-        Name of the output signal, the weighted acceleration [m/s^2].
-    name : str, optional
-        System name; python-control's generic ``sys[k]`` if omitted.
+    {signal_names}
 
     Returns
     -------
@@ -537,6 +536,13 @@ def _spectrum(freq_hz: ArrayLike, psd: ArrayLike) -> tuple[np.ndarray, np.ndarra
 # --------------------------------------------------------------------------------------------
 # weighting a time history
 
+_RECORD_DOC = """
+timepts : array_like, shape (n,), or float
+    Sample times [s], evenly spaced, or the sampling interval ``dt`` [s].
+acc : array_like, shape (n,)
+    Acceleration [m/s^2].
+"""
+
 _SETTLE_DECADES = 9.0  # zero padding lets the slowest pole decay by 1e-9 before wrapping
 
 
@@ -564,6 +570,7 @@ FILTER_METHODS: dict[str, Callable[[ct.TransferFunction, np.ndarray, float], np.
 """Ways of applying an analog weighting to a sampled record (see :func:`weight_signal`)."""
 
 
+@fill_doc(record=_RECORD_DOC)
 def weight_signal(
     timepts: ArrayLike | float,
     acc: ArrayLike,
@@ -575,10 +582,7 @@ def weight_signal(
 
     Parameters
     ----------
-    timepts : array_like, shape (n,), or float
-        Sample times [s], evenly spaced, or the sampling interval ``dt`` [s].
-    acc : array_like, shape (n,)
-        Acceleration [m/s^2].
+    {record}
     weighting : {"wk", "wd", "wb", "sperling"}, control.TransferFunction or None, optional
         The weighting by name (:data:`WEIGHTINGS`), a stable, proper, continuous-time SISO
         transfer function, or None for no weighting (``acc`` is returned as a float array).
@@ -623,6 +627,7 @@ def weight_signal(
 # time-domain metrics
 
 
+@fill_doc(record=_RECORD_DOC)
 def weighted_rms(
     timepts: ArrayLike | float,
     acc: ArrayLike,
@@ -634,10 +639,7 @@ def weighted_rms(
 
     Parameters
     ----------
-    timepts : array_like, shape (n,), or float
-        Sample times [s], evenly spaced, or the sampling interval ``dt`` [s].
-    acc : array_like, shape (n,)
-        Acceleration [m/s^2].
+    {record}
     weighting : str, control.TransferFunction or None, optional
         See :func:`weight_signal`; default Wk. None gives the unweighted r.m.s.
     method : {"fft", "bilinear"}, optional
@@ -656,6 +658,7 @@ def weighted_rms(
     return float(np.sqrt(np.mean(a_w**2)))
 
 
+@fill_doc(record=_RECORD_DOC)
 def vdv(
     timepts: ArrayLike | float,
     acc: ArrayLike,
@@ -667,10 +670,7 @@ def vdv(
 
     Parameters
     ----------
-    timepts : array_like, shape (n,), or float
-        Sample times [s], evenly spaced, or the sampling interval ``dt`` [s].
-    acc : array_like, shape (n,)
-        Acceleration [m/s^2].
+    {record}
     weighting : str, control.TransferFunction or None, optional
         See :func:`weight_signal`; default Wk.
     method : {"fft", "bilinear"}, optional
@@ -1105,12 +1105,7 @@ class SpectralMetrics:
 
     def as_dict(self) -> dict[str, float]:
         """JSON-friendly dict with the field names as keys."""
-        return {
-            "rms": self.rms,
-            "weighted_rms": self.weighted_rms,
-            "weighted_rms_wb": self.weighted_rms_wb,
-            "sperling_wz": self.sperling_wz,
-        }
+        return dataclasses.asdict(self)
 
 
 def spectral_metrics(freq_hz: ArrayLike, psd_acc: ArrayLike) -> SpectralMetrics:

@@ -9,6 +9,7 @@ names in ``requires``). :class:`Study` says how to add one.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,14 +47,7 @@ class Comparison:
     note: str = ""
 
     def as_dict(self) -> dict[str, Any]:
-        return {
-            "quantity": self.quantity,
-            "unit": self.unit,
-            "paper": self.paper,
-            "linear": self.linear,
-            "nonlinear": self.nonlinear,
-            "note": self.note,
-        }
+        return dataclasses.asdict(self)
 
 
 @dataclass(frozen=True)

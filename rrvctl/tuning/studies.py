@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
+from .._docstrings import fill_doc
 from .._version import __version__
 from ..controllers import PIDGains
 from ..exceptions import ParameterError
@@ -42,12 +43,12 @@ from ..parameters import Parameters
 from ..progress import track
 from ..stability import UNSTABLE_RADIUS
 from .ga import run_ga, run_nsga2
-from .problem import CHANNELS, ReducedPlant, TuningProblem, lag_actuator, reduced_plant
+from .problem import CHANNELS, ReducedPlant, TuningProblem
 from .tune import (
     ChannelResult,
     TuneSettings,
     _channel_seeds,
-    _wheel_midpoints,
+    _plant_and_inputs,
     build_problem,
 )
 
@@ -167,16 +168,7 @@ class _Setup:
         progress: bool,
     ) -> _Setup:
         excitation = excitation or surface_irregularity()
-        model = build_model(params)
-        plant = reduced_plant(
-            model,
-            dt=settings.sample_time,
-            f_max=settings.f_max,
-            actuator=lag_actuator(settings.actuator_time_constant, settings.sample_time),
-        )
-        eta = _wheel_midpoints(
-            model, excitation, settings.speed, settings.sample_time, settings.duration
-        )
+        plant, eta = _plant_and_inputs(build_model(params), excitation, settings)
         return cls(plant=plant, eta=eta, settings=settings, parallel=parallel, progress=progress)
 
     def problem(self, channel: str, held: PIDGains | None) -> TuningProblem:
@@ -578,7 +570,19 @@ class ComfortForceObjectives:
 # --------------------------------------------------------------------------------------------
 # studies
 
+_PARALLEL_DOC = """
+workers : int
+    Processes evaluating each generation (1: serial); the result does not depend on it.
+map : callable, optional
+    A map-like used instead of ``workers`` (then ``workers`` must stay 1).
+executor : Executor or {"serial", "processes", "dask"}, optional
+    Where the evaluations run (:func:`rrvctl.executors.resolve_executor`).
+scheduler : str or distributed.Client, optional
+    A Dask scheduler address ``"tcp://host:port"`` (or client).
+"""
 
+
+@fill_doc(parallel=_PARALLEL_DOC)
 def crossover_study(
     params: Parameters,
     *,
@@ -617,14 +621,7 @@ def crossover_study(
         ``settings.crossover_fractions["u1"]`` (the paper's 0.8 by default) with the first seed,
         i.e. ``tune(params, channels=["u1"], seed=seeds[0]).channels["u1"].gains``; for ``u1``
         (or ``sequential=False``) the other channel passive.
-    workers : int
-        Processes evaluating each generation (1: serial); the result does not depend on it.
-    map : callable, optional
-        A map-like used instead of ``workers`` (then ``workers`` must stay 1).
-    executor : Executor or {"serial", "processes", "dask"}, optional
-        Where the evaluations run (:func:`rrvctl.executors.resolve_executor`).
-    scheduler : str or distributed.Client, optional
-        A Dask scheduler address ``"tcp://host:port"`` (or client).
+    {parallel}
     progress : bool
         Progress bar of each GA run.
 
@@ -656,6 +653,7 @@ def crossover_study(
     )
 
 
+@fill_doc(parallel=_PARALLEL_DOC)
 def seed_study(
     params: Parameters,
     *,
@@ -680,14 +678,7 @@ def seed_study(
         Default ``TuneSettings()`` (the paper's Table 1).
     excitation : Excitation, optional
         Default: the paper's surface irregularity.
-    workers : int
-        Processes evaluating each generation (1: serial); the result does not depend on it.
-    map : callable, optional
-        A map-like used instead of ``workers`` (then ``workers`` must stay 1).
-    executor : Executor or {"serial", "processes", "dask"}, optional
-        Where the evaluations run (:func:`rrvctl.executors.resolve_executor`).
-    scheduler : str or distributed.Client, optional
-        A Dask scheduler address ``"tcp://host:port"`` (or client).
+    {parallel}
     progress : bool
         Progress bar of each GA run.
 
@@ -722,6 +713,7 @@ def seed_study(
     )
 
 
+@fill_doc(parallel=_PARALLEL_DOC)
 def pareto_front(
     params: Parameters,
     *,
@@ -760,14 +752,7 @@ def pareto_front(
         Gains of the other channel held during the search. Default: for ``u2`` with
         ``settings.sequential``, the ``u1`` gains of ``tune(params, channels=["u1"],
         seed=seed)`` (the paper's single-objective GA); otherwise the other channel passive.
-    workers : int
-        Processes evaluating each generation (1: serial); the result does not depend on it.
-    map : callable, optional
-        A map-like used instead of ``workers`` (then ``workers`` must stay 1).
-    executor : Executor or {"serial", "processes", "dask"}, optional
-        Where the evaluations run (:func:`rrvctl.executors.resolve_executor`).
-    scheduler : str or distributed.Client, optional
-        A Dask scheduler address ``"tcp://host:port"`` (or client).
+    {parallel}
     progress : bool
         Progress bars.
 

@@ -29,7 +29,7 @@ from ..model.coupled import CoupledModel
 from ..parameters import Parameters
 from ..stability import Stability, classify_stability
 from .ga import GASettings, run_ga
-from .problem import CHANNELS, TuningProblem, lag_actuator, reduced_plant
+from .problem import CHANNELS, ReducedPlant, TuningProblem, lag_actuator, reduced_plant
 from .result import ChannelResult, _channel_seeds, finite_json
 
 _log = logging.getLogger(__name__)
@@ -343,6 +343,32 @@ def _wheel_midpoints(model, excitation, speed, dt, duration) -> np.ndarray:
     )
 
 
+def _plant_and_inputs(
+    model: CoupledModel, excitation: Excitation, settings: TuneSettings
+) -> tuple[ReducedPlant, np.ndarray]:
+    """The GA's reduced sampled plant (with the lag actuator) and its wheel inputs.
+
+    Returns
+    -------
+    plant : ReducedPlant
+        :func:`~rrvctl.tuning.problem.reduced_plant` at ``settings.sample_time`` and
+        ``settings.f_max``, with the first-order actuator lag of ``settings``.
+    eta : ndarray, shape (4, n)
+        Wheel-rail irregularity [m] at the midpoints of the ``n`` sampling intervals of
+        ``settings.duration``, at ``settings.speed``.
+    """
+    plant = reduced_plant(
+        model,
+        dt=settings.sample_time,
+        f_max=settings.f_max,
+        actuator=lag_actuator(settings.actuator_time_constant, settings.sample_time),
+    )
+    eta = _wheel_midpoints(
+        model, excitation, settings.speed, settings.sample_time, settings.duration
+    )
+    return plant, eta
+
+
 def tune(
     params: Parameters,
     *,
@@ -437,15 +463,7 @@ def tune(
     if unknown or not channels:
         raise ParameterError(f"`channels` must be among u1, u2; got {list(channels)}")
     model = build_model(params)
-    plant = reduced_plant(
-        model,
-        dt=settings.sample_time,
-        f_max=settings.f_max,
-        actuator=lag_actuator(settings.actuator_time_constant, settings.sample_time),
-    )
-    eta = _wheel_midpoints(
-        model, excitation, settings.speed, settings.sample_time, settings.duration
-    )
+    plant, eta = _plant_and_inputs(model, excitation, settings)
     lower, upper = settings.bounds()
     seeds = _channel_seeds(seed)
     made_for = {
