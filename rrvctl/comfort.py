@@ -225,10 +225,7 @@ def _named_tf(
                 f"`{label}` must not contain '.' (python-control reserves it for "
                 f"'system.signal'); got {value!r}"
             )
-    kwargs: dict[str, Any] = {"inputs": inputs, "outputs": outputs}
-    if name is not None:
-        kwargs["name"] = name
-    return ct.tf(num, den, **kwargs)
+    return ct.tf(num, den, inputs=inputs, outputs=outputs, name=name)
 
 
 # --------------------------------------------------------------------------------------------

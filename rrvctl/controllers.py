@@ -369,10 +369,7 @@ class PID:
             num = np.polyadd(num, ki * np.polydiv(den, [1.0, 0.0])[0])
         if kd > 0:
             num = np.polyadd(num, kd * np.polymul([1.0, 0.0], np.polydiv(den, [tau, 1.0])[0]))
-        kwargs = {"inputs": inputs, "outputs": outputs}
-        if name is not None:
-            kwargs["name"] = name
-        return ct.tf(num, den, **kwargs)
+        return ct.tf(num, den, inputs=inputs, outputs=outputs, name=name)
 
     def state_space(
         self, *, inputs: str = "e", outputs: str = "u", name: str | None = None
@@ -381,16 +378,11 @@ class PID:
 
         Parameters
         ----------
-        inputs, outputs : str
-            Signal names (python-control spelling, no dots).
-        name : str, optional
-            System name.
+        inputs, outputs, name : str
+            As in :meth:`transfer_function` (``name`` optional).
         """
         a, b, c, d, states = self._matrices()
-        kwargs = {"inputs": inputs, "outputs": outputs, "states": states}
-        if name is not None:
-            kwargs["name"] = name
-        return ct.ss(a, b, c, d, **kwargs)
+        return ct.ss(a, b, c, d, inputs=inputs, outputs=outputs, states=states, name=name)
 
     def discretize(self, dt: float) -> tuple[NDArray, NDArray, NDArray, NDArray]:
         """Exact zero-order-hold discretisation ``(A, B, C, D)`` of :meth:`state_space`.

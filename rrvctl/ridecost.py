@@ -401,6 +401,14 @@ def _modal_response(a, b, c, d, z, phase, lam, vec):
     return h, (lam, r, q)
 
 
+def _output_index(outputs: tuple[str, ...], name: str) -> int:
+    """Position of the output ``name`` in ``outputs``; an unknown name lists the valid ones."""
+    try:
+        return outputs.index(name)
+    except ValueError:
+        raise ParameterError(f"unknown output {name!r}; valid: {', '.join(outputs)}") from None
+
+
 @dataclass(frozen=True, eq=False)
 class RideResponse:
     """Stationary r.m.s. values of every output at every speed (:meth:`RideCost.evaluate`).
@@ -433,12 +441,7 @@ class RideResponse:
     modal: tuple[NDArray, NDArray, NDArray] | None = field(default=None, repr=False)
 
     def _output(self, name: str) -> int:
-        try:
-            return self.outputs.index(name)
-        except ValueError:
-            raise ParameterError(
-                f"unknown output {name!r}; valid: {', '.join(self.outputs)}"
-            ) from None
+        return _output_index(self.outputs, name)
 
     def rms(self, name: str, kind: str = "rms") -> NDArray[np.float64]:
         """R.m.s. of output ``name`` at every speed [unit], ``kind`` of :data:`KINDS`."""
@@ -507,19 +510,8 @@ class RideCost:
         ParameterError
             Inconsistent shapes, or ``A`` not asymptotically stable.
         """
-        a, b, c, d = _arrays(a, b, c, d, self._n_wheels)
-        if c.shape[0] != len(self.outputs):
-            raise ParameterError(
-                f"`C` must have one row per output ({len(self.outputs)}); got {c.shape[0]}"
-            )
-        lam, vec, radius = _stable_eig(a)
-        found = _modal_response(a, b, c, d, self._z, self.grid.phase, lam, vec)
-        method, modal = "modal", None
-        if found is None:
-            h = _direct_response(a, b, c, d, self._z, self.grid.phase)
-            method = "direct"
-        else:
-            h, modal = found
+        h, modal, radius = self._response(a, b, c, d)
+        method = "direct" if modal is None else "modal"
         power = h.real**2 + h.imag**2
         ms = (self._reduce @ power).reshape(len(self.grid.speeds), len(self.kinds), -1)
         return RideResponse(self.grid.speeds, self.outputs, self.kinds, ms, radius, method, modal)
@@ -534,16 +526,34 @@ class RideCost:
         times the input PSD it is the output's one-sided PSD at that point's speed
         (``grid.freq_hz``, ``grid.speed_index``) [unit/m].
         """
+        return self._response(a, b, c, d)[0]
+
+    def _response(
+        self, a: ArrayLike, b: ArrayLike, c: ArrayLike, d: ArrayLike
+    ) -> tuple[NDArray[np.complex128], tuple[NDArray, NDArray, NDArray] | None, float]:
+        """The checked system's response on the grid, as :meth:`evaluate` describes it.
+
+        Returns
+        -------
+        h : ndarray, shape (points, outputs), complex
+            :meth:`frequency_response` [unit/m].
+        modal : tuple or None
+            ``(lambda, C V, V^-1 B)`` of the checked modal form; None where the direct solves
+            were used.
+        radius : float
+            Spectral radius of ``A`` (< 1).
+        """
         a, b, c, d = _arrays(a, b, c, d, self._n_wheels)
         if c.shape[0] != len(self.outputs):
             raise ParameterError(
                 f"`C` must have one row per output ({len(self.outputs)}); got {c.shape[0]}"
             )
-        lam, vec, _ = _stable_eig(a)
+        lam, vec, radius = _stable_eig(a)
         found = _modal_response(a, b, c, d, self._z, self.grid.phase, lam, vec)
         if found is None:
-            return _direct_response(a, b, c, d, self._z, self.grid.phase)
-        return found[0]
+            return _direct_response(a, b, c, d, self._z, self.grid.phase), None, radius
+        h, modal = found
+        return h, modal, radius
 
     def evaluate_system(self, sys: Any) -> RideResponse:
         """:meth:`evaluate` of a discrete python-control ``StateSpace`` (its ``dt`` checked)."""
@@ -658,9 +668,8 @@ class QuasiStatic:
 
     Parameters
     ----------
-    speeds : tuple of float
-        [m/s]
-    outputs : tuple of str
+    speeds, outputs : tuple
+        As in :class:`RideResponse`.
     f0, f1, f2 : ndarray, shape (n_speeds, n_outputs)
         ``F(0)`` [unit/m], ``F'(0)`` [unit s/m], ``F''(0)`` [unit s^2/m] of
         ``F(s) = sum_i H_i(exp(s dt)) exp(-s tau_i)``.
@@ -675,12 +684,7 @@ class QuasiStatic:
     geometry: DesignGeometry
 
     def _output(self, name: str) -> int:
-        try:
-            return self.outputs.index(name)
-        except ValueError:
-            raise ParameterError(
-                f"unknown output {name!r}; valid: {', '.join(self.outputs)}"
-            ) from None
+        return _output_index(self.outputs, name)
 
     def level(self, name: str) -> NDArray[np.float64]:
         """Steady response to a change of level ``level_change``: ``F(0) dh`` [unit]."""
