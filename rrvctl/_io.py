@@ -35,9 +35,10 @@ import os
 import re
 import secrets
 import stat
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from .exceptions import ParameterError
 
@@ -346,24 +347,30 @@ def read_json(path: str | os.PathLike, *, what: str) -> object:
     """An input JSON file, parsed (see :func:`read_text` for the errors)."""
     import json
 
-    text = read_text(path, what=what)
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ParameterError(f"{_describe(what, path)} is not valid JSON: {err}") from None
-    except RecursionError:
-        raise ParameterError(f"{_describe(what, path)} is nested too deeply") from None
+    return _read_parsed(path, what, json.loads, json.JSONDecodeError, "JSON")
 
 
 def read_toml(path: str | os.PathLike, *, what: str) -> dict:
     """An input TOML file, parsed (see :func:`read_text` for the errors)."""
     import tomllib
 
+    return _read_parsed(path, what, tomllib.loads, tomllib.TOMLDecodeError, "TOML")
+
+
+def _read_parsed(
+    path: str | os.PathLike,
+    what: str,
+    loads: Callable[[str], Any],
+    decode_error: type[Exception],
+    language: str,
+) -> Any:
+    """``loads`` of the text of ``path``; a syntax error or too deep a nesting is a
+    :class:`ParameterError` naming the file (``language`` names the format in the message)."""
     text = read_text(path, what=what)
     try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ParameterError(f"{_describe(what, path)} is not valid TOML: {err}") from None
+        return loads(text)
+    except decode_error as err:
+        raise ParameterError(f"{_describe(what, path)} is not valid {language}: {err}") from None
     except RecursionError:
         raise ParameterError(f"{_describe(what, path)} is nested too deeply") from None
 

@@ -115,12 +115,7 @@ class Mode:
 
     def as_dict(self) -> dict:
         """JSON-friendly ``{"label", "kind", "freq_hz", "damping_ratio"}``."""
-        return {
-            "label": self.label,
-            "kind": self.kind,
-            "freq_hz": self.freq_hz,
-            "damping_ratio": self.damping_ratio,
-        }
+        return {key: getattr(self, key) for key in ("label", "kind", "freq_hz", "damping_ratio")}
 
 
 @dataclass(frozen=True)

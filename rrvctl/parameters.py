@@ -835,15 +835,10 @@ def scale_carbody_mass(params: Parameters, factor: float) -> Parameters:
     """
     factor = _positive("factor", factor, "-")
     body = params.vehicle.carbody
-    return dataclasses.replace(
-        params,
-        vehicle=dataclasses.replace(
-            params.vehicle,
-            carbody=dataclasses.replace(
-                body, mass=body.mass * factor, pitch_inertia=body.pitch_inertia * factor
-            ),
-        ),
+    scaled = dataclasses.replace(
+        body, mass=body.mass * factor, pitch_inertia=body.pitch_inertia * factor
     )
+    return replace_path(params, "vehicle.carbody", scaled)
 
 
 def scale_track_stiffness(params: Parameters, factor: float) -> Parameters:

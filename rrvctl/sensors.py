@@ -206,13 +206,42 @@ def _filter_ss(
     num: Sequence[float], den: Sequence[float], mix: NDArray, dt: float, inputs, outputs, name
 ) -> ct.StateSpace:
     """``num/den`` on each of the two mixed signals, sampled with ZOH, as a discrete system."""
-    tf = ct.tf(num, den)
-    one = ct.ss(tf)
-    a1, b1, c1, d1 = (np.asarray(m, dtype=float) for m in (one.A, one.B, one.C, one.D))
-    a = np.kron(np.eye(2), a1)
-    b = np.kron(np.eye(2), b1) @ mix
-    c = np.kron(np.eye(2), c1)
-    d = np.kron(np.eye(2), d1) @ mix
+    one = ct.ss(ct.tf(num, den))
+    return _component_pair_ss(_arrays(one), mix, dt, inputs, outputs, name)
+
+
+def _arrays(sys: ct.StateSpace) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """``(A, B, C, D)`` of ``sys`` as float arrays."""
+    return tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+
+
+def _component_pair_ss(
+    component: tuple[NDArray, NDArray, NDArray, NDArray],
+    mix: NDArray,
+    dt: float,
+    inputs: Sequence[str],
+    outputs: Sequence[str],
+    name: str,
+) -> ct.StateSpace:
+    """Two copies of one component's realisation, fed by ``mix @ inputs``, sampled with ZOH.
+
+    Parameters
+    ----------
+    component : tuple of ndarray
+        ``(A, B, C, D)`` of the continuous realisation of one component (bounce or pitch).
+    mix : ndarray, shape (2 m, n_inputs)
+        The inputs of the first copy (rows ``:m``) and of the second (rows ``m:``) from the
+        system's inputs, ``m`` being the component's number of inputs.
+    dt : float
+        Sample time [s].
+    inputs, outputs : sequence of str
+        Dotted signal names; ``name`` is also the prefix of the state names.
+    """
+    a1, b1, c1, d1 = component
+    a = sla.block_diag(a1, a1)
+    b = sla.block_diag(b1, b1) @ mix
+    c = sla.block_diag(c1, c1)
+    d = sla.block_diag(d1, d1) @ mix
     ad, bd, cd, dd = zoh(a, b, c, d, dt)
     return ct.ss(
         ad,
@@ -301,10 +330,7 @@ def complementary_velocity(
     acc = ct.ss(ct.tf([1.0, 0.0], den))
     rel = ct.ss(ct.tf([2.0 * w, w * w, 0.0], den))
     # one realisation per component: [a; stroke] -> v, a 4-state system per component
-    blocks = []
-    for sys in (acc, rel):
-        blocks.append(tuple(np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D)))
-    (aa, ba, ca, da), (ar, br, cr, dr) = blocks
+    (aa, ba, ca, da), (ar, br, cr, dr) = _arrays(acc), _arrays(rel)
     a1 = sla.block_diag(aa, ar)
     b1 = sla.block_diag(ba, br)  # inputs (a, stroke)
     c1 = np.hstack([ca, cr])
@@ -315,22 +341,7 @@ def complementary_velocity(
     sel[1:2, 2:4] = mix[0]  # s_b
     sel[2:3, 0:2] = mix[1]  # a_p
     sel[3:4, 2:4] = mix[1]  # s_p
-    a = sla.block_diag(a1, a1)
-    b = sla.block_diag(b1, b1) @ sel
-    c = sla.block_diag(c1, c1)
-    d = sla.block_diag(d1, d1) @ sel
-    ad, bd, cd, dd = zoh(a, b, c, d, dt)
-    return ct.ss(
-        ad,
-        bd,
-        cd,
-        dd,
-        dt,
-        inputs=control_names(MEASUREMENTS),
-        outputs=control_names(ESTIMATES["velocity"]),
-        states=[f"{name}{k}" for k in range(ad.shape[0])],
-        name=name,
-    )
+    return _component_pair_ss((a1, b1, c1, d1), sel, dt, MEASUREMENTS, ESTIMATES["velocity"], name)
 
 
 def bounce_pitch_controller(

@@ -4,6 +4,7 @@ LocalCluster serves every test of the Dask path."""
 import logging
 import warnings
 
+import numpy as np
 import pytest
 
 from rrvctl.model import build_model
@@ -14,6 +15,34 @@ VEHICLE_PRESETS = (
     "zhai2009_double_deck_coach",
     "iwnicki1998_manchester_benchmark",
 )
+
+
+def linear_ideal_run(model, profile, controller, *, dt, duration):
+    """The simulator's run over ``profile`` at 7.5 m/s, linear contact and an ideal actuator
+    force, with its time points and wheel inputs, for a ``forced_response`` reference.
+
+    Returns
+    -------
+    run : SimulationResult
+    timepts : ndarray, shape (n,)
+        The run's steps [s].
+    eta : ndarray, shape (4, n)
+        The wheel irregularities at ``timepts`` [m].
+    """
+    from rrvctl.simulate import simulate
+
+    run = simulate(
+        model,
+        profile,
+        speed=7.5,
+        duration=duration,
+        dt=dt,
+        contact="linear",
+        controller=controller,
+        actuator="ideal",
+    )
+    timepts = np.arange(round(duration / dt) + 1) * dt
+    return run, timepts, profile.wheel_inputs(timepts, 7.5, model.params.vehicle.wheel_positions)
 
 
 @pytest.fixture(scope="session")

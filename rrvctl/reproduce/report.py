@@ -65,13 +65,9 @@ class StudyRecord:
     note: str = ""
 
     def as_dict(self) -> dict[str, Any]:
-        return {
-            **self.result.as_dict(),
-            "cached": self.cached,
-            "seconds": self.seconds,
-            "compute_seconds": self.compute_seconds,
-            "input_hash": self.input_hash,
-        }
+        """The result's dict and how it was obtained (the ``note`` is for the report's text)."""
+        kept = ("cached", "seconds", "compute_seconds", "input_hash")
+        return {**self.result.as_dict(), **{key: getattr(self, key) for key in kept}}
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,6 @@
 Both are built on DEAP primitives; see :mod:`rrvctl.tuning.ga`.
 """
 
-from . import ga
 from .ga import (
     CROSSOVERS,
     MUTATIONS,
@@ -19,4 +18,17 @@ from .ga import (
     run_nsga2,
 )
 
-__all__ = list(ga.__all__)  # the package re-exports the GA module's public names
+__all__ = [
+    "CROSSOVERS",
+    "MUTATIONS",
+    "PENALISED_ERRORS",
+    "SELECTIONS",
+    "GAResult",
+    "GASettings",
+    "GAState",
+    "ParetoResult",
+    "generation_counts",
+    "rank_scaling",
+    "run_ga",
+    "run_nsga2",
+]

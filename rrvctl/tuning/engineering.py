@@ -88,7 +88,7 @@ from ..ridecost import DesignGeometry, RideCost, SpectralGrid, quasi_static
 from ..sensors import MEASUREMENTS, SensorSet, zoh
 from ..signals import control_names
 from .ga import GASettings
-from .result import ChannelResult, _channel_seeds, finite_json
+from .result import ChannelResult, _channel_seeds, _check_gain_bounds, finite_json
 
 _log = logging.getLogger("rrvctl.tuning.tune")
 
@@ -346,12 +346,7 @@ class EngineeringSettings:
         _positive("derivative_time_constant", self.derivative_time_constant, "s")
         if not 0.0 < float(self.damper_scale) <= 1.0:
             raise ParameterError(f"`damper_scale` must be in (0, 1]; got {self.damper_scale!r}")
-        low, high = np.asarray(self.lower, float), np.asarray(self.upper, float)
-        if low.shape != (3,) or high.shape != (3,) or np.any(low <= 0) or np.any(high <= low):
-            raise ParameterError(
-                f"`lower` and `upper` must be 3 gains with 0 < lower < upper; got {self.lower}, "
-                f"{self.upper}"
-            )
+        _check_gain_bounds(self.lower, self.upper)
         try:
             scales = [float(v) for v in np.atleast_1d(np.asarray(self.carbody_mass_scales))]
         except (TypeError, ValueError):

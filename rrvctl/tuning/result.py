@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..controllers import PIDGains
+from ..exceptions import ParameterError
 from .ga import GAResult
 
 __all__ = ["ChannelResult", "finite_json"]
@@ -50,6 +51,16 @@ def _channel_seeds(seed: int) -> dict[str, int]:
     """The GA seed of each channel (``u1``, ``u2``), drawn from the run's ``seed``."""
     words = np.random.SeedSequence(seed).generate_state(2)
     return {"u1": int(words[0]), "u2": int(words[1])}
+
+
+def _check_gain_bounds(lower: Any, upper: Any) -> None:
+    """Raise a :class:`ParameterError` unless ``lower`` and ``upper`` are 3 gains (``kp``,
+    ``ki``, ``kd``) with ``0 < lower < upper``."""
+    low, high = np.asarray(lower, float), np.asarray(upper, float)
+    if low.shape != (3,) or high.shape != (3,) or np.any(low <= 0) or np.any(high <= low):
+        raise ParameterError(
+            f"`lower` and `upper` must be 3 gains with 0 < lower < upper; got {lower}, {upper}"
+        )
 
 
 def finite_json(value: Any) -> Any:

@@ -30,7 +30,7 @@ from ..parameters import Parameters
 from ..stability import Stability, classify_stability
 from .ga import GASettings, run_ga
 from .problem import CHANNELS, ReducedPlant, TuningProblem, lag_actuator, reduced_plant
-from .result import ChannelResult, _channel_seeds, finite_json
+from .result import ChannelResult, _channel_seeds, _check_gain_bounds, finite_json
 
 _log = logging.getLogger(__name__)
 
@@ -119,12 +119,7 @@ class TuneSettings:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
                 raise ParameterError(f"`{name}` must be > 0; got {value!r}")
-        low, high = np.asarray(self.lower, float), np.asarray(self.upper, float)
-        if low.shape != (3,) or high.shape != (3,) or np.any(low <= 0) or np.any(high <= low):
-            raise ParameterError(
-                f"`lower` and `upper` must be 3 gains with 0 < lower < upper; got {self.lower}, "
-                f"{self.upper}"
-            )
+        _check_gain_bounds(self.lower, self.upper)
         if set(self.crossover_fractions) != set(CHANNELS):
             raise ParameterError("`crossover_fractions` needs exactly the keys u1 and u2")
 

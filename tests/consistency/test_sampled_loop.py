@@ -8,6 +8,7 @@ a growing simulated response grows at the rate of the dominant sampled-loop pole
 from __future__ import annotations
 
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 import pytest
@@ -36,6 +37,11 @@ def tuned_pid():
     return PIDSuspension.from_gains(PIDGains(8.2e7, 1e6, 9.2e5), PIDGains(0, 0, 0), sample_time=DT)
 
 
+def _run(model, duration, **kwargs):
+    """The simulator on the paper's surface irregularity at 7.5 m/s, 0.1 ms steps."""
+    return simulate(model, surface_irregularity(), speed=7.5, duration=duration, dt=1e-4, **kwargs)
+
+
 def _lag_20ms():
     # no saturation, no bump stop: the linear loop as the analysis sees it
     return replace(lag_actuator(0.02, DT), force_limit=1e12, bump_stop_stiffness=0.0)
@@ -45,16 +51,7 @@ def test_simulated_growth_matches_the_dominant_sampled_pole(rigid, tuned_pid):
     act = _lag_20ms()
     verdict = sampled_stability(sampled_plant(rigid, actuator=act), tuned_pid)
     assert verdict["classification"] == "unstable"
-    res = simulate(
-        rigid,
-        surface_irregularity(),
-        speed=7.5,
-        duration=5.0,
-        dt=1e-4,
-        contact="linear",
-        controller=tuned_pid,
-        actuator=act,
-    )
+    res = _run(rigid, 5.0, contact="linear", controller=tuned_pid, actuator=act)
     z, t = res.signals["carbody.z"], res.time
     peaks = [np.abs(z[(t >= a) & (t < a + 1.0)]).max() for a in (2.0, 3.0, 4.0)]
     growth = np.log(peaks[2] / peaks[0]) / 2.0
@@ -65,42 +62,16 @@ def test_tuned_ideal_gains_with_a_20ms_lag_diverge_in_the_simulator(rigid, tuned
     """The regression of the non-conservative lag update: the loop the GA accepted grows
     without bound, and the simulator says where and when."""
     with pytest.raises(SimulationError, match=r"diverged at t = \d.*s: \S+ left the"):
-        simulate(
-            rigid,
-            surface_irregularity(),
-            speed=7.5,
-            duration=12.0,
-            dt=1e-4,
-            contact="linear",
-            controller=tuned_pid,
-            actuator=_lag_20ms(),
-        )
+        _run(rigid, 12.0, contact="linear", controller=tuned_pid, actuator=_lag_20ms())
     # the same gains with the ideal force are stable and the run completes
-    res = simulate(
-        rigid,
-        surface_irregularity(),
-        speed=7.5,
-        duration=2.0,
-        dt=1e-4,
-        contact="linear",
-        controller=tuned_pid,
-    )
+    res = _run(rigid, 2.0, contact="linear", controller=tuned_pid)
     assert res.success
 
 
 def test_computation_delay_applies_the_command_one_sample_later(rigid):
     pid = PIDSuspension.from_gains(PIDGains(1e5, 0, 0), PIDGains(1e5, 0, 0), sample_time=DT)
     act = ActuatorParameters(order=0, computation_delay_samples=1, bump_stop_stiffness=0.0)
-    res = simulate(
-        rigid,
-        surface_irregularity(),
-        speed=7.5,
-        duration=0.5,
-        dt=1e-4,
-        controller=pid,
-        actuator=act,
-        output_dt=1e-4,
-    )
+    res = _run(rigid, 0.5, controller=pid, actuator=act, output_dt=1e-4)
     cmd, force = res.signals["actuator.front_command"], res.signals["actuator.front"]
     assert np.max(np.abs(cmd)) > 1.0
     # the force at step k is the command of the previous controller sample (10 steps)
@@ -111,16 +82,7 @@ def test_servo_force_is_the_exact_first_order_response(rigid):
     pid = PIDSuspension.from_gains(PIDGains(1e5, 0, 0), PIDGains(0, 0, 0), sample_time=DT)
     tau = 0.01
     act = replace(lag_actuator(tau, DT), bump_stop_stiffness=0.0)
-    res = simulate(
-        rigid,
-        surface_irregularity(),
-        speed=7.5,
-        duration=0.4,
-        dt=1e-4,
-        controller=pid,
-        actuator=act,
-        output_dt=1e-4,
-    )
+    res = _run(rigid, 0.4, controller=pid, actuator=act, output_dt=1e-4)
     cmd, force = res.signals["actuator.front_command"], res.signals["actuator.front"]
     # integrate the first-order lag exactly over each 0.1 ms step with the command held
     expected = np.zeros_like(force)
@@ -189,7 +151,7 @@ def test_implausible_runs_fail_with_time_and_signal(rigid):
     assert not res.success
     assert "contact" in res.message and "static wheel load" in res.message and "t =" in res.message
     assert "reached" in res.message  # the landing impact
-    ok = simulate(rigid, surface_irregularity(), speed=7.5, duration=0.5, dt=1e-4)
+    ok = _run(rigid, 0.5)
     assert ok.success and ok.message == "completed"
 
 
@@ -277,7 +239,8 @@ def test_monte_carlo_runs_on_the_given_actuator_and_sensors(rigid):
     profile = RandomProfile.fra(6)
     noisy = SensorSet(acceleration_noise=0.02)
     act = load_preset().actuator
-    mc = montecarlo(
+    record = partial(
+        montecarlo,
         rigid,
         profile,
         10.0,
@@ -285,10 +248,9 @@ def test_monte_carlo_runs_on_the_given_actuator_and_sensors(rigid):
         duration=3.0,
         discard=1.0,
         controller=sky,
-        actuator=act,
-        sensors=noisy,
         outputs=("carbody.acc_z", "actuator.front"),
     )
+    mc = record(actuator=act, sensors=noisy)
     direct = simulate(
         rigid,
         replace(profile, seed=2),
@@ -304,29 +266,9 @@ def test_monte_carlo_runs_on_the_given_actuator_and_sensors(rigid):
     assert mc.per_seed[0].output_rms["actuator.front"] == pytest.approx(
         np.sqrt(np.mean(force**2)), rel=1e-12
     )
-    default = montecarlo(  # with a controller the preset's actuator is the default
-        rigid,
-        profile,
-        10.0,
-        seeds=[2],
-        duration=3.0,
-        discard=1.0,
-        controller=sky,
-        sensors=noisy,
-        outputs=("carbody.acc_z", "actuator.front"),
-    )
+    default = record(sensors=noisy)  # with a controller the preset's actuator is the default
     assert default.per_seed[0].output_rms == mc.per_seed[0].output_rms
-    ideal = montecarlo(
-        rigid,
-        profile,
-        10.0,
-        seeds=[2],
-        duration=3.0,
-        discard=1.0,
-        controller=sky,
-        actuator="ideal",
-        outputs=("carbody.acc_z", "actuator.front"),
-    )
+    ideal = record(actuator="ideal")
     assert ideal.per_seed[0].output_rms["actuator.front"] != pytest.approx(
         mc.per_seed[0].output_rms["actuator.front"], rel=1e-3
     )

@@ -348,6 +348,28 @@ def _engineering_tiny():
     return EngineeringSettings(speeds=(10.0,), ga=ga, strategy="sequential", refine_evaluations=0)
 
 
+class _Interrupter:
+    """Records ``record(problem, x)`` of every call of ``problem_class`` and raises
+    KeyboardInterrupt (as SIGINT does) at the call numbered ``stop_at`` (0: never)."""
+
+    def __init__(self, monkeypatch, problem_class, record):
+        self.calls, self.stop_at = [], 0
+        cost = problem_class.__call__
+
+        def counted(problem, x):
+            self.calls.append(record(problem, x))
+            if len(self.calls) == self.stop_at:
+                raise KeyboardInterrupt
+            return cost(problem, x)
+
+        monkeypatch.setattr(problem_class, "__call__", counted)
+
+    def restart(self, stop_at):
+        """Forget the calls so far; interrupt at call ``stop_at`` from now (0: never)."""
+        self.calls.clear()
+        self.stop_at = stop_at
+
+
 def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, monkeypatch):
     """The default strategy, both channels in one six-gene GA then the refinement: interrupted
     inside the GA's second generation and resumed from ``<base>.joint.json``, the same design
@@ -356,27 +378,16 @@ def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, mon
 
     tiny = dataclasses.replace(_engineering_tiny(), strategy="joint", refine_evaluations=20)
     kw = {"formulation": "engineering", "engineering": tiny, "seed": 4}
-    calls = []
-    cost = JointProblem.__call__
-
-    def counted(self, x):
-        calls.append(len(x))
-        if len(calls) == stop_at:
-            raise KeyboardInterrupt
-        return cost(self, x)
-
-    monkeypatch.setattr(JointProblem, "__call__", counted)
-    stop_at = 0
+    counter = _Interrupter(monkeypatch, JointProblem, lambda problem, x: len(x))
+    calls = counter.calls
     whole = tune(params, **kw)
     assert set(calls) == {6} and len(calls) == (4 + 2 * 3) + whole.refinement.n_evaluations
-    calls.clear()
-    stop_at = 4 + 3 + 1  # the population, one generation, one child of the next
+    counter.restart(4 + 3 + 1)  # the population, one generation, one child of the next
     with pytest.raises(KeyboardInterrupt):
         tune(params, checkpoint=tmp_path / "run", **kw)
     saved = json.loads((tmp_path / "run.joint.json").read_text())
     assert saved["generation"] == 1 and saved["context"]["channel"] == "joint"
-    calls.clear()
-    stop_at = 0
+    counter.restart(0)
     resumed = tune(params, checkpoint=tmp_path / "run", resume=True, **kw)
     # the checkpoint's best evaluated once more (its cost checked), the last generation, refined
     assert len(calls) == 1 + 3 + whole.refinement.n_evaluations
@@ -396,22 +407,12 @@ def test_engineering_resume_is_the_uninterrupted_run(params, tmp_path, monkeypat
     tiny = _engineering_tiny()
     tiny = dataclasses.replace(tiny, ga=dataclasses.replace(tiny.ga, generations=3))
     kw = {"formulation": "engineering", "engineering": tiny, "seed": 4}
-    calls = []
-    cost = EngineeringProblem.__call__
-
-    def counted(self, x):
-        calls.append(self.channel)
-        if len(calls) == stop_at:
-            raise KeyboardInterrupt
-        return cost(self, x)
-
-    monkeypatch.setattr(EngineeringProblem, "__call__", counted)
-    stop_at = 0
+    counter = _Interrupter(monkeypatch, EngineeringProblem, lambda problem, x: problem.channel)
+    calls = counter.calls
     whole = tune(params, **kw)
     n_whole = len(calls)
     assert n_whole == 2 * (4 + 3 * 3)  # per channel, the population then 3 x (4 - 1 elite)
-    calls.clear()
-    stop_at = 13 + 4 + 2  # u1 done, u2's population and one child of its next generation
+    counter.restart(13 + 4 + 2)  # u1 done, u2's population and one child of its next generation
     with pytest.raises(KeyboardInterrupt):
         tune(params, checkpoint=tmp_path / "run", **kw)
     assert json.loads((tmp_path / "run.u2.json").read_text())["generation"] == 0
@@ -420,8 +421,7 @@ def test_engineering_resume_is_the_uninterrupted_run(params, tmp_path, monkeypat
     u1 = whole.channels["u1"].gains
     assert saved["held_gains"] == [u1.kp, u1.ki, u1.kd]
     assert saved["parameters_sha256"] == parameters_hash(params)
-    calls.clear()
-    stop_at = 0
+    counter.restart(0)
     resumed = tune(params, checkpoint=tmp_path / "run", resume=True, **kw)
     # u1 finished: nothing redone but its best candidate evaluated again, as u2's; u2 from
     # its generation 0

@@ -7,6 +7,7 @@ is stable. In the time domain a 1 s run over the dip still completes, a 3 s run 
 """
 
 import json
+from functools import partial
 
 import control as ct
 import numpy as np
@@ -34,6 +35,8 @@ from rrvctl.model import build_model
 from rrvctl.parameters import replace_path
 from rrvctl.simulate import Controller, signal_names, simulate
 from rrvctl.stability import classify_stability
+
+from ..conftest import linear_ideal_run
 
 S_POINTS = np.array([0.3j, 1.0 + 2.0j, 10.0j, -5.0 + 50.0j, 300.0j, 2.0])
 GAIN_CASES = [
@@ -279,19 +282,12 @@ def test_paper_gains_in_the_time_domain(model):
     of the brief completes (the instability has grown ~90-fold but not yet past the bound), a
     3 s run diverges."""
     pid = PIDSuspension.from_gains(**PAPER_GAINS)
-    short = simulate(model, DIP, speed=7.5, duration=1.0, controller=pid, actuator="ideal")
+    run = partial(simulate, model, DIP, speed=7.5, controller=pid, actuator="ideal")
+    short = run(duration=1.0)
     assert short.success
     assert short.provenance["controller"]["kind"] == "pid"
     assert short.provenance["actuator"] == "ideal"
-    long = simulate(
-        model,
-        DIP,
-        speed=7.5,
-        duration=3.0,
-        controller=pid,
-        actuator="ideal",
-        raise_on_failure=False,
-    )
+    long = run(duration=3.0, raise_on_failure=False)
     assert not long.success and "diverged" in long.message
 
 
@@ -304,19 +300,9 @@ def test_simulator_with_pid_matches_the_closed_loop_statespace(model, plant):
     pid = PIDSuspension.from_gains(**MODERATE)
     dt, duration = 5e-5, 1.0
     loop = closed_loop(plant, pid, outputs=["carbody.acc_z", "actuator.front"])
-    timepts = np.arange(round(duration / dt) + 1) * dt
-    eta = DIP.wheel_inputs(timepts, 7.5, model.params.vehicle.wheel_positions)
+    # closed_loop() is the continuous ideal-actuator loop
+    run, timepts, eta = linear_ideal_run(model, DIP, pid, dt=dt, duration=duration)
     ref = ct.forced_response(loop, timepts, eta)
-    run = simulate(
-        model,
-        DIP,
-        speed=7.5,
-        duration=duration,
-        dt=dt,
-        contact="linear",
-        controller=pid,
-        actuator="ideal",  # closed_loop() is the continuous ideal-actuator loop
-    )
     acc, force = ref.outputs
     np.testing.assert_allclose(run["carbody.acc_z"], acc, atol=5e-3 * np.abs(acc).max())
     np.testing.assert_allclose(run["actuator.front"], force, atol=3e-2 * np.abs(force).max())

@@ -12,6 +12,8 @@ from rrvctl.excitation import CosineDip, WheelFlat
 from rrvctl.linear import linearize
 from rrvctl.simulate import INTEGRATORS, SimulationResult, core, simulate, simulate_both
 
+from ..conftest import linear_ideal_run
+
 DIP = CosineDip(length=1.0, depth=0.005, start=1.0)
 
 
@@ -75,19 +77,9 @@ def test_controller_in_the_loop_matches_the_closed_loop_statespace(model):
     # vel_z has no feedthrough, so u = gain y closes the loop without an algebraic loop; the
     # actuator force reaches the car-body acceleration directly (D).
     closed = ct.ss(sys.A + sys.B @ gain @ sys.C, sys.B, sys.C + sys.D @ gain @ sys.C, sys.D)
-    timepts = np.arange(round(duration / dt) + 1) * dt
-    eta = DIP.wheel_inputs(timepts, 7.5, model.params.vehicle.wheel_positions)
+    # the loop A + B K C: an ideal force
+    run, timepts, eta = linear_ideal_run(model, DIP, controller, dt=dt, duration=duration)
     ref = ct.forced_response(closed, timepts, np.vstack([eta, np.zeros((2, timepts.size))]))
-    run = simulate(
-        model,
-        DIP,
-        speed=7.5,
-        duration=duration,
-        dt=dt,
-        contact="linear",
-        controller=controller,
-        actuator="ideal",  # the loop A + B K C: an ideal force
-    )
     acc = ref.outputs[0]
     np.testing.assert_allclose(run["carbody.acc_z"], acc, atol=2e-3 * np.abs(acc).max())
     np.testing.assert_allclose(

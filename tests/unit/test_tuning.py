@@ -1,6 +1,7 @@
 """The paper's tuning problem and the GA tuning of the PID suspension."""
 
 import json
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -134,3 +135,20 @@ def test_bad_settings():
         TuneSettings(lower=(1.0, 1.0, 1.0), upper=(0.5, 2.0, 2.0))
     with pytest.raises(ParameterError, match=r"`sample_time` must be > 0"):
         TuneSettings(sample_time=0.0)
+
+
+@pytest.mark.parametrize(
+    ("lower", "upper"),
+    [
+        ((1.0, 1.0, 1.0), (0.5, 2.0, 2.0)),
+        ((0.0, 1.0, 1.0), (2.0, 2.0, 2.0)),
+        ((1.0, 1.0), (2.0, 2.0)),
+    ],
+)
+def test_both_formulations_check_the_gain_bounds_alike(lower, upper):
+    from rrvctl.tuning.engineering import EngineeringSettings
+
+    message = f"`lower` and `upper` must be 3 gains with 0 < lower < upper; got {lower}, {upper}"
+    for settings in (TuneSettings, EngineeringSettings):
+        with pytest.raises(ParameterError, match=re.escape(message) + "$"):
+            settings(lower=lower, upper=upper)
