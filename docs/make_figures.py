@@ -44,6 +44,14 @@ def _figure(rows: int = 1, cols: int = 1, height: float = 3.2, sharex: bool = Fa
     return fig, axes.ravel()
 
 
+def _label(ax, xlabel: str, ylabel: str, *, legend_size: float) -> None:
+    """Axis labels, a log-friendly grid (major and minor lines) and the legend of ``ax``."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=legend_size)
+
+
 def _save(fig, name: str) -> None:
     path = save_figure(fig, OUT / f"{name}.png", dpi=DPI)
     print(f"  wrote {path.relative_to(OUT.parent.parent)} ({path.stat().st_size / 1e3:.0f} kB)")
@@ -78,11 +86,8 @@ def fig_receptance(params) -> None:
     ax.loglog(freq, over.magnitude, label="over a sleeper")
     ax.loglog(freq, mid.magnitude, label="at midspan")
     ax.axvline(f_pp, color="k", ls="--", lw=0.8, label=f"pinned-pinned, closed form {f_pp:.0f} Hz")
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("|w / F| [m/N]")
     ax.set_title(f"Track receptance, {track_name(params)}")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    _label(ax, "frequency [Hz]", "|w / F| [m/N]", legend_size=8)
     _save(fig, "receptance")
     NUMBERS["receptance"] = {
         "pinned_pinned_closed_form_hz": f_pp,
@@ -199,11 +204,10 @@ def fig_stiff_track(params) -> None:
     fig, (ax,) = _figure(height=3.4)
     for j, label in enumerate(VEHICLE_LABELS):
         ax.loglog(factors, errors[:, j], marker="o", label=label)
-    ax.set_xlabel("factor on every track stiffness [-]")
-    ax.set_ylabel("|f_elastic / f_rigid - 1| [-]")
     ax.set_title("Stiff-track limit: vehicle modes against the rigid-track 10-DOF model")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    _label(
+        ax, "factor on every track stiffness [-]", "|f_elastic / f_rigid - 1| [-]", legend_size=8
+    )
     _save(fig, "stiff_track_limit")
     NUMBERS["stiff_track_limit"] = {
         "rigid_hz": dict(zip(VEHICLE_LABELS, rigid.tolist(), strict=True)),
@@ -319,10 +323,7 @@ def fig_sleepers(params) -> None:
     axes[0].set_title("natural frequencies", fontsize=9)
     axes[1].set_title("contact1.irregularity -> carbody.acc_z", fontsize=9)
     for ax in axes:
-        ax.set_xlabel("number of sleepers N")
-        ax.set_ylabel("relative change against N = 80")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
+        _label(ax, "number of sleepers N", "relative change against N = 80", legend_size=7)
     _save(fig, "sleeper_convergence")
     NUMBERS["sleeper_convergence"] = {
         "counts": counts,
@@ -346,11 +347,8 @@ def fig_comfort(params) -> None:
     f = spec.freq_hz
     axes[0].loglog(f, spec["carbody.acc_z"], label="spectral |H|² G_η")
     axes[0].set_xlim(0.1, 100)
-    axes[0].set_xlabel("frequency [Hz]")
-    axes[0].set_ylabel("PSD of carbody.acc_z [(m/s²)²/Hz]")
     axes[0].set_title("German low-disturbance track, 15 m/s, rigid track", fontsize=9)
-    axes[0].grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=7)
+    _label(axes[0], "frequency [Hz]", "PSD of carbody.acc_z [(m/s²)²/Hz]", legend_size=7)
     x = np.arange(len(metrics))
     axes[1].bar(x - 0.2, [sm[m] for m in metrics], 0.4, label="spectral")
     axes[1].bar(
@@ -395,12 +393,9 @@ def fig_bode_wheelbase(model) -> None:
     for m in range(3):
         f0 = (2 * m + 1) * speed / (4 * l1)
         ax.axvline(f0, color="k", ls=":", lw=0.8, label="(2m+1) V / (4 l1)" if m == 0 else None)
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("|carbody.acc_z| / (ω² η) [-]")
     ax.set_title("Car-body displacement transmissibility, passive", fontsize=10)
     ax.set_ylim(1e-4, 10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    _label(ax, "frequency [Hz]", "|carbody.acc_z| / (ω² η) [-]", legend_size=8)
     _save(fig, "tutorial_bode")
 
 
