@@ -49,7 +49,6 @@ import scipy.fft
 import scipy.signal
 from numpy.typing import ArrayLike
 
-from ._docstrings import fill_doc
 from .exceptions import ParameterError
 
 __all__ = [
@@ -231,17 +230,7 @@ def _named_tf(
 # --------------------------------------------------------------------------------------------
 # weightings as transfer functions
 
-_SIGNAL_NAMES_DOC = """
-inputs : str, optional
-    Name of the input signal, an acceleration [m/s^2].
-outputs : str, optional
-    Name of the output signal, the weighted acceleration [m/s^2].
-name : str, optional
-    System name; python-control's generic ``sys[k]`` if omitted.
-"""
 
-
-@fill_doc(signal_names=_SIGNAL_NAMES_DOC)
 def iso2631_wk(
     *, inputs: str = "acc", outputs: str = "acc_weighted", name: str | None = None
 ) -> ct.TransferFunction:
@@ -249,7 +238,12 @@ def iso2631_wk(
 
     Parameters
     ----------
-    {signal_names}
+    inputs : str, optional
+        Name of the input signal, an acceleration [m/s^2].
+    outputs : str, optional
+        Name of the output signal, the weighted acceleration [m/s^2].
+    name : str, optional
+        System name; python-control's generic ``sys[k]`` if omitted.
 
     Returns
     -------
@@ -268,7 +262,6 @@ def iso2631_wk(
     return _named_tf(*_iso_polynomials(WK_PARAMETERS), inputs, outputs, name)
 
 
-@fill_doc(signal_names=_SIGNAL_NAMES_DOC)
 def iso2631_wd(
     *, inputs: str = "acc", outputs: str = "acc_weighted", name: str | None = None
 ) -> ct.TransferFunction:
@@ -276,7 +269,8 @@ def iso2631_wd(
 
     Parameters
     ----------
-    {signal_names}
+    inputs, outputs, name : str, optional
+        Signal and system names, as in :func:`iso2631_wk`.
 
     Returns
     -------
@@ -293,7 +287,6 @@ def iso2631_wd(
     return _named_tf(*_iso_polynomials(WD_PARAMETERS), inputs, outputs, name)
 
 
-@fill_doc(signal_names=_SIGNAL_NAMES_DOC)
 def en12299_wb(
     *,
     q_set: str = "en12299",
@@ -307,7 +300,8 @@ def en12299_wb(
     ----------
     q_set : {"en12299", "iso2631-4"}, optional
         Which of the two published Q sets to use (see Notes).
-    {signal_names}
+    inputs, outputs, name : str, optional
+        Signal and system names, as in :func:`iso2631_wk`.
 
     Returns
     -------
@@ -533,13 +527,6 @@ def _spectrum(freq_hz: ArrayLike, psd: ArrayLike) -> tuple[np.ndarray, np.ndarra
 # --------------------------------------------------------------------------------------------
 # weighting a time history
 
-_RECORD_DOC = """
-timepts : array_like, shape (n,), or float
-    Sample times [s], evenly spaced, or the sampling interval ``dt`` [s].
-acc : array_like, shape (n,)
-    Acceleration [m/s^2].
-"""
-
 _SETTLE_DECADES = 9.0  # zero padding lets the slowest pole decay by 1e-9 before wrapping
 
 
@@ -567,7 +554,6 @@ FILTER_METHODS: dict[str, Callable[[ct.TransferFunction, np.ndarray, float], np.
 """Ways of applying an analog weighting to a sampled record (see :func:`weight_signal`)."""
 
 
-@fill_doc(record=_RECORD_DOC)
 def weight_signal(
     timepts: ArrayLike | float,
     acc: ArrayLike,
@@ -579,7 +565,10 @@ def weight_signal(
 
     Parameters
     ----------
-    {record}
+    timepts : array_like, shape (n,), or float
+        Sample times [s], evenly spaced, or the sampling interval ``dt`` [s].
+    acc : array_like, shape (n,)
+        Acceleration [m/s^2].
     weighting : {"wk", "wd", "wb", "sperling"}, control.TransferFunction or None, optional
         The weighting by name (:data:`WEIGHTINGS`), a stable, proper, continuous-time SISO
         transfer function, or None for no weighting (``acc`` is returned as a float array).
@@ -624,7 +613,6 @@ def weight_signal(
 # time-domain metrics
 
 
-@fill_doc(record=_RECORD_DOC)
 def weighted_rms(
     timepts: ArrayLike | float,
     acc: ArrayLike,
@@ -636,7 +624,8 @@ def weighted_rms(
 
     Parameters
     ----------
-    {record}
+    timepts, acc : array_like or float
+        The record, as in :func:`weight_signal`.
     weighting : str, control.TransferFunction or None, optional
         See :func:`weight_signal`; default Wk. None gives the unweighted r.m.s.
     method : {"fft", "bilinear"}, optional
@@ -655,7 +644,6 @@ def weighted_rms(
     return float(np.sqrt(np.mean(a_w**2)))
 
 
-@fill_doc(record=_RECORD_DOC)
 def vdv(
     timepts: ArrayLike | float,
     acc: ArrayLike,
@@ -667,7 +655,8 @@ def vdv(
 
     Parameters
     ----------
-    {record}
+    timepts, acc : array_like or float
+        The record, as in :func:`weight_signal`.
     weighting : str, control.TransferFunction or None, optional
         See :func:`weight_signal`; default Wk.
     method : {"fft", "bilinear"}, optional

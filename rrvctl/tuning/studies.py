@@ -32,7 +32,6 @@ import numpy as np
 from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
-from .._docstrings import fill_doc
 from .._version import __version__
 from ..controllers import PIDGains
 from ..exceptions import ParameterError
@@ -570,19 +569,7 @@ class ComfortForceObjectives:
 # --------------------------------------------------------------------------------------------
 # studies
 
-_PARALLEL_DOC = """
-workers : int
-    Processes evaluating each generation (1: serial); the result does not depend on it.
-map : callable, optional
-    A map-like used instead of ``workers`` (then ``workers`` must stay 1).
-executor : Executor or {"serial", "processes", "dask"}, optional
-    Where the evaluations run (:func:`rrvctl.executors.resolve_executor`).
-scheduler : str or distributed.Client, optional
-    A Dask scheduler address ``"tcp://host:port"`` (or client).
-"""
 
-
-@fill_doc(parallel=_PARALLEL_DOC)
 def crossover_study(
     params: Parameters,
     *,
@@ -621,7 +608,14 @@ def crossover_study(
         ``settings.crossover_fractions["u1"]`` (the paper's 0.8 by default) with the first seed,
         i.e. ``tune(params, channels=["u1"], seed=seeds[0]).channels["u1"].gains``; for ``u1``
         (or ``sequential=False``) the other channel passive.
-    {parallel}
+    workers : int
+        Processes evaluating each generation (1: serial); the result does not depend on it.
+    map : callable, optional
+        A map-like used instead of ``workers`` (then ``workers`` must stay 1).
+    executor : Executor or {"serial", "processes", "dask"}, optional
+        Where the evaluations run (:func:`rrvctl.executors.resolve_executor`).
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler address ``"tcp://host:port"`` (or client).
     progress : bool
         Progress bar of each GA run.
 
@@ -653,7 +647,6 @@ def crossover_study(
     )
 
 
-@fill_doc(parallel=_PARALLEL_DOC)
 def seed_study(
     params: Parameters,
     *,
@@ -678,7 +671,8 @@ def seed_study(
         Default ``TuneSettings()`` (the paper's Table 1).
     excitation : Excitation, optional
         Default: the paper's surface irregularity.
-    {parallel}
+    workers, map, executor, scheduler
+        Where the evaluations run, as in :func:`crossover_study`.
     progress : bool
         Progress bar of each GA run.
 
@@ -713,7 +707,6 @@ def seed_study(
     )
 
 
-@fill_doc(parallel=_PARALLEL_DOC)
 def pareto_front(
     params: Parameters,
     *,
@@ -752,7 +745,8 @@ def pareto_front(
         Gains of the other channel held during the search. Default: for ``u2`` with
         ``settings.sequential``, the ``u1`` gains of ``tune(params, channels=["u1"],
         seed=seed)`` (the paper's single-objective GA); otherwise the other channel passive.
-    {parallel}
+    workers, map, executor, scheduler
+        Where the evaluations run, as in :func:`crossover_study`.
     progress : bool
         Progress bars.
 
