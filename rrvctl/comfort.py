@@ -37,6 +37,7 @@ The parameters are in :data:`WK_PARAMETERS`, :data:`WD_PARAMETERS`,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -223,10 +224,7 @@ def _named_tf(
                 f"`{label}` must not contain '.' (python-control reserves it for "
                 f"'system.signal'); got {value!r}"
             )
-    kwargs: dict[str, Any] = {"inputs": inputs, "outputs": outputs}
-    if name is not None:
-        kwargs["name"] = name
-    return ct.tf(num, den, **kwargs)
+    return ct.tf(num, den, inputs=inputs, outputs=outputs, name=name)
 
 
 # --------------------------------------------------------------------------------------------
@@ -271,12 +269,8 @@ def iso2631_wd(
 
     Parameters
     ----------
-    inputs : str, optional
-        Name of the input signal, an acceleration [m/s^2].
-    outputs : str, optional
-        Name of the output signal, the weighted acceleration [m/s^2].
-    name : str, optional
-        System name; python-control's generic ``sys[k]`` if omitted.
+    inputs, outputs, name : str, optional
+        Signal and system names, as in :func:`iso2631_wk`.
 
     Returns
     -------
@@ -306,12 +300,8 @@ def en12299_wb(
     ----------
     q_set : {"en12299", "iso2631-4"}, optional
         Which of the two published Q sets to use (see Notes).
-    inputs : str, optional
-        Name of the input signal, an acceleration [m/s^2].
-    outputs : str, optional
-        Name of the output signal, the weighted acceleration [m/s^2].
-    name : str, optional
-        System name; python-control's generic ``sys[k]`` if omitted.
+    inputs, outputs, name : str, optional
+        Signal and system names, as in :func:`iso2631_wk`.
 
     Returns
     -------
@@ -634,10 +624,8 @@ def weighted_rms(
 
     Parameters
     ----------
-    timepts : array_like, shape (n,), or float
-        Sample times [s], evenly spaced, or the sampling interval ``dt`` [s].
-    acc : array_like, shape (n,)
-        Acceleration [m/s^2].
+    timepts, acc : array_like or float
+        The record, as in :func:`weight_signal`.
     weighting : str, control.TransferFunction or None, optional
         See :func:`weight_signal`; default Wk. None gives the unweighted r.m.s.
     method : {"fft", "bilinear"}, optional
@@ -667,10 +655,8 @@ def vdv(
 
     Parameters
     ----------
-    timepts : array_like, shape (n,), or float
-        Sample times [s], evenly spaced, or the sampling interval ``dt`` [s].
-    acc : array_like, shape (n,)
-        Acceleration [m/s^2].
+    timepts, acc : array_like or float
+        The record, as in :func:`weight_signal`.
     weighting : str, control.TransferFunction or None, optional
         See :func:`weight_signal`; default Wk.
     method : {"fft", "bilinear"}, optional
@@ -1105,12 +1091,7 @@ class SpectralMetrics:
 
     def as_dict(self) -> dict[str, float]:
         """JSON-friendly dict with the field names as keys."""
-        return {
-            "rms": self.rms,
-            "weighted_rms": self.weighted_rms,
-            "weighted_rms_wb": self.weighted_rms_wb,
-            "sperling_wz": self.sperling_wz,
-        }
+        return dataclasses.asdict(self)
 
 
 def spectral_metrics(freq_hz: ArrayLike, psd_acc: ArrayLike) -> SpectralMetrics:
