@@ -3,10 +3,12 @@
 With ``q`` measured from the static equilibrium the linearised Eq. (1) of
 :mod:`rrvctl.model.coupled` reads::
 
-    M q'' + C q' + K_L q = F_eta eta + F_a u_a,   K_L = K + B^T diag(k_H) B,
-    F_eta = -B^T diag(k_H)                                                   (2)
+    M q'' + C q' + K_L q = F_eta eta + F_a u_a,   K_L = K + B^T diag(k) B,
+    F_eta = -B^T diag(k)                                                     (2)
 
-and the state is ``x = (q, q')``. Inputs: the irregularity under each wheel
+with ``k = 1 / (1 / k_H + c)`` the linearised Hertz spring in series with the rail's compliance
+under the wheel (:attr:`rrvctl.model.coupled.StaticEquilibrium.effective_stiffness`), and the
+state is ``x = (q, q')``. Inputs: the irregularity under each wheel
 (``contact1.irregularity`` ... [m]) and the front and rear actuator forces
 (``actuator.front``, ``actuator.rear`` [N]); with ``actuators="bounce_pitch"`` the latter are
 replaced by the paper's ``actuator.u1`` and ``actuator.u2`` (front = u1 + u2, rear = u1 - u2).
@@ -127,7 +129,7 @@ def linear_outputs(model: CoupledModel) -> LinearOutputs:
             )
     for name, row in zip(others, _rows(model, others), strict=True):
         add(name, cq=row)
-    k_h = model.equilibrium.contact_stiffness
+    k_h = model.equilibrium.effective_stiffness
     b = model.contact_map.toarray()
     for i in range(4):
         de = np.zeros(4)

@@ -5,9 +5,12 @@ Equations of motion (``z`` upward, ``q`` displacements from the unloaded, undefo
     M q'' + C q' + K q = f_g + F_a u - B^T P(B q + eta)           (1)
 
 with ``f_g`` the vehicle's weight, ``F_a`` the actuator map (front, rear), ``B`` (4 x n) the map
-from ``q`` to ``z_rail(x_i) - z_wheel,i`` at the four contacts and ``P`` the Hertz forces of the
-compressions ``delta = B q + eta``. The contact force acts upward on the wheel and downward on
-the rail (``-B^T P``), which is ``-dU/dq`` of the contact energy ``U = sum int P d delta``.
+from ``q`` to ``z_rail(x_i) - z_wheel,i`` at the four contacts (the rail's nodal interpolation)
+and ``P`` the Hertz forces of the compressions ``delta = B q + eta - c P``. A wheel inside a
+rail element deflects the rail under it by ``c_i P_i`` beyond the nodal interpolation
+(:func:`rrvctl.model.track.bubble_compliance`; zero at a node): a compliance in series with
+the Hertz spring. The contact force acts upward on the wheel and downward on the rail
+(``-B^T P``), which is ``-dU/dq`` of the contact energy ``U = sum int P d delta + c P^2 / 2``.
 
 On a rigid track there are no track DOFs and ``B q = -z_wheel``: the "traditional" 10-DOF
 model of the paper, keeping the Hertz spring under each wheel.
@@ -28,7 +31,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import ParameterError, RrvctlError
 from ..parameters import Parameters
-from .contact import compression, contact_force, contact_stiffness
+from .contact import compression, contact_force, contact_stiffness, series_compression
 from .track import TrackMatrices, track_matrices
 from .vehicle import VEHICLE_DOFS, static_wheel_loads, vehicle_matrices
 
@@ -52,7 +55,10 @@ class StaticEquilibrium:
     compression : ndarray, shape (4,)
         Hertz compressions [m].
     contact_stiffness : ndarray, shape (4,)
-        Linearised Hertz stiffness ``1.5 P^(1/3) / G`` [N/m].
+        Linearised Hertz stiffness ``k_H = 1.5 P^(1/3) / G`` [N/m].
+    effective_stiffness : ndarray, shape (4,)
+        The linearised contact: ``k_H`` in series with the rail's compliance under the wheel,
+        ``1 / (1 / k_H + c)`` [N/m] (``k_H`` at a rail node or on a rigid track).
     iterations : int
         Newton iterations taken.
     residual : float
@@ -63,6 +69,7 @@ class StaticEquilibrium:
     wheel_loads: NDArray[np.float64]
     compression: NDArray[np.float64]
     contact_stiffness: NDArray[np.float64]
+    effective_stiffness: NDArray[np.float64]
     iterations: int
     residual: float
 
@@ -94,6 +101,10 @@ class CoupledModel:
         ``G`` [m/N^(2/3)].
     track : TrackMatrices or None
         The track part (None on a rigid track).
+    contact_compliance : ndarray, shape (4,)
+        ``c``: the rail's deflection under each wheel per unit contact force beyond the nodal
+        interpolation of ``B`` [m/N] (:meth:`rrvctl.model.track.TrackMatrices.rail_compliance`;
+        zeros on a rigid track).
     """
 
     params: Parameters
@@ -109,6 +120,7 @@ class CoupledModel:
     contact_positions: NDArray[np.float64]
     hertz_constant: float
     track: TrackMatrices | None
+    contact_compliance: NDArray[np.float64]
 
     @property
     def n_dof(self) -> int:
@@ -124,7 +136,13 @@ class CoupledModel:
 
     def contact_forces(self, q: NDArray[np.float64], eta: NDArray[np.float64] | float = 0.0):
         """Hertz forces [N] at the contacts for displacements ``q`` and irregularity ``eta``."""
-        return contact_force(self.contact_map @ q + eta, self.hertz_constant)
+        return contact_force(self.compressions(q, eta), self.hertz_constant)
+
+    def compressions(self, q: NDArray[np.float64], eta: NDArray[np.float64] | float = 0.0):
+        """Hertz compressions [m] at the contacts: ``delta = B q + eta - c P(delta)``
+        (:func:`rrvctl.model.contact.series_compression`)."""
+        approach = self.contact_map @ q + eta
+        return series_compression(approach, self.hertz_constant, self.contact_compliance)
 
     @cached_property
     def equilibrium(self) -> StaticEquilibrium:
@@ -132,7 +150,8 @@ class CoupledModel:
         return self.solve_static()
 
     def solve_static(self, *, tol: float = 1e-9, max_iterations: int = 50) -> StaticEquilibrium:
-        """Static equilibrium ``K q + B^T P(B q) = f_g`` by Newton's method.
+        """Static equilibrium ``K q + B^T P = f_g`` by Newton's method, ``P`` the Hertz forces
+        of ``delta = B q - c P``.
 
         The start is the exact solution for the statically determinate wheel loads
         ``(M_c/4 + M_b/2 + M_w) g``, so Newton confirms it in one step; the iteration still
@@ -151,22 +170,23 @@ class CoupledModel:
         """
         g = self.hertz_constant
         b = self.contact_map
+        c = self.contact_compliance
         p0 = static_wheel_loads(self.params.vehicle, self.params.gravity)
-        delta0 = compression(p0, g)
-        k0 = contact_stiffness(delta0, g)
-        # Linear start: P ~ P0 + k0 (delta - delta0), exact at delta = delta0.
+        approach0 = compression(p0, g) + c * p0
+        k0 = _in_series(contact_stiffness(compression(p0, g), g), c)
+        # Linear start: P ~ P0 + k0 (B q - approach0), exact at B q = approach0.
         jac = self.stiffness + b.T @ sp.diags_array(k0) @ b
-        q = spla.spsolve(sp.csc_array(jac), self.weight - b.T @ (p0 - k0 * delta0))
+        q = spla.spsolve(sp.csc_array(jac), self.weight - b.T @ (p0 - k0 * approach0))
         scale = float(np.max(p0))
         iteration = 0
         for iteration in range(max_iterations + 1):  # noqa: B007 - reported below
-            delta = b @ q
+            delta = self.compressions(q)
             force = contact_force(delta, g)
             residual = self.stiffness @ q + b.T @ force - self.weight
             worst = float(np.max(np.abs(residual)))
             if worst <= tol * scale:
                 break
-            k = contact_stiffness(delta, g)
+            k = _in_series(contact_stiffness(delta, g), c)
             jac = self.stiffness + b.T @ sp.diags_array(k) @ b
             q = q - spla.spsolve(sp.csc_array(jac), residual)
         else:
@@ -174,20 +194,23 @@ class CoupledModel:
                 f"static equilibrium did not converge in {max_iterations} Newton iterations "
                 f"(residual {worst:.3g} N)"
             )
-        delta = b @ q
+        delta = self.compressions(q)
+        k_h = contact_stiffness(delta, g)
         return StaticEquilibrium(
             q=q,
             wheel_loads=contact_force(delta, g),
             compression=delta,
-            contact_stiffness=contact_stiffness(delta, g),
+            contact_stiffness=k_h,
+            effective_stiffness=_in_series(k_h, c),
             iterations=iteration,
             residual=worst,
         )
 
     @cached_property
     def linear_stiffness(self) -> sp.csr_array:
-        """``K + B^T diag(k_H) B``: the stiffness with the contact linearised at equilibrium."""
-        k_h = self.equilibrium.contact_stiffness
+        """``K + B^T diag(k) B``: the stiffness with the contact linearised at equilibrium,
+        ``k`` the :attr:`StaticEquilibrium.effective_stiffness`."""
+        k_h = self.equilibrium.effective_stiffness
         b = self.contact_map
         return sp.csr_array(self.stiffness + b.T @ sp.diags_array(k_h) @ b)
 
@@ -195,10 +218,16 @@ class CoupledModel:
     def irregularity_map(self) -> NDArray[np.float64]:
         """Generalised force of unit irregularities under the linearised contact, (n_dof, 4).
 
-        From ``-B^T (P0 + k_H (B q + eta))``: the ``eta`` part is ``-B^T diag(k_H)``.
+        From ``-B^T (P0 + k (B q + eta))``: the ``eta`` part is ``-B^T diag(k)``, ``k`` the
+        :attr:`StaticEquilibrium.effective_stiffness`.
         """
-        k_h = self.equilibrium.contact_stiffness
+        k_h = self.equilibrium.effective_stiffness
         return -(self.contact_map.T @ sp.diags_array(k_h)).toarray()
+
+
+def _in_series(k_h: NDArray[np.float64], compliance: NDArray[np.float64]):
+    """Stiffness [N/m] of springs ``k_h`` in series with compliances [m/N]: ``1/(1/k + c)``."""
+    return k_h / (1.0 + compliance * k_h)
 
 
 def check_dense_size(n_dof: int, what: str) -> None:
@@ -247,6 +276,7 @@ def build_model(params: Parameters, *, track: str = "elastic") -> CoupledModel:
         track_part = None
         names = VEHICLE_DOFS
         positions = x_wheels
+        compliance = np.zeros(4)
     else:
         track_part = track_matrices(params.track)
         blocks_m = [vehicle.mass, track_part.mass]
@@ -257,6 +287,7 @@ def build_model(params: Parameters, *, track: str = "elastic") -> CoupledModel:
         contact = np.zeros((4, n))
         for i, x in enumerate(positions):
             contact[i, N_VEHICLE_DOF:] = track_part.rail_interpolation(float(x))
+        compliance = np.array([track_part.rail_compliance(float(x)) for x in positions])
         names = VEHICLE_DOFS + track_part.dof_names
     contact[np.arange(4), WHEELSET_DOFS] -= 1.0
 
@@ -279,4 +310,5 @@ def build_model(params: Parameters, *, track: str = "elastic") -> CoupledModel:
         contact_positions=np.asarray(positions, dtype=float),
         hertz_constant=params.hertz_constant,
         track=track_part,
+        contact_compliance=compliance,
     )

@@ -31,6 +31,7 @@ from ..parameters import Track
 __all__ = [
     "TrackMatrices",
     "beam_element",
+    "bubble_compliance",
     "decay_length",
     "foundation_stiffness",
     "hermite_shape",
@@ -196,6 +197,52 @@ def timoshenko_rotation_shape(xi: float, length: float, phi: float) -> NDArray[n
     )
 
 
+def bubble_compliance(xi: float, length: float, bending_stiffness: float, phi: float) -> float:
+    """Deflection per unit load [m/N] under a point load at ``xi`` in [0, 1] of an element
+    clamped at both ends: what the rail adds to its nodal interpolation under a load inside
+    an element.
+
+    Parameters
+    ----------
+    xi : float
+        Local position of the load, ``a / h`` [-].
+    length : float
+        Element length ``h`` [m].
+    bending_stiffness : float
+        EI [N m^2].
+    phi : float
+        Shear parameter ``12 EI / (kappa G A h^2)`` [-] (:func:`shear_parameter`; 0: the
+        Euler-Bernoulli element).
+
+    Returns
+    -------
+    float
+        ``g = h^3 xi eta (4 xi^2 eta^2 + phi (1 + phi + xi eta)) / (12 EI (1 + phi))``,
+        ``eta = 1 - xi`` [m/N]; zero at the nodes.
+
+    Notes
+    -----
+    The rail between two nodes carries no foundation, so its deflection under a load ``F`` at
+    ``a = xi h`` is the deflection of the element's end displacements, which the element's
+    shape functions give exactly (:func:`timoshenko_shape`, :func:`hermite_shape`: the
+    homogeneous static solutions), plus the deflection of the element clamped at both ends
+    under ``F``: ``g F``. With the clamped ends' reaction and moment from ``theta(h) = 0`` and
+    ``w(h) = 0`` of ``EI theta' = M`` and ``w' = theta - V / (kappa G A)`` (Timoshenko beam
+    theory), ``g`` is the bending part ``a^3 b^3 / (3 EI h^3)`` of the fixed-fixed
+    Euler-Bernoulli beam (``phi = 0``; Young & Budynas, *Roark's Formulas for Stress and
+    Strain*, 7th ed., 2002, table 8.1) with the shear part and the shear-bending coupling; it
+    tends to ``a b / (kappa G A h)`` of a shear beam as ``EI`` grows. The
+    Hertz spring sees ``g`` in series.
+    """
+    p = xi * (1.0 - xi)  # xi eta
+    return (
+        length**3
+        * p
+        * (4.0 * p * p + phi * (1.0 + phi + p))
+        / (12.0 * bending_stiffness * (1.0 + phi))
+    )
+
+
 @dataclass(frozen=True)
 class TrackMatrices:
     """Sparse matrices of the track alone and the maps to its physical points.
@@ -238,14 +285,9 @@ class TrackMatrices:
         """Number of track degrees of freedom."""
         return len(self.dof_names)
 
-    def rail_interpolation(self, x: float) -> NDArray[np.float64]:
-        """Row vector ``b`` with ``b @ q_track`` = rail displacement at position ``x`` [m].
-
-        Uses the deflection shape functions of the element holding ``x`` (the Hermite cubics;
-        the IIE ones of :func:`timoshenko_shape` for a Timoshenko rail), so a contact point
-        need not be a node and the interpolation is the element's own: the contact force
-        does the same virtual work as in the element matrices.
-        """
+    def _element_at(self, x: float) -> tuple[int, float, float, float]:
+        """The element holding rail position ``x`` [m]: its index, length ``h`` [m], the local
+        coordinate ``xi`` and the shear parameter ``phi``."""
         length = self.node_x[-1]
         if not 0.0 < x < length:
             raise ParameterError(f"rail position must lie in (0, {length:g}) [m]; got {x:g}")
@@ -253,7 +295,18 @@ class TrackMatrices:
         element = min(max(element, 0), len(self.node_x) - 2)
         h = float(self.node_x[element + 1] - self.node_x[element])
         xi = (x - self.node_x[element]) / h
-        phi = shear_parameter(self.bending_stiffness, self.shear_stiffness, h)
+        return element, h, xi, shear_parameter(self.bending_stiffness, self.shear_stiffness, h)
+
+    def rail_interpolation(self, x: float) -> NDArray[np.float64]:
+        """Row vector ``b`` with ``b @ q_track`` = rail displacement at position ``x`` [m].
+
+        Uses the deflection shape functions of the element holding ``x`` (the Hermite cubics;
+        the IIE ones of :func:`timoshenko_shape` for a Timoshenko rail), so a contact point
+        need not be a node and the interpolation is the element's own: the contact force
+        does the same virtual work as in the element matrices. A load at ``x`` deflects the
+        rail there by :meth:`rail_compliance` more.
+        """
+        element, h, xi, phi = self._element_at(x)
         shape = hermite_shape(xi, h) if phi == 0.0 else timoshenko_shape(xi, h, phi)
         row = np.zeros(self.n_dof)
         local = self.node_dofs[element : element + 2].ravel()
@@ -261,6 +314,15 @@ class TrackMatrices:
             if dof >= 0:
                 row[dof] += value
         return row
+
+    def rail_compliance(self, x: float) -> float:
+        """Deflection [m/N] of the rail at ``x`` [m] under a unit load there, beyond the
+        nodal interpolation of :meth:`rail_interpolation`: the :func:`bubble_compliance` of
+        the element holding ``x`` (zero at a node, and within round-off of one: ``1e-9 h``)."""
+        _, h, xi, phi = self._element_at(x)
+        if min(xi, 1.0 - xi) < 1e-9:
+            return 0.0
+        return bubble_compliance(xi, h, self.bending_stiffness, phi)
 
 
 def rail_mesh(track: Track) -> tuple[NDArray[np.float64], NDArray[np.int64]]:

@@ -31,9 +31,11 @@ its results are bit-identical. The caller closes the loss intervals still open a
 Both kernels take ``(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state)`` (Newmark
 also the frame, ``moving``), the inputs grouped in tuples:
 
-- ``contact = (B, delta0, P0, k_H, G, linear)``: the contact rows, static compressions [m] and
-  wheel loads [N], the linearised stiffnesses [N/m], the Hertz constant [m/N^(2/3)] and the
-  contact law;
+- ``contact = (B, delta0, P0, k_H, G, linear, c)``: the contact rows, static Hertz compressions
+  [m] and wheel loads [N], the linearised Hertz stiffnesses [N/m], the Hertz constant
+  [m/N^(2/3)], the contact law and the rail's compliance under each wheel beyond the rows'
+  nodal interpolation [m/N] (:func:`rrvctl.model.track.bubble_compliance`, in series with the
+  Hertz spring: :func:`series_law`);
 - ``loop = (F_a, (A, B, C, D), meas, limit, servo, (bump_limit, bump_k), out, record_every,
   max_disp, control_every, antialias)``: the actuator map, the discrete controller, its
   measurement rows (a CSR triplet over ``[y, v, a]``), the command limit [N], the servo's
@@ -54,6 +56,7 @@ import numba
 import numpy as np
 
 from .._jit import jit_cache
+from ..model.track import bubble_compliance
 
 _JIT = {"cache": jit_cache(__file__), "nogil": True, "fastmath": False}
 
@@ -296,6 +299,35 @@ def contact_law(delta, delta0, p0, k_h, g, linear, force, stiffness):
         hertz(delta, g, force, stiffness)
         for i in range(delta.size):
             force[i] -= p0[i]
+
+
+@numba.njit(**_JIT)
+def series_law(trial, delta0, p0, k_h, g, linear, compliance, delta, force, stiffness):
+    """:func:`contact_law` with the compliance ``c`` in series: the compressions ``delta``
+    with ``delta = trial - c (P(delta) - P0)`` (``trial``: the compressions at the force
+    ``P0``), by Newton's method on each contact (the residual increases and is convex in
+    ``delta``: monotone after one step; one step for the linearised law); ``c = 0``: none."""
+    for i in range(trial.size):
+        delta[i] = trial[i]
+    contact_law(delta, delta0, p0, k_h, g, linear, force, stiffness)
+    for i in range(trial.size):
+        c = compliance[i]
+        if c == 0.0:
+            continue
+        for _ in range(60):
+            step = (delta[i] - trial[i] + c * force[i]) / (1.0 + c * stiffness[i])
+            delta[i] -= step
+            if linear:
+                force[i] = k_h[i] * (delta[i] - delta0[i])
+            elif delta[i] > 0.0:
+                r = np.sqrt(delta[i] / g)
+                force[i] = r * r * r - p0[i]
+                stiffness[i] = 1.5 * r / g
+            else:
+                force[i] = -p0[i]
+                stiffness[i] = 0.0
+            if abs(step) <= 1e-14 * (abs(delta0[i]) + abs(delta[i])):
+                break
 
 
 @numba.njit(**_JIT)
@@ -594,7 +626,7 @@ def _begin(eta0, contact, delta, loop, state):
     """The first chunk's start: the contact forces and record 0 at the initial state
     (``delta``: the compressions, written), and the anti-aliasing filters in steady state on
     the initial signals."""
-    bmat, delta0, p0, k_h, hertz_g, linear = contact
+    bmat, delta0, p0, k_h, hertz_g, linear, compliance = contact
     y, v, a, carry, _, rows, peaks, sumsq = state
     cmd, f_act, xf, raw_prev = carry[1], carry[2], carry[7], carry[8]
     meas_ptr, meas_idx, meas_val = loop[2]
@@ -603,8 +635,8 @@ def _begin(eta0, contact, delta, loop, state):
     n = y.size
     force = np.zeros(4)
     stiffness = np.zeros(4)
-    delta[:] = delta0 + bmat @ y + eta0
-    contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
+    trial = delta0 + bmat @ y + eta0
+    series_law(trial, delta0, p0, k_h, hertz_g, linear, compliance, delta, force, stiffness)
     extra = np.zeros(N_EXTRA)
     yva = np.zeros(peaks.size)
     _extras(p0, force, eta0, f_act, cmd, np.zeros(2), extra)
@@ -614,12 +646,17 @@ def _begin(eta0, contact, delta, loop, state):
         xf[:] = aaf_x0 @ raw_prev
 
 
+_bubble = numba.njit(**_INLINE)(bubble_compliance)
+
+
 @numba.njit(**_JIT)
-def rail_shape(x, node_x, phi_coef, out):
+def rail_shape(x, node_x, phi_coef, bending, out):
     """Deflection shape functions at rail position ``x`` [m] of the element holding it, into
-    ``out`` (4); returns the element. The IIE functions of a Timoshenko rail with
-    ``phi = phi_coef / h^2`` (``phi_coef = 12 EI / kappa G A``; 0: the Hermite cubics), the
-    same as :meth:`rrvctl.model.track.TrackMatrices.rail_interpolation`."""
+    ``out`` (4); returns the element and the rail's compliance at ``x`` beyond them [m/N].
+    The IIE functions of a Timoshenko rail with ``phi = phi_coef / h^2`` (``phi_coef = 12 EI /
+    kappa G A``; 0: the Hermite cubics) and :func:`rrvctl.model.track.bubble_compliance`
+    (``bending``: EI [N m^2]), the same as
+    :meth:`rrvctl.model.track.TrackMatrices.rail_interpolation` and ``rail_compliance``."""
     n_el = node_x.size - 1
     lo, hi = 0, n_el
     while hi - lo > 1:  # node_x[lo] <= x < node_x[hi]
@@ -637,7 +674,7 @@ def rail_shape(x, node_x, phi_coef, out):
     out[1] = c * h * (xi**3 - (2.0 + 0.5 * phi) * xi**2 + (1.0 + 0.5 * phi) * xi)
     out[2] = -c * (2.0 * xi**3 - 3.0 * xi**2 - phi * xi)
     out[3] = c * h * (xi**3 - (1.0 - 0.5 * phi) * xi**2 - 0.5 * phi * xi)
-    return e
+    return e, _bubble(xi, h, bending, phi)
 
 
 @numba.njit(**_JIT)
@@ -699,18 +736,20 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     fixed-frame one and stays linear in the track length.
 
     ``moving = (q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef,
-    rail0, rz_idx)``: ``u0 = K_eff^-1 f0``, ``colw[:, w] = K_eff^-1 e_wheel``, the column cache
-    ``cols[:, w, j]`` of element ``elem[w]`` (DOF-major: one step reads 20 contiguous values
-    a DOF) (in/out, carried across chunks), the rail mesh and its DOF table (bandwidth-reduced
-    order, -1 where constrained), the start positions ``x0`` [m], ``V`` [m/s], the shear
-    parameter ``12 EI / kappa G A`` [m^2], the initial rail displacements under the wheels
-    and the rows of ``contact<w>.rail_z``, which here is the rail displacement under the
-    moving wheel less its value at the start. The fixed frame: empty arrays.
+    bending, rail0, rz_idx)``: ``u0 = K_eff^-1 f0``, ``colw[:, w] = K_eff^-1 e_wheel``, the
+    column cache ``cols[:, w, j]`` of element ``elem[w]`` (DOF-major: one step reads 20
+    contiguous values a DOF) (in/out, carried across chunks), the rail mesh and its DOF table
+    (bandwidth-reduced order, -1 where constrained), the start positions ``x0`` [m], ``V``
+    [m/s], the shear parameter ``12 EI / kappa G A`` [m^2], EI [N m^2], the initial rail
+    displacements under the wheels and the rows of ``contact<w>.rail_z``, which here is the
+    rail displacement under the moving wheel less its value at the start. The rail's
+    compliance under each wheel beyond the shape functions (:func:`rail_shape`) adds to the
+    diagonal of ``S``: it is in series with the Hertz spring. The fixed frame: empty arrays.
     """
     # The tuples are unpacked here, once a call: an array taken out of a tuple inside the step
     # loop costs a reference count each step.
     mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol = matrices
-    bmat, delta0, p0, k_h, hertz_g, linear = contact
+    bmat, delta0, p0, k_h, hertz_g, linear, _ = contact
     f_a, ctrl, meas_rows, limit, servo, bumps, out_rows, record_every = loop[:8]
     max_disp, control_every, antialias = loop[8:]
     ctrl_a, ctrl_b, ctrl_c, ctrl_d = ctrl
@@ -722,7 +761,8 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     y, v, a, carry, loss, rows, peaks, sumsq = state
     xc, cmd, f_act, delta, xa, queue, applied, xf, raw_prev = carry
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
-    q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef, rail0, rz = moving
+    q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef = moving[:11]
+    bending, rail0, rz = moving[11:]
     travel = node_x.size > 0  # the moving frame
     n = y.size
     beta, gamma = 0.25, 0.5
@@ -765,6 +805,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     g_loc = np.zeros(5)
     s_mat = np.zeros((4, 4))
     s_sym = np.zeros((4, 4))
+    bubble = np.zeros(4)
 
     if k0 == 0:
         _begin(eta[:, 0], contact, delta, loop, state)
@@ -787,7 +828,8 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
         _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
         if travel:  # the contact points at the end of the step; a wheel entering an element:
             for w in range(4):  # its columns of K_eff^-1, into the cache
-                e = rail_shape(x0[w] + speed * t_next, node_x, phi_coef, shape[w])
+                x_w = x0[w] + speed * t_next
+                e, bubble[w] = rail_shape(x_w, node_x, phi_coef, bending, shape[w])
                 for j in range(4):
                     dofs[w, j] = node_dofs[e + j // 2, j % 2]
                 if e != elem[w]:
@@ -833,6 +875,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
             for w in range(4):
                 for k in range(4):
                     s_sym[w, k] = 0.5 * (s_mat[w, k] + s_mat[k, w])
+                s_sym[w, w] += bubble[w]  # the rail under the wheel, in series with Hertz
             _spd_inverse(s_sym, s_inv, work)
         else:
             for w in range(4):
@@ -889,7 +932,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
         )
         if travel:  # contact<w>.rail_z: the rail under the moving wheel (zero rows in ``out``)
             for w in range(4):
-                r = -rail0[w]
+                r = -rail0[w] - bubble[w] * force[w]
                 for j in range(4):
                     dof = dofs[w, j]
                     if dof >= 0:
@@ -914,7 +957,7 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     the module notes. Zhai's own ``carry[3]`` holds the previous step's acceleration.
     """
     k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band = matrices
-    bmat, delta0, p0, k_h, hertz_g, linear = contact
+    bmat, delta0, p0, k_h, hertz_g, linear, compliance = contact
     f_a, ctrl, meas_rows, limit, servo, bumps, out_rows, record_every = loop[:8]
     max_disp, control_every, antialias = loop[8:]
     ctrl_a, ctrl_b, ctrl_c, ctrl_d = ctrl
@@ -943,6 +986,7 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     raw = np.zeros(n_meas)
     force = np.zeros(4)
     stiffness = np.zeros(4)
+    delta = np.zeros(4)
 
     if k0 == 0:
         _begin(eta[:, 0], contact, np.zeros(4), loop, state)
@@ -965,8 +1009,8 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
         worst = _diverged(y, max_disp)
         if worst >= 0:
             return 1, step + 1, worst
-        delta = delta0 + bmat @ y + eta[:, col]
-        contact_law(delta, delta0, p0, k_h, hertz_g, linear, force, stiffness)
+        trial = delta0 + bmat @ y + eta[:, col]
+        series_law(trial, delta0, p0, k_h, hertz_g, linear, compliance, delta, force, stiffness)
         # servo force at the end of the step, bump stops on the new strokes
         _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
         _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)

@@ -28,7 +28,7 @@ from .._version import __version__
 from ..actuator import actuator_matrices
 from ..exceptions import ParameterError, SimulationError
 from ..limits import check_time_grid
-from ..model.contact import contact_force
+from ..model.contact import contact_force, contact_stiffness, series_compression
 from ..model.coupled import CoupledModel, check_dense_size
 from ..parameters import ActuatorParameters, to_dict
 from .result import SimulationResult
@@ -174,6 +174,7 @@ class _Prepared:
     delta0: NDArray[np.float64]
     p0: NDArray[np.float64]
     k_h: NDArray[np.float64]
+    compliance: NDArray[np.float64]
     names: list[str]
     rows: sp.csr_array
 
@@ -204,6 +205,7 @@ def _prepare(model: CoupledModel) -> _Prepared:
         delta0=eq.compression.copy(),
         p0=eq.wheel_loads.copy(),
         k_h=eq.contact_stiffness.copy(),
+        compliance=np.ascontiguousarray(model.contact_compliance, dtype=float),
         names=names,
         rows=_permute_rows(rows, perm, n),
     )
@@ -252,7 +254,7 @@ def choose_time_step(model: CoupledModel, excitation: Any, speed: float) -> floa
     car-body response and the contact-force peaks within 1 %.
     """
     params = model.params
-    k_h = float(np.max(model.equilibrium.contact_stiffness))
+    k_h = float(np.max(model.equilibrium.effective_stiffness))
     inv_mass = 1.0 / params.vehicle.wheelset_mass
     if model.track is not None:
         inv_mass += 1.0 / (params.track.rail.mass_per_length * params.track.sleeper_spacing)
@@ -477,11 +479,12 @@ class _WheelInputs:
 
 def _initial_acceleration(prepared: _Prepared, eta0, linear: bool) -> NDArray[np.float64]:
     """``a0 = M^-1 (-B^T (P - P0))`` at rest with the initial irregularity."""
-    delta = prepared.delta0 + eta0
     if linear:
-        dp = prepared.k_h * eta0
+        dp = prepared.model.equilibrium.effective_stiffness * eta0
     else:
-        dp = contact_force(delta, prepared.model.hertz_constant) - prepared.p0
+        g = prepared.model.hertz_constant
+        delta = series_compression(prepared.delta0 + eta0, g, prepared.compliance, prepared.p0)
+        dp = contact_force(delta, g) - prepared.p0
     if not np.any(dp):
         return np.zeros(prepared.model.n_dof)
     return spla.splu(sp.csc_array(prepared.mass)).solve(-prepared.contact.T @ dp)
@@ -600,6 +603,7 @@ def _kernel_run(kind: str, spec: _RunSpec) -> _Run:
         prepared.k_h,
         prepared.model.hertz_constant,
         spec.linear,
+        prepared.compliance,
     )
     loop_data = (
         prepared.actuators,
@@ -623,7 +627,8 @@ def _kernel_run(kind: str, spec: _RunSpec) -> _Run:
             sla.cho_solve_banded((band, True), np.ascontiguousarray(prepared.contact.T))
         )
         s_mat = prepared.contact @ gmat
-        s_inv = np.linalg.inv(0.5 * (s_mat + s_mat.T))
+        # the rail's compliance under the wheels, in series with the Hertz springs
+        s_inv = np.linalg.inv(0.5 * (s_mat + s_mat.T) + np.diag(prepared.compliance))
         # Compressions converge to 1e-8 of the static one (a force error ~1e-6 of P0).
         tol = 1e-8 * float(np.max(prepared.delta0))
         kernel = _kernels.run_newmark
@@ -723,6 +728,7 @@ _FIXED_FRAME = (
     np.zeros(0),  # x0
     0.0,  # speed
     0.0,  # phi_coef
+    0.0,  # bending
     np.zeros(0),  # rail0
     _NO_INTS,  # rz_idx
 )
@@ -750,8 +756,9 @@ def _moving_data(prepared: _Prepared, band: NDArray[np.float64], speed: float):
     rail = model.params.track.rail
     shear = rail.shear_stiffness
     phi_coef = 12.0 * rail.bending_stiffness / shear if np.isfinite(shear) else 0.0
-    q = model.equilibrium.q
-    rail0 = np.asarray(model.contact_map @ q + q[6:10], dtype=float)
+    eq = model.equilibrium
+    q = eq.q
+    rail0 = model.contact_map @ q + q[6:10] - model.contact_compliance * eq.wheel_loads
     return (
         q0,
         np.ascontiguousarray(u0),
@@ -764,7 +771,8 @@ def _moving_data(prepared: _Prepared, band: NDArray[np.float64], speed: float):
         np.array(model.contact_positions, dtype=float),  # a copy: the window shifts it
         float(speed),
         float(phi_coef),
-        rail0,
+        float(rail.bending_stiffness),
+        np.ascontiguousarray(rail0, dtype=float),
         _rail_z_rows(prepared),
     )
 
@@ -895,11 +903,16 @@ def _solve_ivp(spec: _RunSpec) -> _Run:
         w = u - k
         return (1.0 - w) * eta[:, k] + w * eta[:, k + 1]
 
-    def law(delta):
+    k_lin = model.equilibrium.effective_stiffness
+    c = prepared.compliance
+
+    def law(trial):
+        """Contact force change and its tangent for the compressions ``trial`` at ``P0``."""
         if linear:
-            return prepared.k_h * (delta - prepared.delta0), prepared.k_h
-        r = np.sqrt(np.maximum(delta, 0.0) / g)
-        return r**3 - prepared.p0, 1.5 * r / g
+            return k_lin * (trial - prepared.delta0), k_lin
+        delta = series_compression(trial, g, c, prepared.p0)
+        k = contact_stiffness(delta, g)
+        return contact_force(delta, g) - prepared.p0, k / (1.0 + c * k)
 
     def rhs(t, x):
         y, v = x[:n], x[n:]
