@@ -235,12 +235,8 @@ def bubble_compliance(xi: float, length: float, bending_stiffness: float, phi: f
     Hertz spring sees ``g`` in series.
     """
     p = xi * (1.0 - xi)  # xi eta
-    return (
-        length**3
-        * p
-        * (4.0 * p * p + phi * (1.0 + phi + p))
-        / (12.0 * bending_stiffness * (1.0 + phi))
-    )
+    scale = length**3 / (12.0 * bending_stiffness * (1.0 + phi))
+    return scale * p * (4.0 * p * p + phi * (1.0 + phi + p))
 
 
 @dataclass(frozen=True)

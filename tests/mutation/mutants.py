@@ -71,6 +71,13 @@ DIGITAL = "rrvctl/digital.py"
 VEHICLE = "rrvctl/model/vehicle.py"
 CONTACT = "rrvctl/model/contact.py"
 COUPLED = "rrvctl/model/coupled.py"
+INSIDE = "tests/consistency/test_load_inside_an_element.py"
+INSIDE_STATIC = f"{INSIDE}::test_static_deflection_inside_an_element_is_the_all_nodes_mesh"
+INSIDE_KERNELS = f"{INSIDE}::test_fixed_frame_kernels_carry_the_element_flexibility"
+INSIDE_MOVING = (
+    "tests/validation/test_moving_vehicle.py"
+    "::test_sleeper_passing_at_low_speed_is_the_quasi_static_moving_load"
+)
 
 
 @dataclass(frozen=True)
@@ -475,6 +482,65 @@ MUTANTS: tuple[Mutant, ...] = (
         "Hertz exponent 3/2 -> 1 in the simulator's contact",
         "tests/consistency/test_linear_vs_nonlinear.py::test_small_irregularity_agrees",
         "tests/unit/test_simulate.py::test_zero_excitation_stays_at_equilibrium",
+    ),
+    # ---- the rail's point-load flexibility inside an element
+    _m(
+        "bubble-dropped",
+        "rrvctl/model/track.py",
+        "        return bubble_compliance(xi, h, self.bending_stiffness, phi)\n",
+        "        return 0.0\n",
+        "no point-load flexibility of the element under a wheel (the nodal interpolation only)",
+        INSIDE_STATIC,
+    ),
+    _m(
+        "bubble-scaled",
+        "rrvctl/model/track.py",
+        "return scale * p * (",
+        "return 1.1 * scale * p * (",
+        "the element's point-load flexibility 10 % too large (model and kernels)",
+        INSIDE_STATIC,
+        f"{INSIDE}::test_coupled_statics_and_linear_model_inside_elements_are_the_all_nodes_mesh",
+    ),
+    _m(
+        "bubble-coupling",
+        "rrvctl/model/track.py",
+        "phi * (1.0 + phi + p))",
+        "phi * (1.0 + phi))",
+        "the shear-bending coupling term of the clamped Timoshenko element's flexibility lost",
+        f"{INSIDE}::test_bubble_is_the_clamped_element_split_at_the_load",
+    ),
+    _m(
+        "bubble-linear-model",
+        COUPLED,
+        "    return k_h / (1.0 + compliance * k_h)\n",
+        "    return k_h / (1.0 + 1.1 * compliance * k_h)\n",
+        "the linearised contact's series compliance 10 % too large",
+        f"{INSIDE}::test_coupled_statics_and_linear_model_inside_elements_are_the_all_nodes_mesh",
+    ),
+    _m(
+        "bubble-fixed-frame-newmark",
+        "rrvctl/simulate/core.py",
+        "s_inv = np.linalg.inv(0.5 * (s_mat + s_mat.T) + np.diag(prepared.compliance))",
+        "s_inv = np.linalg.inv(0.5 * (s_mat + s_mat.T) + np.diag(1.1 * prepared.compliance))",
+        "Newmark's fixed-frame contact: the rail's compliance under the wheel 10 % too large",
+        INSIDE_KERNELS,
+    ),
+    _m(
+        "bubble-zhai",
+        "rrvctl/simulate/_kernels.py",
+        "trial[i] + c * force[i]) / (1.0 + c * stiffness[i])",
+        "trial[i] + 1.1 * c * force[i]) / (1.0 + c * stiffness[i])",
+        "Zhai's (and the first record's) contact: the series compliance 10 % too large",
+        INSIDE_KERNELS,
+    ),
+    _m(
+        "bubble-moving-frame",
+        "rrvctl/simulate/_kernels.py",
+        "s_sym[w, w] += bubble[w]",
+        "s_sym[w, w] += 1.1 * bubble[w]",
+        "the moving frame's contact: the rail's compliance under the wheel 10 % too large",
+        INSIDE_MOVING,
+        f"{INSIDE}::test_no_element_passing_line_in_the_moving_frame",
     ),
     # ---- car-body ends (rigid car body of length L)
     _m(

@@ -31,7 +31,8 @@ from rrvctl.simulate import moving_parameters, simulate
 
 def quasi_static_rail(params, shifts):
     """Rail deflection [m] under wheel 1 of the track under the four static wheel loads,
-    with the vehicle shifted by ``shifts`` [m] from where ``params`` puts it."""
+    with the vehicle shifted by ``shifts`` [m] from where ``params`` puts it: the nodal
+    interpolation and the rail's own flexibility under the load inside its element."""
     model = build_model(params)
     loads = model.equilibrium.wheel_loads
     track = model.track
@@ -39,23 +40,62 @@ def quasi_static_rail(params, shifts):
     lu = spla.splu(k)
     out = []
     for s in shifts:
-        rows = np.array([track.rail_interpolation(float(x + s)) for x in model.contact_positions])
+        x = model.contact_positions + s
+        rows = np.array([track.rail_interpolation(float(xi)) for xi in x])
         q = lu.solve(-(rows.T @ loads))
-        out.append(rows[0] @ q)
+        out.append(rows[0] @ q - track.rail_compliance(float(x[0])) * loads[0])
     return np.array(out)
 
 
-def test_sleeper_passing_at_low_speed_is_the_quasi_static_moving_load():
+def quasi_static_wheelset(params, shifts):
+    """Static displacement [m] of wheelset 1 with the vehicle standing shifted by ``shifts``
+    [m]: the rail under the wheel less the Hertz compression, both exact at any position."""
+    return np.array(
+        [
+            build_model(
+                dataclasses.replace(params, vehicle_offset=params.vehicle_offset + s)
+            ).equilibrium.q[6]
+            for s in shifts
+        ]
+    )
+
+
+@pytest.mark.parametrize(
+    ("theory", "per_span"), [("euler_bernoulli", 2), ("timoshenko", 2), ("timoshenko", 4)]
+)
+def test_sleeper_passing_at_low_speed_is_the_quasi_static_moving_load(theory, per_span):
+    """The rail under wheel 1 and the wheelset's displacement follow the quasi-static ones.
+
+    The wheel sees the rail's flexibility under it, which varies along each element (1.1 um
+    at 34 kN from node to mid-element on the two-element Timoshenko bay), in series with the
+    Hertz spring: the compression the kernel solves is the Hertz compression of the force it
+    reports, on the rail it reports, ``rail_z - wheelset.z = G (P^(2/3) - P0^(2/3))`` to
+    round-off (a 10 % error in the moving contact's compliance leaves 0.1 um)."""
     speed, duration = 2.0, 1.2
-    params = moving_parameters(load_preset(), speed=speed, duration=duration, margin=12)
+    base = replace_path(load_preset(), "track.rail.theory", theory)
+    base = replace_path(base, "track.elements_per_span", per_span)
+    params = moving_parameters(base, speed=speed, duration=duration, margin=12)
     d = params.track.sleeper_spacing
     result = simulate(build_model(params), None, speed=speed, duration=duration, frame="moving")
     assert result.success and result.provenance["frame"] == "moving"
     late = result.time > 0.5  # after the start transient
     rail = result.signals["contact1.rail_z"][late]
-    expected = quasi_static_rail(params, np.linspace(0.0, d, 41))
-    assert np.ptp(expected) > 1e-7  # the sleeper-passing variation exists (0.4 um)
+    shifts = np.linspace(0.0, d, 41)
+    expected = quasi_static_rail(params, shifts)
+    assert np.ptp(expected) > 1e-7  # the sleeper-passing variation exists (0.4 um and more)
     assert np.ptp(rail) == pytest.approx(np.ptp(expected), rel=0.03)
+    wheelset = result.signals["wheelset1.z"][late]
+    x = (speed * result.time[late]) % d  # the wheels' shift from their start, in the bay
+    static = quasi_static_wheelset(params, shifts)
+    on_grid = np.interp(x, shifts, static - static[0])
+    swing = np.ptp(static)
+    np.testing.assert_allclose(
+        wheelset - wheelset.mean(), on_grid - on_grid.mean(), atol=0.05 * swing
+    )
+    g = params.hertz_constant
+    force = result.signals["contact1.force"][late]
+    compression = g * force ** (2 / 3) - g * result.signals["contact1.force"][0] ** (2 / 3)
+    np.testing.assert_allclose(rail - wheelset, compression, atol=1e-3 * 1e-6)
 
 
 def test_sleeper_passing_force_at_v_over_d_and_none_in_the_fixed_frame():
