@@ -31,11 +31,12 @@ its results are bit-identical. The caller closes the loss intervals still open a
 Both kernels take ``(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state)`` (Newmark
 also the frame, ``moving``), the inputs grouped in tuples:
 
-- ``contact = (B, delta0, P0, k_H, G, linear, c)``: the contact rows, static Hertz compressions
-  [m] and wheel loads [N], the linearised Hertz stiffnesses [N/m], the Hertz constant
-  [m/N^(2/3)], the contact law and the rail's compliance under each wheel beyond the rows'
-  nodal interpolation [m/N] (:func:`rrvctl.model.track.bubble_compliance`, in series with the
-  Hertz spring: :func:`series_law`);
+- ``contact = (B, delta0, P0, k_H, G, linear, c, rail_rows)``: the contact rows, static Hertz
+  compressions [m] and wheel loads [N], the linearised Hertz stiffnesses [N/m], the Hertz
+  constant [m/N^(2/3)], the contact law, the rail's compliance under each wheel beyond the
+  rows' nodal interpolation [m/N] (:func:`rrvctl.model.track.bubble_compliance`, in series
+  with the Hertz spring: :func:`series_law`) and the recorded rows of ``contact<w>.rail_z``
+  that it corrects (:func:`_record`; empty in the moving frame, which writes them itself);
 - ``loop = (F_a, (A, B, C, D), meas, limit, servo, (bump_limit, bump_k), out, record_every,
   max_disp, control_every, antialias)``: the actuator map, the discrete controller, its
   measurement rows (a CSR triplet over ``[y, v, a]``), the command limit [N], the servo's
@@ -578,12 +579,21 @@ def _close_loss(in_loss, loss_start, intervals, n_intervals, t_end):
 
 
 @numba.njit(**_JIT)
-def _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, row, col, peaks, sumsq, record):
-    """Evaluate recorded signals (CSR rows over [y, v, a], then ``extra``); track peaks."""
+def _record(
+    out_idx, out_ptr, out_val, yva, n, y, v, a, extra, row, col, peaks, sumsq, record, rail
+):
+    """Evaluate recorded signals (CSR rows over [y, v, a], then ``extra``); track peaks.
+
+    ``rail = (rows, c, P0)``: the records of ``contact<w>.rail_z`` (the nodal interpolation in
+    ``out``) less the rail's deflection ``c (P - P0)`` under the wheel beyond it (an empty
+    ``rows``: none)."""
     n_lin = out_ptr.size - 1
     _rows_yva(out_ptr, out_idx, out_val, n, y, v, a, yva)
     for i in range(extra.size):
         yva[n_lin + i] = extra[i]
+    rail_rows, compliance, p0 = rail
+    for w in range(rail_rows.size):
+        yva[rail_rows[w]] -= compliance[w] * (extra[w] - p0[w])
     for i in range(yva.size):
         m = abs(yva[i])
         if m > peaks[i]:
@@ -626,7 +636,7 @@ def _begin(eta0, contact, delta, loop, state):
     """The first chunk's start: the contact forces and record 0 at the initial state
     (``delta``: the compressions, written), and the anti-aliasing filters in steady state on
     the initial signals."""
-    bmat, delta0, p0, k_h, hertz_g, linear, compliance = contact
+    bmat, delta0, p0, k_h, hertz_g, linear, compliance, rail_rows = contact
     y, v, a, carry, _, rows, peaks, sumsq = state
     cmd, f_act, xf, raw_prev = carry[1], carry[2], carry[7], carry[8]
     meas_ptr, meas_idx, meas_val = loop[2]
@@ -640,7 +650,8 @@ def _begin(eta0, contact, delta, loop, state):
     extra = np.zeros(N_EXTRA)
     yva = np.zeros(peaks.size)
     _extras(p0, force, eta0, f_act, cmd, np.zeros(2), extra)
-    _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, 0, peaks, sumsq, True)
+    rail = (rail_rows, compliance, p0)
+    _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, 0, peaks, sumsq, True, rail)
     if loop[10][0].shape[0] > 0:
         _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw_prev)
         xf[:] = aaf_x0 @ raw_prev
@@ -749,7 +760,8 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     # The tuples are unpacked here, once a call: an array taken out of a tuple inside the step
     # loop costs a reference count each step.
     mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol = matrices
-    bmat, delta0, p0, k_h, hertz_g, linear, _ = contact
+    bmat, delta0, p0, k_h, hertz_g, linear, compliance, rail_rows = contact
+    rail = (rail_rows, compliance, p0)
     f_a, ctrl, meas_rows, limit, servo, bumps, out_rows, record_every = loop[:8]
     max_disp, control_every, antialias = loop[8:]
     ctrl_a, ctrl_b, ctrl_c, ctrl_d = ctrl
@@ -928,7 +940,21 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
         record = (step + 1) % record_every == 0
         column = (step + 1) // record_every
         _record(
-            out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, column, peaks, sumsq, record
+            out_idx,
+            out_ptr,
+            out_val,
+            yva,
+            n,
+            y,
+            v,
+            a,
+            extra,
+            rows,
+            column,
+            peaks,
+            sumsq,
+            record,
+            rail,
         )
         if travel:  # contact<w>.rail_z: the rail under the moving wheel (zero rows in ``out``)
             for w in range(4):
@@ -957,7 +983,8 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     the module notes. Zhai's own ``carry[3]`` holds the previous step's acceleration.
     """
     k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band = matrices
-    bmat, delta0, p0, k_h, hertz_g, linear, compliance = contact
+    bmat, delta0, p0, k_h, hertz_g, linear, compliance, rail_rows = contact
+    rail = (rail_rows, compliance, p0)
     f_a, ctrl, meas_rows, limit, servo, bumps, out_rows, record_every = loop[:8]
     max_disp, control_every, antialias = loop[8:]
     ctrl_a, ctrl_b, ctrl_c, ctrl_d = ctrl
@@ -1040,6 +1067,20 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
         record = (step + 1) % record_every == 0
         column = (step + 1) // record_every
         _record(
-            out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, column, peaks, sumsq, record
+            out_idx,
+            out_ptr,
+            out_val,
+            yva,
+            n,
+            y,
+            v,
+            a,
+            extra,
+            rows,
+            column,
+            peaks,
+            sumsq,
+            record,
+            rail,
         )
     return 0, k1, -1

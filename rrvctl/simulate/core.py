@@ -604,6 +604,7 @@ def _kernel_run(kind: str, spec: _RunSpec) -> _Run:
         prepared.model.hertz_constant,
         spec.linear,
         prepared.compliance,
+        _NO_INTS if travel or not np.any(prepared.compliance) else _rail_z_rows(prepared),
     )
     loop_data = (
         prepared.actuators,
@@ -949,6 +950,7 @@ def _solve_ivp(spec: _RunSpec) -> _Run:
         e = eta_at(sol.t[k_t])
         dp, _ = law(prepared.delta0 + prepared.contact @ y + e)
         lin = prepared.rows @ np.concatenate([y, v, acc])
+        lin[_rail_z_rows(prepared)] -= prepared.compliance * dp  # the rail under the wheel
         rows[:, k_t] = np.concatenate([lin, prepared.p0 + dp, e, np.zeros(len(EXTRA_SIGNALS) - 8)])
     status = 0 if sol.success else 1
     force = rows[prepared.rows.shape[0] : prepared.rows.shape[0] + 4]

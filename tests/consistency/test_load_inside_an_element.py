@@ -90,8 +90,8 @@ def test_static_deflection_inside_an_element_is_the_all_nodes_mesh(
     track, theory, per_span, xi, fine
 ):
     """A load inside an element of a bay of ``per_span`` elements against the ``fine`` mesh
-    with a node there (stiffer without the element's own flexibility: the issue's 7.7 % at
-    one element a bay, 3.1 % at two, Timoshenko)."""
+    with a node there (stiffer without the element's own flexibility: Timoshenko by 6.7 % at
+    one element a bay, 2.7 % at two, 1.3 % at four; Euler-Bernoulli 1.5 %, 0.2 %, 0.02 %)."""
     coarse, nodes = (track_matrices(_static_track(track, theory, p)) for p in (per_span, fine))
     h = track.sleeper_spacing / per_span
     x = float(coarse.node_x[coarse.sleeper_nodes[9]] + h * (1 + xi if per_span > 1 else xi))
@@ -151,12 +151,15 @@ def test_coupled_statics_and_linear_model_inside_elements_are_the_all_nodes_mesh
     # the wheelsets' static displacement: the rail under the wheel less the Hertz compression
     z_coarse, z_nodes = coarse.equilibrium.q[6:10], nodes.equilibrium.q[6:10]
     np.testing.assert_allclose(z_coarse, z_nodes, rtol=1e-6)
-    # the linear model's static response of the wheelsets to a unit irregularity under each
-    gains = []
+    # the linear model's static compliance at the wheelsets (Hertz springs, rail and track
+    # in series, the suspension in parallel); the static response to irregularities does not
+    # see the contact stiffness (the vehicle is statically determinate on its four wheels)
+    compliance = []
     for m in (coarse, nodes):
-        response = spla.spsolve(m.linear_stiffness.tocsc(), m.irregularity_map)
-        gains.append(response[6:10])
-    np.testing.assert_allclose(gains[0], gains[1], rtol=1e-6, atol=1e-6 * np.abs(gains[1]).max())
+        unit = np.zeros((m.n_dof, 4))
+        unit[6:10] = np.eye(4)
+        compliance.append(spla.spsolve(m.linear_stiffness.tocsc(), unit)[6:10])
+    np.testing.assert_allclose(compliance[0], compliance[1], rtol=1e-6, atol=1e-12)
     # without the element's own flexibility the rail is stiffer under the wheel: by 3 % here
     rail = lambda m: (m.contact_map @ m.equilibrium.q)[0] + m.equilibrium.q[6]  # noqa: E731
     assert rail(coarse) > rail(nodes) * (1 - 0.02)
@@ -183,10 +186,15 @@ def test_fixed_frame_kernels_carry_the_element_flexibility(mid_element):
         "newmark": simulate(model, DIP, **common),
         "zhai": simulate(model, DIP, integrator="zhai", **{**common, "dt": 2e-6}),
     }
+    g = model.hertz_constant
     for name, run in runs.items():
         tol = 1e-3 if name == "newmark linear" else 2e-2  # the Hertz law's own nonlinearity
         dynamic = run["contact1.force"] - p0
         np.testing.assert_allclose(dynamic, force, atol=tol * np.abs(force).max(), err_msg=name)
+        if name != "newmark linear":  # the rail under the wheel, with its own deflection there
+            compression = g * run["contact1.force"] ** (2 / 3) - g * p0 ** (2 / 3)
+            gap = run["contact1.rail_z"] + run["contact1.irregularity"] - run["wheelset1.z"]
+            np.testing.assert_allclose(gap, compression, atol=1e-9, err_msg=name)
 
 
 def _harmonics(params, speed, duration, per_span):
@@ -212,10 +220,11 @@ def _harmonics(params, speed, duration, per_span):
 
 
 def test_no_element_passing_line_in_the_moving_frame(params):
-    """Smooth track, 20 m/s (V/d = 33 Hz): the sleeper-passing harmonics on 2, 4 and 8 elements
-    a bay agree within 5 % of the V/d line, the element-passing one (k = p) included. Without
-    the element's flexibility the line at V/h stands 90-120 N (50-70 % of the V/d line) above
-    the other meshes' value of the same harmonic."""
+    """Smooth track, 20 m/s (V/d = 33 Hz, a 190 N line): the sleeper-passing harmonics on 2, 4
+    and 8 elements a bay agree within 5 % of the V/d line at the element-passing one (k = p);
+    found 0.1-3.8 %. Without the element's flexibility the line at V/h is 300, 260 and 320 N
+    (1.6, 1.4 and 1.7 times the V/d line), 250-370 N from the other meshes' value of the same
+    harmonic (1.3-1.9 times the V/d line)."""
     lines = {p: _harmonics(params, 20.0, 0.9, p) for p in (2, 4, 8)}
     sleeper = abs(lines[8][0])
     assert sleeper > 100.0  # the physical V/d line: 190 N
