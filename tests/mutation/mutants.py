@@ -542,6 +542,22 @@ MUTANTS: tuple[Mutant, ...] = (
         INSIDE_MOVING,
         f"{INSIDE}::test_no_element_passing_line_in_the_moving_frame",
     ),
+    _m(
+        "moving-contact-flexibility",
+        "rrvctl/simulate/_kernels.py",
+        "s += shape[w, j] * g_loc[j]",
+        "s += 1.1 * shape[w, j] * g_loc[j]",
+        "the moving frame's contact flexibility S = B G 10 % too large on the rail's part",
+        INSIDE_MOVING,
+    ),
+    _m(
+        "moving-contact-load",
+        "rrvctl/simulate/_kernels.py",
+        "g_sum += g * force[k]",
+        "g_sum += 1.1 * g * force[k]",
+        "the moving frame's contact forces 10 % too large on the track and the wheelsets",
+        INSIDE_MOVING,
+    ),
     # ---- car-body ends (rigid car body of length L)
     _m(
         "carbody-end-lever-sign",
