@@ -579,14 +579,13 @@ def _close_loss(in_loss, loss_start, intervals, n_intervals, t_end):
 
 
 @numba.njit(**_JIT)
-def _record(
-    out_idx, out_ptr, out_val, yva, n, y, v, a, extra, row, col, peaks, sumsq, record, rail
-):
+def _record(out_rows, yva, n, y, v, a, extra, row, col, peaks, sumsq, record, rail):
     """Evaluate recorded signals (CSR rows over [y, v, a], then ``extra``); track peaks.
 
     ``rail = (rows, c, P0)``: the records of ``contact<w>.rail_z`` (the nodal interpolation in
     ``out``) less the rail's deflection ``c (P - P0)`` under the wheel beyond it (an empty
     ``rows``: none)."""
+    out_ptr, out_idx, out_val = out_rows
     n_lin = out_ptr.size - 1
     _rows_yva(out_ptr, out_idx, out_val, n, y, v, a, yva)
     for i in range(extra.size):
@@ -640,7 +639,6 @@ def _begin(eta0, contact, delta, loop, state):
     y, v, a, carry, _, rows, peaks, sumsq = state
     cmd, f_act, xf, raw_prev = carry[1], carry[2], carry[7], carry[8]
     meas_ptr, meas_idx, meas_val = loop[2]
-    out_ptr, out_idx, out_val = loop[6]
     aaf_x0 = loop[10][5]
     n = y.size
     force = np.zeros(4)
@@ -651,7 +649,7 @@ def _begin(eta0, contact, delta, loop, state):
     yva = np.zeros(peaks.size)
     _extras(p0, force, eta0, f_act, cmd, np.zeros(2), extra)
     rail = (rail_rows, compliance, p0)
-    _record(out_idx, out_ptr, out_val, yva, n, y, v, a, extra, rows, 0, peaks, sumsq, True, rail)
+    _record(loop[6], yva, n, y, v, a, extra, rows, 0, peaks, sumsq, True, rail)
     if loop[10][0].shape[0] > 0:
         _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw_prev)
         xf[:] = aaf_x0 @ raw_prev
@@ -768,7 +766,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     meas_ptr, meas_idx, meas_val = meas_rows
     act_phi, act_gam, act_c, act_d = servo
     bump_limit, bump_k = bumps
-    out_ptr, out_idx, out_val = out_rows
+    out_ptr = out_rows[0]
     aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, _ = antialias
     y, v, a, carry, loss, rows, peaks, sumsq = state
     xc, cmd, f_act, delta, xa, queue, applied, xf, raw_prev = carry
@@ -939,23 +937,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0
         column = (step + 1) // record_every
-        _record(
-            out_idx,
-            out_ptr,
-            out_val,
-            yva,
-            n,
-            y,
-            v,
-            a,
-            extra,
-            rows,
-            column,
-            peaks,
-            sumsq,
-            record,
-            rail,
-        )
+        _record(out_rows, yva, n, y, v, a, extra, rows, column, peaks, sumsq, record, rail)
         if travel:  # contact<w>.rail_z: the rail under the moving wheel (zero rows in ``out``)
             for w in range(4):
                 r = -rail0[w] - bubble[w] * force[w]
@@ -991,7 +973,7 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     meas_ptr, meas_idx, meas_val = meas_rows
     act_phi, act_gam, act_c, act_d = servo
     bump_limit, bump_k = bumps
-    out_ptr, out_idx, out_val = out_rows
+    out_ptr = out_rows[0]
     aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, _ = antialias
     y, v, a, carry, loss, rows, peaks, sumsq = state
     xc, cmd, f_act, a_prev, xa, queue, applied, xf, raw_prev = carry
@@ -1066,21 +1048,5 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0
         column = (step + 1) // record_every
-        _record(
-            out_idx,
-            out_ptr,
-            out_val,
-            yva,
-            n,
-            y,
-            v,
-            a,
-            extra,
-            rows,
-            column,
-            peaks,
-            sumsq,
-            record,
-            rail,
-        )
+        _record(out_rows, yva, n, y, v, a, extra, rows, column, peaks, sumsq, record, rail)
     return 0, k1, -1
