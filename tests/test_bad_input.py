@@ -128,7 +128,17 @@ def _tree(root: Path) -> set[str]:
     return {str(p.relative_to(root)) for p in root.rglob("*")}
 
 
-SIM = ["simulate", "--irregularity", "dip", "--speed", "7.5", "--duration", "0.1"]
+def _simulate(speed: str, duration: str) -> list[str]:
+    """``rrvctl simulate`` over the dip at ``speed`` [m/s] for ``duration`` [s], as typed."""
+    return ["simulate", "--irregularity", "dip", "--speed", speed, "--duration", duration]
+
+
+def _comfort(irregularity: str) -> list[str]:
+    """``rrvctl comfort`` over ``irregularity`` at 10 m/s, as typed."""
+    return ["comfort", "--irregularity", irregularity, "--speed", "10"]
+
+
+SIM = _simulate("7.5", "0.1")
 BODE = ["bode", "--input", "track.profile", "--output", "carbody.acc_z", "--n", "20"]
 COMFORT = ["comfort", "--irregularity", "fra:class=6", "--speed", "10", "--method", "spectral"]
 TUNE = ["tune", "--population", "4", "--generations", "1"]
@@ -314,60 +324,15 @@ CASES = [
         2,
         ["--duration"],
     ),
-    (
-        "simulate-speed-zero",
-        ["simulate", "--irregularity", "dip", "--speed", "0", "--duration", "1"],
-        2,
-        ["--speed"],
-    ),
-    (
-        "simulate-speed-negative",
-        ["simulate", "--irregularity", "dip", "--speed", "-7", "--duration", "1"],
-        2,
-        ["--speed"],
-    ),
-    (
-        "simulate-speed-1e6",
-        ["simulate", "--irregularity", "dip", "--speed", "1e6", "--duration", "1"],
-        2,
-        ["--speed", "150"],
-    ),
-    (
-        "simulate-speed-text",
-        ["simulate", "--irregularity", "dip", "--speed", "fast", "--duration", "1"],
-        2,
-        ["--speed"],
-    ),
-    (
-        "simulate-duration-zero",
-        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "0"],
-        2,
-        ["--duration"],
-    ),
-    (
-        "simulate-duration-negative",
-        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "-1"],
-        2,
-        ["--duration"],
-    ),
-    (
-        "simulate-duration-inf",
-        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "inf"],
-        2,
-        ["--duration"],
-    ),
-    (
-        "simulate-duration-1e-300",
-        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "1e-300"],
-        2,
-        ["duration", "10"],
-    ),
-    (
-        "simulate-duration-1e9",
-        ["simulate", "--irregularity", "dip", "--speed", "7", "--duration", "1e9"],
-        2,
-        ["duration", "steps"],
-    ),
+    ("simulate-speed-zero", _simulate("0", "1"), 2, ["--speed"]),
+    ("simulate-speed-negative", _simulate("-7", "1"), 2, ["--speed"]),
+    ("simulate-speed-1e6", _simulate("1e6", "1"), 2, ["--speed", "150"]),
+    ("simulate-speed-text", _simulate("fast", "1"), 2, ["--speed"]),
+    ("simulate-duration-zero", _simulate("7", "0"), 2, ["--duration"]),
+    ("simulate-duration-negative", _simulate("7", "-1"), 2, ["--duration"]),
+    ("simulate-duration-inf", _simulate("7", "inf"), 2, ["--duration"]),
+    ("simulate-duration-1e-300", _simulate("7", "1e-300"), 2, ["duration", "10"]),
+    ("simulate-duration-1e9", _simulate("7", "1e9"), 2, ["duration", "steps"]),
     ("simulate-dt-zero", [*SIM, "--dt", "0"], 2, ["--dt"]),
     ("simulate-dt-text", [*SIM, "--dt", "small"], 2, ["--dt"]),
     ("simulate-dt-1e300", [*SIM, "--dt", "1e300"], 2, ["dt", "10"]),
@@ -646,36 +611,11 @@ CASES = [
     # --- comfort
     ("comfort-no-irregularity", ["comfort", "--speed", "10"], 2, ["--irregularity"]),
     ("comfort-no-speed", ["comfort", "--irregularity", "fra:class=6"], 2, ["--speed"]),
-    (
-        "comfort-local-irregularity",
-        ["comfort", "--irregularity", "dip", "--speed", "10"],
-        2,
-        ["--irregularity", "random"],
-    ),
-    (
-        "comfort-file-irregularity",
-        ["comfort", "--irregularity", "file:latin1.csv", "--speed", "10"],
-        2,
-        ["--irregularity", "random"],
-    ),
-    (
-        "comfort-fra-class",
-        ["comfort", "--irregularity", "fra:class=9", "--speed", "10"],
-        2,
-        ["--irregularity", "fra.track_class"],
-    ),
-    (
-        "comfort-german-level",
-        ["comfort", "--irregularity", "german:medium", "--speed", "10"],
-        2,
-        ["--irregularity", "german.level"],
-    ),
-    (
-        "comfort-unknown-key",
-        ["comfort", "--irregularity", "fra:class=6,depth=1", "--speed", "10"],
-        2,
-        ["--irregularity", "depth"],
-    ),
+    ("comfort-local-irregularity", _comfort("dip"), 2, ["--irregularity", "random"]),
+    ("comfort-file-irregularity", _comfort("file:latin1.csv"), 2, ["--irregularity", "random"]),
+    ("comfort-fra-class", _comfort("fra:class=9"), 2, ["--irregularity", "fra.track_class"]),
+    ("comfort-german-level", _comfort("german:medium"), 2, ["--irregularity", "german.level"]),
+    ("comfort-unknown-key", _comfort("fra:class=6,depth=1"), 2, ["--irregularity", "depth"]),
     ("comfort-speed-1e6", [*COMFORT[:3], "--speed", "1e6"], 2, ["--speed"]),
     ("comfort-seeds-zero", [*COMFORT, "--seeds", "0"], 2, ["--seeds"]),
     ("comfort-seeds-huge", [*COMFORT, "--seeds", "100000"], 2, ["--seeds", "1000"]),
