@@ -924,7 +924,7 @@ from rrvctl.reproduce.studies._common import save
 def _figure(context, name):
     from rrvctl.plots import new_figure
 
-    fig, axes = new_figure(1, 1, height=1.0, width=1.5)
+    fig, axes = new_figure(1, 1, height=3.0, width=6.0)
     axes[0, 0].plot([0, 1], [0, 1])
     axes[0, 0].set_title(f"{context.params.name}, acceleration [m/s$^2$]")
     return save(context, fig, name)
