@@ -25,7 +25,8 @@ Conventions
 Kinds (the names of :func:`parse_spec` and of :meth:`Excitation.describe`): ``dip``
 (:class:`CosineDip`), ``bump`` (:class:`CosineBump`), ``joint`` (:class:`DippedJoint`),
 ``sine`` (:class:`HarmonicProfile`), ``fra`` and ``german`` (:class:`RandomProfile`), ``file``
-(:class:`MeasuredProfile`) and ``flat`` (:class:`WheelFlat`).
+(:class:`MeasuredProfile`), ``flat`` (:class:`WheelFlat`), and the track's vertical alignment:
+``hump`` (:class:`VerticalHump`) and ``grade`` (:class:`GradeChange`), made of vertical curves.
 """
 
 from __future__ import annotations
@@ -64,17 +65,22 @@ __all__ = [
     "Excitation",
     "FRASpectrum",
     "GermanSpectrum",
+    "GradeChange",
     "HarmonicProfile",
     "MeasuredProfile",
     "RandomProfile",
     "TrackProfile",
     "TrackSpectrum",
+    "VerticalCurves",
+    "VerticalHump",
     "WheelFlat",
     "parse_spec",
     "surface_irregularity",
 ]
 
-EXCITATION_KINDS = ("bump", "dip", "file", "flat", "fra", "german", "joint", "sine")
+EXCITATION_KINDS = (
+    "bump", "dip", "file", "flat", "fra", "german", "grade", "hump", "joint", "sine"
+)  # fmt: skip
 """The kinds :func:`parse_spec` understands."""
 
 _CHUNK = 1 << 16  # points evaluated at a time (bounds the temporaries of the vectorised code)
@@ -436,6 +442,130 @@ class HarmonicProfile(TrackProfile):
         ramp = float(self.ramp_length or 0.0)
         out = self.amplitude * _ramp_in(x, ramp) * np.sin(2.0 * np.pi * x / self.wavelength)
         return np.where(x >= 0.0, out, 0.0)
+
+
+# --------------------------------------------------------------------------------------------
+# the track's vertical alignment: vertical curves
+
+
+MAX_ALIGNMENT_HEIGHT = 0.5
+"""Largest rise of a hump [m]: the vehicle's bodies are kept within +-0.5 m by the simulator."""
+MAX_GRADE_CHANGE = 0.1
+"""Largest change of gradient of a :class:`GradeChange` [-] (100 per mille: no railway is
+steeper)."""
+
+
+class VerticalCurves(TrackProfile):
+    """A vertical alignment made of vertical curves: parabolic arcs of constant curvature.
+
+    The height is ``eta(s) = sum_j dk_j (s - s_j)_+^2 / 2``: at ``s_j`` the curvature changes
+    by ``dk_j`` [1/m] (``+1/R`` entering a sag curve of radius ``R``). A vehicle at speed ``V``
+    on a curve of radius ``R`` is accelerated vertically by ``V^2 / R``; subclasses give the
+    breaks (:meth:`breaks`).
+    """
+
+    @abstractmethod
+    def breaks(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(s_j [m], dk_j [1/m])``: where the curvature changes, and by how much."""
+
+    def profile(self, s: ArrayLike) -> NDArray[np.float64]:
+        """Rail-top height [m] at ``s`` [m]: zero before the first curve."""
+        s = np.asarray(s, dtype=float)
+        out = np.zeros_like(s)
+        for at, dk in zip(*self.breaks(), strict=True):
+            out += 0.5 * dk * np.maximum(s - at, 0.0) ** 2
+        return out
+
+
+@dataclass(frozen=True)
+class VerticalHump(VerticalCurves):
+    """A hump of vertical curves of one radius: sag, crest of twice the length, sag.
+
+    Each sag is ``L = sqrt(height R)`` long, the crest ``2 L``; level track before and after.
+
+    Parameters
+    ----------
+    radius : float
+        Radius ``R`` of every curve [m] (2000 m: 0.2 m/s^2 at 20 m/s).
+    height : float
+        Rise of the hump, in (0, 0.5] [m].
+    start : float
+        Distance of the first curve ahead of the leading wheel at ``t = 0``, >= 0 [m].
+    """
+
+    radius: float = 2000.0
+    height: float = 0.2
+    start: float = 20.0
+
+    name: ClassVar[str] = "hump"
+
+    def __post_init__(self) -> None:
+        _positive(f"{self.name}.radius", self.radius, "m")
+        _positive(f"{self.name}.height", self.height, "m")
+        _non_negative(f"{self.name}.start", self.start, "m")
+        if self.height > MAX_ALIGNMENT_HEIGHT:
+            raise ParameterError(
+                f"`{self.name}.height` must be <= {MAX_ALIGNMENT_HEIGHT:g} [m]; got {self.height:g}"
+            )
+
+    @property
+    def arc_length(self) -> float:
+        """Length of each sag curve ``L = sqrt(height R)`` [m]."""
+        return math.sqrt(self.height * self.radius)
+
+    def shortest_length(self) -> float:
+        """The sag's length [m]."""
+        return self.arc_length
+
+    def breaks(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """At ``start + (0, L, 3 L, 4 L)``: ``(+1, -2, +2, -1) / R``."""
+        k, arc = 1.0 / self.radius, self.arc_length
+        return (
+            self.start + arc * np.array([0.0, 1.0, 3.0, 4.0]),
+            np.array([k, -2.0 * k, 2.0 * k, -k]),
+        )
+
+
+@dataclass(frozen=True)
+class GradeChange(VerticalCurves):
+    """A change of gradient through a sag curve: level track, the curve, then the gradient.
+
+    The curve is ``change R`` long: its entry and its exit. The track rises without bound
+    beyond it (``change`` per metre).
+
+    Parameters
+    ----------
+    radius : float
+        Radius ``R`` of the curve [m].
+    change : float
+        Change of gradient, in (0, 0.1] [-].
+    start : float
+        Distance of the curve ahead of the leading wheel at ``t = 0``, >= 0 [m].
+    """
+
+    radius: float = 2000.0
+    change: float = 0.025
+    start: float = 20.0
+
+    name: ClassVar[str] = "grade"
+
+    def __post_init__(self) -> None:
+        _positive(f"{self.name}.radius", self.radius, "m")
+        _positive(f"{self.name}.change", self.change, "-")
+        _non_negative(f"{self.name}.start", self.start, "m")
+        if self.change > MAX_GRADE_CHANGE:
+            raise ParameterError(
+                f"`{self.name}.change` must be <= {MAX_GRADE_CHANGE:g} [-]; got {self.change:g}"
+            )
+
+    def shortest_length(self) -> float:
+        """The curve's length [m]."""
+        return self.change * self.radius
+
+    def breaks(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """At ``start`` and ``start + change R``: ``+1 / R`` and ``-1 / R``."""
+        k = 1.0 / self.radius
+        return self.start + np.array([0.0, self.change * self.radius]), np.array([k, -k])
 
 
 def surface_irregularity() -> CosineDip:
@@ -1168,6 +1298,8 @@ _SPEC_KEYS: Mapping[str, Mapping[str, tuple[str, _Converter]]] = MappingProxyTyp
             "shape": ("shape", _spec_str),
         },
         "sine": {k: (k, _spec_float) for k in ("wavelength", "amplitude", "start", "ramp_length")},
+        "hump": {k: (k, _spec_float) for k in ("radius", "height", "start")},
+        "grade": {k: (k, _spec_float) for k in ("radius", "change", "start")},
         "fra": {"class": ("track_class", _spec_int), **_RANDOM_KEYS},
         "german": {"level": ("level", _spec_str), **_RANDOM_KEYS},
     }
@@ -1198,6 +1330,8 @@ def parse_spec(spec: str, *, wheel_radius: float = 0.42) -> Excitation:
             fra:class=K[,seed=S]
             german:low|high[,seed=S]          (or german:level=low)
             file:PATH.csv
+            hump:radius=2000,height=0.2[,start=20]
+            grade:radius=2000,change=0.025[,start=20]
 
         Lengths in metres. Omitted keys take the defaults of the classes (``sine`` needs
         ``wavelength`` and ``amplitude``, see :class:`HarmonicProfile`); ``fra`` and
@@ -1265,5 +1399,7 @@ def parse_spec(spec: str, *, wheel_radius: float = 0.42) -> Excitation:
         "bump": CosineBump,
         "joint": DippedJoint,
         "sine": HarmonicProfile,
+        "hump": VerticalHump,
+        "grade": GradeChange,
     }
     return builders[kind](**kwargs)

@@ -26,7 +26,6 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from rrvctl.cli import build_parser, main
@@ -200,7 +199,7 @@ def inputs(tmp_path_factory) -> Path:
         encoding="utf-8",
     )
     shutil.copy(presets / "zhai2004_ballasted_track.toml", folder / "my_track.toml")
-    # the engineering-design page's preset with a servo 30 % slower (7 Hz) and its hump
+    # the engineering-design page's preset with a servo 30 % slower (7 Hz)
     assert vehicle.count("bandwidth_hz = 10.0") == 1
     (folder / "slow_servo.toml").write_text(
         vehicle.replace('name = "talebitooti2017_road_rail"', 'name = "slow_servo"').replace(
@@ -208,20 +207,7 @@ def inputs(tmp_path_factory) -> Path:
         ),
         encoding="utf-8",
     )
-    (folder / "hump.csv").write_text(_hump_csv(), encoding="utf-8")
     return folder
-
-
-def _hump_csv(radius: float = 2000.0, arc: float = 20.0, lead: float = 20.0) -> str:
-    """A hump of vertical curves of ``radius`` [m]: sag ``arc``, crest ``2 arc``, sag ``arc``
-    (0.2 m high at R = 2000 m, arc = 20 m), between level track ``lead`` [m] long."""
-    x = np.arange(0.0, 2 * lead + 4 * arc + 1e-9, 0.1)
-    s = np.clip(x - lead, 0.0, 4 * arc)  # along the hump
-    foot = np.minimum(s, 4 * arc - s)  # the sags: y = d^2 / 2R from either end
-    crest = arc**2 / radius - (s - 2 * arc) ** 2 / (2 * radius)  # y'' = -1/R, peak a^2/R
-    height = np.where(foot < arc, foot**2 / (2 * radius), crest)
-    rows = "\n".join(f"{a:.2f},{h:.6e}" for a, h in zip(x, height, strict=True))
-    return "distance_m,height_m\n" + rows + "\n"
 
 
 def _cases() -> list:

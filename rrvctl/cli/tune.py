@@ -497,8 +497,41 @@ def _design_lines(p: Payload) -> list[str]:
     elif p.get("gradient_stroke_m"):
         qs = ", ".join(f"{1e3 * s:.3g}" for s in p["gradient_stroke_m"])
         lines.append(f"gradient stroke (quasi-static, per speed) [mm]: {qs}")
+    lines.extend(_curve_lines(p))
     lines.append(
         f"limits: stroke {1e3 * p['stroke_limit_m']:.3g} mm, force "
         f"{1e-3 * p['force_limit_n']:.3g} kN; feasible: {p.get('feasible')}"
     )
+    return lines
+
+
+def _curve_lines(p: Payload) -> list[str]:
+    """The vertical curves per speed: the worst case on the sampled linear loop and the hump on
+    the nonlinear simulator, side by side."""
+    vc = p.get("vertical_curves")
+    if not vc:
+        return []
+    a_v = vc["cases"]["vertical_acceleration_m_per_s2"]
+    lines = [
+        f"vertical curves (R = V^2 / {a_v:g} m/s^2: curve, gradient change, "
+        f"{vc['cases']['hump_height_m']:g} m hump), peaks, linear loop worst case | nonlinear "
+        "hump: stroke [mm], force [kN], car body / passive"
+    ]
+    nonlinear = {row["speed_m_per_s"]: row for row in (vc.get("nonlinear") or {}).get("speeds", [])}
+    for row in vc["speeds"]:
+        cases = row["cases"].values()
+        stroke = max(c["stroke_m"] for c in cases)
+        force = max(c["force_n"] for c in cases)
+        ratio = max(c["carbody_ratio"] for c in cases)
+        cell = (
+            f"  {row['speed_m_per_s']:6.3g} m/s, R {row['radius_m']:.0f} m: {1e3 * stroke:.1f}, "
+            f"{1e-3 * force:.2f}, x{ratio:.2f}"
+        )
+        if (nl := nonlinear.get(row["speed_m_per_s"])) is not None:
+            sat = " (saturated)" if nl["saturated"] else ""
+            cell += (
+                f" | {1e3 * nl['stroke_m']:.1f}, {1e-3 * nl['force_n']:.2f}{sat}, "
+                f"x{nl['carbody_ratio']:.2f}"
+            )
+        lines.append(cell)
     return lines

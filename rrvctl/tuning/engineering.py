@@ -73,6 +73,7 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from .._validation import positive as _positive
+from ..alignment import AlignmentCases, AlignmentGrid, AlignmentResponse, alignment_response
 from ..controllers import PIDGains
 from ..digital import (
     COMMAND_INPUTS,
@@ -107,6 +108,7 @@ __all__ = [
     "JointProblem",
     "Refinement",
     "bound_proximity",
+    "confirm_nonlinear",
     "design_plant",
     "engineering_controller",
     "finite_json",
@@ -154,6 +156,15 @@ REPORTED_SIGNALS = (
 STROKES = ("secondary1.stroke", "secondary2.stroke")
 FORCES = ("actuator.front", "actuator.rear")
 _OUTPUTS = (*PERFORMANCE_OUTPUTS[:8], *COMFORT_SIGNALS)  # accelerations, strokes, forces
+CARBODY_PEAK_SIGNALS = ("carbody.acc_z", *COMFORT_SIGNALS)
+"""The car-body accelerations whose peaks on the vertical curves are held near the passive
+vehicle's: the bounce and the two ends."""
+_ALIGNMENT_OUTPUTS = (*STROKES, *FORCES, *CARBODY_PEAK_SIGNALS)
+HIGHPASS_BOUNDS = (0.05, 2.0)
+"""Search range of the complementary-filter corner [Hz] (a gene of the joint design, log10):
+from well below the car-body modes (a corner near 1 Hz would filter the skyhook's own band
+out of the integrated acceleration) to a corner that forgets a curve's velocity within a
+second."""
 TOLERANCE_STABILITY_CHECKS = 4
 """Tolerance points whose closed-loop stability the GA's cost checks: those nearest to their
 margin requirements (the points with least margin are the ones a loop loses first); the loop
@@ -243,6 +254,30 @@ class EngineeringSettings:
         ``"joint"``: independent GA runs (the first with the run's seed, the others with seeds
         drawn from it), each refined; the best is the design (default 1: with the refinement's
         one-decade simplex, one run reaches the same design from every seed, module Notes).
+    alignment : AlignmentCases or None
+        The deterministic track-geometry cases run on the sampled linear loop at every design
+        speed (:mod:`rrvctl.alignment`: the entry into and exit from a vertical curve of the
+        smallest radius the speed allows, ``R = V^2 / a_v``, a change of gradient, a hump);
+        None: not checked. On them the peak stroke must stay within
+        ``alignment_stroke_fraction`` of the stroke limit, the peak force within the rating (no
+        saturation), and each car-body peak acceleration (:data:`CARBODY_PEAK_SIGNALS`)
+        within ``alignment_carbody_ratio`` times the passive vehicle's in the same case.
+    alignment_stroke_fraction : float
+        In (0, 1] (0.8: a fifth of the stroke kept to the bump stops).
+    alignment_force_fraction : float
+        In (0, 1]: the linear loop's peak force within this fraction of the rating (0.95: a
+        design at the rating on the linear loop touches it on the nonlinear model, whose
+        Hertz contact and track add a few newtons).
+    alignment_carbody_ratio : float
+        >= 1 (1.1: not more than 10 % worse than passive).
+    highpass_bounds : (float, float) or None
+        Range of the complementary-filter corner [Hz], a seventh gene of the ``"joint"``
+        design (log10; :data:`HIGHPASS_BOUNDS`); None keeps ``sensors.highpass_hz``.
+    confirm_nonlinear : bool
+        Run the final design, when the linear checks pass, over the hump at every design speed
+        with the nonlinear simulator (Hertz contact, force saturation, bump stops:
+        :func:`confirm_nonlinear`), beside the passive vehicle, and report both models (the
+        curve and gradient cases climb beyond the simulator's +-0.5 m bound).
     """
 
     speeds: tuple[float, ...] = (5.0, 10.0, 15.0, 20.0)
@@ -278,6 +313,12 @@ class EngineeringSettings:
     tolerance_extra_delays: tuple[int, ...] = (0, 1)
     tolerance_gain_margin_db: float = 4.0
     tolerance_phase_margin_deg: float = 30.0
+    alignment: AlignmentCases | None = field(default_factory=AlignmentCases)
+    alignment_stroke_fraction: float = 0.8
+    alignment_force_fraction: float = 0.95
+    alignment_carbody_ratio: float = 1.1
+    highpass_bounds: tuple[float, float] | None = HIGHPASS_BOUNDS
+    confirm_nonlinear: bool = True
 
     def __post_init__(self) -> None:
         if self.strategy not in STRATEGIES:
@@ -304,6 +345,29 @@ class EngineeringSettings:
                 f"{self.ga_runs!r}"
             )
         object.__setattr__(self, "ga_runs", int(self.ga_runs))
+        if self.alignment is not None and not isinstance(self.alignment, AlignmentCases):
+            raise ParameterError(
+                f"`alignment` must be AlignmentCases or None; got {self.alignment!r}"
+            )
+        for name in ("alignment_stroke_fraction", "alignment_force_fraction"):
+            frac = _positive(name, getattr(self, name), "-")
+            if frac > 1.0:
+                raise ParameterError(f"`{name}` must be in (0, 1]; got {frac:g}")
+        ratio = _positive("alignment_carbody_ratio", self.alignment_carbody_ratio, "-")
+        if ratio < 1.0:
+            raise ParameterError(f"`alignment_carbody_ratio` must be >= 1; got {ratio:g}")
+        if self.highpass_bounds is not None:
+            try:
+                lo, hi = (float(v) for v in self.highpass_bounds)
+            except (TypeError, ValueError):
+                lo = hi = math.nan
+            top = math.inf if self.sensors.antialias_hz is None else self.sensors.antialias_hz / 10
+            if not 0.0 < lo < hi <= top:
+                raise ParameterError(
+                    "`highpass_bounds` must be (low, high) corners [Hz] with 0 < low < high <= "
+                    f"antialias_hz / 10 = {top:g}; got {self.highpass_bounds!r}"
+                )
+            object.__setattr__(self, "highpass_bounds", (lo, hi))
         for name, low, high, what in (
             ("tolerance_mass_scales", 0.5, 2.0, "factors on the car-body mass"),
             ("tolerance_servo_scales", 0.25, 4.0, "factors on the servo bandwidth"),
@@ -617,6 +681,8 @@ class DesignEvaluation:
         Per off-nominal car-body mass factor, the fast margins as ``margins``.
     scaled_radius : dict of float to float
         Per off-nominal car-body mass factor, the closed loop's spectral radius.
+    alignment : AlignmentResponse or None
+        Peaks on the vertical curves (None: not reached, the cheaper checks failed first).
     """
 
     speeds: tuple[float, ...]
@@ -633,11 +699,73 @@ class DesignEvaluation:
     cost: float
     scaled_margins: dict[float, dict[str, tuple[float, float]]] = field(default_factory=dict)
     scaled_radius: dict[float, float] = field(default_factory=dict)
+    alignment: AlignmentResponse | None = None
 
     @property
     def feasible(self) -> bool:
         """Stable and every constraint met."""
         return self.cost < INFEASIBLE
+
+
+def _alignment_peaks(
+    resp: Any, a: NDArray, b: NDArray, c: NDArray, d: NDArray, grid: AlignmentGrid
+) -> AlignmentResponse:
+    """Peaks of :data:`_ALIGNMENT_OUTPUTS` on the vertical curves of the system whose ride
+    response is ``resp`` (its modal form reused; ``C``, ``D`` rows :data:`_OUTPUTS`)."""
+    rows = [_OUTPUTS.index(o) for o in _ALIGNMENT_OUTPUTS]
+    modal = resp.modal
+    if modal is None:  # the ride used direct solves: a modal form of its own
+        lam, vec = np.linalg.eig(a)
+        modal = (lam, c @ vec, np.linalg.solve(vec, b[:, :4].astype(complex)))
+    lam, r, q = modal
+    return alignment_response(
+        (lam, r[rows], q), np.asarray(d)[rows], outputs=_ALIGNMENT_OUTPUTS, grid=grid
+    )
+
+
+def _alignment_violations(
+    peaks: AlignmentResponse,
+    passive: AlignmentResponse,
+    settings: EngineeringSettings,
+    stroke_limit: float,
+    force_limit: float,
+) -> dict[str, float]:
+    """``curve_stroke``, ``curve_force``, ``curve_carbody``: normalised violations (> 0
+    violated) of the vertical-curve constraints, worst case at the worst speed."""
+    stroke = max(float(np.max(peaks.peak(n))) for n in STROKES)
+    force = max(float(np.max(peaks.peak(n))) for n in FORCES)
+    ratio = max(float(np.max(peaks.peak(n) / passive.peak(n))) for n in CARBODY_PEAK_SIGNALS)
+    return {
+        "curve_stroke": stroke / (settings.alignment_stroke_fraction * stroke_limit) - 1.0,
+        "curve_force": force / (settings.alignment_force_fraction * force_limit) - 1.0,
+        "curve_carbody": ratio / settings.alignment_carbody_ratio - 1.0,
+    }
+
+
+def _alignment_json(
+    peaks: AlignmentResponse, passive: AlignmentResponse, settings: EngineeringSettings
+) -> list[dict[str, Any]]:
+    """Per speed, per case: peak stroke, force and car-body acceleration, active and passive."""
+    out = []
+    for j, v in enumerate(peaks.speeds):
+        cases = {}
+        for i, name in enumerate(peaks.cases):
+
+            def worst(resp: AlignmentResponse, names: Sequence[str]) -> float:
+                return max(float(resp.peak(n)[i, j]) for n in names)  # noqa: B023
+
+            cases[name] = {
+                "stroke_m": worst(peaks, STROKES),
+                "force_n": worst(peaks, FORCES),
+                "carbody_acc_m_per_s2": worst(peaks, CARBODY_PEAK_SIGNALS),
+                "carbody_ratio": max(
+                    float(peaks.peak(n)[i, j] / passive.peak(n)[i, j]) for n in CARBODY_PEAK_SIGNALS
+                ),
+                "passive_stroke_m": worst(passive, STROKES),
+                "passive_carbody_acc_m_per_s2": worst(passive, CARBODY_PEAK_SIGNALS),
+            }
+        out.append({"speed_m_per_s": v, "radius_m": settings.alignment.radius(v), "cases": cases})
+    return out
 
 
 class EngineeringProblem:
@@ -714,7 +842,45 @@ class EngineeringProblem:
         self.basis = ControllerBasis.make(
             sensors=plant.sensors, l1=plant.l1, dt=plant.dt, tau=settings.derivative_time_constant
         )
+        self._bases = {plant.sensors.highpass_hz: self.basis}
         self._meas = meas
+        self._align_rows = [_OUTPUTS.index(o) for o in _ALIGNMENT_OUTPUTS]
+        self.alignment_grid = None
+        self.passive_alignment = None
+        if settings.alignment is not None:
+            self.alignment_grid = AlignmentGrid(
+                settings.alignment, settings.speeds, wheel_positions=self.wheel_positions,
+                dt=plant.dt,
+            )  # fmt: skip
+            self.passive_alignment = self.alignment_of(
+                resp, ref.a, ref.b[:, :4], ref.c[rows], ref.d[rows][:, :4]
+            )
+
+    def alignment_of(self, resp: Any, a: NDArray, b: NDArray, c: NDArray, d: NDArray):
+        """Peaks of :data:`_ALIGNMENT_OUTPUTS` on the vertical curves (:func:`_alignment_peaks`)."""
+        return _alignment_peaks(resp, a, b, c, d, self.alignment_grid)
+
+    def alignment_violations(self, peaks: AlignmentResponse) -> dict[str, float]:
+        """Normalised violations of the vertical-curve constraints (> 0 violated)."""
+        return _alignment_violations(
+            peaks, self.passive_alignment, self.settings, self.stroke_limit, self.force_limit
+        )
+
+    def basis_for(self, highpass_hz: float | None) -> ControllerBasis:
+        """The controller basis with the complementary-filter corner ``highpass_hz`` [Hz]
+        (None: the sensors'), cached."""
+        if highpass_hz is None:
+            return self.basis
+        key = float(highpass_hz)
+        if key not in self._bases:
+            if len(self._bases) > 64:
+                self._bases.clear()
+                self._bases[self.plant.sensors.highpass_hz] = self.basis
+            self._bases[key] = ControllerBasis.make(
+                sensors=dataclasses.replace(self.plant.sensors, highpass_hz=key),
+                l1=self.plant.l1, dt=self.plant.dt, tau=self.settings.derivative_time_constant,
+            )  # fmt: skip
+        return self._bases[key]
 
     def _command_response(self, plant: SampledPlant) -> NDArray[np.complex128]:
         """``P(z)`` from the commands to the measurements on the margin grid, ``(m, 4, 2)``."""
@@ -736,22 +902,30 @@ class EngineeringProblem:
         other = self.fixed or self._zero
         return (gains, other) if self.channel == "u1" else (other, gains)
 
-    def controller(self, u1: PIDGains, u2: PIDGains) -> DiscreteController:
-        """The discrete controller of a pair of gains."""
+    def controller(
+        self, u1: PIDGains, u2: PIDGains, highpass_hz: float | None = None
+    ) -> DiscreteController:
+        """The discrete controller of a pair of gains (and filter corner [Hz])."""
+        sensors = self.plant.sensors
+        if highpass_hz is not None:
+            sensors = dataclasses.replace(sensors, highpass_hz=float(highpass_hz))
         return engineering_controller(
             u1,
             u2,
-            sensors=self.plant.sensors,
+            sensors=sensors,
             l1=self.plant.l1,
             dt=self.plant.dt,
             derivative_time_constant=self.settings.derivative_time_constant,
             force_limit=self.force_limit,
         )
 
-    def evaluate(self, u1: PIDGains, u2: PIDGains) -> DesignEvaluation:
-        """Comfort, stroke, force, margins and the cost of the pair ``(u1, u2)``."""
+    def evaluate(
+        self, u1: PIDGains, u2: PIDGains, highpass_hz: float | None = None
+    ) -> DesignEvaluation:
+        """Comfort, stroke, force, margins and the cost of the pair ``(u1, u2)``, with the
+        complementary-filter corner ``highpass_hz`` [Hz] (None: the sensors')."""
         s = self.settings
-        ctrl = self.basis.matrices(u1, u2)
+        ctrl = self.basis_for(highpass_hz).matrices(u1, u2)
         a, b, c, d = self.closed_loop(*ctrl)
         gm_req = s.gain_margin_db + s.margin_guard_db
         pm_req = s.phase_margin_deg + s.margin_guard_deg
@@ -835,11 +1009,16 @@ class EngineeringProblem:
             for key in closest[:TOLERANCE_STABILITY_CHECKS]:
                 a_t = self._state_matrix(self.tolerance[key], *ctrl)
                 violations[f"stability@{key}"] = float(np.max(np.abs(np.linalg.eigvals(a_t)))) - 1.0
+        peaks = None
+        if self.alignment_grid is not None and not any(v > 0.0 for v in violations.values()):
+            # the vertical curves in the time domain: the costliest check, made last
+            peaks = self.alignment_of(resp, a, b, c, d)
+            violations.update(self.alignment_violations(peaks))
         excess = sum(max(v, 0.0) for v in violations.values())
         cost = INFEASIBLE + excess if excess > 0.0 else float(np.max(ratio))
         return DesignEvaluation(
             s.speeds, self.passive_wb, active, ratio, stroke3, stroke_qs, force_rms, force_peak,
-            margins, radius, violations, cost, scaled_margins, scaled_radius,
+            margins, radius, violations, cost, scaled_margins, scaled_radius, peaks,
         )  # fmt: skip
 
     def _state_matrix(
@@ -935,7 +1114,9 @@ class JointProblem:
     """Cost of both channels' gains together, six log10 genes ``(u1 k_p, k_i, k_d, u2 ...)``.
 
     The worst Wb ratio of the car-body ends at the worst design speed with every constraint of
-    :class:`EngineeringProblem` on the two-channel loop; a picklable GA callable.
+    :class:`EngineeringProblem` on the two-channel loop; a picklable GA callable. With the
+    settings' ``highpass_bounds``, a seventh gene: log10 of the complementary-filter corner
+    [Hz].
 
     Parameters
     ----------
@@ -950,15 +1131,29 @@ class JointProblem:
                 f"(its cost is the car-body ends'); got channel {problem.channel!r}"
             )
         self.problem = problem
+        self.n_genes = 6 if problem.settings.highpass_bounds is None else 7
 
     def gains(self, x: NDArray[np.float64]) -> tuple[PIDGains, PIDGains]:
-        """``(u1, u2)`` of a six-gene search point."""
+        """``(u1, u2)`` of a search point."""
         x = np.asarray(x, dtype=float)
-        return self.problem.gains(x[:3]), self.problem.gains(x[3:])
+        return self.problem.gains(x[:3]), self.problem.gains(x[3:6])
+
+    def highpass(self, x: NDArray[np.float64]) -> float | None:
+        """The complementary-filter corner of a search point [Hz] (None: not a gene)."""
+        return None if self.n_genes == 6 else float(10.0 ** np.asarray(x, dtype=float)[6])
+
+    def box(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The search box [log10 gains, log10 Hz]."""
+        lower, upper = self.problem.settings.bounds()
+        lo, hi = np.tile(lower, 2), np.tile(upper, 2)
+        if self.n_genes == 7:
+            f_lo, f_hi = self.problem.settings.highpass_bounds
+            lo, hi = np.append(lo, math.log10(f_lo)), np.append(hi, math.log10(f_hi))
+        return lo, hi
 
     def evaluate(self, x: NDArray[np.float64]) -> DesignEvaluation:
-        """:meth:`EngineeringProblem.evaluate` of the pair."""
-        return self.problem.evaluate(*self.gains(x))
+        """:meth:`EngineeringProblem.evaluate` of the pair (and corner)."""
+        return self.problem.evaluate(*self.gains(x), self.highpass(x))
 
     def __call__(self, x: NDArray[np.float64]) -> float:
         return self.evaluate(x).cost
@@ -1402,6 +1597,31 @@ def loop_report(
         for ch, m in margins.items():
             checks[f"{ch}.gain_margin"] = bool(m["gain_margin_db"] >= settings.gain_margin_db)
             checks[f"{ch}.phase_margin"] = bool(m["phase_margin_deg"] >= settings.phase_margin_deg)
+    if settings.alignment is not None:
+        grid = AlignmentGrid(
+            settings.alignment, settings.speeds, wheel_positions=wheel_positions, dt=plant.dt
+        )
+        peaks = _alignment_peaks(resp, a, b, c, d, grid)
+        passive_peaks = _alignment_peaks(
+            pas, ref.a, ref.b[:, :4], ref.c[rows_p], ref.d[rows_p][:, :4], grid
+        )
+        curve = _alignment_violations(peaks, passive_peaks, settings, stroke_limit, force_limit)
+        checks.update({k: bool(v <= 0.0) for k, v in curve.items()})
+        report["vertical_curves"] = {
+            "model": "sampled linear loop",
+            "cases": settings.alignment.as_dict(),
+            "stroke_fraction_limit": settings.alignment_stroke_fraction,
+            "force_fraction_limit": settings.alignment_force_fraction,
+            "carbody_ratio_limit": settings.alignment_carbody_ratio,
+            "speeds": _alignment_json(peaks, passive_peaks, settings),
+            "worst": {
+                "stroke_fraction_of_limit": (1.0 + curve["curve_stroke"])
+                * settings.alignment_stroke_fraction,
+                "force_fraction_of_rating": (1.0 + curve["curve_force"])
+                * settings.alignment_force_fraction,
+                "carbody_ratio": (1.0 + curve["curve_carbody"]) * settings.alignment_carbody_ratio,
+            },
+        }
     checks.update(scaled_checks)
     # how much of each limit is left, a fraction of it (< 0: violated)
     slack = {
@@ -1423,6 +1643,8 @@ def loop_report(
                 m["phase_margin_deg"] / settings.phase_margin_deg - 1.0
             )
     slack.update(tol_slack)
+    if settings.alignment is not None:
+        slack.update({k: -v for k, v in curve.items()})
     feasible = all(checks.values())
     report.update(
         comfort={"passive": passive_wb, "active": active_wb, "reduction_pct": reduction},
@@ -1447,6 +1669,8 @@ _ADVICE = (
     ("stable", "the sampled loop is not stable: a faster servo (--actuator-bandwidth)"),
     ("stroke", "more stroke to the bump stops (--stroke-limit) or lower design speeds (--speeds)"),
     ("force", "a larger actuator force rating (--force-limit) or lower design speeds (--speeds)"),
+    ("carbody", "the car body is driven harder than passive on vertical curves: lower design "
+                "speeds (--speeds) or a faster servo (--actuator-bandwidth)"),
     ("margin@", "a narrower car-body mass range (--mass-scales) or a faster servo "
                 "(--actuator-bandwidth)"),
     ("margin", "a faster servo (--actuator-bandwidth) or a larger GA (--population, "
@@ -1477,6 +1701,55 @@ def advice(checks: dict[str, bool]) -> list[str]:
                     out.append(line)
                 break
     return out
+
+
+def confirm_nonlinear(
+    model: Any, controller: DiscreteController, settings: EngineeringSettings
+) -> dict[str, Any]:
+    """The hump of :class:`rrvctl.alignment.AlignmentCases` at every design speed, simulated
+    with the nonlinear model: the design (behind the preset's actuator: saturation, bump
+    stops) and the passive vehicle.
+
+    Returns
+    -------
+    dict
+        ``model``, ``case`` and, per speed, ``stroke_m``, ``force_n``, ``saturated`` (the
+        force reached the rating), ``carbody_acc_m_per_s2`` / ``passive_carbody_acc_m_per_s2``
+        (worst of :data:`CARBODY_PEAK_SIGNALS`), ``carbody_ratio`` (worst per signal) and
+        ``passive_stroke_m``.
+    """
+    from ..simulate import simulate
+
+    cases = settings.alignment or AlignmentCases()
+    stroke_limit, force_limit = settings.limits(settings.actuator or model.params.actuator)
+    wheels = model.params.vehicle.wheel_positions
+    rows = []
+    for v in settings.speeds:
+        hump = cases.profiles(v)["hump"]
+        span = float(hump.breaks()[0][-1]) + wheels[0] - wheels[-1]
+        run = {"speed": v, "duration": span / v + cases.settle, "contact": "nonlinear"}
+        act = simulate(model, hump, controller=controller, **run)
+        pas = simulate(model, hump, **run)
+        force = max(act.peak[n] for n in FORCES)
+        rows.append(
+            {
+                "speed_m_per_s": v,
+                "radius_m": cases.radius(v),
+                "stroke_m": max(act.peak[n] for n in STROKES),
+                "stroke_fraction_of_limit": max(act.peak[n] for n in STROKES) / stroke_limit,
+                "force_n": force,
+                "saturated": bool(force >= force_limit * (1.0 - 1e-6)),
+                "carbody_acc_m_per_s2": max(act.peak[n] for n in CARBODY_PEAK_SIGNALS),
+                "passive_carbody_acc_m_per_s2": max(pas.peak[n] for n in CARBODY_PEAK_SIGNALS),
+                "carbody_ratio": max(act.peak[n] / pas.peak[n] for n in CARBODY_PEAK_SIGNALS),
+                "passive_stroke_m": max(pas.peak[n] for n in STROKES),
+            }
+        )
+    return {
+        "model": "nonlinear simulator (Hertz contact, force saturation, bump stops)",
+        "case": "hump",
+        "speeds": rows,
+    }
 
 
 def _relevant_gains(gains: PIDGains) -> bool:
@@ -1539,6 +1812,7 @@ class EngineeringResult:
                 "seed": self.seed,
                 "version": __version__,
                 "measured": "complementary-filtered absolute velocity, bounce (u1) and pitch (u2)",
+                "highpass_hz": self.controller.description.get("highpass_hz"),
                 "gain_units": {
                     "u1": {"kp": "N s/m", "ki": "N/m", "kd": "N s^2/m"},
                     "u2": {"kp": "N s/rad", "ki": "N/rad", "kd": "N s^2/rad"},
@@ -1569,6 +1843,9 @@ class EngineeringResult:
                     "tolerance_gain_margin_db": s.tolerance_gain_margin_db,
                     "tolerance_phase_margin_deg": s.tolerance_phase_margin_deg,
                     "highpass_hz": s.sensors.highpass_hz,
+                    "highpass_bounds_hz": None
+                    if s.highpass_bounds is None
+                    else list(s.highpass_bounds),
                     "antialias_hz": s.sensors.antialias_hz,
                     "actuator": dataclasses.asdict(s.actuator) if s.actuator else None,
                     "population_size": s.ga.population_size,
@@ -1686,6 +1963,7 @@ def tune_engineering(
     results: dict[str, Any] = {}
     joint = settings.strategy == "joint" and set(channels) == {"u1", "u2"}
     refinement = None
+    highpass = None
     runs: list[dict[str, Any]] = []
     pool = resolve_executor(executor, workers=workers, scheduler=scheduler, map=map)
     with pool, threadpool_limits(1):
@@ -1700,11 +1978,12 @@ def tune_engineering(
                 settings.ga, crossover_fraction=settings.crossover_fractions.get("joint", 0.8)
             )
             _log.info(
-                "tune: u1 and u2 together (6 genes), population %d, at most %d generations",
+                "tune: u1 and u2 together (%d genes), population %d, at most %d generations",
+                problem.n_genes,
                 ga_settings.population_size,
                 ga_settings.generations,
             )
-            box = np.tile(lower, 2), np.tile(upper, 2)
+            box = problem.box()
             best = None
             for k in range(settings.ga_runs):
                 name = "joint" if k == 0 else f"joint{k}"
@@ -1732,6 +2011,7 @@ def tune_engineering(
                     best = (x_k, cost_k, ga, refined)
             x_best, cost_best, ga, refinement = best
             found["u1"], found["u2"] = problem.gains(x_best)
+            highpass = problem.highpass(x_best)
             for channel in ("u1", "u2"):
                 results[channel] = ChannelResult(gains=found[channel], cost=cost_best, ga=ga)
         else:
@@ -1772,15 +2052,15 @@ def tune_engineering(
             if settings.refine_evaluations and set(channels) == {"u1", "u2"}:
                 both = JointProblem(
                     EngineeringProblem(
-                        plant, settings, wheel_positions=wheels, channel="u2",
-                        passive=passive, scaled=scaled, tolerance=tolerance,
+                        plant, dataclasses.replace(settings, highpass_bounds=None),
+                        wheel_positions=wheels, channel="u2", passive=passive, scaled=scaled,
+                        tolerance=tolerance,
                     )
                 )  # fmt: skip
                 x0 = np.log10([*_gains_list(found["u1"]), *_gains_list(found["u2"])])
                 refinement = refine(
-                    both, x0, np.tile(lower, 2), np.tile(upper, 2),
-                    max_evaluations=settings.refine_evaluations,
-                )  # fmt: skip
+                    both, x0, *both.box(), max_evaluations=settings.refine_evaluations
+                )
                 found["u1"], found["u2"] = both.gains(refinement.x)
                 for channel in ("u1", "u2"):
                     results[channel] = ChannelResult(
@@ -1788,8 +2068,11 @@ def tune_engineering(
                     )
     zero = PIDGains(0.0, 0.0, 0.0)
     _, force_limit = settings.limits(plant.actuator)
+    sensors = plant.sensors
+    if highpass is not None:
+        sensors = dataclasses.replace(sensors, highpass_hz=highpass)
     controller = engineering_controller(
-        found.get("u1", zero), found.get("u2", zero), sensors=plant.sensors, l1=plant.l1,
+        found.get("u1", zero), found.get("u2", zero), sensors=sensors, l1=plant.l1,
         dt=plant.dt, derivative_time_constant=settings.derivative_time_constant,
         force_limit=force_limit,
     )  # fmt: skip
@@ -1798,6 +2081,9 @@ def tune_engineering(
             plant, controller, settings=settings, wheel_positions=wheels, passive=passive,
             scaled=scaled, tolerance=tolerance,
         )  # fmt: skip
+        if settings.confirm_nonlinear and settings.alignment is not None and report["feasible"]:
+            _log.info("tune: the design over the hump with the nonlinear simulator")
+            report["vertical_curves"]["nonlinear"] = confirm_nonlinear(model, controller, settings)
     return EngineeringResult(
         channels=results,
         controller=controller,

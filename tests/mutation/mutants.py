@@ -715,6 +715,55 @@ MUTANTS: tuple[Mutant, ...] = (
         "tests/unit/test_digital.py"
         "::test_disk_margin_is_the_smallest_destabilising_pair_of_input_perturbations",
     ),
+    # ---- the vertical curves in the time domain and the filter corner as a gene
+    _m(
+        "vertical-curves-dropped",
+        "rrvctl/tuning/engineering.py",
+        "            violations.update(self.alignment_violations(peaks))\n",
+        "            pass\n",
+        "engineering GA: the vertical-curve peaks computed but not constrained",
+        "tests/unit/test_engineering.py::test_the_vertical_curves_are_a_constraint",
+    ),
+    _m(
+        "curve-force-unrated",
+        "rrvctl/tuning/engineering.py",
+        '"curve_force": force / (settings.alignment_force_fraction * force_limit) - 1.0,',
+        '"curve_force": force / (10.0 * force_limit) - 1.0,',
+        "vertical curves: the peak force judged against ten times the rating",
+        "tests/unit/test_engineering.py::test_the_vertical_curves_are_a_constraint",
+    ),
+    _m(
+        "curve-carbody-unscaled",
+        "rrvctl/tuning/engineering.py",
+        '"curve_carbody": ratio / settings.alignment_carbody_ratio - 1.0,',
+        '"curve_carbody": ratio - 1.1,',
+        "vertical curves: the car-body limit fixed at 1.1 x passive, the setting ignored",
+        "tests/unit/test_engineering.py::test_the_vertical_curves_are_a_constraint",
+    ),
+    _m(
+        "curve-transient-sign",
+        "rrvctl/alignment.py",
+        "    y -= ((amp[seg] * table[grid.point_n]) @ r_s.T).real\n",
+        "    y += ((amp[seg] * table[grid.point_n]) @ r_s.T).real\n",
+        "vertical curves: the transient added to the quasi-static part with the wrong sign",
+        "tests/unit/test_alignment.py::test_closed_form_peaks_are_the_time_stepped_ones",
+    ),
+    _m(
+        "curve-radius-fixed",
+        "rrvctl/alignment.py",
+        "        return float(speed) ** 2 / self.vertical_acceleration\n",
+        "        return 2000.0\n",
+        "vertical curves: R = 2000 m at every speed, not the smallest the speed allows",
+        "tests/unit/test_alignment.py::test_radius_scales_with_the_speed_and_the_hump_keeps_its_height",
+    ),
+    _m(
+        "highpass-gene-ignored",
+        "rrvctl/tuning/engineering.py",
+        "        return self.problem.evaluate(*self.gains(x), self.highpass(x))\n",
+        "        return self.problem.evaluate(*self.gains(x))\n",
+        "engineering GA: the filter-corner gene searched but the sensors' corner evaluated",
+        "tests/unit/test_engineering.py::test_the_filter_corner_is_the_seventh_gene",
+    ),
     # ---- stability, modes, metrics
     _m(
         "marginal-one-sided",

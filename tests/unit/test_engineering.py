@@ -14,6 +14,7 @@ import pytest
 from rrvctl.cli import main
 from rrvctl.controllers import PIDGains, PIDSuspension
 from rrvctl.digital import closed_loop_matrices, sampled_margins
+from rrvctl.exceptions import ParameterError
 from rrvctl.linear import linearize
 from rrvctl.model import build_model
 from rrvctl.parameters import scale_carbody_mass
@@ -40,7 +41,8 @@ U2 = PIDGains(6.0e5, 5.0e4, 1.0e4)
 
 @pytest.fixture(scope="module")
 def setup(model):
-    settings = EngineeringSettings()
+    # the random-track constraints and the margins (the vertical curves: their own tests)
+    settings = EngineeringSettings(alignment=None)
     plant, passive = design_plant(model, settings)
     problem = EngineeringProblem(
         plant, settings, wheel_positions=model.params.vehicle.wheel_positions, channel="u2",
@@ -234,7 +236,7 @@ def test_engineering_controller_has_no_pole_on_the_unit_circle(setup):
 def test_cli_tune_engineering_json_contract(capsys):
     code = main(["tune", "--population", "6", "--generations", "2", "--speeds", "5,15", "--json"])
     out, err = capsys.readouterr()
-    assert code == 0, err
+    assert code in (0, 3), err  # a 6 x 2 GA need not meet every constraint: the JSON all the same
     data = json.loads(out, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}"))
     assert data["formulation"] == "engineering"
     for key in (
@@ -281,6 +283,38 @@ def test_engineering_design_must_show(params):
     assert max(data["force_peak_n"]) <= data["force_limit_n"]
     assert data["feasible"]
     assert data["bounds"]["lower"] == list(ENGINEERING_BOUNDS[0])
+
+
+@pytest.mark.slow
+def test_design_passes_the_hump_on_the_nonlinear_simulator(tmp_path, capsys):
+    """``rrvctl tune --seed 0 --json > design.json``, then ``rrvctl simulate --control pid
+    --gains design.json --model nonlinear --irregularity hump:radius=2000,height=0.2 --speed
+    20``: stroke <= 80 % of the limit, no saturation, car-body peak <= 1.1 x passive (the
+    passive run the same command without control); and the design's own report of the same
+    hump at every design speed on the nonlinear model (bounce and both ends)."""
+    design = tmp_path / "design.json"
+    code = main(["tune", "--seed", "0", "--json", "--workers", "2"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    design.write_text(out, encoding="utf-8")
+    data = json.loads(out)
+    run = ["simulate", "--model", "nonlinear", "--irregularity", "hump:radius=2000,height=0.2",
+           "--speed", "20", "--duration", "9", "--json"]  # fmt: skip
+    assert main([*run, "--control", "pid", "--gains", str(design)]) == 0
+    active = json.loads(capsys.readouterr().out)
+    assert main(run) == 0
+    passive = json.loads(capsys.readouterr().out)
+
+    act, pas = active["nonlinear"]["peak"], passive["nonlinear"]["peak"]
+    limit, rating = data["stroke_limit_m"], data["force_limit_n"]
+    assert max(act["secondary1.stroke"], act["secondary2.stroke"]) <= 0.8 * limit
+    assert max(act["actuator.front"], act["actuator.rear"]) < rating * (1.0 - 1e-6)
+    assert act["carbody.acc_z"] <= 1.1 * pas["carbody.acc_z"]  # the command's bounce peak
+    nonlinear = data["vertical_curves"]["nonlinear"]["speeds"]
+    assert [row["speed_m_per_s"] for row in nonlinear] == data["speeds_m_per_s"]
+    for row in nonlinear:
+        assert row["stroke_fraction_of_limit"] <= 0.8 and not row["saturated"], row
+        assert row["carbody_ratio"] <= 1.1, row
 
 
 def test_gradient_stroke_of_a_loop_holding_an_absolute_height_is_unbounded(model, setup):
@@ -735,3 +769,142 @@ def test_cli_design_keeps_its_margins_behind_a_servo_30_percent_slower(capsys, t
         m = loop["margins"][ch]
         assert m["gain_margin_db"] is None or m["gain_margin_db"] >= 4.0, (ch, m)
         assert m["phase_margin_deg"] is None or m["phase_margin_deg"] >= 30.0, (ch, m)
+
+
+# --- the vertical curves in the time domain (sampled linear loop)
+
+# today's design before the vertical curves were constrained: the 0.2 Hz filter corner
+U1_FLAT = PIDGains(1.66e5, 334.0, 4.35e3)
+U2_FLAT = PIDGains(5.83e5, 5.4e6, 1.3e4)
+
+
+def test_vertical_curve_peaks_are_the_time_stepped_loop(setup, model):
+    """The closed form on the design's loop (76 states) against time stepping the same
+    discrete loop over the hump and the curve (its entry, its exit 4 s later) at 10 m/s."""
+    from rrvctl.alignment import ALIGNMENT_CASES, AlignmentGrid, simulate_alignment
+    from rrvctl.excitation import VerticalCurves
+    from rrvctl.tuning.engineering import _ALIGNMENT_OUTPUTS, _OUTPUTS, _alignment_peaks
+
+    class Curve(VerticalCurves):  # 4 s on the curve at 10 m/s, then out of it
+        def breaks(self):
+            k = 1.0 / settings.alignment.radius(10.0)
+            return np.array([0.0, 40.0]), np.array([k, -k])
+
+    _, plant, _, problem = setup
+    settings = EngineeringSettings()
+    a, b, c, d = problem.closed_loop(*problem.basis.matrices(U1_FLAT, U2_FLAT))
+    resp = problem.ride.evaluate(a, b, c, d)
+    wheels = model.params.vehicle.wheel_positions
+    grid = AlignmentGrid(settings.alignment, (10.0,), wheel_positions=wheels, dt=plant.dt)
+    peaks = _alignment_peaks(resp, a, b, c, d, grid)
+    rows = [_OUTPUTS.index(o) for o in _ALIGNMENT_OUTPUTS]
+    for name, profile, duration in (
+        ("hump", settings.alignment.profiles(10.0)["hump"], 10.0),
+        ("curve", Curve(), 18.0),
+    ):
+        y = simulate_alignment(a, b, c[rows], d[rows], profile=profile, speed=10.0,
+                               dt=plant.dt, wheel_positions=wheels, duration=duration)  # fmt: skip
+        ref = np.max(np.abs(y), axis=1)
+        # every 10th sample and the fast modes bounded: within 1 % (and never below by more)
+        got = peaks.peaks[ALIGNMENT_CASES.index(name), 0]
+        np.testing.assert_allclose(got, ref, rtol=1e-2)
+
+
+def test_the_vertical_curves_are_a_constraint(setup, model):
+    """The 0.2 Hz design of the previous release meets the random-track constraints but not
+    the vertical curves: its hump stroke and force exceed the limits in the linear loop, and
+    the evaluation and the report say so."""
+    from rrvctl.tuning.engineering import JointProblem
+
+    _, plant, passive, _ = setup
+    # 5 % more force than the rating: the design meets the random-track force peak then
+    settings = EngineeringSettings(force_limit=10.5e3)
+    joint = JointProblem(
+        EngineeringProblem(
+            plant, settings, wheel_positions=model.params.vehicle.wheel_positions,
+            channel="u2", passive=passive,
+        )
+    )  # fmt: skip
+    gains = np.log10([U1_FLAT.kp, U1_FLAT.ki, U1_FLAT.kd, U2_FLAT.kp, U2_FLAT.ki, U2_FLAT.kd])
+    flat = joint.evaluate(np.append(gains, np.log10(0.2)))
+    assert not flat.feasible and flat.alignment is not None
+    assert flat.violations["force_peak"] < 0.0  # met: only the vertical curves fail
+    assert flat.violations["curve_stroke"] > 0.5 and flat.violations["curve_force"] > 0.5
+    assert flat.cost == pytest.approx(
+        INFEASIBLE + sum(max(v, 0.0) for v in flat.violations.values()), rel=1e-12
+    )
+
+    # the car-body peaks against the passive vehicle's, case by case: 1.1 and 1.0 allowed
+    from rrvctl.tuning.engineering import _alignment_violations
+
+    strict = dataclasses.replace(settings, alignment_carbody_ratio=1.0)
+    tight = _alignment_violations(
+        flat.alignment, joint.problem.passive_alignment, strict, 0.05, 10.5e3
+    )
+    assert tight["curve_carbody"] + 1.0 == pytest.approx(
+        1.1 * (flat.violations["curve_carbody"] + 1.0), rel=1e-12
+    )
+    assert tight["curve_carbody"] > 0.05  # the 0.2 Hz design: 9 % above passive somewhere
+    off = dataclasses.replace(settings, alignment=None)  # the check switched off
+    joint_off = JointProblem(
+        EngineeringProblem(
+            plant, off, wheel_positions=model.params.vehicle.wheel_positions, channel="u2",
+            passive=passive,
+        )
+    )  # fmt: skip
+    assert "curve_stroke" not in joint_off.evaluate(np.append(gains, np.log10(0.2))).violations
+    ctrl = engineering_controller(U1_FLAT, U2_FLAT, sensors=plant.sensors, l1=plant.l1, dt=plant.dt)
+    report = loop_report(
+        plant, ctrl, settings=settings, wheel_positions=model.params.vehicle.wheel_positions,
+        passive=passive,
+    )  # fmt: skip
+    assert report["checks"]["curve_stroke"] is False and report["checks"]["curve_force"] is False
+    assert "curve_stroke" in report["binding_constraints"]
+    assert any("curve_stroke" in line for line in report["advice"])
+    hump20 = report["vertical_curves"]["speeds"][-1]
+    assert hump20["radius_m"] == pytest.approx(2000.0, rel=1e-12)
+    assert hump20["cases"]["hump"]["stroke_m"] > 0.05  # beyond the 50 mm limit
+    assert hump20["cases"]["hump"]["passive_stroke_m"] < 0.01
+
+
+def test_the_filter_corner_is_the_seventh_gene(setup, model):
+    """The joint problem's seventh gene is the complementary-filter corner: its loop is the
+    generic sampled loop of the controller with that corner, and it changes the cost."""
+    from rrvctl.tuning.engineering import HIGHPASS_BOUNDS, JointProblem
+
+    settings, plant, passive, _ = setup
+    joint = JointProblem(
+        EngineeringProblem(
+            plant, settings, wheel_positions=model.params.vehicle.wheel_positions,
+            channel="u2", passive=passive,
+        )
+    )  # fmt: skip
+    lo, hi = joint.box()
+    assert joint.n_genes == 7 and lo.size == 7
+    np.testing.assert_allclose(10.0 ** np.array([lo[6], hi[6]]), HIGHPASS_BOUNDS, rtol=1e-12)
+    x = np.log10([U1.kp, U1.ki, U1.kd, U2.kp, U2.ki, U2.kd, 0.5])
+    assert joint.highpass(x) == pytest.approx(0.5, rel=1e-12)
+    problem = joint.problem
+    fast = problem.closed_loop(*problem.basis_for(0.5).matrices(U1, U2))
+    ctrl = problem.controller(U1, U2, 0.5)
+    assert ctrl.description["highpass_hz"] == pytest.approx(0.5, rel=1e-12)
+    generic = closed_loop_matrices(plant, ctrl, outputs=problem._rows)
+    for mine, ref in zip(fast, generic, strict=True):
+        np.testing.assert_allclose(mine, ref, rtol=1e-9, atol=1e-9 * np.max(np.abs(ref)))
+    x2 = x.copy()
+    x2[6] = np.log10(0.2)
+    assert joint(x) != joint(x2)
+    assert joint(x) == problem.evaluate(U1, U2, 0.5).cost
+    fixed = JointProblem(
+        EngineeringProblem(
+            plant, dataclasses.replace(settings, highpass_bounds=None),
+            wheel_positions=model.params.vehicle.wheel_positions, channel="u2", passive=passive,
+        )
+    )  # fmt: skip
+    assert fixed.n_genes == 6 and fixed.highpass(x[:6]) is None
+    with pytest.raises(ParameterError, match="`highpass_bounds` must be"):
+        EngineeringSettings(highpass_bounds=(0.5, 0.1))
+    with pytest.raises(ParameterError, match="`alignment_force_fraction` must be in"):
+        EngineeringSettings(alignment_force_fraction=1.5)
+    with pytest.raises(ParameterError, match="`alignment_carbody_ratio` must be >= 1"):
+        EngineeringSettings(alignment_carbody_ratio=0.9)

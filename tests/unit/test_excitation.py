@@ -840,3 +840,25 @@ def test_parse_spec_not_a_string():
         "german",
         "file",
     }
+
+
+def test_vertical_curves_hump_and_grade_geometry():
+    """The hump rises by its height over sag, crest and sag of radius R (curvature +-1/R); the
+    grade change reaches its gradient after the curve, ``change R`` long."""
+    from rrvctl.excitation import GradeChange, VerticalHump, parse_spec
+
+    hump = parse_spec("hump:radius=2000,height=0.2,start=20")
+    assert isinstance(hump, VerticalHump) and hump.arc_length == pytest.approx(20.0, rel=1e-12)
+    s = np.array([0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 130.0])
+    np.testing.assert_allclose(
+        hump.profile(s), [0.0, 0.0, 0.1, 0.2, 0.1, 0.0, 0.0], rtol=1e-12, atol=1e-15
+    )
+    x = np.linspace(20.0, 100.0, 8001)
+    curvature = np.diff(hump.profile(x), 2) / (x[1] - x[0]) ** 2
+    assert np.max(np.abs(curvature)) == pytest.approx(1.0 / 2000.0, rel=1e-6)
+    grade = parse_spec("grade:radius=2000,change=0.025")
+    assert isinstance(grade, GradeChange) and grade.start == 20.0
+    y = grade.profile(np.array([20.0, 70.0, 170.0]))
+    np.testing.assert_allclose(y, [0.0, 0.025 * 50.0 / 2.0, 0.625 + 0.025 * 100.0], rtol=1e-12)
+    inputs = hump.wheel_inputs(np.array([1.0]), 20.0, (9.0, 6.5, -6.5, -9.0))
+    np.testing.assert_allclose(inputs[:, 0], hump.profile(20.0 + np.array([0, -2.5, -15.5, -18])))
