@@ -273,6 +273,12 @@ class EngineeringSettings:
     highpass_bounds : (float, float) or None
         Range of the complementary-filter corner [Hz], a seventh gene of the ``"joint"``
         design (log10; :data:`HIGHPASS_BOUNDS`); None keeps ``sensors.highpass_hz``.
+    disk_margin_db : float or None
+        Required simultaneous disk margin of the two-channel loop at the plant input, nominal
+        point [dB] (:func:`rrvctl.digital.sampled_disk_margin`; 4 dB, which is 25.5 deg: both
+        commands may change at once by a factor in [0.63, 1.58] and a phase of +-25 deg, the
+        loop-at-a-time 6 dB / 45 deg shrunk as two loops at once must be, and the tolerance
+        set's 4 dB kept for the simultaneous perturbation); None: reported, not required.
     confirm_nonlinear : bool
         Run the final design, when the linear checks pass, over the hump at every design speed
         with the nonlinear simulator (Hertz contact, force saturation, bump stops:
@@ -319,6 +325,7 @@ class EngineeringSettings:
     alignment_carbody_ratio: float = 1.1
     highpass_bounds: tuple[float, float] | None = HIGHPASS_BOUNDS
     confirm_nonlinear: bool = True
+    disk_margin_db: float | None = 4.0
 
     def __post_init__(self) -> None:
         if self.strategy not in STRATEGIES:
@@ -356,6 +363,8 @@ class EngineeringSettings:
         ratio = _positive("alignment_carbody_ratio", self.alignment_carbody_ratio, "-")
         if ratio < 1.0:
             raise ParameterError(f"`alignment_carbody_ratio` must be >= 1; got {ratio:g}")
+        if self.disk_margin_db is not None:
+            _positive("disk_margin_db", self.disk_margin_db, "dB")
         if self.highpass_bounds is not None:
             try:
                 lo, hi = (float(v) for v in self.highpass_bounds)
@@ -647,6 +656,21 @@ def _fast_margins(resp: NDArray[np.complex128]) -> tuple[float, float]:
     return gm, pm
 
 
+def _fast_disk_margin_db(g: NDArray[np.complex128]) -> float:
+    """The simultaneous input disk margin [dB] of the loop ``L = -g`` on the margin grid.
+
+    As :func:`rrvctl.digital.sampled_disk_margin` (``alpha = 1 / max mu((S - T) / 2)``, ``mu``
+    with D-scaling), on the GA's coarser grid; ``g`` is ``K(z) P(z)``, shape (m, 2, 2).
+    """
+    from ..digital import _structured_peak
+
+    eye = np.eye(2)[None]
+    sens = np.linalg.inv(eye - g)
+    mu, _ = _structured_peak(0.5 * (2.0 * sens - eye))  # (S - T) / 2, T = I - S
+    alpha = 1.0 / float(np.max(mu))
+    return 20.0 * math.log10((2.0 + alpha) / (2.0 - alpha)) if alpha < 2.0 else math.inf
+
+
 # --------------------------------------------------------------------------------------------
 # evaluation of a design
 
@@ -935,6 +959,11 @@ class EngineeringProblem:
         for ch, (gm, pm) in margins.items():
             violations[f"{ch}.gain_margin"] = (gm_req - gm) / gm_req
             violations[f"{ch}.phase_margin"] = (pm_req - pm) / pm_req
+        if s.disk_margin_db is not None and len(margins) == 2:
+            # both channels perturbed at once: the disk margin at the plant input
+            disk_req = s.disk_margin_db + s.margin_guard_db
+            disk = _fast_disk_margin_db(k @ self._plant_margin)
+            violations["disk_margin"] = (disk_req - disk) / disk_req
         # the same margins on every off-nominal car body, and its closed loop's stability
         scaled_margins: dict[float, dict[str, tuple[float, float]]] = {}
         scaled_radius: dict[float, float] = {}
@@ -1458,7 +1487,11 @@ def loop_report(
         speed, the worst side), ``stroke_limit_m``, ``force_limit_n``, ``speeds_m_per_s``,
         ``feasible`` and the ``checks`` that decide it; ``disk_margin`` (a stable loop): the
         simultaneous input disk margin of both channels
-        (:func:`rrvctl.digital.sampled_disk_margin`), reported, not constrained.
+        (:func:`rrvctl.digital.sampled_disk_margin`), checked as ``disk_margin`` against the
+        settings' ``disk_margin_db``. With ``alignment``, ``vertical_curves``: per speed and
+        case the peak stroke, force and car-body acceleration, active and passive, on the
+        sampled linear loop, and the checks ``curve_stroke``, ``curve_force``,
+        ``curve_carbody``.
         ``gradient_stroke_m`` is None and ``gradient_stroke_unbounded`` True when the loop
         holds an absolute height (``F(0) = -1`` of a stroke,
         :meth:`rrvctl.ridecost.QuasiStatic.holds_level`): the stroke then follows every
@@ -1597,6 +1630,10 @@ def loop_report(
         for ch, m in margins.items():
             checks[f"{ch}.gain_margin"] = bool(m["gain_margin_db"] >= settings.gain_margin_db)
             checks[f"{ch}.phase_margin"] = bool(m["phase_margin_deg"] >= settings.phase_margin_deg)
+    disk = report.get("disk_margin") or {}
+    disk_ok = settings.disk_margin_db is not None and disk.get("gain_margin_db") is not None
+    if disk_ok:
+        checks["disk_margin"] = bool(disk["gain_margin_db"] >= settings.disk_margin_db)
     if settings.alignment is not None:
         grid = AlignmentGrid(
             settings.alignment, settings.speeds, wheel_positions=wheel_positions, dt=plant.dt
@@ -1643,6 +1680,8 @@ def loop_report(
                 m["phase_margin_deg"] / settings.phase_margin_deg - 1.0
             )
     slack.update(tol_slack)
+    if disk_ok:
+        slack["disk_margin"] = disk["gain_margin_db"] / settings.disk_margin_db - 1.0
     if settings.alignment is not None:
         slack.update({k: -v for k, v in curve.items()})
     feasible = all(checks.values())
@@ -1842,6 +1881,7 @@ class EngineeringResult:
                     "tolerance_extra_delays": list(s.tolerance_extra_delays),
                     "tolerance_gain_margin_db": s.tolerance_gain_margin_db,
                     "tolerance_phase_margin_deg": s.tolerance_phase_margin_deg,
+                    "disk_margin_db": s.disk_margin_db,
                     "highpass_hz": s.sensors.highpass_hz,
                     "highpass_bounds_hz": None
                     if s.highpass_bounds is None

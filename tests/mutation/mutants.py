@@ -764,6 +764,14 @@ MUTANTS: tuple[Mutant, ...] = (
         "engineering GA: the filter-corner gene searched but the sensors' corner evaluated",
         "tests/unit/test_engineering.py::test_the_filter_corner_is_the_seventh_gene",
     ),
+    _m(
+        "disk-margin-unconstrained",
+        "rrvctl/tuning/engineering.py",
+        '            violations["disk_margin"] = (disk_req - disk) / disk_req\n',
+        '            violations["disk_margin"] = -1.0\n',
+        "engineering GA: the simultaneous disk margin computed but not required",
+        "tests/unit/test_engineering.py::test_the_disk_margin_is_a_constraint",
+    ),
     # ---- stability, modes, metrics
     _m(
         "marginal-one-sided",

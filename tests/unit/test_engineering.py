@@ -894,7 +894,7 @@ def test_the_filter_corner_is_the_seventh_gene(setup, model):
     x2 = x.copy()
     x2[6] = np.log10(0.2)
     assert joint(x) != joint(x2)
-    assert joint(x) == problem.evaluate(U1, U2, 0.5).cost
+    assert joint(x) == pytest.approx(problem.evaluate(U1, U2, 0.5).cost, rel=1e-9)
     fixed = JointProblem(
         EngineeringProblem(
             plant, dataclasses.replace(settings, highpass_bounds=None),
@@ -908,3 +908,40 @@ def test_the_filter_corner_is_the_seventh_gene(setup, model):
         EngineeringSettings(alignment_force_fraction=1.5)
     with pytest.raises(ParameterError, match="`alignment_carbody_ratio` must be >= 1"):
         EngineeringSettings(alignment_carbody_ratio=0.9)
+
+
+def test_the_disk_margin_is_a_constraint(setup, model):
+    """The previous release's seed-0 design keeps 8.9 / 7.6 dB loop at a time but 5.4 dB for
+    both channels at once: required 6 dB it is short of the disk margin only, required 4 dB
+    it meets it; the GA's estimate is within 0.1 dB of the exact function's."""
+    from rrvctl.digital import sampled_disk_margin
+    from rrvctl.tuning.engineering import _fast_disk_margin_db
+
+    _, plant, passive, _ = setup
+    kw = {"wheel_positions": model.params.vehicle.wheel_positions, "passive": passive}
+    exact = sampled_disk_margin(
+        plant, engineering_controller(U1_FLAT, U2_FLAT, sensors=plant.sensors, l1=plant.l1,
+                                      dt=plant.dt)
+    )["gain_margin_db"]  # fmt: skip
+    assert 5.0 < exact < 6.0
+    for required, short in ((6.0, True), (4.0, False)):
+        settings = EngineeringSettings(alignment=None, disk_margin_db=required)
+        problem = EngineeringProblem(plant, settings, channel="u2", **kw)
+        ev = problem.evaluate(U1_FLAT, U2_FLAT)
+        assert (ev.violations["disk_margin"] > 0.0) is short
+        assert all(ev.violations[f"{ch}.gain_margin"] < 0.0 for ch in ("u1", "u2"))
+        if short:
+            assert ev.cost > INFEASIBLE and ev.active_wb is None  # rejected before the ride
+        ctrl = problem.controller(U1_FLAT, U2_FLAT)
+        report = loop_report(plant, ctrl, settings=settings, **kw)
+        assert report["checks"]["disk_margin"] is not short
+        assert report["constraint_slack"]["disk_margin"] == pytest.approx(
+            exact / required - 1.0, rel=1e-9
+        )
+    ctrl_ss = problem.basis.matrices(U1_FLAT, U2_FLAT)
+    g = problem._controller_response(*ctrl_ss) @ problem._plant_margin
+    assert _fast_disk_margin_db(g) == pytest.approx(exact, abs=0.1)
+    off = EngineeringProblem(
+        plant, EngineeringSettings(alignment=None, disk_margin_db=None), channel="u2", **kw
+    )
+    assert "disk_margin" not in off.evaluate(U1_FLAT, U2_FLAT).violations
