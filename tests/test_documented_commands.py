@@ -191,7 +191,10 @@ def inputs(tmp_path_factory) -> Path:
         for name, maker in MAKERS.items():
             argv = short_variant(maker)[0]
             code, err = _run(argv, stdout=name)
-            assert code == 0, f"{maker} (making {name}): {err}"
+            # a 4 x 1 GA need not meet every constraint of the engineering design: exit 3,
+            # the design written all the same, which the commands that read it run
+            ok = (0, 3) if "--formulation" not in maker else (0,)
+            assert code in ok, f"{maker} (making {name}): {err}"
     presets = importlib.resources.files("rrvctl") / "presets"
     vehicle = (presets / "talebitooti2017_road_rail.toml").read_text(encoding="utf-8")
     (folder / "my_vehicle.toml").write_text(

@@ -453,6 +453,11 @@ def _robustness_lines(p: Payload) -> list[str]:
         lines.append(
             f"  disk margin, both commands at once: +-{disk['gain_margin_db']:.3g} dB, "
             f"+-{disk['phase_margin_deg']:.3g} deg (at {disk['frequency_hz']:.3g} Hz)"
+            + (
+                f", required {r:g} dB"
+                if (r := (p.get("settings") or {}).get("disk_margin_db"))
+                else ""
+            )
         )
     tol, worst = p.get("tolerance_set"), p.get("tolerance_worst") or {}
     if tol and worst:
@@ -514,8 +519,8 @@ def _curve_lines(p: Payload) -> list[str]:
     a_v = vc["cases"]["vertical_acceleration_m_per_s2"]
     lines = [
         f"vertical curves (R = V^2 / {a_v:g} m/s^2: curve, gradient change, "
-        f"{vc['cases']['hump_height_m']:g} m hump), peaks, linear loop worst case | nonlinear "
-        "hump: stroke [mm], force [kN], car body / passive"
+        f"{vc['cases']['hump_height_m']:g} m hump), peaks, sampled linear loop, worst case | "
+        "nonlinear simulator, hump: stroke [mm], force [kN], car body / passive"
     ]
     nonlinear = {row["speed_m_per_s"]: row for row in (vc.get("nonlinear") or {}).get("speeds", [])}
     for row in vc["speeds"]:

@@ -345,7 +345,10 @@ def _engineering_tiny():
     ga = GASettings(
         population_size=4, generations=2, mutation="adaptive_feasible", penalty=INFEASIBLE
     )
-    return EngineeringSettings(speeds=(10.0,), ga=ga, strategy="sequential", refine_evaluations=0)
+    return EngineeringSettings(
+        speeds=(10.0,), ga=ga, strategy="sequential", refine_evaluations=0,
+        confirm_nonlinear=False,
+    )  # fmt: skip
 
 
 def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, monkeypatch):

@@ -41,8 +41,9 @@ U2 = PIDGains(6.0e5, 5.0e4, 1.0e4)
 
 @pytest.fixture(scope="module")
 def setup(model):
-    # the random-track constraints and the margins (the vertical curves: their own tests)
-    settings = EngineeringSettings(alignment=None)
+    # the random-track constraints and the margins (the vertical curves and the disk margin:
+    # their own tests)
+    settings = EngineeringSettings(alignment=None, disk_margin_db=None)
     plant, passive = design_plant(model, settings)
     problem = EngineeringProblem(
         plant, settings, wheel_positions=model.params.vehicle.wheel_positions, channel="u2",
@@ -363,7 +364,9 @@ def _small_ga_settings(**kw):
     ga = GASettings(
         population_size=6, generations=3, mutation="adaptive_feasible", penalty=INFEASIBLE
     )
-    kw = {"strategy": "sequential", "refine_evaluations": 0, **kw}
+    # the formulation before the vertical curves and the disk margin were constrained
+    kw = {"strategy": "sequential", "refine_evaluations": 0, "alignment": None,
+          "disk_margin_db": None, **kw}  # fmt: skip
     return EngineeringSettings(speeds=(5.0, 15.0), ga=ga, **kw)
 
 
@@ -407,7 +410,10 @@ def test_mass_scales_are_validated_and_make_another_run():
 
 @pytest.fixture(scope="module")
 def scaled_setup(model):
-    settings = EngineeringSettings(speeds=(5.0, 15.0), carbody_mass_scales=(0.8, 1.0, 1.2))
+    settings = EngineeringSettings(
+        speeds=(5.0, 15.0), carbody_mass_scales=(0.8, 1.0, 1.2), alignment=None,
+        disk_margin_db=None,
+    )  # fmt: skip
     plant, passive = design_plant(model, settings)
     scaled = scaled_plants(model, settings)
     kw = dict(wheel_positions=model.params.vehicle.wheel_positions, channel="u2", fixed=U1)
@@ -671,7 +677,7 @@ U2_SHARP = PIDGains(6.708e5, 1.385e7, 1.531e4)  # set (6.2 dB / 47 deg on u2, 59
 def tolerance_setup(model):
     from rrvctl.tuning.engineering import tolerance_plants
 
-    settings = EngineeringSettings()
+    settings = EngineeringSettings(alignment=None, disk_margin_db=None)  # the margins alone
     plant, passive = design_plant(model, settings)
     return settings, plant, passive, tolerance_plants(model, settings)
 
