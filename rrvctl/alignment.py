@@ -162,12 +162,9 @@ class AlignmentResponse:
 
     def peak(self, name: str) -> NDArray[np.float64]:
         """Peaks of output ``name``, shape (n_cases, n_speeds)."""
-        try:
-            return self.peaks[:, :, self.outputs.index(name)]
-        except ValueError:
-            raise ParameterError(
-                f"unknown output {name!r}; valid: {', '.join(self.outputs)}"
-            ) from None
+        if name not in self.outputs:
+            raise ParameterError(f"unknown output {name!r}; valid: {', '.join(self.outputs)}")
+        return self.peaks[:, :, self.outputs.index(name)]
 
 
 class AlignmentGrid:

@@ -468,6 +468,16 @@ class VerticalCurves(TrackProfile):
     def breaks(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(s_j [m], dk_j [1/m])``: where the curvature changes, and by how much."""
 
+    def _validate(self, amount: str, unit: str, limit: float) -> None:
+        """``radius`` > 0, ``start`` >= 0 and ``amount`` in (0, ``limit``]."""
+        _positive(f"{self.name}.radius", self.radius, "m")
+        _non_negative(f"{self.name}.start", self.start, "m")
+        value = _positive(f"{self.name}.{amount}", getattr(self, amount), unit)
+        if value > limit:
+            raise ParameterError(
+                f"`{self.name}.{amount}` must be <= {limit:g} [{unit}]; got {value:g}"
+            )
+
     def profile(self, s: ArrayLike) -> NDArray[np.float64]:
         """Rail-top height [m] at ``s`` [m]: zero before the first curve."""
         s = np.asarray(s, dtype=float)
@@ -500,13 +510,7 @@ class VerticalHump(VerticalCurves):
     name: ClassVar[str] = "hump"
 
     def __post_init__(self) -> None:
-        _positive(f"{self.name}.radius", self.radius, "m")
-        _positive(f"{self.name}.height", self.height, "m")
-        _non_negative(f"{self.name}.start", self.start, "m")
-        if self.height > MAX_ALIGNMENT_HEIGHT:
-            raise ParameterError(
-                f"`{self.name}.height` must be <= {MAX_ALIGNMENT_HEIGHT:g} [m]; got {self.height:g}"
-            )
+        self._validate("height", "m", MAX_ALIGNMENT_HEIGHT)
 
     @property
     def arc_length(self) -> float:
@@ -550,13 +554,7 @@ class GradeChange(VerticalCurves):
     name: ClassVar[str] = "grade"
 
     def __post_init__(self) -> None:
-        _positive(f"{self.name}.radius", self.radius, "m")
-        _positive(f"{self.name}.change", self.change, "-")
-        _non_negative(f"{self.name}.start", self.start, "m")
-        if self.change > MAX_GRADE_CHANGE:
-            raise ParameterError(
-                f"`{self.name}.change` must be <= {MAX_GRADE_CHANGE:g} [-]; got {self.change:g}"
-            )
+        self._validate("change", "-", MAX_GRADE_CHANGE)
 
     def shortest_length(self) -> float:
         """The curve's length [m]."""
