@@ -32,7 +32,12 @@ built:
   (:class:`rrvctl.ridecost.DesignGeometry`) within the stroke limit; actuator force
   ``3 sigma + quasi-static`` within the force rating; sampled-loop gain margin >= 6 dB and phase
   margin >= 45 deg per channel (plant ZOH + actuator + delay + discrete controller, the other
-  channel closed); closed loop asymptotically stable. With ``carbody_mass_scales`` the
+  channel closed); the simultaneous disk margin of both channels at the plant input
+  (``disk_margin_db``); closed loop asymptotically stable; the vertical curves of
+  :class:`rrvctl.alignment.AlignmentCases` in the time domain on the same sampled loop (peak
+  stroke, peak force, car-body peak against passive, at every design speed; checked last,
+  they cost the most). The complementary-filter corner is a seventh gene of the joint design
+  (``highpass_bounds``). With ``carbody_mass_scales`` the
   margin and stability constraints hold on the sampled plant of every scaled car body too
   (mass and pitch inertia scaled together, :func:`rrvctl.parameters.scale_carbody_mass`: a
   change of payload); the comfort cost and the stroke and force constraints stay at the

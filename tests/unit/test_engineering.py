@@ -569,8 +569,8 @@ def test_joint_problem_is_the_pair_evaluation(setup, model):
         plant, settings, wheel_positions=wheels, channel="u2", passive=passive
     )
     joint = JointProblem(problem)
-    x = np.log10([U1.kp, U1.ki, U1.kd, U2.kp, U2.ki, U2.kd])
-    assert joint(x) == problem.evaluate(*joint.gains(x)).cost
+    x = np.log10([U1.kp, U1.ki, U1.kd, U2.kp, U2.ki, U2.kd, 0.2])  # gains, filter corner
+    assert joint(x) == problem.evaluate(*joint.gains(x), joint.highpass(x)).cost
     u1, u2 = joint.gains(x)
     assert (u1.kp, u2.ki) == pytest.approx((U1.kp, U2.ki), rel=1e-12)
     with pytest.raises(Exception, match="channel 'u2'"):
@@ -589,7 +589,8 @@ def _joint_tiny(**kw):
 
 
 def test_both_channels_are_tuned_together_and_refined(params):
-    """The default strategy: six genes in each GA run, the best run refined (its cost never
+    """The default strategy: seven genes (six gains, the filter corner) in each GA run, the
+    best run refined (its cost never
     above its GA's, and here strictly below: a 6 x 2 GA is far from a minimum); the design's
     channels carry the refined gains and the report judges them."""
     result = tune_engineering(
@@ -604,7 +605,7 @@ def test_both_channels_are_tuned_together_and_refined(params):
     for run in data["ga_runs"]:
         assert run["cost"] <= run["ga_cost"]
     assert result.channels["u1"].ga.settings.population_size == 6
-    assert len(result.channels["u1"].ga.x) == 6  # both channels' genes in one GA
+    assert len(result.channels["u1"].ga.x) == 7  # both channels' gains and the corner
     if ref["cost"] < INFEASIBLE:
         red = data["comfort"]["reduction_pct"]
         worst = min(min(red[n]) for n in COMFORT_SIGNALS)
