@@ -217,10 +217,10 @@ class EngineeringSettings:
     f_max : float
         Modes kept in the sampled plant [Hz].
     ga : GASettings
-        30 x 50 on the six genes (the paper's 20 x 100 is per channel), MATLAB's
+        30 x 50 on the seven genes (the paper's 20 x 100 is per channel), MATLAB's
         adaptive-feasible mutation, penalty :data:`INFEASIBLE`.
     crossover_fractions : dict
-        Per channel (the paper's 0.8 / 0.4) and for the six-gene run, ``"joint"`` (0.8).
+        Per channel (the paper's 0.8 / 0.4) and for the joint run, ``"joint"`` (0.8).
     margin_guard_db, margin_guard_deg : float
         The GA requires this much more than the margins above (its fast margin estimate is
         within a fraction of it of the exact :func:`rrvctl.digital.sampled_margins`, which
