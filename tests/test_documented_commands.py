@@ -267,4 +267,10 @@ def test_documented_command_runs(doc: Documented, inputs: Path, tmp_path, monkey
         assert code == expected and "Traceback" not in err, err
         assert last.startswith(f"rrvctl {argv[0]}: error: "), err
         return
-    assert code == 0, f"{doc.page}: `{doc.command}` exited {code}: {err.strip()[-1500:]}"
+    # the 4 x 1 GA of a short engineering tune need not meet every constraint: exit 3, the
+    # design and its report written all the same
+    short_design = (
+        argv[0] == "tune" and "--formulation" not in argv and short_variant(doc.command)[1]
+    )
+    ok = (0, 3) if short_design else (0,)
+    assert code in ok, f"{doc.page}: `{doc.command}` exited {code}: {err.strip()[-1500:]}"
