@@ -352,7 +352,7 @@ def _engineering_tiny():
 
 
 def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, monkeypatch):
-    """The default strategy, both channels in one six-gene GA then the refinement: interrupted
+    """The default strategy, both channels in one seven-gene GA then the refinement: interrupted
     inside the GA's second generation and resumed from ``<base>.joint.json``, the same design
     bit for bit; the checkpoint says what it is made for."""
     from rrvctl.tuning.engineering import JointProblem
@@ -371,7 +371,8 @@ def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, mon
     monkeypatch.setattr(JointProblem, "__call__", counted)
     stop_at = 0
     whole = tune(params, **kw)
-    assert set(calls) == {6} and len(calls) == (4 + 2 * 3) + whole.refinement.n_evaluations
+    # seven genes: both channels' gains and the filter corner
+    assert set(calls) == {7} and len(calls) == (4 + 2 * 3) + whole.refinement.n_evaluations
     calls.clear()
     stop_at = 4 + 3 + 1  # the population, one generation, one child of the next
     with pytest.raises(KeyboardInterrupt):
