@@ -345,7 +345,10 @@ def _engineering_tiny():
     ga = GASettings(
         population_size=4, generations=2, mutation="adaptive_feasible", penalty=INFEASIBLE
     )
-    return EngineeringSettings(speeds=(10.0,), ga=ga, strategy="sequential", refine_evaluations=0)
+    return EngineeringSettings(
+        speeds=(10.0,), ga=ga, strategy="sequential", refine_evaluations=0,
+        confirm_nonlinear=False,
+    )  # fmt: skip
 
 
 class _Interrupter:
@@ -371,7 +374,7 @@ class _Interrupter:
 
 
 def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, monkeypatch):
-    """The default strategy, both channels in one six-gene GA then the refinement: interrupted
+    """The default strategy, both channels in one seven-gene GA then the refinement: interrupted
     inside the GA's second generation and resumed from ``<base>.joint.json``, the same design
     bit for bit; the checkpoint says what it is made for."""
     from rrvctl.tuning.engineering import JointProblem
@@ -381,7 +384,8 @@ def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, mon
     counter = _Interrupter(monkeypatch, JointProblem, lambda problem, x: len(x))
     calls = counter.calls
     whole = tune(params, **kw)
-    assert set(calls) == {6} and len(calls) == (4 + 2 * 3) + whole.refinement.n_evaluations
+    # seven genes: both channels' gains and the filter corner
+    assert set(calls) == {7} and len(calls) == (4 + 2 * 3) + whole.refinement.n_evaluations
     counter.restart(4 + 3 + 1)  # the population, one generation, one child of the next
     with pytest.raises(KeyboardInterrupt):
         tune(params, checkpoint=tmp_path / "run", **kw)
