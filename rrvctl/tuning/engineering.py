@@ -47,12 +47,14 @@ built:
 * **Constraint handling**: a penalty method with a constant offset, i.e. Deb's feasibility
   rule (Deb 2000, as MATLAB ``ga``'s ``NonlinearConstraintAlgorithm = "penalty"``) with the
   worst feasible cost bounded: a feasible candidate costs its comfort ratio (< ``INFEASIBLE``),
-  an infeasible one ``INFEASIBLE`` plus the sum of its normalised violations, an unstable one
+  an infeasible one ``INFEASIBLE`` plus one per check it never reached plus the sum of its
+  normalised violations mapped into [0, 1) (:func:`infeasible_cost`), an unstable one
   ``UNSTABLE`` plus its spectral-radius excess. The margins are checked first (they cost a
   fraction of the ride integration): a stable candidate short of margin is not integrated
   further, and its cost counts its margin violations only. Every infeasible candidate is worse
-  than every
-  feasible one, infeasible ones are ranked by how far they are from feasibility, and the GA
+  than every feasible one; infeasible ones are ranked first by how many of the staged checks
+  they pass (a bare miss of a margin must not outrank a candidate that meets every margin and
+  fails only the vertical curves, the last check), then by how far they are from feasibility; the GA
   counts both as penalised (``GASettings.penalty = INFEASIBLE``). The augmented Lagrangian of
   MATLAB's default needs a sub-problem solve per multiplier update: for a 20 x 100 run of a
   3-gene problem the penalty rule is the one that fits.
@@ -100,6 +102,7 @@ _log = logging.getLogger("rrvctl.tuning.tune")
 
 __all__ = [
     "CHANNEL_SIGNALS",
+    "CHECK_STAGES",
     "COMFORT_SIGNALS",
     "ENGINEERING_BOUNDS",
     "INFEASIBLE",
@@ -117,6 +120,7 @@ __all__ = [
     "design_plant",
     "engineering_controller",
     "finite_json",
+    "infeasible_cost",
     "loop_report",
     "refine",
     "scaled_plants",
@@ -138,6 +142,36 @@ far below it)."""
 
 UNSTABLE = 1.0e3
 """Cost offset of a candidate whose sampled closed loop is not asymptotically stable."""
+
+CHECK_STAGES = ("margins", "stroke and force", "tolerance stability", "vertical curves")
+"""The constraint checks in the order :meth:`EngineeringProblem.evaluate` makes them
+(cheapest first); a candidate that fails one is not checked further."""
+
+
+def infeasible_cost(excess: float, failed_stage: int) -> float:
+    """The cost of a stable candidate that violates a constraint.
+
+    ``INFEASIBLE`` plus one per check it never reached plus its normalised violations mapped
+    into ``[0, 1)``: a candidate that passes more of :data:`CHECK_STAGES` ranks better than
+    one that fails an earlier check, however small that miss (the checks are staged, so the
+    violations of the unreached checks are not known), and among those that fail the same
+    check the one nearer feasibility ranks better.
+
+    Parameters
+    ----------
+    excess : float
+        Sum of the positive normalised violations, > 0 [-].
+    failed_stage : int
+        Index in :data:`CHECK_STAGES` of the first check it fails.
+
+    Returns
+    -------
+    float
+        In ``[INFEASIBLE, INFEASIBLE + len(CHECK_STAGES))`` [-].
+    """
+    unreached = len(CHECK_STAGES) - 1 - failed_stage
+    return INFEASIBLE + unreached + excess / (1.0 + excess)
+
 
 COMFORT_SIGNALS = ("carbody.acc_front_end", "carbody.acc_rear_end")
 """The accelerations that judge the design: the two car-body ends (``x = +-L/2``,
@@ -1011,7 +1045,7 @@ class EngineeringProblem:
             # stable but short of margin: infeasible, the ride not evaluated
             return DesignEvaluation(
                 s.speeds, self.passive_wb, None, None, None, None, None, None, margins, radius,
-                violations, INFEASIBLE + short, scaled_margins, scaled_radius,
+                violations, infeasible_cost(short, 0), scaled_margins, scaled_radius,
             )  # fmt: skip
         radius = resp.spectral_radius
         qs = quasi_static(
@@ -1032,19 +1066,22 @@ class EngineeringProblem:
             stroke_quasi_static=float(np.max(stroke_qs)) / self.stroke_limit - 1.0,
             force_peak=float(np.max(force_peak)) / self.force_limit - 1.0,
         )
+        failed_stage = 1
         if not any(v > 0.0 for v in violations.values()):
             # stability on the tolerance points nearest to their margins (an eigenvalue
             # problem each: the costliest check, made last; the report checks every point)
+            failed_stage = 2
             for key in closest[:TOLERANCE_STABILITY_CHECKS]:
                 a_t = self._state_matrix(self.tolerance[key], *ctrl)
                 violations[f"stability@{key}"] = float(np.max(np.abs(np.linalg.eigvals(a_t)))) - 1.0
         peaks = None
         if self.alignment_grid is not None and not any(v > 0.0 for v in violations.values()):
             # the vertical curves in the time domain: the costliest check, made last
+            failed_stage = 3
             peaks = self.alignment_of(resp, a, b, c, d)
             violations.update(self.alignment_violations(peaks))
         excess = sum(max(v, 0.0) for v in violations.values())
-        cost = INFEASIBLE + excess if excess > 0.0 else float(np.max(ratio))
+        cost = infeasible_cost(excess, failed_stage) if excess > 0.0 else float(np.max(ratio))
         return DesignEvaluation(
             s.speeds, self.passive_wb, active, ratio, stroke3, stroke_qs, force_rms, force_peak,
             margins, radius, violations, cost, scaled_margins, scaled_radius, peaks,
@@ -1895,7 +1932,8 @@ class EngineeringResult:
                     "ga_runs": s.ga_runs,
                     "mutation": s.ga.mutation,
                     "constraint_handling": "penalty (Deb's feasibility rule, offset "
-                    f"{INFEASIBLE:g} + normalised violations; unstable {UNSTABLE:g})",
+                    f"{INFEASIBLE:g} + checks not reached + normalised violations in [0, 1); "
+                    f"unstable {UNSTABLE:g})",
                 },
             }
         )

@@ -20,6 +20,7 @@ from rrvctl.model import build_model
 from rrvctl.parameters import scale_carbody_mass
 from rrvctl.stochastic import spectral_response
 from rrvctl.tuning.engineering import (
+    CHECK_STAGES,
     COMFORT_SIGNALS,
     ENGINEERING_BOUNDS,
     INFEASIBLE,
@@ -28,6 +29,7 @@ from rrvctl.tuning.engineering import (
     EngineeringSettings,
     design_plant,
     engineering_controller,
+    infeasible_cost,
     loop_report,
     scaled_plants,
     tune_engineering,
@@ -129,7 +131,7 @@ def test_constraint_handling_orders_feasible_infeasible_unstable(setup):
     )  # fmt: skip
     weak = small.evaluate(U1, U2)
     assert INFEASIBLE < weak.cost < UNSTABLE and weak.violations["force_peak"] > 0
-    assert weak.cost == pytest.approx(INFEASIBLE + weak.violations["force_peak"], rel=1e-12)
+    assert weak.cost == pytest.approx(infeasible_cost(weak.violations["force_peak"], 1), rel=1e-12)
     # a large inertance term destabilises the sampled loop
     wild = problem.evaluate(U1, PIDGains(6.0e5, 5.0e4, 1.0e6))
     assert wild.cost >= UNSTABLE and wild.active_wb is None
@@ -456,7 +458,7 @@ def test_margins_are_constrained_at_every_car_body_mass(scaled_setup):
     assert all(ev.violations[f"{ch}.{m}@1.2"] < 0 for ch in ("u1", "u2")
                for m in ("gain_margin", "phase_margin"))  # fmt: skip
     short = sum(max(v, 0.0) for v in ev.violations.values())
-    assert ev.cost == pytest.approx(INFEASIBLE + short, rel=1e-12)
+    assert ev.cost == pytest.approx(infeasible_cost(short, 0), rel=1e-12)
     ctrl = problem.controller(U1, U2)
     for f, p in scaled.items():
         exact = sampled_margins(p, ctrl)
@@ -838,7 +840,7 @@ def test_the_vertical_curves_are_a_constraint(setup, model):
     assert flat.violations["force_peak"] < 0.0  # met: only the vertical curves fail
     assert flat.violations["curve_stroke"] > 0.5 and flat.violations["curve_force"] > 0.5
     assert flat.cost == pytest.approx(
-        INFEASIBLE + sum(max(v, 0.0) for v in flat.violations.values()), rel=1e-12
+        infeasible_cost(sum(max(v, 0.0) for v in flat.violations.values()), 3), rel=1e-12
     )
 
     # the car-body peaks against the passive vehicle's, case by case: 1.1 and 1.0 allowed
@@ -952,3 +954,15 @@ def test_the_disk_margin_is_a_constraint(setup, model):
         plant, EngineeringSettings(alignment=None, disk_margin_db=None), channel="u2", **kw
     )
     assert "disk_margin" not in off.evaluate(U1_FLAT, U2_FLAT).violations
+
+
+def test_a_candidate_that_passes_more_checks_ranks_better():
+    """The staged checks: a bare miss of the first check (the margins) costs more than any miss
+    of the last (the vertical curves); within one check the nearer miss costs less; every
+    infeasible cost lies between INFEASIBLE and UNSTABLE."""
+    first, last = 0, len(CHECK_STAGES) - 1
+    assert infeasible_cost(1e-9, first) > infeasible_cost(1e6, last)
+    assert infeasible_cost(1e-9, 1) > infeasible_cost(1e6, 2)
+    assert infeasible_cost(0.1, last) < infeasible_cost(0.2, last)
+    costs = [infeasible_cost(e, k) for e in (1e-12, 1.0, 1e12) for k in range(len(CHECK_STAGES))]
+    assert INFEASIBLE < min(costs) and max(costs) < INFEASIBLE + len(CHECK_STAGES) < UNSTABLE
