@@ -854,6 +854,14 @@ MUTANTS: tuple[Mutant, ...] = (
         "engineering GA: the simultaneous disk margin computed but not required",
         "tests/unit/test_engineering.py::test_the_disk_margin_is_a_constraint",
     ),
+    _m(
+        "staged-checks-unranked",
+        "rrvctl/tuning/engineering.py",
+        "    unreached = len(CHECK_STAGES) - 1 - failed_stage\n",
+        "    unreached = 0\n",
+        "engineering GA: a bare miss of an early check ranks above a candidate failing only the last",
+        "tests/unit/test_engineering.py::test_a_candidate_that_passes_more_checks_ranks_better",
+    ),
     # ---- stability, modes, metrics
     _m(
         "marginal-one-sided",
