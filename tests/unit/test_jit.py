@@ -53,7 +53,9 @@ def _read_only_run(tmp_path: Path, code: str) -> subprocess.CompletedProcess:
     )
     home.mkdir()
     tmp.mkdir()
-    env = {k: v for k, v in os.environ.items() if k not in ("XDG_CACHE_HOME", "NUMBA_CACHE_DIR")}
+    # the cache of the optimised build is what is checked (``NUMBA_OPT=0`` caches nothing)
+    dropped = ("XDG_CACHE_HOME", "NUMBA_CACHE_DIR", "NUMBA_OPT")
+    env = {k: v for k, v in os.environ.items() if k not in dropped}
     # matplotlib (imported by python-control) has its own fallback, with a warning: quiet it
     env.update(HOME=str(home), TMPDIR=str(tmp), PYTHONPATH=str(install), MPLCONFIGDIR=str(tmp))
     command = [sys.executable, "-c", code]
@@ -138,6 +140,7 @@ def test_no_writable_folder_disables_the_cache_with_one_note(tmp_path, monkeypat
     monkeypatch.setattr(_jit, "_numba_would_find_one", lambda source: False)
     monkeypatch.setattr("tempfile.tempdir", str(shared))
     monkeypatch.setattr(config, "CACHE_DIR", config.CACHE_DIR)
+    monkeypatch.setattr(config, "OPT", 3)  # an optimised build (``NUMBA_OPT=0`` caches nothing)
     assert _jit.jit_cache.__wrapped__() is False
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("rrvctl: note: no writable cache folder")
