@@ -859,7 +859,7 @@ MUTANTS: tuple[Mutant, ...] = (
         "rrvctl/tuning/engineering.py",
         "    unreached = len(CHECK_STAGES) - 1 - failed_stage\n",
         "    unreached = 0\n",
-        "engineering GA: a bare miss of an early check ranks above a candidate failing only the last",
+        "engineering GA: a bare miss of an early check outranks a miss of the last check only",
         "tests/unit/test_engineering.py::test_a_candidate_that_passes_more_checks_ranks_better",
     ),
     # ---- stability, modes, metrics
