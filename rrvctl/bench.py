@@ -354,12 +354,13 @@ def _case_engineering_ga(params, quick: bool, workers: int, scheduler: Any) -> d
     order = np.argsort(ga.costs)
     picked = [ga.population[i] for i in order if ga.costs[i] < UNSTABLE]  # stable ones
     design = np.log10([getattr(parallel.channels[c].gains, k) for c in ("u1", "u2")
-                       for k in ("kp", "ki", "kd")])  # fmt: skip
+                       for k in ("kp", "ki", "kd")]
+                      + [parallel.as_dict()["highpass_hz"]])  # fmt: skip
     picked = [design, *picked][: 2 if quick else 5]  # the refined design first
     errors = []
     for x in picked:
-        pair = problem.gains(x[:3]), problem.gains(x[3:])
-        a, b, c, d = problem.closed_loop(*problem.basis.matrices(*pair))
+        pair = problem.gains(x[:3]), problem.gains(x[3:6])
+        a, b, c, d = problem.closed_loop(*problem.basis_for(10.0 ** x[6]).matrices(*pair))
         fast = problem.ride.evaluate(a, b, c, d)
         ref = reference_ride_cost(
             settings.profile, settings.speeds, a, b, c, d, outputs=problem.ride.outputs,

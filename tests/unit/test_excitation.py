@@ -785,7 +785,7 @@ def test_parse_spec_file(tmp_path):
         (
             "wave:length=1",
             r"unknown excitation kind `wave`.*valid kinds: bump, dip, file, flat, "
-            r"fra, german, joint, sine",
+            r"fra, german, grade, hump, joint, sine",
         ),
         ("dip:width=1", r"unknown key `dip.width`; valid keys: depth, length, start"),
         ("bump:depth=0.001", r"unknown key `bump.depth`; valid keys: height, length, start"),
@@ -839,6 +839,8 @@ def test_parse_spec_not_a_string():
         "fra",
         "german",
         "file",
+        "hump",
+        "grade",
     }
 
 

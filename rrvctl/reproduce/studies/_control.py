@@ -380,9 +380,11 @@ def failed_checks(report: Mapping[str, Any]) -> list[str]:
             continue
         if name in words:
             out.append(words[name])
-        else:  # "u1.phase_margin"
+        elif "." in name:  # "u1.phase_margin"
             ch, kind = name.split(".", 1)
             out.append(f"{ch} {kind.replace('_', ' ')}")
+        else:  # "curve_force", "disk_margin"
+            out.append(name.replace("curve_", "vertical-curve ").replace("_", " "))
     return out
 
 
@@ -443,10 +445,13 @@ def design_controller(engineering: StudyResult, loop: RealLoop) -> DiscreteContr
         for ch in ("u1", "u2")
     }
     _, force_limit = loop.settings.limits(loop.plant.actuator)
+    sensors = loop.plant.sensors
+    if design.get("highpass_hz") is not None:  # the design's complementary-filter corner
+        sensors = dataclasses.replace(sensors, highpass_hz=float(design["highpass_hz"]))
     return engineering_controller(
         gains["u1"],
         gains["u2"],
-        sensors=loop.plant.sensors,
+        sensors=sensors,
         l1=loop.plant.l1,
         dt=loop.plant.dt,
         derivative_time_constant=float(design["settings"]["derivative_time_constant_s"]),
