@@ -1015,7 +1015,8 @@ def plot_speed_sweep_comparison(
     """A ride metric against speed: the spectral sweep as lines, Monte Carlo as error bars.
 
     Each controller keeps one colour in both; the error bars are +- one standard deviation
-    over the seeds.
+    over the seeds. The first controller, the reference (passive), is drawn as a wide pale band
+    behind the others.
 
     Parameters
     ----------
@@ -1032,8 +1033,11 @@ def plot_speed_sweep_comparison(
     spread = montecarlo.spread(metric)
     artists: list = []
     for i, label in enumerate(spectral.controllers):
+        # the first controller (the reference, passive) wide and pale behind the others: a
+        # controller that changes nothing shows as a thin line inside its band
+        width = {"lw": 3.2, "alpha": 0.45} if i == 0 else {"lw": 1.4}
         artists += ax.semilogy(
-            spectral.speeds, lines[i], "-", color=f"C{i}", lw=1.4, label=f"{label}, spectral"
+            spectral.speeds, lines[i], "-", color=f"C{i}", label=f"{label}, spectral", **width
         )
         if label in montecarlo.controllers:
             k = montecarlo.controllers.index(label)

@@ -8,13 +8,11 @@ stand-in studies through the API, so they cost nothing.
 import html
 import json
 import time
-import warnings
 
 import pytest
 
 from rrvctl.cli import main
 from rrvctl.exceptions import ParameterError
-from rrvctl.plots import FigureWarning
 from rrvctl.reproduce import Comparison, Study, StudyResult, Table, input_hash, reproduce
 from rrvctl.reproduce import runner as runner_module
 from rrvctl.reproduce.report import MISSING, format_value
@@ -39,13 +37,7 @@ def _run_cli(out, *extra):
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce") / "report"
-    with warnings.catch_warnings():
-        # the quick run's small GA leaves the engineering design's curve on the passive one in
-        # the controller comparison and the comfort sweep (a known defect of the quick
-        # figures; every other figure check stays an error)
-        warnings.filterwarnings("ignore", message=r".*coinciding entries: 'passive[^']*' and "
-                                r"'engineering design", category=FigureWarning)  # fmt: skip
-        code, seconds = _run_cli(out)
+    code, seconds = _run_cli(out)
     assert code == 0
     results = json.loads((out / "results.json").read_text())
     return out, results, seconds

@@ -377,7 +377,8 @@ def render(result: ComfortResult, context: Context) -> StudyResult:
         "the spectrum with the blocks' scatter, markers: of the Monte Carlo records); the "
         "standard adds lateral and longitudinal terms, which this vertical model has not, so the "
         "values are lower bounds of the full index (EN 12299: below 1.5 very comfortable). "
-        "Dashed grey: the paper's tuned PID in its own formulation, an ideal force on the true "
+        "Wide pale band: passive. Dashed grey: the paper's tuned PID in its own formulation, an "
+        "ideal force on the true "
         "absolute displacement, not a system that can be built.",
         width=110,
     )

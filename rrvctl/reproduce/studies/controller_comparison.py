@@ -186,6 +186,8 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
     for i, label in enumerate(results):
         if label == PAPER_LABEL:
             styles[label] = {"color": "0.45", "ls": "--", "lw": 1.0}
+        elif label == "passive":  # wide and pale behind: a controller on it stays visible
+            styles[label] = {"color": "0.2", "lw": 3.2, "alpha": 0.35}
         else:
             styles[label] = {"color": f"C{i}" if i else "0.2"}
     fig, axes = new_figure(4, 1, width=10.0, height=2.4, sharex=True)
@@ -210,8 +212,9 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
         fig,
         "Nonlinear Hertz contact. Engineering design, complementary skyhook and LQG run behind "
         "the preset's actuator (servo, one sample of computation delay, force saturation, bump "
-        "stops) on the accelerometers and stroke sensors. Dashed grey: the paper's tuned PID in "
-        "its own formulation (an ideal force on the true absolute displacement), not a system "
+        "stops) on the accelerometers and stroke sensors. Wide pale grey: passive. Dashed grey: "
+        "the paper's tuned PID in its own formulation (an ideal force on the true absolute "
+        "displacement), not a system "
         f"that can be built (behind the real actuator its loop is "
         f"{result.paper_real['classification']}).",
         width=130,
