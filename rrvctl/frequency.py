@@ -13,7 +13,7 @@ tau_i)``, with the delays applied exactly (python-control itself only offers Pad
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import control as ct
@@ -35,6 +35,7 @@ __all__ = [
     "Receptance",
     "frequency_response",
     "receptance",
+    "refined_peak",
     "wheel_delays",
 ]
 
@@ -44,6 +45,77 @@ preset; the bogies are near 8.5 Hz, the wheelsets on the elastic track near 41 H
 secondary suspension acts on ride comfort, and where its peak reduction is read."""
 
 PROFILE_INPUT = "track.profile"
+
+PEAK_REFINE_POINTS = 11
+"""Log-spaced frequencies of each zoom of :func:`refined_peak`."""
+
+PEAK_ZOOMS = 3
+"""Zooms of :func:`refined_peak`: between the two grid neighbours of a grid maximum, then
+between the neighbours of the best point of the last zoom; each divides the spacing by 5
+(a 12 % grid step to 0.1 %: a resonance of 5 % damping within 1e-5 of its peak)."""
+
+PEAK_CANDIDATES = 4
+"""Local maxima of the grid that :func:`refined_peak` refines (the largest first): a sharp
+resonance the grid straddles can show below a broader one."""
+
+
+def refined_peak(
+    magnitude_at: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    freq_hz: ArrayLike,
+    magnitude: ArrayLike,
+    band: tuple[float, float],
+    *,
+    candidates: int = PEAK_CANDIDATES,
+) -> tuple[float, float]:
+    """The peak of ``|H|`` in ``band``, refined between the grid points so that it does not
+    depend on the grid.
+
+    Parameters
+    ----------
+    magnitude_at : callable
+        Frequencies [Hz] -> ``|H|`` there (the same response as ``magnitude``).
+    freq_hz, magnitude : array_like
+        The grid [Hz], increasing, and ``|H|`` on it.
+    band : (float, float)
+        [Hz]; the peak is sought between the grid points inside it.
+    candidates : int
+        How many of the grid's local maxima in the band (the largest first) are refined.
+
+    Returns
+    -------
+    (float, float)
+        The peak ``|H|`` and its frequency [Hz]; NaN, NaN when no grid point is in ``band``.
+
+    Notes
+    -----
+    Each candidate is refined by :data:`PEAK_ZOOMS` zooms of :data:`PEAK_REFINE_POINTS` points
+    between the neighbours of the best point so far, within the band's grid points. A
+    resonance narrower than the grid spacing that leaves no local maximum on the grid is not
+    found: refine the grid.
+    """
+    f = np.asarray(freq_hz, dtype=float)
+    mag = np.asarray(magnitude, dtype=float)
+    inside = np.flatnonzero((f >= band[0]) & (f <= band[1]))
+    if inside.size == 0:
+        return float("nan"), float("nan")
+    m = mag[inside]
+    left = np.concatenate(([True], m[1:] >= m[:-1]))
+    right = np.concatenate((m[:-1] >= m[1:], [True]))
+    local = inside[left & right]
+    local = local[np.argsort(mag[local])[::-1][:candidates]]
+    best, at = float(mag[local[0]]), float(f[local[0]])
+    for i in local:
+        a, b = f[max(i - 1, inside[0])], f[min(i + 1, inside[-1])]
+        for _ in range(PEAK_ZOOMS):
+            if not b > a:
+                break
+            points = np.geomspace(a, b, PEAK_REFINE_POINTS)
+            values = np.asarray(magnitude_at(points), dtype=float)
+            j = int(np.argmax(values))
+            if values[j] > best:
+                best, at = float(values[j]), float(points[j])
+            a, b = points[max(j - 1, 0)], points[min(j + 1, len(points) - 1)]
+    return best, at
 
 
 def wheel_delays(model: CoupledModel, speed: float) -> NDArray[np.float64]:

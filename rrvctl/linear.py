@@ -129,6 +129,18 @@ def linear_outputs(model: CoupledModel) -> LinearOutputs:
             )
     for name, row in zip(others, _rows(model, others), strict=True):
         add(name, cq=row)
+    # Bogie vertical accelerations from Eq. (2) likewise: each bogie's mass is lumped on its
+    # own DOF (its row of M is diagonal).
+    for bogie in ("bogie1", "bogie2"):
+        r = model.dof_index(f"{bogie}.z")
+        m_r = model.mass.diagonal()[r]
+        add(
+            f"{bogie}.acc_z",
+            cq=-k_l[[r], :].toarray().ravel() / m_r,
+            cv=-model.damping[[r], :].toarray().ravel() / m_r,
+            de=model.irregularity_map[r] / m_r,
+            da=model.actuator_map[r] / m_r,
+        )
     k_h = model.equilibrium.effective_stiffness
     b = model.contact_map.toarray()
     for i in range(4):
@@ -187,7 +199,8 @@ def linearize(
     vertical acceleration above the front and rear bogie centre (``x = +-l_1``), and
     ``carbody.acc_front_end``, ``carbody.acc_rear_end`` at the car-body ends (``x = +-L/2``,
     :attr:`rrvctl.parameters.Vehicle.carbody_half_length`) [m/s^2]; ``bogie1.z``,
-    ``bogie1.pitch``, ``bogie2.*``, ``wheelset1.z`` ... ``wheelset4.z``; ``contact1.force``
+    ``bogie1.pitch``, ``bogie2.*``, ``wheelset1.z`` ... ``wheelset4.z``; ``bogie1.acc_z``,
+    ``bogie2.acc_z`` the bogies' vertical accelerations [m/s^2]; ``contact1.force``
     ... the dynamic part of the contact forces [N], positive in compression;
     ``secondary1.stroke``, ``secondary2.stroke``, ``primary1.stroke`` ... ``primary4.stroke``
     [m], positive in extension.

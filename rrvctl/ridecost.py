@@ -72,6 +72,7 @@ __all__ = [
     "SpectralGrid",
     "quasi_static",
     "reference_ride_cost",
+    "third_octaves",
 ]
 
 KINDS = ("rms", "wb", "wk")
@@ -81,6 +82,32 @@ _WEIGHTING_NAMES = {"wb": "wb", "wk": "wk"}
 _MODAL_RTOL = 1e-7  # modal form against a direct solve, at the check frequencies
 _REFERENCE_REFINEMENT = 8  # the reference grid is this many times finer in both spacings
 _CHUNK = 512  # frequencies per batched solve
+
+
+def third_octaves(low_hz: float, high_hz: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Base-10 third-octave bands (IEC 61260-1) whose centres lie in ``[low_hz, high_hz]``.
+
+    Parameters
+    ----------
+    low_hz, high_hz : float
+        Range of the band centres [Hz], ``0 < low_hz <= high_hz``.
+
+    Returns
+    -------
+    centres : ndarray, shape (n,)
+        Exact centres ``10^(k/10)`` [Hz] (nominal 0.5, 0.63, 0.8, 1, 1.25 ... of ISO 266).
+    edges : ndarray, shape (n + 1,)
+        Band edges ``10^((k -+ 1/2)/10)`` [Hz]; adjacent bands share an edge.
+    """
+    low, high = _positive("low_hz", low_hz, "Hz"), _positive("high_hz", high_hz, "Hz")
+    if low > high:
+        raise ParameterError(f"`low_hz` must not exceed `high_hz`; got {low:g} > {high:g}")
+    k = np.arange(
+        math.ceil(10.0 * math.log10(low) - 1e-9), math.floor(10.0 * math.log10(high) + 1e-9) + 1
+    )
+    if k.size == 0:
+        raise ParameterError(f"no third-octave centre between {low:g} and {high:g} Hz")
+    return 10.0 ** (k / 10.0), 10.0 ** ((np.append(k, k[-1] + 1) - 0.5) / 10.0)
 
 
 def _positive(path: str, value: Any, unit: str) -> float:
@@ -527,6 +554,48 @@ class RideCost:
         (``grid.freq_hz``, ``grid.speed_index``) [unit/m].
         """
         return self._response(a, b, c, d)[0]
+
+    def band_mean_square(
+        self,
+        a: ArrayLike,
+        b: ArrayLike,
+        c: ArrayLike,
+        d: ArrayLike,
+        edges_hz: ArrayLike,
+        kind: str = "rms",
+    ) -> NDArray[np.float64]:
+        """Mean squares of every output in frequency bands, at every speed.
+
+        Each point of the grid falls in the band ``edges_hz[j] <= f < edges_hz[j + 1]``
+        with its quadrature weight, so bands that cover the grid sum to :meth:`evaluate`'s
+        mean square.
+
+        Parameters
+        ----------
+        a, b, c, d : array_like
+            As in :meth:`evaluate`.
+        edges_hz : array_like
+            Strictly increasing band edges [Hz] (e.g. third octaves, :func:`third_octaves`).
+        kind : str
+            Metric kind of the grid (``"rms"``, ``"wb"`` ...).
+
+        Returns
+        -------
+        ndarray, shape (n_speeds, n_bands, n_outputs)
+            [unit^2]
+        """
+        if kind not in self.kinds:
+            raise ParameterError(f"unknown metric kind {kind!r}; valid: {', '.join(self.kinds)}")
+        edges = np.asarray(edges_hz, dtype=float)
+        if edges.ndim != 1 or edges.size < 2 or np.any(np.diff(edges) <= 0.0):
+            raise ParameterError("`edges_hz` must be strictly increasing, at least two [Hz]")
+        h = self.frequency_response(a, b, c, d)
+        weighted = self.grid.weights[kind][:, None] * (h.real**2 + h.imag**2)
+        band = np.searchsorted(edges, self.grid.freq_hz, side="right") - 1
+        inside = (band >= 0) & (band < edges.size - 1)
+        out = np.zeros((len(self.grid.speeds), edges.size - 1, len(self.outputs)))
+        np.add.at(out, (self.grid.speed_index[inside], band[inside]), weighted[inside])
+        return out
 
     def _response(
         self, a: ArrayLike, b: ArrayLike, c: ArrayLike, d: ArrayLike

@@ -67,8 +67,19 @@ def run_bode(args: argparse.Namespace) -> Result:
     curves = {"passive": h}
     controller = _controller(args, params)
     label = args.control if not args.ideal_actuator else f"{args.control}-ideal"
+
+    def passive_at(f_hz: np.ndarray) -> np.ndarray:
+        r = frequency_response(
+            model, 2 * np.pi * f_hz, inputs=[args.input], outputs=[args.output], speed=args.speed
+        )
+        return np.abs(np.asarray(r.complex).reshape(-1))
+
+    magnitude_at = {"passive": passive_at}
     if controller is not None:
         curves[label] = _active_curve(args, params, model, controller, omega)
+        magnitude_at[label] = lambda f_hz: np.abs(
+            _active_curve(args, params, model, controller, 2 * np.pi * f_hz)
+        )
     unit = _grouped(f"{signal_unit(args.output)}/{signal_unit(args.input)}")
     loop = None if controller is None else _loop_payload(args, model, controller, label, curves)
     if args.plot:
@@ -84,6 +95,8 @@ def run_bode(args: argparse.Namespace) -> Result:
             unstable=() if steady else (label,),
         )
         save_figure(artists[0].figure, args.plot, literal=(params.name,))
+    steady = loop is None or loop["loop"]["stability"] == "stable"
+    shown = {k: v for k, v in magnitude_at.items() if k == "passive" or steady}
     payload = {
         "preset": params.name,
         "track": args.track,
@@ -92,6 +105,7 @@ def run_bode(args: argparse.Namespace) -> Result:
         "unit": unit,
         "freq_hz": freq.tolist(),
         **_curve(h),
+        "peaks": _peaks(freq, {k: np.abs(curves[k]) for k in shown}, shown),
     }
     if loop is not None:
         payload.update(loop)
@@ -177,33 +191,42 @@ def _loop_payload(
     return payload
 
 
-def _peak_in(f: np.ndarray, mag: np.ndarray, band: tuple[float, float]) -> tuple[float, float]:
-    """Largest ``mag`` with ``f`` in ``band`` [Hz] and its frequency; NaN when none is."""
-    inside = np.flatnonzero((f >= band[0]) & (f <= band[1]))
-    if inside.size == 0:
-        return float("nan"), float("nan")
-    i = inside[int(np.argmax(mag[inside]))]
-    return float(mag[i]), float(f[i])
+def _peaks(f: np.ndarray, mags: dict[str, np.ndarray], magnitude_at: dict) -> list[Payload]:
+    """The peak of each curve in the whole range and, where the grid reaches beyond it, in
+    the car-body band, refined between the grid points (:func:`rrvctl.frequency.refined_peak`,
+    as the reproduced Bode study does); no active peak for a loop that is not stable."""
+    from ..frequency import CARBODY_BAND_HZ, refined_peak
+
+    lo, hi = CARBODY_BAND_HZ
+    bands = {"whole range": (float(f[0]), float(f[-1]))}
+    if np.any((f >= lo) & (f <= hi)) and (f[0] < lo or f[-1] > hi):
+        bands["car-body band"] = CARBODY_BAND_HZ
+    out = []
+    for where, band in bands.items():
+        entry: Payload = {"band": where, "band_hz": list(band)}
+        for label, mag in mags.items():
+            peak, at = refined_peak(magnitude_at[label], f, mag, band)
+            entry[label] = {"magnitude": peak, "freq_hz": at}
+        out.append(entry)
+    return out
 
 
 def _text(p: Payload) -> str:
     """The text of ``rrvctl bode``: peaks (the whole range, the car-body band) and ends of each
     curve, the reductions where each peak is taken, the loop's stability and margins; no
     active column, reduction or margins for a loop that is not stable."""
-    from ..frequency import CARBODY_BAND_HZ
-
     steady = "loop" not in p or p["loop"]["stability"] == "stable"
     columns = {"passive": p}
     if "active" in p and steady:
         columns[p["active"]["control"]] = p["active"]
     f = np.asarray(p["freq_hz"])
     mags = [np.asarray(c["magnitude"]) for c in columns.values()]
-    lo, hi = CARBODY_BAND_HZ
-    bands = {f"whole range {f[0]:g}-{f[-1]:g} Hz": (f[0], f[-1])}
-    if np.any((f >= lo) & (f <= hi)) and (f[0] < lo or f[-1] > hi):
-        bands[f"car-body band {lo:g}-{hi:g} Hz"] = CARBODY_BAND_HZ
     rows: list[tuple[str, list[str]]] = [("", list(columns))]
-    peaks = {where: [_peak_in(f, m, band) for m in mags] for where, band in bands.items()}
+    peaks = {}
+    for entry in p["peaks"]:
+        lo, hi = entry["band_hz"]
+        where = f"{entry['band']} {lo:g}-{hi:g} Hz"
+        peaks[where] = [(entry[c]["magnitude"], entry[c]["freq_hz"]) for c in columns]
     for where, values in peaks.items():
         rows.append((f"peak |H| [{p['unit']}], {where}", [f"{v:.4g}" for v, _ in values]))
         rows.append(("  at [Hz]", [f"{at:.3f}" for _, at in values]))

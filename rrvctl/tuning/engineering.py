@@ -1362,17 +1362,20 @@ def refine(
     return Refinement(best[0], best[1], start, first, count[0], max(restarts, 0))
 
 
-def design_plant(model: Any, settings: EngineeringSettings) -> tuple[SampledPlant, SampledPlant]:
+def design_plant(
+    model: Any, settings: EngineeringSettings, *, outputs: Sequence[str] = ()
+) -> tuple[SampledPlant, SampledPlant]:
     """``(active, passive)`` sampled plants: with the design's actuator, and the preset's.
 
     The active plant's secondary damping is scaled by ``damper_scale``; the passive one is the
-    preset's vehicle (same actuator states, no command).
+    preset's vehicle (same actuator states, no command). ``outputs``: more outputs of both
+    (:func:`rrvctl.digital.sampled_plant`).
     """
     from ..model import build_model
 
     actuator = settings.actuator or model.params.actuator
     passive = sampled_plant(
-        model, actuator=actuator, sensors=settings.sensors, f_max=settings.f_max
+        model, actuator=actuator, sensors=settings.sensors, f_max=settings.f_max, outputs=outputs
     )
     if settings.damper_scale == 1.0:
         return passive, passive
@@ -1381,6 +1384,7 @@ def design_plant(model: Any, settings: EngineeringSettings) -> tuple[SampledPlan
         actuator=actuator,
         sensors=settings.sensors,
         f_max=settings.f_max,
+        outputs=outputs,
     )
     return active, passive
 

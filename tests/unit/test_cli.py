@@ -299,8 +299,14 @@ def test_bode_with_control_prints_passive_and_active_side_by_side(capsys, tmp_pa
     passive_peak, active_peak = (float(v) for v in peak.split()[-2:])
     code, out, _ = run(capsys, *argv, "--control", "pid", "--gains", str(gains), "--json")
     data = json.loads(out)
-    assert passive_peak == pytest.approx(max(data["magnitude"]), rel=1e-3)
-    assert active_peak == pytest.approx(max(data["active"]["magnitude"]), rel=1e-3)
+    whole = data["peaks"][0]
+    assert whole["band"] == "whole range"
+    assert passive_peak == pytest.approx(whole["passive"]["magnitude"], rel=1e-3)
+    assert active_peak == pytest.approx(whole["pid"]["magnitude"], rel=1e-3)
+    # refined between the grid points: never below the grid's maximum (on 80 points, above:
+    # the wheelset resonance near 41 Hz falls between two of them)
+    assert passive_peak >= max(data["magnitude"]) * (1 - 1e-6)
+    assert active_peak >= max(data["active"]["magnitude"]) * (1 - 1e-6)
     assert data["unit"] == "(m/s^2)/m"
     low = float(next(line for line in lines if line.startswith("|H| at 0.1 Hz")).split()[-1])
     assert low == pytest.approx(data["active"]["magnitude"][0], rel=1e-3)
@@ -540,6 +546,22 @@ def test_bode_of_an_unstable_loop_says_so_in_the_plot_and_prints_no_margins(
     assert f"near {loop['dominant_pole_hz']:.3g} Hz" in text
 
 
+def test_bode_peaks_do_not_depend_on_the_grid(capsys):
+    """The printed peaks are refined between the grid points: a grid of 150 and of 1500
+    points give the same peak (a grid maximum alone differs by up to half a spacing)."""
+    argv = [*BODE_PROFILE, "--track", "rigid", "--control", "skyhook", "--fmax", "50", "--json"]
+    found = {}
+    for n in (150, 1500):
+        code, out, _ = run(capsys, *argv, "--n", str(n))
+        assert code == 0
+        found[n] = {e["band"]: e for e in json.loads(out)["peaks"]}
+    for where in ("whole range", "car-body band"):
+        for curve in ("passive", "skyhook"):
+            coarse, fine = found[150][where][curve], found[1500][where][curve]
+            assert coarse["magnitude"] == pytest.approx(fine["magnitude"], rel=2e-4)
+            assert coarse["freq_hz"] == pytest.approx(fine["freq_hz"], rel=2e-3)
+
+
 def test_bode_names_where_each_peak_reduction_is_taken(capsys, tmp_path, monkeypatch):
     """A stable loop: the peak reduction of the car-body band (0.1-4 Hz) and of the whole range,
     each from the peaks in its own range; the plot has no "unstable" in it."""
@@ -554,11 +576,15 @@ def test_bode_names_where_each_peak_reduction_is_taken(capsys, tmp_path, monkeyp
     code, out, _ = run(capsys, *argv, "--json")
     data = json.loads(out)
     assert data["loop"]["stability"] == "stable" and "gain margin" in text
-    f = np.asarray(data["freq_hz"])
-    passive, active = np.asarray(data["magnitude"]), np.asarray(data["active"]["magnitude"])
-    inside = (f >= 0.1) & (f <= 4.0)
-    expect_band = 100 * (1 - active[inside].max() / passive[inside].max())
-    expect_whole = 100 * (1 - active.max() / passive.max())
+    peaks = {entry["band"]: entry for entry in data["peaks"]}
+    assert peaks["car-body band"]["band_hz"] == [0.1, 4.0]
+
+    def reduction(where):
+        return 100 * (
+            1 - peaks[where]["skyhook"]["magnitude"] / peaks[where]["passive"]["magnitude"]
+        )
+
+    expect_band, expect_whole = reduction("car-body band"), reduction("whole range")
     assert abs(expect_band - expect_whole) > 0.1  # the two are different numbers here
     assert float(band) == pytest.approx(expect_band, abs=0.051)
     assert float(whole) == pytest.approx(expect_whole, abs=0.051)

@@ -50,6 +50,7 @@ def rendered(tmp_path_factory):
         robustness={"engineering design": {f: report for f in engineering_design.MASS_FACTORS}},
         dip={"passive": PASSIVE_DIP, "engineering design": DESIGN_DIP},
         speed=27.0,
+        side_effects=_control.random_track_side_effects(loop, {"engineering design": design}),
     )
     context = Context(
         params=params, preset=params.name, quick=True, seed=0, workers=1,
@@ -87,16 +88,65 @@ def test_the_summary_says_what_the_design_makes_worse(rendered):
     assert "the peak pitch acceleration by +31 % (worse)" in rendered.summary
     assert "the peak car-body vertical acceleration by -20 % (better)" in rendered.summary
     assert "Its sensitivity peaks Ms (u1, u2) " in rendered.summary
+    assert "On the random track its bogies' r.m.s. vertical acceleration changes by " in (
+        rendered.summary
+    )
 
 
 def test_the_comfort_table_has_a_column_of_what_each_loop_makes_worse(rendered):
     comfort = rendered.tables[0]
-    assert comfort.header[-1] == "worse than passive (Wb rms)"
-    assert comfort.header[-3] == "Ms u1, u2 (above 1: amplifies a band)"
+    assert comfort.header[-3] == "worse than passive (Wb rms)"
+    assert comfort.header[-5] == "Ms u1, u2 (above 1: amplifies a band)"
+    assert comfort.header[-2] == "bogie acceleration rms vs passive (worst speed)"
+    assert comfort.header[-1].startswith("third octaves amplified at a car-body end")
     for row in comfort.rows:
-        assert row[-1] == "none" or " % at " in row[-1], row
-        ms = [float(m) for m in row[-3].split(", ")]
+        assert row[-3] == "none" or " % at " in row[-3], row
+        ms = [float(m) for m in row[-5].split(", ")]
         assert len(ms) == 2 and all(m > 1.0 for m in ms), row  # every loop amplifies a band
+    design = _row(comfort, "engineering design")
+    # Ms > 1: the waterbed effect shows as third octaves where a car-body end is amplified
+    assert " Hz (up to " in design[comfort.header[-1]]
+    assert " m/s, " in design[comfort.header[-2]]
+    # only the design's side effects were computed: the others say so
+    assert _row(comfort, "LQG")[comfort.header[-1]] == "-"
+
+
+def test_a_controller_that_does_nothing_changes_no_side_effect():
+    """Zero skyhook gains: the closed loop is the passive vehicle (same plant, no force), so
+    the bogies' r.m.s. is passive's and no band is amplified; a real skyhook changes both."""
+    from rrvctl.baselines import complementary_skyhook
+
+    loop = _control.real_loop(load_preset(), EngineeringSettings(speeds=SPEEDS))
+
+    def skyhook(c):
+        return complementary_skyhook(
+            c, 3.0 * c, l1=loop.model.params.vehicle.bogie_semi_spacing, dt=loop.plant.dt,
+            sensors=loop.plant.sensors,
+        )  # fmt: skip
+
+    side = _control.random_track_side_effects(loop, {"off": skyhook(0.0), "on": skyhook(1e5)})
+    assert side["off"]["bogie_rms_m_s2"] == pytest.approx(side["passive"]["bogie_rms_m_s2"])
+    assert max(abs(c) for c in side["off"]["bogie_change_pct"]) < 1e-6
+    assert side["off"]["amplified_bands"] == []
+    assert max(abs(c) for c in side["on"]["bogie_change_pct"]) > 0.5
+    assert all(
+        b["ratio"] > _control.SIDE_EFFECT_AMPLIFICATION for b in side["on"]["amplified_bands"]
+    )
+
+
+def test_the_side_effect_cells_join_adjacent_bands():
+    bands = [
+        {"centre_hz": 10 ** (k / 10), "ratio": r, "speed_m_per_s": v, "end": "x"}
+        for k, r, v in ((6, 1.1, 5.0), (7, 1.3, 20.0), (8, 1.06, 5.0), (13, 1.2, 10.0))
+    ]
+    cell = engineering_design._bands_cell({"amplified_bands": bands})
+    assert cell == "4-6.3 Hz (up to 1.30x at 20 m/s), 20 Hz (up to 1.20x at 10 m/s)"
+    assert engineering_design._bands_cell({"amplified_bands": []}) == "none"
+    assert engineering_design._bands_cell(None) == "-"
+    side = {"bogie_change_pct": [8.3, -3.0]}
+    assert engineering_design._bogie_cell(side, [5.0, 20.0]) == "+8 % at 5 m/s, worse"
+    side = {"bogie_change_pct": [-8.3, -3.0]}
+    assert engineering_design._bogie_cell(side, [5.0, 20.0]) == "-3 % at 20 m/s, better"
 
 
 def test_a_worse_spectral_rms_is_named_at_its_worst_speed():

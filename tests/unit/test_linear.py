@@ -75,6 +75,19 @@ def test_acceleration_output_agrees_with_differentiated_velocity(sys):
     np.testing.assert_allclose(acc, 1j * omega * vel, rtol=1e-8)
 
 
+@pytest.mark.parametrize("bogie", ["bogie1", "bogie2"])
+def test_bogie_acceleration_is_the_twice_differentiated_displacement(sys, bogie):
+    """``a(j w) = -w^2 z(j w)`` from every input (track and actuators): the equation of motion
+    of the lumped bogie, its mass, stiffness, damping and force rows, against the kinematics."""
+    omega = np.array([3.0, 30.0, 100.0])  # rad/s: around the bogie modes (the sum of large
+    # stiffness and inertia terms loses digits far above them)
+    resp = ct.frequency_response(sys, omega)
+    acc = resp.complex[sys.output_labels.index(f"{bogie}_acc_z")]
+    disp = resp.complex[sys.output_labels.index(f"{bogie}_z")]
+    scale = np.max(np.abs(acc), axis=-1, keepdims=True)  # per input, over the frequencies
+    np.testing.assert_allclose(acc / scale, -(omega**2) * disp / scale, rtol=0, atol=1e-6)
+
+
 def test_bounce_pitch_inputs_use_the_mixer(model, sys):
     mixed = linearize(model, actuators="bounce_pitch")
     assert mixed.input_labels[4:] == ["actuator_u1", "actuator_u2"]
@@ -169,3 +182,26 @@ def test_carbody_end_accelerations_closed_form(params, model):
         [1 / m_c, l1 / i_c, *(1 / m_c + pos * l1 / i_c for pos in (l1, -l1, half, -half))],
         rtol=1e-9,
     )
+
+
+def test_refined_peak_of_a_single_oscillator_closed_form():
+    """``|H| = 1 / sqrt((1 - r^2)^2 + (2 zeta r)^2)``, ``r = f / f_n``, peaks at
+    ``r = sqrt(1 - 2 zeta^2)`` with ``1 / (2 zeta sqrt(1 - zeta^2))``; a coarse grid refined
+    finds it, a band that excludes it gives its edge's largest value, an empty band NaN."""
+    from rrvctl.frequency import refined_peak
+
+    grid = np.geomspace(0.1, 100.0, 60)  # 12 % steps
+    zeta = 0.05
+    f_n = np.sqrt(grid[30] * grid[31] / (1 - 2 * zeta**2))  # the peak half-way between two
+
+    def mag(f):
+        r = np.asarray(f) / f_n
+        return 1.0 / np.sqrt((1 - r**2) ** 2 + (2 * zeta * r) ** 2)
+
+    peak, at = refined_peak(mag, grid, mag(grid), (0.1, 100.0))
+    assert peak == pytest.approx(1 / (2 * zeta * np.sqrt(1 - zeta**2)), rel=1e-4)
+    assert at == pytest.approx(f_n * np.sqrt(1 - 2 * zeta**2), rel=1e-3)
+    assert mag(grid).max() < 0.9 * peak  # what the grid alone would say
+    low, at_low = refined_peak(mag, grid, mag(grid), (0.1, 2.0))  # below the resonance
+    assert at_low <= 2.0 and low == pytest.approx(mag(grid[grid <= 2.0]).max(), rel=1e-12)
+    assert np.isnan(refined_peak(mag, grid, mag(grid), (200.0, 300.0))[0])

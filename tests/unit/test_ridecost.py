@@ -16,6 +16,7 @@ from rrvctl.ridecost import (
     SpectralGrid,
     quasi_static,
     reference_ride_cost,
+    third_octaves,
 )
 from rrvctl.stochastic import spectral_response
 from rrvctl.tuning.problem import reduced_plant
@@ -248,6 +249,54 @@ def test_quasi_static_matches_a_time_domain_run(plant, params):
     )
     assert passive.f0[0, passive.outputs.index("carbody.z")] == pytest.approx(1.0, rel=1e-9)
     assert passive.bound("carbody.z")[0] > 0.99
+
+
+def test_band_mean_squares_of_a_one_pole_system_closed_form():
+    """``x+ = a x + eta``, ``y = x`` on white input of one-sided PSD g: over a band
+    ``[f1, f2)`` the mean square is ``g / (2 pi dt) [F(theta2) - F(theta1)]`` with
+    ``F(theta) = 2 / (1 - a^2) arctan((1 + a) / (1 - a) tan(theta / 2))``, ``theta = 2 pi f dt``;
+    bands covering the grid sum to the whole mean square."""
+    a, g, dt = 0.9, 3.0, 0.01
+    f = np.linspace(0.0, 0.5 / dt, 200_001)
+    grid = SpectralGrid.from_spectra(
+        [f], [np.full_like(f, g)], [np.zeros(4)], speeds=[1.0], dt=dt,
+        weightings={"rms": np.ones_like}, rule="trapezoid",
+    )  # fmt: skip
+    cost = RideCost(grid, ("y",))
+    system = (np.array([[a]]), np.array([[1.0, 0.0, 0.0, 0.0]]), np.eye(1), np.zeros((1, 4)))
+    h = f[1] - f[0]  # inner edges half-way between points: each point's weight in one band
+    edges = np.array([0.0, 1.0 + h / 2, 4.0 + h / 2, 12.5 + h / 2, 50.0 + 1e-9])
+    bands = cost.band_mean_square(*system, edges)
+    assert bands.shape == (1, 4, 1)
+
+    def big_f(f_hz):
+        theta = 2.0 * np.pi * f_hz * dt
+        return 2.0 / (1.0 - a**2) * np.arctan((1.0 + a) / (1.0 - a) * np.tan(theta / 2.0))
+
+    upper = np.append(edges[1:-1], 0.5 / dt - 1e-9)  # tan(pi/2): the limit pi / (1 - a^2)
+    exact = g / (2.0 * np.pi * dt) * (big_f(upper) - big_f(edges[:-1]))
+    np.testing.assert_allclose(bands[0, :, 0], exact, rtol=1e-6)
+    whole = cost.evaluate(*system).mean_square[0, 0, 0]
+    assert bands.sum() == pytest.approx(whole, rel=1e-12)
+    # a band outside the grid holds nothing; unknown kind and bad edges refused
+    assert cost.band_mean_square(*system, [60.0, 70.0])[0, 0, 0] == 0.0
+    with pytest.raises(ParameterError, match="kind"):
+        cost.band_mean_square(*system, edges, kind="wb")
+    with pytest.raises(ParameterError, match="edges_hz"):
+        cost.band_mean_square(*system, [1.0, 1.0])
+
+
+def test_third_octaves_are_the_base_ten_bands():
+    centres, edges = third_octaves(0.5, 80.0)
+    assert centres.size == 23 and edges.size == 24
+    assert centres[[0, 3, 13, -1]] == pytest.approx([10**-0.3, 1.0, 10.0, 10**1.9])
+    np.testing.assert_allclose(edges[1:] / edges[:-1], 10**0.1, rtol=1e-12)
+    np.testing.assert_allclose(np.sqrt(edges[1:] * edges[:-1]), centres, rtol=1e-12)
+    assert third_octaves(1.0, 1.0)[0] == pytest.approx([1.0])
+    with pytest.raises(ParameterError, match="third-octave"):
+        third_octaves(1.1, 1.2)
+    with pytest.raises(ParameterError, match="low_hz"):
+        third_octaves(2.0, 1.0)
 
 
 @pytest.mark.parametrize("n", [2, 3, 4, 7, 10])

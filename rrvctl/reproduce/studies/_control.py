@@ -52,6 +52,7 @@ __all__ = [
     "PAPER_TABLE3",
     "QUICK_ENGINEERING_GENERATIONS",
     "REAL_LABELS",
+    "SIDE_EFFECT_AMPLIFICATION",
     "SKYHOOK_GAINS",
     "ZOH_CAPTION",
     "RealLoop",
@@ -70,6 +71,7 @@ __all__ = [
     "peak_force",
     "peak_stroke",
     "pole_data",
+    "random_track_side_effects",
     "real_controllers",
     "real_loop",
     "run_conditions",
@@ -354,6 +356,93 @@ def real_loop(params: Any, settings: Any, *, model: Any = None) -> RealLoop:
     plant, passive = design_plant(model, settings)
     wheels = tuple(float(x) for x in params.vehicle.wheel_positions)
     return RealLoop(model, settings, plant, passive, wheels)
+
+
+SIDE_EFFECT_AMPLIFICATION = 1.05
+"""A third-octave band amplifies when a car-body end's Wb r.m.s. in it exceeds passive by more
+than this factor (5 %, well above the spectral quadrature's error)."""
+
+_BAND_SHARE = 0.01  # bands holding less of the passive end's Wb mean square: not listed
+_BOGIES = ("bogie1.acc_z", "bogie2.acc_z")
+
+
+def random_track_side_effects(
+    loop: RealLoop, controllers: Mapping[str, Any]
+) -> dict[str, dict[str, Any]]:
+    """What each controller does, on the random track, to what its cost does not weigh.
+
+    On the loop's random track and speeds, in the exact sampled loop: the r.m.s. vertical
+    acceleration of the bogies (unweighted, the worse bogie) against passive, and the
+    third-octave bands (0.5-80 Hz, :func:`rrvctl.ridecost.third_octaves`) in which a car-body
+    end's Wb-weighted r.m.s. exceeds passive by more than :data:`SIDE_EFFECT_AMPLIFICATION`
+    (a band holding under 1 % of the passive end's Wb mean square at that speed is not
+    listed): the band near the crossover where the loop amplifies (the waterbed effect).
+
+    Parameters
+    ----------
+    loop : RealLoop
+    controllers : dict of str to controller
+        Controllers the loop's plant takes, by label (stable loops only).
+
+    Returns
+    -------
+    dict of str to dict
+        Per label: ``bogie_rms_m_s2`` (per speed, the worse bogie), ``bogie_change_pct``
+        (per speed, against passive's worse bogie; > 0 worse), and ``amplified_bands``: per
+        band that amplifies, ``centre_hz``, ``ratio`` (active / passive band r.m.s., the
+        largest over the ends and speeds), ``speed_m_per_s`` and ``end`` where it is largest.
+        ``passive`` holds the reference's ``bogie_rms_m_s2``.
+    """
+    from ...digital import closed_loop_matrices
+    from ...ridecost import RideCost, SpectralGrid, third_octaves
+    from ...tuning.engineering import design_plant
+
+    settings = loop.settings
+    plant, passive = design_plant(loop.model, settings, outputs=_BOGIES)
+    names = (*COMFORT_ENDS, *_BOGIES)
+    grid = SpectralGrid.from_profile(
+        settings.profile, settings.speeds, wheel_positions=loop.wheel_positions, dt=plant.dt,
+        kinds=("rms", "wb"),
+    )  # fmt: skip
+    ride = RideCost(grid, names)
+    centres, edges = third_octaves(0.5, 80.0)
+    ends = slice(0, len(COMFORT_ENDS))
+    bogies = slice(len(COMFORT_ENDS), len(names))
+
+    def evaluate(a, b, c, d):
+        bogie = np.max(np.sqrt(ride.evaluate(a, b, c, d).mean_square[:, 0, bogies]), axis=1)
+        return bogie, ride.band_mean_square(a, b, c, d, edges, "wb")[:, :, ends]
+
+    rows = [passive.output_index(n) for n in names]
+    ref_bogie, ref_bands = evaluate(
+        passive.a, passive.b[:, :4], passive.c[rows], passive.d[rows][:, :4]
+    )
+    out: dict[str, dict[str, Any]] = {"passive": {"bogie_rms_m_s2": ref_bogie.tolist()}}
+    listed = ref_bands >= _BAND_SHARE * ref_bands.sum(axis=1, keepdims=True)
+    for label, controller in controllers.items():
+        a, b, c, d = closed_loop_matrices(
+            plant, controller, outputs=[plant.output_index(n) for n in names]
+        )
+        bogie, bands = evaluate(a, b, c, d)
+        ratio = np.where(listed, np.sqrt(bands / np.where(listed, ref_bands, 1.0)), 0.0)
+        amplified = []
+        for j, centre in enumerate(centres):
+            s, e = np.unravel_index(np.argmax(ratio[:, j, :]), ratio[:, j, :].shape)
+            if ratio[s, j, e] > SIDE_EFFECT_AMPLIFICATION:
+                amplified.append(
+                    {
+                        "centre_hz": float(centre),
+                        "ratio": float(ratio[s, j, e]),
+                        "speed_m_per_s": float(settings.speeds[s]),
+                        "end": COMFORT_ENDS[e],
+                    }
+                )
+        out[label] = {
+            "bogie_rms_m_s2": bogie.tolist(),
+            "bogie_change_pct": (100.0 * (bogie / ref_bogie - 1.0)).tolist(),
+            "amplified_bands": amplified,
+        }
+    return out
 
 
 def worst_reduction(report: Mapping[str, Any]) -> float | None:

@@ -23,7 +23,7 @@ import numpy as np
 from ...analysis import closed_loop_frequency_response, continuous_loop_margins
 from ...excitation import HarmonicProfile
 from ...executors import resolve_executor
-from ...frequency import CARBODY_BAND_HZ
+from ...frequency import CARBODY_BAND_HZ, refined_peak
 from ...model import build_model
 from ...model.coupled import CoupledModel
 from ...simulate import SimulationResult, simulate
@@ -128,7 +128,7 @@ class BodeResult:
     peaks : dict of (str, str, str) to (float, float)
         ``peaks[(label, output, band)]``: the peak of ``|H|`` and its frequency [Hz] in
         ``band`` (``"car-body band"`` or ``"overall"``), refined between the grid's
-        neighbours of the grid maximum (two zooms of :data:`PEAK_REFINE_POINTS`), so it
+        neighbours of the grid maximum (:func:`rrvctl.frequency.refined_peak`), so it
         does not depend on the grid.
     """
 
@@ -145,38 +145,28 @@ class BodeResult:
     peaks: dict[tuple[str, str, str], tuple[float, float]]
 
 
-PEAK_REFINE_POINTS = 11
-"""Frequencies of each of the two zooms that refine a peak of |H|: between the two grid
-neighbours of the grid maximum, then between the neighbours of the best of those (two log
-steps of the quick grid split 100-fold: the peak within 0.1 % in frequency)."""
-
-
 def _bands(freq: np.ndarray) -> dict[str, tuple[float, float]]:
     return {"car-body band": CARBODY_BAND, "overall": (float(freq[0]), float(freq[-1]))}
 
 
 def _refined_peaks(model, controllers, freq, h, speed) -> dict:
-    """The peaks of every ``|H|`` per band the grid reaches, refined around the grid maxima."""
+    """The peaks of every ``|H|`` per band the grid reaches, refined around the grid maxima
+    (:func:`rrvctl.frequency.refined_peak`)."""
     peaks = {}
     for label, ctrl in controllers:
         for k, name in enumerate(ACC):
-            for band_name, (lo, hi) in _bands(freq).items():
-                inside = np.flatnonzero((freq >= lo) & (freq <= hi))
-                if inside.size == 0:
-                    continue
-                i = inside[int(np.argmax(np.abs(h[label][inside, k])))]
-                a, b = freq[max(i - 1, inside[0])], freq[min(i + 1, inside[-1])]
-                for _ in range(2):  # zoom twice
-                    local = np.geomspace(a, b, PEAK_REFINE_POINTS)
-                    mag = np.abs(
-                        closed_loop_frequency_response(
-                            model, ctrl, 2 * np.pi * local, outputs=[name], speed=speed,
-                            ideal=True,
-                        )[:, 0]
-                    )  # fmt: skip
-                    j = int(np.argmax(mag))
-                    a, b = local[max(j - 1, 0)], local[min(j + 1, len(local) - 1)]
-                peaks[(label, name, band_name)] = (float(mag[j]), float(local[j]))
+
+            def magnitude_at(f_hz, ctrl=ctrl, name=name):
+                return np.abs(
+                    closed_loop_frequency_response(
+                        model, ctrl, 2 * np.pi * f_hz, outputs=[name], speed=speed, ideal=True
+                    )[:, 0]
+                )
+
+            for band_name, band in _bands(freq).items():
+                if np.any((freq >= band[0]) & (freq <= band[1])):
+                    peak = refined_peak(magnitude_at, freq, np.abs(h[label][:, k]), band)
+                    peaks[(label, name, band_name)] = peak
     return peaks
 
 

@@ -28,10 +28,12 @@ from ._control import (
     GA_KEY,
     PAPER_LABEL,
     QUICK_ENGINEERING_GENERATIONS,
+    SIDE_EFFECT_AMPLIFICATION,
     SKYHOOK_GAINS,
     engineering_settings,
     failed_checks,
     paper_formulation,
+    random_track_side_effects,
     real_controllers,
     real_loop,
     run_conditions,
@@ -88,6 +90,10 @@ class EngineeringResult:
         (or the failure message).
     speed : float
         Speed of the dip run [m/s] (the paper's V).
+    side_effects : dict of str to dict
+        Per controller on the real actuator, what it does on the random track to what its
+        cost does not weigh (:func:`random_track_side_effects`: bogie acceleration, the
+        third octaves where a car-body end is amplified).
     """
 
     design: dict[str, Any]
@@ -95,6 +101,7 @@ class EngineeringResult:
     robustness: dict[str, dict[float, dict[str, Any]]]
     dip: dict[str, dict[str, Any]]
     speed: float
+    side_effects: dict[str, dict[str, Any]]
 
 
 def _dip_run(model, controller, actuator, speed, duration) -> dict[str, Any]:
@@ -145,7 +152,13 @@ def compute(context: Context) -> EngineeringResult:
     dip = {"passive": _dip_run(loop.model, None, actuator, speed, duration)}
     for label, ctrl in controllers.items():
         dip[label] = _dip_run(loop.model, ctrl, actuator, speed, duration)
-    return EngineeringResult(design.as_dict(), reports, robustness, dip, speed)
+    stable = {
+        label: ctrl
+        for label, ctrl in controllers.items()
+        if reports[label]["sampled_stability"]["classification"] == "stable"
+    }
+    side = random_track_side_effects(loop, stable)
+    return EngineeringResult(design.as_dict(), reports, robustness, dip, speed, side)
 
 
 _worst_reduction = worst_reduction
@@ -199,6 +212,40 @@ def _spectral_worse(rep: dict[str, Any], speeds: list[float]) -> str:
     return ", ".join(cells) or "none"
 
 
+def _bogie_cell(side: dict[str, Any] | None, speeds: list[float]) -> str:
+    """The bogies' r.m.s. vertical acceleration against passive at the speed of the largest
+    increase (or of the smallest decrease): ``"+8 % at 5 m/s, worse"``."""
+    if not side or "bogie_change_pct" not in side:
+        return "-"
+    change = side["bogie_change_pct"]
+    k = max(range(len(speeds)), key=lambda i: change[i])
+    verdict = "worse" if change[k] > 0.5 else "better" if change[k] < -0.5 else "the same"
+    return f"{change[k]:+.0f} % at {speeds[k]:g} m/s, {verdict}"
+
+
+def _bands_cell(side: dict[str, Any] | None) -> str:
+    """The third octaves a loop amplifies at a car-body end, runs of adjacent bands joined:
+    ``"4-10 Hz (up to 1.15x at 15 m/s)"``, ``"none"``, ``-`` (not evaluated)."""
+    if not side or "amplified_bands" not in side:
+        return "-"
+    bands = side["amplified_bands"]
+    if not bands:
+        return "none"
+    runs: list[list[dict[str, Any]]] = []
+    for band in bands:
+        if runs and band["centre_hz"] / runs[-1][-1]["centre_hz"] < 10**0.15:  # adjacent
+            runs[-1].append(band)
+        else:
+            runs.append([band])
+    cells = []
+    for run in runs:
+        top = max(run, key=lambda b: b["ratio"])
+        lo, hi = run[0]["centre_hz"], run[-1]["centre_hz"]
+        where = f"{lo:.2g} Hz" if lo == hi else f"{lo:.2g}-{hi:.2g} Hz"
+        cells.append(f"{where} (up to {top['ratio']:.2f}x at {top['speed_m_per_s']:g} m/s)")
+    return ", ".join(cells)
+
+
 def _trade_words(result: EngineeringResult, eng: dict[str, Any], speeds: list[float]) -> str:
     """What the engineering design makes better and what it makes worse than passive: on
     the dip and in the spectral Wb rms of the car body."""
@@ -220,6 +267,15 @@ def _trade_words(result: EngineeringResult, eng: dict[str, Any], speeds: list[fl
         if worse not in ("none", "-")
         else ""
     )
+    side = result.side_effects.get("engineering design")
+    bogie = _bogie_cell(side, speeds)
+    random = (
+        f"On the random track its bogies' r.m.s. vertical acceleration changes by {bogie} "
+        f"than passive; it amplifies a car-body end's Wb acceleration in the third octaves "
+        f"{_bands_cell(side)}. "
+        if bogie != "-"
+        else ""
+    )
     ms = _sensitivity_cell(eng)
     band = (
         f"Its sensitivity peaks Ms (u1, u2) {ms}: above 1 the loop amplifies the disturbances "
@@ -227,7 +283,7 @@ def _trade_words(result: EngineeringResult, eng: dict[str, Any], speeds: list[fl
         if ms != "-"
         else ""
     )
-    return dip + spectral + band
+    return dip + spectral + random + band
 
 
 def _fmt(value: Any, scale: float = 1.0, digits: str = ".3g") -> str:
@@ -260,11 +316,16 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
                 _sensitivity_cell(rep),
                 _meets_cell(rep),
                 _spectral_worse(rep, speeds),
+                _bogie_cell(result.side_effects.get(label), speeds),
+                _bands_cell(result.side_effects.get(label)),
             )
         )
     comfort = Table(
         "Every controller in the sampled loop that runs: Wb reduction at the worse car-body end "
-        "(x = +-L/2) on FRA class 4 track, stroke, force, margins",
+        "(x = +-L/2) on FRA class 4 track, stroke, force, margins, and what it makes worse: "
+        "the Wb rms of a car-body point, the bogies' rms acceleration, the third octaves it "
+        "amplifies (those two not evaluated, -, for a loop that is unstable or not on the real "
+        "actuator)",
         (
             "controller",
             "sampled loop",
@@ -276,6 +337,9 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
             "Ms u1, u2 (above 1: amplifies a band)",
             "meets constraints",
             "worse than passive (Wb rms)",
+            "bogie acceleration rms vs passive (worst speed)",
+            f"third octaves amplified at a car-body end (Wb rms > "
+            f"{SIDE_EFFECT_AMPLIFICATION:g} x passive)",
         ),
         tuple(rows),
     )
@@ -471,6 +535,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
                 for label, by in result.robustness.items()
             },
             "dip": result.dip,
+            "random_track_side_effects": result.side_effects,
         },
     )
 
