@@ -60,7 +60,7 @@ from .exceptions import ParameterError
 from .linear import IRREGULARITY_INPUTS, MIXING, linearize
 from .parameters import ActuatorParameters
 from .reduction import modal_reduction
-from .sensors import MEASUREMENTS, NOISE_INPUTS, SensorSet, antialias_filter
+from .sensors import ACCELEROMETERS, MEASUREMENTS, NOISE_INPUTS, SensorSet, antialias_filter
 from .signals import control_name, control_names
 from .stability import DEFAULT_RTOL, classify_stability
 
@@ -74,6 +74,7 @@ __all__ = [
     "discrete_controller",
     "loop_actuator",
     "loop_transfer",
+    "measurement_bias_response",
     "sampled_closed_loop",
     "sampled_disk_margin",
     "sampled_frequency_response",
@@ -1296,6 +1297,62 @@ def _structured_peak(m: NDArray[np.complex128]) -> tuple[NDArray, NDArray]:
         f1, f2 = smax(x1), smax(x2)
     best = np.minimum(np.minimum(f1, f2), smax(np.zeros(m.shape[0])))
     return best, 0.5 * (lo + hi)
+
+
+def measurement_bias_response(
+    plant: SampledPlant,
+    controller: Any,
+    outputs: Sequence[str],
+    *,
+    measurements: Sequence[str] = ACCELEROMETERS,
+) -> NDArray[np.float64]:
+    """Steady change of ``outputs`` per unit constant error on each of ``measurements``.
+
+    A constant offset ``e`` on a measurement (an accelerometer's bias [m/s^2], a stroke
+    sensor's zero error [m]) enters the controller as ``u = D_c (C_m s + e) + C_c x_c``; the
+    stable sampled loop settles at ``y = C (I - A)^-1 B_e e + D_e e`` with ``B_e = [B_u D_c;
+    B_c] E`` and ``D_e = D_u D_c E`` (``E`` selects the measurements). A measurement the
+    controller does not read has a zero column.
+
+    Parameters
+    ----------
+    plant : SampledPlant
+    controller : controller or discrete StateSpace
+        As :func:`closed_loop_matrices` takes it.
+    outputs : sequence of str
+        Plant outputs (``secondary1.stroke``, ``actuator.front`` ...).
+    measurements : sequence of str
+        Measurement names (default the two accelerometers).
+
+    Returns
+    -------
+    ndarray, shape (len(outputs), len(measurements))
+        [output unit per measurement unit]; with biases ``b_j`` of unknown sign the worst
+        steady output ``i`` is ``sum_j |G_ij| b_j``.
+
+    Raises
+    ------
+    ParameterError
+        A loop that is not asymptotically stable (no steady state).
+    """
+    _, bc, _, dc, rows = _controller_arrays(plant, controller)
+    out_rows = [plant.output_index(o) for o in outputs]
+    a, _, c, _ = closed_loop_matrices(plant, controller, outputs=out_rows)
+    radius = float(np.max(np.abs(np.linalg.eigvals(a)))) if a.size else 0.0
+    if not radius < 1.0:
+        raise ParameterError(
+            f"the loop is not asymptotically stable (spectral radius {radius:.6g}): no steady "
+            "response to a measurement bias"
+        )
+    select = np.zeros((len(rows), len(measurements)))
+    for j, name in enumerate(measurements):
+        row = plant.output_index(name)
+        if row in rows:
+            select[rows.index(row), j] = 1.0
+    com = plant.input_slice("command")
+    b_e = np.vstack([plant.b[:, com] @ dc @ select, bc @ select])
+    d_e = plant.d[out_rows][:, com] @ dc @ select
+    return c @ np.linalg.solve(np.eye(a.shape[0]) - a, b_e) + d_e
 
 
 def sampled_disk_margin(plant: SampledPlant, controller: Any) -> dict[str, float]:

@@ -143,9 +143,16 @@ far below it)."""
 UNSTABLE = 1.0e3
 """Cost offset of a candidate whose sampled closed loop is not asymptotically stable."""
 
-CHECK_STAGES = ("margins", "stroke and force", "tolerance stability", "vertical curves")
+CHECK_STAGES = (
+    "margins",
+    "stroke and force",
+    "tolerance stability",
+    "vertical curves",
+    "sensor bias",
+)
 """The constraint checks in the order :meth:`EngineeringProblem.evaluate` makes them
-(cheapest first); a candidate that fails one is not checked further."""
+(cheapest first, the sensor bias last so that a design within its budget ranks exactly as
+without it); a candidate that fails one is not checked further."""
 
 
 def infeasible_cost(excess: float, failed_stage: int) -> float:
@@ -318,6 +325,15 @@ class EngineeringSettings:
         commands may change at once by a factor in [0.63, 1.58] and a phase of +-25 deg, the
         loop-at-a-time 6 dB / 45 deg shrunk as two loops at once must be, and the tolerance
         set's 4 dB kept for the simultaneous perturbation); None: reported, not required.
+    accelerometer_bias : float
+        Constant bias of each accelerometer, either sign, of the sensor-bias budget [m/s^2]
+        (default 5 mg = 0.049 m/s^2: the zero-g offset over temperature of an industrial MEMS
+        accelerometer); 0 or ``bias_fraction`` None: not checked.
+    bias_fraction : float or None
+        In (0, 1]: the steady stroke and force the two biases cause at the worst signs
+        (:func:`rrvctl.digital.measurement_bias_response`) within this fraction of the stroke
+        limit and of the force rating (0.1: a tenth of each left to an offset that never
+        decays); None: reported, not required.
     confirm_nonlinear : bool
         Run the final design, when the linear checks pass, over the hump at every design speed
         with the nonlinear simulator (Hertz contact, force saturation, bump stops:
@@ -365,6 +381,8 @@ class EngineeringSettings:
     highpass_bounds: tuple[float, float] | None = HIGHPASS_BOUNDS
     confirm_nonlinear: bool = True
     disk_margin_db: float | None = 4.0
+    accelerometer_bias: float = 5.0 * 9.80665e-3
+    bias_fraction: float | None = 0.1
 
     def __post_init__(self) -> None:
         if self.strategy not in STRATEGIES:
@@ -404,6 +422,17 @@ class EngineeringSettings:
             raise ParameterError(f"`alignment_carbody_ratio` must be >= 1; got {ratio:g}")
         if self.disk_margin_db is not None:
             _positive("disk_margin_db", self.disk_margin_db, "dB")
+        bias = self.accelerometer_bias
+        if isinstance(bias, bool) or not isinstance(bias, int | float | np.integer | np.floating):
+            raise ParameterError(f"`accelerometer_bias` must be a number [m/s^2]; got {bias!r}")
+        if not (math.isfinite(bias) and bias >= 0.0):
+            raise ParameterError(f"`accelerometer_bias` must be >= 0 [m/s^2]; got {bias!r}")
+        object.__setattr__(self, "accelerometer_bias", float(bias))
+        if self.bias_fraction is not None:
+            frac = _positive("bias_fraction", self.bias_fraction, "-")
+            if frac > 1.0:
+                raise ParameterError(f"`bias_fraction` must be in (0, 1]; got {frac:g}")
+            object.__setattr__(self, "bias_fraction", frac)
         if self.highpass_bounds is not None:
             try:
                 lo, hi = (float(v) for v in self.highpass_bounds)
@@ -1080,12 +1109,38 @@ class EngineeringProblem:
             failed_stage = 3
             peaks = self.alignment_of(resp, a, b, c, d)
             violations.update(self.alignment_violations(peaks))
+        bias_on = s.bias_fraction is not None and s.accelerometer_bias > 0.0
+        if bias_on and not any(v > 0.0 for v in violations.values()):
+            # the sensor bias last: a design within its budget ranks as without the check
+            failed_stage = 4
+            stroke_b, force_b = self.bias_steady(a, c, ctrl[1], ctrl[3])
+            violations.update(
+                bias_stroke=stroke_b / (s.bias_fraction * self.stroke_limit) - 1.0,
+                bias_force=force_b / (s.bias_fraction * self.force_limit) - 1.0,
+            )
         excess = sum(max(v, 0.0) for v in violations.values())
         cost = infeasible_cost(excess, failed_stage) if excess > 0.0 else float(np.max(ratio))
         return DesignEvaluation(
             s.speeds, self.passive_wb, active, ratio, stroke3, stroke_qs, force_rms, force_peak,
             margins, radius, violations, cost, scaled_margins, scaled_radius, peaks,
         )  # fmt: skip
+
+    def bias_steady(self, a: NDArray, c: NDArray, bc: NDArray, dc: NDArray) -> tuple[float, float]:
+        """The steady stroke [m] and force [N] of the worse side for the settings'
+        accelerometer bias at the worst signs: :func:`rrvctl.digital.measurement_bias_response`
+        on arrays (``a``, ``c`` of :meth:`closed_loop`; the tests hold the two equal)."""
+        p = self.plant
+        com = p.input_slice("command")
+        select = np.zeros((len(self._meas), 2))
+        select[[0, 1], [0, 1]] = 1.0  # MEASUREMENTS: the accelerometers first
+        b_e = np.vstack([p.b[:, com] @ dc @ select, bc @ select])
+        d_e = p.d[self._rows][:, com] @ dc @ select
+        gain = c @ np.linalg.solve(np.eye(a.shape[0]) - a, b_e) + d_e
+        worst = np.abs(gain).sum(axis=1) * self.settings.accelerometer_bias
+        return (
+            float(max(worst[_OUTPUTS.index(n)] for n in STROKES)),
+            float(max(worst[_OUTPUTS.index(n)] for n in FORCES)),
+        )
 
     def _state_matrix(
         self, p: SampledPlant, ac: NDArray, bc: NDArray, cc: NDArray, dc: NDArray
@@ -1503,6 +1558,31 @@ def _channel_ss(controller: DiscreteController, channel: str) -> dict[str, Any]:
     }
 
 
+def _bias_budget(
+    plant: SampledPlant,
+    controller: Any,
+    settings: EngineeringSettings,
+    stroke_limit: float,
+    force_limit: float,
+) -> dict[str, Any]:
+    """The sensor-bias budget of a stable loop: the steady stroke and force of the worse side
+    for ``settings.accelerometer_bias`` on both accelerometers at the worst signs."""
+    from ..digital import measurement_bias_response
+
+    gain = measurement_bias_response(plant, controller, (*STROKES, *FORCES))
+    worst = np.abs(gain).sum(axis=1) * settings.accelerometer_bias
+    stroke, force = float(np.max(worst[: len(STROKES)])), float(np.max(worst[len(STROKES) :]))
+    return {
+        "accelerometer_bias_m_s2": settings.accelerometer_bias,
+        "steady_stroke_m": stroke,
+        "steady_force_n": force,
+        "stroke_fraction_of_limit": stroke / stroke_limit,
+        "force_fraction_of_rating": force / force_limit,
+        "budget_fraction": settings.bias_fraction,
+        "required": settings.bias_fraction is not None and settings.accelerometer_bias > 0.0,
+    }
+
+
 def loop_report(
     plant: SampledPlant,
     controller: Any,
@@ -1529,7 +1609,10 @@ def loop_report(
         ``feasible`` and the ``checks`` that decide it; ``disk_margin`` (a stable loop): the
         simultaneous input disk margin of both channels
         (:func:`rrvctl.digital.sampled_disk_margin`), checked as ``disk_margin`` against the
-        settings' ``disk_margin_db``. With ``alignment``, ``vertical_curves``: per speed and
+        settings' ``disk_margin_db``; ``sensor_bias`` (a stable loop): the steady stroke and
+        force of ``accelerometer_bias`` (:func:`_bias_budget`), checked as ``bias_stroke`` and
+        ``bias_force`` against ``bias_fraction`` of the limits. With ``alignment``,
+        ``vertical_curves``: per speed and
         case the peak stroke, force and car-body acceleration, active and passive, on the
         sampled linear loop, and the checks ``curve_stroke``, ``curve_force``,
         ``curve_carbody``.
@@ -1667,6 +1750,11 @@ def loop_report(
         "gradient_stroke": not holds_level and bool(np.all(stroke_qs <= stroke_limit)),
         "force_peak": bool(np.all(force_peak <= force_limit)),
     }
+    bias = _bias_budget(plant, controller, settings, stroke_limit, force_limit)
+    report["sensor_bias"] = bias
+    if bias["required"]:
+        checks["bias_stroke"] = bias["stroke_fraction_of_limit"] <= settings.bias_fraction
+        checks["bias_force"] = bias["force_fraction_of_rating"] <= settings.bias_fraction
     if "error" not in margins:
         for ch, m in margins.items():
             checks[f"{ch}.gain_margin"] = bool(m["gain_margin_db"] >= settings.gain_margin_db)
@@ -1721,6 +1809,9 @@ def loop_report(
                 m["phase_margin_deg"] / settings.phase_margin_deg - 1.0
             )
     slack.update(tol_slack)
+    if bias["required"]:
+        slack["bias_stroke"] = 1.0 - bias["stroke_fraction_of_limit"] / settings.bias_fraction
+        slack["bias_force"] = 1.0 - bias["force_fraction_of_rating"] / settings.bias_fraction
     if disk_ok:
         slack["disk_margin"] = disk["gain_margin_db"] / settings.disk_margin_db - 1.0
     if settings.alignment is not None:
@@ -1747,6 +1838,9 @@ BINDING_SLACK = 0.03
 
 _ADVICE = (
     ("stable", "the sampled loop is not stable: a faster servo (--actuator-bandwidth)"),
+    ("bias", "an accelerometer bias drives a steady stroke and force: accelerometers of "
+             "smaller bias (EngineeringSettings.accelerometer_bias) or a larger budget "
+             "(EngineeringSettings.bias_fraction)"),
     ("stroke", "more stroke to the bump stops (--stroke-limit) or lower design speeds (--speeds)"),
     ("force", "a larger actuator force rating (--force-limit) or lower design speeds (--speeds)"),
     ("carbody", "the car body is driven harder than passive on vertical curves: lower design "

@@ -862,6 +862,40 @@ MUTANTS: tuple[Mutant, ...] = (
         "engineering GA: a bare miss of an early check outranks a miss of the last check only",
         "tests/unit/test_engineering.py::test_a_candidate_that_passes_more_checks_ranks_better",
     ),
+    _m(
+        "bias-budget-unchecked-by-ga",
+        "rrvctl/tuning/engineering.py",
+        "        if s.bias_fraction is not None and s.accelerometer_bias > 0.0:\n",
+        "        if False:\n",
+        "engineering GA: a candidate whose accelerometer bias drives a steady force over the "
+        "budget ranks as feasible",
+        "tests/unit/test_engineering.py::test_sensor_bias_budget_fast_path_is_the_generic_one",
+    ),
+    _m(
+        "bias-budget-unchecked-by-report",
+        "rrvctl/tuning/engineering.py",
+        '        checks["bias_force"] = bias["force_fraction_of_rating"] '
+        "<= settings.bias_fraction\n",
+        '        checks["bias_force"] = True\n',
+        "loop report: a steady bias force over the budget passes",
+        "tests/unit/test_engineering.py::test_sensor_bias_budget_fast_path_is_the_generic_one",
+    ),
+    _m(
+        "bogie-acceleration-mass",
+        "rrvctl/linear.py",
+        "            cq=-k_l[[r], :].toarray().ravel() / m_r,\n",
+        "            cq=-k_l[[r], :].toarray().ravel() / (1.1 * m_r),\n",
+        "linear outputs: the bogie acceleration's stiffness row over 1.1 times its mass",
+        "tests/unit/test_linear.py::test_bogie_acceleration_is_the_twice_differentiated_displacement",
+    ),
+    _m(
+        "band-mean-square-shifted",
+        "rrvctl/ridecost.py",
+        '        band = np.searchsorted(edges, self.grid.freq_hz, side="right") - 1\n',
+        '        band = np.searchsorted(edges, self.grid.freq_hz, side="right")\n',
+        "ride cost: every point counted in the band above its own",
+        "tests/unit/test_ridecost.py::test_band_mean_squares_of_a_one_pole_system_closed_form",
+    ),
     # ---- stability, modes, metrics
     _m(
         "marginal-one-sided",

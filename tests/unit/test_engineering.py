@@ -64,6 +64,58 @@ def test_fast_closed_loop_is_the_digital_one(setup):
         np.testing.assert_allclose(mine, ref, rtol=1e-9, atol=1e-9 * np.max(np.abs(ref)))
 
 
+def test_sensor_bias_budget_fast_path_is_the_generic_one(setup, model):
+    """The GA's steady stroke and force for the accelerometer bias equal
+    :func:`measurement_bias_response`, which equals the steady state of the loop driven by a
+    constant on its noise inputs (a unit noise level: the same additive measurement error),
+    reached in the time domain; the report checks it and names it when it fails."""
+    import dataclasses
+
+    from rrvctl.digital import measurement_bias_response
+
+    settings, plant, passive, problem = setup
+    ctrl = problem.controller(U1, U2)
+    a, _, c, _ = problem.closed_loop(*problem.basis.matrices(U1, U2))
+    matrices = problem.basis.matrices(U1, U2)
+    stroke, force = problem.bias_steady(a, c, matrices[1], matrices[3])
+    names = ("secondary1.stroke", "secondary2.stroke", "actuator.front", "actuator.rear")
+    gain = measurement_bias_response(plant, ctrl, names)
+    worst = np.abs(gain).sum(axis=1) * settings.accelerometer_bias
+    assert stroke == pytest.approx(max(worst[:2]), rel=1e-9)
+    assert force == pytest.approx(max(worst[2:]), rel=1e-9)
+    assert force > 10.0  # the PID's integral acts on the bias: a real steady force
+
+    rows = [plant.output_index(n) for n in names]
+    big = dataclasses.replace(plant, d=plant.d.copy())
+    big.d[:, 4:8] = 0.0
+    big.d[[0, 1], [4, 5]] = 1.0  # a unit error added to each accelerometer's sample
+    a_n, b_n, c_n, d_n = closed_loop_matrices(big, ctrl, inputs=[4, 5], outputs=rows)
+    x = np.zeros(a_n.shape[0])
+    for _ in range(40_000):  # 40 s at 1 kHz: the slowest closed-loop pole has settled
+        x = a_n @ x + b_n @ np.array([1.0, 0.0])
+    settled = c_n @ x + d_n @ np.array([1.0, 0.0])
+    np.testing.assert_allclose(settled, gain[:, 0], rtol=1e-3, atol=1e-6 * np.abs(gain).max())
+
+    report = loop_report(
+        plant, ctrl, settings=dataclasses.replace(settings, bias_fraction=0.5 * force / 1e4),
+        wheel_positions=model.params.vehicle.wheel_positions, passive=passive,
+    )  # fmt: skip
+    assert report["sensor_bias"]["steady_force_n"] == pytest.approx(force, rel=1e-9)
+    assert report["checks"]["bias_force"] is False and report["feasible"] is False
+    assert report["advice"][0].startswith("bias_")  # what to change, named
+    # the GA sees it too: over the budget, the candidate is infeasible at the stroke and
+    # force stage
+    tight = EngineeringProblem(
+        plant, dataclasses.replace(settings, bias_fraction=0.5 * force / 1e4),
+        wheel_positions=model.params.vehicle.wheel_positions, channel="u2", fixed=U1,
+        passive=passive,
+    )  # fmt: skip
+    ev = tight.evaluate(U1, U2)
+    assert ev.violations["bias_force"] == pytest.approx(1.0, rel=1e-6)  # twice the budget
+    assert ev.cost >= INFEASIBLE
+    assert problem.evaluate(U1, U2).violations["bias_force"] < 0.0  # within the default
+
+
 def test_fast_margins_match_the_exact_sampled_margins(setup):
     _, plant, _, problem = setup
     fast = problem.fast_margins(*problem.basis.matrices(U1, U2), active=(U1, U2))
@@ -366,9 +418,10 @@ def _small_ga_settings(**kw):
     ga = GASettings(
         population_size=6, generations=3, mutation="adaptive_feasible", penalty=INFEASIBLE
     )
-    # the formulation before the vertical curves and the disk margin were constrained
+    # the formulation before the vertical curves, the disk margin and the sensor bias were
+    # constrained
     kw = {"strategy": "sequential", "refine_evaluations": 0, "alignment": None,
-          "disk_margin_db": None, **kw}  # fmt: skip
+          "disk_margin_db": None, "bias_fraction": None, **kw}  # fmt: skip
     return EngineeringSettings(speeds=(5.0, 15.0), ga=ga, **kw)
 
 
@@ -680,7 +733,9 @@ U2_SHARP = PIDGains(6.708e5, 1.385e7, 1.531e4)  # set (6.2 dB / 47 deg on u2, 59
 def tolerance_setup(model):
     from rrvctl.tuning.engineering import tolerance_plants
 
-    settings = EngineeringSettings(alignment=None, disk_margin_db=None)  # the margins alone
+    settings = EngineeringSettings(  # the margins alone
+        alignment=None, disk_margin_db=None, bias_fraction=None
+    )
     plant, passive = design_plant(model, settings)
     return settings, plant, passive, tolerance_plants(model, settings)
 
@@ -826,8 +881,10 @@ def test_the_vertical_curves_are_a_constraint(setup, model):
     from rrvctl.tuning.engineering import JointProblem
 
     _, plant, passive, _ = setup
-    # 5 % more force than the rating: the design meets the random-track force peak then
-    settings = EngineeringSettings(force_limit=10.5e3)
+    # 5 % more force than the rating: the design meets the random-track force peak then (its
+    # integral gains on the 0.2 Hz filter's velocity turn a 5 mg bias into a steady 6 kN: the
+    # sensor bias is out of this test)
+    settings = EngineeringSettings(force_limit=10.5e3, bias_fraction=None)
     joint = JointProblem(
         EngineeringProblem(
             plant, settings, wheel_positions=model.params.vehicle.wheel_positions,

@@ -462,6 +462,8 @@ def failed_checks(report: Mapping[str, Any]) -> list[str]:
         "stroke_3sigma": "3-sigma stroke",
         "gradient_stroke": "quasi-static stroke",
         "force_peak": "force",
+        "bias_stroke": "sensor-bias stroke",
+        "bias_force": "sensor-bias force",
     }
     out = []
     for name, ok in checks.items():
