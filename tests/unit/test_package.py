@@ -21,6 +21,15 @@ def test_version_and_public_names():
         assert getattr(rrvctl, name) is not None
 
 
+def test_tuning_package_re_exports_the_ga():
+    from rrvctl import tuning
+    from rrvctl.tuning import ga
+
+    assert tuning.__all__ == ga.__all__
+    for name in ga.__all__:
+        assert getattr(tuning, name) is getattr(ga, name)
+
+
 def test_python_dash_m_runs_the_cli():
     out = subprocess.run(
         [sys.executable, "-m", "rrvctl", "presets"], capture_output=True, text=True, check=True
