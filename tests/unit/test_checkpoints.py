@@ -34,9 +34,9 @@ def checkpoint(tmp_path):
     return path, result
 
 
-def resume(path, **kwargs):
+def resume(path, settings=SETTINGS, **kwargs):
     kwargs.setdefault("context", CONTEXT)
-    return run_ga(sphere, LOWER, UPPER, SETTINGS, checkpoint=path, resume=True, **kwargs)
+    return run_ga(sphere, LOWER, UPPER, settings, checkpoint=path, resume=True, **kwargs)
 
 
 def edit(path, *, seal=True, **changes):
@@ -98,15 +98,7 @@ def test_checkpoint_of_another_context_refused(checkpoint):
     with pytest.raises(ParameterError, match=r"`speed` is 7.5 there and 10.0 here"):
         resume(path, context={"preset": "a", "speed": 10.0})
     with pytest.raises(ParameterError, match=r"`settings.population_size` differs"):
-        run_ga(
-            sphere,
-            LOWER,
-            UPPER,
-            dataclasses.replace(SETTINGS, population_size=8),
-            checkpoint=path,
-            resume=True,
-            context=CONTEXT,
-        )
+        resume(path, dataclasses.replace(SETTINGS, population_size=8))
 
 
 # --------------------------------------------------------------------------------------------
