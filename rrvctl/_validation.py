@@ -10,9 +10,20 @@ import numbers
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from .exceptions import ParameterError
 
-__all__ = ["choice", "integer", "non_negative", "number", "optional_positive", "positive"]
+__all__ = [
+    "choice",
+    "float_array",
+    "integer",
+    "non_negative",
+    "number",
+    "optional_positive",
+    "positive",
+]
 
 
 def number(path: str, value: Any) -> float:
@@ -58,3 +69,18 @@ def choice(path: str, value: Any, choices: Sequence[str]) -> str:
     if value not in choices:
         raise ParameterError(f"`{path}` must be one of {', '.join(choices)}; got {value!r}")
     return value
+
+
+def float_array(
+    value: Any, message: str, *, copy: bool = False, **fields: Any
+) -> NDArray[np.float64]:
+    """``value`` as a float array (a new one with ``copy``, else a view where possible).
+
+    ``message`` is the text of the ParameterError raised when ``value`` is not numeric, a
+    :meth:`str.format` template of ``value`` and ``fields`` (``"... got {value!r}"``), filled
+    only when the conversion fails.
+    """
+    try:
+        return np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(message.format(value=value, **fields)) from None

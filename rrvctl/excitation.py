@@ -46,6 +46,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._io import read_text
 from ._validation import choice as _choice
+from ._validation import float_array as _float_array
 from ._validation import integer as _integer
 from ._validation import non_negative as _non_negative
 from ._validation import positive as _positive
@@ -113,22 +114,14 @@ def _check_lengths(obj: Any, rules: Mapping[str, str]) -> None:
 
 
 def _timepts(timepts: ArrayLike) -> NDArray[np.float64]:
-    try:
-        t = np.asarray(timepts, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(f"`timepts` must be an array of times [s]; got {timepts!r}") from None
+    t = _float_array(timepts, "`timepts` must be an array of times [s]; got {value!r}")
     if not np.all(np.isfinite(t)):
         raise ParameterError("`timepts` must be finite [s]; got a NaN or inf")
     return t
 
 
 def _wheel_positions(wheel_positions: Sequence[float]) -> NDArray[np.float64]:
-    try:
-        x = np.asarray(wheel_positions, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(
-            f"`wheel_positions` must be 4 numbers [m]; got {wheel_positions!r}"
-        ) from None
+    x = _float_array(wheel_positions, "`wheel_positions` must be 4 numbers [m]; got {value!r}")
     if x.shape != (4,):
         raise ParameterError(
             f"`wheel_positions` must be 4 numbers [m], one per wheelset; got shape {x.shape}"
@@ -1009,10 +1002,12 @@ class MeasuredProfile(TrackProfile):
     def __post_init__(self) -> None:
         arrays = {}
         for key in ("distance", "height"):
-            try:
-                value = np.array(getattr(self, key), dtype=float)
-            except (TypeError, ValueError):
-                raise ParameterError(f"`file.{key}` must be an array of numbers [m]") from None
+            value = _float_array(
+                getattr(self, key),
+                "`file.{key}` must be an array of numbers [m]",
+                copy=True,
+                key=key,
+            )
             if value.ndim != 1:
                 raise ParameterError(f"`file.{key}` must be 1-D [m]; got shape {value.shape}")
             if not np.all(np.isfinite(value)):

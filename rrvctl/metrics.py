@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._validation import float_array
 from .exceptions import ParameterError
 
 __all__ = [
@@ -51,10 +52,7 @@ SETTLING_BAND_ACC_PITCH = 0.002
 
 def _signal(name: str, values: ArrayLike) -> NDArray[np.float64]:
     """A non-empty, finite, 1-D float array, or a ParameterError naming ``name``."""
-    try:
-        array = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(f"`{name}` must be an array of numbers; got {values!r}") from None
+    array = float_array(values, "`{name}` must be an array of numbers; got {value!r}", name=name)
     if array.ndim != 1:
         raise ParameterError(f"`{name}` must be 1-D; got shape {array.shape}")
     if array.size == 0:

@@ -32,6 +32,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 from threadpoolctl import threadpool_limits
 
+from ._validation import float_array
 from .exceptions import ParameterError
 from .model.coupled import CoupledModel, check_dense_size
 from .stability import Stability, classify_stability, pole_classes
@@ -241,12 +242,11 @@ def _state_matrix(model: CoupledModel, system: object) -> NDArray[np.float64]:
     """The square state matrix of ``system`` (a StateSpace or an array), checked against
     ``model``."""
     a = getattr(system, "A", system)
-    try:
-        a = np.asarray(a, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(
-            f"`system` must be a StateSpace or a square state matrix; got {type(system).__name__}"
-        ) from None
+    a = float_array(
+        a,
+        "`system` must be a StateSpace or a square state matrix; got {kind}",
+        kind=type(system).__name__,
+    )
     n = model.n_dof
     if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] < 2 * n:
         raise ParameterError(

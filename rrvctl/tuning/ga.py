@@ -53,6 +53,7 @@ from tqdm import tqdm
 
 from .._io import read_json, remove_stale_temporaries, write_text_atomic
 from .._provenance import canonical, content_hash, first_difference
+from .._validation import float_array
 from .._version import __version__
 from ..exceptions import ParameterError, RrvctlError
 from ..progress import Progress
@@ -147,10 +148,9 @@ def _choice(name: str, value: Any, table: Sequence[str]) -> str:
 def _bounds(lower: ArrayLike, upper: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     arrays = []
     for name, values in (("lower", lower), ("upper", upper)):
-        try:
-            array = np.array(values, dtype=float)
-        except (TypeError, ValueError):
-            raise ParameterError(f"`{name}` must be an array of numbers; got {values!r}") from None
+        array = float_array(
+            values, "`{name}` must be an array of numbers; got {value!r}", copy=True, name=name
+        )
         if array.ndim != 1 or array.size == 0:
             raise ParameterError(f"`{name}` must be a non-empty 1-D array; got shape {array.shape}")
         if not np.all(np.isfinite(array)):
@@ -792,12 +792,10 @@ def _check_made_for(
 
 def _checked_array(where: str, name: str, value: Any, shape: tuple[int, ...]) -> NDArray:
     """``value`` as a float array of ``shape`` with finite entries, or a ParameterError."""
+    message = "{where}: `{name}` must be numbers; got {value!r:.80}"
     if isinstance(value, bool) or not isinstance(value, list | int | float):
-        raise ParameterError(f"{where}: `{name}` must be numbers; got {value!r:.80}")
-    try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{where}: `{name}` must be numbers; got {value!r:.80}") from None
+        raise ParameterError(message.format(where=where, name=name, value=value))
+    array = float_array(value, message, copy=True, where=where, name=name)
     if array.shape != shape:
         raise ParameterError(f"{where}: `{name}` must have shape {shape}; got {array.shape}")
     if not np.all(np.isfinite(array)):

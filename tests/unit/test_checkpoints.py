@@ -120,6 +120,8 @@ def test_checkpoint_of_another_context_refused(checkpoint):
         ({"costs": lambda c: [*c[:-1], float("nan")]}, r"`costs\[5\]` must be finite"),
         ({"population": lambda p: p[:-1]}, r"`population` must have shape \(6, 3\); got \(5, 3\)"),
         ({"history": []}, r"`history` must have shape \(4,\); got \(0,\)"),
+        ({"costs": lambda c: ["x"] * len(c)}, r"`costs` must be numbers; got \['x', 'x'"),
+        ({"costs": True}, r"`costs` must be numbers; got True"),
         ({"generation": 9}, r"`generation` must be in \[0, 4\]; got 9"),
         ({"generation": 3}, r"`history` must have shape \(3,\)"),
         ({"n_evaluations": 7}, r"`n_evaluations` must be 26 after generation 4"),

@@ -417,6 +417,7 @@ def test_tournament_size_accepted_for_tournament():
         ([0.0, 0.0], [1.0], r"`lower` and `upper` must have the same length"),
         ([0.0, 1.0], [1.0, 1.0], r"`upper\[1\]` must be > `lower\[1\]`"),
         ([[0.0]], [[1.0]], r"`lower` must be a non-empty 1-D array"),
+        ([0.0, 0.0], ["a", 1.0], r"`upper` must be an array of numbers; got \['a', 1.0\]"),
         ([0.0, -math.inf], [1.0, 1.0], r"`lower` must be finite"),
     ],
 )
