@@ -101,14 +101,7 @@ def test_oscillating_and_overdamped_car_body_modes_of_the_zhai_coach():
 def test_labels_of_the_default_preset(model):
     modes = modal_analysis(model)
     first = [m.label for m in modes.modes[:6]]
-    assert first == [
-        "carbody.bounce",
-        "carbody.pitch",
-        "bogie1.bounce",
-        "bogie2.bounce",
-        "bogie1.pitch",
-        "bogie2.pitch",
-    ]
+    assert first == list(VEHICLE_MODES[:6])  # the documented order of frequency
     assert modes.find("carbody.bounce").energy_share["carbody.bounce"] > 0.95
     track = [m for m in modes if m.label.startswith("track.")]
     assert {"track.rail", "track.sleeper", "track.ballast"} <= {m.label for m in track}
