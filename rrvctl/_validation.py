@@ -7,16 +7,19 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .exceptions import ParameterError
 
+_T = TypeVar("_T")
+
 __all__ = [
     "choice",
+    "entry",
     "float_array",
     "integer",
     "non_negative",
@@ -84,3 +87,15 @@ def float_array(
         return np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise ParameterError(message.format(value=value, **fields)) from None
+
+
+def entry(
+    table: Mapping[str, _T], name: str, what: str, *, valid: Iterable[str] | None = None
+) -> _T:
+    """``table[name]``, or a ParameterError naming ``what`` and listing the valid names
+    (``valid``, by default the keys of ``table``)."""
+    try:
+        return table[name]
+    except KeyError:
+        names = table if valid is None else valid
+        raise ParameterError(f"unknown {what} {name!r}; valid: {', '.join(names)}") from None

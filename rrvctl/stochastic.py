@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._validation import entry
 from ._version import __version__
 from .analysis import closed_loop_frequency_response
 from .comfort import comfort_metrics, spectral_metrics, spectral_rms, weighted_rms
@@ -422,12 +423,7 @@ class SpectralResponse:
 
     def __getitem__(self, name: str) -> NDArray[np.float64]:
         """The PSD of output ``name`` [unit^2/Hz]."""
-        try:
-            return self.psd[name]
-        except KeyError:
-            raise ParameterError(
-                f"unknown output {name!r}; valid: {', '.join(self.outputs)}"
-            ) from None
+        return entry(self.psd, name, "output", valid=self.outputs)
 
     def rms(self, name: str, weighting: Any = None) -> float:
         """R.m.s. of output ``name`` [unit], optionally weighted (see

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._io import atomic_path, check_input_file
-from ..exceptions import ParameterError
+from .._validation import entry
 
 __all__ = ["SimulationResult"]
 
@@ -56,12 +56,7 @@ class SimulationResult:
     provenance: dict[str, Any] = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> NDArray[np.float64]:
-        try:
-            return self.signals[name]
-        except KeyError:
-            raise ParameterError(
-                f"unknown signal {name!r}; valid signals: {', '.join(self.signals)}"
-            ) from None
+        return entry(self.signals, name, "signal")
 
     @property
     def signal_names(self) -> list[str]:

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rrvctl._validation import float_array
+from rrvctl._validation import entry, float_array
 from rrvctl.exceptions import ParameterError
 
 
@@ -21,3 +21,14 @@ def test_float_array_message_names_the_value_and_fields():
         float_array(["a"], "`{name}` must be numbers; got {value!r}", name="lower")
     with pytest.raises(ParameterError, match=r"^got str$"):
         float_array("abc", "got {kind}", kind="str")
+
+
+def test_entry_lists_the_valid_names():
+    table = {"carbody.z": 1, "carbody.pitch": 2}
+    assert entry(table, "carbody.pitch", "signal") == 2
+    with pytest.raises(
+        ParameterError, match=r"^unknown signal 'x'; valid: carbody\.z, carbody\.pitch$"
+    ):
+        entry(table, "x", "signal")
+    with pytest.raises(ParameterError, match=r"^unknown output 'x'; valid: a, b$"):
+        entry(table, "x", "output", valid=("a", "b"))
