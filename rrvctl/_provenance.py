@@ -12,13 +12,26 @@ import dataclasses
 import hashlib
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
-__all__ = ["canonical", "content_hash", "first_difference", "parameters_hash"]
+__all__ = ["canonical", "content_hash", "first_difference", "json_ready", "parameters_hash"]
 
 _DESCRIPTIVE_FIELDS = ("name", "citation", "notes")
 """Fields of :class:`~rrvctl.parameters.Parameters` that describe a set, not its physics."""
+
+
+def json_ready(value: Any, leaf: Callable[[Any], Any]) -> Any:
+    """``value`` with its mappings rebuilt as dicts with string keys, its lists and tuples as
+    lists and its numpy scalars and arrays as Python numbers and lists, each item in turn;
+    every other value is ``leaf(value)``."""
+    if isinstance(value, Mapping):
+        return {str(k): json_ready(v, leaf) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_ready(v, leaf) for v in value]
+    if hasattr(value, "tolist") and not isinstance(value, str):  # numpy scalar or array
+        return json_ready(value.tolist(), leaf)
+    return leaf(value)
 
 
 def canonical(value: Any) -> Any:
@@ -28,15 +41,13 @@ def canonical(value: Any) -> Any:
     is neither a dataclass, a container nor a number is represented by its class name and
     ``vars()`` (or its ``repr`` when it has none).
     """
+    return json_ready(value, _canonical_leaf)
+
+
+def _canonical_leaf(value: Any) -> Any:
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         fields = {f.name: canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}
         return {"__type__": type(value).__qualname__, **fields}
-    if isinstance(value, Mapping):
-        return {str(k): canonical(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [canonical(v) for v in value]
-    if hasattr(value, "tolist") and not isinstance(value, str):  # numpy scalar or array
-        return canonical(value.tolist())
     if isinstance(value, bool) or value is None or isinstance(value, int | str):
         return value
     if isinstance(value, float):

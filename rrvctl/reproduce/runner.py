@@ -32,7 +32,7 @@ from types import ModuleType
 from typing import Any
 
 from .._io import probe_folder, write_text_atomic
-from .._provenance import content_hash
+from .._provenance import content_hash, json_ready
 from .._version import __version__
 from ..exceptions import ParameterError
 from ..parameters import Parameters, to_dict
@@ -218,14 +218,12 @@ def input_hash(
 
 
 def _plain(value: Any) -> Any:
-    """JSON-ready copy: numpy scalars and arrays as Python numbers and lists, tuples as lists,
-    non-finite floats as None (strict JSON has no NaN)."""
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    if hasattr(value, "tolist") and not isinstance(value, str):  # numpy scalar or array
-        return _plain(value.tolist())
+    """JSON-ready copy (:func:`rrvctl._provenance.json_ready`), non-finite floats as None
+    (strict JSON has no NaN)."""
+    return json_ready(value, _finite_or_none)
+
+
+def _finite_or_none(value: Any) -> Any:
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     return value

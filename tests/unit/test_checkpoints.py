@@ -8,7 +8,13 @@ import json
 import numpy as np
 import pytest
 
-from rrvctl._provenance import canonical, content_hash, first_difference, parameters_hash
+from rrvctl._provenance import (
+    canonical,
+    content_hash,
+    first_difference,
+    json_ready,
+    parameters_hash,
+)
 from rrvctl.cli import main
 from rrvctl.exceptions import ParameterError
 from rrvctl.presets import load_preset
@@ -481,3 +487,13 @@ def test_engineering_checkpoint_of_another_run_refused(params, tmp_path, capsys)
     code = main(["tune", *paper, "--checkpoint", str(base), "--resume", "--speeds", "12"])
     _, err = capsys.readouterr()
     assert code == 2 and "`settings.speeds` is [10.0] there and [12.0] here" in err
+
+
+def test_json_ready_rebuilds_containers_and_hands_the_rest_to_leaf():
+    value = {"a": (1, np.array([2.0, np.nan])), 3: np.float64(4.0), "s": "x", "n": None}
+    assert json_ready(value, repr) == {
+        "a": ["1", ["2.0", "nan"]],
+        "3": "4.0",
+        "s": "'x'",
+        "n": "None",
+    }

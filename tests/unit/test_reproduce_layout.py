@@ -3,16 +3,18 @@ module importable on its own, no import cycle, a cache key per study module."""
 
 import ast
 import hashlib
+import json
 import os
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import rrvctl.reproduce
 from rrvctl.reproduce import Study, StudyResult
-from rrvctl.reproduce.runner import registered_studies, study_source_hash
+from rrvctl.reproduce.runner import registered_studies, study_source_hash, to_json
 from tests._hang import hang_guard
 
 PACKAGE = Path(rrvctl.reproduce.__file__).parent
@@ -191,3 +193,8 @@ def test_study_run_is_render_of_compute(context_stub=None):
 @pytest.mark.parametrize("word", ["compute(context)", "render(result, context)", "STUDIES"])
 def test_the_study_docstring_says_how_to_add_one(word):
     assert "How to add a study" in Study.__doc__ and word in Study.__doc__
+
+
+def test_to_json_is_strict_json_with_null_for_non_finite_numbers():
+    payload = {"x": np.array([1.0, np.nan]), "t": (np.inf, np.int64(2)), 1: "a"}
+    assert json.loads(to_json(payload)) == {"x": [1.0, None], "t": [None, 2], "1": "a"}
