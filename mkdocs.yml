@@ -78,6 +78,8 @@ plugins:
           paths: [.]
           options:
             docstring_style: numpy
+            extensions:
+              - docs/griffe_filled_docstrings.py:FilledDocstrings
             show_source: false
             show_root_heading: true
             show_root_full_path: true
@@ -91,6 +93,7 @@ plugins:
 exclude_docs: |
   make_figures.py
   hooks.py
+  griffe_filled_docstrings.py
   tutorial_session.py
   figures/numbers.json
   __pycache__/

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ._docstrings import fill
 from ._io import atomic_path
 from .exceptions import ParameterError
 
@@ -428,6 +429,17 @@ def plot_receptance(result: Any, ax: Any = None) -> list:
     return lines
 
 
+_FREQUENCY_RESPONSES = """
+    freq_hz : ndarray
+        [Hz]
+    responses : dict of str to ndarray of complex
+        Label -> response at ``freq_hz``.
+"""
+"""The parameters of the frequency-response plots :func:`plot_bode` and
+:func:`plot_frequency_magnitude`."""
+
+
+@fill(frequency_responses=_FREQUENCY_RESPONSES)
 def plot_bode(
     freq_hz: np.ndarray,
     responses: dict[str, np.ndarray],
@@ -442,10 +454,7 @@ def plot_bode(
 
     Parameters
     ----------
-    freq_hz : ndarray
-        [Hz]
-    responses : dict of str to ndarray of complex
-        Label -> response at ``freq_hz``.
+    %(frequency_responses)s
     title, ylabel : str
     unit : str, optional
         Unit of the responses, e.g. ``"(m/s^2)/m"``: the magnitude axis reads
@@ -952,6 +961,7 @@ def plot_poles(
     return artists
 
 
+@fill(frequency_responses=_FREQUENCY_RESPONSES)
 def plot_frequency_magnitude(
     freq_hz: np.ndarray,
     responses: dict[str, np.ndarray],
@@ -967,10 +977,7 @@ def plot_frequency_magnitude(
 
     Parameters
     ----------
-    freq_hz : ndarray
-        [Hz]
-    responses : dict of str to ndarray of complex
-        Label -> response at ``freq_hz``.
+    %(frequency_responses)s
     ax : matplotlib Axes, optional
     ylabel : str
         Label of the magnitude axis (with its unit).
