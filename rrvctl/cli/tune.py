@@ -125,36 +125,38 @@ def _add_design_options(p: argparse.ArgumentParser) -> None:
 
 def _add_ga_options(p: argparse.ArgumentParser) -> None:
     """The GA's size, seed, workers and checkpoint files."""
-    p.add_argument(
-        "--population",
-        type=int_range(
-            4, 10_000, why="the elite and the crossover need a few; 1e4 is 500 times the paper's"
+    # the sizes of the search: counts N, each in its own range
+    for flag, kind, text in (
+        (
+            "--population",
+            int_range(
+                4,
+                10_000,
+                why="the elite and the crossover need a few; 1e4 is 500 times the paper's",
+            ),
+            "GA population size (default: the engineering design's 30, six genes; the paper's "
+            "20 with --formulation paper)",
         ),
-        metavar="N",
-        help="GA population size (default: the engineering design's 30, six genes; the paper's "
-        "20 with --formulation paper)",
-    )
-    p.add_argument(
-        "--generations",
-        type=int_range(1, limits.MAX_EVALUATIONS, why="population x generations evaluations"),
-        metavar="N",
-        help="most GA generations; the stall test may stop earlier (default: the engineering "
-        "design's 50; the paper's 100 with --formulation paper)",
-    )
-    p.add_argument(
-        "--ga-runs",
-        type=int_range(1, 20, why="each run costs a whole GA"),
-        metavar="N",
-        help="engineering design: independent six-gene GA runs, each refined, the best kept "
-        "(default 1)",
-    )
-    p.add_argument(
-        "--refine-evaluations",
-        type=int_range(0, limits.MAX_EVALUATIONS, why="as many as a GA"),
-        metavar="N",
-        help="engineering design: most evaluations of the Nelder-Mead refinement of each GA "
-        "run's best, all six gains together inside the constraints; 0: none (default 1500)",
-    )
+        (
+            "--generations",
+            int_range(1, limits.MAX_EVALUATIONS, why="population x generations evaluations"),
+            "most GA generations; the stall test may stop earlier (default: the engineering "
+            "design's 50; the paper's 100 with --formulation paper)",
+        ),
+        (
+            "--ga-runs",
+            int_range(1, 20, why="each run costs a whole GA"),
+            "engineering design: independent six-gene GA runs, each refined, the best kept "
+            "(default 1)",
+        ),
+        (
+            "--refine-evaluations",
+            int_range(0, limits.MAX_EVALUATIONS, why="as many as a GA"),
+            "engineering design: most evaluations of the Nelder-Mead refinement of each GA "
+            "run's best, all six gains together inside the constraints; 0: none (default 1500)",
+        ),
+    ):
+        p.add_argument(flag, type=kind, metavar="N", help=text)
     p.add_argument(
         "--crossover-fraction",
         type=float_range(0.0, 1.0, unit="-", low_open=False),
