@@ -8,7 +8,13 @@ import json
 import numpy as np
 import pytest
 
-from rrvctl._provenance import canonical, content_hash, first_difference, parameters_hash
+from rrvctl._provenance import (
+    canonical,
+    content_hash,
+    first_difference,
+    json_ready,
+    parameters_hash,
+)
 from rrvctl.cli import main
 from rrvctl.exceptions import ParameterError
 from rrvctl.presets import load_preset
@@ -34,9 +40,9 @@ def checkpoint(tmp_path):
     return path, result
 
 
-def resume(path, **kwargs):
+def resume(path, settings=SETTINGS, **kwargs):
     kwargs.setdefault("context", CONTEXT)
-    return run_ga(sphere, LOWER, UPPER, SETTINGS, checkpoint=path, resume=True, **kwargs)
+    return run_ga(sphere, LOWER, UPPER, settings, checkpoint=path, resume=True, **kwargs)
 
 
 def edit(path, *, seal=True, **changes):
@@ -98,15 +104,7 @@ def test_checkpoint_of_another_context_refused(checkpoint):
     with pytest.raises(ParameterError, match=r"`speed` is 7.5 there and 10.0 here"):
         resume(path, context={"preset": "a", "speed": 10.0})
     with pytest.raises(ParameterError, match=r"`settings.population_size` differs"):
-        run_ga(
-            sphere,
-            LOWER,
-            UPPER,
-            dataclasses.replace(SETTINGS, population_size=8),
-            checkpoint=path,
-            resume=True,
-            context=CONTEXT,
-        )
+        resume(path, dataclasses.replace(SETTINGS, population_size=8))
 
 
 # --------------------------------------------------------------------------------------------
@@ -128,6 +126,8 @@ def test_checkpoint_of_another_context_refused(checkpoint):
         ({"costs": lambda c: [*c[:-1], float("nan")]}, r"`costs\[5\]` must be finite"),
         ({"population": lambda p: p[:-1]}, r"`population` must have shape \(6, 3\); got \(5, 3\)"),
         ({"history": []}, r"`history` must have shape \(4,\); got \(0,\)"),
+        ({"costs": lambda c: ["x"] * len(c)}, r"`costs` must be numbers; got \['x', 'x'"),
+        ({"costs": True}, r"`costs` must be numbers; got True"),
         ({"generation": 9}, r"`generation` must be in \[0, 4\]; got 9"),
         ({"generation": 3}, r"`history` must have shape \(3,\)"),
         ({"n_evaluations": 7}, r"`n_evaluations` must be 26 after generation 4"),
@@ -487,3 +487,13 @@ def test_engineering_checkpoint_of_another_run_refused(params, tmp_path, capsys)
     code = main(["tune", *paper, "--checkpoint", str(base), "--resume", "--speeds", "12"])
     _, err = capsys.readouterr()
     assert code == 2 and "`settings.speeds` is [10.0] there and [12.0] here" in err
+
+
+def test_json_ready_rebuilds_containers_and_hands_the_rest_to_leaf():
+    value = {"a": (1, np.array([2.0, np.nan])), 3: np.float64(4.0), "s": "x", "n": None}
+    assert json_ready(value, repr) == {
+        "a": ["1", ["2.0", "nan"]],
+        "3": "4.0",
+        "s": "'x'",
+        "n": "None",
+    }
