@@ -818,7 +818,8 @@ def plot_ga_convergence(
 
     The mean includes penalised (unstable or failed) candidates. The axis stops ``decades``
     above the largest best cost; a mean beyond it is not dropped: it is drawn as a triangle on
-    the top edge, annotated with its value, and the legend says so.
+    the top edge, one note beside the marks gives their generations and values, and the
+    legend says so.
 
     Parameters
     ----------
@@ -855,20 +856,26 @@ def plot_ga_convergence(
             ms=6,
             label="mean off scale (penalised candidates)",
         )
-        for g, m in zip(generations[~inside], mean_history[~inside], strict=True):
-            artists.append(
-                ax.annotate(
-                    f"{m:.1e}",
-                    (g, edge),
-                    xytext=(0, -4),
-                    textcoords="offset points",
-                    ha="center",
-                    va="top",
-                    rotation=90,
-                    fontsize=6.5,
-                    color="C3",
-                )
+        off = generations[~inside]
+        runs = np.split(off, np.flatnonzero(np.diff(off) > 1) + 1)
+        where = ", ".join(f"{r[0]}" if r.size == 1 else f"{r[0]}-{r[-1]}" for r in runs)
+        values = mean_history[~inside]
+        # one note for all the marks (a value under each would overlap its neighbours')
+        artists.append(
+            ax.annotate(
+                f"mean off scale at generation{'s' if off.size > 1 else ''} {where}: "
+                f"{np.min(values):.1e} to {np.max(values):.1e}"
+                if off.size > 1
+                else f"mean off scale at generation {where}: {values[0]:.1e}",
+                (float(off[-1]), edge),
+                xytext=(8, 0),
+                textcoords="offset points",
+                ha="left",
+                va="center",
+                fontsize=7,
+                color="C3",
             )
+        )
     ax.set_xlabel("generation [-]")
     ax.set_ylabel(f"cost CF [{unit}]" if unit else "cost CF")
     if title:

@@ -162,3 +162,15 @@ def test_a_worse_spectral_rms_is_named_at_its_worst_speed():
     words = engineering_design._spectral_worse(rep, [5.0, 20.0])
     assert words == "pitch +12 % at 5 m/s"
     assert engineering_design._spectral_worse({"comfort": {}}, [5.0]) == "-"
+
+
+def test_the_sensor_bias_table_gives_each_loops_steady_stroke_and_force(rendered):
+    (table,) = [t for t in rendered.tables if t.title.startswith("Sensor-bias budget")]
+    assert "5 mg on both accelerometers at the worst signs" in table.title
+    assert "budget: 10 % of the stroke limit and of the force rating" in table.title
+    row = _row(table, "engineering design")
+    stroke, share = row["steady stroke [mm] (of the limit)"].rstrip(" %)").split(" (")
+    # the stroke limit is 50 mm: the share is the value over it
+    assert float(share) == pytest.approx(100 * float(stroke) / 50.0, rel=1e-2)
+    assert 0.0 < float(stroke) < 50.0
+    assert row["within the budget"] in ("yes", "no")

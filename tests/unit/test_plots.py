@@ -50,7 +50,21 @@ def test_ga_convergence_marks_the_means_off_its_axis():
     assert len(inside) + len(marks.get_xdata()) == len(mean)  # none dropped
     assert list(marks.get_xdata()) == [1, 2] and np.all(marks.get_ydata() < top)
     assert np.all(inside < top)
-    assert {t.get_text() for t in ax.texts} == {"3.5e+09", "5.0e+08"}
+    assert [t.get_text() for t in ax.texts] == [
+        "mean off scale at generations 1-2: 5.0e+08 to 3.5e+09"
+    ]
+
+
+def test_ga_convergence_notes_many_marks_once_without_overlap():
+    """Six penalised generations in a row and one more: one note, no text over another."""
+    best = np.full(40, 1e-5)
+    mean = np.full(40, 2e-5)
+    mean[[0, 1, 2, 3, 4, 5, 7]] = [3.5e9, 3e9, 1e9, 5e8, 5e8, 5e8, 1.5e9]
+    fig, axes = new_figure()
+    plot_ga_convergence(best, mean, ax=axes[0, 0], title="u1")
+    texts = [t.get_text() for t in axes[0, 0].texts]
+    assert texts == ["mean off scale at generations 1-6, 8: 5.0e+08 to 3.5e+09"]
+    assert not [f for f in check_figure(fig) if f.startswith("text overlap")]
 
 
 def test_ga_convergence_without_penalties_has_no_marks():

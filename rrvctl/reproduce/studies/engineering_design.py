@@ -286,6 +286,11 @@ def _trade_words(result: EngineeringResult, eng: dict[str, Any], speeds: list[fl
     return dip + spectral + random + band
 
 
+def _share(value: float, fraction: float) -> str:
+    """``"2.24 (4.5 %)"``: a value and its fraction of a limit."""
+    return f"{value:.3g} ({100 * fraction:.1f} %)"
+
+
 def _fmt(value: Any, scale: float = 1.0, digits: str = ".3g") -> str:
     if value is None:
         return "-"
@@ -343,6 +348,50 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
         ),
         tuple(rows),
     )
+    bias_rows = []
+    for label, rep in result.reports.items():
+        bias = rep.get("sensor_bias")
+        if not bias:
+            bias_rows.append((label, "-", "-", "-"))
+            continue
+        within = (
+            "yes"
+            if bias["budget_fraction"] is None
+            or max(bias["stroke_fraction_of_limit"], bias["force_fraction_of_rating"])
+            <= bias["budget_fraction"]
+            else "no"
+        )
+        bias_rows.append(
+            (
+                label,
+                _share(1e3 * bias["steady_stroke_m"], bias["stroke_fraction_of_limit"]),
+                _share(1e-3 * bias["steady_force_n"], bias["force_fraction_of_rating"]),
+                within,
+            )
+        )
+    some_bias = next(
+        (r["sensor_bias"] for r in result.reports.values() if r.get("sensor_bias")), None
+    )
+    bias_words = (
+        f"{some_bias['accelerometer_bias_m_s2'] / 9.80665e-3:.3g} mg on both accelerometers at the "
+        "worst signs"
+        + (
+            f"; budget: {100 * some_bias['budget_fraction']:.0f} % of the stroke limit and of the "
+            "force rating"
+            if some_bias["budget_fraction"] is not None
+            else ""
+        )
+        if some_bias
+        else "no stable loop"
+    )
+    bias_table = Table(
+        f"Sensor-bias budget: the steady stroke and force of an accelerometer bias ({bias_words}; "
+        "the exact sampled loop's steady state; -: a loop that is not stable or not on the "
+        "real sensors)",
+        ("controller", "steady stroke [mm] (of the limit)", "steady force [kN] (of the rating)",
+         "within the budget"),
+        tuple(bias_rows),
+    )  # fmt: skip
     robust_rows = []
     for label, by_factor in result.robustness.items():
         cells = []
@@ -519,7 +568,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
             "(linear column); the dip: the nonlinear simulator with the real actuator "
             "(nonlinear column)."
         ),
-        tables=(comfort, robust, dip),
+        tables=(comfort, bias_table, robust, dip),
         figures=(figure,),
         data={
             "design": {k: v for k, v in design.items() if k != "channels"}
