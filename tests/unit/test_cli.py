@@ -6,7 +6,9 @@ import re
 import numpy as np
 import pytest
 
+from rrvctl import load_preset
 from rrvctl.cli import main
+from rrvctl.model import build_model
 
 
 def run(capsys, *argv):
@@ -84,6 +86,12 @@ def test_static(capsys):
     assert code == 0
     assert sum(data["wheel_loads_n"]) == pytest.approx(data["total_weight_n"], rel=1e-9)
     assert len(data["contact_compression_m"]) == 4 and len(data["contact_stiffness_n_per_m"]) == 4
+    # the linear model's contact: the Hertz spring in series with the rail, never stiffer
+    eq = build_model(load_preset()).equilibrium
+    assert data["effective_stiffness_n_per_m"] == pytest.approx(eq.effective_stiffness.tolist())
+    effective = np.asarray(data["effective_stiffness_n_per_m"])
+    assert np.all(effective <= np.asarray(data["contact_stiffness_n_per_m"]) * (1 + 1e-12))
+    assert "k_eff [MN/m]" in run(capsys, "static")[1]
 
 
 def test_receptance_with_plot(capsys, tmp_path):
