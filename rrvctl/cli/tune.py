@@ -116,6 +116,20 @@ def _add_design_options(p: argparse.ArgumentParser) -> None:
         "and force are judged at it (default: the preset's mass only)",
     )
     p.add_argument(
+        "--accelerometer-bias",
+        type=float_range(0.0, 1.0, unit="m/s^2", low_open=False, why="0 to about 100 mg"),
+        metavar="A",
+        help="constant bias of each accelerometer, either sign, of the sensor-bias budget "
+        "[m/s^2] (default 0.049, 5 mg; 0: not checked)",
+    )
+    p.add_argument(
+        "--bias-fraction",
+        type=float_range(0.0, 1.0, unit="-", why="a fraction of the limits"),
+        metavar="F",
+        help="the steady stroke and force of that bias at the worst signs within this fraction "
+        "of the stroke limit and of the force rating (default 0.1)",
+    )
+    p.add_argument(
         "--channel",
         choices=("u1", "u2", "both"),
         default="both",
@@ -229,11 +243,13 @@ def _check_run(args: argparse.Namespace) -> list[str]:
     for option, value in (
         ("--ga-runs", args.ga_runs),
         ("--refine-evaluations", args.refine_evaluations),
+        ("--accelerometer-bias", args.accelerometer_bias),
+        ("--bias-fraction", args.bias_fraction),
     ):
         if not engineering and value is not None:
             raise ParameterError(
-                f"`{option}` sets the engineering design's search (`--formulation "
-                f"engineering`); the paper formulation keeps its GA alone; got {option} {value}"
+                f"`{option}` sets the engineering design (`--formulation engineering`); the "
+                f"paper formulation keeps its GA alone; got {option} {value}"
             )
     if not engineering and args.mass_scales is not None:
         raise ParameterError(
@@ -308,6 +324,8 @@ def _design(args: argparse.Namespace, params: Parameters) -> Any:
             for key, value in (
                 ("ga_runs", args.ga_runs),
                 ("refine_evaluations", args.refine_evaluations),
+                ("accelerometer_bias", args.accelerometer_bias),
+                ("bias_fraction", args.bias_fraction),
             )
             if value is not None
         },

@@ -1839,8 +1839,7 @@ BINDING_SLACK = 0.03
 _ADVICE = (
     ("stable", "the sampled loop is not stable: a faster servo (--actuator-bandwidth)"),
     ("bias", "an accelerometer bias drives a steady stroke and force: accelerometers of "
-             "smaller bias (EngineeringSettings.accelerometer_bias) or a larger budget "
-             "(EngineeringSettings.bias_fraction)"),
+             "smaller bias (--accelerometer-bias) or a larger budget (--bias-fraction)"),
     ("stroke", "more stroke to the bump stops (--stroke-limit) or lower design speeds (--speeds)"),
     ("force", "a larger actuator force rating (--force-limit) or lower design speeds (--speeds)"),
     ("carbody", "the car body is driven harder than passive on vertical curves: lower design "

@@ -125,3 +125,27 @@ def test_tune_defaults_differ_between_api_and_cli_and_both_say_so():
     assert "rrvctl.tune() defaults to paper" in option.help
     doc = " ".join(rrvctl.tune.__doc__.split())
     assert "``rrvctl tune`` defaults to ``--formulation engineering``" in doc
+
+
+def test_tune_sensor_bias_options_reach_the_design_settings():
+    """``--accelerometer-bias`` and ``--bias-fraction`` set the budget; left out, the
+    settings' defaults (5 mg, 10 %) hold."""
+    from rrvctl import load_preset
+    from rrvctl.cli.tune import _design
+    from rrvctl.tuning.engineering import EngineeringSettings
+
+    parser = build_parser()
+    params = load_preset()
+    ga = ["--population", "30", "--generations", "50"]
+    args = parser.parse_args(
+        ["tune", *ga, "--accelerometer-bias", "0.02", "--bias-fraction", "0.25"]
+    )
+    settings = _design(args, params)
+    assert (settings.accelerometer_bias, settings.bias_fraction) == (0.02, 0.25)
+    default = _design(parser.parse_args(["tune", *ga]), params)
+    ref = EngineeringSettings()
+    assert (default.accelerometer_bias, default.bias_fraction) == (
+        ref.accelerometer_bias,
+        ref.bias_fraction,
+    )
+    assert ref.accelerometer_bias == pytest.approx(5 * 9.80665e-3)
