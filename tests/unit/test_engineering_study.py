@@ -91,6 +91,7 @@ def test_the_summary_says_what_the_design_makes_worse(rendered):
     assert "On the random track its bogies' r.m.s. vertical acceleration changes by " in (
         rendered.summary
     )
+    assert "A 5 mg bias on its accelerometers holds " in rendered.summary
 
 
 def test_the_comfort_table_has_a_column_of_what_each_loop_makes_worse(rendered):

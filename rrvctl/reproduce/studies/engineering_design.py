@@ -276,6 +276,16 @@ def _trade_words(result: EngineeringResult, eng: dict[str, Any], speeds: list[fl
         if bogie != "-"
         else ""
     )
+    bias = eng.get("sensor_bias")
+    held = (
+        f"A {bias['accelerometer_bias_m_s2'] / 9.80665e-3:.3g} mg bias on its accelerometers "
+        f"holds {1e3 * bias['steady_stroke_m']:.2g} mm of stroke and "
+        f"{1e-3 * bias['steady_force_n']:.2g} kN of force at the worst signs "
+        f"({100 * bias['stroke_fraction_of_limit']:.0f} % and "
+        f"{100 * bias['force_fraction_of_rating']:.0f} % of the limits). "
+        if bias
+        else ""
+    )
     ms = _sensitivity_cell(eng)
     band = (
         f"Its sensitivity peaks Ms (u1, u2) {ms}: above 1 the loop amplifies the disturbances "
@@ -283,7 +293,7 @@ def _trade_words(result: EngineeringResult, eng: dict[str, Any], speeds: list[fl
         if ms != "-"
         else ""
     )
-    return dip + spectral + random + band
+    return dip + spectral + random + held + band
 
 
 def _share(value: float, fraction: float) -> str:
