@@ -137,9 +137,13 @@ def test_engineering_design_study_quick(tmp_path, corner_ga):
     assert isinstance(result.reports["LQG"]["weight_search"]["meets"], bool)
     rendered = study.render(result, context)
     assert (tmp_path / rendered.figures[0]).exists()
-    assert len(rendered.tables) == 3
+    assert [t.title.split(":")[0] for t in rendered.tables[1:3]] == [
+        "Sensor-bias budget",
+        "Robustness",
+    ]
+    assert len(rendered.tables) == 4
     # the robustness table says, per mass, which loop violates which constraint
-    robust = rendered.tables[1]
+    robust = rendered.tables[2]
     assert robust.header[2] == "mass x 0.8: meets constraints"
     for row in robust.rows:
         for factor, cell in zip(study.MASS_FACTORS, row[2::2], strict=True):
