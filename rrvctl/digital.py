@@ -74,6 +74,7 @@ __all__ = [
     "discrete_controller",
     "loop_actuator",
     "loop_transfer",
+    "margin_sizes",
     "measurement_bias_response",
     "sampled_closed_loop",
     "sampled_disk_margin",
@@ -1218,18 +1219,20 @@ def _margins_of(loop: _Loop) -> dict[str, float]:
     else:
         gm_db, w_gm = float("inf"), float("nan")
     if pms:
-        pm_arr = np.array(pms)
+        pm_arr = np.array(pms)  # python-control's signs: negative on the lead side of -180 deg
         i = int(np.argmin(np.abs(pm_arr)))
-        pm, w_pm = float(pm_arr[i]), float(wcs[i])
+        pm, w_pm = abs(float(pm_arr[i])), float(wcs[i])
+        side = "lag" if pm_arr[i] >= 0.0 else "lead"
         # the extra lag omega tau that brings the phase at a crossover to -180 deg (mod 360)
         delay_margin = float(
             min(np.deg2rad(np.remainder(p, 360.0)) / w for p, w in zip(pms, wcs, strict=True))
         )
     else:
-        pm, w_pm, delay_margin = float("inf"), float("nan"), float("inf")
+        pm, w_pm, delay_margin, side = float("inf"), float("nan"), float("inf"), None
     return {
         "gain_margin_db": gm_db,
         "phase_margin_deg": pm,
+        "phase_margin_side": side,
         "delay_margin_s": delay_margin,
         "sensitivity_peak": float(1.0 / d_min) if d_min > 0 else float("inf"),
         "gain_crossover_hz": w_pm / (2 * np.pi),
@@ -1253,11 +1256,15 @@ def sampled_margins(
         ``{"u1": {...}, "u2": {...}}`` with ``gain_margin_db`` (at the -180 deg crossing whose
         margin is nearest 0 dB, as :func:`control.stability_margins`; negative when the loop
         tolerates only a gain reduction; ``inf`` without a crossing), ``phase_margin_deg``
-        (smallest in size over the gain crossovers), ``delay_margin_s`` (the smallest extra
-        delay that destabilises, ``PM / omega_c`` over every crossover with PM taken in
-        ``[0, 360)`` deg), ``sensitivity_peak`` ``Ms = max |1 / (1 + L)|``,
-        ``gain_crossover_hz`` and ``phase_crossover_hz``. Margins describe a loop that is
-        stable when closed: check :func:`sampled_stability` too. The grid runs from 0.01 Hz
+        (the smallest phase change, lag or lead, that puts a gain crossover on -1: >= 0),
+        ``phase_margin_side`` (``"lag"``: the crossover's phase lies between -180 and 0 deg,
+        the usual case; ``"lead"``: beyond, where python-control's ``stability_margins``
+        gives the margin a negative sign; None without a crossover), ``delay_margin_s`` (the
+        smallest extra delay that destabilises, ``PM / omega_c`` over every crossover with
+        the lag to -180 deg taken in ``[0, 360)`` deg), ``sensitivity_peak``
+        ``Ms = max |1 / (1 + L)|``, ``gain_crossover_hz`` and ``phase_crossover_hz``. Margins
+        describe a loop that is stable when closed (check :func:`sampled_stability` too); the
+        requirements apply to their sizes (:func:`margin_sizes`). The grid runs from 0.01 Hz
         to the Nyquist frequency (800 points, log spaced), crossings refined by Brent's
         method.
     """
@@ -1268,6 +1275,32 @@ def sampled_margins(
     omega = _grid(plant.dt)
     grid = (omega, response.loop_matrix(omega))
     return {ch: _margins_of(_Loop(response, CHANNELS.index(ch), grid)) for ch in channels}
+
+
+def margin_sizes(margins: Mapping[str, float]) -> tuple[float, float]:
+    """The sizes ``(|GM| [dB], |PM| [deg])`` of one channel's margins, what a requirement such
+    as 6 dB / 45 deg is checked on.
+
+    For a loop that is stable when closed, the smallest gain change (up or down) or phase
+    change (lead or lag) that puts a crossing on -1 destabilises it, whichever side of -1 the
+    crossing lies (Skogestad & Postlethwaite, Multivariable Feedback Control, 2nd ed., 2005,
+    ch. 2). A loop that crosses 0 dB with its phase beyond -180 deg (an observer-based LQG,
+    or a PID whose derivative leads at a low crossover: ``phase_margin_side == "lead"``, a
+    negative phase margin in python-control's signs) is as robust as its size says, and a
+    gain margin below 0 dB says how much gain reduction the loop takes. A loop that is
+    unstable when closed has no margins to speak of: its stability check fails first.
+
+    Parameters
+    ----------
+    margins : mapping
+        One channel of :func:`sampled_margins` (``gain_margin_db``, ``phase_margin_deg``).
+
+    Returns
+    -------
+    tuple of float
+        ``(abs(gain_margin_db), abs(phase_margin_deg))``; ``inf`` without a crossing.
+    """
+    return abs(float(margins["gain_margin_db"])), abs(float(margins["phase_margin_deg"]))
 
 
 def _structured_peak(m: NDArray[np.complex128]) -> tuple[NDArray, NDArray]:

@@ -96,6 +96,12 @@ UNSTABLE_MARGINS_NOTE = (
 )
 
 
+def _lead(margins: Any) -> str:
+    """`` (lead)`` after a phase margin whose crossover lies beyond -180 deg (a phase lead of
+    that size destabilises; python-control would give it a negative sign), else nothing."""
+    return " (lead)" if margins.get("phase_margin_side") == "lead" else ""
+
+
 def _short_margins(margins: Any) -> str | None:
     """A note when a stable loop misses the usual robustness margins (the engineering
     formulation's constraints, 6 dB and 45 deg per channel), else None."""
@@ -107,13 +113,13 @@ def _short_margins(margins: Any) -> str | None:
         if not isinstance(m, dict):
             continue
         gm, pm = m.get("gain_margin_db"), m.get("phase_margin_deg")
-        misses = [
+        misses = [  # the requirement applies to the sizes (rrvctl.digital.margin_sizes)
             f"{label} {value:.3g} {unit}"
             for label, value, limit, unit in (
                 ("gain margin", gm, rule.gain_margin_db, "dB"),
                 ("phase margin", pm, rule.phase_margin_deg, "deg"),
             )
-            if value is not None and np.isfinite(value) and value < limit
+            if value is not None and np.isfinite(value) and abs(value) < limit
         ]
         if misses:
             short.append(f"{ch} ({', '.join(misses)})")

@@ -10,7 +10,7 @@ import numpy as np
 from ..exceptions import ParameterError
 from ..parameters import Parameters
 from ..stability import format_spectral_radius
-from ._control import _controller, _short_margins
+from ._control import _controller, _lead, _short_margins
 from ._options import (
     Payload,
     Result,
@@ -284,7 +284,7 @@ def _loop_lines(p: Payload) -> list[str]:
     for ch, m in loop["margins"].items():
         lines.append(
             f"  {ch}: gain margin {m['gain_margin_db']:.2f} dB, phase margin "
-            f"{m['phase_margin_deg']:.1f} deg, delay margin "
+            f"{m['phase_margin_deg']:.1f} deg{_lead(m)}, delay margin "
             f"{1e3 * m['delay_margin_s']:.3g} ms, Ms {m['sensitivity_peak']:.3g}"
         )
     if note := _short_margins(loop["margins"]):

@@ -13,7 +13,7 @@ from .. import limits
 from ..exceptions import ParameterError
 from ..parameters import Parameters
 from ..stability import format_spectral_radius
-from ._control import UNSTABLE_MARGINS_NOTE, _short_margins
+from ._control import UNSTABLE_MARGINS_NOTE, _lead, _short_margins
 from ._options import (
     _SPEED_WHY,
     RANDOM_SPECS,
@@ -436,7 +436,8 @@ def _loop_lines(p: Payload) -> list[str]:
         if m := margins.get(ch) if isinstance(margins, dict) else None:
             lines.append(
                 f"  {ch}: gain margin {_margin(m, 'gain_margin_db')} dB, phase margin "
-                f"{_margin(m, 'phase_margin_deg')} deg, Ms {_margin(m, 'sensitivity_peak')}"
+                f"{_margin(m, 'phase_margin_deg')} deg{_lead(m)}, "
+                f"Ms {_margin(m, 'sensitivity_peak')}"
             )
     for scale, by in (p.get("margins_by_mass_scale") or {}).items():
         radius_f = (p.get("spectral_radius_by_mass_scale") or {}).get(scale)

@@ -87,6 +87,7 @@ from ..digital import (
     PERFORMANCE_OUTPUTS,
     DiscreteController,
     SampledPlant,
+    margin_sizes,
     sampled_plant,
 )
 from ..exceptions import ParameterError
@@ -691,11 +692,13 @@ def engineering_controller(
 
 
 def _fast_margins(resp: NDArray[np.complex128]) -> tuple[float, float]:
-    """Gain margin [dB] and phase margin [deg] of ``L`` on a grid, crossings interpolated.
+    """Sizes of the gain margin [dB] and phase margin [deg] of ``L`` on a grid, crossings
+    interpolated.
 
     The same definitions as :func:`rrvctl.digital.sampled_margins` (the gain margin at the
     -180 deg crossing nearest 0 dB, the phase margin smallest in size over the gain
-    crossovers), without the root refinement. ``resp`` is ``L`` on an increasing grid that
+    crossovers), without the root refinement, as the sizes the requirements are checked on
+    (:func:`rrvctl.digital.margin_sizes`). ``resp`` is ``L`` on an increasing grid that
     ends at the Nyquist frequency.
     """
     im, mag = resp.imag, np.abs(resp)
@@ -714,8 +717,9 @@ def _fast_margins(resp: NDArray[np.complex128]) -> tuple[float, float]:
         ph1 = ph0 + ((ph1 - ph0 + 180.0) % 360.0 - 180.0)  # unwrap the step
         ph = ph0 + t * (ph1 - ph0)
         pms.append(float(np.remainder(ph, 360.0) - 180.0))
-    gm = min(gms, key=abs) if gms else math.inf
-    pm = min(pms, key=abs) if pms else math.inf
+    # the sizes the requirements apply to (:func:`rrvctl.digital.margin_sizes`)
+    gm = min(map(abs, gms)) if gms else math.inf
+    pm = min(map(abs, pms)) if pms else math.inf
     return gm, pm
 
 
@@ -1679,8 +1683,9 @@ def loop_report(
             scaled_checks[f"stable@{f:g}"] = verdict["classification"] == "stable"
             if "error" not in by_scale[f]:
                 for ch, m in by_scale[f].items():
-                    gm_ok = m["gain_margin_db"] >= settings.gain_margin_db
-                    pm_ok = m["phase_margin_deg"] >= settings.phase_margin_deg
+                    gm, pm = margin_sizes(m)
+                    gm_ok = gm >= settings.gain_margin_db
+                    pm_ok = pm >= settings.phase_margin_deg
                     scaled_checks[f"{ch}.gain_margin@{f:g}"] = bool(gm_ok)
                     scaled_checks[f"{ch}.phase_margin@{f:g}"] = bool(pm_ok)
         report["margins_by_mass_scale"] = {str(f): by_scale[f] for f in sorted(by_scale)}
@@ -1697,15 +1702,17 @@ def loop_report(
             if "error" in by_point[key]:
                 continue
             for ch, m in by_point[key].items():
+                gm, pm = margin_sizes(m)
+                sizes = {"gain_margin_db": gm, "phase_margin_deg": pm}
                 for name, req in (
                     ("gain_margin_db", settings.tolerance_gain_margin_db),
                     ("phase_margin_deg", settings.tolerance_phase_margin_deg),
                 ):
                     check = f"{ch}.{name.rsplit('_', 1)[0]}@{key}"
-                    scaled_checks[check] = bool(m[name] >= req)
-                    tol_slack[check] = m[name] / req - 1.0
+                    scaled_checks[check] = bool(sizes[name] >= req)
+                    tol_slack[check] = sizes[name] / req - 1.0
                     w = worst.setdefault(ch, {})
-                    if name not in w or m[name] < w[name]:
+                    if name not in w or sizes[name] < abs(w[name]):
                         w[name], w[f"{name.rsplit('_', 1)[0]}_at"] = m[name], key
         report["margins_by_tolerance"] = by_point
         report["spectral_radius_by_tolerance"] = radii_t
@@ -1757,8 +1764,9 @@ def loop_report(
         checks["bias_force"] = bias["force_fraction_of_rating"] <= settings.bias_fraction
     if "error" not in margins:
         for ch, m in margins.items():
-            checks[f"{ch}.gain_margin"] = bool(m["gain_margin_db"] >= settings.gain_margin_db)
-            checks[f"{ch}.phase_margin"] = bool(m["phase_margin_deg"] >= settings.phase_margin_deg)
+            gm, pm = margin_sizes(m)
+            checks[f"{ch}.gain_margin"] = bool(gm >= settings.gain_margin_db)
+            checks[f"{ch}.phase_margin"] = bool(pm >= settings.phase_margin_deg)
     disk = report.get("disk_margin") or {}
     disk_ok = settings.disk_margin_db is not None and disk.get("gain_margin_db") is not None
     if disk_ok:
@@ -1804,10 +1812,9 @@ def loop_report(
             continue
         at = "" if f == 1.0 else f"@{f:g}"
         for ch, m in by.items():
-            slack[f"{ch}.gain_margin{at}"] = m["gain_margin_db"] / settings.gain_margin_db - 1.0
-            slack[f"{ch}.phase_margin{at}"] = (
-                m["phase_margin_deg"] / settings.phase_margin_deg - 1.0
-            )
+            gm, pm = margin_sizes(m)
+            slack[f"{ch}.gain_margin{at}"] = gm / settings.gain_margin_db - 1.0
+            slack[f"{ch}.phase_margin{at}"] = pm / settings.phase_margin_deg - 1.0
     slack.update(tol_slack)
     if bias["required"]:
         slack["bias_stroke"] = 1.0 - bias["stroke_fraction_of_limit"] / settings.bias_fraction

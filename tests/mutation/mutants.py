@@ -865,8 +865,8 @@ MUTANTS: tuple[Mutant, ...] = (
     _m(
         "bias-budget-unchecked-by-ga",
         "rrvctl/tuning/engineering.py",
-        "        if s.bias_fraction is not None and s.accelerometer_bias > 0.0:\n",
-        "        if False:\n",
+        "        bias_on = s.bias_fraction is not None and s.accelerometer_bias > 0.0\n",
+        "        bias_on = False\n",
         "engineering GA: a candidate whose accelerometer bias drives a steady force over the "
         "budget ranks as feasible",
         "tests/unit/test_engineering.py::test_sensor_bias_budget_fast_path_is_the_generic_one",
@@ -879,6 +879,23 @@ MUTANTS: tuple[Mutant, ...] = (
         '        checks["bias_force"] = True\n',
         "loop report: a steady bias force over the budget passes",
         "tests/unit/test_engineering.py::test_sensor_bias_budget_fast_path_is_the_generic_one",
+    ),
+    _m(
+        "margin-sign-for-size",
+        "rrvctl/digital.py",
+        "        pm, w_pm = abs(float(pm_arr[i])), float(wcs[i])\n",
+        "        pm, w_pm = float(pm_arr[i]), float(wcs[i])\n",
+        "margin requirements: a phase-lead crossover far from -1 fails on its sign",
+        "tests/unit/test_real_actuator_studies.py::"
+        "test_an_lqg_crossing_0db_with_phase_lead_meets_the_margins_by_their_size",
+    ),
+    _m(
+        "fast-margin-sign-for-size",
+        "rrvctl/tuning/engineering.py",
+        "    pm = min(map(abs, pms)) if pms else math.inf\n",
+        "    pm = min(pms, key=abs) if pms else math.inf\n",
+        "GA margins: a phase-lead crossover far from -1 fails on its sign",
+        "tests/unit/test_engineering.py::test_fast_margins_are_the_sizes_a_requirement_is_checked_on",
     ),
     _m(
         "bogie-acceleration-mass",

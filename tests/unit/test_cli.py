@@ -596,3 +596,13 @@ def test_bode_names_where_each_peak_reduction_is_taken(capsys, tmp_path, monkeyp
     assert abs(expect_band - expect_whole) > 0.1  # the two are different numbers here
     assert float(band) == pytest.approx(expect_band, abs=0.051)
     assert float(whole) == pytest.approx(expect_whole, abs=0.051)
+
+
+def test_a_phase_lead_crossover_far_from_minus_one_meets_the_margin():
+    # -72 deg in python-control's signs: 72 deg from -1, a robust loop (an LQG's, e.g.)
+    from rrvctl.cli._control import _short_margins
+
+    lead = {"gain_margin_db": 16.8, "phase_margin_deg": -72.5}
+    assert _short_margins({"u1": lead}) is None
+    note = _short_margins({"u1": {"gain_margin_db": -4.0, "phase_margin_deg": -72.5}})
+    assert "u1 (gain margin -4 dB) below" in note

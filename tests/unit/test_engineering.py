@@ -125,6 +125,19 @@ def test_fast_margins_match_the_exact_sampled_margins(setup):
         assert fast[ch][1] == pytest.approx(exact[ch]["phase_margin_deg"], abs=0.2)
 
 
+def test_fast_margins_are_the_sizes_a_requirement_is_checked_on():
+    """A crossover with 108 deg of phase lead is 72 deg from -1 (python-control: -72 deg);
+    the GA's fast margins give the size, as the loop report's checks do."""
+    from rrvctl.tuning.engineering import _fast_margins
+
+    omega = np.geomspace(2 * np.pi * 1e-2, np.pi / 1e-3, 800)
+    lead = 3.0 / (omega / omega[0]) ** 0.5 * np.exp(1j * np.radians(108.0))
+    gm, pm = _fast_margins(lead)
+    assert gm == np.inf  # the phase never reaches -180 deg
+    assert pm == pytest.approx(72.0, abs=1e-9)
+    assert _fast_margins(np.conj(lead))[1] == pytest.approx(72.0, abs=1e-9)  # 108 deg of lag
+
+
 def test_evaluation_agrees_with_the_loop_report(setup, model):
     settings, plant, passive, problem = setup
     ev = problem.evaluate(U1, U2)
@@ -428,11 +441,12 @@ def _small_ga_settings(**kw):
 def test_default_mass_scales_give_todays_gains(params):
     """The preset's mass only, ``(1.0,)``: the gains and costs of a small GA are those of the
     formulation before mass scales existed (pinned from that code, seed 1; the sequential
-    strategy without refinement, which is that code's)."""
+    strategy without refinement, which is that code's; u2 re-pinned when the margin
+    requirements came to be checked on the margins' sizes, which admits its better gains)."""
     result = tune_engineering(params, settings=_small_ga_settings(), seed=1)
     pinned = {
         "u1": (181426.27372661847, 6242.749579323476, 2249.6851315764447, 0.7580886815873604),
-        "u2": (165798.09402163434, 154406.9364863149, 1291.8145118445211, 0.687707323259611),
+        "u2": (165798.09402163434, 4122.63139816131, 7977.170001226368, 0.6481800239157679),
     }
     for ch, (kp, ki, kd, cost) in pinned.items():
         got = result.channels[ch]
@@ -833,6 +847,7 @@ def test_cli_design_keeps_its_margins_behind_a_servo_30_percent_slower(capsys, t
         m = loop["margins"][ch]
         assert m["gain_margin_db"] is None or m["gain_margin_db"] >= 4.0, (ch, m)
         assert m["phase_margin_deg"] is None or m["phase_margin_deg"] >= 30.0, (ch, m)
+        assert m["phase_margin_side"] in ("lag", "lead", None)
 
 
 # --- the vertical curves in the time domain (sampled linear loop)

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from rrvctl import load_preset
-from rrvctl.baselines import lqg_suspension, lqg_within_limits
-from rrvctl.digital import sampled_plant, sampled_stability
+from rrvctl.baselines import DEFAULT_LQG_WEIGHTS, lqg_suspension, lqg_within_limits
+from rrvctl.digital import margin_sizes, sampled_plant, sampled_stability
 from rrvctl.reproduce._study import Context, StudyResult
 from rrvctl.reproduce.studies import _control
 from rrvctl.reproduce.studies._control import PAPER_LABEL, REAL_LABELS
@@ -103,12 +103,38 @@ def test_the_default_lqg_exceeds_the_rating_and_the_search_meets_every_limit(loo
     assert max(report["stroke_3sigma_m"]) <= loop.plant.actuator.stroke_limit
     assert max(report["gradient_stroke_m"]) <= loop.plant.actuator.stroke_limit
     for margins in report["margins"].values():
-        assert margins["gain_margin_db"] >= 6.0 and margins["phase_margin_deg"] >= 45.0
+        gm, pm = margin_sizes(margins)
+        assert gm >= 6.0 and pm >= 45.0
     assert found.score == pytest.approx(_control.worst_reduction(report), rel=1e-12)
     assert 10.0 < found.score < 90.0  # a real comfort gain, not an ideal-actuator number
     # the design is the best feasible one of the grid
     feasible = [t["score"] for t in found.trials if not t["failed"]]
     assert found.score == max(feasible)
+
+
+def test_an_lqg_crossing_0db_with_phase_lead_meets_the_margins_by_their_size(loop):
+    """With little force allowed the LQG's loops cross 0 dB near 0.5 Hz with about 110 deg of
+    lead: python-control's phase margin is about -70 deg, yet the loop is stable and the
+    simultaneous disk margin (a lower bound on every loop-at-a-time margin) is near 69 deg:
+    the phase margin is 70 deg (on the lead side) and meets the 45 deg requirement."""
+    design = sampled_plant(
+        loop.model, actuator=loop.plant.actuator, sensors=loop.plant.sensors, f_max=30.0
+    )
+    stroke_scale, force_scale = 0.71, 0.25
+    weights = {
+        k: v / stroke_scale**2 if k.endswith("stroke") else v
+        for k, v in DEFAULT_LQG_WEIGHTS.items()
+    }
+    ctrl = lqg_suspension(design, q_weights=weights, r_weight=1.0 / (5e3 * force_scale) ** 2)
+    report = loop.report(ctrl)
+    assert report["checks"]["stable"] is not False
+    disk = report["disk_margin"]
+    for ch, margins in report["margins"].items():
+        assert margins["phase_margin_side"] == "lead"  # python-control: about -70 deg
+        gm, pm = margin_sizes(margins)
+        assert pm >= disk["phase_margin_deg"] > 45.0 and gm >= disk["gain_margin_db"] > 6.0
+        assert report["checks"][f"{ch}.phase_margin"] and report["checks"][f"{ch}.gain_margin"]
+        assert f"{ch}.phase_margin" not in report["binding_constraints"]
 
 
 def test_the_weight_search_says_when_no_weight_meets_the_limits(loop):
