@@ -289,6 +289,19 @@ def add_frequencies(p: argparse.ArgumentParser, *, fmin: float, fmax: float, n: 
     )
 
 
+def add_one_or_both(
+    p: argparse.ArgumentParser, flag: str, pair: tuple[str, str], *, help: str
+) -> None:
+    """``flag``: one of the two ``pair`` names or ``both`` (the default), read back with
+    :func:`one_or_both`; ``help`` gets `` (default both)`` appended."""
+    p.add_argument(flag, choices=(*pair, "both"), default="both", help=f"{help} (default both)")
+
+
+def one_or_both(value: str, pair: tuple[str, str]) -> list[str]:
+    """The names an :func:`add_one_or_both` option's ``value`` selects, in ``pair``'s order."""
+    return list(pair) if value == "both" else [value]
+
+
 def add_plot(p: argparse.ArgumentParser) -> None:
     add_output_option(
         p, "--plot", formats=("png", "pdf", "svg"), help="also write a figure (.png, .pdf, .svg)"

@@ -20,11 +20,16 @@ from ._options import (
     add_irregularity,
     add_json,
     add_model_options,
+    add_one_or_both,
     add_scheduler,
     add_speed,
     add_workers,
     int_range,
+    one_or_both,
 )
+
+_METHODS = ("spectral", "montecarlo")
+"""The estimates of ``--method``."""
 
 _SEED_KEY = re.compile(r"[:,]\s*seed\s*=", re.IGNORECASE)
 
@@ -34,12 +39,12 @@ def configure_comfort(p: argparse.ArgumentParser) -> None:
     add_json(p)
     add_irregularity(p, random_only=True)
     add_speed(p)
-    p.add_argument(
+    add_one_or_both(
+        p,
         "--method",
-        choices=("spectral", "montecarlo", "both"),
-        default="both",
+        _METHODS,
         help="spectral: output PSD of the linear model from the track PSD; montecarlo: "
-        "nonlinear time-domain runs on random profiles; both side by side (default both)",
+        "nonlinear time-domain runs on random profiles; both side by side",
     )
     p.add_argument(
         "--seeds",
@@ -94,12 +99,13 @@ def _estimates(
     from ..stochastic import montecarlo, spectral_response
 
     out: Payload = {}
-    if args.method in ("spectral", "both"):
+    methods = one_or_both(args.method, _METHODS)
+    if "spectral" in methods:
         resp = spectral_response(
             model, profile, args.speed, controller=controller, ideal=args.ideal_actuator
         )
         out["spectral"] = resp.as_dict()
-    if args.method in ("montecarlo", "both"):
+    if "montecarlo" in methods:
         first = profile.seed if _SEED_KEY.search(args.irregularity) else 0
         runs = montecarlo(
             model,

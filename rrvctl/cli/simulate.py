@@ -23,12 +23,17 @@ from ._options import (
     add_irregularity,
     add_json,
     add_model_options,
+    add_one_or_both,
     add_output_option,
     add_plot,
     add_speed,
     float_range,
+    one_or_both,
 )
 from ._output import _note
+
+_LAWS = ("linear", "nonlinear")
+"""The contact laws of ``--model``."""
 
 SUMMARY_SIGNALS = (
     "carbody.acc_z",
@@ -60,12 +65,12 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
     add_irregularity(p)
     add_speed(p)
     add_duration(p, what="simulated time")
-    p.add_argument(
+    add_one_or_both(
+        p,
         "--model",
-        choices=("linear", "nonlinear", "both"),
-        default="both",
+        _LAWS,
         help="wheel-rail contact law: linearised at equilibrium, nonlinear Hertz with loss of "
-        "contact, or both side by side (default both)",
+        "contact, or both side by side",
     )
     p.add_argument(
         "--integrator",
@@ -181,7 +186,7 @@ def _laws_and_outputs(args: argparse.Namespace) -> tuple[list[str], dict[str, st
     """The contact laws to run and the ``--out`` file of each, checked writable."""
     from .._io import check_output_path
 
-    laws = ["linear", "nonlinear"] if args.model == "both" else [args.model]
+    laws = one_or_both(args.model, _LAWS)
     if args.frame != "fixed":
         if args.model == "linear":
             raise ParameterError(

@@ -25,13 +25,18 @@ from ._options import (
     _speed_list,
     add_json,
     add_model_options,
+    add_one_or_both,
     add_scheduler,
     add_seed,
     add_workers,
     float_range,
     int_range,
+    one_or_both,
 )
 from ._output import _on_terminal
+
+_CHANNELS = ("u1", "u2")
+"""The channels of ``--channel``."""
 
 
 def configure_tune(p: argparse.ArgumentParser) -> None:
@@ -129,11 +134,11 @@ def _add_design_options(p: argparse.ArgumentParser) -> None:
         help="the steady stroke and force of that bias at the worst signs within this fraction "
         "of the stroke limit and of the force rating (default 0.1)",
     )
-    p.add_argument(
+    add_one_or_both(
+        p,
         "--channel",
-        choices=("u1", "u2", "both"),
-        default="both",
-        help="PID to tune: u1 (car-body bounce), u2 (pitch), or both, u1 first (default both)",
+        _CHANNELS,
+        help="PID to tune: u1 (car-body bounce), u2 (pitch), or both, u1 first",
     )
 
 
@@ -257,7 +262,7 @@ def _check_run(args: argparse.Namespace) -> list[str]:
             "mass (`--formulation engineering`); the paper formulation has no margin constraint; "
             f"got --mass-scales {','.join(f'{v:g}' for v in args.mass_scales)}"
         )
-    channels = ["u1", "u2"] if args.channel == "both" else [args.channel]
+    channels = one_or_both(args.channel, _CHANNELS)
     if args.checkpoint:
         # the engineering design tunes both channels in one run: one file per GA run
         runs = args.ga_runs or EngineeringSettings().ga_runs
