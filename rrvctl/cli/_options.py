@@ -293,7 +293,7 @@ def add_one_or_both(
     p: argparse.ArgumentParser, flag: str, pair: tuple[str, str], *, help: str
 ) -> None:
     """``flag``: one of the two ``pair`` names or ``both`` (the default), read back with
-    :func:`one_or_both`; ``help`` gets `` (default both)`` appended."""
+    :func:`one_or_both`; ``help`` ends with "(default both)" added."""
     p.add_argument(flag, choices=(*pair, "both"), default="both", help=f"{help} (default both)")
 
 
