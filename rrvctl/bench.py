@@ -63,7 +63,7 @@ TARGETS: dict[str, dict[str, Any]] = {
     "engineering_ga": {"seconds": 60.0, "error": 1e-4},
     "moving_vehicle": {"realtime_factor": 5.0, "error": 0.01},
 }
-"""The issue's targets per case: lower bounds on speed-ups and real-time factor, upper bounds on
+"""Targets per case: lower bounds on speed-ups and real-time factor, upper bounds on
 seconds, error and exponent."""
 
 _UPPER = ("seconds", "error", "scaling_exponent")
