@@ -310,9 +310,18 @@ def _linear_rows(model: Any, extra: Sequence[str]) -> ct.StateSpace:
     )
 
 
-def _sampled_plant(model, actuator, sensors, dt, f_max, extra=()) -> SampledPlant:
+def _reduced_rows(model: Any, f_max: float | None, extra: Sequence[str] = ()) -> ct.StateSpace:
+    """:func:`_linear_rows` reduced to the modes below ``f_max`` [Hz] (None: full order): the
+    part of :func:`sampled_plant` that does not depend on the actuator, sensors or step."""
     sys = _linear_rows(model, extra)
-    red = sys if f_max is None else modal_reduction(sys, f_max=f_max)
+    return sys if f_max is None else modal_reduction(sys, f_max=f_max)
+
+
+def _sampled_plant(model, actuator, sensors, dt, f_max, extra=(), red=None) -> SampledPlant:
+    """:func:`sampled_plant` (``red``: :func:`_reduced_rows` of the same model, ``f_max`` and
+    ``extra`` when already made)."""
+    if red is None:
+        red = _reduced_rows(model, f_max, extra)
     a_p = np.asarray(red.A, dtype=float)
     b_p = np.asarray(red.B, dtype=float)
     c_p = np.asarray(red.C, dtype=float)
@@ -1306,30 +1315,21 @@ def margin_sizes(margins: Mapping[str, float]) -> tuple[float, float]:
 def _structured_peak(m: NDArray[np.complex128]) -> tuple[NDArray, NDArray]:
     """``mu`` of each 2 x 2 ``m`` for a diagonal complex perturbation, and its D-scaling.
 
-    ``min_d sigma_max(D m D^-1)`` with ``D = diag(d, 1)``, ``d > 0`` (golden-section search on
-    ``log d``): the upper bound of the structured singular value, exact for two complex scalar
-    blocks (Packard & Doyle 1993). ``m`` has shape ``(n, 2, 2)``.
+    ``min_d sigma_max(D m D^-1)`` with ``D = diag(d, 1)``, ``d > 0``: the upper bound of the
+    structured singular value, exact for two complex scalar blocks (Packard & Doyle 1993).
+    In closed form: ``sigma_max^2 = (F + sqrt(F^2 - 4 |det m|^2)) / 2`` grows with the
+    Frobenius norm ``F = |m11|^2 + |m22|^2 + d^2 |m12|^2 + |m21|^2 / d^2`` at a fixed
+    ``det m``, which the scaling leaves alone, so the best ``d^2 = |m21| / |m12|`` and
+    ``F = |m11|^2 + |m22|^2 + 2 |m12| |m21|``. ``m`` has shape ``(n, 2, 2)``; the scalings
+    are returned as ``log d``, within +-20 where an off-diagonal term is zero.
     """
-
-    def smax(logd: NDArray) -> NDArray:
-        d = np.exp(logd)
-        a, b, c, e = m[:, 0, 0], m[:, 0, 1] * d, m[:, 1, 0] / d, m[:, 1, 1]
-        fro = np.abs(a) ** 2 + np.abs(b) ** 2 + np.abs(c) ** 2 + np.abs(e) ** 2
-        det = np.abs(a * e - b * c) ** 2
-        return np.sqrt(0.5 * (fro + np.sqrt(np.maximum(fro**2 - 4.0 * det, 0.0))))
-
-    lo, hi = np.full(m.shape[0], -20.0), np.full(m.shape[0], 20.0)
-    g = (math.sqrt(5.0) - 1.0) / 2.0
-    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
-    f1, f2 = smax(x1), smax(x2)
-    for _ in range(80):  # 40 decades of d narrowed to ~1e-15
-        left = f1 < f2  # the minimum lies in [lo, x2]; else in [x1, hi]
-        hi = np.where(left, x2, hi)
-        lo = np.where(left, lo, x1)
-        x1, x2 = np.where(left, hi - g * (hi - lo), x2), np.where(left, x1, lo + g * (hi - lo))
-        f1, f2 = smax(x1), smax(x2)
-    best = np.minimum(np.minimum(f1, f2), smax(np.zeros(m.shape[0])))
-    return best, 0.5 * (lo + hi)
+    a, b, c, e = m[:, 0, 0], m[:, 0, 1], m[:, 1, 0], m[:, 1, 1]
+    fro = np.abs(a) ** 2 + np.abs(e) ** 2 + 2.0 * np.abs(b) * np.abs(c)
+    det = np.abs(a * e - b * c) ** 2
+    mu = np.sqrt(0.5 * (fro + np.sqrt(np.maximum(fro**2 - 4.0 * det, 0.0))))
+    with np.errstate(divide="ignore"):
+        logd = 0.5 * (np.log(np.abs(c)) - np.log(np.abs(b)))
+    return mu, np.clip(np.nan_to_num(logd, nan=0.0), -20.0, 20.0)
 
 
 def measurement_bias_response(

@@ -70,6 +70,7 @@ import logging
 import math
 import os
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -1497,28 +1498,34 @@ def tolerance_plants(model: Any, settings: EngineeringSettings) -> dict[str, Sam
     bandwidth times the servo factor and its computation delay plus the extra samples, the
     design's sensors and damper as :func:`design_plant`'s active plant.
     """
+    from threadpoolctl import threadpool_limits
+
+    from ..digital import _reduced_rows, _sampled_plant
     from ..model import build_model
     from ..parameters import scale_carbody_mass
 
     actuator = settings.actuator or model.params.actuator
     params = model.params if settings.damper_scale == 1.0 else _softened(model.params, settings)
     models: dict[float, Any] = {}
+    reduced: dict[float, ct.StateSpace] = {}  # one modal reduction per car-body mass
     out = {}
-    for m, w, d in settings.tolerance_points:
-        if m not in models:
-            models[m] = (
-                model
-                if m == 1.0 and settings.damper_scale == 1.0
-                else build_model(scale_carbody_mass(params, m), track=model.track_kind)
+    with threadpool_limits(1):
+        for m, w, d in settings.tolerance_points:
+            if m not in models:
+                models[m] = (
+                    model
+                    if m == 1.0 and settings.damper_scale == 1.0
+                    else build_model(scale_carbody_mass(params, m), track=model.track_kind)
+                )
+                reduced[m] = _reduced_rows(models[m], settings.f_max)
+            act = dataclasses.replace(
+                actuator,
+                bandwidth_hz=actuator.bandwidth_hz * w,
+                computation_delay_samples=actuator.computation_delay_samples + d,
             )
-        act = dataclasses.replace(
-            actuator,
-            bandwidth_hz=actuator.bandwidth_hz * w,
-            computation_delay_samples=actuator.computation_delay_samples + d,
-        )
-        out[tolerance_key(m, w, d)] = sampled_plant(
-            models[m], actuator=act, sensors=settings.sensors, f_max=settings.f_max
-        )
+            out[tolerance_key(m, w, d)] = _sampled_plant(
+                models[m], act, settings.sensors, act.sample_time, settings.f_max, red=reduced[m]
+            )
     return out
 
 
@@ -1884,11 +1891,14 @@ def advice(checks: dict[str, bool]) -> list[str]:
 
 
 def confirm_nonlinear(
-    model: Any, controller: DiscreteController, settings: EngineeringSettings
+    model: Any, controller: DiscreteController, settings: EngineeringSettings, *, workers: int = 1
 ) -> dict[str, Any]:
     """The hump of :class:`rrvctl.alignment.AlignmentCases` at every design speed, simulated
     with the nonlinear model: the design (behind the preset's actuator: saturation, bump
     stops) and the passive vehicle.
+
+    ``workers`` threads run the simulations side by side (the compiled time-step kernel
+    releases the GIL); the result does not depend on it.
 
     Returns
     -------
@@ -1903,13 +1913,22 @@ def confirm_nonlinear(
     cases = settings.alignment or AlignmentCases()
     stroke_limit, force_limit = settings.limits(settings.actuator or model.params.actuator)
     wheels = model.params.vehicle.wheel_positions
-    rows = []
-    for v in settings.speeds:
+
+    def job(v: float, active: bool):
         hump = cases.profiles(v)["hump"]
         span = float(hump.breaks()[0][-1]) + wheels[0] - wheels[-1]
         run = {"speed": v, "duration": span / v + cases.settle, "contact": "nonlinear"}
-        act = simulate(model, hump, controller=controller, **run)
-        pas = simulate(model, hump, **run)
+        return simulate(model, hump, controller=controller if active else None, **run)
+
+    jobs = [(v, active) for v in settings.speeds for active in (True, False)]
+    if workers > 1:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            runs = list(pool.map(lambda j: job(*j), jobs))
+    else:
+        runs = [job(*j) for j in jobs]
+    rows = []
+    for k, v in enumerate(settings.speeds):
+        act, pas = runs[2 * k], runs[2 * k + 1]
         force = max(act.peak[n] for n in FORCES)
         rows.append(
             {
@@ -2265,7 +2284,9 @@ def tune_engineering(
         )  # fmt: skip
         if settings.confirm_nonlinear and settings.alignment is not None and report["feasible"]:
             _log.info("tune: the design over the hump with the nonlinear simulator")
-            report["vertical_curves"]["nonlinear"] = confirm_nonlinear(model, controller, settings)
+            report["vertical_curves"]["nonlinear"] = confirm_nonlinear(
+                model, controller, settings, workers=workers
+            )
     return EngineeringResult(
         channels=results,
         controller=controller,

@@ -125,6 +125,45 @@ def test_fast_margins_match_the_exact_sampled_margins(setup):
         assert fast[ch][1] == pytest.approx(exact[ch]["phase_margin_deg"], abs=0.2)
 
 
+def test_tolerance_plants_share_one_reduction_per_mass_and_are_the_sampled_plants(model):
+    """Each point of the tolerance set is :func:`sampled_plant` of its car body, servo and
+    delay, to the bit, though the modal reduction is made once per car-body mass."""
+    from rrvctl.digital import sampled_plant
+    from rrvctl.parameters import scale_carbody_mass
+    from rrvctl.tuning.engineering import tolerance_key, tolerance_plants
+
+    settings = EngineeringSettings(tolerance_mass_scales=(0.8, 1.0), tolerance_servo_scales=(0.7,))
+    plants = tolerance_plants(model, settings)
+    act = model.params.actuator
+    for m, w, d in settings.tolerance_points:
+        ref = sampled_plant(
+            model if m == 1.0 else build_model(scale_carbody_mass(model.params, m)),
+            actuator=dataclasses.replace(
+                act, bandwidth_hz=act.bandwidth_hz * w,
+                computation_delay_samples=act.computation_delay_samples + d,
+            ),
+            sensors=settings.sensors, f_max=settings.f_max,
+        )  # fmt: skip
+        got = plants[tolerance_key(m, w, d)]
+        for name in ("a", "b", "c", "d"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(ref, name))
+        assert got.dt == ref.dt and got.actuator == ref.actuator
+
+
+def test_the_nonlinear_confirmation_is_the_same_on_two_threads(setup, model):
+    """The hump runs of :func:`confirm_nonlinear` side by side on two threads give the rows of
+    the one-thread run, to the bit (each run its own arrays; the kernel releases the GIL)."""
+    from rrvctl.tuning.engineering import confirm_nonlinear
+
+    *_, problem = setup
+    settings = EngineeringSettings(speeds=(10.0, 20.0))
+    one = confirm_nonlinear(model, problem.controller(U1, U2), settings)
+    two = confirm_nonlinear(model, problem.controller(U1, U2), settings, workers=2)
+    assert one == two
+    assert [row["speed_m_per_s"] for row in two["speeds"]] == [10.0, 20.0]
+    assert all(row["passive_stroke_m"] < row["stroke_m"] for row in two["speeds"])
+
+
 def test_fast_margins_are_the_sizes_a_requirement_is_checked_on():
     """A crossover with 108 deg of phase lead is 72 deg from -1 (python-control: -72 deg);
     the GA's fast margins give the size, as the loop report's checks do."""
