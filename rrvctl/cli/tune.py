@@ -102,7 +102,7 @@ def _add_design_options(p: argparse.ArgumentParser) -> None:
         metavar="SPEC",
         default="fra:class=4",
         help=f"design random track irregularity: {RANDOM_SPECS} (default fra:class=4; only its "
-        "spectrum is used)",
+        "spectrum is used, down to a 0.5 m wavelength unless the spec sets wavelength_min)",
     )
     p.add_argument(
         "--speeds",
@@ -306,9 +306,11 @@ def _design(args: argparse.Namespace, params: Parameters) -> Any:
     runs."""
     import dataclasses
 
-    from ..tuning.engineering import INFEASIBLE, EngineeringSettings
+    from ..tuning.engineering import DESIGN_WAVELENGTH_MIN, INFEASIBLE, EngineeringSettings
 
     profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
+    if "wavelength_min" not in args.irregularity:  # the design band, not the fit's
+        profile = dataclasses.replace(profile, wavelength_min=DESIGN_WAVELENGTH_MIN)
     fractions = {"u1": 0.8, "u2": 0.4, "joint": 0.8}
     if args.crossover_fraction is not None:
         fractions = dict.fromkeys(fractions, args.crossover_fraction)

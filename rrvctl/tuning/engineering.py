@@ -223,8 +223,21 @@ STRATEGIES = ("joint", "sequential")
 _MARGIN_GRID = 500  # log-spaced points of the fast margin estimate, 0.02 Hz to Nyquist
 
 
+DESIGN_WAVELENGTH_MIN = 0.5
+"""Shortest wavelength of the design track spectrum [m]: the FRA formula (Hamid & Yang 1981)
+is fitted over 1.524-304.8 m, which at 5 m/s ends at 3.3 Hz, below the car body's bending and
+the band where a feedback loop amplifies (the waterbed above its bandwidth, Wb weighs up to
+80 Hz). Continued to 0.5 m (10 Hz at 5 m/s, 40 Hz at 20 m/s) with the same formula's
+``Omega^-4`` tail, the cost sees the loop's amplification at every design speed; the
+extension is an extrapolation of the fit, not a measurement (a profile of your own, with its
+own band, is used as given)."""
+DESIGN_WB_Q_SET = "en12299"
+"""The Wb parameter set of the comfort cost (:data:`rrvctl.comfort.WB_Q_SETS`): EN 12299's
+Q4 = 0.63, Q5 = Q6 = 0.8, named in every report."""
+
+
 def _default_profile() -> RandomProfile:
-    return RandomProfile.fra(4, seed=0)
+    return RandomProfile.fra(4, seed=0, wavelength_min=DESIGN_WAVELENGTH_MIN)
 
 
 @dataclass(frozen=True)
@@ -237,7 +250,8 @@ class EngineeringSettings:
         Design speeds [m/s] (default 5-20 m/s, 18-72 km/h, the rail speeds of a road-rail
         vehicle; the paper's 7.5 m/s inside).
     profile : RandomProfile
-        Design random track (default FRA class 4; only its PSD is used).
+        Design random track (default FRA class 4 down to a 0.5 m wavelength,
+        :data:`DESIGN_WAVELENGTH_MIN`; only its PSD is used).
     geometry : DesignGeometry
         Vertical curve, gradient and level change of the quasi-static check.
     actuator : ActuatorParameters, optional
@@ -1661,6 +1675,7 @@ def loop_report(
     rows_p = [ref.output_index(o) for o in _OUTPUTS]
     pas = ride.evaluate(ref.a, ref.b[:, :4], ref.c[rows_p], ref.d[rows_p][:, :4])
     passive_wb = {n: pas.rms(n, "wb").tolist() for n in REPORTED_SIGNALS}
+    named = {"weighting": "wb", "wb_q_set": DESIGN_WB_Q_SET}  # the weighting the cost uses
     stability = sampled_stability(plant, controller)
     report: dict[str, Any] = {
         "speeds_m_per_s": list(settings.speeds),
@@ -1735,7 +1750,7 @@ def loop_report(
     a, b, c, d = closed_loop_matrices(plant, controller, outputs=rows)
     if stability["classification"] != "stable":
         report.update(
-            comfort={"passive": passive_wb, "active": None, "reduction_pct": None},
+            comfort={"passive": passive_wb, "active": None, "reduction_pct": None, **named},
             stroke_3sigma_m=None, gradient_stroke_m=None, gradient_stroke_unbounded=None,
             force_rms_n=None, force_peak_n=None,
             feasible=False, checks={"stable": False}, binding_constraints=["stable"],
@@ -1832,7 +1847,7 @@ def loop_report(
         slack.update({k: -v for k, v in curve.items()})
     feasible = all(checks.values())
     report.update(
-        comfort={"passive": passive_wb, "active": active_wb, "reduction_pct": reduction},
+        comfort={"passive": passive_wb, "active": active_wb, "reduction_pct": reduction, **named},
         stroke_3sigma_m=stroke3.tolist(),
         gradient_stroke_m=None if holds_level else stroke_qs.tolist(),
         gradient_stroke_unbounded=holds_level,

@@ -791,8 +791,8 @@ MUTANTS: tuple[Mutant, ...] = (
     _m(
         "disk-margin-unscaled",
         "rrvctl/digital.py",
-        "    best = np.minimum(np.minimum(f1, f2), smax(np.zeros(m.shape[0])))\n",
-        "    best = smax(np.zeros(m.shape[0]))\n",
+        "    fro = np.abs(a) ** 2 + np.abs(e) ** 2 + 2.0 * np.abs(b) * np.abs(c)\n",
+        "    fro = np.abs(a) ** 2 + np.abs(e) ** 2 + np.abs(b) ** 2 + np.abs(c) ** 2\n",
         "disk margin: mu bounded by the unscaled largest singular value (no D-scaling)",
         "tests/unit/test_digital.py"
         "::test_disk_margin_is_the_smallest_destabilising_pair_of_input_perturbations",
@@ -870,6 +870,16 @@ MUTANTS: tuple[Mutant, ...] = (
         "engineering GA: a candidate whose accelerometer bias drives a steady force over the "
         "budget ranks as feasible",
         "tests/unit/test_engineering.py::test_sensor_bias_budget_fast_path_is_the_generic_one",
+    ),
+    _m(
+        "design-band-stops-at-the-fit",
+        "rrvctl/tuning/engineering.py",
+        "    return RandomProfile.fra(4, seed=0, wavelength_min=DESIGN_WAVELENGTH_MIN)\n",
+        "    return RandomProfile.fra(4, seed=0)\n",
+        "engineering design: the comfort cost's track spectrum stops at the FRA fit's 1.524 m "
+        "and cannot see where the loop amplifies",
+        "tests/unit/test_engineering.py::"
+        "test_cost_sees_the_band_down_to_half_a_metre_with_the_named_wb_set",
     ),
     _m(
         "bias-budget-unchecked-by-report",

@@ -149,3 +149,25 @@ def test_tune_sensor_bias_options_reach_the_design_settings():
         ref.bias_fraction,
     )
     assert ref.accelerometer_bias == pytest.approx(5 * 9.80665e-3)
+
+
+def test_tune_design_track_reaches_half_a_metre_unless_the_spec_says_otherwise():
+    """The design spectrum of ``tune`` runs down to a 0.5 m wavelength, as the settings'
+    default does, for any class or spectrum; a spec that sets ``wavelength_min`` keeps it."""
+    from rrvctl import load_preset
+    from rrvctl.cli.tune import _design
+    from rrvctl.tuning.engineering import DESIGN_WAVELENGTH_MIN, EngineeringSettings
+
+    parser = build_parser()
+    params = load_preset()
+    assert DESIGN_WAVELENGTH_MIN == 0.5
+    assert EngineeringSettings().profile.wavelength_min == 0.5
+    ga = ["--population", "30", "--generations", "50"]
+    for spec in (None, "fra:class=5", "german:low"):
+        extra = [] if spec is None else ["--irregularity", spec]
+        profile = _design(parser.parse_args(["tune", *ga, *extra]), params).profile
+        assert profile.wavelength_min == 0.5, spec
+        assert profile.wavelength_max == 304.8, spec
+    given = "fra:class=4,wavelength_min=1.524"
+    profile = _design(parser.parse_args(["tune", *ga, "--irregularity", given]), params).profile
+    assert profile.wavelength_min == 1.524

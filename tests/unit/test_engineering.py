@@ -15,6 +15,7 @@ from rrvctl.cli import main
 from rrvctl.controllers import PIDGains, PIDSuspension
 from rrvctl.digital import closed_loop_matrices, sampled_margins
 from rrvctl.exceptions import ParameterError
+from rrvctl.excitation import RandomProfile
 from rrvctl.linear import linearize
 from rrvctl.model import build_model
 from rrvctl.parameters import scale_carbody_mass
@@ -195,6 +196,38 @@ def test_evaluation_agrees_with_the_loop_report(setup, model):
     )
     np.testing.assert_allclose(ev.ratio, ratio, rtol=1e-9)
     assert ev.feasible == report["feasible"]
+
+
+def test_cost_sees_the_band_down_to_half_a_metre_with_the_named_wb_set(setup, model):
+    """The design spectrum reaches a 0.5 m wavelength at every speed (V / 0.5 m: 10 Hz at
+    5 m/s, 40 Hz at 20 m/s), where the 1.524 m fit stops at a third of it; the passive Wb
+    r.m.s. grows with the band; the cost's Wb is the EN 12299 set the report names."""
+    from rrvctl.comfort import en12299_wb
+    from rrvctl.ridecost import _weighting_power
+    from rrvctl.tuning.engineering import DESIGN_WB_Q_SET
+
+    settings, plant, passive, problem = setup
+    grid = problem.ride.grid
+    for k, v in enumerate(settings.speeds):
+        top = grid.freq_hz[grid.speed_index == k].max()
+        assert top == pytest.approx(v / 0.5, rel=1e-9), v
+    fit = EngineeringProblem(
+        plant, dataclasses.replace(settings, profile=dataclasses.replace(
+            settings.profile, wavelength_min=1.524)),
+        wheel_positions=model.params.vehicle.wheel_positions, channel="u2", fixed=U1,
+        passive=passive,
+    )  # fmt: skip
+    for name in COMFORT_SIGNALS:
+        more = problem.passive_wb[name] / fit.passive_wb[name]
+        assert np.all(more > 1.0) and more[0] > 1.05, (name, more)  # 5 m/s: 13 % more
+    f = np.geomspace(0.1, 80.0, 50)
+    wb = np.abs(np.asarray(en12299_wb(q_set=DESIGN_WB_Q_SET)(2j * np.pi * f)).ravel()) ** 2
+    np.testing.assert_allclose(_weighting_power("wb", f), wb, rtol=1e-12)
+    report = loop_report(
+        plant, problem.controller(U1, U2), settings=settings,
+        wheel_positions=model.params.vehicle.wheel_positions, passive=passive,
+    )  # fmt: skip
+    assert (report["comfort"]["weighting"], report["comfort"]["wb_q_set"]) == ("wb", "en12299")
 
 
 def test_design_is_judged_at_the_car_body_ends(setup, model):
@@ -471,9 +504,10 @@ def _small_ga_settings(**kw):
         population_size=6, generations=3, mutation="adaptive_feasible", penalty=INFEASIBLE
     )
     # the formulation before the vertical curves, the disk margin and the sensor bias were
-    # constrained
+    # constrained, on the FRA fit's band (1.524 m), before the design band reached 0.5 m
     kw = {"strategy": "sequential", "refine_evaluations": 0, "alignment": None,
-          "disk_margin_db": None, "bias_fraction": None, **kw}  # fmt: skip
+          "disk_margin_db": None, "bias_fraction": None,
+          "profile": RandomProfile.fra(4, seed=0), **kw}  # fmt: skip
     return EngineeringSettings(speeds=(5.0, 15.0), ga=ga, **kw)
 
 
