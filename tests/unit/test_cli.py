@@ -459,8 +459,8 @@ def test_engineering_design_runs_in_bode_simulate_and_comfort(capsys, tmp_path):
         for key in ("gain_margin_db", "phase_margin_deg", "sensitivity_peak"):
             assert loop["margins"][ch][key] == pytest.approx(tuned["margins"][ch][key], rel=1e-9)
     code, out, err = run(
-        capsys, "comfort", "--irregularity", "fra:class=4", "--speed", "5", "--method",
-        "spectral", *pid, "--json",
+        capsys, "comfort", "--irregularity", "fra:class=4,wavelength_min=0.5", "--speed", "5",
+        "--method", "spectral", *pid, "--json",
     )  # fmt: skip
     assert code == 0 and err == ""
     wb = json.loads(out)["spectral"]["weighted_rms_wb"]
