@@ -153,14 +153,14 @@ def _add_ga_options(p: argparse.ArgumentParser) -> None:
                 10_000,
                 why="the elite and the crossover need a few; 1e4 is 500 times the paper's",
             ),
-            "GA population size (default: the engineering design's 30, six genes; the paper's "
+            "GA population size (default: the engineering design's 60, seven genes; the paper's "
             "20 with --formulation paper)",
         ),
         (
             "--generations",
             int_range(1, limits.MAX_EVALUATIONS, why="population x generations evaluations"),
             "most GA generations; the stall test may stop earlier (default: the engineering "
-            "design's 50; the paper's 100 with --formulation paper)",
+            "design's 25; the paper's 100 with --formulation paper)",
         ),
         (
             "--ga-runs",

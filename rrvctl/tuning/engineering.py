@@ -274,8 +274,11 @@ class EngineeringSettings:
     f_max : float
         Modes kept in the sampled plant [Hz].
     ga : GASettings
-        30 x 50 on the seven genes (the paper's 20 x 100 is per channel), MATLAB's
-        adaptive-feasible mutation, penalty :data:`INFEASIBLE`.
+        60 x 25 on the seven genes (the paper's 20 x 100 is per channel), MATLAB's
+        adaptive-feasible mutation, penalty :data:`INFEASIBLE`. Chosen by measurement over
+        seeds 0-9 at the same 1 500 evaluations: 60 x 25 ends every seed within 40.1-42.4 %
+        at the worst end, 30 x 50 within 33.4-42.3 % (a wider first generation finds the
+        basin; the refinement does the rest).
     crossover_fractions : dict
         Per channel (the paper's 0.8 / 0.4) and for the joint run, ``"joint"`` (0.8).
     margin_guard_db, margin_guard_deg : float
@@ -373,7 +376,7 @@ class EngineeringSettings:
     f_max: float = 100.0
     ga: GASettings = field(
         default_factory=lambda: GASettings(
-            population_size=30, generations=50, mutation="adaptive_feasible", penalty=INFEASIBLE
+            population_size=60, generations=25, mutation="adaptive_feasible", penalty=INFEASIBLE
         )
     )
     crossover_fractions: dict[str, float] = field(

@@ -402,7 +402,7 @@ def test_cli_tune_engineering_json_contract(capsys):
 
 @pytest.mark.slow
 def test_engineering_design_must_show(params):
-    """The default engineering design (six genes, 30 x 50, refined): gains inside the box and
+    """The default engineering design (seven genes, 60 x 25, refined): gains inside the box and
     away from the upper bounds, Wb at the car-body ends >= 40 % below passive at every design
     speed, 3-sigma and quasi-static stroke within the stroke limit, force peak within the
     rating, margins."""
