@@ -719,25 +719,37 @@ def _fast_margins(resp: NDArray[np.complex128]) -> tuple[float, float]:
     (:func:`rrvctl.digital.margin_sizes`). ``resp`` is ``L`` on an increasing grid that
     ends at the Nyquist frequency.
     """
+    gm, pm = _fast_margins_rows(np.asarray(resp)[None])
+    return float(gm[0]), float(pm[0])
+
+
+def _fast_margins_rows(resp: NDArray[np.complex128]) -> tuple[NDArray, NDArray]:
+    """:func:`_fast_margins` of every row of ``resp``, shape (r, m): ``(gm, pm)``, each (r,).
+
+    All the loops of a candidate at once (the nominal plant's, the tolerance grid's): the
+    crossings of every row are found together and each row keeps its smallest size.
+    """
     im, mag = resp.imag, np.abs(resp)
-    gms = []
-    for i in np.flatnonzero(np.sign(im[:-1]) != np.sign(im[1:])):
-        t = im[i] / (im[i] - im[i + 1])
-        re = resp[i].real + t * (resp[i + 1].real - resp[i].real)
-        if re < 0:
-            gms.append(-20.0 * math.log10(-re))
-    if resp[-1].real < 0 and abs(im[-1]) <= 1e-9 * max(mag[-1], 1e-300):
-        gms.append(-20.0 * math.log10(mag[-1]))
-    pms = []
-    for i in np.flatnonzero(np.sign(mag[:-1] - 1.0) != np.sign(mag[1:] - 1.0)):
-        t = (mag[i] - 1.0) / (mag[i] - mag[i + 1])
-        ph0, ph1 = np.angle(resp[i], deg=True), np.angle(resp[i + 1], deg=True)
-        ph1 = ph0 + ((ph1 - ph0 + 180.0) % 360.0 - 180.0)  # unwrap the step
-        ph = ph0 + t * (ph1 - ph0)
-        pms.append(float(np.remainder(ph, 360.0) - 180.0))
+    gm = np.full(resp.shape[0], np.inf)
+    pm = np.full(resp.shape[0], np.inf)
+    # phase crossings (-180 deg: the imaginary part changes sign on the negative real axis)
+    row, i = np.nonzero(np.sign(im[:, :-1]) != np.sign(im[:, 1:]))
+    t = im[row, i] / (im[row, i] - im[row, i + 1])
+    re = resp[row, i].real + t * (resp[row, i + 1].real - resp[row, i].real)
+    left = re < 0
+    np.minimum.at(gm, row[left], np.abs(-20.0 * np.log10(-re[left])))
+    last = resp[:, -1]  # a crossing at the Nyquist frequency itself
+    at_nyquist = (last.real < 0) & (np.abs(im[:, -1]) <= 1e-9 * np.maximum(mag[:, -1], 1e-300))
+    nyquist_gm = np.abs(-20.0 * np.log10(np.where(at_nyquist, mag[:, -1], 1.0)))
+    gm = np.where(at_nyquist, np.minimum(gm, nyquist_gm), gm)
+    # gain crossovers (0 dB), the phase interpolated over the unwrapped step
+    row, i = np.nonzero(np.sign(mag[:, :-1] - 1.0) != np.sign(mag[:, 1:] - 1.0))
+    t = (mag[row, i] - 1.0) / (mag[row, i] - mag[row, i + 1])
+    ph0, ph1 = np.angle(resp[row, i], deg=True), np.angle(resp[row, i + 1], deg=True)
+    ph1 = ph0 + ((ph1 - ph0 + 180.0) % 360.0 - 180.0)
+    ph = ph0 + t * (ph1 - ph0)
     # the sizes the requirements apply to (:func:`rrvctl.digital.margin_sizes`)
-    gm = min(map(abs, gms)) if gms else math.inf
-    pm = min(map(abs, pms)) if pms else math.inf
+    np.minimum.at(pm, row, np.abs(np.remainder(ph, 360.0) - 180.0))
     return gm, pm
 
 
@@ -947,6 +959,9 @@ class EngineeringProblem:
         self._scaled_margin = {f: self._command_response(p) for f, p in self.scaled.items()}
         self.tolerance = dict(tolerance or {})
         self._tolerance_margin = {k: self._command_response(p) for k, p in self.tolerance.items()}
+        self._tolerance_stack = (
+            np.stack(list(self._tolerance_margin.values())) if self.tolerance else None
+        )
         self._zero = PIDGains(0.0, 0.0, 0.0)
         self.basis = ControllerBasis.make(
             sensors=plant.sensors, l1=plant.l1, dt=plant.dt, tau=settings.derivative_time_constant
@@ -1067,8 +1082,9 @@ class EngineeringProblem:
             gm_tol = s.tolerance_gain_margin_db + s.margin_guard_db
             pm_tol = s.tolerance_phase_margin_deg + s.margin_guard_deg
             nearest = {}
-            for key, response in self._tolerance_margin.items():
-                for ch, (gm, pm) in self._loop_margins(k, response, (u1, u2)).items():
+            stacked = self._stacked_margins(k, self._tolerance_stack, (u1, u2))
+            for key, found in zip(self._tolerance_margin, stacked, strict=True):
+                for ch, (gm, pm) in found.items():
                     violations[f"{ch}.gain_margin@{key}"] = (gm_tol - gm) / gm_tol
                     violations[f"{ch}.phase_margin@{key}"] = (pm_tol - pm) / pm_tol
                     worst = max(violations[f"{ch}.gain_margin@{key}"],
@@ -1235,15 +1251,32 @@ class EngineeringProblem:
         active: Sequence[PIDGains],
     ) -> dict[str, tuple[float, float]]:
         """Per active channel, the fast margins of ``K(z) P(z)`` (:meth:`fast_margins`)."""
-        g = k @ plant_response  # (m, 2, 2): command -> controller output
-        out = {}
-        for j, ch in enumerate(("u1", "u2")):
-            if not any((active[j].kp, active[j].ki, active[j].kd)):
-                continue
+        return EngineeringProblem._stacked_margins(k, plant_response[None], active)[0]
+
+    @staticmethod
+    def _stacked_margins(
+        k: NDArray[np.complex128],
+        plant_responses: NDArray[np.complex128],
+        active: Sequence[PIDGains],
+    ) -> list[dict[str, tuple[float, float]]]:
+        """:meth:`_loop_margins` on each of a stack of plant responses ``(n, m, 4, 2)``."""
+        g = k[None] @ plant_responses  # (n, m, 2, 2): command -> controller output
+        channels = [j for j in range(2) if any((active[j].kp, active[j].ki, active[j].kd))]
+        loops = []
+        for j in channels:
             i = 1 - j
-            loop = -(g[:, j, j] + g[:, j, i] * g[:, i, j] / (1.0 - g[:, i, i]))
-            out[ch] = _fast_margins(loop)
-        return out
+            loops.append(-(g[..., j, j] + g[..., j, i] * g[..., i, j] / (1.0 - g[..., i, i])))
+        if not channels:
+            return [{} for _ in range(plant_responses.shape[0])]
+        gm, pm = _fast_margins_rows(np.concatenate(loops))
+        n = plant_responses.shape[0]
+        return [
+            {
+                ("u1", "u2")[j]: (float(gm[c * n + p]), float(pm[c * n + p]))
+                for c, j in enumerate(channels)
+            }
+            for p in range(n)
+        ]
 
     def cost_of(self, gains: PIDGains) -> float:
         """The GA's cost of this channel's gains (module Notes)."""

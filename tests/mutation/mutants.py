@@ -902,8 +902,8 @@ MUTANTS: tuple[Mutant, ...] = (
     _m(
         "fast-margin-sign-for-size",
         "rrvctl/tuning/engineering.py",
-        "    pm = min(map(abs, pms)) if pms else math.inf\n",
-        "    pm = min(pms, key=abs) if pms else math.inf\n",
+        "    np.minimum.at(pm, row, np.abs(np.remainder(ph, 360.0) - 180.0))\n",
+        "    np.minimum.at(pm, row, np.remainder(ph, 360.0) - 180.0)\n",
         "GA margins: a phase-lead crossover far from -1 fails on its sign",
         "tests/unit/test_engineering.py::test_fast_margins_are_the_sizes_a_requirement_is_checked_on",
     ),

@@ -178,6 +178,57 @@ def test_fast_margins_are_the_sizes_a_requirement_is_checked_on():
     assert _fast_margins(np.conj(lead))[1] == pytest.approx(72.0, abs=1e-9)  # 108 deg of lag
 
 
+def _margins_one_loop(resp):
+    """The fast margins of one loop written crossing by crossing (the definition that
+    :func:`rrvctl.tuning.engineering._fast_margins_rows` evaluates for many loops at once)."""
+    gms, pms = [], []
+    for i in range(resp.size - 1):
+        a, b = resp[i], resp[i + 1]
+        if np.sign(a.imag) != np.sign(b.imag):
+            t = a.imag / (a.imag - b.imag)
+            re = a.real + t * (b.real - a.real)
+            if re < 0:
+                gms.append(abs(20.0 * np.log10(-re)))
+        if np.sign(abs(a) - 1.0) != np.sign(abs(b) - 1.0):
+            t = (abs(a) - 1.0) / (abs(a) - abs(b))
+            ph0, ph1 = np.angle(a, deg=True), np.angle(b, deg=True)
+            ph1 = ph0 + ((ph1 - ph0 + 180.0) % 360.0 - 180.0)
+            pms.append(abs(np.remainder(ph0 + t * (ph1 - ph0), 360.0) - 180.0))
+    last = resp[-1]
+    if last.real < 0 and abs(last.imag) <= 1e-9 * abs(last):
+        gms.append(abs(20.0 * np.log10(abs(last))))
+    return min(gms, default=np.inf), min(pms, default=np.inf)
+
+
+def test_fast_margins_of_many_loops_are_each_loops_own():
+    """Loops with no crossing, one, several, and a -180 deg crossing at the Nyquist frequency
+    itself, evaluated together: each row keeps its own smallest sizes."""
+    from rrvctl.tuning.engineering import _fast_margins_rows
+
+    theta = np.linspace(1e-3, np.pi, 600)  # an increasing grid ending at the Nyquist frequency
+    z = np.exp(1j * theta)
+    loops = [
+        0.5 / (z - 0.2),  # no gain crossover, phase -180 deg only at the Nyquist point
+        4.0 * 0.01 / (z - 0.99) / z**2,  # one crossover, crossings of the real axis
+        2.0 * (z + 0.5) / (z**2 - 1.6 * z + 0.8) / z**3,  # a resonance: several crossings
+        np.full(theta.size, 0.3 + 0.0j),  # constant: none
+        -1.5 * z**0,  # on the negative real axis everywhere, past -1
+        # the gain crossover where the phase steps from +180 to -180 deg: 0 deg of margin
+        2.0 * np.exp(-theta) * np.exp(1j * (np.pi + 0.5 * (theta - np.log(2.0)))),
+    ]
+    resp = np.array(loops)
+    gm, pm = _fast_margins_rows(resp)
+    for row, loop in enumerate(loops):
+        ref_gm, ref_pm = _margins_one_loop(loop)
+        assert gm[row] == pytest.approx(ref_gm, rel=1e-12), row
+        assert pm[row] == pytest.approx(ref_pm, rel=1e-12), row
+    finite = np.isfinite(gm) & np.isfinite(pm)
+    assert finite[1] and finite[2]  # the test's loops do cross
+    assert gm[0] == pytest.approx(20 * np.log10(1.2 / 0.5))  # |L(-1)| = 0.5 / 1.2
+    assert np.isinf(gm[3]) and np.isinf(pm[3])
+    assert pm[5] < 0.1  # unwrapped across the step, not interpolated through 0 deg
+
+
 def test_evaluation_agrees_with_the_loop_report(setup, model):
     settings, plant, passive, problem = setup
     ev = problem.evaluate(U1, U2)
