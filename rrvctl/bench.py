@@ -369,7 +369,7 @@ def _case_engineering_ga(params, quick: bool, workers: int, scheduler: Any) -> d
         keep = ref.mean_square > 0.0
         errors.append(float(np.max(np.abs(fast.mean_square[keep] / ref.mean_square[keep] - 1))))
     evaluations = ga.n_evaluations + (
-        parallel.refinement.n_evaluations if parallel.refinement else 0
+        parallel.refinement.total_evaluations if parallel.refinement else 0
     )
     return {
         "name": "engineering_ga",

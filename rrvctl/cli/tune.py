@@ -165,17 +165,26 @@ def _add_ga_options(p: argparse.ArgumentParser) -> None:
         (
             "--ga-runs",
             int_range(1, 20, why="each run costs a whole GA"),
-            "engineering design: independent six-gene GA runs, each refined, the best kept "
+            "engineering design: independent GA runs (both channels together), each refined, "
+            "the best kept "
             "(default 1)",
         ),
         (
             "--refine-evaluations",
             int_range(0, limits.MAX_EVALUATIONS, why="as many as a GA"),
-            "engineering design: most evaluations of the Nelder-Mead refinement of each GA "
-            "run's best, all six gains together inside the constraints; 0: none (default 1500)",
+            "engineering design: most evaluations of each member of the Nelder-Mead refinement "
+            "of each GA run's best (two members, side by side on two workers), all genes "
+            "together inside the constraints; 0: none (default 1500)",
         ),
     ):
         p.add_argument(flag, type=kind, metavar="N", help=text)
+    p.add_argument(
+        "--structure",
+        choices=("pid", "skyhook"),
+        help="engineering design: the law each channel may use, pid (k_p, k_i, k_d; default) "
+        "or skyhook (k_p alone: the complementary skyhook, tuned by the same GA and refinement "
+        "on the same cost and constraints)",
+    )
     p.add_argument(
         "--crossover-fraction",
         type=float_range(0.0, 1.0, unit="-", low_open=False),
@@ -250,6 +259,7 @@ def _check_run(args: argparse.Namespace) -> list[str]:
         ("--refine-evaluations", args.refine_evaluations),
         ("--accelerometer-bias", args.accelerometer_bias),
         ("--bias-fraction", args.bias_fraction),
+        ("--structure", args.structure),
     ):
         if not engineering and value is not None:
             raise ParameterError(
@@ -263,6 +273,11 @@ def _check_run(args: argparse.Namespace) -> list[str]:
             f"got --mass-scales {','.join(f'{v:g}' for v in args.mass_scales)}"
         )
     channels = one_or_both(args.channel, _CHANNELS)
+    if args.structure == "skyhook" and args.channel != "both":
+        raise ParameterError(
+            "`--structure skyhook` tunes both channels in one search (`--channel both`); got "
+            f"--channel {args.channel}"
+        )
     if args.checkpoint:
         # the engineering design tunes both channels in one run: one file per GA run
         runs = args.ga_runs or EngineeringSettings().ga_runs
@@ -333,6 +348,7 @@ def _design(args: argparse.Namespace, params: Parameters) -> Any:
                 ("refine_evaluations", args.refine_evaluations),
                 ("accelerometer_bias", args.accelerometer_bias),
                 ("bias_fraction", args.bias_fraction),
+                ("structure", args.structure),
             )
             if value is not None
         },

@@ -58,6 +58,15 @@ built:
   counts both as penalised (``GASettings.penalty = INFEASIBLE``). The augmented Lagrangian of
   MATLAB's default needs a sub-problem solve per multiplier update: for a 20 x 100 run of a
   3-gene problem the penalty rule is the one that fits.
+* **Search**: one GA on the seven genes of both channels (the log10 gains and the filter
+  corner), then a local refinement of its best on the same penalised cost (MATLAB ``ga``'s
+  ``HybridFcn``): restarted Nelder-Mead (:func:`refine`), as a portfolio of members that differ
+  in how many evaluations a run makes before it restarts (:func:`refine_portfolio`,
+  ``refine_run_lengths``). On this cost (a worst case over speeds and ends, with force
+  constraints active at the optimum) a simplex settles on a kink, and which kink depends on
+  when it restarts: from the same GA best, runs of 300 and of 600 evaluations ended 2 points
+  apart, either one the better depending on the seed. The members run side by side on the
+  workers, so the portfolio costs the wall time of one refinement on two cores.
 * **Passive damper**: the preset's secondary damper stays in parallel with the actuator (the
   passive reference is the preset's vehicle): a failed actuator leaves the passive suspension,
   and the comparison isolates what the active part adds. ``damper_scale`` < 1 softens it.
@@ -109,6 +118,7 @@ __all__ = [
     "ENGINEERING_BOUNDS",
     "INFEASIBLE",
     "STRATEGIES",
+    "STRUCTURES",
     "UNSTABLE",
     "ControllerBasis",
     "DesignEvaluation",
@@ -125,6 +135,7 @@ __all__ = [
     "infeasible_cost",
     "loop_report",
     "refine",
+    "refine_portfolio",
     "scaled_plants",
     "tolerance_key",
     "tolerance_plants",
@@ -220,6 +231,9 @@ report checks every point, so a design unstable at another is reported infeasibl
 
 STRATEGIES = ("joint", "sequential")
 """How both channels are tuned (:class:`EngineeringSettings` ``strategy``)."""
+STRUCTURES = ("pid", "skyhook")
+"""The gains each channel's law may use (:class:`EngineeringSettings` ``structure``): all three,
+or ``k_p`` alone (complementary skyhook: ``k_i = k_d = 0``)."""
 _MARGIN_GRID = 500  # log-spaced points of the fast margin estimate, 0.02 Hz to Nyquist
 
 
@@ -277,7 +291,8 @@ class EngineeringSettings:
         60 x 25 on the seven genes (the paper's 20 x 100 is per channel), MATLAB's
         adaptive-feasible mutation, penalty :data:`INFEASIBLE`. Chosen by measurement over
         seeds 0-9 at the same 1 500 evaluations: 60 x 25 ends every seed within 40.1-42.4 %
-        at the worst end, 30 x 50 within 33.4-42.3 % (a wider first generation finds the
+        at the worst end (40.8-42.4 % with the refinement portfolio), 30 x 50 within
+        33.4-42.3 % (a wider first generation finds the
         basin; the refinement does the rest).
     crossover_fractions : dict
         Per channel (the paper's 0.8 / 0.4) and for the joint run, ``"joint"`` (0.8).
@@ -311,14 +326,28 @@ class EngineeringSettings:
         on the bounce then ``u2`` on the ends with ``u1`` held, as the paper's order; each
         channel's GA may take the whole force rating, and the second then finds the budget
         spent (kept to measure the difference, module Notes).
+    structure : {"pid", "skyhook"}
+        ``"pid"`` (default): each channel's ``k_p, k_i, k_d``. ``"skyhook"``: ``k_p`` alone
+        (``k_i = k_d = 0``: skyhook damping on the complementary-filtered velocity, Li &
+        Goodall 1999), searched by the same GA and refinement on the same cost, constraints
+        and budget: the baseline tuned with the same effort (joint strategy only).
     refine_evaluations : int
         Most cost evaluations of the local refinement of the GA's best, all six gains
         together (:func:`refine`, Nelder-Mead in log10-gain space inside the box, on the
         same penalised cost: MATLAB ``ga``'s ``HybridFcn``); 0 keeps the GA's best as it is.
+    refine_run_lengths : tuple of int
+        The refinement as a portfolio: per member, the most evaluations of one Nelder-Mead run
+        before it restarts (``run_evaluations`` of :func:`refine`), each member from the GA's
+        best with ``refine_evaluations`` of its own; the members run side by side on the
+        workers (two on two cores cost the wall time of one) and the best is the design.
+        Default ``(300, 600)``: on the cost's kinks (a worst case over speeds and ends, active
+        force constraints) where a restarted simplex settles depends on when it restarts, and
+        the better of the two is kept (the module's **Search**).
     ga_runs : int
         ``"joint"``: independent GA runs (the first with the run's seed, the others with seeds
-        drawn from it), each refined; the best is the design (default 1: with the refinement's
-        one-decade simplex, one run reaches the same design from every seed, module Notes).
+        drawn from it), each refined; the best is the design (default 1: one run and its
+        refinement portfolio reach the same design within 2 points from every seed of 0-9;
+        each further run adds a GA and a refinement's time).
     alignment : AlignmentCases or None
         The deterministic track-geometry cases run on the sampled linear loop at every design
         speed (:mod:`rrvctl.alignment`: the entry into and exit from a vertical curve of the
@@ -386,7 +415,9 @@ class EngineeringSettings:
     margin_guard_deg: float = 1.0
     carbody_mass_scales: tuple[float, ...] = (1.0,)
     strategy: str = "joint"
+    structure: str = "pid"
     refine_evaluations: int = 1500
+    refine_run_lengths: tuple[int, ...] = (300, 600)
     ga_runs: int = 1
     tolerance_mass_scales: tuple[float, ...] = (0.8, 1.0, 1.2)
     tolerance_servo_scales: tuple[float, ...] = (0.7, 1.0, 1.3)
@@ -404,6 +435,15 @@ class EngineeringSettings:
     bias_fraction: float | None = 0.1
 
     def __post_init__(self) -> None:
+        if self.structure not in STRUCTURES:
+            raise ParameterError(
+                f"`structure` must be one of {', '.join(STRUCTURES)}; got {self.structure!r}"
+            )
+        if self.structure != "pid" and self.strategy != "joint":
+            raise ParameterError(
+                f"`structure` {self.structure!r} needs the joint strategy (both channels in "
+                f"one search); got strategy {self.strategy!r}"
+            )
         if self.strategy not in STRATEGIES:
             raise ParameterError(
                 f"`strategy` must be one of {', '.join(STRATEGIES)}; got {self.strategy!r}"
@@ -418,6 +458,15 @@ class EngineeringSettings:
                 f"{self.refine_evaluations!r}"
             )
         object.__setattr__(self, "refine_evaluations", int(self.refine_evaluations))
+        lengths = tuple(self.refine_run_lengths)
+        if not lengths or any(
+            isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1 for n in lengths
+        ):
+            raise ParameterError(
+                "`refine_run_lengths` must be a non-empty tuple of integers >= 1 (evaluations "
+                f"of a Nelder-Mead run before it restarts); got {self.refine_run_lengths!r}"
+            )
+        object.__setattr__(self, "refine_run_lengths", tuple(int(n) for n in lengths))
         if (
             isinstance(self.ga_runs, bool)
             or not isinstance(self.ga_runs, int | np.integer)
@@ -1291,8 +1340,8 @@ class JointProblem:
 
     The worst Wb ratio of the car-body ends at the worst design speed with every constraint of
     :class:`EngineeringProblem` on the two-channel loop; a picklable GA callable. With the
-    settings' ``highpass_bounds``, a seventh gene: log10 of the complementary-filter corner
-    [Hz].
+    settings' ``highpass_bounds``, a further gene: log10 of the complementary-filter corner
+    [Hz]. With ``structure="skyhook"`` each channel has one gene, ``k_p`` (``k_i = k_d = 0``).
 
     Parameters
     ----------
@@ -1307,22 +1356,30 @@ class JointProblem:
                 f"(its cost is the car-body ends'); got channel {problem.channel!r}"
             )
         self.problem = problem
-        self.n_genes = 6 if problem.settings.highpass_bounds is None else 7
+        self.per_channel = 1 if problem.settings.structure == "skyhook" else 3
+        corner = problem.settings.highpass_bounds is not None
+        self.n_genes = 2 * self.per_channel + corner
 
     def gains(self, x: NDArray[np.float64]) -> tuple[PIDGains, PIDGains]:
         """``(u1, u2)`` of a search point."""
         x = np.asarray(x, dtype=float)
-        return self.problem.gains(x[:3]), self.problem.gains(x[3:6])
+        n = self.per_channel
+        if n == 1:
+            return PIDGains(float(10.0 ** x[0]), 0.0, 0.0), PIDGains(float(10.0 ** x[1]), 0.0, 0.0)
+        return self.problem.gains(x[:n]), self.problem.gains(x[n : 2 * n])
 
     def highpass(self, x: NDArray[np.float64]) -> float | None:
         """The complementary-filter corner of a search point [Hz] (None: not a gene)."""
-        return None if self.n_genes == 6 else float(10.0 ** np.asarray(x, dtype=float)[6])
+        if self.n_genes == 2 * self.per_channel:
+            return None
+        return float(10.0 ** np.asarray(x, dtype=float)[2 * self.per_channel])
 
     def box(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The search box [log10 gains, log10 Hz]."""
         lower, upper = self.problem.settings.bounds()
-        lo, hi = np.tile(lower, 2), np.tile(upper, 2)
-        if self.n_genes == 7:
+        n = self.per_channel
+        lo, hi = np.tile(lower[:n], 2), np.tile(upper[:n], 2)
+        if self.n_genes > 2 * n:
             f_lo, f_hi = self.problem.settings.highpass_bounds
             lo, hi = np.append(lo, math.log10(f_lo)), np.append(hi, math.log10(f_hi))
         return lo, hi
@@ -1351,6 +1408,11 @@ class Refinement:
         Cost evaluations made.
     n_restarts : int
         Nelder-Mead runs after the first (each from the best so far, a fresh simplex).
+    run_evaluations : int
+        Most evaluations of one run before a restart.
+    members : tuple of Refinement
+        Of a portfolio (:func:`refine_portfolio`), every member's outcome, this one's among
+        them; empty for a single refinement.
     """
 
     x: NDArray[np.float64]
@@ -1359,16 +1421,36 @@ class Refinement:
     start_cost: float
     n_evaluations: int
     n_restarts: int
+    run_evaluations: int = 300
+    members: tuple[Refinement, ...] = ()
+
+    @property
+    def total_evaluations(self) -> int:
+        """Cost evaluations of every member of a portfolio (:func:`refine_portfolio`)."""
+        return sum(m.n_evaluations for m in self.members) if self.members else self.n_evaluations
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-friendly."""
-        return {
+        out = {
             "method": "nelder-mead (adaptive), log10 gains inside the box, restarted",
             "start_cost": self.start_cost,
             "cost": self.cost,
             "n_evaluations": self.n_evaluations,
             "n_restarts": self.n_restarts,
+            "run_evaluations": self.run_evaluations,
         }
+        if self.members:
+            out["total_evaluations"] = self.total_evaluations
+            out["members"] = [
+                {
+                    "run_evaluations": m.run_evaluations,
+                    "cost": m.cost,
+                    "n_evaluations": m.n_evaluations,
+                    "n_restarts": m.n_restarts,
+                }
+                for m in self.members
+            ]
+        return out
 
 
 def refine(
@@ -1469,7 +1551,71 @@ def refine(
             break
         if before - best[1] <= 1e-4 * max(abs(before), 1e-12):
             size *= 0.5  # no progress at this size: a finer simplex
-    return Refinement(best[0], best[1], start, first, count[0], max(restarts, 0))
+    return Refinement(
+        best[0], best[1], start, first, count[0], max(restarts, 0), int(run_evaluations)
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class _RefineFrom:
+    """:func:`refine` of ``cost`` from one start, the run length its argument: a picklable
+    task for an executor (:func:`refine_portfolio`)."""
+
+    cost: Any
+    start: NDArray[np.float64]
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+    max_evaluations: int
+    start_cost: float | None
+
+    def __call__(self, run_evaluations: int) -> Refinement:
+        return refine(
+            self.cost, self.start, self.lower, self.upper, max_evaluations=self.max_evaluations,
+            run_evaluations=run_evaluations, start_cost=self.start_cost,
+        )  # fmt: skip
+
+
+def refine_portfolio(
+    cost: Any,
+    x0: Sequence[float],
+    lower: Sequence[float],
+    upper: Sequence[float],
+    *,
+    run_lengths: Sequence[int] = (300, 600),
+    max_evaluations: int = 1500,
+    start_cost: float | None = None,
+    pool: Any = None,
+) -> Refinement:
+    """:func:`refine` from ``x0`` once per run length, side by side; the best outcome.
+
+    Each member restarts its Nelder-Mead after ``run_lengths[i]`` evaluations and has
+    ``max_evaluations`` of its own. The members are independent and deterministic, so the
+    outcome does not depend on where they run; on a tie the first listed wins.
+
+    Parameters
+    ----------
+    cost, x0, lower, upper, max_evaluations, start_cost
+        As :func:`refine`.
+    run_lengths : sequence of int
+        One member per entry, each >= 1.
+    pool : Executor, optional
+        Where the members run (:mod:`rrvctl.executors`; default: one after the other here).
+
+    Returns
+    -------
+    Refinement
+        The best member's, with every member in ``members``.
+    """
+    from ..executors import SerialExecutor
+
+    task = _RefineFrom(
+        cost, np.asarray(x0, dtype=float), np.asarray(lower, dtype=float),
+        np.asarray(upper, dtype=float), int(max_evaluations), start_cost,
+    )  # fmt: skip
+    with (pool or SerialExecutor()).bind(task) as (handle, mapper):
+        members = list(mapper(handle, [int(n) for n in run_lengths]))
+    best = min(members, key=lambda m: m.cost)  # on a tie, the first
+    return dataclasses.replace(best, members=tuple(members))
 
 
 def design_plant(
@@ -2103,7 +2249,9 @@ class EngineeringResult:
                     "generations": s.ga.generations,
                     "crossover_fractions": dict(s.crossover_fractions),
                     "refine_evaluations": s.refine_evaluations,
+                    "refine_run_lengths": list(s.refine_run_lengths),
                     "ga_runs": s.ga_runs,
+                    "structure": s.structure,
                     "mutation": s.ga.mutation,
                     "constraint_handling": "penalty (Deb's feasibility rule, offset "
                     f"{INFEASIBLE:g} + checks not reached + normalised violations in [0, 1); "
@@ -2121,12 +2269,19 @@ def _run_seed(seed: int, k: int) -> int:
 
 
 def bound_proximity(
-    gains: PIDGains, lower: Sequence[float], upper: Sequence[float]
+    gains: PIDGains,
+    lower: Sequence[float],
+    upper: Sequence[float],
+    *,
+    searched: Sequence[str] = ("kp", "ki", "kd"),
 ) -> dict[str, dict[str, float]]:
-    """Per gain, ``{"to_lower": decades, "to_upper": decades}`` inside the search box."""
+    """Per searched gain, ``{"to_lower": decades, "to_upper": decades}`` inside the search box
+    (``searched``: the gains that were genes, e.g. ``("kp",)`` for a skyhook)."""
     out = {}
     for k, (g, lo, hi) in enumerate(zip(_gains_list(gains), lower, upper, strict=True)):
         name = ("kp", "ki", "kd")[k]
+        if name not in searched:
+            continue
         lg = math.log10(g) if g > 0 else -math.inf
         out[name] = {"to_lower": lg - math.log10(lo), "to_upper": math.log10(hi) - lg}
     return out
@@ -2214,6 +2369,11 @@ def tune_engineering(
     found: dict[str, PIDGains] = dict(fixed or {})
     results: dict[str, Any] = {}
     joint = settings.strategy == "joint" and set(channels) == {"u1", "u2"}
+    if settings.structure != "pid" and not joint:
+        raise ParameterError(
+            f"`structure` {settings.structure!r} tunes both channels in one search: `channels` "
+            f"must be u1 and u2; got {list(channels)}"
+        )
     refinement = None
     highpass = None
     runs: list[dict[str, Any]] = []
@@ -2250,11 +2410,13 @@ def tune_engineering(
                 run = {"seed": ga.seed, "ga_cost": float(ga.cost)}
                 x_k, cost_k, refined = np.asarray(ga.x, float), float(ga.cost), None
                 if settings.refine_evaluations:
-                    _log.info("tune: refining GA run %d's best (Nelder-Mead, at most %d "
-                              "evaluations)", k + 1, settings.refine_evaluations)  # fmt: skip
-                    refined = refine(
-                        problem, x_k, *box, max_evaluations=settings.refine_evaluations,
-                        start_cost=cost_k,
+                    _log.info("tune: refining GA run %d's best (Nelder-Mead, %d members of at "
+                              "most %d evaluations)", k + 1, len(settings.refine_run_lengths),
+                              settings.refine_evaluations)  # fmt: skip
+                    refined = refine_portfolio(
+                        problem, x_k, *box, run_lengths=settings.refine_run_lengths,
+                        max_evaluations=settings.refine_evaluations, start_cost=cost_k,
+                        pool=pool,
                     )  # fmt: skip
                     x_k, cost_k = refined.x, refined.cost
                 run["cost"] = cost_k
@@ -2310,9 +2472,10 @@ def tune_engineering(
                     )
                 )  # fmt: skip
                 x0 = np.log10([*_gains_list(found["u1"]), *_gains_list(found["u2"])])
-                refinement = refine(
-                    both, x0, *both.box(), max_evaluations=settings.refine_evaluations
-                )
+                refinement = refine_portfolio(
+                    both, x0, *both.box(), run_lengths=settings.refine_run_lengths,
+                    max_evaluations=settings.refine_evaluations, pool=pool,
+                )  # fmt: skip
                 found["u1"], found["u2"] = both.gains(refinement.x)
                 for channel in ("u1", "u2"):
                     results[channel] = ChannelResult(
@@ -2338,12 +2501,13 @@ def tune_engineering(
             report["vertical_curves"]["nonlinear"] = confirm_nonlinear(
                 model, controller, settings, workers=workers
             )
+    searched = ("kp",) if settings.structure == "skyhook" else ("kp", "ki", "kd")
     return EngineeringResult(
         channels=results,
         controller=controller,
         report=report,
         bound_proximity={
-            ch: bound_proximity(g, settings.lower, settings.upper)
+            ch: bound_proximity(g, settings.lower, settings.upper, searched=searched)
             for ch, g in found.items()
             if _relevant_gains(g)
         },

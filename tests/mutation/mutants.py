@@ -908,6 +908,24 @@ MUTANTS: tuple[Mutant, ...] = (
         "tests/unit/test_engineering.py::test_fast_margins_are_the_sizes_a_requirement_is_checked_on",
     ),
     _m(
+        "refine-portfolio-first-member",
+        "rrvctl/tuning/engineering.py",
+        "    best = min(members, key=lambda m: m.cost)  # on a tie, the first\n",
+        "    best = members[0]\n",
+        "refinement portfolio: the first member kept whatever the others reach",
+        "tests/unit/test_engineering.py::"
+        "test_refine_portfolio_keeps_its_best_member_wherever_the_members_run",
+    ),
+    _m(
+        "skyhook-structure-keeps-all-gains",
+        "rrvctl/tuning/engineering.py",
+        '        self.per_channel = 1 if problem.settings.structure == "skyhook" else 3\n',
+        "        self.per_channel = 3\n",
+        "the tuned skyhook baseline searches k_i and k_d too",
+        "tests/unit/test_engineering.py::"
+        "test_the_skyhook_structure_searches_k_p_alone_on_the_same_problem",
+    ),
+    _m(
         "bogie-acceleration-mass",
         "rrvctl/linear.py",
         "            cq=-k_l[[r], :].toarray().ravel() / m_r,\n",

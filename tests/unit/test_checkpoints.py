@@ -385,7 +385,7 @@ def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, mon
     calls = counter.calls
     whole = tune(params, **kw)
     # seven genes: both channels' gains and the filter corner
-    assert set(calls) == {7} and len(calls) == (4 + 2 * 3) + whole.refinement.n_evaluations
+    assert set(calls) == {7} and len(calls) == (4 + 2 * 3) + whole.refinement.total_evaluations
     counter.restart(4 + 3 + 1)  # the population, one generation, one child of the next
     with pytest.raises(KeyboardInterrupt):
         tune(params, checkpoint=tmp_path / "run", **kw)
@@ -394,7 +394,7 @@ def test_engineering_joint_resume_is_the_uninterrupted_run(params, tmp_path, mon
     counter.restart(0)
     resumed = tune(params, checkpoint=tmp_path / "run", resume=True, **kw)
     # the checkpoint's best evaluated once more (its cost checked), the last generation, refined
-    assert len(calls) == 1 + 3 + whole.refinement.n_evaluations
+    assert len(calls) == 1 + 3 + whole.refinement.total_evaluations
     for ch in ("u1", "u2"):
         a, b = resumed.channels[ch], whole.channels[ch]
         assert a.gains == b.gains and a.cost == b.cost

@@ -171,3 +171,25 @@ def test_tune_design_track_reaches_half_a_metre_unless_the_spec_says_otherwise()
     given = "fra:class=4,wavelength_min=1.524"
     profile = _design(parser.parse_args(["tune", *ga, "--irregularity", given]), params).profile
     assert profile.wavelength_min == 1.524
+
+
+def test_tune_structure_reaches_the_design_settings_and_is_refused_where_it_cannot_apply(capsys):
+    """``--structure skyhook`` sets the design's law; it needs both channels and the
+    engineering formulation, and says so in one line with exit code 2."""
+    from rrvctl import load_preset
+    from rrvctl.cli.tune import _design
+
+    parser = build_parser()
+    params = load_preset()
+    ga = ["--population", "30", "--generations", "50"]
+    args = parser.parse_args(["tune", *ga, "--structure", "skyhook"])
+    assert _design(args, params).structure == "skyhook"
+    assert _design(parser.parse_args(["tune", *ga]), params).structure == "pid"
+    for extra, named in (
+        (["--channel", "u1"], "--channel"),
+        (["--formulation", "paper"], "--structure"),
+    ):
+        code = main(["tune", *ga, "--structure", "skyhook", *extra])
+        out, err = capsys.readouterr()
+        assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+        assert named in err and "skyhook" in err

@@ -425,7 +425,8 @@ def test_engineering_controller_has_no_pole_on_the_unit_circle(setup):
 
 
 def test_cli_tune_engineering_json_contract(capsys):
-    code = main(["tune", "--population", "6", "--generations", "2", "--speeds", "5,15", "--json"])
+    argv = ["tune", "--population", "6", "--generations", "2", "--speeds", "5,15"]
+    code = main([*argv, "--refine-evaluations", "100", "--json"])
     out, err = capsys.readouterr()
     assert code in (0, 3), err  # a 6 x 2 GA need not meet every constraint: the JSON all the same
     data = json.loads(out, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}"))
@@ -753,6 +754,38 @@ def test_refine_keeps_a_feasible_design_feasible():
     np.testing.assert_allclose(r.x, [0.5, 0.5], atol=5e-3)
 
 
+def _valley(x):
+    """A curved valley with a kink (a worst case of two terms, as the design's cost)."""
+    x = np.asarray(x, dtype=float)
+    return float(max(100.0 * (x[1] - x[0] ** 2) ** 2, 0.5 * abs(x[2])) + (1.0 - x[0]) ** 2)
+
+
+def test_refine_portfolio_keeps_its_best_member_wherever_the_members_run():
+    """Each member is :func:`refine` with its own run length; the outcome is the best of them
+    (here the second: the premise is checked), the same on two worker processes as in the
+    calling process."""
+    from rrvctl.executors import ProcessExecutor
+    from rrvctl.tuning.engineering import refine, refine_portfolio
+
+    lo, up, x0 = np.full(3, -2.0), np.full(3, 2.0), [-1.2, 1.0, 0.8]
+    lengths = (12, 200)
+    alone = [refine(_valley, x0, lo, up, max_evaluations=300, run_evaluations=n) for n in lengths]
+    assert alone[1].cost < alone[0].cost  # the premise: the first member is not the best
+    here = refine_portfolio(_valley, x0, lo, up, run_lengths=lengths, max_evaluations=300)
+    with ProcessExecutor(2) as pool:
+        there = refine_portfolio(
+            _valley, x0, lo, up, run_lengths=lengths, max_evaluations=300, pool=pool
+        )
+    for result in (here, there):
+        assert result.cost == alone[1].cost and result.run_evaluations == 200
+        np.testing.assert_array_equal(result.x, alone[1].x)
+        assert [m.cost for m in result.members] == [a.cost for a in alone]
+        assert result.total_evaluations == sum(a.n_evaluations for a in alone)
+    data = here.as_dict()
+    assert [m["run_evaluations"] for m in data["members"]] == [12, 200]
+    assert data["total_evaluations"] == here.total_evaluations
+
+
 def test_joint_problem_is_the_pair_evaluation(setup, model):
     settings, plant, passive, _ = setup
     from rrvctl.tuning.engineering import JointProblem
@@ -810,6 +843,47 @@ def test_both_channels_are_tuned_together_and_refined(params):
     assert plain.channels["u1"].cost > result.channels["u1"].cost
 
 
+def test_the_skyhook_structure_searches_k_p_alone_on_the_same_problem(setup, model):
+    """``structure="skyhook"``: one gene a channel (``k_p``) and the corner; its cost is the
+    PID problem's with ``k_i = k_d = 0``, in the same box on ``k_p``."""
+    from rrvctl.tuning.engineering import JointProblem
+
+    settings, plant, passive, _ = setup
+    wheels = model.params.vehicle.wheel_positions
+    kw = {"wheel_positions": wheels, "channel": "u2", "passive": passive}
+    sky = JointProblem(
+        EngineeringProblem(plant, dataclasses.replace(settings, structure="skyhook"), **kw)
+    )
+    pid = JointProblem(EngineeringProblem(plant, settings, **kw))
+    assert (sky.n_genes, pid.n_genes) == (3, 7)
+    x = np.log10([U1.kp, U2.kp, 0.2])
+    u1, u2 = sky.gains(x)
+    assert (u1.ki, u1.kd, u2.ki, u2.kd) == (0.0, 0.0, 0.0, 0.0)
+    assert (u1.kp, u2.kp) == pytest.approx((U1.kp, U2.kp), rel=1e-12)
+    assert sky.highpass(x) == pytest.approx(0.2, rel=1e-12)
+    assert sky(x) == pid.problem.evaluate(u1, u2, sky.highpass(x)).cost
+    lo, hi = sky.box()
+    p_lo, p_hi = pid.box()
+    np.testing.assert_array_equal(lo, p_lo[[0, 3, 6]])
+    np.testing.assert_array_equal(hi, p_hi[[0, 3, 6]])
+
+
+def test_a_tuned_skyhook_has_no_integral_or_inertance_and_says_so(params):
+    from rrvctl.exceptions import ParameterError
+
+    tiny = _joint_tiny(structure="skyhook", refine_evaluations=40)
+    result = tune_engineering(params, settings=tiny, seed=1)
+    data = result.as_dict()
+    assert data["settings"]["structure"] == "skyhook"
+    assert len(result.channels["u1"].ga.x) == 3
+    for ch in ("u1", "u2"):
+        gains = data["channels"][ch]
+        assert gains["ki"] == gains["kd"] == 0.0 and gains["kp"] > 0.0
+        assert set(gains["bound_distance_decades"]) == {"kp"}
+    with pytest.raises(ParameterError, match="`structure` 'skyhook' tunes both channels"):
+        tune_engineering(params, settings=_joint_tiny(structure="skyhook"), channels=("u1",))
+
+
 def test_settings_refuse_a_bad_strategy_or_budget():
     from rrvctl.exceptions import ParameterError
 
@@ -819,6 +893,13 @@ def test_settings_refuse_a_bad_strategy_or_budget():
         EngineeringSettings(refine_evaluations=-1)
     with pytest.raises(ParameterError, match="`ga_runs` must be an integer >= 1"):
         EngineeringSettings(ga_runs=0)
+    with pytest.raises(ParameterError, match="`structure` must be one of pid, skyhook"):
+        EngineeringSettings(structure="lqg")
+    with pytest.raises(ParameterError, match="`structure` 'skyhook' needs the joint strategy"):
+        EngineeringSettings(structure="skyhook", strategy="sequential")
+    for bad in ((), (300, 0), (300.0,)):
+        with pytest.raises(ParameterError, match="`refine_run_lengths` must be a non-empty"):
+            EngineeringSettings(refine_run_lengths=bad)
 
 
 def test_an_infeasible_design_names_its_binding_constraints_and_what_to_change(setup, model):
