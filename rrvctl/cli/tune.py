@@ -399,9 +399,11 @@ def _text(p: Payload, *, result: Any) -> str:
     """The text of ``rrvctl tune``: the gains, the paper's checks, the design's."""
     from ..tuning.engineering import INFEASIBLE
 
+    law = "PID gains"
+    if (p.get("settings") or {}).get("structure") == "skyhook":
+        law = "complementary skyhook gains (Kp alone)"
     lines = [
-        f"{p['preset']}: PID gains tuned by the GA, {p['formulation']} formulation "
-        f"(seed {p['seed']})"
+        f"{p['preset']}: {law} tuned by the GA, {p['formulation']} formulation (seed {p['seed']})"
     ]
     for name, ch in p["channels"].items():
         lines.append(

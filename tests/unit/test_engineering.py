@@ -880,6 +880,10 @@ def test_a_tuned_skyhook_has_no_integral_or_inertance_and_says_so(params):
         gains = data["channels"][ch]
         assert gains["ki"] == gains["kd"] == 0.0 and gains["kp"] > 0.0
         assert set(gains["bound_distance_decades"]) == {"kp"}
+    from rrvctl.cli.tune import _text
+
+    head = _text(data, result=result).splitlines()[0]
+    assert "complementary skyhook gains (Kp alone) tuned by the GA" in head
     with pytest.raises(ParameterError, match="`structure` 'skyhook' tunes both channels"):
         tune_engineering(params, settings=_joint_tiny(structure="skyhook"), channels=("u1",))
 
