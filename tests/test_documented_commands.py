@@ -35,7 +35,11 @@ PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 GA_SHORT = ["--population", "4", "--generations", "1", "--workers", "1"]
 """A GA of one generation of four on one worker: the short variant of every documented
-``tune`` (the engineering design at one speed, ``--speeds 10``)."""
+``tune`` (the engineering design at one speed, ``--speeds 10``, with :data:`REFINE_SHORT`)."""
+
+REFINE_SHORT = ["--refine-evaluations", "200"]
+"""The engineering design's refinement in the short variant: 200 evaluations a member (the
+default's 1 500 a member would make each documented ``tune`` a minute on one worker)."""
 
 SHORT: dict[str, tuple[list[str], str]] = {
     "rrvctl simulate --irregularity dip:length=1,depth=0.005 --speed 7.5 --duration 3 "
@@ -63,8 +67,13 @@ def short_variant(command: str) -> tuple[list[str], str]:
     if argv[0] == "tune":
         drop = {"--workers", "--population", "--generations"}
         kept = [w for i, w in enumerate(argv) if w not in drop and argv[i - 1] not in drop]
-        speeds = [] if "--formulation" in argv or "--speeds" in argv else ["--speeds", "10"]
-        return [*kept, *GA_SHORT, *speeds], "a GA of 1 generation x 4, one worker"
+        paper = "--formulation" in argv and argv[argv.index("--formulation") + 1 :][:1] == ["paper"]
+        speeds = [] if paper or "--speeds" in argv else ["--speeds", "10"]
+        refine = [] if paper or "--refine-evaluations" in argv else REFINE_SHORT
+        return [*kept, *GA_SHORT, *speeds, *refine], (
+            "a GA of 1 generation x 4, one worker"
+            + ("" if paper else ", 200 refinement evaluations")
+        )
     if argv[0] in {"reproduce", "bench"} and "--quick" not in argv:
         return [argv[0], "--quick", *argv[1:]], "the documented --quick run"
     return argv, ""

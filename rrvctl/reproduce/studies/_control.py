@@ -298,8 +298,8 @@ ZOH_CAPTION = (
 
 
 def engineering_settings(quick: bool):
-    """The engineering formulation's settings of the studies (the defaults; fewer generations
-    and refinement evaluations in quick mode)."""
+    """The engineering formulation's settings of the studies (the defaults; in quick mode fewer
+    generations and refinement evaluations, and one refinement member)."""
     from ...tuning.engineering import EngineeringSettings
 
     default = EngineeringSettings()
@@ -309,6 +309,7 @@ def engineering_settings(quick: bool):
         default,
         ga=dataclasses.replace(default.ga, generations=QUICK_ENGINEERING_GENERATIONS),
         refine_evaluations=QUICK_REFINE_EVALUATIONS,
+        refine_run_lengths=default.refine_run_lengths[:1],
     )
 
 
