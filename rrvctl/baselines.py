@@ -115,6 +115,8 @@ def lqg_suspension(
     measurements: Sequence[str] = MEASUREMENTS,
     measurement_noise: Sequence[float] | None = None,
     force_limit: float | None = None,
+    track_corner_hz: float | None = None,
+    bias_drift: float | None = None,
 ) -> DiscreteController:
     """LQG (discrete H2) controller: Kalman filter on the sensors + LQR on the sampled plant.
 
@@ -158,6 +160,22 @@ def lqg_suspension(
         1e-3 m/s^2 and 1e-5 m (a filter needs some measurement noise).
     force_limit : float, optional
         Command saturation in the simulator [N].
+    track_corner_hz : float, optional
+        The track model of the design, > 0 [Hz]: each wheel's irregularity a first-order
+        low-pass (corner ``track_corner_hz``) of a white sequence of rms ``track_noise`` per
+        sample, four more states of the design model and of the controller. A track's level
+        wanders slowly (its spectrum falls as ``Omega^-2`` and steeper), so with this model
+        the filter tells a slow change of level from a car-body motion and the LQR does not
+        fight the track's geometry. The four wheels' irregularities are independent in this
+        model (the delay between wheels, which a preview design would use, is left out).
+        None (default): white irregularities, the plant as it is.
+    bias_drift : float, optional
+        The accelerometers' offsets in the filter's model, > 0 [m/s^2 per sample]: each
+        accelerometer reads a bias that wanders as a random walk of this rms step, one more
+        state per accelerometer in the filter (the LQR does not act on it). The stroke sensors
+        make a constant bias observable (a car body cannot accelerate for ever with a bounded
+        stroke), so the filter learns it and the loop holds no steady force for it. None
+        (default): the accelerometers have no offset in the model.
 
     Returns
     -------
@@ -174,7 +192,11 @@ def lqg_suspension(
     if not weights:
         raise ParameterError("`q_weights` must weight at least one output")
     a, b_all, c_all, d_all = plant.a, plant.b, plant.c, plant.d
-    com = plant.input_slice("command")
+    com, irr = plant.input_slice("command"), plant.input_slice("irregularity")
+    if track_corner_hz is not None:
+        a, b_all, c_all, d_all = _with_track_model(
+            plant, _positive("track_corner_hz", track_corner_hz, "Hz")
+        )
     b = b_all[:, com]
     rows = [plant.output_index(k) for k in weights]
     w = np.array([_non_negative(f"q_weights[{k!r}]", v, "1/unit^2") for k, v in weights.items()])
@@ -203,8 +225,8 @@ def lqg_suspension(
                 f"`measurement_noise` needs one value per measurement ({len(meas)}); got "
                 f"{noise.size}"
             )
-    g = b_all[:, plant.input_slice("irregularity")]
-    d_me = d_all[meas][:, plant.input_slice("irregularity")]
+    g = b_all[:, irr]
+    d_me = d_all[meas][:, irr]
     w_noise = track_noise**2 * np.eye(4)
     # the feedthrough of the irregularities into the accelerometers (static correction of the
     # truncated modes) counts as measurement noise; its correlation with the process noise
@@ -215,6 +237,11 @@ def lqg_suspension(
         # loop transfer recovery at the plant input (Doyle & Stein 1979): fictitious process
         # noise entering with the commands, of rms `recovery` per sample
         q_filter = g @ w_noise @ g.T + recovery**2 * (b @ b.T)
+        if bias_drift is not None:
+            acc = [i for i, m in enumerate(measurements) if "acc" in m]
+            a, b, c_m, k, q_filter = _with_bias_states(
+                a, b, c_m, k, q_filter, acc, _positive("bias_drift", bias_drift, "m/s^2")
+            )
         p = sla.solve_discrete_are(a.T, c_m.T, q_filter, v_noise)
     except (ValueError, np.linalg.LinAlgError, ct.ControlArgument) as err:
         raise RrvctlError(
@@ -224,7 +251,7 @@ def lqg_suspension(
     k = np.asarray(k, dtype=float)
     # current-estimator gain (the a-priori covariance P of the filter's Riccati equation)
     m_gain = p @ c_m.T @ np.linalg.inv(c_m @ p @ c_m.T + v_noise)
-    n = a.shape[0]
+    n = a.shape[0]  # the plant's states (and the track model's and the biases')
     a_bk = a - b @ k
     i_mc = np.eye(n) - m_gain @ c_m
     a_c, b_c = a_bk @ i_mc, a_bk @ m_gain
@@ -251,8 +278,57 @@ def lqg_suspension(
             "recovery_N": recovery,
             "measurement_noise": noise.tolist(),
             "design_states": n,
+            "track_corner_hz": track_corner_hz,
+            "bias_drift_m_per_s2": bias_drift,
         },
     )
+
+
+def _with_bias_states(
+    a: np.ndarray,
+    b: np.ndarray,
+    c_m: np.ndarray,
+    k: np.ndarray,
+    q_filter: np.ndarray,
+    accelerometers: Sequence[int],
+    drift: float,
+) -> tuple[np.ndarray, ...]:
+    """The filter's model with one random-walk bias state per accelerometer: ``A``, ``B``,
+    the measurement rows, the LQR gain (zero on the biases) and the process noise (``drift^2``
+    on each bias), augmented."""
+    n, n_b = a.shape[0], len(accelerometers)
+    a_f = np.eye(n + n_b)
+    a_f[:n, :n] = a
+    b_f = np.vstack([b, np.zeros((n_b, b.shape[1]))])
+    reads = np.zeros((c_m.shape[0], n_b))
+    reads[list(accelerometers), range(n_b)] = 1.0
+    q_f = np.zeros((n + n_b, n + n_b))
+    q_f[:n, :n] = q_filter
+    q_f[n:, n:] = drift**2 * np.eye(n_b)
+    return a_f, b_f, np.hstack([c_m, reads]), np.hstack([k, np.zeros((k.shape[0], n_b))]), q_f
+
+
+def _with_track_model(
+    plant: SampledPlant, corner_hz: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, B, C, D)`` of ``plant`` with each irregularity the state of a first-order
+    low-pass driven by the irregularity input: ``eta[k+1] = phi eta[k] + (1 - phi) w[k]``,
+    ``phi = exp(-2 pi corner dt)`` (unit gain at DC), the plant's irregularity columns then
+    acting from ``eta``."""
+    a, b, c, d = plant.a, plant.b, plant.c, plant.d
+    irr = plant.input_slice("irregularity")
+    n, n_t = a.shape[0], irr.stop - irr.start
+    phi = math.exp(-2.0 * math.pi * corner_hz * plant.dt)
+    a_t = np.zeros((n + n_t, n + n_t))
+    a_t[:n, :n], a_t[:n, n:], a_t[n:, n:] = a, b[:, irr], phi * np.eye(n_t)
+    b_t = np.zeros((n + n_t, b.shape[1]))
+    b_t[:n] = b
+    b_t[:n, irr] = 0.0
+    b_t[n:, irr] = (1.0 - phi) * np.eye(n_t)
+    c_t = np.hstack([c, d[:, irr]])
+    d_t = d.copy()
+    d_t[:, irr] = 0.0
+    return a_t, b_t, c_t, d_t
 
 
 FORCE_SCALES = (1.0, 0.7, 0.5, 0.35, 0.25)

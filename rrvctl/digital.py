@@ -76,6 +76,7 @@ __all__ = [
     "loop_transfer",
     "margin_sizes",
     "measurement_bias_response",
+    "measurement_noise_rms",
     "sampled_closed_loop",
     "sampled_disk_margin",
     "sampled_frequency_response",
@@ -83,6 +84,7 @@ __all__ = [
     "sampled_plant",
     "sampled_spectral_radius",
     "sampled_stability",
+    "stationary_covariance",
 ]
 
 CHANNELS = ("u1", "u2")
@@ -1386,6 +1388,111 @@ def measurement_bias_response(
     b_e = np.vstack([plant.b[:, com] @ dc @ select, bc @ select])
     d_e = plant.d[out_rows][:, com] @ dc @ select
     return c @ np.linalg.solve(np.eye(a.shape[0]) - a, b_e) + d_e
+
+
+def stationary_covariance(a: NDArray, q: NDArray, *, max_doublings: int = 64) -> NDArray:
+    """The solution ``X = A X A^T + Q`` of a stable discrete Lyapunov equation, by doubling.
+
+    ``X = sum_k A^k Q (A^k)^T`` summed ``2^j`` terms at a time (Smith 1968): ``X <- X + A X
+    A^T``, ``A <- A^2``, until ``A^(2^j)`` vanishes. Exact to round-off for a spectral radius
+    however near one (a slow pole at ``1 - 4e-5`` needs about 25 doublings), where the
+    bilinear transform of :func:`scipy.linalg.solve_discrete_lyapunov` loses its accuracy.
+
+    Parameters
+    ----------
+    a : ndarray, shape (n, n)
+        Spectral radius < 1.
+    q : ndarray, shape (n, n)
+        Symmetric.
+    max_doublings : int
+        Most doublings (2^64 terms).
+
+    Raises
+    ------
+    ParameterError
+        ``a`` not asymptotically stable (the powers do not vanish).
+    """
+    x, ak = np.array(q, dtype=float), np.array(a, dtype=float)
+    for _ in range(max_doublings):
+        x = x + ak @ x @ ak.T
+        ak = ak @ ak
+        peak = np.max(np.abs(ak))
+        if peak < 1e-18:
+            return 0.5 * (x + x.T)
+        if not peak < 1e30:  # growing powers: unstable (stop before they overflow)
+            break
+    raise ParameterError(
+        "the loop is not asymptotically stable (its state matrix's powers do not vanish): no "
+        "stationary response to noise"
+    )
+
+
+def measurement_noise_rms(
+    plant: SampledPlant,
+    controller: Any,
+    outputs: Sequence[str],
+    levels: Sequence[float],
+    *,
+    measurements: Sequence[str] = MEASUREMENTS,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Stationary rms of ``outputs`` and of the commands for white noise on the measurements.
+
+    Each of ``measurements`` carries a white sequence of rms ``levels[j]`` per sample, added
+    where the controller reads it (as the sensors' noise of :class:`rrvctl.sensors.SensorSet`,
+    at the converter): ``u = D_c (C_m s + n) + C_c x_c``. The loop's covariance from
+    :func:`stationary_covariance`; ``y = C x + D n``.
+
+    Parameters
+    ----------
+    plant : SampledPlant
+    controller : controller or discrete StateSpace
+        As :func:`closed_loop_matrices` takes it.
+    outputs : sequence of str
+        Plant outputs (``actuator.front``, ``carbody.acc_front_end`` ...).
+    levels : sequence of float
+        Rms per sample of each measurement's noise, >= 0 [m/s^2 or m].
+    measurements : sequence of str
+        Their names (default the four sensors).
+
+    Returns
+    -------
+    outputs_rms : ndarray, shape (len(outputs),)
+        [output unit].
+    commands_rms : ndarray, shape (2,)
+        Of ``u1``, ``u2`` [N].
+
+    Raises
+    ------
+    ParameterError
+        A loop that is not asymptotically stable, or one level per measurement missing.
+    """
+    levels = np.asarray(levels, dtype=float)
+    if (
+        levels.shape != (len(measurements),)
+        or np.any(levels < 0)
+        or not np.all(np.isfinite(levels))
+    ):
+        raise ParameterError(
+            f"`levels` must be {len(measurements)} numbers >= 0, one per measurement; got "
+            f"{levels.tolist()}"
+        )
+    _, bc, _, dc, rows = _controller_arrays(plant, controller)
+    n_y = plant.c.shape[0]
+    out_rows = [plant.output_index(o) for o in outputs]
+    a, _, c, _ = closed_loop_matrices(plant, controller, outputs=[*out_rows, n_y, n_y + 1])
+    select = np.zeros((len(rows), len(measurements)))
+    for j, name in enumerate(measurements):
+        row = plant.output_index(name)
+        if row in rows:
+            select[rows.index(row), j] = levels[j]
+    com = plant.input_slice("command")
+    b_n = np.vstack([plant.b[:, com] @ dc @ select, bc @ select])
+    d_u = np.vstack([plant.d[out_rows][:, com], np.eye(2)])
+    d_n = d_u @ dc @ select
+    x = stationary_covariance(a, b_n @ b_n.T)
+    var = np.einsum("ij,jk,ik->i", c, x, c) + np.sum(d_n**2, axis=1)
+    rms = np.sqrt(np.maximum(var, 0.0))
+    return rms[: len(out_rows)], rms[len(out_rows) :]
 
 
 def sampled_disk_margin(plant: SampledPlant, controller: Any) -> dict[str, float]:

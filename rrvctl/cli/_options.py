@@ -124,6 +124,19 @@ def _mass_scale_list(text: str) -> tuple[float, ...]:
     return tuple(parse(item) for item in items)
 
 
+def _sensor_noise_pair(text: str) -> tuple[float, float]:
+    """An argparse type: ``A,S``, the accelerometers' [m/s^2] and the stroke sensors' [m] rms
+    noise per sample, each >= 0."""
+    items = [item.strip() for item in text.split(",")]
+    if len(items) != 2 or not all(items):
+        raise argparse.ArgumentTypeError(
+            f"must be two rms levels A,S (accelerometer [m/s^2], stroke sensor [m]); got {text!r}"
+        )
+    acc = float_range(0.0, 1.0, unit="m/s^2", low_open=False, why="0 to about 100 mg")(items[0])
+    stroke = float_range(0.0, 0.01, unit="m", low_open=False, why="0 to 10 mm")(items[1])
+    return acc, stroke
+
+
 def _positive_int(text: str) -> int:
     value = _integer(text)
     if value <= 0:

@@ -12,16 +12,14 @@ import numpy as np
 from .. import limits
 from ..exceptions import ParameterError
 from ..parameters import Parameters
-from ..stability import format_spectral_radius
-from ._control import UNSTABLE_MARGINS_NOTE, _lead, _short_margins
 from ._options import (
     _SPEED_WHY,
     RANDOM_SPECS,
-    Payload,
     Result,
     _mass_scale_list,
     _params,
     _random_track,
+    _sensor_noise_pair,
     _speed_list,
     add_json,
     add_model_options,
@@ -34,6 +32,7 @@ from ._options import (
     one_or_both,
 )
 from ._output import _on_terminal
+from ._tune_text import _text
 
 _CHANNELS = ("u1", "u2")
 """The channels of ``--channel``."""
@@ -128,6 +127,20 @@ def _add_design_options(p: argparse.ArgumentParser) -> None:
         "[m/s^2] (default 0.049, 5 mg; 0: not checked)",
     )
     p.add_argument(
+        "--sensor-noise",
+        type=_sensor_noise_pair,
+        metavar="A,S",
+        help="rms white noise per sample of each accelerometer [m/s^2] and each stroke sensor "
+        "[m] of the sensor-noise budget (default 0.01,5e-5: about 1 mg and 0.05 mm)",
+    )
+    p.add_argument(
+        "--noise-fraction",
+        type=float_range(0.0, 1.0, unit="-", why="a fraction of the rating"),
+        metavar="F",
+        help="the three-sigma command of each channel from that noise alone within this "
+        "fraction of the force rating (default 0.1)",
+    )
+    p.add_argument(
         "--bias-fraction",
         type=float_range(0.0, 1.0, unit="-", why="a fraction of the limits"),
         metavar="F",
@@ -180,10 +193,11 @@ def _add_ga_options(p: argparse.ArgumentParser) -> None:
         p.add_argument(flag, type=kind, metavar="N", help=text)
     p.add_argument(
         "--structure",
-        choices=("pid", "skyhook"),
-        help="engineering design: the law each channel may use, pid (k_p, k_i, k_d; default) "
-        "or skyhook (k_p alone: the complementary skyhook, tuned by the same GA and refinement "
-        "on the same cost and constraints)",
+        choices=("pid", "skyhook", "lqg"),
+        help="engineering design: the law it searches, pid (k_p, k_i, k_d per channel; "
+        "default), skyhook (k_p alone: the complementary skyhook) or lqg (the LQG's weights, "
+        "track model and recovery), each tuned by the same GA and refinement on the same cost "
+        "and constraints",
     )
     p.add_argument(
         "--crossover-fraction",
@@ -259,6 +273,8 @@ def _check_run(args: argparse.Namespace) -> list[str]:
         ("--refine-evaluations", args.refine_evaluations),
         ("--accelerometer-bias", args.accelerometer_bias),
         ("--bias-fraction", args.bias_fraction),
+        ("--sensor-noise", args.sensor_noise),
+        ("--noise-fraction", args.noise_fraction),
         ("--structure", args.structure),
     ):
         if not engineering and value is not None:
@@ -273,10 +289,10 @@ def _check_run(args: argparse.Namespace) -> list[str]:
             f"got --mass-scales {','.join(f'{v:g}' for v in args.mass_scales)}"
         )
     channels = one_or_both(args.channel, _CHANNELS)
-    if args.structure == "skyhook" and args.channel != "both":
+    if args.structure in ("skyhook", "lqg") and args.channel != "both":
         raise ParameterError(
-            "`--structure skyhook` tunes both channels in one search (`--channel both`); got "
-            f"--channel {args.channel}"
+            f"`--structure {args.structure}` tunes both channels in one search (`--channel "
+            f"both`); got --channel {args.channel}"
         )
     if args.checkpoint:
         # the engineering design tunes both channels in one run: one file per GA run
@@ -348,6 +364,8 @@ def _design(args: argparse.Namespace, params: Parameters) -> Any:
                 ("refine_evaluations", args.refine_evaluations),
                 ("accelerometer_bias", args.accelerometer_bias),
                 ("bias_fraction", args.bias_fraction),
+                ("sensor_noise", args.sensor_noise),
+                ("noise_fraction", args.noise_fraction),
                 ("structure", args.structure),
             )
             if value is not None
@@ -393,196 +411,3 @@ def _tune(args: argparse.Namespace, params: Parameters, channels: list[str]) -> 
         resume=args.resume,
         progress=_on_terminal(),
     )
-
-
-def _text(p: Payload, *, result: Any) -> str:
-    """The text of ``rrvctl tune``: the gains, the paper's checks, the design's."""
-    from ..tuning.engineering import INFEASIBLE
-
-    law = "PID gains"
-    if (p.get("settings") or {}).get("structure") == "skyhook":
-        law = "complementary skyhook gains (Kp alone)"
-    lines = [
-        f"{p['preset']}: {law} tuned by the GA, {p['formulation']} formulation (seed {p['seed']})"
-    ]
-    for name, ch in p["channels"].items():
-        lines.append(
-            f"  {name}: Kp = {ch['kp']:.4g}, Ki = {ch['ki']:.4g}, Kd = {ch['kd']:.4g}, "
-            f"cost {ch['cost']:.4g} after {ch['n_evaluations']} evaluations, "
-            f"{ch['penalised']} penalised"
-        )
-        if p["formulation"] == "engineering" and ch["cost"] >= INFEASIBLE:
-            lines.append(
-                f"  {name}: no candidate met every constraint; these are the least "
-                "infeasible gains (the design's checks below judge the two channels together)"
-            )
-    if p["formulation"] == "paper":
-        lines.append(
-            "continuous closed loop (the paper's ideal actuator, full model): "
-            f"{result.stability.summary()}"
-        )
-        for law in ("linear_check", "nonlinear_check"):
-            red = p[law]["reduction_pct"]
-            lines.append(
-                f"{law.split('_')[0]:>9}: peak reduction vertical "
-                f"{red['carbody.acc_z']:.1f} %, pitch {red['carbody.acc_pitch']:.1f} %"
-            )
-    lines.extend(_loop_lines(p))
-    lines.extend(_design_lines(p))
-    return "\n".join(lines) + "\n"
-
-
-def _margin(m: dict, key: str) -> str:
-    """A margin of the JSON, null there meaning infinite (no crossover)."""
-    return "inf" if m.get(key) is None else f"{m[key]:.3g}"
-
-
-def _loop_lines(p: Payload) -> list[str]:
-    """The sampled loop of the design: its actuator, stability and margins (per car-body mass)."""
-    radius = p["sampled_spectral_radius"]
-    verdict = (p.get("sampled_stability") or {}).get("classification", "")
-    settings = p.get("settings") or {}
-    act = p.get("actuator") or settings.get("actuator") or {}
-    dt = act.get("sample_time", settings.get("sample_time_s"))
-    at = f" at {dt:g} s" if dt else ""
-    if act.get("order") == 0:  # the paper formulation's loop
-        what = f"the paper's ideal actuator, the PID sampled{at}, no computation delay"
-    elif act.get("order") is not None:
-        delay = act.get("computation_delay_samples", 0)
-        what = f"{act['order']}-order actuator {act['bandwidth_hz']:g} Hz, {delay} sample delay{at}"
-    else:
-        what = ""
-    lines = [
-        f"sampled loop{f' ({what})' if what else ''}: {verdict + ', ' if verdict else ''}"
-        f"spectral radius {format_spectral_radius(radius)}"
-    ]
-    margins = p.get("margins") or {}
-    for ch in ("u1", "u2"):
-        if m := margins.get(ch) if isinstance(margins, dict) else None:
-            lines.append(
-                f"  {ch}: gain margin {_margin(m, 'gain_margin_db')} dB, phase margin "
-                f"{_margin(m, 'phase_margin_deg')} deg{_lead(m)}, "
-                f"Ms {_margin(m, 'sensitivity_peak')}"
-            )
-    for scale, by in (p.get("margins_by_mass_scale") or {}).items():
-        radius_f = (p.get("spectral_radius_by_mass_scale") or {}).get(scale)
-        cells = [
-            f"{ch} {_margin(m, 'gain_margin_db')} dB / {_margin(m, 'phase_margin_deg')} deg"
-            for ch in ("u1", "u2")
-            if (m := by.get(ch) if isinstance(by, dict) else None)
-        ]
-        if isinstance(by, dict) and "error" in by:
-            cells.append(f"margins not computed: {by['error']}")
-        rad = "" if radius_f is None else f", spectral radius {format_spectral_radius(radius_f)}"
-        lines.append(f"  car-body mass x {float(scale):g}: {', '.join(cells)}{rad}")
-    lines.extend(_robustness_lines(p))
-    verdict = p.get("sampled_stability") or {}
-    if verdict.get("classification") == "unstable" and margins:
-        lines.append(UNSTABLE_MARGINS_NOTE)
-    elif margins and (note := _short_margins(margins)):
-        lines.append(note)
-    return lines
-
-
-def _least(w: dict, key: str, unit: str) -> str:
-    """The least margin over the tolerance set and where, null meaning no crossover."""
-    v = w.get(f"{key}_{unit.lower()}")
-    return "inf" if v is None else f"{v:.3g} {unit} ({w.get(f'{key}_at')})"
-
-
-def _robustness_lines(p: Payload) -> list[str]:
-    """The engineering design's disk margin, its least margins over the tolerance set, the
-    binding constraints and what to change."""
-    lines = []
-    disk = p.get("disk_margin") or {}
-    if p.get("formulation") == "engineering" and disk.get("alpha") is not None:
-        lines.append(
-            f"  disk margin, both commands at once: +-{disk['gain_margin_db']:.3g} dB, "
-            f"+-{disk['phase_margin_deg']:.3g} deg (at {disk['frequency_hz']:.3g} Hz)"
-            + (
-                f", required {r:g} dB"
-                if (r := (p.get("settings") or {}).get("disk_margin_db"))
-                else ""
-            )
-        )
-    tol, worst = p.get("tolerance_set"), p.get("tolerance_worst") or {}
-    if tol and worst:
-        cells = [
-            f"{ch} {_least(w, 'gain_margin', 'dB')} / {_least(w, 'phase_margin', 'deg')}"
-            for ch, w in worst.items()
-        ]
-        lines.append(
-            f"  tolerance set, {len(p.get('margins_by_tolerance') or {})} points (car-body "
-            f"mass x {', '.join(f'{v:g}' for v in tol['carbody_mass_scales'])}; servo "
-            f"bandwidth x {', '.join(f'{v:g}' for v in tol['servo_bandwidth_scales'])}; "
-            f"+{', +'.join(str(v) for v in tol['extra_delay_samples'])} samples of delay), "
-            f"required {tol['gain_margin_db']:g} dB / {tol['phase_margin_deg']:g} deg: "
-            f"least {'; '.join(cells)}"
-        )
-    if p.get("formulation") == "engineering" and p.get("binding_constraints"):
-        lines.append(f"binding constraints: {', '.join(p['binding_constraints'])}")
-    lines.extend(f"  to change: {line}" for line in p.get("advice") or [])
-    return lines
-
-
-def _design_lines(p: Payload) -> list[str]:
-    """Comfort, stroke and force of the design per speed, its gradient stroke and its limits."""
-    lines = []
-    comfort = p.get("comfort") or {}
-    if comfort.get("active"):
-        lines.append("speed [m/s]  Wb front / rear end, active vs passive [%]  3-sigma "
-                     "stroke [mm]  force peak [kN]")  # fmt: skip
-        red = comfort["reduction_pct"]
-        for i, v in enumerate(p["speeds_m_per_s"]):
-            lines.append(
-                f"  {v:6.3g}      {-red['carbody.acc_front_end'][i]:+6.1f} / "
-                f"{-red['carbody.acc_rear_end'][i]:+6.1f}                  "
-                f"{1e3 * p['stroke_3sigma_m'][i]:6.1f}            "
-                f"{1e-3 * p['force_peak_n'][i]:6.2f}"
-            )
-    if p.get("gradient_stroke_unbounded"):
-        lines.append(
-            "gradient stroke: unbounded: the loop holds an absolute height (F(0) = -1: the "
-            "stroke follows every change of track level)"
-        )
-    elif p.get("gradient_stroke_m"):
-        qs = ", ".join(f"{1e3 * s:.3g}" for s in p["gradient_stroke_m"])
-        lines.append(f"gradient stroke (quasi-static, per speed) [mm]: {qs}")
-    lines.extend(_curve_lines(p))
-    lines.append(
-        f"limits: stroke {1e3 * p['stroke_limit_m']:.3g} mm, force "
-        f"{1e-3 * p['force_limit_n']:.3g} kN; feasible: {p.get('feasible')}"
-    )
-    return lines
-
-
-def _curve_lines(p: Payload) -> list[str]:
-    """The vertical curves per speed: the worst case on the sampled linear loop and the hump on
-    the nonlinear simulator, side by side."""
-    vc = p.get("vertical_curves")
-    if not vc:
-        return []
-    a_v = vc["cases"]["vertical_acceleration_m_per_s2"]
-    lines = [
-        f"vertical curves (R = V^2 / {a_v:g} m/s^2: curve, gradient change, "
-        f"{vc['cases']['hump_height_m']:g} m hump), peaks, sampled linear loop, worst case | "
-        "nonlinear simulator, hump: stroke [mm], force [kN], car body / passive"
-    ]
-    nonlinear = {row["speed_m_per_s"]: row for row in (vc.get("nonlinear") or {}).get("speeds", [])}
-    for row in vc["speeds"]:
-        cases = row["cases"].values()
-        stroke = max(c["stroke_m"] for c in cases)
-        force = max(c["force_n"] for c in cases)
-        ratio = max(c["carbody_ratio"] for c in cases)
-        cell = (
-            f"  {row['speed_m_per_s']:6.3g} m/s, R {row['radius_m']:.0f} m: {1e3 * stroke:.1f}, "
-            f"{1e-3 * force:.2f}, x{ratio:.2f}"
-        )
-        if (nl := nonlinear.get(row["speed_m_per_s"])) is not None:
-            sat = " (saturated)" if nl["saturated"] else ""
-            cell += (
-                f" | {1e3 * nl['stroke_m']:.1f}, {1e-3 * nl['force_n']:.2f}{sat}, "
-                f"x{nl['carbody_ratio']:.2f}"
-            )
-        lines.append(cell)
-    return lines

@@ -89,6 +89,7 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
+from .._validation import non_negative as _non_negative
 from .._validation import positive as _positive
 from ..alignment import AlignmentCases, AlignmentGrid, AlignmentResponse, alignment_response
 from ..controllers import PIDGains
@@ -99,6 +100,7 @@ from ..digital import (
     SampledPlant,
     margin_sizes,
     sampled_plant,
+    stationary_covariance,
 )
 from ..exceptions import ParameterError
 from ..excitation import RandomProfile
@@ -161,7 +163,7 @@ CHECK_STAGES = (
     "stroke and force",
     "tolerance stability",
     "vertical curves",
-    "sensor bias",
+    "sensor bias and noise",
 )
 """The constraint checks in the order :meth:`EngineeringProblem.evaluate` makes them
 (cheapest first, the sensor bias last so that a design within its budget ranks exactly as
@@ -231,9 +233,10 @@ report checks every point, so a design unstable at another is reported infeasibl
 
 STRATEGIES = ("joint", "sequential")
 """How both channels are tuned (:class:`EngineeringSettings` ``strategy``)."""
-STRUCTURES = ("pid", "skyhook")
-"""The gains each channel's law may use (:class:`EngineeringSettings` ``structure``): all three,
-or ``k_p`` alone (complementary skyhook: ``k_i = k_d = 0``)."""
+STRUCTURES = ("pid", "skyhook", "lqg")
+"""The law the design searches (:class:`EngineeringSettings` ``structure``): the PID of each
+channel (all three gains), ``k_p`` alone (complementary skyhook: ``k_i = k_d = 0``), or the
+LQG's weights and noise levels (:mod:`rrvctl.tuning.lqg`)."""
 _MARGIN_GRID = 500  # log-spaced points of the fast margin estimate, 0.02 Hz to Nyquist
 
 
@@ -377,6 +380,16 @@ class EngineeringSettings:
         Constant bias of each accelerometer, either sign, of the sensor-bias budget [m/s^2]
         (default 5 mg = 0.049 m/s^2: the zero-g offset over temperature of an industrial MEMS
         accelerometer); 0 or ``bias_fraction`` None: not checked.
+    sensor_noise : pair of float
+        Rms per sample of each accelerometer's [m/s^2] and each stroke sensor's [m] white noise
+        at the converter (default 0.01 m/s^2, about 1 mg: a noise density of 45 ug/sqrt(Hz)
+        over the 500 Hz band of 1 kHz sampling, an industrial MEMS accelerometer's; 0.05 mm,
+        a stroke transducer's resolution), for the noise budget.
+    noise_fraction : float or None
+        In (0, 1]: the three-sigma command of each channel that ``sensor_noise`` alone causes
+        (:func:`rrvctl.digital.measurement_noise_rms`) within this fraction of the force
+        rating (0.1: a command that the noise keeps in the servo's saturation, or that wears
+        the valve, is not a design); None: reported, not required.
     bias_fraction : float or None
         In (0, 1]: the steady stroke and force the two biases cause at the worst signs
         (:func:`rrvctl.digital.measurement_bias_response`) within this fraction of the stroke
@@ -433,6 +446,8 @@ class EngineeringSettings:
     disk_margin_db: float | None = 4.0
     accelerometer_bias: float = 5.0 * 9.80665e-3
     bias_fraction: float | None = 0.1
+    sensor_noise: tuple[float, float] = (0.01, 5e-5)
+    noise_fraction: float | None = 0.1
 
     def __post_init__(self) -> None:
         if self.structure not in STRUCTURES:
@@ -496,11 +511,26 @@ class EngineeringSettings:
         if not (math.isfinite(bias) and bias >= 0.0):
             raise ParameterError(f"`accelerometer_bias` must be >= 0 [m/s^2]; got {bias!r}")
         object.__setattr__(self, "accelerometer_bias", float(bias))
-        if self.bias_fraction is not None:
-            frac = _positive("bias_fraction", self.bias_fraction, "-")
-            if frac > 1.0:
-                raise ParameterError(f"`bias_fraction` must be in (0, 1]; got {frac:g}")
-            object.__setattr__(self, "bias_fraction", frac)
+        for name in ("bias_fraction", "noise_fraction"):
+            if getattr(self, name) is not None:
+                frac = _positive(name, getattr(self, name), "-")
+                if frac > 1.0:
+                    raise ParameterError(f"`{name}` must be in (0, 1]; got {frac:g}")
+                object.__setattr__(self, name, frac)
+        noise = tuple(self.sensor_noise)
+        if len(noise) != 2:
+            raise ParameterError(
+                "`sensor_noise` must be two rms levels (accelerometer [m/s^2], stroke sensor "
+                f"[m]); got {self.sensor_noise!r}"
+            )
+        object.__setattr__(
+            self,
+            "sensor_noise",
+            (
+                _non_negative("sensor_noise[0]", noise[0], "m/s^2"),
+                _non_negative("sensor_noise[1]", noise[1], "m"),
+            ),
+        )
         if self.highpass_bounds is not None:
             try:
                 lo, hi = (float(v) for v in self.highpass_bounds)
@@ -1002,6 +1032,16 @@ class EngineeringProblem:
             ]
         )
         self._z_margin = np.exp(1j * omega * plant.dt)
+        # the trapezoid rule on the unit circle, (1 / pi) int_0^pi |H|^2 dtheta: the variance
+        # of a response to unit white noise (the grid's first point stands for 0 up to it)
+        theta = omega * plant.dt
+        weights = np.zeros(theta.size)
+        weights[1:] += 0.5 * np.diff(theta)
+        weights[:-1] += 0.5 * np.diff(theta)
+        weights[0] += theta[0]
+        self._noise_weights = weights / np.pi
+        acc_noise, stroke_noise = settings.sensor_noise
+        self._noise_levels = np.array([acc_noise, acc_noise, stroke_noise, stroke_noise])
         meas = [plant.output_index(name) for name in MEASUREMENTS]
         self._plant_margin = self._command_response(plant)
         self.scaled = dict(sorted((scaled or {}).items()))
@@ -1097,13 +1137,36 @@ class EngineeringProblem:
     ) -> DesignEvaluation:
         """Comfort, stroke, force, margins and the cost of the pair ``(u1, u2)``, with the
         complementary-filter corner ``highpass_hz`` [Hz] (None: the sensors')."""
-        s = self.settings
         ctrl = self.basis_for(highpass_hz).matrices(u1, u2)
+        return self.evaluate_controller(*ctrl, on=(_relevant_gains(u1), _relevant_gains(u2)))
+
+    def evaluate_controller(
+        self,
+        ac: NDArray,
+        bc: NDArray,
+        cc: NDArray,
+        dc: NDArray,
+        *,
+        on: Sequence[bool] = (True, True),
+    ) -> DesignEvaluation:
+        """:meth:`evaluate` of any discrete controller on the measurements.
+
+        Parameters
+        ----------
+        ac, bc, cc, dc : ndarray
+            The controller's state space, inputs :data:`rrvctl.sensors.MEASUREMENTS`, outputs
+            ``actuator.u1``, ``actuator.u2``, on the plant's sample time.
+        on : pair of bool
+            Which of ``u1``, ``u2`` the controller drives (the margins of a channel that is
+            off are not required).
+        """
+        s = self.settings
+        ctrl = (ac, bc, cc, dc)
         a, b, c, d = self.closed_loop(*ctrl)
         gm_req = s.gain_margin_db + s.margin_guard_db
         pm_req = s.phase_margin_deg + s.margin_guard_deg
         k = self._controller_response(*ctrl)
-        margins = self._loop_margins(k, self._plant_margin, (u1, u2))
+        margins = self._loop_margins(k, self._plant_margin, on)
         violations: dict[str, float] = {}
         for ch, (gm, pm) in margins.items():
             violations[f"{ch}.gain_margin"] = (gm_req - gm) / gm_req
@@ -1117,7 +1180,7 @@ class EngineeringProblem:
         scaled_margins: dict[float, dict[str, tuple[float, float]]] = {}
         scaled_radius: dict[float, float] = {}
         for f, response in self._scaled_margin.items():
-            scaled_margins[f] = self._loop_margins(k, response, (u1, u2))
+            scaled_margins[f] = self._loop_margins(k, response, on)
             for ch, (gm, pm) in scaled_margins[f].items():
                 violations[f"{ch}.gain_margin@{f:g}"] = (gm_req - gm) / gm_req
                 violations[f"{ch}.phase_margin@{f:g}"] = (pm_req - pm) / pm_req
@@ -1131,7 +1194,7 @@ class EngineeringProblem:
             gm_tol = s.tolerance_gain_margin_db + s.margin_guard_db
             pm_tol = s.tolerance_phase_margin_deg + s.margin_guard_deg
             nearest = {}
-            stacked = self._stacked_margins(k, self._tolerance_stack, (u1, u2))
+            stacked = self._stacked_margins(k, self._tolerance_stack, on)
             for key, found in zip(self._tolerance_margin, stacked, strict=True):
                 for ch, (gm, pm) in found.items():
                     violations[f"{ch}.gain_margin@{key}"] = (gm_tol - gm) / gm_tol
@@ -1197,20 +1260,57 @@ class EngineeringProblem:
             peaks = self.alignment_of(resp, a, b, c, d)
             violations.update(self.alignment_violations(peaks))
         bias_on = s.bias_fraction is not None and s.accelerometer_bias > 0.0
-        if bias_on and not any(v > 0.0 for v in violations.values()):
-            # the sensor bias last: a design within its budget ranks as without the check
+        noise_on = s.noise_fraction is not None and any(s.sensor_noise)
+        if (bias_on or noise_on) and not any(v > 0.0 for v in violations.values()):
+            # the sensors' bias and noise last: a design within its budgets ranks as without
+            # the checks
             failed_stage = 4
+        if bias_on and failed_stage == 4:
             stroke_b, force_b = self.bias_steady(a, c, ctrl[1], ctrl[3])
             violations.update(
                 bias_stroke=stroke_b / (s.bias_fraction * self.stroke_limit) - 1.0,
                 bias_force=force_b / (s.bias_fraction * self.force_limit) - 1.0,
             )
+        if noise_on and failed_stage == 4:
+            budget = s.noise_fraction * self.force_limit
+            command = 3.0 * float(np.max(self.noise_command_estimate(k)))
+            if command > 0.5 * budget:  # the estimate's screen passed: the exact value
+                command = 3.0 * float(np.max(self.noise_command_rms(a, *ctrl)))
+            violations["noise_command"] = command / budget - 1.0
         excess = sum(max(v, 0.0) for v in violations.values())
         cost = infeasible_cost(excess, failed_stage) if excess > 0.0 else float(np.max(ratio))
         return DesignEvaluation(
             s.speeds, self.passive_wb, active, ratio, stroke3, stroke_qs, force_rms, force_peak,
             margins, radius, violations, cost, scaled_margins, scaled_radius, peaks,
         )  # fmt: skip
+
+    def noise_command_estimate(self, k: NDArray[np.complex128]) -> NDArray[np.float64]:
+        """Rms of the two commands for the settings' sensor noise, estimated on the margin grid.
+
+        ``u = (I - K P)^-1 K n`` integrated over the unit circle by the trapezoid rule on the
+        grid (:attr:`_noise_weights`): within 0.1 % of :meth:`noise_command_rms` for a loop
+        whose command rolls off, a few per cent above it for one whose command is flat to the
+        Nyquist frequency (the grid is log-spaced); the cost uses it as a screen.
+        """
+        g = k @ self._plant_margin
+        u = np.linalg.solve(np.eye(2)[None] - g, k) * self._noise_levels[None, None, :]
+        return np.sqrt(np.einsum("m,mij->i", self._noise_weights, np.abs(u) ** 2))
+
+    def noise_command_rms(
+        self, a: NDArray, ac: NDArray, bc: NDArray, cc: NDArray, dc: NDArray
+    ) -> NDArray[np.float64]:
+        """Rms of the two commands for the settings' sensor noise, exact: the loop's stationary
+        covariance (:func:`rrvctl.digital.stationary_covariance`; ``a`` of
+        :meth:`closed_loop`), as :func:`rrvctl.digital.measurement_noise_rms`."""
+        p = self.plant
+        cm = p.c[self._meas]
+        bu = p.b[:, p.input_slice("command")]
+        scale = self._noise_levels[None, :]
+        b_n = np.vstack([bu @ (dc * scale), bc * scale])
+        c_u = np.hstack([dc @ cm, cc])
+        x = stationary_covariance(a, b_n @ b_n.T)
+        var = np.einsum("ij,jk,ik->i", c_u, x, c_u) + np.sum((dc * scale) ** 2, axis=1)
+        return np.sqrt(np.maximum(var, 0.0))
 
     def bias_steady(self, a: NDArray, c: NDArray, bc: NDArray, dc: NDArray) -> tuple[float, float]:
         """The steady stroke [m] and force [N] of the worse side for the settings'
@@ -1282,7 +1382,7 @@ class EngineeringProblem:
         is computed once, the controller's (six states) per candidate.
         """
         k = self._controller_response(ac, bc, cc, dc)
-        return self._loop_margins(k, self._plant_margin, active)
+        return self._loop_margins(k, self._plant_margin, [_relevant_gains(g) for g in active])
 
     def _controller_response(
         self, ac: NDArray, bc: NDArray, cc: NDArray, dc: NDArray
@@ -1297,20 +1397,20 @@ class EngineeringProblem:
     def _loop_margins(
         k: NDArray[np.complex128],
         plant_response: NDArray[np.complex128],
-        active: Sequence[PIDGains],
+        on: Sequence[bool],
     ) -> dict[str, tuple[float, float]]:
-        """Per active channel, the fast margins of ``K(z) P(z)`` (:meth:`fast_margins`)."""
-        return EngineeringProblem._stacked_margins(k, plant_response[None], active)[0]
+        """Per channel that is ``on``, the fast margins of ``K(z) P(z)`` (:meth:`fast_margins`)."""
+        return EngineeringProblem._stacked_margins(k, plant_response[None], on)[0]
 
     @staticmethod
     def _stacked_margins(
         k: NDArray[np.complex128],
         plant_responses: NDArray[np.complex128],
-        active: Sequence[PIDGains],
+        on: Sequence[bool],
     ) -> list[dict[str, tuple[float, float]]]:
         """:meth:`_loop_margins` on each of a stack of plant responses ``(n, m, 4, 2)``."""
         g = k[None] @ plant_responses  # (n, m, 2, 2): command -> controller output
-        channels = [j for j in range(2) if any((active[j].kp, active[j].ki, active[j].kd))]
+        channels = [j for j in range(2) if on[j]]
         loops = []
         for j in channels:
             i = 1 - j
@@ -1790,6 +1890,29 @@ def _bias_budget(
     }
 
 
+def _noise_budget(
+    plant: SampledPlant, controller: Any, settings: EngineeringSettings, force_limit: float
+) -> dict[str, Any]:
+    """The sensor-noise budget of a stable loop: the commands, actuator forces and car-body
+    ends' rms for ``settings.sensor_noise`` alone (:func:`rrvctl.digital.measurement_noise_rms`)."""
+    from ..digital import measurement_noise_rms
+
+    acc, stroke = settings.sensor_noise
+    outputs, commands = measurement_noise_rms(
+        plant, controller, (*FORCES, *COMFORT_SIGNALS), [acc, acc, stroke, stroke]
+    )
+    return {
+        "accelerometer_noise_m_s2": acc,
+        "stroke_noise_m": stroke,
+        "command_rms_n": commands.tolist(),
+        "command_3sigma_fraction_of_rating": 3.0 * float(np.max(commands)) / force_limit,
+        "force_rms_n": outputs[: len(FORCES)].tolist(),
+        "carbody_end_rms_m_s2": outputs[len(FORCES) :].tolist(),
+        "budget_fraction": settings.noise_fraction,
+        "required": settings.noise_fraction is not None and any(settings.sensor_noise),
+    }
+
+
 def loop_report(
     plant: SampledPlant,
     controller: Any,
@@ -1818,7 +1941,9 @@ def loop_report(
         (:func:`rrvctl.digital.sampled_disk_margin`), checked as ``disk_margin`` against the
         settings' ``disk_margin_db``; ``sensor_bias`` (a stable loop): the steady stroke and
         force of ``accelerometer_bias`` (:func:`_bias_budget`), checked as ``bias_stroke`` and
-        ``bias_force`` against ``bias_fraction`` of the limits. With ``alignment``,
+        ``bias_force`` against ``bias_fraction`` of the limits; ``sensor_noise``: the
+        commands' rms for ``sensor_noise`` alone (:func:`_noise_budget`), checked as
+        ``noise_command`` against ``noise_fraction`` of the rating. With ``alignment``,
         ``vertical_curves``: per speed and
         case the peak stroke, force and car-body acceleration, active and passive, on the
         sampled linear loop, and the checks ``curve_stroke``, ``curve_force``,
@@ -1966,6 +2091,12 @@ def loop_report(
     if bias["required"]:
         checks["bias_stroke"] = bias["stroke_fraction_of_limit"] <= settings.bias_fraction
         checks["bias_force"] = bias["force_fraction_of_rating"] <= settings.bias_fraction
+    noise = _noise_budget(plant, controller, settings, force_limit)
+    report["sensor_noise"] = noise
+    if noise["required"]:
+        checks["noise_command"] = (
+            noise["command_3sigma_fraction_of_rating"] <= settings.noise_fraction
+        )
     if "error" not in margins:
         for ch, m in margins.items():
             gm, pm = margin_sizes(m)
@@ -2023,6 +2154,10 @@ def loop_report(
     if bias["required"]:
         slack["bias_stroke"] = 1.0 - bias["stroke_fraction_of_limit"] / settings.bias_fraction
         slack["bias_force"] = 1.0 - bias["force_fraction_of_rating"] / settings.bias_fraction
+    if noise["required"]:
+        slack["noise_command"] = (
+            1.0 - noise["command_3sigma_fraction_of_rating"] / settings.noise_fraction
+        )
     if disk_ok:
         slack["disk_margin"] = disk["gain_margin_db"] / settings.disk_margin_db - 1.0
     if settings.alignment is not None:
@@ -2051,6 +2186,8 @@ _ADVICE = (
     ("stable", "the sampled loop is not stable: a faster servo (--actuator-bandwidth)"),
     ("bias", "an accelerometer bias drives a steady stroke and force: accelerometers of "
              "smaller bias (--accelerometer-bias) or a larger budget (--bias-fraction)"),
+    ("noise", "sensor noise drives the commands: quieter sensors (--sensor-noise) or a "
+              "larger budget (--noise-fraction)"),
     ("stroke", "more stroke to the bump stops (--stroke-limit) or lower design speeds (--speeds)"),
     ("force", "a larger actuator force rating (--force-limit) or lower design speeds (--speeds)"),
     ("carbody", "the car body is driven harder than passive on vertical curves: lower design "
@@ -2226,39 +2363,42 @@ class EngineeringResult:
                 "refinement": None if self.refinement is None else self.refinement.as_dict(),
                 "ga_runs": list(self.runs),
                 **{k: v for k, v in self.report.items() if k != "margins"},
-                "settings": {
-                    "speeds_m_per_s": list(s.speeds),
-                    "gain_margin_db": s.gain_margin_db,
-                    "phase_margin_deg": s.phase_margin_deg,
-                    "derivative_time_constant_s": s.derivative_time_constant,
-                    "damper_scale": s.damper_scale,
-                    "carbody_mass_scales": list(s.carbody_mass_scales),
-                    "tolerance_mass_scales": list(s.tolerance_mass_scales),
-                    "tolerance_servo_scales": list(s.tolerance_servo_scales),
-                    "tolerance_extra_delays": list(s.tolerance_extra_delays),
-                    "tolerance_gain_margin_db": s.tolerance_gain_margin_db,
-                    "tolerance_phase_margin_deg": s.tolerance_phase_margin_deg,
-                    "disk_margin_db": s.disk_margin_db,
-                    "highpass_hz": s.sensors.highpass_hz,
-                    "highpass_bounds_hz": None
-                    if s.highpass_bounds is None
-                    else list(s.highpass_bounds),
-                    "antialias_hz": s.sensors.antialias_hz,
-                    "actuator": dataclasses.asdict(s.actuator) if s.actuator else None,
-                    "population_size": s.ga.population_size,
-                    "generations": s.ga.generations,
-                    "crossover_fractions": dict(s.crossover_fractions),
-                    "refine_evaluations": s.refine_evaluations,
-                    "refine_run_lengths": list(s.refine_run_lengths),
-                    "ga_runs": s.ga_runs,
-                    "structure": s.structure,
-                    "mutation": s.ga.mutation,
-                    "constraint_handling": "penalty (Deb's feasibility rule, offset "
-                    f"{INFEASIBLE:g} + checks not reached + normalised violations in [0, 1); "
-                    f"unstable {UNSTABLE:g})",
-                },
+                "settings": settings_json(s),
             }
         )
+
+
+def settings_json(s: EngineeringSettings) -> dict[str, Any]:
+    """The ``settings`` of an engineering design's JSON (keys are an interface)."""
+    return {
+        "speeds_m_per_s": list(s.speeds),
+        "gain_margin_db": s.gain_margin_db,
+        "phase_margin_deg": s.phase_margin_deg,
+        "derivative_time_constant_s": s.derivative_time_constant,
+        "damper_scale": s.damper_scale,
+        "carbody_mass_scales": list(s.carbody_mass_scales),
+        "tolerance_mass_scales": list(s.tolerance_mass_scales),
+        "tolerance_servo_scales": list(s.tolerance_servo_scales),
+        "tolerance_extra_delays": list(s.tolerance_extra_delays),
+        "tolerance_gain_margin_db": s.tolerance_gain_margin_db,
+        "tolerance_phase_margin_deg": s.tolerance_phase_margin_deg,
+        "disk_margin_db": s.disk_margin_db,
+        "highpass_hz": s.sensors.highpass_hz,
+        "highpass_bounds_hz": None if s.highpass_bounds is None else list(s.highpass_bounds),
+        "antialias_hz": s.sensors.antialias_hz,
+        "actuator": dataclasses.asdict(s.actuator) if s.actuator else None,
+        "population_size": s.ga.population_size,
+        "generations": s.ga.generations,
+        "crossover_fractions": dict(s.crossover_fractions),
+        "refine_evaluations": s.refine_evaluations,
+        "refine_run_lengths": list(s.refine_run_lengths),
+        "ga_runs": s.ga_runs,
+        "structure": s.structure,
+        "mutation": s.ga.mutation,
+        "constraint_handling": "penalty (Deb's feasibility rule, offset "
+        f"{INFEASIBLE:g} + checks not reached + normalised violations in [0, 1); "
+        f"unstable {UNSTABLE:g})",
+    }
 
 
 def _run_seed(seed: int, k: int) -> int:
@@ -2285,6 +2425,128 @@ def bound_proximity(
         lg = math.log10(g) if g > 0 else -math.inf
         out[name] = {"to_lower": lg - math.log10(lo), "to_upper": math.log10(hi) - lg}
     return out
+
+
+def design_setup(params: Any, settings: EngineeringSettings) -> tuple[Any, ...]:
+    """What every engineering search starts from.
+
+    Returns
+    -------
+    made_for : dict
+        What a checkpoint of the run is made for (formulation, preset, parameters and settings
+        and their hashes).
+    model : VehicleTrackModel
+    plant, passive : SampledPlant
+        :func:`design_plant`.
+    scaled : dict
+        :func:`scaled_plants`.
+    tolerance : dict
+        :func:`tolerance_plants`.
+    """
+    from threadpoolctl import threadpool_limits
+
+    from .._provenance import canonical, content_hash, parameters_hash
+    from ..model import build_model
+
+    # the design uses the random track's spectrum only: its seed (drawn afresh when the spec
+    # gives none) does not make another run, so a checkpoint holds the settings without it
+    key = dataclasses.replace(settings, profile=dataclasses.replace(settings.profile, seed=0))
+    made_for = {
+        "formulation": "engineering",
+        "preset": params.name,
+        "parameters_sha256": parameters_hash(params),
+        "settings": canonical(key),  # a difference is named by its setting
+        "settings_sha256": content_hash(key),
+    }
+    model = build_model(params)
+    with threadpool_limits(1):
+        plant, passive = design_plant(model, settings)
+        scaled = scaled_plants(model, settings)
+        tolerance = tolerance_plants(model, settings)
+    return made_for, model, plant, passive, scaled, tolerance
+
+
+def joint_search(
+    problem: Any,
+    settings: EngineeringSettings,
+    *,
+    seed: int,
+    pool: Any,
+    progress: bool = False,
+    checkpoint: str | os.PathLike[str] | None = None,
+    resume: bool = False,
+    made_for: dict[str, Any] | None = None,
+) -> tuple[NDArray[np.float64], Any, Refinement | None, list[dict[str, Any]]]:
+    """The GA runs of ``settings.ga_runs`` on ``problem``'s box, each best refined.
+
+    Parameters
+    ----------
+    problem : callable
+        A picklable cost of a search point with ``n_genes`` and ``box()`` (:class:`JointProblem`,
+        :class:`rrvctl.tuning.lqg.LQGProblem`).
+    settings : EngineeringSettings
+        Its GA (with the ``"joint"`` crossover fraction), ``ga_runs`` and refinement.
+    seed : int
+        Seed of the first run (the others' from :func:`_run_seed`).
+    pool : Executor
+        Where the evaluations run (:func:`rrvctl.executors.resolve_executor`), open.
+    progress : bool
+    checkpoint : path, optional
+        Base name of the checkpoint files, ``<name>.joint.json``, ``<name>.joint1.json`` ...
+    resume : bool
+        Continue from them (the first must exist).
+    made_for : dict, optional
+        What the checkpoints are made for (:func:`tune_engineering`).
+
+    Returns
+    -------
+    x : ndarray
+        The best search point over the runs.
+    ga : GAResult
+        The GA run it came from.
+    refinement : Refinement or None
+        Its refinement (None: ``refine_evaluations`` is 0).
+    runs : list of dict
+        Per run: its ``seed``, ``ga_cost`` and ``cost`` after the refinement.
+    """
+    from .ga import run_ga
+
+    ga_settings = dataclasses.replace(
+        settings.ga, crossover_fraction=settings.crossover_fractions.get("joint", 0.8)
+    )
+    _log.info(
+        "tune: u1 and u2 together (%d genes), population %d, at most %d generations",
+        problem.n_genes, ga_settings.population_size, ga_settings.generations,
+    )  # fmt: skip
+    box = problem.box()
+    best = None
+    runs: list[dict[str, Any]] = []
+    for k in range(settings.ga_runs):
+        name = "joint" if k == 0 else f"joint{k}"
+        path = None if checkpoint is None else Path(f"{checkpoint}.{name}.json")
+        with pool.bind(problem) as (cost, mapper):
+            ga = run_ga(
+                cost, *box, ga_settings, seed=_run_seed(seed, k), map=mapper,
+                progress=progress, checkpoint=path, resume=resume and (k == 0 or path.exists()),
+                context={**(made_for or {}), "channel": name, "held_gains": None},
+            )  # fmt: skip
+        run = {"seed": ga.seed, "ga_cost": float(ga.cost)}
+        x_k, cost_k, refined = np.asarray(ga.x, float), float(ga.cost), None
+        if settings.refine_evaluations:
+            _log.info("tune: refining GA run %d's best (Nelder-Mead, %d members of at most %d "
+                      "evaluations)", k + 1, len(settings.refine_run_lengths),
+                      settings.refine_evaluations)  # fmt: skip
+            refined = refine_portfolio(
+                problem, x_k, *box, run_lengths=settings.refine_run_lengths,
+                max_evaluations=settings.refine_evaluations, start_cost=cost_k, pool=pool,
+            )  # fmt: skip
+            x_k, cost_k = refined.x, refined.cost
+        run["cost"] = cost_k
+        runs.append(run)
+        if best is None or cost_k < best[1]:
+            best = (x_k, cost_k, ga, refined)
+    x_best, _, ga, refinement = best
+    return x_best, ga, refinement, runs
 
 
 def tune_engineering(
@@ -2334,9 +2596,8 @@ def tune_engineering(
     """
     from threadpoolctl import threadpool_limits
 
-    from .._provenance import canonical, content_hash, parameters_hash
+    from .._provenance import parameters_hash
     from ..executors import resolve_executor
-    from ..model import build_model
     from .ga import run_ga
 
     settings = settings or EngineeringSettings()
@@ -2347,22 +2608,13 @@ def tune_engineering(
         raise ParameterError(f"`channels` must be among u1, u2; got {list(channels)}")
     if resume and checkpoint is None:
         raise ParameterError("`resume=True` needs a `checkpoint` base name to resume from")
-    # the design uses the random track's spectrum only: its seed (drawn afresh when the spec
-    # gives none) does not make another run, so a checkpoint holds the settings without it
-    key = dataclasses.replace(settings, profile=dataclasses.replace(settings.profile, seed=0))
-    made_for = {
-        "formulation": "engineering",
-        "preset": params.name,
-        "parameters_sha256": parameters_hash(params),
-        "settings": canonical(key),  # a difference is named by its setting
-        "settings_sha256": content_hash(key),
-    }
+    if settings.structure == "lqg":
+        raise ParameterError(
+            "`structure` 'lqg' searches the LQG's weights, not gains: tune it with "
+            "rrvctl.tuning.lqg.tune_lqg (or rrvctl.tuning.tune(..., formulation='engineering'))"
+        )
+    made_for, model, plant, passive, scaled, tolerance = design_setup(params, settings)
     first = next(c for c in ("u1", "u2") if c in channels)
-    model = build_model(params)
-    with threadpool_limits(1):
-        plant, passive = design_plant(model, settings)
-        scaled = scaled_plants(model, settings)
-        tolerance = tolerance_plants(model, settings)
     wheels = params.vehicle.wheel_positions
     lower, upper = settings.bounds()
     seeds = _channel_seeds(seed)
@@ -2386,46 +2638,13 @@ def tune_engineering(
                     scaled=scaled, tolerance=tolerance,
                 )
             )  # fmt: skip
-            ga_settings = dataclasses.replace(
-                settings.ga, crossover_fraction=settings.crossover_fractions.get("joint", 0.8)
-            )
-            _log.info(
-                "tune: u1 and u2 together (%d genes), population %d, at most %d generations",
-                problem.n_genes,
-                ga_settings.population_size,
-                ga_settings.generations,
-            )
-            box = problem.box()
-            best = None
-            for k in range(settings.ga_runs):
-                name = "joint" if k == 0 else f"joint{k}"
-                path = None if checkpoint is None else Path(f"{checkpoint}.{name}.json")
-                with pool.bind(problem) as (cost, mapper):
-                    ga = run_ga(
-                        cost, *box, ga_settings, seed=_run_seed(seeds["u1"], k), map=mapper,
-                        progress=progress, checkpoint=path,
-                        resume=resume and (k == 0 or path.exists()),
-                        context={**made_for, "channel": name, "held_gains": None},
-                    )  # fmt: skip
-                run = {"seed": ga.seed, "ga_cost": float(ga.cost)}
-                x_k, cost_k, refined = np.asarray(ga.x, float), float(ga.cost), None
-                if settings.refine_evaluations:
-                    _log.info("tune: refining GA run %d's best (Nelder-Mead, %d members of at "
-                              "most %d evaluations)", k + 1, len(settings.refine_run_lengths),
-                              settings.refine_evaluations)  # fmt: skip
-                    refined = refine_portfolio(
-                        problem, x_k, *box, run_lengths=settings.refine_run_lengths,
-                        max_evaluations=settings.refine_evaluations, start_cost=cost_k,
-                        pool=pool,
-                    )  # fmt: skip
-                    x_k, cost_k = refined.x, refined.cost
-                run["cost"] = cost_k
-                runs.append(run)
-                if best is None or cost_k < best[1]:
-                    best = (x_k, cost_k, ga, refined)
-            x_best, cost_best, ga, refinement = best
+            x_best, ga, refinement, runs = joint_search(
+                problem, settings, seed=seeds["u1"], pool=pool, progress=progress,
+                checkpoint=checkpoint, resume=resume, made_for=made_for,
+            )  # fmt: skip
             found["u1"], found["u2"] = problem.gains(x_best)
             highpass = problem.highpass(x_best)
+            cost_best = min(run["cost"] for run in runs)
             for channel in ("u1", "u2"):
                 results[channel] = ChannelResult(gains=found[channel], cost=cost_best, ga=ga)
         else:

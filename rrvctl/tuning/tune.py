@@ -430,11 +430,12 @@ def tune(
         checkpoints recording the formulation, so one of the other formulation is refused).
     engineering : EngineeringSettings, optional
         The engineering formulation's settings; for the paper's, the random track, speeds and
-        geometry of the report of the tuned loop (``TuneResult.report``).
+        geometry of the report of the tuned loop (``TuneResult.report``). Its ``structure``
+        ``"lqg"`` tunes the LQG's weights instead (:func:`rrvctl.tuning.lqg.tune_lqg`).
 
     Returns
     -------
-    TuneResult or EngineeringResult
+    TuneResult, EngineeringResult or LQGResult
     """
     from .engineering import EngineeringSettings, loop_report, tune_engineering
 
@@ -444,6 +445,19 @@ def tune(
         )
     if engineering is not None and not isinstance(engineering, EngineeringSettings):
         raise ParameterError(f"`engineering` must be EngineeringSettings; got {engineering!r}")
+    if formulation == "engineering" and engineering is not None and engineering.structure == "lqg":
+        from .lqg import tune_lqg
+
+        if set(channels) != {"u1", "u2"}:
+            raise ParameterError(
+                "`structure` 'lqg' designs both channels in one controller: `channels` must be "
+                f"u1 and u2; got {list(channels)}"
+            )
+        return tune_lqg(
+            params, settings=engineering, seed=seed, workers=workers, map=map,
+            executor=executor, scheduler=scheduler, progress=progress, checkpoint=checkpoint,
+            resume=resume,
+        )  # fmt: skip
     if formulation == "engineering":
         return tune_engineering(
             params, settings=engineering, channels=channels, seed=seed, workers=workers,

@@ -775,8 +775,8 @@ MUTANTS: tuple[Mutant, ...] = (
     _m(
         "refinement-discarded",
         "rrvctl/tuning/engineering.py",
-        "                    x_k, cost_k = refined.x, refined.cost\n",
-        "                    pass\n",
+        "            x_k, cost_k = refined.x, refined.cost\n",
+        "            pass\n",
         "engineering design: the refined gains computed but the GA's best kept",
         "tests/unit/test_engineering.py::test_both_channels_are_tuned_together_and_refined",
     ),
@@ -924,6 +924,47 @@ MUTANTS: tuple[Mutant, ...] = (
         "the tuned skyhook baseline searches k_i and k_d too",
         "tests/unit/test_engineering.py::"
         "test_the_skyhook_structure_searches_k_p_alone_on_the_same_problem",
+    ),
+    _m(
+        "noise-budget-dropped",
+        "rrvctl/tuning/engineering.py",
+        '            violations["noise_command"] = command / budget - 1.0\n',
+        '            violations["noise_command"] = min(command / budget - 1.0, 0.0)\n',
+        "engineering design: the command that the sensors' noise causes is not constrained",
+        "tests/unit/test_engineering.py::test_the_sensor_noise_is_a_constraint",
+    ),
+    _m(
+        "noise-covariance-one-doubling",
+        "rrvctl/digital.py",
+        "        if peak < 1e-18:\n",
+        "        if True:\n",
+        "the stationary covariance stops after one doubling (two terms of the sum)",
+        "tests/unit/test_digital.py::test_stationary_covariance_against_closed_forms",
+    ),
+    _m(
+        "lqg-track-model-gain",
+        "rrvctl/baselines.py",
+        "    b_t[n:, irr] = (1.0 - phi) * np.eye(n_t)\n",
+        "    b_t[n:, irr] = np.eye(n_t)\n",
+        "the LQG's track model is not a unit low-pass (its DC gain 1 / (1 - phi))",
+        "tests/unit/test_lqg_tuning.py::test_the_track_model_is_a_unit_low_pass_ahead_of_the_plant",
+    ),
+    _m(
+        "lqg-bias-states-zero-drift",
+        "rrvctl/baselines.py",
+        "    q_f[n:, n:] = drift**2 * np.eye(n_b)\n",
+        "    q_f[n:, n:] = 0.0 * np.eye(n_b)\n",
+        "the LQG's filter never learns an accelerometer offset (no drift of its bias states)",
+        "tests/unit/test_lqg_tuning.py::"
+        "test_bias_states_make_the_lqg_blind_to_a_constant_accelerometer_offset",
+    ),
+    _m(
+        "lqg-genes-swapped",
+        "rrvctl/tuning/lqg.py",
+        '            recovery=g["recovery"],\n',
+        '            recovery=g["track_noise"],\n',
+        "the LQG's recovery gene reaches the design as the track noise",
+        "tests/unit/test_lqg_tuning.py::test_the_genes_reach_the_lqg_design",
     ),
     _m(
         "bogie-acceleration-mass",

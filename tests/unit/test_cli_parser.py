@@ -173,23 +173,49 @@ def test_tune_design_track_reaches_half_a_metre_unless_the_spec_says_otherwise()
     assert profile.wavelength_min == 1.524
 
 
-def test_tune_structure_reaches_the_design_settings_and_is_refused_where_it_cannot_apply(capsys):
-    """``--structure skyhook`` sets the design's law; it needs both channels and the
-    engineering formulation, and says so in one line with exit code 2."""
+@pytest.mark.parametrize("structure", ["skyhook", "lqg"])
+def test_tune_structure_reaches_the_design_settings_and_is_refused_where_it_cannot_apply(
+    capsys, structure
+):
+    """``--structure skyhook`` or ``lqg`` sets the design's law; it needs both channels and
+    the engineering formulation, and says so in one line with exit code 2."""
     from rrvctl import load_preset
     from rrvctl.cli.tune import _design
 
     parser = build_parser()
     params = load_preset()
     ga = ["--population", "30", "--generations", "50"]
-    args = parser.parse_args(["tune", *ga, "--structure", "skyhook"])
-    assert _design(args, params).structure == "skyhook"
+    args = parser.parse_args(["tune", *ga, "--structure", structure])
+    assert _design(args, params).structure == structure
     assert _design(parser.parse_args(["tune", *ga]), params).structure == "pid"
     for extra, named in (
         (["--channel", "u1"], "--channel"),
         (["--formulation", "paper"], "--structure"),
     ):
-        code = main(["tune", *ga, "--structure", "skyhook", *extra])
+        code = main(["tune", *ga, "--structure", structure, *extra])
         out, err = capsys.readouterr()
         assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
-        assert named in err and "skyhook" in err
+        assert named in err and structure in err
+
+
+def test_tune_sensor_noise_reaches_the_design_and_bad_values_are_refused(capsys):
+    """``--sensor-noise A,S`` and ``--noise-fraction F`` set the noise budget; a single level
+    or a negative one is refused in one line naming the option, exit code 2."""
+    from rrvctl import load_preset
+    from rrvctl.cli.tune import _design
+
+    parser = build_parser()
+    params = load_preset()
+    ga = ["--population", "30", "--generations", "50"]
+    args = parser.parse_args(
+        ["tune", *ga, "--sensor-noise", "0.02,1e-4", "--noise-fraction", "0.2"]
+    )
+    design = _design(args, params)
+    assert design.sensor_noise == (0.02, 1e-4) and design.noise_fraction == 0.2
+    default = _design(parser.parse_args(["tune", *ga]), params)
+    assert default.sensor_noise == (0.01, 5e-5) and default.noise_fraction == 0.1
+    for bad in (["--sensor-noise", "0.02"], ["--sensor-noise", "-1,0"], ["--noise-fraction", "2"]):
+        code = main(["tune", *ga, *bad])
+        out, err = capsys.readouterr()
+        assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+        assert bad[0] in err

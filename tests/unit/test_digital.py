@@ -568,3 +568,64 @@ def test_disk_margin_is_the_smallest_destabilising_pair_of_input_perturbations()
             np.min(np.maximum(np.abs(d1), np.abs((1.0 - e * d1) / (a - det * d1)))),
         )
         assert 1.0 / mu[k] == pytest.approx(smallest, rel=2e-2), k
+
+
+def test_stationary_covariance_against_closed_forms():
+    """``X = A X A^T + Q`` by doubling: the first-order sequence's ``q / (1 - phi^2)``, also for
+    a pole at ``1 - 4e-5`` (where the bilinear Lyapunov solver loses digits), a damped rotation
+    against the brute-force sum, and an unstable matrix refused."""
+    from rrvctl.digital import stationary_covariance
+
+    for phi in (0.5, -0.9, 1.0 - 4e-5):
+        x = stationary_covariance(np.array([[phi]]), np.array([[2.0]]))
+        assert x[0, 0] == pytest.approx(2.0 / (1.0 - phi**2), rel=1e-10)
+    r, th = 0.97, 0.3
+    a = r * np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]]) + [[0.0, 0.05], [0, 0]]
+    q = np.array([[1.0, 0.2], [0.2, 0.5]])
+    brute, ak = np.zeros((2, 2)), np.eye(2)
+    for _ in range(5000):
+        brute += ak @ q @ ak.T
+        ak = a @ ak
+    np.testing.assert_allclose(stationary_covariance(a, q), brute, rtol=1e-10)
+    with pytest.raises(ParameterError, match="not asymptotically stable"):
+        stationary_covariance(np.array([[1.0 + 1e-6]]), np.array([[1.0]]))
+
+
+def test_measurement_noise_rms_is_the_integral_of_the_loop_response(coupled):
+    """The rms for white sensor noise equals ``(1/pi) int_0^pi |H(e^jw)|^2 dw`` of the loop
+    from each measurement's noise to the outputs and commands (an independent computation on a
+    fine grid), and scales with each level."""
+    from rrvctl.baselines import complementary_skyhook
+    from rrvctl.digital import measurement_noise_rms
+    from rrvctl.sensors import MEASUREMENTS
+
+    plant = sampled_plant(coupled, actuator=ActuatorParameters(), f_max=30.0)
+    ctrl = complementary_skyhook(2e4, 1e5, l1=plant.l1, dt=plant.dt)
+    levels = np.array([0.01, 0.02, 5e-5, 1e-4])
+    outputs = ["actuator.front", "carbody.acc_front_end"]
+    rms, commands = measurement_noise_rms(plant, ctrl, outputs, levels)
+    # independent: u = K (y + n), the loop solved at each frequency from the plant's and the
+    # controller's responses
+    meas = [plant.output_index(m) for m in MEASUREMENTS]
+    rows = [plant.output_index(o) for o in outputs]
+    com = plant.input_slice("command")
+    sys = ctrl.system
+    theta = np.linspace(0.0, np.pi, 20001)
+    power = np.zeros((len(outputs) + 2, theta.size))
+    n, n_c = plant.n_states, sys.nstates
+    for i, t in enumerate(theta):
+        z = np.exp(1j * t)
+        xu = np.linalg.solve(z * np.eye(n) - plant.a, plant.b[:, com])
+        p_m = plant.c[meas] @ xu + plant.d[meas][:, com]
+        p_y = plant.c[rows] @ xu + plant.d[rows][:, com]
+        k = sys.C @ np.linalg.solve(z * np.eye(n_c) - sys.A, sys.B) + sys.D
+        u = np.linalg.solve(np.eye(2) - k @ p_m, k) * levels[None, :]
+        h = np.vstack([p_y @ u, u])
+        power[:, i] = np.sum(np.abs(h) ** 2, axis=1)
+    ref = np.sqrt(np.trapezoid(power, theta, axis=1) / np.pi)
+    np.testing.assert_allclose(np.concatenate([rms, commands]), ref, rtol=2e-3)
+    assert commands[0] > 0 and rms[0] > 0
+    _, commands2 = measurement_noise_rms(plant, ctrl, outputs, 2 * levels)
+    np.testing.assert_allclose(commands2, 2 * commands, rtol=1e-10)
+    with pytest.raises(ParameterError, match="levels"):
+        measurement_noise_rms(plant, ctrl, outputs, [0.01, 0.01])

@@ -19,6 +19,7 @@ from rrvctl.excitation import RandomProfile
 from rrvctl.linear import linearize
 from rrvctl.model import build_model
 from rrvctl.parameters import scale_carbody_mass
+from rrvctl.presets import load_preset
 from rrvctl.stochastic import spectral_response
 from rrvctl.tuning.engineering import (
     CHECK_STAGES,
@@ -897,8 +898,15 @@ def test_settings_refuse_a_bad_strategy_or_budget():
         EngineeringSettings(refine_evaluations=-1)
     with pytest.raises(ParameterError, match="`ga_runs` must be an integer >= 1"):
         EngineeringSettings(ga_runs=0)
-    with pytest.raises(ParameterError, match="`structure` must be one of pid, skyhook"):
-        EngineeringSettings(structure="lqg")
+    with pytest.raises(ParameterError, match="`structure` must be one of pid, skyhook, lqg"):
+        EngineeringSettings(structure="h-infinity")
+    with pytest.raises(ParameterError, match=r"tune it with rrvctl\.tuning\.lqg\.tune_lqg"):
+        tune_engineering(load_preset(), settings=EngineeringSettings(structure="lqg"))
+    for bad in ((0.01,), (-1.0, 0.0)):
+        with pytest.raises(ParameterError, match="sensor_noise"):
+            EngineeringSettings(sensor_noise=bad)
+    with pytest.raises(ParameterError, match="`noise_fraction` must be in"):
+        EngineeringSettings(noise_fraction=1.5)
     with pytest.raises(ParameterError, match="`structure` 'skyhook' needs the joint strategy"):
         EngineeringSettings(structure="skyhook", strategy="sequential")
     for bad in ((), (300, 0), (300.0,)):
@@ -1247,3 +1255,52 @@ def test_a_candidate_that_passes_more_checks_ranks_better():
     assert infeasible_cost(0.1, last) < infeasible_cost(0.2, last)
     costs = [infeasible_cost(e, k) for e in (1e-12, 1.0, 1e12) for k in range(len(CHECK_STAGES))]
     assert INFEASIBLE < min(costs) and max(costs) < INFEASIBLE + len(CHECK_STAGES) < UNSTABLE
+
+
+# today's seed-0 design (docs/engineering-design.md): feasible with every check
+SEED0_U1 = PIDGains(4.49e4, 5.3e3, 7.56e3)
+SEED0_U2 = PIDGains(1.89e5, 1.49e4, 2.06e4)
+SEED0_CORNER = 0.0956
+
+
+def test_the_sensor_noise_is_a_constraint(setup, model):
+    """The command that the sensors' noise alone causes: the GA's estimate on the margin grid
+    and its exact value both equal :func:`measurement_noise_rms` (the estimate to 0.5 % for a
+    command that rolls off); a budget below it makes the design infeasible on ``noise_command``
+    only, in the GA and in the report, and with no budget the check is gone."""
+    from rrvctl.digital import measurement_noise_rms
+
+    _, plant, passive, _ = setup
+    kw = {"wheel_positions": model.params.vehicle.wheel_positions, "passive": passive}
+    base = {"alignment": None, "disk_margin_db": None, "sensor_noise": (0.01, 5e-5)}
+    settings = EngineeringSettings(**base)
+    problem = EngineeringProblem(plant, settings, channel="u2", **kw)
+    ctrl = problem.controller(SEED0_U1, SEED0_U2, SEED0_CORNER)
+    mats = problem.basis_for(SEED0_CORNER).matrices(SEED0_U1, SEED0_U2)
+    _, exact = measurement_noise_rms(plant, ctrl, ["actuator.front"], [0.01, 0.01, 5e-5, 5e-5])
+    a = problem.closed_loop(*mats)[0]
+    np.testing.assert_allclose(problem.noise_command_rms(a, *mats), exact, rtol=1e-9)
+    estimate = problem.noise_command_estimate(problem._controller_response(*mats))
+    np.testing.assert_allclose(estimate, exact, rtol=5e-3)
+    assert 10.0 < np.max(exact) < 300.0  # N: tens of newtons for a PID on these sensors
+    ev = problem.evaluate(SEED0_U1, SEED0_U2, SEED0_CORNER)
+    assert ev.feasible, {k: v for k, v in ev.violations.items() if v > 0}
+    report = loop_report(plant, ctrl, settings=settings, **kw)
+    np.testing.assert_allclose(report["sensor_noise"]["command_rms_n"], exact, rtol=1e-9)
+    assert report["checks"]["noise_command"] and report["feasible"]
+    # a budget of half the design's 3-sigma command: infeasible on the noise alone
+    tight = 0.5 * 3.0 * float(np.max(exact)) / problem.force_limit
+    settings = EngineeringSettings(**base, noise_fraction=tight)
+    problem = EngineeringProblem(plant, settings, channel="u2", **kw)
+    ev = problem.evaluate(SEED0_U1, SEED0_U2, SEED0_CORNER)
+    short = {k for k, v in ev.violations.items() if v > 0}
+    assert short == {"noise_command"}
+    assert ev.violations["noise_command"] == pytest.approx(1.0, rel=1e-6)
+    assert INFEASIBLE < ev.cost < INFEASIBLE + 1  # failed at the last stage
+    report = loop_report(plant, ctrl, settings=settings, **kw)
+    assert not report["checks"]["noise_command"] and not report["feasible"]
+    assert "noise_command" in report["binding_constraints"] or report["advice"]
+    off = EngineeringSettings(**base, noise_fraction=None)
+    problem = EngineeringProblem(plant, off, channel="u2", **kw)
+    assert "noise_command" not in problem.evaluate(SEED0_U1, SEED0_U2, SEED0_CORNER).violations
+    assert "noise_command" not in loop_report(plant, ctrl, settings=off, **kw)["checks"]

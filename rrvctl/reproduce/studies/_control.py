@@ -480,6 +480,10 @@ def failed_checks(report: Mapping[str, Any]) -> list[str]:
     return out
 
 
+LQG_RECOVERY = 1.0e3
+"""Loop transfer recovery of the studies' LQG [N] (:func:`rrvctl.baselines.lqg_suspension`)."""
+
+
 def limited_lqg(loop: RealLoop) -> LimitedLQG:
     """The LQG on the real actuator and sensors with weights that meet the loop's limits.
 
@@ -487,7 +491,9 @@ def limited_lqg(loop: RealLoop) -> LimitedLQG:
     without their anti-aliasing filters (see the comment below); judged by the
     full sampled loop's :meth:`RealLoop.report` (:func:`rrvctl.baselines.lqg_within_limits`:
     the best worst-end Wb reduction among the weights that keep the 3-sigma and quasi-static
-    stroke within the stroke limit, the force peak within the rating and the margins).
+    stroke within the stroke limit, the force peak within the rating and the margins). Its
+    weights and noise levels tuned by the engineering design's GA are
+    :func:`rrvctl.tuning.lqg.tune_lqg` (``rrvctl tune --structure lqg``).
     """
     # The design model leaves out the sensors' 200 Hz anti-aliasing filters as it leaves out
     # the modes above 30 Hz (the judge runs the loop with both): a Kalman filter that models
@@ -497,13 +503,20 @@ def limited_lqg(loop: RealLoop) -> LimitedLQG:
     sensors = dataclasses.replace(loop.plant.sensors, antialias_hz=None)
     design = sampled_plant(loop.model, actuator=loop.plant.actuator, sensors=sensors, f_max=30.0)
     _, force_limit = loop.settings.limits(loop.plant.actuator)
+    # the filter knows the sensors' noise of the design's noise budget, and recovers 1 kN at
+    # the plant input: with 10 kN the accelerometers' noise reaches the commands at 3 sigma
+    # well above the budget (a tenth of the rating) for every weight of the grid
+    acc, stroke = loop.settings.sensor_noise
+    noise = [max(acc, 1e-3), max(acc, 1e-3), max(stroke, 1e-5), max(stroke, 1e-5)]
 
     def judge(controller: DiscreteController) -> tuple[dict[str, bool], float]:
         report = loop.report(controller)
         worst = worst_reduction(report)
         return report["checks"], -math.inf if worst is None else worst
 
-    return lqg_within_limits(design, judge, force_limit=force_limit)
+    return lqg_within_limits(
+        design, judge, force_limit=force_limit, recovery=LQG_RECOVERY, measurement_noise=noise
+    )
 
 
 def real_controllers(

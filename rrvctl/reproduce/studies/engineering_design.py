@@ -548,8 +548,10 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
         f"({SKYHOOK_GAINS[0]:.0e} N s/m, {SKYHOOK_GAINS[1]:.0e} N s/rad) "
         f"{limits_words('complementary skyhook')}; the LQG, whose default Bryson weights ask for "
         "more force than the rating on a vertical curve, has its acceptable force and stroke "
-        "chosen by a small grid search (rrvctl.baselines.lqg_within_limits: the best worst-end "
-        "comfort among the weights that meet every limit"
+        "chosen by a small grid search (rrvctl.baselines.lqg_within_limits, its filter "
+        "knowing the sensors' noise and recovering 1 kN: the best worst-end comfort among the "
+        "weights that meet every limit; the LQG tuned by the same GA as the PID is rrvctl tune "
+        "--structure lqg"
         + (
             f"; here {search['acceptable_force_N'] / 1e3:.3g} kN and "
             f"{20 * search['stroke_scale']:.3g} mm"
