@@ -86,10 +86,13 @@ LQG_UNITS = {
     "recovery": "N",
     "bias_drift": "m/s^2",
 }
-LQG_BOUNDS = ((3e-3, 1e-3, 1e-7, 1e-2, 1e1, 1e-10), (3.0, 1.0, 0.1, 10.0, 1e8, 1e-2))
+LQG_BOUNDS = ((3e-3, 1e-3, 1e-7, 1e-2, 1e1, 1e-10), (3.0, 1.0, 0.1, 100.0, 1e8, 1e-2))
 """Lower and upper bounds of :data:`LQG_GENES` [their units]: three to eight decades each,
-around Bryson's 0.1 m/s^2 and 20 mm, the filter's 0.1 mm and the rating's 10 kN; wide enough
-that no tuned design of the ten seeds of the docs lies within half a decade of a bound."""
+around Bryson's 0.1 m/s^2 and 20 mm, the filter's 0.1 mm and the rating's 10 kN. The track
+model's noise and corner trade against each other (at a high corner the low-pass is white
+noise of that rms, at a low one its level is what counts), a ridge along which the cost hardly
+changes: a tuned design may end on it within a decade of the corner's or the noise's bound
+(``bound_distance_decades`` says how near)."""
 LQG_FORCE = 5e3
 """The acceptable command of Bryson's rule [N]: the commands weigh ``1 / LQG_FORCE^2``."""
 LQG_DESIGN_F_MAX = 30.0
