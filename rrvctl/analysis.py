@@ -258,12 +258,7 @@ def sampled_loop_analysis(
 
 
 def loop_margins(
-    model: CoupledModel,
-    controller: Any,
-    *,
-    actuator: Any = None,
-    sensors: Any = None,
-    f_max: float = 100.0,
+    model: CoupledModel, controller: Any, **options: Any
 ) -> dict[str, dict[str, float]]:
     """Stability margins per channel of the sampled loop that runs (actuator, delay, ZOH).
 
@@ -273,10 +268,15 @@ def loop_margins(
     (bounce) or ``actuator.u2`` (pitch) with the other closed. The paper's continuous,
     ideal-actuator margins are :func:`continuous_loop_margins`. Margins describe a loop that
     is stable when closed: :func:`sampled_loop_analysis` gives its verdict too.
+
+    Parameters
+    ----------
+    model : CoupledModel
+    controller : rrvctl controller or DiscreteController
+    **options
+        ``actuator``, ``sensors`` and ``f_max``, as in :func:`sampled_loop_analysis`.
     """
-    return sampled_loop_analysis(
-        model, controller, actuator=actuator, sensors=sensors, f_max=f_max
-    )["margins"]
+    return sampled_loop_analysis(model, controller, **options)["margins"]
 
 
 def continuous_loop_margins(

@@ -147,7 +147,7 @@ class SampledPlant:
         Discrete, ``dt`` [s]; inputs :attr:`inputs`, outputs :attr:`outputs` (python-control
         spelling).
     a, b, c, d : ndarray
-        The same matrices (contiguous float64) for fast loops.
+        ``system``'s matrices (contiguous float64), read-only views for fast loops.
     dt : float
         Sample time [s].
     actuator : ActuatorParameters
@@ -163,10 +163,6 @@ class SampledPlant:
     """
 
     system: ct.StateSpace
-    a: NDArray[np.float64]
-    b: NDArray[np.float64]
-    c: NDArray[np.float64]
-    d: NDArray[np.float64]
     dt: float
     actuator: ActuatorParameters
     sensors: SensorSet
@@ -184,6 +180,26 @@ class SampledPlant:
     def __post_init__(self) -> None:
         self._index.update({name: i for i, name in enumerate(self.outputs)})
         self._index.update({control_name(name): i for i, name in enumerate(self.outputs)})
+
+    @property
+    def a(self) -> NDArray[np.float64]:
+        """State matrix of :attr:`system`."""
+        return self.system.A
+
+    @property
+    def b(self) -> NDArray[np.float64]:
+        """Input matrix of :attr:`system`."""
+        return self.system.B
+
+    @property
+    def c(self) -> NDArray[np.float64]:
+        """Output matrix of :attr:`system`."""
+        return self.system.C
+
+    @property
+    def d(self) -> NDArray[np.float64]:
+        """Feedthrough matrix of :attr:`system`."""
+        return self.system.D
 
     @property
     def n_states(self) -> int:
@@ -432,7 +448,6 @@ def _sampled_plant(model, actuator, sensors, dt, f_max, extra=(), red=None) -> S
         + [f"antialias.{m.partition('.')[2]}[{k}]" for m in MEASUREMENTS for k in range(n_f1)]
         + [f"delay.{u}[{k}]" for k in range(1, n_d // 2 + 1) for u in ("u1", "u2")]
     )
-    a, b, c, d = (np.ascontiguousarray(m) for m in (a, b, c, d))
     system = ct.ss(
         a,
         b,
@@ -446,10 +461,6 @@ def _sampled_plant(model, actuator, sensors, dt, f_max, extra=(), red=None) -> S
     )
     return SampledPlant(
         system=system,
-        a=a,
-        b=b,
-        c=c,
-        d=d,
         dt=float(dt),
         actuator=actuator,
         sensors=sensors,

@@ -270,6 +270,15 @@ def add_speed(p: argparse.ArgumentParser, *, default: float | None = None, note:
     )
 
 
+def add_ride_options(p: argparse.ArgumentParser, *, random_only: bool = False) -> None:
+    """What every command that runs the vehicle over a track takes: the model's options,
+    ``--json``, ``--irregularity`` (random profiles only with ``random_only``) and ``--speed``."""
+    add_model_options(p)
+    add_json(p)
+    add_irregularity(p, random_only=random_only)
+    add_speed(p)
+
+
 def add_duration(p: argparse.ArgumentParser, *, default: float | None = None, what: str) -> None:
     p.add_argument(
         "--duration",

@@ -17,12 +17,9 @@ from ._options import (
     _random_track,
     add_control,
     add_duration,
-    add_irregularity,
-    add_json,
-    add_model_options,
     add_one_or_both,
+    add_ride_options,
     add_scheduler,
-    add_speed,
     add_workers,
     int_range,
     one_or_both,
@@ -35,10 +32,7 @@ _SEED_KEY = re.compile(r"[:,]\s*seed\s*=", re.IGNORECASE)
 
 
 def configure_comfort(p: argparse.ArgumentParser) -> None:
-    add_model_options(p)
-    add_json(p)
-    add_irregularity(p, random_only=True)
-    add_speed(p)
+    add_ride_options(p, random_only=True)
     add_one_or_both(
         p,
         "--method",

@@ -20,13 +20,10 @@ from ._options import (
     _params,
     add_control,
     add_duration,
-    add_irregularity,
-    add_json,
-    add_model_options,
     add_one_or_both,
     add_output_option,
     add_plot,
-    add_speed,
+    add_ride_options,
     float_range,
     one_or_both,
 )
@@ -60,10 +57,7 @@ def _law_path(path: str, law: str, both: bool) -> str:
 
 
 def configure_simulate(p: argparse.ArgumentParser) -> None:
-    add_model_options(p)
-    add_json(p)
-    add_irregularity(p)
-    add_speed(p)
+    add_ride_options(p)
     add_duration(p, what="simulated time")
     add_one_or_both(
         p,

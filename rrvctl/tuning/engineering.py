@@ -109,7 +109,7 @@ from ..ridecost import DesignGeometry, RideCost, SpectralGrid, quasi_static
 from ..sensors import MEASUREMENTS, SensorSet, zoh
 from ..signals import control_names
 from .ga import GASettings
-from .result import ChannelResult, _channel_seeds, _check_gain_bounds, finite_json
+from .result import ChannelResult, _channel_seeds, _check_gain_bounds, finite_json, run_header
 
 _log = logging.getLogger("rrvctl.tuning.tune")
 
@@ -2327,8 +2327,6 @@ class EngineeringResult:
         """The JSON of ``rrvctl tune --formulation engineering`` (keys are an interface).
 
         Non-finite numbers are null (an infinite margin: no crossover)."""
-        from .._version import __version__
-
         s = self.settings
         channels = {}
         for name, result in self.channels.items():
@@ -2336,14 +2334,9 @@ class EngineeringResult:
             entry["controller_ss"] = _channel_ss(self.controller, name)
             entry["bound_distance_decades"] = self.bound_proximity[name]
             channels[name] = entry
-        margins = self.report["margins"]
         return finite_json(
             {
-                "formulation": "engineering",
-                "preset": self.preset,
-                "parameters_sha256": self.parameters_sha256,
-                "seed": self.seed,
-                "version": __version__,
+                **run_header("engineering", self),
                 "measured": "complementary-filtered absolute velocity, bounce (u1) and pitch (u2)",
                 "highpass_hz": self.controller.description.get("highpass_hz"),
                 "gain_units": {
@@ -2352,20 +2345,30 @@ class EngineeringResult:
                 },
                 "bounds": {"lower": list(s.lower), "upper": list(s.upper), "log_space": True},
                 "channels": channels,
-                "controller_ss": self.controller.as_dict(),
-                "margins": {ch: margins.get(ch) for ch in ("u1", "u2")}
-                if "error" not in margins
-                else margins,
                 "penalised": {name: r.ga.n_penalised for name, r in self.channels.items()},
                 "strategy": s.strategy
                 if set(self.channels) == {"u1", "u2"}
                 else f"channel {next(iter(self.channels))} only",
-                "refinement": None if self.refinement is None else self.refinement.as_dict(),
-                "ga_runs": list(self.runs),
-                **{k: v for k, v in self.report.items() if k != "margins"},
-                "settings": settings_json(s),
+                **design_json(self),
             }
         )
+
+
+def design_json(result: Any) -> dict[str, Any]:
+    """The keys every engineering design's JSON ends with, whatever its structure: the
+    controller's state space, its loop report (margins per channel) and how the search went
+    (``result`` has ``controller``, ``report``, ``refinement``, ``runs`` and ``settings``)."""
+    margins = result.report["margins"]
+    return {
+        "controller_ss": result.controller.as_dict(),
+        "margins": {ch: margins.get(ch) for ch in ("u1", "u2")}
+        if "error" not in margins
+        else margins,
+        "refinement": None if result.refinement is None else result.refinement.as_dict(),
+        "ga_runs": list(result.runs),
+        **{k: v for k, v in result.report.items() if k != "margins"},
+        "settings": settings_json(result.settings),
+    }
 
 
 def settings_json(s: EngineeringSettings) -> dict[str, Any]:
@@ -2427,11 +2430,25 @@ def bound_proximity(
     return out
 
 
-def design_setup(params: Any, settings: EngineeringSettings) -> tuple[Any, ...]:
-    """What every engineering search starts from.
+def checked_design_settings(
+    settings: Any, default: EngineeringSettings, *, resume: bool, checkpoint: Any
+) -> EngineeringSettings:
+    """``settings`` (``default`` when None) checked, and ``resume`` checked against
+    ``checkpoint``: the opening checks of every engineering search."""
+    settings = settings or default
+    if not isinstance(settings, EngineeringSettings):
+        raise ParameterError(f"`settings` must be EngineeringSettings; got {settings!r}")
+    if resume and checkpoint is None:
+        raise ParameterError("`resume=True` needs a `checkpoint` base name to resume from")
+    return settings
 
-    Returns
-    -------
+
+@dataclass(frozen=True, eq=False)
+class DesignSetup:
+    """What every engineering search starts from (:func:`design_setup`).
+
+    Attributes
+    ----------
     made_for : dict
         What a checkpoint of the run is made for (formulation, preset, parameters and settings
         and their hashes).
@@ -2442,7 +2459,53 @@ def design_setup(params: Any, settings: EngineeringSettings) -> tuple[Any, ...]:
         :func:`scaled_plants`.
     tolerance : dict
         :func:`tolerance_plants`.
+    wheel_positions : tuple of float
+        Of the vehicle [m].
     """
+
+    made_for: dict[str, Any]
+    model: Any
+    plant: SampledPlant
+    passive: SampledPlant
+    scaled: dict[str, Any]
+    tolerance: dict[str, Any]
+    wheel_positions: tuple[float, ...]
+
+    def problem(
+        self,
+        settings: EngineeringSettings,
+        channel: str = "u2",
+        fixed: PIDGains | None = None,
+    ) -> EngineeringProblem:
+        """The search's judge on this setup's plants (``channel="u2"`` with no ``fixed``
+        gains: both channels, as the joint searches use it)."""
+        return EngineeringProblem(
+            self.plant, settings, wheel_positions=self.wheel_positions, channel=channel,
+            fixed=fixed, passive=self.passive, scaled=self.scaled, tolerance=self.tolerance,
+        )  # fmt: skip
+
+    def report(
+        self, controller: Any, settings: EngineeringSettings, *, workers: int = 1
+    ) -> dict[str, Any]:
+        """:func:`loop_report` of the design, and over the vertical curves with the nonlinear
+        simulator too when the design is feasible and ``settings.confirm_nonlinear``."""
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(1):
+            report = loop_report(
+                self.plant, controller, settings=settings, wheel_positions=self.wheel_positions,
+                passive=self.passive, scaled=self.scaled, tolerance=self.tolerance,
+            )  # fmt: skip
+            if settings.confirm_nonlinear and settings.alignment is not None and report["feasible"]:
+                _log.info("tune: the design over the hump with the nonlinear simulator")
+                report["vertical_curves"]["nonlinear"] = confirm_nonlinear(
+                    self.model, controller, settings, workers=workers
+                )
+        return report
+
+
+def design_setup(params: Any, settings: EngineeringSettings) -> DesignSetup:
+    """The design's plants and checkpoint record for ``params`` and ``settings``."""
     from threadpoolctl import threadpool_limits
 
     from .._provenance import canonical, content_hash, parameters_hash
@@ -2463,7 +2526,9 @@ def design_setup(params: Any, settings: EngineeringSettings) -> tuple[Any, ...]:
         plant, passive = design_plant(model, settings)
         scaled = scaled_plants(model, settings)
         tolerance = tolerance_plants(model, settings)
-    return made_for, model, plant, passive, scaled, tolerance
+    return DesignSetup(
+        made_for, model, plant, passive, scaled, tolerance, params.vehicle.wheel_positions
+    )
 
 
 def joint_search(
@@ -2600,22 +2665,20 @@ def tune_engineering(
     from ..executors import resolve_executor
     from .ga import run_ga
 
-    settings = settings or EngineeringSettings()
-    if not isinstance(settings, EngineeringSettings):
-        raise ParameterError(f"`settings` must be EngineeringSettings; got {settings!r}")
+    settings = checked_design_settings(
+        settings, EngineeringSettings(), resume=resume, checkpoint=checkpoint
+    )
     unknown = [c for c in channels if c not in ("u1", "u2")]
     if unknown or not channels:
         raise ParameterError(f"`channels` must be among u1, u2; got {list(channels)}")
-    if resume and checkpoint is None:
-        raise ParameterError("`resume=True` needs a `checkpoint` base name to resume from")
     if settings.structure == "lqg":
         raise ParameterError(
             "`structure` 'lqg' searches the LQG's weights, not gains: tune it with "
             "rrvctl.tuning.lqg.tune_lqg (or rrvctl.tuning.tune(..., formulation='engineering'))"
         )
-    made_for, model, plant, passive, scaled, tolerance = design_setup(params, settings)
+    setup = design_setup(params, settings)
+    plant = setup.plant
     first = next(c for c in ("u1", "u2") if c in channels)
-    wheels = params.vehicle.wheel_positions
     lower, upper = settings.bounds()
     seeds = _channel_seeds(seed)
     found: dict[str, PIDGains] = dict(fixed or {})
@@ -2632,15 +2695,10 @@ def tune_engineering(
     pool = resolve_executor(executor, workers=workers, scheduler=scheduler, map=map)
     with pool, threadpool_limits(1):
         if joint:
-            problem = JointProblem(
-                EngineeringProblem(
-                    plant, settings, wheel_positions=wheels, channel="u2", passive=passive,
-                    scaled=scaled, tolerance=tolerance,
-                )
-            )  # fmt: skip
+            problem = JointProblem(setup.problem(settings))
             x_best, ga, refinement, runs = joint_search(
                 problem, settings, seed=seeds["u1"], pool=pool, progress=progress,
-                checkpoint=checkpoint, resume=resume, made_for=made_for,
+                checkpoint=checkpoint, resume=resume, made_for=setup.made_for,
             )  # fmt: skip
             found["u1"], found["u2"] = problem.gains(x_best)
             highpass = problem.highpass(x_best)
@@ -2652,11 +2710,7 @@ def tune_engineering(
                 if channel not in channels:
                     continue
                 other = "u2" if channel == "u1" else "u1"
-                problem = EngineeringProblem(
-                    plant, settings, wheel_positions=wheels, channel=channel,
-                    fixed=found.get(other), passive=passive, scaled=scaled,
-                    tolerance=tolerance,
-                )  # fmt: skip
+                problem = setup.problem(settings, channel, fixed=found.get(other))
                 ga_settings = dataclasses.replace(
                     settings.ga, crossover_fraction=settings.crossover_fractions[channel]
                 )
@@ -2674,7 +2728,7 @@ def tune_engineering(
                         progress=progress, checkpoint=path,
                         resume=resume and (channel == first or path.exists()),
                         context={
-                            **made_for,
+                            **setup.made_for,
                             "channel": channel,
                             "held_gains": None if held is None else _gains_list(held),
                         },
@@ -2684,12 +2738,8 @@ def tune_engineering(
                 results[channel] = ChannelResult(gains=gains, cost=float(ga.cost), ga=ga)
             if settings.refine_evaluations and set(channels) == {"u1", "u2"}:
                 both = JointProblem(
-                    EngineeringProblem(
-                        plant, dataclasses.replace(settings, highpass_bounds=None),
-                        wheel_positions=wheels, channel="u2", passive=passive, scaled=scaled,
-                        tolerance=tolerance,
-                    )
-                )  # fmt: skip
+                    setup.problem(dataclasses.replace(settings, highpass_bounds=None))
+                )
                 x0 = np.log10([*_gains_list(found["u1"]), *_gains_list(found["u2"])])
                 refinement = refine_portfolio(
                     both, x0, *both.box(), run_lengths=settings.refine_run_lengths,
@@ -2710,16 +2760,7 @@ def tune_engineering(
         dt=plant.dt, derivative_time_constant=settings.derivative_time_constant,
         force_limit=force_limit,
     )  # fmt: skip
-    with threadpool_limits(1):
-        report = loop_report(
-            plant, controller, settings=settings, wheel_positions=wheels, passive=passive,
-            scaled=scaled, tolerance=tolerance,
-        )  # fmt: skip
-        if settings.confirm_nonlinear and settings.alignment is not None and report["feasible"]:
-            _log.info("tune: the design over the hump with the nonlinear simulator")
-            report["vertical_curves"]["nonlinear"] = confirm_nonlinear(
-                model, controller, settings, workers=workers
-            )
+    report = setup.report(controller, settings, workers=workers)
     searched = ("kp",) if settings.structure == "skyhook" else ("kp", "ki", "kd")
     return EngineeringResult(
         channels=results,

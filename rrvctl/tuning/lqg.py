@@ -59,12 +59,12 @@ from .engineering import (
     EngineeringProblem,
     EngineeringSettings,
     Refinement,
+    checked_design_settings,
+    design_json,
     design_setup,
     joint_search,
-    loop_report,
-    settings_json,
 )
-from .result import finite_json
+from .result import finite_json, run_header
 
 __all__ = [
     "LQG_BOUNDS",
@@ -233,16 +233,9 @@ class LQGResult:
         """The JSON of ``rrvctl tune --structure lqg`` (keys are an interface): the loop's keys
         as the PID's (:meth:`rrvctl.tuning.engineering.EngineeringResult.as_dict`), the
         weights under ``lqg`` in place of the PID's ``channels``."""
-        from .._version import __version__
-
-        margins = self.report["margins"]
         return finite_json(
             {
-                "formulation": "engineering",
-                "preset": self.preset,
-                "parameters_sha256": self.parameters_sha256,
-                "seed": self.seed,
-                "version": __version__,
+                **run_header("engineering", self),
                 "measured": "the car-body accelerometers and secondary stroke sensors, through "
                 "a Kalman filter",
                 "lqg": {
@@ -257,16 +250,9 @@ class LQGResult:
                     "n_evaluations": self.ga.n_evaluations,
                 },
                 "channels": {},
-                "controller_ss": self.controller.as_dict(),
-                "margins": {ch: margins.get(ch) for ch in ("u1", "u2")}
-                if "error" not in margins
-                else margins,
                 "penalised": {"joint": self.ga.n_penalised},
                 "strategy": "joint",
-                "refinement": None if self.refinement is None else self.refinement.as_dict(),
-                "ga_runs": list(self.runs),
-                **{k: v for k, v in self.report.items() if k != "margins"},
-                "settings": settings_json(self.settings),
+                **design_json(self),
             }
         )
 
@@ -305,46 +291,28 @@ def tune_lqg(
     from .._provenance import parameters_hash
     from ..executors import resolve_executor
     from ..model import build_model
-    from .engineering import _softened, confirm_nonlinear
+    from .engineering import _softened
     from .result import _channel_seeds
 
-    settings = settings or EngineeringSettings(structure="lqg")
-    if not isinstance(settings, EngineeringSettings):
-        raise ParameterError(f"`settings` must be EngineeringSettings; got {settings!r}")
+    settings = checked_design_settings(
+        settings, EngineeringSettings(structure="lqg"), resume=resume, checkpoint=checkpoint
+    )
     if settings.structure != "lqg":
         settings = dataclasses.replace(settings, structure="lqg")
-    if resume and checkpoint is None:
-        raise ParameterError("`resume=True` needs a `checkpoint` base name to resume from")
-    made_for, model, plant, passive, scaled, tolerance = design_setup(params, settings)
-    wheels = params.vehicle.wheel_positions
+    setup = design_setup(params, settings)
     with threadpool_limits(1):
-        vehicle = model
+        vehicle = setup.model
         if settings.damper_scale != 1.0:  # the design plant's softened damper
-            vehicle = build_model(_softened(params, settings), track=model.track_kind)
-        design = lqg_design_plant(vehicle, plant)
-        problem = LQGProblem(
-            EngineeringProblem(
-                plant, settings, wheel_positions=wheels, channel="u2", passive=passive,
-                scaled=scaled, tolerance=tolerance,
-            ),
-            design,
-        )  # fmt: skip
+            vehicle = build_model(_softened(params, settings), track=setup.model.track_kind)
+        problem = LQGProblem(setup.problem(settings), lqg_design_plant(vehicle, setup.plant))
     pool = resolve_executor(executor, workers=workers, scheduler=scheduler, map=map)
     with pool, threadpool_limits(1):
         x, ga, refinement, runs = joint_search(
             problem, settings, seed=_channel_seeds(seed)["u1"], pool=pool, progress=progress,
-            checkpoint=checkpoint, resume=resume, made_for=made_for,
+            checkpoint=checkpoint, resume=resume, made_for=setup.made_for,
         )  # fmt: skip
     controller = problem.controller(x)
-    with threadpool_limits(1):
-        report = loop_report(
-            plant, controller, settings=settings, wheel_positions=wheels, passive=passive,
-            scaled=scaled, tolerance=tolerance,
-        )  # fmt: skip
-        if settings.confirm_nonlinear and settings.alignment is not None and report["feasible"]:
-            report["vertical_curves"]["nonlinear"] = confirm_nonlinear(
-                model, controller, settings, workers=workers
-            )
+    report = setup.report(controller, settings, workers=workers)
     lo, hi = problem.box()
     return LQGResult(
         controller=controller,

@@ -18,7 +18,7 @@ from ..controllers import PIDGains
 from ..exceptions import ParameterError
 from .ga import GAResult
 
-__all__ = ["ChannelResult", "finite_json"]
+__all__ = ["ChannelResult", "finite_json", "run_header"]
 
 
 @dataclass(frozen=True)
@@ -73,3 +73,17 @@ def finite_json(value: Any) -> Any:
     if isinstance(value, float | np.floating):
         return float(value) if math.isfinite(value) else None
     return value
+
+
+def run_header(formulation: str, result: Any) -> dict[str, Any]:
+    """The keys that open every tuning's JSON: what was tuned, on what, with which seed and
+    which version of rrvctl (``result`` has ``preset``, ``parameters_sha256`` and ``seed``)."""
+    from .._version import __version__
+
+    return {
+        "formulation": formulation,
+        "preset": result.preset,
+        "parameters_sha256": result.parameters_sha256,
+        "seed": result.seed,
+        "version": __version__,
+    }

@@ -18,7 +18,6 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from .._provenance import content_hash, parameters_hash
-from .._version import __version__
 from ..controllers import PID, PIDGains, PIDSuspension
 from ..exceptions import ParameterError
 from ..excitation import Excitation, surface_irregularity
@@ -30,7 +29,7 @@ from ..parameters import Parameters
 from ..stability import Stability, classify_stability
 from .ga import GASettings, run_ga
 from .problem import CHANNELS, ReducedPlant, TuningProblem, lag_actuator, reduced_plant
-from .result import ChannelResult, _channel_seeds, _check_gain_bounds, finite_json
+from .result import ChannelResult, _channel_seeds, _check_gain_bounds, finite_json, run_header
 
 _log = logging.getLogger(__name__)
 
@@ -263,11 +262,7 @@ class TuneResult:
             entry["controller_ss"] = (self.controller_ss or {}).get(name)
         report = finite_json(dict(self.report or {}))
         return {
-            "formulation": "paper",
-            "preset": self.preset,
-            "parameters_sha256": self.parameters_sha256,
-            "seed": self.seed,
-            "version": __version__,
+            **run_header("paper", self),
             "bounds": {
                 "lower": list(self.settings.lower),
                 "upper": list(self.settings.upper),

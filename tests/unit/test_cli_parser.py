@@ -127,22 +127,26 @@ def test_tune_defaults_differ_between_api_and_cli_and_both_say_so():
     assert "``rrvctl tune`` defaults to ``--formulation engineering``" in doc
 
 
+_SHORT_GA = ["--population", "30", "--generations", "50"]
+
+
+def _tune_designs(*options: str):
+    """The design settings ``rrvctl tune`` builds with ``options``, and without them."""
+    from rrvctl import load_preset
+    from rrvctl.cli.tune import _design
+
+    parser, params = build_parser(), load_preset()
+    chosen = _design(parser.parse_args(["tune", *_SHORT_GA, *options]), params)
+    return chosen, _design(parser.parse_args(["tune", *_SHORT_GA]), params)
+
+
 def test_tune_sensor_bias_options_reach_the_design_settings():
     """``--accelerometer-bias`` and ``--bias-fraction`` set the budget; left out, the
     settings' defaults (5 mg, 10 %) hold."""
-    from rrvctl import load_preset
-    from rrvctl.cli.tune import _design
     from rrvctl.tuning.engineering import EngineeringSettings
 
-    parser = build_parser()
-    params = load_preset()
-    ga = ["--population", "30", "--generations", "50"]
-    args = parser.parse_args(
-        ["tune", *ga, "--accelerometer-bias", "0.02", "--bias-fraction", "0.25"]
-    )
-    settings = _design(args, params)
+    settings, default = _tune_designs("--accelerometer-bias", "0.02", "--bias-fraction", "0.25")
     assert (settings.accelerometer_bias, settings.bias_fraction) == (0.02, 0.25)
-    default = _design(parser.parse_args(["tune", *ga]), params)
     ref = EngineeringSettings()
     assert (default.accelerometer_bias, default.bias_fraction) == (
         ref.accelerometer_bias,
@@ -201,21 +205,12 @@ def test_tune_structure_reaches_the_design_settings_and_is_refused_where_it_cann
 def test_tune_sensor_noise_reaches_the_design_and_bad_values_are_refused(capsys):
     """``--sensor-noise A,S`` and ``--noise-fraction F`` set the noise budget; a single level
     or a negative one is refused in one line naming the option, exit code 2."""
-    from rrvctl import load_preset
-    from rrvctl.cli.tune import _design
 
-    parser = build_parser()
-    params = load_preset()
-    ga = ["--population", "30", "--generations", "50"]
-    args = parser.parse_args(
-        ["tune", *ga, "--sensor-noise", "0.02,1e-4", "--noise-fraction", "0.2"]
-    )
-    design = _design(args, params)
+    design, default = _tune_designs("--sensor-noise", "0.02,1e-4", "--noise-fraction", "0.2")
     assert design.sensor_noise == (0.02, 1e-4) and design.noise_fraction == 0.2
-    default = _design(parser.parse_args(["tune", *ga]), params)
     assert default.sensor_noise == (0.01, 5e-5) and default.noise_fraction == 0.1
     for bad in (["--sensor-noise", "0.02"], ["--sensor-noise", "-1,0"], ["--noise-fraction", "2"]):
-        code = main(["tune", *ga, *bad])
+        code = main(["tune", *_SHORT_GA, *bad])
         out, err = capsys.readouterr()
         assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
         assert bad[0] in err

@@ -400,44 +400,42 @@ def test_nmv_vertical_short_record_is_an_error() -> None:
 # comfort scales
 
 
-@pytest.mark.parametrize(
-    ("wz", "word"),
-    [
-        (0.0, "very good"),
-        (1.0, "very good"),
-        (1.01, "good"),
-        (2.0, "good"),
-        (2.5, "satisfactory"),
-        (3.0, "satisfactory"),
-        (3.5, "acceptable for running"),
-        (4.0, "acceptable for running"),
-        (4.2, "not acceptable for running"),
-        (4.5, "not acceptable for running"),
-        (4.7, "dangerous"),
-        (9.0, "dangerous"),
-    ],
-)
-def test_sperling_class(wz: float, word: str) -> None:
-    assert cf.sperling_class(wz) == word
+_SPERLING_WORDS = [
+    (0.0, "very good"),
+    (1.0, "very good"),
+    (1.01, "good"),
+    (2.0, "good"),
+    (2.5, "satisfactory"),
+    (3.0, "satisfactory"),
+    (3.5, "acceptable for running"),
+    (4.0, "acceptable for running"),
+    (4.2, "not acceptable for running"),
+    (4.5, "not acceptable for running"),
+    (4.7, "dangerous"),
+    (9.0, "dangerous"),
+]
+_NMV_WORDS = [
+    (0.0, "very comfortable"),
+    (0.99, "very comfortable"),
+    (1.0, "comfortable"),
+    (1.99, "comfortable"),
+    (2.0, "medium"),
+    (3.99, "medium"),
+    (4.0, "uncomfortable"),
+    (4.99, "uncomfortable"),
+    (5.0, "very uncomfortable"),
+    (12.0, "very uncomfortable"),
+]
 
 
 @pytest.mark.parametrize(
-    ("nmv", "word"),
-    [
-        (0.0, "very comfortable"),
-        (0.99, "very comfortable"),
-        (1.0, "comfortable"),
-        (1.99, "comfortable"),
-        (2.0, "medium"),
-        (3.99, "medium"),
-        (4.0, "uncomfortable"),
-        (4.99, "uncomfortable"),
-        (5.0, "very uncomfortable"),
-        (12.0, "very uncomfortable"),
-    ],
+    ("scale", "value", "word"),
+    [("sperling", *case) for case in _SPERLING_WORDS] + [("nmv", *case) for case in _NMV_WORDS],
 )
-def test_nmv_class(nmv: float, word: str) -> None:
-    assert cf.nmv_class(nmv) == word
+def test_comfort_class_words(scale: str, value: float, word: str) -> None:
+    """Sperling's Wz classes and EN 12299's N_MV classes, each boundary on its upper class."""
+    classify = {"sperling": cf.sperling_class, "nmv": cf.nmv_class}[scale]
+    assert classify(value) == word
 
 
 @pytest.mark.parametrize("value", [-0.1, math.nan, math.inf, "2", None, True])

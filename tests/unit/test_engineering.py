@@ -88,9 +88,10 @@ def test_sensor_bias_budget_fast_path_is_the_generic_one(setup, model):
     assert force > 10.0  # the PID's integral acts on the bias: a real steady force
 
     rows = [plant.output_index(n) for n in names]
-    big = dataclasses.replace(plant, d=plant.d.copy())
-    big.d[:, 4:8] = 0.0
-    big.d[[0, 1], [4, 5]] = 1.0  # a unit error added to each accelerometer's sample
+    d = plant.d.copy()
+    d[:, 4:8] = 0.0
+    d[[0, 1], [4, 5]] = 1.0  # a unit error added to each accelerometer's sample
+    big = dataclasses.replace(plant, system=ct.ss(plant.a, plant.b, plant.c, d, plant.dt))
     a_n, b_n, c_n, d_n = closed_loop_matrices(big, ctrl, inputs=[4, 5], outputs=rows)
     x = np.zeros(a_n.shape[0])
     for _ in range(40_000):  # 40 s at 1 kHz: the slowest closed-loop pole has settled
