@@ -175,3 +175,20 @@ def test_the_sensor_bias_table_gives_each_loops_steady_stroke_and_force(rendered
     assert float(share) == pytest.approx(100 * float(stroke) / 50.0, rel=1e-2)
     assert 0.0 < float(stroke) < 50.0
     assert row["within the budget"] in ("yes", "no")
+
+
+def test_the_summary_compares_the_baselines_tuned_with_the_pids_effort():
+    """The GA-tuned skyhook and LQG are reported beside the PID at its worst speed, with
+    whether they meet the limits; without them the sentence is left out."""
+    reduction = {"reduction_pct": {n: [50.0, 40.0] for n in _control.COMFORT_ENDS}}
+    good = {"comfort": reduction, "feasible": True, "checks": {"force": True}}
+    bad = {"comfort": reduction, "feasible": False, "checks": {"force": False}}
+    reports = {engineering_design.TUNED_LABELS["skyhook"]: good}
+    reports[engineering_design.TUNED_LABELS["lqg"]] = bad
+    result = engineering_design.EngineeringResult({}, reports, {}, {}, 20.0, {})
+    words = engineering_design._tuned_words(result, 30.0)
+    assert "(the PID: 30 %)" in words
+    assert "complementary skyhook 40 % and meets every limit" in words
+    assert "the LQG 40 % and violates: force" in words
+    empty = engineering_design.EngineeringResult({}, {}, {}, {}, 20.0, {})
+    assert engineering_design._tuned_words(empty, 30.0) == ""

@@ -135,7 +135,13 @@ def test_engineering_design_study_quick(tmp_path, corner_ga):
     # force within them, not the vertical curves, and the report says whether it meets them all
     assert isinstance(result.reports["LQG"]["feasible"], bool)
     assert isinstance(result.reports["LQG"]["weight_search"]["meets"], bool)
+    # the skyhook and the LQG tuned with the PID's GA, cost and limits, judged beside it
+    for label in study.TUNED_LABELS.values():
+        assert result.reports[label]["sampled_stability"]["classification"] == "stable"
+        assert result.reports[label]["tuned"]
+        assert label in result.dip and label in result.robustness
     rendered = study.render(result, context)
+    assert "Tuned by the same GA" in rendered.summary
     assert (tmp_path / rendered.figures[0]).exists()
     assert [t.title.split(":")[0] for t in rendered.tables[1:3]] == [
         "Sensor-bias budget",

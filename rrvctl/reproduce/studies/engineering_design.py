@@ -13,6 +13,7 @@ from __future__ import annotations
 
 __all__ = ["KEY", "QUICK_GENERATIONS", "STUDY", "EngineeringResult", "compute", "render"]
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,6 +22,7 @@ from ...excitation import surface_irregularity
 from ...parameters import scale_carbody_mass
 from ...simulate import simulate
 from ...tuning.engineering import loop_report, tune_engineering
+from ...tuning.lqg import tune_lqg
 from .._study import Comparison, Context, Study, StudyResult, Table
 from ._common import change_cell, change_words, run_options, save, worse_than
 from ._control import (
@@ -44,6 +46,11 @@ KEY = "engineering_design"
 
 QUICK_GENERATIONS = QUICK_ENGINEERING_GENERATIONS
 """GA generations per channel of the engineering design in quick mode (100 in full)."""
+
+TUNED_LABELS = {"skyhook": "complementary skyhook, GA-tuned", "lqg": "LQG, GA-tuned"}
+"""The baselines tuned by the engineering design's own GA, refinement, cost and limits
+(``rrvctl tune --structure skyhook`` and ``--structure lqg``), by structure: the comparison
+with the PID at the same effort."""
 
 MASS_FACTORS = (0.8, 1.2)
 """Car-body mass factors of the robustness check (the pitch inertia scaled alike, as by a
@@ -132,10 +139,22 @@ def compute(context: Context) -> EngineeringResult:
     params = context.params
     settings = engineering_settings(context.quick)
     design = tune_engineering(params, settings=settings, **run_options(context))
+    tuned = {
+        "skyhook": tune_engineering(
+            params, settings=dataclasses.replace(settings, structure="skyhook"),
+            **run_options(context),
+        ),
+        "lqg": tune_lqg(params, settings=settings, **run_options(context)),
+    }  # fmt: skip
     loop = real_loop(params, settings)
     controllers, lqg = real_controllers(loop, design.controller)
+    controllers.update({TUNED_LABELS[k]: r.controller for k, r in tuned.items()})
     reports = {label: loop.report(ctrl) for label, ctrl in controllers.items()}
     reports["LQG"]["weight_search"] = lqg.as_dict()
+    reports[TUNED_LABELS["skyhook"]]["tuned"] = {
+        ch: {"kp": float(r.gains.kp)} for ch, r in tuned["skyhook"].channels.items()
+    } | {"highpass_hz": tuned["skyhook"].controller.description.get("highpass_hz")}
+    reports[TUNED_LABELS["lqg"]]["tuned"] = {"genes": dict(tuned["lqg"].genes)}
     ga = context.upstream[GA_KEY]
     ideal, paper, limits = paper_formulation(loop, ga)
     reports[PAPER_LABEL] = loop_report(
@@ -244,6 +263,36 @@ def _bands_cell(side: dict[str, Any] | None) -> str:
         where = f"{lo:.2g} Hz" if lo == hi else f"{lo:.2g}-{hi:.2g} Hz"
         cells.append(f"{where} (up to {top['ratio']:.2f}x at {top['speed_m_per_s']:g} m/s)")
     return ", ".join(cells)
+
+
+def _tuned_words(result: EngineeringResult, pid_worst: float | None) -> str:
+    """The baselines tuned with the PID's effort (:data:`TUNED_LABELS`): their worst-end Wb
+    reduction at the worst speed against the PID's, and whether they meet the limits."""
+    parts = []
+    for structure, label in TUNED_LABELS.items():
+        rep = result.reports.get(label)
+        if rep is None:
+            continue
+        worst = _worst_reduction(rep)
+        failed = failed_checks(rep)
+        limits = (
+            "meets every limit"
+            if not failed and rep.get("feasible")
+            else ("violates: " + ", ".join(failed) if failed else "is not feasible")
+        )
+        level = f"{worst:.0f} %" if worst is not None else "no reduction (not stable)"
+        parts.append(
+            f"{'complementary skyhook' if structure == 'skyhook' else 'the LQG'} "
+            f"{level} and {limits}"
+        )
+    if not parts:
+        return ""
+    against = f" (the PID: {pid_worst:.0f} %)" if pid_worst is not None else ""
+    return (
+        "Tuned by the same GA, refinement, cost and limits as the PID, with the same seed "
+        "(rrvctl tune --structure skyhook and --structure lqg), the baselines reach, at the "
+        f"worse car-body end at its worst speed{against}: " + "; ".join(parts) + ". "
+    )
 
 
 def _trade_words(result: EngineeringResult, eng: dict[str, Any], speeds: list[float]) -> str:
@@ -550,15 +599,16 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
         "more force than the rating on a vertical curve, has its acceptable force and stroke "
         "chosen by a small grid search (rrvctl.baselines.lqg_within_limits, its filter "
         "knowing the sensors' noise and recovering 1 kN: the best worst-end comfort among the "
-        "weights that meet every limit; the LQG tuned by the same GA as the PID is rrvctl tune "
-        "--structure lqg"
+        "weights that meet every limit"
         + (
             f"; here {search['acceptable_force_N'] / 1e3:.3g} kN and "
             f"{20 * search['stroke_scale']:.3g} mm"
             if search
             else ""
         )
-        + f") and {limits_words('LQG')}. The paper's PID, tuned for an ideal force on "
+        + f") and {limits_words('LQG')}. "
+        + _tuned_words(result, worst)
+        + "The paper's PID, tuned for an ideal force on "
         "the true absolute displacement, is a corner of its search box; it is shown in its own "
         f'formulation ("{PAPER_LABEL}", not a system that can be built) and behind the real '
         f"actuator, where its sampled loop is {paper_real['sampled_stability']['classification']}. "
