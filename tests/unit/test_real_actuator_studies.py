@@ -253,3 +253,26 @@ def test_comfort_sweep_runs_everyone_behind_the_preset_actuator(
     rendered = study.render(result, _context(params, tmp_path, corner_ga))
     assert rendered.tables[0].rows[-1][0] == PAPER_LABEL
     assert "no built system reaches" in rendered.summary
+
+
+def test_the_tuned_baselines_are_rebuilt_from_the_engineering_result(loop, real):
+    """The studies after ``engineering_design`` rebuild its GA-tuned baselines from its JSON:
+    the same discrete controller (matrices, sample time, measurements, force limit) and the
+    same loop report; a result without them gives none."""
+    controllers, _ = real
+    lqg = controllers["LQG"]
+    entry = {"controller_ss": lqg.as_dict(), "force_limit_N": lqg.force_limit}
+    record = StudyResult(
+        "engineering_design", "t", "s", data={"tuned_baselines": {"LQG, GA-tuned": entry}}
+    )
+    rebuilt = _control.tuned_baselines(StudyResult.from_dict(record.as_dict()))
+    assert list(rebuilt) == ["LQG, GA-tuned"]
+    again = rebuilt["LQG, GA-tuned"]
+    assert again.measurements == lqg.measurements and again.dt == lqg.dt
+    assert again.force_limit == lqg.force_limit
+    np.testing.assert_allclose(again.as_dict()["D"], lqg.as_dict()["D"], rtol=1e-14, atol=0)
+    report, ref = loop.report(again), loop.report(lqg)
+    assert report["margins"]["u1"]["gain_margin_db"] == pytest.approx(
+        ref["margins"]["u1"]["gain_margin_db"], rel=1e-9
+    )
+    assert _control.tuned_baselines(StudyResult("engineering_design", "t", "s", data={})) == {}

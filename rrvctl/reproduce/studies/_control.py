@@ -78,6 +78,7 @@ __all__ = [
     "sampled_spectra",
     "settling_note",
     "surface_evaluations",
+    "tuned_baselines",
     "tuned_controller",
     "unstable_pole",
     "wheelbase",
@@ -538,6 +539,18 @@ def real_controllers(
     )
     controllers = dict(zip(REAL_LABELS, (design, sky, lqg.controller), strict=True))
     return controllers, lqg
+
+
+def tuned_baselines(engineering: StudyResult) -> dict[str, DiscreteController]:
+    """The baselines tuned with the PID's effort in an ``engineering_design`` result
+    (complementary skyhook and the LQG by the same GA), by label; empty for a result without
+    them."""
+    return {
+        label: DiscreteController.from_dict(
+            entry["controller_ss"], force_limit=entry["force_limit_N"], what=label
+        )
+        for label, entry in (engineering.data.get("tuned_baselines") or {}).items()
+    }
 
 
 def design_controller(engineering: StudyResult, loop: RealLoop) -> DiscreteController:

@@ -57,6 +57,7 @@ from ._control import (
     real_loop,
     run_conditions,
     sampled_spectra,
+    tuned_baselines,
 )
 
 KEY = "comfort_speed_sweep"
@@ -173,6 +174,7 @@ def compute(context: Context) -> ComfortResult:
     loop = real_loop(context.params, engineering_settings(context.quick))
     model = loop.model
     real, lqg = real_controllers(loop, design_controller(context.upstream[ENGINEERING_KEY], loop))
+    real.update(tuned_baselines(context.upstream[ENGINEERING_KEY]))
     controllers = {"passive": None, **real}
     profile = RandomProfile.fra(COMFORT_TRACK_CLASS, seed=context.seed)
     if context.quick:

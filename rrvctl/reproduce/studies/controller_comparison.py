@@ -30,7 +30,6 @@ from ._control import (
     GA_KEY,
     LAWS,
     PAPER_LABEL,
-    REAL_LABELS,
     SKYHOOK_GAINS,
     design_controller,
     engineering_settings,
@@ -41,6 +40,7 @@ from ._control import (
     real_controllers,
     real_loop,
     run_conditions,
+    tuned_baselines,
     tuned_controller,
 )
 
@@ -96,6 +96,7 @@ def compute(context: Context) -> ControllersResult:
     loop = real_loop(context.params, engineering_settings(context.quick))
     design = design_controller(context.upstream[ENGINEERING_KEY], loop)
     real, lqg = real_controllers(loop, design)
+    real.update(tuned_baselines(context.upstream[ENGINEERING_KEY]))
     actuator = loop.plant.actuator
     excitation = surface_irregularity()
     runs = {
@@ -234,20 +235,21 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
     )
     loss = sum(lost_time(pair["nonlinear"]) for pair in runs.values())
     lqg = result.lqg
-    over = [label for label in REAL_LABELS if force[label] > result.force_limit * (1 + 1e-9)]
+    real = [label for label in result.controllers if label not in ("passive", PAPER_LABEL)]
+    over = [label for label in real if force[label] > result.force_limit * (1 + 1e-9)]
     unstable = [label for label, s in stability.items() if s["classification"] != "stable"]
     summary = (
         f"On the surface irregularity at V = {speed:g} m/s, every controller behind the preset's "
         "actuator (servo, one sample of computation delay, force saturation, bump stops) on the "
         "accelerometers and stroke sensors, the peak car-body vertical acceleration falls by "
-        + ", ".join(f"{red[label]:.0f} % ({label})" for label in REAL_LABELS)
+        + ", ".join(f"{red[label]:.0f} % ({label})" for label in real)
         + f"; complementary skyhook has the gains {SKYHOOK_GAINS[0]:.0e} N s/m and "
         f"{SKYHOOK_GAINS[1]:.0e} N s/rad, the LQG the acceptable force "
         f"{lqg['acceptable_force_N'] / 1e3:.3g} kN and stroke {20 * lqg['stroke_scale']:.3g} mm "
         "that its weight search chose to meet the actuator's limits"
         + ("" if lqg["meets"] else f" (it still violates: {', '.join(lqg['failed'])})")
         + ". Peak actuator forces: "
-        + ", ".join(f"{label} {force[label] / 1e3:.2g} kN" for label in REAL_LABELS)
+        + ", ".join(f"{label} {force[label] / 1e3:.2g} kN" for label in real)
         + (
             f", all within the {result.force_limit / 1e3:.3g} kN rating"
             if not over

@@ -101,6 +101,10 @@ class EngineeringResult:
         Per controller on the real actuator, what it does on the random track to what its
         cost does not weigh (:func:`random_track_side_effects`: bogie acceleration, the
         third octaves where a car-body end is amplified).
+    tuned : dict of str to dict
+        Per label of :data:`TUNED_LABELS`, the controller's ``controller_ss`` and force limit
+        [N], from which the studies after this one rebuild it
+        (:func:`rrvctl.reproduce.studies._control.tuned_baselines`).
     """
 
     design: dict[str, Any]
@@ -109,6 +113,7 @@ class EngineeringResult:
     dip: dict[str, dict[str, Any]]
     speed: float
     side_effects: dict[str, dict[str, Any]]
+    tuned: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
 
 
 def _dip_run(model, controller, actuator, speed, duration) -> dict[str, Any]:
@@ -177,7 +182,14 @@ def compute(context: Context) -> EngineeringResult:
         if reports[label]["sampled_stability"]["classification"] == "stable"
     }
     side = random_track_side_effects(loop, stable)
-    return EngineeringResult(design.as_dict(), reports, robustness, dip, speed, side)
+    handed = {
+        TUNED_LABELS[k]: {
+            "controller_ss": r.controller.as_dict(),
+            "force_limit_N": r.controller.force_limit,
+        }
+        for k, r in tuned.items()
+    }
+    return EngineeringResult(design.as_dict(), reports, robustness, dip, speed, side, handed)
 
 
 _worst_reduction = worst_reduction
@@ -647,6 +659,7 @@ def render(result: EngineeringResult, context: Context) -> StudyResult:
             },
             "dip": result.dip,
             "random_track_side_effects": result.side_effects,
+            "tuned_baselines": result.tuned,
         },
     )
 
