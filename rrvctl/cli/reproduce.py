@@ -17,8 +17,8 @@ def configure_reproduce(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--quick",
         action="store_true",
-        help="fewer GA generations, coarser sweeps (one to two minutes on 2 idle cores; the "
-        "full run about 10 minutes)",
+        help="fewer GA generations, coarser sweeps (three to four minutes on 2 idle cores; "
+        "the full run about 12 minutes)",
     )
     add_preset(p, track_preset=False)
     add_seed(p, what="every random choice (GA, random track)")

@@ -1,5 +1,6 @@
 """An engineering design on the same vehicle (beyond the paper): the paper's formulation against
-the engineering GA design, complementary skyhook and LQG, all judged in the exact sampled loop.
+the engineering GA design, complementary skyhook and LQG (each with fixed weights and tuned by
+the design's own GA), all judged in the exact sampled loop.
 
 Every controller is judged in the loop that runs (:func:`rrvctl.tuning.engineering.loop_report`:
 plant ZOH, actuator servo, computation delay, discrete controller): Wb comfort on FRA class 4
