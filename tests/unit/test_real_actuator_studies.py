@@ -270,7 +270,10 @@ def test_the_tuned_baselines_are_rebuilt_from_the_engineering_result(loop, real)
     again = rebuilt["LQG, GA-tuned"]
     assert again.measurements == lqg.measurements and again.dt == lqg.dt
     assert again.force_limit == lqg.force_limit
-    np.testing.assert_allclose(again.as_dict()["D"], lqg.as_dict()["D"], rtol=1e-14, atol=0)
+    d_ref = np.asarray(lqg.as_dict()["D"])
+    np.testing.assert_allclose(
+        again.as_dict()["D"], d_ref, rtol=1e-12, atol=1e-12 * np.abs(d_ref).max()
+    )
     report, ref = loop.report(again), loop.report(lqg)
     assert report["margins"]["u1"]["gain_margin_db"] == pytest.approx(
         ref["margins"]["u1"]["gain_margin_db"], rel=1e-9

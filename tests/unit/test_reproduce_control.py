@@ -138,7 +138,7 @@ def test_engineering_design_study_quick(tmp_path, corner_ga):
     # the skyhook and the LQG tuned with the PID's GA, cost and limits, judged beside it
     for label in study.TUNED_LABELS.values():
         assert result.reports[label]["sampled_stability"]["classification"] == "stable"
-        assert result.reports[label]["tuned"]
+        assert result.reports[label]["tuned"]["bound_distance_decades"]
         assert label in result.dip and label in result.robustness
     rendered = study.render(result, context)
     assert "Tuned by the same GA" in rendered.summary

@@ -157,10 +157,17 @@ def compute(context: Context) -> EngineeringResult:
     controllers.update({TUNED_LABELS[k]: r.controller for k, r in tuned.items()})
     reports = {label: loop.report(ctrl) for label, ctrl in controllers.items()}
     reports["LQG"]["weight_search"] = lqg.as_dict()
+    # what each search found, and how far from its bounds (a design on a bound is a finding)
     reports[TUNED_LABELS["skyhook"]]["tuned"] = {
         ch: {"kp": float(r.gains.kp)} for ch, r in tuned["skyhook"].channels.items()
-    } | {"highpass_hz": tuned["skyhook"].controller.description.get("highpass_hz")}
-    reports[TUNED_LABELS["lqg"]]["tuned"] = {"genes": dict(tuned["lqg"].genes)}
+    } | {
+        "highpass_hz": tuned["skyhook"].controller.description.get("highpass_hz"),
+        "bound_distance_decades": tuned["skyhook"].bound_proximity,
+    }
+    reports[TUNED_LABELS["lqg"]]["tuned"] = {
+        "genes": dict(tuned["lqg"].genes),
+        "bound_distance_decades": tuned["lqg"].bound_proximity,
+    }
     ga = context.upstream[GA_KEY]
     ideal, paper, limits = paper_formulation(loop, ga)
     reports[PAPER_LABEL] = loop_report(
