@@ -147,7 +147,7 @@ class SampledPlant:
         Discrete, ``dt`` [s]; inputs :attr:`inputs`, outputs :attr:`outputs` (python-control
         spelling).
     a, b, c, d : ndarray
-        ``system``'s matrices (contiguous float64), read-only views for fast loops.
+        ``system``'s matrices (contiguous float64), for fast loops.
     dt : float
         Sample time [s].
     actuator : ActuatorParameters
