@@ -137,6 +137,13 @@ _LINEAR_OUTPUTS = (
 )
 
 
+def _system_matrix(name: str, what: str) -> property:
+    """A read-only property returning ``system.<name>``, the StateSpace's own array."""
+    return property(
+        lambda self: getattr(self.system, name), doc=f"{what} matrix of :attr:`system`."
+    )
+
+
 @dataclass(frozen=True, eq=False)
 class SampledPlant:
     """The exact sampled plant ``s+ = A s + B w``, ``y = C s + D w`` (see the module notes).
@@ -181,25 +188,10 @@ class SampledPlant:
         self._index.update({name: i for i, name in enumerate(self.outputs)})
         self._index.update({control_name(name): i for i, name in enumerate(self.outputs)})
 
-    @property
-    def a(self) -> NDArray[np.float64]:
-        """State matrix of :attr:`system`."""
-        return self.system.A
-
-    @property
-    def b(self) -> NDArray[np.float64]:
-        """Input matrix of :attr:`system`."""
-        return self.system.B
-
-    @property
-    def c(self) -> NDArray[np.float64]:
-        """Output matrix of :attr:`system`."""
-        return self.system.C
-
-    @property
-    def d(self) -> NDArray[np.float64]:
-        """Feedthrough matrix of :attr:`system`."""
-        return self.system.D
+    a = _system_matrix("A", "State")
+    b = _system_matrix("B", "Input")
+    c = _system_matrix("C", "Output")
+    d = _system_matrix("D", "Feedthrough")
 
     @property
     def n_states(self) -> int:

@@ -273,6 +273,45 @@ def test_upstream_hash_enters_the_key(params):
     )
 
 
+def test_the_library_enters_the_key_and_the_study_modules_only_their_own(
+    tmp_path, params, monkeypatch
+):
+    from rrvctl.reproduce import runner
+
+    root = tmp_path / "pkg"
+    files = {
+        "model.py": "K = 1\n",
+        "presets/p.toml": "a = 1\n",
+        "reproduce/studies/fig.py": "X = 1\n",
+        "notes.txt": "text\n",
+    }
+    for name, text in files.items():
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        (root / name).write_text(text)
+    runner.library_source_hash.cache_clear()
+    base = runner.library_source_hash(root)
+    changed = {}
+    for name in files:
+        (root / name).write_text(files[name] + "# edited\n")
+        runner.library_source_hash.cache_clear()
+        changed[name] = runner.library_source_hash(root) != base
+        (root / name).write_text(files[name])
+    # the study modules are keyed one by one (study_source_hash); other files are not code
+    assert changed == {
+        "model.py": True,
+        "presets/p.toml": True,
+        "reproduce/studies/fig.py": False,
+        "notes.txt": False,
+    }
+    runner.library_source_hash.cache_clear()
+    assert runner.library_source_hash() == runner.library_source_hash()  # the installed one
+
+    a = Study("a", *_stand_in("a"))
+    before = input_hash(a, params, quick=True, seed=0, upstream={})
+    monkeypatch.setattr(runner, "library_source_hash", lambda: "another library")
+    assert input_hash(a, params, quick=True, seed=0, upstream={}) != before
+
+
 def test_an_interrupted_run_keeps_the_old_report_and_the_finished_studies(
     tmp_path, monkeypatch, stand_ins
 ):

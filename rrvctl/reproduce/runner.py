@@ -14,6 +14,7 @@ studies cached. One run at a time uses a folder (:mod:`rrvctl.reproduce._outdir`
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import inspect
 import json
@@ -183,6 +184,37 @@ def study_source_hash(study: Study) -> str:
     return hashlib.sha256("".join(digests).encode()).hexdigest()
 
 
+LIBRARY_SUFFIXES = (".py", ".toml")
+"""Files of the installed package that :func:`library_source_hash` reads: its code and the
+presets."""
+
+
+@functools.cache
+def library_source_hash(root: Path | None = None) -> str:
+    """SHA-256 of the library a study runs on: every code and preset file of the package.
+
+    The study modules themselves (``reproduce/studies/``) are left out: each study's key
+    covers its own module and helpers (:func:`study_source_hash`), so that editing one study
+    reruns that study alone, while a change anywhere else in rrvctl (a model, the simulator,
+    the tuning) reruns every study, as it may change any of their numbers. Computed once a
+    process.
+
+    Parameters
+    ----------
+    root : Path, optional
+        The package folder (default: the installed ``rrvctl``).
+    """
+    root = Path(__file__).resolve().parents[1] if root is None else Path(root)
+    studies = root / "reproduce" / "studies"
+    digest = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.suffix in LIBRARY_SUFFIXES):
+        if studies in path.parents or "__pycache__" in path.parts:
+            continue
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0")
+        digest.update(_file_hash(str(path)).encode())
+    return digest.hexdigest()
+
+
 def input_hash(
     study: Study, params: Parameters, *, quick: bool, seed: int, upstream: dict[str, str]
 ) -> str:
@@ -200,9 +232,10 @@ def input_hash(
     Notes
     -----
     The key covers the study's key, every parameter (``to_dict(params)``), ``quick``,
-    ``seed``, the rrvctl version, the required studies' hashes and the source of the study's
-    module with the private helper modules it imports (:func:`study_source_hash`). Not
-    ``workers`` nor ``scheduler``: results do not depend on where they ran.
+    ``seed``, the rrvctl version, the required studies' hashes, the source of the study's
+    module with the private helper modules it imports (:func:`study_source_hash`) and the rest
+    of the package's code and presets (:func:`library_source_hash`). Not ``workers`` nor
+    ``scheduler``: results do not depend on where they ran.
     """
     payload = {
         "key": study.key,
@@ -212,6 +245,7 @@ def input_hash(
         "rrvctl": __version__,
         "upstream": {key: upstream[key] for key in study.requires},
         "code": study_source_hash(study),
+        "library": library_source_hash(),
     }
     text = json.dumps(payload, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode()).hexdigest()
