@@ -31,7 +31,9 @@
    over the design irregularity, on the 40-sleeper track window that follows it
    (``frame="window"``), against the same run on a track long enough for the 60 m
    (``frame="moving"``, some 950 DOF); the error is the largest relative difference of the
-   contact-force and car-body peaks.
+   contact-force and car-body peaks. Beside it, timed alone, the moving frame at 120 km/h for
+   2 s on its long track (``long_track``: some 165 sleepers, 1 000 DOF), the case where the
+   track's length sets the cost.
 
 And the peak memory of a 60 s random-track run with decimated outputs, in a subprocess.
 Timings are the best of a few repeats (machines are noisy; ratios are what count).
@@ -55,13 +57,13 @@ from ._version import __version__
 __all__ = ["TARGETS", "format_table", "run_benchmark"]
 
 TARGETS: dict[str, dict[str, Any]] = {
-    "nonlinear_simulation": {"speedup": 30.0, "realtime_factor": 10.0},
+    "nonlinear_simulation": {"speedup": 30.0, "realtime_factor": 20.0},
     "ga_evaluation": {"speedup": 100.0, "error": 0.01},
     "paper_ga": {"seconds": 30.0},
     "scaling": {"scaling_exponent": 1.1},
     "frequency_response": {"speedup": 10.0},
     "engineering_ga": {"seconds": 60.0, "error": 1e-4},
-    "moving_vehicle": {"realtime_factor": 5.0, "error": 0.01},
+    "moving_vehicle": {"realtime_factor": 10.0, "error": 0.01, "long_track_realtime_factor": 3.0},
 }
 """Targets per case: lower bounds on speed-ups and real-time factor, upper bounds on
 seconds, error and exponent."""
@@ -585,9 +587,24 @@ def _case_moving(params, quick: bool) -> dict[str, Any]:
     )
     names = ("carbody.acc_z", *(f"contact{w}.force" for w in range(1, 5)))
     error = max(abs(run.peak[n] - ref.peak[n]) / ref.peak[n] for n in names)
+    fast, fast_duration = 120.0 / 3.6, (0.2 if quick else 2.0)
+    fast_model = build_model(moving_parameters(params, speed=fast, duration=fast_duration))
+    fast_common = {"speed": fast, "contact": "nonlinear", "frame": "moving"}
+    fast_seconds, _ = _best_time(
+        lambda: simulate(fast_model, excitation, duration=fast_duration, **fast_common),
+        1 if quick else 2,
+    )
     return {
         "name": "moving_vehicle",
         **_timing(seconds, baseline, error, duration),
+        "long_track_realtime_factor": fast_duration / fast_seconds,
+        "long_track": {
+            "speed_m_s": fast,
+            "simulated_s": fast_duration,
+            "seconds": fast_seconds,
+            "n_dof": fast_model.n_dof,
+            "n_sleepers": fast_model.params.track.n_sleepers,
+        },
         "distance_m": speed * duration,
         "dt_s": float(run.provenance["dt_s"]),
         "n_dof": window.n_dof,
@@ -700,6 +717,12 @@ def format_table(result: dict[str, Any]) -> str:
             f"N={p['n_sleepers']}: {p['seconds_per_simulated_s']:.3g} s/s"
             for p in scaling["points"]
         )
+    )
+    long_track = result["cases"][6]["long_track"]
+    lines.append(
+        f"  case 7 at {long_track['speed_m_s'] * 3.6:.0f} km/h on a {long_track['n_sleepers']}-"
+        f"sleeper track ({long_track['n_dof']} DOF): {long_track['seconds']:.3g} s for "
+        f"{long_track['simulated_s']:g} s simulated"
     )
     mem = result["memory"]
     lines.append(

@@ -61,6 +61,13 @@ def test_case_figures(quick):
     # the track window following the vehicle against the long track: the same peaks
     assert moving["error"] < 0.01 and moving["baseline_n_dof"] > moving["n_dof"]
     assert moving["realtime_factor"] == pytest.approx(moving["simulated_s"] / moving["seconds"])
+    # and the moving frame at 120 km/h on the track long enough for it, timed alone
+    long_track = moving["long_track"]
+    assert long_track["speed_m_s"] == pytest.approx(120 / 3.6)
+    assert long_track["n_dof"] > moving["n_dof"] and long_track["n_sleepers"] > 40
+    assert moving["long_track_realtime_factor"] == pytest.approx(
+        long_track["simulated_s"] / long_track["seconds"]
+    )
 
 
 def test_table_shows_targets(quick):
@@ -68,6 +75,7 @@ def test_table_shows_targets(quick):
     for name in CASES:
         assert name in text
     assert ">= 30" in text and "<= 1.1" in text
+    assert "long_track_realtime_factor" in text and "km/h on a" in text
 
 
 def test_bad_out_is_refused_before_the_run(tmp_path, capsys):
