@@ -132,6 +132,7 @@ def test_an_lqg_crossing_0db_with_phase_lead_meets_the_margins_by_their_size(loo
     for ch, margins in report["margins"].items():
         assert margins["phase_margin_side"] == "lead"  # python-control: about -70 deg
         gm, pm = margin_sizes(margins)
+        assert margins["phase_margin_deg"] == pm  # reported as a size, the side beside it
         assert pm >= disk["phase_margin_deg"] > 45.0 and gm >= disk["gain_margin_db"] > 6.0
         assert report["checks"][f"{ch}.phase_margin"] and report["checks"][f"{ch}.gain_margin"]
         assert f"{ch}.phase_margin" not in report["binding_constraints"]

@@ -138,6 +138,12 @@ def test_sampled_margins_are_the_hand_z_domain_loop(setup):
         assert got["phase_margin_deg"] == pytest.approx(ref["phase_margin_deg"], abs=1e-4)
         assert got["phase_crossover_hz"] == pytest.approx(ref["phase_crossover_hz"], rel=1e-6)
         assert got["gain_margin_db"] == pytest.approx(ref["gain_margin_db"], abs=1e-4)
+        # the side of -180 deg and the delay margin: the margins' sizes alone are the same for
+        # L(z) and its conjugate, these are not (one crossover: the lag that reaches -180 deg)
+        assert got["phase_margin_side"] == ("lag" if ref["phase_margin_deg"] >= 0 else "lead")
+        w_c = 2 * math.pi * ref["gain_crossover_hz"]
+        lag = np.deg2rad(np.remainder(ref["phase_margin_deg"], 360.0))
+        assert got["delay_margin_s"] == pytest.approx(lag / w_c, rel=1e-5)
 
 
 @pytest.mark.parametrize("change", ["dt", "delay", "kp", "ki", "kd", "tau", "bandwidth", "zeta"])
