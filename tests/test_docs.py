@@ -117,12 +117,13 @@ def test_readme_links_resolve():
 
 def test_readme_test_command_is_what_ci_runs():
     """The README tells a newcomer to run the suite as CI does: ``pip install ".[test]"``, then
-    ``python -m pytest``."""
+    ``python -m pytest -n auto`` (the long runs with ``-m slow`` added)."""
     readme = README.read_text(encoding="utf-8")
     ci = (README.parent / ".ci" / "run").read_text(encoding="utf-8")
-    assert 'pip install ".[test]" && python -m pytest\n' in readme
+    assert 'pip install ".[test]" && python -m pytest -n auto\n' in readme
     assert 'pip install --quiet ".[test]"' in ci
-    assert "\npython -m pytest\n" in ci
+    assert "\npython -m pytest -n auto\n" in ci
+    assert "python -m pytest -m slow -n auto" in readme and "python -m pytest -m slow -n auto" in ci
 
 
 def test_readme_python_example_runs(tmp_path):
