@@ -8,6 +8,7 @@ stand-in studies through the API, so they cost nothing.
 import html
 import json
 import time
+from pathlib import Path
 
 import pytest
 
@@ -303,8 +304,13 @@ def test_the_library_enters_the_key_and_the_study_modules_only_their_own(
         "reproduce/studies/fig.py": False,
         "notes.txt": False,
     }
+    # by default the installed package itself (computed anew: the cache is keyed by the root)
+    import rrvctl
+
+    package = Path(rrvctl.__file__).resolve().parent
     runner.library_source_hash.cache_clear()
-    assert runner.library_source_hash() == runner.library_source_hash()  # the installed one
+    assert runner.library_source_hash() == runner.library_source_hash(package)
+    assert runner.library_source_hash() != runner.library_source_hash(package / "model")
 
     a = Study("a", *_stand_in("a"))
     before = input_hash(a, params, quick=True, seed=0, upstream={})
