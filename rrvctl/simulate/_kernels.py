@@ -909,6 +909,8 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
         )
         if iterations < 0:
             return 2, step + 1, -1
+        # the new displacements y = ylin - G P (in place in ylin), then Newmark's update in a
+        # loop of its own: alone it vectorises (the same operations, in the same order)
         if travel:
             for i in range(n):
                 g_sum = 0.0
@@ -917,16 +919,13 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
                     for j in range(4):
                         g += shape[k, j] * cols[i, k, j]
                     g_sum += g * force[k]
-                _newmark_update(i, ylin[i] + u0[i] - g_sum, coef, dt, gamma, y, v, a, tmp, tmp2)
+                ylin[i] = ylin[i] + u0[i] - g_sum
         else:
+            f0, f1, f2, f3 = force[0], force[1], force[2], force[3]
             for i in range(n):
-                y_new = ylin[i] - (
-                    gmat[i, 0] * force[0]
-                    + gmat[i, 1] * force[1]
-                    + gmat[i, 2] * force[2]
-                    + gmat[i, 3] * force[3]
-                )
-                _newmark_update(i, y_new, coef, dt, gamma, y, v, a, tmp, tmp2)
+                ylin[i] -= gmat[i, 0] * f0 + gmat[i, 1] * f1 + gmat[i, 2] * f2 + gmat[i, 3] * f3
+        for i in range(n):
+            _newmark_update(i, ylin[i], coef, dt, gamma, y, v, a, tmp, tmp2)
         worst = _diverged(y, max_disp)
         if worst >= 0:
             return 1, step + 1, worst
