@@ -604,12 +604,16 @@ def _record(out_rows, yva, n, y, v, a, extra, row, col, peaks, sumsq, record, ra
 
 @numba.njit(**_JIT)
 def _diverged(y, limit):
-    worst = -1
+    """The first DOF beyond ``limit`` or not finite, -1 if none: one pass without a branch
+    (it vectorises), the search only when one is."""
+    bad = False
     for i in range(y.size):
-        if not np.isfinite(y[i]) or abs(y[i]) > limit:
-            worst = i
-            break
-    return worst
+        bad |= not abs(y[i]) <= limit  # NaN compares false
+    if bad:
+        for i in range(y.size):
+            if not abs(y[i]) <= limit:
+                return i
+    return -1
 
 
 @numba.njit(**_JIT)
@@ -745,9 +749,10 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     fixed-frame one and stays linear in the track length.
 
     ``moving = (q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef,
-    bending, rail0, rz_idx)``: ``u0 = K_eff^-1 f0``, ``colw[:, w] = K_eff^-1 e_wheel``, the
-    column cache ``cols[:, w, j]`` of element ``elem[w]`` (DOF-major: one step reads 20
-    contiguous values a DOF) (in/out, carried across chunks), the rail mesh and its DOF table
+    bending, rail0, rz_idx)``: ``u0 = K_eff^-1 f0``, ``colw[w] = K_eff^-1 e_wheel``, the
+    column cache ``cols[w, j]`` of element ``elem[w]`` (wheel-major: each column is
+    contiguous, so the update over the DOFs vectorises) (in/out, carried across chunks), the
+    rail mesh and its DOF table
     (bandwidth-reduced order, -1 where constrained), the start positions ``x0`` [m], ``V``
     [m/s], the shear parameter ``12 EI / kappa G A`` [m^2], EI [N m^2], the initial rail
     displacements under the wheels and the rows of ``contact<w>.rail_z``, which here is the
@@ -847,12 +852,12 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
                     for j in range(4):
                         dof = dofs[w, j]
                         if dof < 0:
-                            cols[:, w, j] = 0.0
+                            cols[w, j] = 0.0
                             continue
                         unit[dof] = 1.0
                         band_solve(k_fwd, k_back, k_inv, unit, unit_pad)
                         unit[dof] = 0.0
-                        cols[:, w, j] = unit_pad[k_w : k_w + n]
+                        cols[w, j] = unit_pad[k_w : k_w + n]
         # K_eff ylin = r = F_a f + M (a0 y + a2 v + a3 a) + C (a1 y + a4 v + a5 a), the product
         # fused with the forward sweep; tmp, tmp2 were made with y, v, a
         rhs_forward(mc_idx, mc_m, mc_c, tmp, tmp2, f_a, f_total, k_fwd, k_inv, k_pad)
@@ -874,9 +879,9 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
                         if dof < 0:
                             g_loc[m] = 0.0
                             continue
-                        g = -colw[dof, k]
+                        g = -colw[k, dof]
                         for j in range(4):
-                            g += shape[k, j] * cols[dof, k, j]
+                            g += shape[k, j] * cols[k, j, dof]
                         g_loc[m] = g
                     s = -g_loc[4]
                     for j in range(4):
@@ -915,9 +920,9 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
             for i in range(n):
                 g_sum = 0.0
                 for k in range(4):
-                    g = -colw[i, k]
+                    g = -colw[k, i]
                     for j in range(4):
-                        g += shape[k, j] * cols[i, k, j]
+                        g += shape[k, j] * cols[k, j, i]
                     g_sum += g * force[k]
                 ylin[i] = ylin[i] + u0[i] - g_sum
         else:

@@ -720,8 +720,8 @@ _NO_INTS = np.zeros(0, dtype=np.int64)
 _FIXED_FRAME = (
     np.zeros(0),  # q0
     np.zeros(0),  # u0
-    np.zeros((0, 4)),  # colw
-    np.zeros((0, 4, 4)),  # cols
+    np.zeros((4, 0)),  # colw
+    np.zeros((4, 4, 0)),  # cols
     _NO_INTS,  # elem
     np.zeros(0),  # node_x: empty, the fixed frame
     np.zeros((0, 2), dtype=np.int64),  # node_dofs
@@ -753,7 +753,7 @@ def _moving_data(prepared: _Prepared, band: NDArray[np.float64], speed: float):
     u0 = sla.cho_solve_banded((band, True), f0)
     units = np.zeros((n, 4))
     units[wheel_dofs, np.arange(4)] = 1.0
-    colw = np.ascontiguousarray(sla.cho_solve_banded((band, True), units))
+    colw = np.ascontiguousarray(sla.cho_solve_banded((band, True), units).T)  # wheel-major
     rail = model.params.track.rail
     shear = rail.shear_stiffness
     phi_coef = 12.0 * rail.bending_stiffness / shear if np.isfinite(shear) else 0.0
@@ -764,7 +764,7 @@ def _moving_data(prepared: _Prepared, band: NDArray[np.float64], speed: float):
         q0,
         np.ascontiguousarray(u0),
         colw,
-        np.zeros((n, 4, 4)),
+        np.zeros((4, 4, n)),
         -np.ones(4, dtype=np.int64),
         np.ascontiguousarray(track.node_x, dtype=float),
         np.ascontiguousarray(node_dofs, dtype=np.int64),
