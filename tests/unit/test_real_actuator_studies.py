@@ -226,6 +226,19 @@ def test_controller_comparison_runs_everyone_behind_the_preset_actuator(
     assert PAPER_LABEL in rendered.summary and "ideal" in rendered.summary
 
 
+def test_a_ga_tuned_baseline_is_drawn_in_its_structures_colour():
+    from rrvctl.reproduce.studies._control import TUNED_FROM, TUNED_LABELS
+    from rrvctl.reproduce.studies.controller_comparison import controller_styles
+
+    labels = ["passive", *REAL_LABELS, *TUNED_LABELS.values(), PAPER_LABEL]
+    styles = controller_styles(labels)
+    assert set(TUNED_FROM.values()) <= set(REAL_LABELS)
+    for tuned, base in TUNED_FROM.items():
+        assert styles[tuned] == {**styles[base], "ls": "-."}
+    own = [styles[label]["color"] for label in labels if label not in TUNED_FROM]
+    assert len(set(own)) == len(own)  # every other line a colour of its own
+
+
 @pytest.mark.slow
 def test_comfort_sweep_runs_everyone_behind_the_preset_actuator(
     params, tmp_path, monkeypatch, corner_ga

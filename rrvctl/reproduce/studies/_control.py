@@ -54,6 +54,8 @@ __all__ = [
     "REAL_LABELS",
     "SIDE_EFFECT_AMPLIFICATION",
     "SKYHOOK_GAINS",
+    "TUNED_FROM",
+    "TUNED_LABELS",
     "ZOH_CAPTION",
     "RealLoop",
     "channel_cost",
@@ -92,7 +94,15 @@ PAPER_LABEL = "paper formulation (ideal actuator, absolute displacement feedback
 formulation, an ideal force acting at once on the true absolute car-body displacement (no
 actuator servo, no computation delay, no sensor that measures it)."""
 REAL_LABELS = ("engineering design", "complementary skyhook", "LQG")
-"""The controllers on the preset's real actuator and sensors (:func:`real_controllers`)."""
+"""The controllers on the preset's real actuator and sensors (:func:`real_controllers`): the
+skyhook with fixed gains, the LQG with its limits chosen by a small grid search."""
+TUNED_LABELS = {"skyhook": "complementary skyhook, GA-tuned", "lqg": "LQG, GA-tuned"}
+"""The baselines tuned by the engineering design's own GA, refinement, cost and limits
+(``rrvctl tune --structure skyhook`` and ``--structure lqg``), by structure: the comparison
+with the PID at the same effort."""
+TUNED_FROM = {TUNED_LABELS["skyhook"]: REAL_LABELS[1], TUNED_LABELS["lqg"]: REAL_LABELS[2]}
+"""The label of each GA-tuned baseline's structure as :data:`REAL_LABELS` builds it (a figure
+draws the two in one colour)."""
 COMFORT_ENDS = COMFORT_SIGNALS
 """The accelerations that judge comfort: the car-body ends (``x = +-L/2``)."""
 QUICK_ENGINEERING_GENERATIONS = 12

@@ -31,6 +31,7 @@ from ._control import (
     LAWS,
     PAPER_LABEL,
     SKYHOOK_GAINS,
+    TUNED_FROM,
     design_controller,
     engineering_settings,
     lost_time,
@@ -135,6 +136,23 @@ def _stable_cell(stability: dict[str, Any]) -> str:
     return f"{stability['classification']} ({format_spectral_radius(stability['spectral_radius'])})"
 
 
+def controller_styles(labels: list[str]) -> dict[str, dict[str, Any]]:
+    """Line styles of the comparison figure, by label: passive wide and pale behind (a
+    controller on it stays visible), the paper's formulation dashed grey, each controller a
+    colour of its own and a GA-tuned baseline (:data:`TUNED_FROM`) its structure's, dash-dot."""
+    styles: dict[str, dict[str, Any]] = {}
+    for i, label in enumerate(labels):
+        if label == PAPER_LABEL:
+            styles[label] = {"color": "0.45", "ls": "--", "lw": 1.0}
+        elif label == "passive":
+            styles[label] = {"color": "0.2", "lw": 3.2, "alpha": 0.35}
+        elif TUNED_FROM.get(label) in styles:
+            styles[label] = {**styles[TUNED_FROM[label]], "ls": "-."}
+        else:
+            styles[label] = {"color": f"C{i}"}
+    return styles
+
+
 def render(result: ControllersResult, context: Context) -> StudyResult:
     """The comparisons, the table, the figure and the text."""
     speed, duration, controllers = result.speed, result.duration, result.controllers
@@ -183,14 +201,7 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
     from ...plots import add_caption, new_figure, plot_runs
 
     results = {label: pair["nonlinear"] for label, pair in runs.items()}
-    styles: dict[str, dict[str, Any]] = {}
-    for i, label in enumerate(results):
-        if label == PAPER_LABEL:
-            styles[label] = {"color": "0.45", "ls": "--", "lw": 1.0}
-        elif label == "passive":  # wide and pale behind: a controller on it stays visible
-            styles[label] = {"color": "0.2", "lw": 3.2, "alpha": 0.35}
-        else:
-            styles[label] = {"color": f"C{i}" if i else "0.2"}
+    styles = controller_styles(list(results))
     fig, axes = new_figure(4, 1, width=10.0, height=2.4, sharex=True)
     panels = list(axes[:, 0])
     plot_runs(
@@ -213,7 +224,13 @@ def render(result: ControllersResult, context: Context) -> StudyResult:
         fig,
         "Nonlinear Hertz contact. Engineering design, complementary skyhook and LQG run behind "
         "the preset's actuator (servo, one sample of computation delay, force saturation, bump "
-        "stops) on the accelerometers and stroke sensors. Wide pale grey: passive. Dashed grey: "
+        "stops) on the accelerometers and stroke sensors"
+        + (
+            "; dash-dot: the same structure tuned by the engineering design's GA"
+            if any(label in TUNED_FROM for label in results)
+            else ""
+        )
+        + ". Wide pale grey: passive. Dashed grey: "
         "the paper's tuned PID in its own formulation (an ideal force on the true absolute "
         "displacement), not a system "
         f"that can be built (behind the real actuator its loop is "

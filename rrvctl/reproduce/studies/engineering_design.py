@@ -33,6 +33,7 @@ from ._control import (
     QUICK_ENGINEERING_GENERATIONS,
     SIDE_EFFECT_AMPLIFICATION,
     SKYHOOK_GAINS,
+    TUNED_LABELS,
     engineering_settings,
     failed_checks,
     paper_formulation,
@@ -47,11 +48,6 @@ KEY = "engineering_design"
 
 QUICK_GENERATIONS = QUICK_ENGINEERING_GENERATIONS
 """GA generations per channel of the engineering design in quick mode (100 in full)."""
-
-TUNED_LABELS = {"skyhook": "complementary skyhook, GA-tuned", "lqg": "LQG, GA-tuned"}
-"""The baselines tuned by the engineering design's own GA, refinement, cost and limits
-(``rrvctl tune --structure skyhook`` and ``--structure lqg``), by structure: the comparison
-with the PID at the same effort."""
 
 MASS_FACTORS = (0.8, 1.2)
 """Car-body mass factors of the robustness check (the pitch inertia scaled alike, as by a
