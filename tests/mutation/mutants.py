@@ -483,6 +483,14 @@ MUTANTS: tuple[Mutant, ...] = (
         "tests/consistency/test_linear_vs_nonlinear.py::test_small_irregularity_agrees",
         "tests/unit/test_simulate.py::test_zero_excitation_stays_at_equilibrium",
     ),
+    _m(
+        "divergence-nan-missed",
+        "rrvctl/simulate/_kernels.py",
+        "        bad |= not abs(y[i]) <= limit  # NaN compares false\n",
+        "        bad |= abs(y[i]) > limit\n",
+        "the divergence check blind to a displacement that is not a number",
+        "tests/unit/test_simulate.py::test_the_divergence_check_finds_the_first_dof_beyond_the_limit_or_not_finite",
+    ),
     # ---- the rail's point-load flexibility inside an element
     _m(
         "bubble-dropped",
@@ -548,6 +556,14 @@ MUTANTS: tuple[Mutant, ...] = (
         "s += shape[w, j] * g_loc[j]",
         "s += 1.1 * shape[w, j] * g_loc[j]",
         "the moving frame's contact flexibility S = B G 10 % too large on the rail's part",
+        INSIDE_MOVING,
+    ),
+    _m(
+        "moving-column-cache",
+        "rrvctl/simulate/_kernels.py",
+        "                        cols[w, j] = unit_pad[k_w : k_w + n]\n",
+        "                        cols[j, w] = unit_pad[k_w : k_w + n]\n",
+        "the moving frame's column cache filed under the wrong wheel and DOF",
         INSIDE_MOVING,
     ),
     _m(

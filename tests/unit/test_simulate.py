@@ -92,6 +92,21 @@ def test_controller_in_the_loop_matches_the_closed_loop_statespace(model):
     assert run.provenance["controller"] == {"kind": "skyhook_test", "c": c}
 
 
+@pytest.mark.parametrize(
+    ("y", "first"),
+    [
+        ([0.0, 0.5, -1.0], -1),  # at the limit is within it
+        ([0.0, np.nan, 0.0], 1),
+        ([0.0, 0.5, -np.inf], 2),
+        ([0.0, -1.5, np.nan], 1),  # the first of two
+    ],
+)
+def test_the_divergence_check_finds_the_first_dof_beyond_the_limit_or_not_finite(y, first):
+    from rrvctl.simulate import _kernels
+
+    assert _kernels._diverged(np.array(y), 1.0) == first
+
+
 def test_divergence_raises_with_time_and_signal(model):
     unstable = SkyhookTest(-5e6)  # negative damping of the car body
     with pytest.raises(SimulationError, match=r"diverged at t = [0-9.]+ s: \S+ left"):
