@@ -356,7 +356,14 @@ def _merit(delta, d, s_inv, p0, g, delta0, k_h, linear):
 def _spd_solve(jac, rhs, out):
     """``out = jac^-1 rhs`` for a small symmetric positive definite ``jac`` (Cholesky, in
     place on ``jac``): no allocation and no LAPACK call, which dominate at size 4."""
-    n = rhs.size
+    _spd_factor(jac)
+    _spd_substitute(jac, rhs, out)
+
+
+@numba.njit(**_JIT)
+def _spd_factor(jac):
+    """The lower Cholesky factor of a small symmetric positive definite ``jac``, in place."""
+    n = jac.shape[0]
     for j in range(n):
         s = jac[j, j]
         for k in range(j):
@@ -367,16 +374,22 @@ def _spd_solve(jac, rhs, out):
             for k in range(j):
                 s -= jac[i, k] * jac[j, k]
             jac[i, j] = s / jac[j, j]
+
+
+@numba.njit(**_JIT)
+def _spd_substitute(factor, rhs, out):
+    """``out = (L L^T)^-1 rhs`` with the factor ``L`` of :func:`_spd_factor`."""
+    n = rhs.size
     for i in range(n):
         s = rhs[i]
         for k in range(i):
-            s -= jac[i, k] * out[k]
-        out[i] = s / jac[i, i]
+            s -= factor[i, k] * out[k]
+        out[i] = s / factor[i, i]
     for i in range(n - 1, -1, -1):
         s = out[i]
         for k in range(i + 1, n):
-            s -= jac[k, i] * out[k]
-        out[i] = s / jac[i, i]
+            s -= factor[k, i] * out[k]
+        out[i] = s / factor[i, i]
 
 
 @numba.njit(**_JIT)
@@ -697,13 +710,16 @@ def _spd_inverse(s, out, work):
     n = s.shape[0]
     unit = work[n]
     col = work[n + 1]
+    factor = work[:n]
+    for i in range(n):
+        for j in range(n):
+            factor[i, j] = s[i, j]
+    _spd_factor(factor)  # once: the columns are the solves of the unit vectors
     for k in range(n):
         for i in range(n):
             unit[i] = 0.0
-            for j in range(n):
-                work[i, j] = s[i, j]
         unit[k] = 1.0
-        _spd_solve(work[:n], unit, col)
+        _spd_substitute(factor, unit, col)
         for i in range(n):
             out[i, k] = col[i]
 
