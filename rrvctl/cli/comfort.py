@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import re
 from typing import Any
 
@@ -24,11 +25,13 @@ from ._options import (
     int_range,
     one_or_both,
 )
+from ._output import _note
 
 _METHODS = ("spectral", "montecarlo")
 """The estimates of ``--method``."""
 
 _SEED_KEY = re.compile(r"[:,]\s*seed\s*=", re.IGNORECASE)
+_BAND_KEY = re.compile(r"[:,]\s*wavelength_min\s*=", re.IGNORECASE)
 
 
 def configure_comfort(p: argparse.ArgumentParser) -> None:
@@ -67,6 +70,7 @@ def run_comfort(args: argparse.Namespace) -> Result:
     profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
     model = build_model(params, track=args.track)
     controller = _controller(args, params)
+    _note_design_band(args, profile, controller)
     payload: Payload = {
         "preset": params.name,
         "irregularity": args.irregularity,
@@ -84,6 +88,26 @@ def run_comfort(args: argparse.Namespace) -> Result:
             err = type(err)(f"`{given}`{str(err)[len('`controller`') :]}")
         raise _paper_gains_context(args, err) from None
     return payload, _text
+
+
+def _note_design_band(args: argparse.Namespace, profile: Any, controller: Any) -> None:
+    """A note when the engineering design of ``--gains`` was tuned on another band of the track
+    spectrum (its ``wavelength_min``) than this run's ``--irregularity``, which does not set
+    one: the comfort printed is then not on the design's own band."""
+    description = getattr(controller, "description", None) or {}
+    if description.get("design") != "engineering" or _BAND_KEY.search(args.irregularity):
+        return
+    from .._io import read_json
+
+    design = read_json(args.gains, what="`--gains` file").get("profile") or {}
+    band = design.get("wavelength_min")
+    if isinstance(band, int | float) and not math.isclose(band, profile.wavelength_min):
+        _note(
+            args,
+            f"the design of --gains was tuned on the track spectrum down to a {band:g} m "
+            f"wavelength, this --irregularity stops at {profile.wavelength_min:g} m: add "
+            f"wavelength_min={band:g} to it to judge the design on its own band",
+        )
 
 
 def _estimates(

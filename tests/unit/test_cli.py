@@ -465,6 +465,15 @@ def test_engineering_design_runs_in_bode_simulate_and_comfort(capsys, tmp_path):
     assert code == 0 and err == ""
     wb = json.loads(out)["spectral"]["weighted_rms_wb"]
     assert wb == pytest.approx(tuned["comfort"]["active"]["carbody.acc_z"][0], rel=2e-3)
+    # the FRA fit's own band (to 1.524 m): the run says the design was tuned on more of it
+    code, out, err = run(
+        capsys, "comfort", "--irregularity", "fra:class=4", "--speed", "5", "--method",
+        "spectral", *pid, "--json",
+    )  # fmt: skip
+    assert code == 0
+    assert "tuned on the track spectrum down to a 0.5 m wavelength" in err
+    assert "stops at 1.524 m: add wavelength_min=0.5" in err
+    assert json.loads(out)["spectral"]["weighted_rms_wb"] < wb  # less of the spectrum
     code, out, err = run(
         capsys, *DIP_RUN, "--model", "linear", "--track", "rigid", *pid, "--json",
     )  # fmt: skip
