@@ -768,11 +768,11 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     bending, rail0, rz_idx)``: ``u0 = K_eff^-1 f0``, ``colw[w] = K_eff^-1 e_wheel``, the
     column cache ``cols[w, j]`` of element ``elem[w]`` (wheel-major: each column is
     contiguous, so the update over the DOFs vectorises) (in/out, carried across chunks), the
-    rail mesh and its DOF table
-    (bandwidth-reduced order, -1 where constrained), the start positions ``x0`` [m], ``V``
-    [m/s], the shear parameter ``12 EI / kappa G A`` [m^2], EI [N m^2], the initial rail
-    displacements under the wheels and the rows of ``contact<w>.rail_z``, which here is the
-    rail displacement under the moving wheel less its value at the start. The rail's
+    rail mesh and its DOF table (bandwidth-reduced order, -1 where constrained), the start
+    positions ``x0`` [m], ``V`` [m/s], the shear parameter ``12 EI / kappa G A`` [m^2], EI
+    [N m^2], the initial rail displacements under the wheels and the rows of
+    ``contact<w>.rail_z``, which here is the rail displacement under the moving wheel less its
+    value at the start. The rail's
     compliance under each wheel beyond the shape functions (:func:`rail_shape`) adds to the
     diagonal of ``S``: it is in series with the Hertz spring. The fixed frame: empty arrays.
     """
