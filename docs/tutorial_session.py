@@ -91,11 +91,7 @@ from rrvctl.tuning.tune import TuneSettings, tune
 settings = TuneSettings()  # the paper's Table 1: 20 individuals, 100 generations
 result = tune(params, settings=settings, seed=0, workers=2)
 for name, channel in result.channels.items():
-    g = channel.gains
-    print(
-        f"{name}: Kp {g.kp:.3e}  Ki {g.ki:.3e}  Kd {g.kd:.3e}  cost {channel.cost:.3g}  "
-        f"({channel.ga.n_evaluations} evaluations)"
-    )
+    print(f"{name}: {channel.summary()}")
 print("upper bounds:", settings.upper)
 print(f"closed loop: {result.stability.summary()}")
 # --- 9

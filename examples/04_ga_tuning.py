@@ -61,11 +61,7 @@ print(settings.ga)
 result = tune(params, settings=settings, seed=0, workers=1)
 
 for name, channel in result.channels.items():
-    g = channel.gains
-    print(
-        f"{name}: Kp {g.kp:.3e}  Ki {g.ki:.3e}  Kd {g.kd:.3e}  cost {channel.cost:.4g} "
-        f"({channel.ga.n_evaluations} evaluations)"
-    )
+    print(f"{name}: {channel.summary()}")
 print(f"upper bounds of the search: {settings.upper}")
 
 # %% [markdown]

@@ -46,6 +46,15 @@ class ChannelResult:
             "stop_reason": self.ga.stop_reason,
         }
 
+    def summary(self) -> str:
+        """One line: the gains ``Kp`` [N/m], ``Ki`` [N/(m s)], ``Kd`` [N s/m] (per radian for
+        ``u2``), the best cost and the GA's evaluations."""
+        g = self.gains
+        return (
+            f"Kp {g.kp:.3e}  Ki {g.ki:.3e}  Kd {g.kd:.3e}  cost {self.cost:.3g}  "
+            f"({self.ga.n_evaluations} evaluations)"
+        )
+
 
 def _channel_seeds(seed: int) -> dict[str, int]:
     """The GA seed of each channel (``u1``, ``u2``), drawn from the run's ``seed``."""

@@ -116,6 +116,12 @@ def test_tune_result_json_keys(params):
     )
     unchecked = replace(result, evaluation={}).as_dict()  # as tune(..., check=False) returns
     assert set(unchecked) == set(data)
+    for name, channel in result.channels.items():  # the line the tutorial prints
+        entry = data["channels"][name]
+        assert channel.summary() == (
+            f"Kp {entry['kp']:.3e}  Ki {entry['ki']:.3e}  Kd {entry['kd']:.3e}  "
+            f"cost {entry['cost']:.3g}  ({entry['n_evaluations']} evaluations)"
+        )
 
 
 def test_tune_result_json_without_the_check(params):
