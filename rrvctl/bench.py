@@ -32,8 +32,9 @@
    (``frame="window"``), against the same run on a track long enough for the 60 m
    (``frame="moving"``, some 950 DOF); the error is the largest relative difference of the
    contact-force and car-body peaks. Beside it, timed alone, the moving frame at 120 km/h for
-   2 s on its long track (``long_track``: some 165 sleepers, 1 000 DOF), the case where the
-   track's length sets the cost.
+   2 s on its long track (``long_track``: some 165 sleepers, 1 000 DOF) over a 2 mm dip 2 m
+   long, the case where the track's length sets the cost (at that speed the 5 mm design dip
+   lifts every wheel off the rail for 0.12 s: an impact, run at the contact-resonance step).
 
 And the peak memory of a 60 s random-track run with decimated outputs, in a subprocess.
 Timings are the best of a few repeats (machines are noisy; ratios are what count).
@@ -123,7 +124,7 @@ def _timing(
 def _case_simulation(params, quick: bool) -> dict[str, Any]:
     from .excitation import surface_irregularity
     from .model import build_model
-    from .simulate import simulate
+    from .simulate import choose_time_step, simulate
 
     model = build_model(params)
     excitation = surface_irregularity()
@@ -138,15 +139,16 @@ def _case_simulation(params, quick: bool) -> dict[str, Any]:
     t_peak = float(run.time[int(np.argmax(np.abs(run.signals["carbody.acc_z"])))])
     half = simulate(model, excitation, duration=duration, dt=dt / 2, **common)
     step_change = abs(half.peak["carbody.acc_z"] - peak) / peak
-    # The automatic step resolves the wheel-on-rail resonance for any excitation; this smooth
-    # dip does not excite it: four times the step changes no peak by 1e-5 (the figure below).
-    coarse_s, coarse = _best_time(
-        lambda: simulate(model, excitation, duration=duration, dt=4 * dt, **common),
-        1 if quick else 5,
+    # This dip has a continuous slope: the automatic step is the smooth-profile one, four times
+    # the step that resolves the wheel-on-rail resonance; the run at that step, beside it.
+    fine_dt = choose_time_step(model, excitation, speed, contact_resonance=True)
+    fine_s, fine = _best_time(
+        lambda: simulate(model, excitation, duration=duration, dt=fine_dt, **common),
+        1 if quick else 3,
     )
     forces = [f"contact{w}.force" for w in range(1, 5)]
-    coarse_change = max(
-        abs(coarse.peak[name] - run.peak[name]) / run.peak[name]
+    fine_change = max(
+        abs(run.peak[name] - fine.peak[name]) / fine.peak[name]
         for name in ("carbody.acc_z", *forces)
     )
 
@@ -182,14 +184,16 @@ def _case_simulation(params, quick: bool) -> dict[str, Any]:
         "n_dof": model.n_dof,
         "peak_acc_z": peak,
         "peak_time_s": t_peak,
+        "dt_rule": run.provenance["dt_rule"],
         "step_halving_change": step_change,
-        "coarse_step": {
-            "dt_s": 4 * dt,
-            "seconds": coarse_s,
-            "realtime_factor": duration / coarse_s,
-            "max_peak_change": coarse_change,
-            "note": "4x the automatic step; largest change of the car-body acceleration and "
-            "contact-force peaks against the automatic step",
+        "contact_resonance_step": {
+            "dt_s": fine_dt,
+            "seconds": fine_s,
+            "realtime_factor": duration / fine_s,
+            "max_peak_change": fine_change,
+            "note": "the step resolving the wheel-on-rail contact resonance (the automatic one "
+            "over a profile with a corner); largest change of the car-body acceleration and "
+            "contact-force peaks of the automatic step against it",
         },
         "baseline": "scipy solve_ivp Radau, analytic Jacobian (dense: M^-1 K of the consistent "
         "mass is full), rtol the loosest of "
@@ -568,7 +572,7 @@ def _memory(quick: bool) -> dict[str, Any]:
 
 
 def _case_moving(params, quick: bool) -> dict[str, Any]:
-    from .excitation import surface_irregularity
+    from .excitation import CosineDip, surface_irregularity
     from .model import build_model
     from .simulate import moving_parameters, simulate
 
@@ -590,8 +594,9 @@ def _case_moving(params, quick: bool) -> dict[str, Any]:
     fast, fast_duration = 120.0 / 3.6, (0.2 if quick else 2.0)
     fast_model = build_model(moving_parameters(params, speed=fast, duration=fast_duration))
     fast_common = {"speed": fast, "contact": "nonlinear", "frame": "moving"}
-    fast_seconds, _ = _best_time(
-        lambda: simulate(fast_model, excitation, duration=fast_duration, **fast_common),
+    fast_dip = CosineDip(length=2.0, depth=0.002, start=1.0)
+    fast_seconds, fast_run = _best_time(
+        lambda: simulate(fast_model, fast_dip, duration=fast_duration, **fast_common),
         1 if quick else 2,
     )
     return {
@@ -604,9 +609,13 @@ def _case_moving(params, quick: bool) -> dict[str, Any]:
             "seconds": fast_seconds,
             "n_dof": fast_model.n_dof,
             "n_sleepers": fast_model.params.track.n_sleepers,
+            "excitation": fast_dip.describe(),
+            "dt_s": float(fast_run.provenance["dt_s"]),
+            "dt_rule": fast_run.provenance["dt_rule"],
         },
         "distance_m": speed * duration,
         "dt_s": float(run.provenance["dt_s"]),
+        "dt_rule": run.provenance["dt_rule"],
         "n_dof": window.n_dof,
         "baseline_n_dof": long.n_dof,
         "baseline": f"frame='moving' on a {long.params.track.n_sleepers}-sleeper track long "
@@ -705,10 +714,11 @@ def format_table(result: dict[str, Any]) -> str:
             f"  case 1 baseline: Radau over {sim['baseline_window_s']:.3g} s "
             f"({sim['baseline_window_seconds']:.3g} s wall), extrapolated per simulated second"
         )
-    coarse = sim["coarse_step"]
+    fine = sim["contact_resonance_step"]
     lines.append(
-        f"  case 1 at 4x the step ({coarse['dt_s']:.3g} s): real-time factor "
-        f"{coarse['realtime_factor']:.3g}, peaks within {coarse['max_peak_change']:.2g}"
+        f"  case 1 at the contact-resonance step ({fine['dt_s']:.3g} s): real-time factor "
+        f"{fine['realtime_factor']:.3g}; the automatic step's peaks within "
+        f"{fine['max_peak_change']:.2g} of it"
     )
     scaling = result["cases"][3]
     lines.append(

@@ -210,6 +210,16 @@ class Excitation(ABC):
         """
         return 1.0
 
+    def slope_is_continuous(self) -> bool:
+        """Whether the profile under every wheel has a continuous slope: no corner, no step.
+
+        A wheel rolling at ``V`` over a corner (a sudden change of slope) is struck and rings
+        at the wheel-on-rail contact resonance, near 1 kHz, which the automatic time step must
+        then resolve (:func:`rrvctl.simulate.choose_time_step`); over a profile of continuous
+        slope that resonance is not excited. False unless a subclass knows its shape.
+        """
+        return False
+
     def describe(self) -> dict[str, Any]:
         """JSON-friendly description, ``{"kind": name, <parameters>}`` (result provenance)."""
         out: dict[str, Any] = {"kind": self.name}
@@ -298,6 +308,10 @@ class CosineDip(TrackProfile):
         """Rail-top height [m] at ``s`` [m]: in ``[-depth, 0]``."""
         return -self.depth * _raised_cosine(s, self.start, self.length)
 
+    def slope_is_continuous(self) -> bool:
+        """True: the raised cosine leaves and rejoins the level rail with zero slope."""
+        return True
+
 
 @dataclass(frozen=True)
 class CosineBump(TrackProfile):
@@ -329,6 +343,10 @@ class CosineBump(TrackProfile):
     def profile(self, s: ArrayLike) -> NDArray[np.float64]:
         """Rail-top height [m] at ``s`` [m]: in ``[0, height]``."""
         return self.height * _raised_cosine(s, self.start, self.length)
+
+    def slope_is_continuous(self) -> bool:
+        """True: the raised cosine leaves and rejoins the level rail with zero slope."""
+        return True
 
 
 JOINT_SHAPES = ("cosine", "triangular")
@@ -375,6 +393,10 @@ class DippedJoint(TrackProfile):
         """Rail-top height [m] at ``s`` [m]: in ``[-depth, 0]``."""
         unit = _raised_cosine if self.shape == "cosine" else _triangle
         return -self.depth * unit(s, self.start, self.length)
+
+    def slope_is_continuous(self) -> bool:
+        """True for the cosine joint; the triangular one has three corners."""
+        return self.shape == "cosine"
 
 
 @dataclass(frozen=True)
@@ -436,6 +458,11 @@ class HarmonicProfile(TrackProfile):
         out = self.amplitude * _ramp_in(x, ramp) * np.sin(2.0 * np.pi * x / self.wavelength)
         return np.where(x >= 0.0, out, 0.0)
 
+    def slope_is_continuous(self) -> bool:
+        """True when ramped in (from zero slope); without the ramp the sine starts at a
+        corner."""
+        return float(self.ramp_length or 0.0) > 0.0
+
 
 # --------------------------------------------------------------------------------------------
 # the track's vertical alignment: vertical curves
@@ -478,6 +505,10 @@ class VerticalCurves(TrackProfile):
         for at, dk in zip(*self.breaks(), strict=True):
             out += 0.5 * dk * np.maximum(s - at, 0.0) ** 2
         return out
+
+    def slope_is_continuous(self) -> bool:
+        """True: the arcs meet with a common slope, only the curvature changes."""
+        return True
 
 
 @dataclass(frozen=True)
@@ -919,6 +950,11 @@ class RandomProfile(TrackProfile):
 
     def _ramp(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
         return _ramp_in(s, self.ramp_length)
+
+    def slope_is_continuous(self) -> bool:
+        """True when ramped in: the grid's cubic Hermite interpolation has the exact slope, and
+        the ramp starts from level; without it the profile steps at ``s = 0``."""
+        return self.ramp_length > 0.0
 
     def _interpolate(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
         """Cubic Hermite interpolation of the periodic grid at ``s >= 0``."""

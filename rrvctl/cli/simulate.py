@@ -77,8 +77,9 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
         "--dt",
         type=float_range(0.0, unit="s"),
         metavar="S",
-        help="time step [s] (default: chosen from the model's highest frequency, the "
-        "excitation's wavelength and the controller's sample time)",
+        help="time step [s] (default: resolves the irregularity's length and, over a profile "
+        "with a corner or after a loss of contact, the wheel-on-rail contact resonance; a whole "
+        "fraction of the controller's sample time)",
     )
     p.add_argument(
         "--frame",
@@ -140,6 +141,7 @@ def run_simulate(args: argparse.Namespace) -> Result:
     payload = {law: r.summary(list(SUMMARY_SIGNALS)) for law, r in results.items()}
     for law, result in results.items():
         payload[law]["dt_s"] = result.provenance["dt_s"]
+        payload[law]["dt_rule"] = result.provenance["dt_rule"]
         payload[law]["integrator"] = result.provenance["integrator"]
         payload[law]["actuator"] = result.provenance["actuator"]
     title = f"{params.name}, {args.irregularity} at {args.speed:g} m/s, {args.duration:g} s"
@@ -264,6 +266,8 @@ def _text(p: Payload, *, title: str) -> str:
     if "nonlinear" in p:
         loss = ", ".join(f"{x * 1e3:.2f}" for x in p["nonlinear"]["contact_loss_s"])
         lines.append(f"contact loss per wheel [ms]: {loss}")
+    steps = [f"{law} {p[law]['dt_s'] * 1e6:.3g} ({p[law]['dt_rule']})" for law in p]
+    lines.append(f"time step [us]: {', '.join(steps)}")
     act = next(iter(p.values()))["actuator"]
     if isinstance(act, dict) and "order" in act:
         lines.append(

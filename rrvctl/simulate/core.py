@@ -41,6 +41,7 @@ __all__ = [
     "choose_time_step",
     "explicit_step_limit",
     "moving_parameters",
+    "resolves_contact_resonance",
     "simulate",
     "simulate_both",
 ]
@@ -51,6 +52,12 @@ MAX_LOSS_INTERVALS = 10_000
 CHUNK_STEPS = 2**16
 """Steps per kernel call: the wheel inputs are made one chunk at a time (32 bytes a step, 2 MB a
 chunk), so a run's memory does not grow with its duration beyond the decimated records."""
+LOSS_CHECK_STEPS = 2**11
+"""Steps per kernel call of a run at the smooth-profile step (:func:`choose_time_step`): after
+each, a loss of contact stops the run, which is made again at the contact-resonance step."""
+CONTACT_LOST = 3
+"""Status of a run stopped at a loss of contact (``stop_on_loss``); the kernels' own codes are
+0 to 2 (:mod:`rrvctl.simulate._kernels`)."""
 
 
 @runtime_checkable
@@ -245,14 +252,58 @@ def explicit_step_limit(model: CoupledModel) -> float:
     return 2.0 / np.sqrt(lam)
 
 
-def choose_time_step(model: CoupledModel, excitation: Any, speed: float) -> float:
-    """Automatic step [s] for Newmark: resolves the excitation and the contact resonance.
+def resolves_contact_resonance(model: CoupledModel, excitation: Any) -> bool:
+    """Whether the automatic step of ``excitation`` on ``model`` must resolve the wheel-on-rail
+    contact resonance (:func:`choose_time_step`).
 
-    ``dt = min(1e-4, L / (50 V), 1 / (20 f_P1))`` with ``L`` the excitation's shortest length
-    and ``f_P1`` the wheel-on-rail contact resonance, the wheelset mass and one sleeper bay of
-    rail on the linearised Hertz spring. The time-step convergence tests show these resolve the
-    car-body response and the contact-force peaks within 1 %.
+    True on the rigid track (there the resonance is the wheelset's bounce on the Hertz spring,
+    the response itself), without an excitation (on a smooth rail a moving vehicle sees only
+    the sleepers passing, whose harmonics reach it) and over a profile with a corner or a step
+    (:meth:`rrvctl.excitation.Excitation.slope_is_continuous` False, or an excitation without
+    that method).
     """
+    if model.track is None or excitation is None:
+        return True
+    continuous = getattr(excitation, "slope_is_continuous", None)
+    return not (callable(continuous) and bool(continuous()))
+
+
+def choose_time_step(
+    model: CoupledModel, excitation: Any, speed: float, *, contact_resonance: bool | None = None
+) -> float:
+    """Automatic step [s] for Newmark: resolves the excitation and what it can excite.
+
+    ``dt = min(1e-4, L / (50 V), 1 / (20 f_P1))`` where the contact resonance must be resolved,
+    else ``dt = min(L / (50 V), 1 / (5 f_P1))``, with ``L`` the excitation's shortest length
+    and ``f_P1`` the wheel-on-rail contact resonance: the wheelset mass and one sleeper bay of
+    rail on the linearised Hertz spring.
+
+    The first resolves the resonance with 20 steps a period. Over a profile of continuous slope
+    on the elastic track the resonance is not excited (Newmark's average acceleration neither
+    damps nor amplifies it), and the second step resolves with 20 steps a period what is: the
+    band below ``f_P1 / 4`` (about 200 Hz) that holds the wheelsets on the track (P2, 40-90 Hz)
+    and the sleepers on the ballast. :func:`simulate` makes a run that loses contact at the
+    second step again at the first (the impact at touch-down rings at ``f_P1``). The
+    time-step convergence tests show both within 0.5 % of converged peaks of the car-body
+    accelerations and the contact forces.
+
+    Parameters
+    ----------
+    model : CoupledModel
+    excitation : Excitation or None
+    speed : float
+        ``V`` [m/s].
+    contact_resonance : bool, optional
+        Resolve the contact resonance whatever the excitation; default
+        :func:`resolves_contact_resonance`.
+
+    Returns
+    -------
+    float
+        The step [s].
+    """
+    if contact_resonance is None:
+        contact_resonance = resolves_contact_resonance(model, excitation)
     params = model.params
     k_h = float(np.max(model.equilibrium.effective_stiffness))
     inv_mass = 1.0 / params.vehicle.wheelset_mass
@@ -260,7 +311,9 @@ def choose_time_step(model: CoupledModel, excitation: Any, speed: float) -> floa
         inv_mass += 1.0 / (params.track.rail.mass_per_length * params.track.sleeper_spacing)
     f_p1 = np.sqrt(k_h * inv_mass) / (2 * np.pi)
     length = float(excitation.shortest_length()) if excitation is not None else 1.0
-    return float(min(1e-4, length / (50.0 * speed), 1.0 / (20.0 * f_p1)))
+    if contact_resonance:
+        return float(min(1e-4, length / (50.0 * speed), 1.0 / (20.0 * f_p1)))
+    return float(min(length / (50.0 * speed), 1.0 / (5.0 * f_p1)))
 
 
 # --------------------------------------------------------------------------------------------
@@ -452,6 +505,9 @@ class _RunSpec:
     """Seed of the sensor noise."""
     frame: str = "fixed"
     """One of :data:`FRAMES`."""
+    stop_on_loss: bool = False
+    """Stop with :data:`CONTACT_LOST` at the first loss of contact (checked every
+    :data:`LOSS_CHECK_STEPS` steps)."""
 
 
 class _WheelInputs:
@@ -567,6 +623,8 @@ def _kernel_run(kind: str, spec: _RunSpec) -> _Run:
     travel = kind == "newmark" and frame in ("moving", "window")
     out = _moving_rows(prepared) if travel else prepared.rows
     chunk = max(1, int(CHUNK_STEPS))
+    if spec.stop_on_loss:
+        chunk = min(chunk, LOSS_CHECK_STEPS)
     eta = inputs.grid(0, min(chunk, n_steps))
     y = np.zeros(n)
     v = np.zeros(n)
@@ -677,6 +735,8 @@ def _kernel_run(kind: str, spec: _RunSpec) -> _Run:
         status, steps_done, fail_dof = kernel(
             dt, k0, k1, matrices, contact_data, eta, noise, loop_data, state, *frame_data
         )
+        if status == 0 and spec.stop_on_loss and (in_loss.any() or n_intervals.any()):
+            status = CONTACT_LOST
         if status != 0 or k1 >= n_steps:
             break
         if shift is not None and k1 == shift.next_step:
@@ -1111,50 +1171,74 @@ def simulate(
     requested = actuator
     actuator, controller = _run_actuator(model, controller, actuator)
     given_dt = dt is not None
+    step_rule = "given"
     if dt is None:
-        dt = choose_time_step(model, excitation, speed)
+        # the smooth-profile step (Newmark only): a loss of contact stops the run, made again
+        # at the contact-resonance step
+        smooth = integrator == "newmark" and not resolves_contact_resonance(model, excitation)
+        step_rule = "smooth profile" if smooth else "contact resonance"
+        dt = choose_time_step(model, excitation, speed, contact_resonance=not smooth)
         if integrator == "zhai":
             dt = min(dt, 0.9 * explicit_step_limit(model))
         sample = getattr(controller, "sample_time", None) if controller is not None else None
         if sample:  # a whole number of steps per controller sample
             dt = sample / np.ceil(sample / dt - 1e-9)
     dt = _positive("dt", dt, "s")
-    shortest = float(excitation.shortest_length()) if excitation is not None else math.inf
-    n_steps = check_time_grid(  # limits on the grid, each with its reason
-        duration,
-        dt,
-        feature_time=shortest / speed if given_dt and math.isfinite(shortest) else None,
-        n_dof=model.n_dof,
-    )
-    if output_dt is None:
-        record_every = max(1, int(np.ceil((n_steps + 1) / MAX_RECORDS)))
-    else:
+    if output_dt is not None:
         output_dt = _positive("output_dt", output_dt, "s")
-        record_every = max(1, round(output_dt / dt))
-        if abs(record_every * dt - output_dt) > 1e-9 * output_dt:
-            raise ParameterError(
-                f"`output_dt` must be a multiple of `dt` = {dt:.6g} s; got {output_dt:.6g}"
-            )
-    if frame in ("moving", "window"):
-        _check_moving(model, contact, integrator, speed, n_steps * dt if frame == "moving" else 0)
-        _check_moving_measurements(controller)
-    prepared = _prepare(model)
-    spec = _RunSpec(
-        prepared=prepared,
-        inputs=_WheelInputs(excitation, model, speed, dt, n_steps),
-        dt=dt,
-        n_steps=n_steps,
-        linear=contact == "linear",
-        controller=controller,
-        record_every=record_every,
-        max_disp=max_displacement,
-        options=options or {},
-        actuator=actuator,
-        sensors=sensors,
-        seed=seed,
-        frame=frame,
-    )
-    run = INTEGRATORS[integrator](spec)
+    shortest = float(excitation.shortest_length()) if excitation is not None else math.inf
+
+    def run_at(dt: float, stop_on_loss: bool, prepared: _Prepared | None):
+        """The run on the step ``dt`` [s], its record interval [steps] and the prepared model
+        (made here unless given)."""
+        n_steps = check_time_grid(  # limits on the grid, each with its reason
+            duration,
+            dt,
+            feature_time=shortest / speed if given_dt and math.isfinite(shortest) else None,
+            n_dof=model.n_dof,
+        )
+        if output_dt is None:
+            record_every = max(1, int(np.ceil((n_steps + 1) / MAX_RECORDS)))
+        else:
+            record_every = max(1, round(output_dt / dt))
+            if abs(record_every * dt - output_dt) > 1e-9 * output_dt:
+                raise ParameterError(
+                    f"`output_dt` must be a multiple of `dt` = {dt:.6g} s; got {output_dt:.6g}"
+                )
+        if frame in ("moving", "window"):
+            travelled = n_steps * dt if frame == "moving" else 0
+            _check_moving(model, contact, integrator, speed, travelled)
+            _check_moving_measurements(controller)
+        if prepared is None:
+            prepared = _prepare(model)
+        spec = _RunSpec(
+            prepared=prepared,
+            inputs=_WheelInputs(excitation, model, speed, dt, n_steps),
+            dt=dt,
+            n_steps=n_steps,
+            linear=contact == "linear",
+            controller=controller,
+            record_every=record_every,
+            max_disp=max_displacement,
+            options=options or {},
+            actuator=actuator,
+            sensors=sensors,
+            seed=seed,
+            frame=frame,
+            stop_on_loss=stop_on_loss,
+        )
+        return INTEGRATORS[integrator](spec), record_every, prepared
+
+    stop = step_rule == "smooth profile" and contact == "nonlinear"
+    run, record_every, prepared = run_at(dt, stop, None)
+    if step_rule == "smooth profile" and run.status != 0:  # lost contact, diverged, ...
+        # a whole number of contact-resonance steps in each smooth-profile step: the controller
+        # sample and output_dt stay whole numbers of steps
+        fine = choose_time_step(model, excitation, speed, contact_resonance=True)
+        dt = dt / np.ceil(dt / fine - 1e-9)
+        why = "a loss of contact" if run.status == CONTACT_LOST else "a failed run"
+        step_rule = f"contact resonance, after {why} at the smooth-profile step"
+        run, record_every, prepared = run_at(dt, False, prepared)
     names = prepared.names + list(EXTRA_SIGNALS)
     provenance = {
         "preset": model.params.name,
@@ -1166,6 +1250,7 @@ def simulate(
         "duration_s": duration,
         "integrator": integrator,
         "dt_s": dt,
+        "dt_rule": step_rule,
         "record_every": record_every,
         "contact": contact,
         "frame": frame,

@@ -8,7 +8,7 @@ on the elastic track the Radau reference needs minutes and is marked slow.
 import numpy as np
 import pytest
 
-from rrvctl.excitation import CosineDip
+from rrvctl.excitation import CosineDip, DippedJoint, HarmonicProfile
 from rrvctl.simulate import choose_time_step, explicit_step_limit, simulate
 
 DIP = CosineDip(length=0.5, depth=0.002, start=0.1)
@@ -58,8 +58,9 @@ def test_solve_ivp_reference_on_the_elastic_track(model):
 
 def test_time_step_convergence(model):
     """Second-order convergence of Newmark, measured on the common 2e-4 s grid against a
-    1.25e-5 s run (halving dt divides the error by ~4); the automatic step is within 1 % of
-    the converged peaks."""
+    1.25e-5 s run (halving dt divides the error by ~4); the automatic step (over this dip the
+    smooth-profile one) is within 1 % of the converged peaks, the wheelset's acceleration
+    included."""
     common = {"speed": 7.5, "duration": 0.4, "output_dt": 2e-4}
     names = ("carbody.acc_z", "contact1.force", "wheelset1.acc_z")
     finest = simulate(model, DIP, dt=1.25e-5, **common)
@@ -70,5 +71,123 @@ def test_time_step_convergence(model):
     errors = [error(simulate(model, DIP, dt=dt, **common)) for dt in (2e-4, 1e-4, 5e-5)]
     assert errors[0] / errors[1] > 3 and errors[1] / errors[2] > 3
     auto = simulate(model, DIP, speed=7.5, duration=0.4)
-    assert auto.provenance["dt_s"] == choose_time_step(model, DIP, 7.5) <= 1e-4
+    assert auto.provenance["dt_s"] == choose_time_step(model, DIP, 7.5) <= 2.5e-4
+    assert auto.provenance["dt_rule"] == "smooth profile"
     np.testing.assert_allclose(peaks(auto), peaks(finest), rtol=0.01)
+
+
+# --------------------------------------------------------------------------------------------
+# the automatic step: the smooth-profile rule and the contact-resonance rule
+
+PEAKS = ("carbody.acc_z", "carbody.acc_pitch", *(f"contact{w}.force" for w in range(1, 5)))
+
+
+def peak_change(result, reference):
+    """Largest relative change of the car-body and contact-force peaks against ``reference``."""
+    return max(abs(result.peak[n] - reference.peak[n]) / reference.peak[n] for n in PEAKS)
+
+
+@pytest.mark.parametrize(
+    ("frame", "excitation", "speed"),
+    [
+        ("fixed", CosineDip(length=2.0, depth=0.002, start=1.0), 33.3),
+        ("fixed", HarmonicProfile(wavelength=1.0, amplitude=5e-4), 20.0),
+        ("window", CosineDip(length=1.0, depth=0.005, start=1.0), 20.0),
+    ],
+    ids=["dip-fixed", "sine-fixed", "dip-window"],
+)
+def test_the_smooth_profile_step_keeps_the_peaks_within_half_a_percent(
+    model, frame, excitation, speed
+):
+    """Over a profile of continuous slope the automatic step is four times the
+    contact-resonance step (the resonance is not excited); no wheel leaves the rail here, and
+    every car-body and contact-force peak is within 0.5 % of a run at a quarter of the
+    contact-resonance step (measured: 0.008 %, 0.009 % and 0.063 %)."""
+    common = {"speed": speed, "duration": 1.0, "frame": frame}
+    auto = simulate(model, excitation, **common)
+    fine = choose_time_step(model, excitation, speed, contact_resonance=True)
+    assert auto.provenance["dt_rule"] == "smooth profile"
+    assert auto.provenance["dt_s"] == pytest.approx(4 * fine, rel=1e-12)
+    assert auto.contact_loss_s == [0.0] * 4
+    reference = simulate(model, excitation, dt=fine / 4, **common)
+    assert peak_change(auto, reference) < 5e-3
+
+
+def test_a_corner_in_the_profile_needs_the_contact_resonance_step(model):
+    """A triangular joint (three corners) strikes the wheel, which rings at the contact
+    resonance: the automatic step resolves it (peaks within 0.5 % of a run at a quarter of
+    it, measured 0.08 %), where the smooth-profile step would be off by more than 1 % (measured
+    2.7 %), with no loss of contact."""
+    joint = DippedJoint(length=1.0, depth=0.0015, shape="triangular")
+    common = {"speed": 33.3, "duration": 0.6}
+    auto = simulate(model, joint, **common)
+    dt = auto.provenance["dt_s"]
+    assert auto.provenance["dt_rule"] == "contact resonance"
+    assert dt == choose_time_step(model, joint, 33.3, contact_resonance=True)
+    assert auto.contact_loss_s == [0.0] * 4
+    reference = simulate(model, joint, dt=dt / 4, **common)
+    coarse = simulate(model, joint, dt=4 * dt, **common)
+    assert peak_change(auto, reference) < 5e-3
+    assert peak_change(coarse, reference) > 1e-2
+
+
+def test_a_run_that_loses_contact_is_made_again_at_the_contact_resonance_step(model):
+    """At the smooth-profile step a loss of contact stops the run; the run returned is the one
+    at the contact-resonance step, the same as with that ``dt`` given (every signal)."""
+    dip = CosineDip(length=1.0, depth=0.01, start=1.0)
+    common = {"speed": 33.3, "duration": 0.5}
+    auto = simulate(model, dip, **common)
+    fine = choose_time_step(model, dip, 33.3, contact_resonance=True)
+    assert auto.provenance["dt_rule"] == (
+        "contact resonance, after a loss of contact at the smooth-profile step"
+    )
+    assert auto.provenance["dt_s"] == pytest.approx(fine, rel=1e-12)
+    assert min(auto.contact_loss_s) > 0.01
+    given = simulate(model, dip, dt=auto.provenance["dt_s"], **common)
+    assert given.provenance["dt_rule"] == "given"
+    for name, values in given.signals.items():
+        assert np.array_equal(auto[name], values), name
+    linear = simulate(model, dip, contact="linear", **common)  # no loss on the tangent law
+    assert linear.provenance["dt_rule"] == "smooth profile"
+
+
+def test_which_rule_sets_the_automatic_step(model, rigid_model):
+    """The contact-resonance rule on the rigid track, without an excitation and over a profile
+    with a corner or a step; the smooth-profile rule over one of continuous slope."""
+    from rrvctl.excitation import (
+        CosineBump,
+        GradeChange,
+        MeasuredProfile,
+        RandomProfile,
+        VerticalHump,
+        WheelFlat,
+    )
+    from rrvctl.simulate import resolves_contact_resonance
+
+    continuous = [
+        DIP,
+        CosineBump(),
+        DippedJoint(shape="cosine"),
+        HarmonicProfile(wavelength=2.0, amplitude=1e-3),
+        VerticalHump(),
+        GradeChange(),
+        RandomProfile.fra(5, seed=0),
+    ]
+    cornered = [
+        DippedJoint(shape="triangular"),
+        HarmonicProfile(wavelength=2.0, amplitude=1e-3, ramp_length=0.0),
+        RandomProfile.fra(5, seed=0, ramp_length=0.0),
+        MeasuredProfile(np.array([0.0, 1.0, 2.0]), np.array([0.0, -1e-3, 0.0])),
+        WheelFlat(length=0.05),
+        None,
+    ]
+    for excitation in continuous:
+        assert excitation.slope_is_continuous(), excitation
+        assert not resolves_contact_resonance(model, excitation), excitation
+        assert resolves_contact_resonance(rigid_model, excitation), excitation
+        fine = choose_time_step(model, excitation, 20.0, contact_resonance=True)
+        assert choose_time_step(model, excitation, 20.0) > fine
+    for excitation in cornered:
+        assert resolves_contact_resonance(model, excitation), excitation
+        fine = choose_time_step(model, excitation, 20.0, contact_resonance=True)
+        assert choose_time_step(model, excitation, 20.0) == fine

@@ -125,7 +125,9 @@ def compute(context: Context) -> SleepersResult:
     for n in bar(context, counts, KEY):
         model = build_model(replace_path(params, "track.n_sleepers", n))
         dofs.append(model.n_dof)
-        runs = surface_runs(model, excitation, choose_time_step(model, excitation, SPEED))
+        # the step of Figs. 5 and 8 (their rigid track sets it): the contact resonance resolved
+        dt = choose_time_step(model, excitation, SPEED, contact_resonance=True)
+        runs = surface_runs(model, excitation, dt)
         for law in LAWS:
             for name in names:
                 peaks[law][name].append(float(runs[law].peak[name]))
