@@ -70,7 +70,8 @@ for law, run in runs.items():
         f"contact1.force {run.peak['contact1.force'] / 1e3:.2f} kN"
     )
 print(
-    f"time step {runs['nonlinear'].provenance['dt_s']:.2e} s, contact loss",
+    f"time step {runs['nonlinear'].provenance['dt_s']:.2e} s "
+    f"({runs['nonlinear'].provenance['dt_rule']}), contact loss",
     runs["nonlinear"].contact_loss_s,
 )
 # --- 7

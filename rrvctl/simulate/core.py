@@ -283,9 +283,10 @@ def choose_time_step(
     damps nor amplifies it), and the second step resolves with 20 steps a period what is: the
     band below ``f_P1 / 4`` (about 200 Hz) that holds the wheelsets on the track (P2, 40-90 Hz)
     and the sleepers on the ballast. :func:`simulate` makes a run that loses contact at the
-    second step again at the first (the impact at touch-down rings at ``f_P1``). The
-    time-step convergence tests show both within 0.5 % of converged peaks of the car-body
-    accelerations and the contact forces.
+    second step again at the first (the impact at touch-down rings at ``f_P1``), and keeps the
+    first with a controller whose ideal force, without a lag, is applied as a staircase (a step
+    of force each sample). The time-step convergence tests show both within 0.5 % of converged
+    peaks of the car-body accelerations and the contact forces.
 
     Parameters
     ----------
@@ -1174,8 +1175,18 @@ def simulate(
     step_rule = "given"
     if dt is None:
         # the smooth-profile step (Newmark only): a loss of contact stops the run, made again
-        # at the contact-resonance step
-        smooth = integrator == "newmark" and not resolves_contact_resonance(model, excitation)
+        # at the contact-resonance step. An ideal force without a lag is a staircase, a step of
+        # force each sample: the contact-resonance step.
+        staircase = (
+            controller is not None
+            and actuator is None
+            and not getattr(controller, "actuator_time_constant", None)
+        )
+        smooth = (
+            integrator == "newmark"
+            and not staircase
+            and not resolves_contact_resonance(model, excitation)
+        )
         step_rule = "smooth profile" if smooth else "contact resonance"
         dt = choose_time_step(model, excitation, speed, contact_resonance=not smooth)
         if integrator == "zhai":

@@ -191,3 +191,30 @@ def test_which_rule_sets_the_automatic_step(model, rigid_model):
         assert resolves_contact_resonance(model, excitation), excitation
         fine = choose_time_step(model, excitation, 20.0, contact_resonance=True)
         assert choose_time_step(model, excitation, 20.0) == fine
+
+
+def test_an_ideal_force_without_a_lag_keeps_the_contact_resonance_step(model):
+    """The paper's ideal actuator applies a step of force each 1 ms sample: the automatic step
+    stays the contact-resonance one (the peaks within 0.45 % of a run at a quarter of it: the
+    staircase converges at first order), as the smooth-profile step would put the active
+    car-body peak 1.7 % low; behind a 5 ms lag the force is continuous, the smooth-profile
+    step holds (measured within 0.03 %)."""
+    import dataclasses
+
+    from rrvctl.controllers import PIDGains, PIDSuspension
+
+    dip = CosineDip(length=1.0, depth=0.005, start=1.0)
+    ideal = PIDSuspension.from_gains(
+        PIDGains(1e8, 1.5e4, 1e6), PIDGains(1e8, 8.9e5, 1e6), sample_time=1e-3
+    )
+    lagged = dataclasses.replace(ideal, actuator_time_constant=5e-3)
+    common = {"speed": 7.5, "duration": 3.0, "actuator": "ideal"}
+    fine = 1e-3 / np.ceil(1e-3 / choose_time_step(model, dip, 7.5, contact_resonance=True))
+    references = {}
+    for controller, rule in ((ideal, "contact resonance"), (lagged, "smooth profile")):
+        auto = simulate(model, dip, controller=controller, **common)
+        assert auto.provenance["dt_rule"] == rule
+        references[rule] = simulate(model, dip, controller=controller, dt=fine / 4, **common)
+        assert peak_change(auto, references[rule]) < 5e-3
+    at_smooth_step = simulate(model, dip, controller=ideal, dt=1e-3 / 5, **common)
+    assert peak_change(at_smooth_step, references["contact resonance"]) > 1e-2
