@@ -491,6 +491,39 @@ MUTANTS: tuple[Mutant, ...] = (
         "the divergence check blind to a displacement that is not a number",
         "tests/unit/test_simulate.py::test_the_divergence_check_finds_the_first_dof_beyond_the_limit_or_not_finite",
     ),
+    # ---- the automatic step
+    _m(
+        "smooth-step-no-rerun",
+        "rrvctl/simulate/core.py",
+        'if step_rule == "smooth profile" and run.status != 0:',
+        'if step_rule == "smooth profile" and run.status not in (0, CONTACT_LOST):',
+        "a run that loses contact at the smooth-profile step is not made again",
+        "tests/consistency/test_integrators.py::test_a_run_that_loses_contact_is_made_again_at_the_contact_resonance_step",
+    ),
+    _m(
+        "triangular-joint-smooth",
+        "rrvctl/excitation.py",
+        '        return self.shape == "cosine"\n',
+        "        return True\n",
+        "the triangular joint's corners taken for a continuous slope",
+        "tests/consistency/test_integrators.py::test_a_corner_in_the_profile_needs_the_contact_resonance_step",
+    ),
+    _m(
+        "staircase-force-smooth",
+        "rrvctl/simulate/core.py",
+        "            and not staircase\n",
+        "",
+        "an ideal force without a lag run at the smooth-profile step",
+        "tests/consistency/test_integrators.py::test_an_ideal_force_without_a_lag_keeps_the_contact_resonance_step",
+    ),
+    _m(
+        "smooth-step-x2",
+        "rrvctl/simulate/core.py",
+        "    return float(min(length / (50.0 * speed), 1.0 / (5.0 * f_p1)))\n",
+        "    return float(min(length / (50.0 * speed), 1.0 / (2.5 * f_p1)))\n",
+        "the smooth-profile step twice as long",
+        "tests/consistency/test_integrators.py::test_the_smooth_profile_step_keeps_the_peaks_within_half_a_percent",
+    ),
     # ---- the rail's point-load flexibility inside an element
     _m(
         "bubble-dropped",

@@ -26,7 +26,7 @@ from rrvctl.excitation import CosineDip
 from rrvctl.model import build_model
 from rrvctl.parameters import SpringDamper, replace_path
 from rrvctl.presets import load_preset
-from rrvctl.simulate import moving_parameters, simulate
+from rrvctl.simulate import choose_time_step, moving_parameters, simulate
 
 
 def quasi_static_rail(params, shifts):
@@ -145,11 +145,13 @@ def test_moving_vehicle_on_a_continuously_supported_track_is_the_fixed_frame():
     model = build_model(params)
     dip = CosineDip(length=1.0, depth=0.002, start=1.0)
     response = {}
+    dt = choose_time_step(model, dip, speed)  # the dip's automatic step, for both runs
     for frame in ("fixed", "moving"):
         # the dip's response: less the run on the perfect track (the moving vehicle's start
         # from rest rings the car body a little, the same with and without the dip)
         runs = [
-            simulate(model, e, speed=speed, duration=duration, frame=frame) for e in (dip, None)
+            simulate(model, e, speed=speed, duration=duration, frame=frame, dt=dt)
+            for e in (dip, None)
         ]
         response[frame] = {name: runs[0].signals[name] - runs[1].signals[name] for name in NAMES}
     for name in NAMES:
