@@ -153,6 +153,8 @@ def _case_simulation(params, quick: bool) -> dict[str, Any]:
     )
 
     # Radau: the window [0, t_peak + 0.1 s] holds the peak; the loosest tolerance within 1 %.
+    # Its wheel inputs are linear between the points of its grid: on the contact-resonance
+    # step's grid their kinks are smaller, and Radau's error control steps across them faster.
     window = 0.03 if quick else min(duration, t_peak + 0.1)
     ladder = (1e-2, 1e-3, 1e-4) if not quick else (1e-2,)
     reference = simulate(model, excitation, duration=window, **common).peak["carbody.acc_z"]
@@ -166,7 +168,7 @@ def _case_simulation(params, quick: bool) -> dict[str, Any]:
             excitation,
             duration=window,
             integrator="solve_ivp",
-            dt=dt,
+            dt=fine_dt,
             options=options,
             **common,
         )
