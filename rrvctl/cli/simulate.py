@@ -77,9 +77,8 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
         "--dt",
         type=float_range(0.0, unit="s"),
         metavar="S",
-        help="time step [s] (default: resolves the irregularity's length and, over a profile "
-        "with a corner or after a loss of contact, the wheel-on-rail contact resonance; a whole "
-        "fraction of the controller's sample time)",
+        help="time step [s] (default: resolves the irregularity and what it excites, the "
+        "contact resonance over a corner or after a loss of contact; see dt_rule in --json)",
     )
     p.add_argument(
         "--frame",
