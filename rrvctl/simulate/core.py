@@ -1189,8 +1189,9 @@ def simulate(
         )
         step_rule = "smooth profile" if smooth else "contact resonance"
         dt = choose_time_step(model, excitation, speed, contact_resonance=not smooth)
-        if integrator == "zhai":
-            dt = min(dt, 0.9 * explicit_step_limit(model))
+        explicit = 0.9 * explicit_step_limit(model) if integrator == "zhai" else math.inf
+        if dt > explicit:
+            dt, step_rule = explicit, "explicit stability limit"
         sample = getattr(controller, "sample_time", None) if controller is not None else None
         if sample:  # a whole number of steps per controller sample
             dt = sample / np.ceil(sample / dt - 1e-9)

@@ -43,6 +43,7 @@ def test_newmark_and_zhai_agree_on_the_elastic_track(model):
     newmark = simulate(model, DIP, dt=1e-5, **common)
     zhai = simulate(model, DIP, integrator="zhai", **common)
     assert zhai.provenance["dt_s"] <= explicit_step_limit(model)
+    assert zhai.provenance["dt_rule"] == "explicit stability limit"
     np.testing.assert_allclose(peaks(zhai), peaks(newmark), rtol=2e-3)
 
 
