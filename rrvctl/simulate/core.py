@@ -1092,8 +1092,11 @@ def simulate(
     integrator : str
         A key of :data:`INTEGRATORS`.
     dt : float, optional
-        Time step [s]; default :func:`choose_time_step` (and below the explicit limit for
-        ``zhai``).
+        Time step [s]; default :func:`choose_time_step`: for ``newmark`` over a profile of
+        continuous slope its smooth-profile step, the run made again at the contact-resonance
+        step if a wheel leaves the rail (or the run fails), the contact-resonance step with an
+        ideal force without a lag; below the explicit limit for ``zhai``.
+        ``provenance["dt_rule"]`` says which rule set it.
     controller : Controller, optional
         Active suspension in the loop; None for the passive vehicle.
     actuator : ActuatorParameters, "ideal" or None
