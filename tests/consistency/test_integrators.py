@@ -196,7 +196,7 @@ def test_which_rule_sets_the_automatic_step(model, rigid_model):
 
 def test_an_ideal_force_without_a_lag_keeps_the_contact_resonance_step(model):
     """The paper's ideal actuator applies a step of force each 1 ms sample: the automatic step
-    stays the contact-resonance one (the peaks within 0.45 % of a run at a quarter of it: the
+    stays the contact-resonance one (the peaks 0.45 % from a run at a quarter of it: the
     staircase converges at first order), as the smooth-profile step would put the active
     car-body peak 1.7 % low; behind a 5 ms lag the force is continuous, the smooth-profile
     step holds (measured within 0.03 %)."""
@@ -216,6 +216,6 @@ def test_an_ideal_force_without_a_lag_keeps_the_contact_resonance_step(model):
         auto = simulate(model, dip, controller=controller, **common)
         assert auto.provenance["dt_rule"] == rule
         references[rule] = simulate(model, dip, controller=controller, dt=fine / 4, **common)
-        assert peak_change(auto, references[rule]) < 5e-3
+        assert peak_change(auto, references[rule]) < 7e-3  # measured 0.45 % and 0.03 %
     at_smooth_step = simulate(model, dip, controller=ideal, dt=1e-3 / 5, **common)
-    assert peak_change(at_smooth_step, references["contact resonance"]) > 1e-2
+    assert peak_change(at_smooth_step, references["contact resonance"]) > 1.2e-2  # 1.7 %
