@@ -1123,7 +1123,8 @@ def simulate(
         signals themselves. Other measurements (the paper's ideal displacement) are read
         unfiltered.
     seed : int or numpy Generator, optional
-        Seed of the sensor noise.
+        Seed of the sensor noise. A Generator is drawn from as by one run: a run made again
+        at the contact-resonance step starts from the state it had at the call.
     output_dt : float, optional
         Recording interval [s], a multiple of ``dt`` (default every step, thinned to at most
         200 000 records). Peaks and rms always use every step.
@@ -1245,6 +1246,9 @@ def simulate(
         return INTEGRATORS[integrator](spec), record_every, prepared
 
     stop = step_rule == "smooth profile" and contact == "nonlinear"
+    # a Generator seed is put back to where it was for a second run: its noise is the one a
+    # single run at the second step would draw
+    start_state = seed.bit_generator.state if isinstance(seed, np.random.Generator) else None
     run, record_every, prepared = run_at(dt, stop, None)
     if step_rule == "smooth profile" and run.status != 0:  # lost contact, diverged, ...
         # a whole number of contact-resonance steps in each smooth-profile step: the controller
@@ -1253,6 +1257,8 @@ def simulate(
         dt = dt / np.ceil(dt / fine - 1e-9)
         why = "a loss of contact" if run.status == CONTACT_LOST else "a failed run"
         step_rule = f"contact resonance, after {why} at the smooth-profile step"
+        if start_state is not None:
+            seed.bit_generator.state = start_state
         run, record_every, prepared = run_at(dt, False, prepared)
     names = prepared.names + list(EXTRA_SIGNALS)
     provenance = {

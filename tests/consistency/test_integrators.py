@@ -152,6 +152,32 @@ def test_a_run_that_loses_contact_is_made_again_at_the_contact_resonance_step(mo
     assert linear.provenance["dt_rule"] == "smooth profile"
 
 
+def test_a_run_made_again_draws_the_noise_of_a_generator_seed_once(model, params):
+    """A sensor-noise run seeded with a numpy Generator that is made again at the
+    contact-resonance step is the run with that ``dt`` given and a fresh Generator of the same
+    seed, and leaves the Generator where that run leaves it."""
+    from rrvctl.baselines import complementary_skyhook
+    from rrvctl.sensors import SensorSet
+
+    sky = complementary_skyhook(4e4, 1.5e5, l1=params.vehicle.bogie_semi_spacing, dt=1e-3)
+    common = {
+        "speed": 33.3,
+        "duration": 0.5,
+        "controller": sky,
+        "actuator": params.actuator,
+        "sensors": SensorSet(acceleration_noise=0.05, stroke_noise=1e-4),
+    }
+    dip = CosineDip(length=1.0, depth=0.01, start=1.0)
+    rng = np.random.default_rng(7)
+    auto = simulate(model, dip, seed=rng, **common)
+    assert auto.provenance["dt_rule"].startswith("contact resonance, after a loss of contact")
+    fresh = np.random.default_rng(7)
+    given = simulate(model, dip, seed=fresh, dt=auto.provenance["dt_s"], **common)
+    for name, values in given.signals.items():
+        assert np.array_equal(auto[name], values), name
+    assert rng.bit_generator.state == fresh.bit_generator.state
+
+
 def test_which_rule_sets_the_automatic_step(model, rigid_model):
     """The contact-resonance rule on the rigid track, without an excitation and over a profile
     with a corner or a step; the smooth-profile rule over one of continuous slope."""
