@@ -739,6 +739,28 @@ def _newmark_update(i, y_new, c, dt, gamma, y, v, a, tmp, tmp2):
 
 
 @numba.njit(**_JIT)
+def _force_step(m_inv_fa, act_d, applied, f_act, c, a, tmp, tmp2):
+    """The acceleration just after a sample of the ideal actuator, in place.
+
+    The force held over the step is the new one, ``act_d * applied``; ``a`` was found with the
+    old one, ``f_act``. With ``a+ = a + M^-1 F_a (f_new - f_old)`` each step sees a constant
+    force, and the staircase of forces is integrated to second order in ``dt`` (taking the
+    step's average of the two sides instead shifts every step of force by ``dt / 2``).
+    ``tmp`` and ``tmp2`` follow ``a`` (``c = (a0 .. a5)``).
+    """
+    a3, a5 = c[3], c[5]
+    d0 = act_d * applied[0] - f_act[0]
+    d1 = act_d * applied[1] - f_act[1]
+    if d0 == 0.0 and d1 == 0.0:
+        return
+    for i in range(a.size):
+        da = m_inv_fa[i, 0] * d0 + m_inv_fa[i, 1] * d1
+        a[i] += da
+        tmp[i] += a3 * da
+        tmp2[i] += a5 * da
+
+
+@numba.njit(**_JIT)
 def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, moving):
     """Newmark average acceleration (gamma = 1/2, beta = 1/4), contact solved each step, in
     the fixed frame or with the vehicle travelling along the rail (the frame: ``moving``).
@@ -748,10 +770,11 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     ``M (a0 y + a2 v + a3 a)`` and ``C (a1 y + a4 v + a5 a)`` run inside the forward sweep
     (:func:`rhs_forward`), their vectors made in the previous step's update loop.
 
-    ``matrices = (mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol)``: ``M`` and ``C``
-    (:func:`merge_ell`), the band Cholesky factor of ``K_eff``, ``G``, ``S^-1`` and the
-    tolerance on the compressions [m]; ``contact``, ``loop`` and ``state``: see the module
-    notes. Newmark's own ``carry[3]`` holds the compressions (the Newton warm start).
+    ``matrices = (mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol, m_inv_fa)``: ``M``
+    and ``C`` (:func:`merge_ell`), the band Cholesky factor of ``K_eff``, ``G``, ``S^-1``, the
+    tolerance on the compressions [m] and ``M^-1 F_a`` (:func:`_force_step`); ``contact``,
+    ``loop`` and ``state``: see the module notes. Newmark's own ``carry[3]`` holds the
+    compressions (the Newton warm start).
 
     The moving frame (``moving[5]``, the rail mesh, not empty): wheel ``w`` is at ``x_w(t) =
     x0_w + V t``; its contact row ``b_w(t)`` holds the shape functions of the element under it
@@ -778,7 +801,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     """
     # The tuples are unpacked here, once a call: an array taken out of a tuple inside the step
     # loop costs a reference count each step.
-    mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol = matrices
+    mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol, m_inv_fa = matrices
     bmat, delta0, p0, k_h, hertz_g, linear, compliance, rail_rows = contact
     rail = (rail_rows, compliance, p0)
     f_a, ctrl, meas_rows, limit, servo, bumps, out_rows, record_every = loop[:8]
@@ -791,6 +814,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, _ = antialias
     y, v, a, carry, loss, rows, peaks, sumsq = state
     xc, cmd, f_act, delta, xa, queue, applied, xf, raw_prev = carry
+    ideal_force = act_phi.shape[0] == 0  # the applied force steps at each sample
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
     q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef = moving[:11]
     bending, rail0, rz = moving[11:]
@@ -854,6 +878,8 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
                 for i in range(n_meas):
                     meas[i] += meas_noise[i, step - k0]
             _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
+            if ideal_force:  # the force's step at the sample: a jumps by M^-1 F_a df
+                _force_step(m_inv_fa, act_d, applied, f_act, coef, a, tmp, tmp2)
         # servo force at the end of the step, bump stops on the strokes at its start
         _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
         _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)

@@ -283,10 +283,11 @@ def choose_time_step(
     damps nor amplifies it), and the second step resolves with 20 steps a period what is: the
     band below ``f_P1 / 4`` (about 200 Hz) that holds the wheelsets on the track (P2, 40-90 Hz)
     and the sleepers on the ballast. :func:`simulate` makes a run that loses contact at the
-    second step again at the first (the impact at touch-down rings at ``f_P1``), and keeps the
-    first with a controller whose ideal force, without a lag, is applied as a staircase (a step
-    of force each sample). The time-step convergence tests show both within 0.5 % of converged
-    peaks of the car-body accelerations and the contact forces.
+    second step again at the first (the impact at touch-down rings at ``f_P1``). The time-step
+    convergence tests show both within 0.5 % of converged peaks of the car-body accelerations
+    and the contact forces, also under the paper's ideal actuator, whose force steps at each
+    controller sample (the Newmark kernel restarts each step of force from the acceleration
+    just after it).
 
     Parameters
     ----------
@@ -704,7 +705,11 @@ def _kernel_run(kind: str, spec: _RunSpec) -> _Run:
             c_s.indices.astype(np.int64),
             c_s.data.astype(float),
         )
-        matrices = (*mc, band, gmat, s_inv, tol)
+        # M^-1 F_a: the acceleration of a unit step of each actuator force
+        m_inv_fa = np.ascontiguousarray(
+            spla.spsolve(sp.csc_array(m), np.asarray(prepared.actuators, dtype=float))
+        ).reshape(n, 2)
+        matrices = (*mc, band, gmat, s_inv, tol, m_inv_fa)
         moving = _moving_data(prepared, band, inputs.speed) if travel else _FIXED_FRAME
         frame_data = (moving,)
     else:
@@ -1179,18 +1184,8 @@ def simulate(
     step_rule = "given"
     if dt is None:
         # the smooth-profile step (Newmark only): a loss of contact stops the run, made again
-        # at the contact-resonance step. An ideal force without a lag is a staircase, a step of
-        # force each sample: the contact-resonance step.
-        staircase = (
-            controller is not None
-            and actuator is None
-            and not getattr(controller, "actuator_time_constant", None)
-        )
-        smooth = (
-            integrator == "newmark"
-            and not staircase
-            and not resolves_contact_resonance(model, excitation)
-        )
+        # at the contact-resonance step
+        smooth = integrator == "newmark" and not resolves_contact_resonance(model, excitation)
         step_rule = "smooth profile" if smooth else "contact resonance"
         dt = choose_time_step(model, excitation, speed, contact_resonance=not smooth)
         explicit = 0.9 * explicit_step_limit(model) if integrator == "zhai" else math.inf

@@ -220,28 +220,26 @@ def test_which_rule_sets_the_automatic_step(model, rigid_model):
         assert choose_time_step(model, excitation, 20.0) == fine
 
 
-def test_an_ideal_force_without_a_lag_keeps_the_contact_resonance_step(model):
-    """The paper's ideal actuator applies a step of force each 1 ms sample: the automatic step
-    stays the contact-resonance one (the peaks 0.45 % from a run at a quarter of it: the
-    staircase converges at first order), as the smooth-profile step would put the active
-    car-body peak 1.7 % low; behind a 5 ms lag the force is continuous, the smooth-profile
-    step holds (measured within 0.03 %)."""
-    import dataclasses
-
+def test_the_ideal_force_staircase_takes_the_smooth_profile_step(model):
+    """The paper's ideal actuator applies a step of force at each 1 ms sample. The Newmark
+    kernel starts each step of force from the acceleration just after it, so the staircase
+    converges at second order and the automatic (smooth-profile) step holds: the peaks within
+    0.011 % of a run at a quarter of the contact-resonance step, four times closer at half the
+    step. Averaging the two sides of each step of force (a plain trapezoidal step) is first
+    order: 1.7 % off at this step, 0.8 % at half of it; a jump 10 % too large, 0.18 % and
+    0.08 %."""
     from rrvctl.controllers import PIDGains, PIDSuspension
 
     dip = CosineDip(length=1.0, depth=0.005, start=1.0)
     ideal = PIDSuspension.from_gains(
         PIDGains(1e8, 1.5e4, 1e6), PIDGains(1e8, 8.9e5, 1e6), sample_time=1e-3
     )
-    lagged = dataclasses.replace(ideal, actuator_time_constant=5e-3)
-    common = {"speed": 7.5, "duration": 3.0, "actuator": "ideal"}
+    common = {"speed": 7.5, "duration": 3.0, "actuator": "ideal", "controller": ideal}
     fine = 1e-3 / np.ceil(1e-3 / choose_time_step(model, dip, 7.5, contact_resonance=True))
-    references = {}
-    for controller, rule in ((ideal, "contact resonance"), (lagged, "smooth profile")):
-        auto = simulate(model, dip, controller=controller, **common)
-        assert auto.provenance["dt_rule"] == rule
-        references[rule] = simulate(model, dip, controller=controller, dt=fine / 4, **common)
-        assert peak_change(auto, references[rule]) < 7e-3  # measured 0.45 % and 0.03 %
-    at_smooth_step = simulate(model, dip, controller=ideal, dt=1e-3 / 5, **common)
-    assert peak_change(at_smooth_step, references["contact resonance"]) > 1.2e-2  # 1.7 %
+    auto = simulate(model, dip, **common)
+    assert auto.provenance["dt_rule"] == "smooth profile"
+    assert auto.provenance["dt_s"] == pytest.approx(2e-4, rel=1e-12)  # 5 steps a sample
+    reference = simulate(model, dip, dt=fine / 4, **common)
+    half = simulate(model, dip, dt=1e-4, **common)
+    assert peak_change(auto, reference) < 5e-4  # measured 1.1e-4
+    assert peak_change(auto, reference) > 3.0 * peak_change(half, reference)  # measured 4.1

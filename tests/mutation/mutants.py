@@ -509,12 +509,12 @@ MUTANTS: tuple[Mutant, ...] = (
         "tests/consistency/test_integrators.py::test_a_corner_in_the_profile_needs_the_contact_resonance_step",
     ),
     _m(
-        "staircase-force-smooth",
-        "rrvctl/simulate/core.py",
-        "            and not staircase\n",
-        "",
-        "an ideal force without a lag run at the smooth-profile step",
-        "tests/consistency/test_integrators.py::test_an_ideal_force_without_a_lag_keeps_the_contact_resonance_step",
+        "force-step-averaged",
+        "rrvctl/simulate/_kernels.py",
+        "            if ideal_force:  # the force's step at the sample: a jumps by M^-1 F_a df\n",
+        "            if False:\n",
+        "the ideal actuator's steps of force averaged over the step, not applied at the sample",
+        "tests/consistency/test_integrators.py::test_the_ideal_force_staircase_takes_the_smooth_profile_step",
     ),
     _m(
         "smooth-step-x2",
