@@ -7,7 +7,7 @@ section 1): vertical 65 / 58 / 53 % and pitch 78 / 73 / 71 % at 0.8V / V / 1.2V.
 
 Obtained on the estimated road-rail preset with the paper's GA (Table 1 settings, seed 0),
 linear and nonlinear side by side (they agree to 0.01 %: no loss of contact on this input):
-vertical 90 / 88 / 87 %, pitch 71 / 61 / 58 % at 0.8V / V / 1.2V; passive settling 1.8 s / 2.2 s.
+vertical 90 / 88 / 86 %, pitch 71 / 61 / 58 % at 0.8V / V / 1.2V; passive settling 1.8 s / 2.2 s.
 The trend of Table 3 - the reduction falls as the speed rises - is reproduced; the magnitudes
 are not, for reasons the paper leaves open: its vehicle data (our preset is an estimate), its
 irregularity (ours a 1 m, 5 mm cosine dip) and its actuator model. With an ideal actuator and a
