@@ -739,25 +739,23 @@ def _newmark_update(i, y_new, c, dt, gamma, y, v, a, tmp, tmp2):
 
 
 @numba.njit(**_JIT)
-def _force_step(m_inv_fa, act_d, applied, f_act, c, a, tmp, tmp2):
-    """The acceleration just after a sample of the ideal actuator, in place.
+def _force_step(m_inv_fa, act_d, applied, f_act, da):
+    """The jump of the accelerations at a sample of the ideal actuator, into ``da``.
 
-    The force held over the step is the new one, ``act_d * applied``; ``a`` was found with the
-    old one, ``f_act``. With ``a+ = a + M^-1 F_a (f_new - f_old)`` each step sees a constant
-    force, and the staircase of forces is integrated to second order in ``dt`` (taking the
-    step's average of the two sides instead shifts every step of force by ``dt / 2``).
-    ``tmp`` and ``tmp2`` follow ``a`` (``c = (a0 .. a5)``).
+    The force held over the next step is the new one, ``act_d * applied``; the accelerations
+    were found with the old one, ``f_act``: ``da = M^-1 F_a (f_new - f_old)``. Started from
+    ``a + da``, each step sees a constant force, and the staircase of forces is integrated to
+    second order in ``dt`` (a step over the sample instant that averages its two sides
+    shifts every step of force by ``dt / 2``: first order). Returns False where the force
+    does not change.
     """
-    a3, a5 = c[3], c[5]
     d0 = act_d * applied[0] - f_act[0]
     d1 = act_d * applied[1] - f_act[1]
     if d0 == 0.0 and d1 == 0.0:
-        return
-    for i in range(a.size):
-        da = m_inv_fa[i, 0] * d0 + m_inv_fa[i, 1] * d1
-        a[i] += da
-        tmp[i] += a3 * da
-        tmp2[i] += a5 * da
+        return False
+    for i in range(da.size):
+        da[i] = m_inv_fa[i, 0] * d0 + m_inv_fa[i, 1] * d1
+    return True
 
 
 @numba.njit(**_JIT)
@@ -768,7 +766,8 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     ``y_{n+1} = K_eff^-1 r - G (P - P0)``, ``G = K_eff^-1 B^T``: only the four contact forces
     are unknown, found from ``delta = d - S (P(delta) - P0)`` with ``S = B G``. The products
     ``M (a0 y + a2 v + a3 a)`` and ``C (a1 y + a4 v + a5 a)`` run inside the forward sweep
-    (:func:`rhs_forward`), their vectors made in the previous step's update loop.
+    (:func:`rhs_forward`), their vectors made in the previous step's update loop. At a
+    sample of an ideal force the step starts from ``a + M^-1 F_a df`` (:func:`_force_step`).
 
     ``matrices = (mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol, m_inv_fa)``: ``M``
     and ``C`` (:func:`merge_ell`), the band Cholesky factor of ``K_eff``, ``G``, ``S^-1``, the
@@ -814,7 +813,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, _ = antialias
     y, v, a, carry, loss, rows, peaks, sumsq = state
     xc, cmd, f_act, delta, xa, queue, applied, xf, raw_prev = carry
-    ideal_force = act_phi.shape[0] == 0  # the applied force steps at each sample
+    ideal_force = act_phi.shape[0] == 0 and meas_ptr.size > 1  # steps of force at the samples
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
     q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef = moving[:11]
     bending, rail0, rz = moving[11:]
@@ -828,6 +827,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     a4 = gamma / beta - 1.0
     a5 = dt * (gamma / (2.0 * beta) - 1.0)
     coef = (a0, a1, a2, a3, a4, a5)
+    da = np.zeros(n if ideal_force else 0)
     n_out = out_ptr.size - 1 + N_EXTRA
     yva = np.zeros(n_out)
     extra = np.zeros(N_EXTRA)
@@ -878,8 +878,11 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
                 for i in range(n_meas):
                     meas[i] += meas_noise[i, step - k0]
             _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
-            if ideal_force:  # the force's step at the sample: a jumps by M^-1 F_a df
-                _force_step(m_inv_fa, act_d, applied, f_act, coef, a, tmp, tmp2)
+            if ideal_force and _force_step(m_inv_fa, act_d, applied, f_act, da):
+                for i in range(n):  # the step of force at the sample; M, C vectors follow a
+                    a[i] += da[i]
+                    tmp[i] += a3 * da[i]
+                    tmp2[i] += a5 * da[i]
         # servo force at the end of the step, bump stops on the strokes at its start
         _actuator_step(act_phi, act_gam, act_c, act_d, xa, applied, f_act)
         _bump_stop(f_a, y, bump_limit, bump_k, f_act, bump, f_total)
@@ -1004,7 +1007,8 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
 
     ``X+ = X + V dt + (1/2 + psi) A dt^2 - psi A- dt^2``,
     ``V+ = V + (1 + phi) A dt - phi A- dt``, then ``A+ = M^-1 F(X+, V+)``; on the first step
-    ``psi = phi = 0``.
+    ``psi = phi = 0``. At a sample of an ideal force ``A`` and ``A-`` both jump by
+    ``M^-1 F_a df`` (:func:`_force_step`).
 
     ``matrices = (k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band)``: ``K`` and ``C`` as CSR
     triplets and the band Cholesky factor of ``M``; ``contact``, ``loop`` and ``state``: see
@@ -1025,6 +1029,7 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     xc, cmd, f_act, a_prev, xa, queue, applied, xf, raw_prev = carry
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
     n = y.size
+    ideal_force = act_phi.shape[0] == 0 and meas_ptr.size > 1  # steps of force at the samples
     n_out = out_ptr.size - 1 + N_EXTRA
     yva = np.zeros(n_out)
     extra = np.zeros(N_EXTRA)
@@ -1042,6 +1047,13 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     force = np.zeros(4)
     stiffness = np.zeros(4)
     delta = np.zeros(4)
+    m_inv_fa = np.zeros((n if ideal_force else 0, 2))  # M^-1 F_a: the steps of an ideal force
+    da = np.zeros(n if ideal_force else 0)
+    if ideal_force:
+        for j in range(2):
+            rhs[:] = f_a[:, j]
+            band_solve(m_fwd, m_back, m_inv, rhs, m_pad)
+            m_inv_fa[:, j] = m_pad[m_w : m_w + n]
 
     if k0 == 0:
         _begin(eta[:, 0], contact, np.zeros(4), loop, state)
@@ -1056,6 +1068,10 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
                 for i in range(n_meas):
                     meas[i] += meas_noise[i, step - k0]
             _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
+            if ideal_force and _force_step(m_inv_fa, act_d, applied, f_act, da):
+                for i in range(n):  # A and A- alike: the trend A - A- stays the smooth part's
+                    a[i] += da[i]
+                    a_prev[i] += da[i]
         psi = 0.0 if step == 0 else 0.5
         for i in range(n):
             y[i] += v[i] * dt + (0.5 + psi) * a[i] * dt * dt - psi * a_prev[i] * dt * dt

@@ -220,14 +220,10 @@ def test_which_rule_sets_the_automatic_step(model, rigid_model):
         assert choose_time_step(model, excitation, 20.0) == fine
 
 
-def test_the_ideal_force_staircase_takes_the_smooth_profile_step(model):
-    """The paper's ideal actuator applies a step of force at each 1 ms sample. The Newmark
-    kernel starts each step of force from the acceleration just after it, so the staircase
-    converges at second order and the automatic (smooth-profile) step holds: the peaks within
-    0.011 % of a run at a quarter of the contact-resonance step, four times closer at half the
-    step. Averaging the two sides of each step of force (a plain trapezoidal step) is first
-    order: 1.7 % off at this step, 0.8 % at half of it; a jump 10 % too large, 0.18 % and
-    0.08 %."""
+@pytest.fixture(scope="module")
+def staircase(model):
+    """The paper's ideal actuator on a dip (a step of force at each 1 ms sample, the GA's corner
+    gains): the run's arguments and a reference at a quarter of the contact-resonance step."""
     from rrvctl.controllers import PIDGains, PIDSuspension
 
     dip = CosineDip(length=1.0, depth=0.005, start=1.0)
@@ -236,10 +232,29 @@ def test_the_ideal_force_staircase_takes_the_smooth_profile_step(model):
     )
     common = {"speed": 7.5, "duration": 3.0, "actuator": "ideal", "controller": ideal}
     fine = 1e-3 / np.ceil(1e-3 / choose_time_step(model, dip, 7.5, contact_resonance=True))
+    return dip, common, simulate(model, dip, dt=fine / 4, **common)
+
+
+def test_the_ideal_force_staircase_takes_the_smooth_profile_step(model, staircase):
+    """The Newmark kernel starts each step of the ideal force from the acceleration just after
+    it, so the staircase converges at second order and the automatic (smooth-profile) step
+    holds: the peaks within 0.011 % of the reference, four times closer at half the step.
+    Averaging the two sides of each step of force (a plain trapezoidal step) is first order:
+    1.7 % off at this step, 0.8 % at half of it; a jump 10 % too large, 0.18 % and 0.08 %."""
+    dip, common, reference = staircase
     auto = simulate(model, dip, **common)
     assert auto.provenance["dt_rule"] == "smooth profile"
     assert auto.provenance["dt_s"] == pytest.approx(2e-4, rel=1e-12)  # 5 steps a sample
-    reference = simulate(model, dip, dt=fine / 4, **common)
     half = simulate(model, dip, dt=1e-4, **common)
     assert peak_change(auto, reference) < 5e-4  # measured 1.1e-4
     assert peak_change(auto, reference) > 3.0 * peak_change(half, reference)  # measured 4.1
+
+
+def test_zhai_restarts_the_ideal_force_staircase_too(model, staircase):
+    """Zhai's explicit method, on its automatic step (9.7 us, the stability limit), shifts its
+    current and previous accelerations alike at each step of force: within 1.3e-6 of the
+    Newmark reference; without the shift, 9.9e-4 (first order)."""
+    dip, common, reference = staircase
+    zhai = simulate(model, dip, integrator="zhai", **common)
+    assert zhai.provenance["dt_rule"] == "explicit stability limit"
+    assert peak_change(zhai, reference) < 5e-5

@@ -511,10 +511,20 @@ MUTANTS: tuple[Mutant, ...] = (
     _m(
         "force-step-averaged",
         "rrvctl/simulate/_kernels.py",
-        "            if ideal_force:  # the force's step at the sample: a jumps by M^-1 F_a df\n",
-        "            if False:\n",
+        "                    a[i] += da[i]\n"
+        "                    tmp[i] += a3 * da[i]\n"
+        "                    tmp2[i] += a5 * da[i]\n",
+        "                    pass\n",
         "the ideal actuator's steps of force averaged over the step, not applied at the sample",
         "tests/consistency/test_integrators.py::test_the_ideal_force_staircase_takes_the_smooth_profile_step",
+    ),
+    _m(
+        "zhai-force-step-trend",
+        "rrvctl/simulate/_kernels.py",
+        "                    a_prev[i] += da[i]\n",
+        "",
+        "Zhai's previous acceleration left before an ideal force's step: the trend term sees it",
+        "tests/consistency/test_integrators.py::test_zhai_restarts_the_ideal_force_staircase_too",
     ),
     _m(
         "smooth-step-x2",
