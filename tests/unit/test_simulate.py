@@ -200,6 +200,19 @@ CHUNKED_CASES = {
         "integrator": "zhai",
         "controller": PIDSuspension.from_gains(**PAPER_GAINS, actuator_time_constant=5e-3),
     },
+    "newmark-ideal-pid-dip": {  # a step of force at each sample: the restart across chunks
+        "excitation": DIP,
+        "duration": 0.3,
+        "controller": PIDSuspension.from_gains(**PAPER_GAINS, sample_time=1e-3),
+        "actuator": "ideal",
+    },
+    "zhai-ideal-pid-dip": {
+        "excitation": CosineDip(length=0.5, depth=0.005, start=0.1),  # there at 13 ms
+        "duration": 0.08,
+        "integrator": "zhai",
+        "controller": PIDSuspension.from_gains(**PAPER_GAINS, sample_time=1e-3),
+        "actuator": "ideal",
+    },
     "newmark-flat": {"excitation": FLAT, "speed": 20.0, "duration": 0.1},
     "zhai-flat": {"excitation": FLAT, "speed": 20.0, "duration": 0.1, "integrator": "zhai"},
     "newmark-diverges": {
