@@ -1010,11 +1010,12 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     ``psi = phi = 0``. At a sample of an ideal force ``A`` and ``A-`` both jump by
     ``M^-1 F_a df`` (:func:`_force_step`).
 
-    ``matrices = (k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band)``: ``K`` and ``C`` as CSR
-    triplets and the band Cholesky factor of ``M``; ``contact``, ``loop`` and ``state``: see
-    the module notes. Zhai's own ``carry[3]`` holds the previous step's acceleration.
+    ``matrices = (k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band, m_inv_fa)``: ``K`` and
+    ``C`` as CSR triplets, the band Cholesky factor of ``M`` and ``M^-1 F_a``; ``contact``,
+    ``loop`` and ``state``: see the module notes. Zhai's own ``carry[3]`` holds the previous
+    step's acceleration.
     """
-    k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band = matrices
+    k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band, m_inv_fa = matrices
     bmat, delta0, p0, k_h, hertz_g, linear, compliance, rail_rows = contact
     rail = (rail_rows, compliance, p0)
     f_a, ctrl, meas_rows, limit, servo, bumps, out_rows, record_every = loop[:8]
@@ -1047,13 +1048,7 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     force = np.zeros(4)
     stiffness = np.zeros(4)
     delta = np.zeros(4)
-    m_inv_fa = np.zeros((n if ideal_force else 0, 2))  # M^-1 F_a: the steps of an ideal force
     da = np.zeros(n if ideal_force else 0)
-    if ideal_force:
-        for j in range(2):
-            rhs[:] = f_a[:, j]
-            band_solve(m_fwd, m_back, m_inv, rhs, m_pad)
-            m_inv_fa[:, j] = m_pad[m_w : m_w + n]
 
     if k0 == 0:
         _begin(eta[:, 0], contact, np.zeros(4), loop, state)

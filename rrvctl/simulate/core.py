@@ -680,6 +680,13 @@ def _kernel_run(kind: str, spec: _RunSpec) -> _Run:
         antialias,
     )
     m, c, k = prepared.mass, prepared.damping, prepared.stiffness
+    # M^-1 F_a: the acceleration of a unit step of each actuator force, for the steps of an
+    # ideal force at its samples (a servo's force is continuous)
+    m_inv_fa = np.zeros((n, 2))
+    if controller is not None and servo_step[0].shape[0] == 0:
+        m_inv_fa[:] = spla.spsolve(
+            sp.csc_array(m), np.asarray(prepared.actuators, dtype=float)
+        ).reshape(n, 2)
     if kind == "newmark":
         a0, a1 = 4.0 / (dt * dt), 2.0 / dt
         keff = sp.csr_array(k + a1 * c + a0 * m)
@@ -705,13 +712,6 @@ def _kernel_run(kind: str, spec: _RunSpec) -> _Run:
             c_s.indices.astype(np.int64),
             c_s.data.astype(float),
         )
-        # M^-1 F_a: the acceleration of a unit step of each actuator force, for the steps of
-        # an ideal force at its samples (a servo's force is continuous)
-        m_inv_fa = np.zeros((n, 2))
-        if controller is not None and servo_step[0].shape[0] == 0:
-            m_inv_fa[:] = spla.spsolve(
-                sp.csc_array(m), np.asarray(prepared.actuators, dtype=float)
-            ).reshape(n, 2)
         matrices = (*mc, band, gmat, s_inv, tol, m_inv_fa)
         moving = _moving_data(prepared, band, inputs.speed) if travel else _FIXED_FRAME
         frame_data = (moving,)
@@ -725,6 +725,7 @@ def _kernel_run(kind: str, spec: _RunSpec) -> _Run:
             c.indices.astype(np.int64),
             c.data,
             _cholesky_band(m),
+            m_inv_fa,
         )
         frame_data = ()
     noise_levels = _noise_levels(controller, sensors)
