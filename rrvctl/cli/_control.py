@@ -42,11 +42,17 @@ def _read_design(args: argparse.Namespace, params: Parameters, data: dict[str, A
             raise ParameterError(f"{what}; pass --force to apply it anyway")
         _note(args, f"{what}; applied anyway (--force)", kind="warning")
     force_limit = data.get("force_limit_n")
+    band = (data.get("profile") if isinstance(data.get("profile"), dict) else {}).get(
+        "wavelength_min"
+    )
+    description = {"design": "engineering", "gains_file": path}
+    if isinstance(band, int | float) and not isinstance(band, bool):
+        description["design_wavelength_min_m"] = float(band)  # the track band it was tuned on
     try:
         return DiscreteController.from_dict(
             data.get("controller_ss"),
             force_limit=None if force_limit is None else number("force_limit_n", force_limit),
-            description={"design": "engineering", "gains_file": path},
+            description=description,
             what=f"`--gains` file {path!r}: controller_ss",
         )
     except ParameterError as err:

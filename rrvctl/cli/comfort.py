@@ -97,11 +97,8 @@ def _note_design_band(args: argparse.Namespace, profile: Any, controller: Any) -
     description = getattr(controller, "description", None) or {}
     if description.get("design") != "engineering" or _BAND_KEY.search(args.irregularity):
         return
-    from .._io import read_json
-
-    design = read_json(args.gains, what="`--gains` file").get("profile") or {}
-    band = design.get("wavelength_min")
-    if isinstance(band, int | float) and not math.isclose(band, profile.wavelength_min):
+    band = description.get("design_wavelength_min_m")
+    if band is not None and not math.isclose(band, profile.wavelength_min):
         _note(
             args,
             f"the design of --gains was tuned on the track spectrum down to a {band:g} m "
