@@ -484,12 +484,44 @@ def _antialias_read(aaf_c, aaf_pass, xf, meas):
 
 
 @numba.njit(**_JIT)
-def _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw):
-    """The analogue anti-aliasing filters over one time step, in place: exact for the measured
-    signals linear over the step (first-order hold), ``x_f+ = Phi x_f + G0 m_k + G1 m_k+1``;
-    then ``raw_prev = raw``."""
+def _antialias_step(loop, carry, y, v, a, raw):
+    """The analogue anti-aliasing filters over the step just taken, in place (both integrators).
+
+    ``raw`` becomes the measured signals at the step's end (``y, v, a``); the filters' update
+    is exact for signals linear over the step (first-order hold), ``x_f+ = Phi x_f + G0 m_k +
+    G1 m_k+1``; then ``raw_prev = raw`` (``carry[7]``, ``carry[8]``). Nothing without filters.
+    """
+    aaf_phi, aaf_g0, aaf_g1 = loop[10][:3]
+    if aaf_phi.shape[0] == 0:
+        return
+    meas_ptr, meas_idx, meas_val = loop[2]
+    xf, raw_prev = carry[7], carry[8]
+    _rows_yva(meas_ptr, meas_idx, meas_val, y.size, y, v, a, raw)
     xf[:] = aaf_phi @ xf + aaf_g0 @ raw_prev + aaf_g1 @ raw
     raw_prev[:] = raw
+
+
+@numba.njit(**_JIT)
+def _sample(loop, carry, y, v, a, meas_noise, col, meas):
+    """The controller's sample at the start of a step, in place (both integrators).
+
+    ``meas`` becomes the measurements of the state ``y, v, a`` as the converter reads them
+    (through the anti-aliasing filters where there are any, :func:`_antialias_read`), plus
+    column ``col`` of ``meas_noise`` where it has columns; then :func:`_controller_step` on
+    them updates ``carry``'s controller state, command, delay queue and applied command.
+    """
+    ctrl, meas_rows, limit = loop[1:4]
+    ctrl_a, ctrl_b, ctrl_c, ctrl_d = ctrl
+    meas_ptr, meas_idx, meas_val = meas_rows
+    aaf_phi, aaf_c, aaf_pass = loop[10][0], loop[10][3], loop[10][4]
+    xc, cmd, queue, applied, xf = carry[0], carry[1], carry[5], carry[6], carry[7]
+    _rows_yva(meas_ptr, meas_idx, meas_val, y.size, y, v, a, meas)
+    if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
+        _antialias_read(aaf_c, aaf_pass, xf, meas)
+    if meas_noise.shape[1] > 0:  # sensor noise of this sample
+        for i in range(meas.size):
+            meas[i] += meas_noise[i, col]
+    _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
 
 
 @numba.njit(**_JIT)
@@ -798,22 +830,21 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     compliance under each wheel beyond the shape functions (:func:`rail_shape`) adds to the
     diagonal of ``S``: it is in series with the Hertz spring. The fixed frame: empty arrays.
     """
-    # The tuples are unpacked here, once a call: an array taken out of a tuple inside the step
-    # loop costs a reference count each step.
+    # What the step itself uses is unpacked here, once a call. The controller's sample and the
+    # anti-aliasing filters, shared with Zhai's kernel (_sample, _antialias_step), take `loop`
+    # and `carry` whole: their arrays taken out each step cost nothing measurable.
     mc_idx, mc_m, mc_c, keff_band, gmat, s_inv, contact_tol, m_inv_fa = matrices
     bmat, delta0, p0, k_h, hertz_g, linear, compliance, rail_rows = contact
     rail = (rail_rows, compliance, p0)
-    f_a, ctrl, meas_rows, limit, servo, bumps, out_rows, record_every = loop[:8]
-    max_disp, control_every, antialias = loop[8:]
-    ctrl_a, ctrl_b, ctrl_c, ctrl_d = ctrl
-    meas_ptr, meas_idx, meas_val = meas_rows
+    f_a, _, meas_rows, _, servo, bumps, out_rows, record_every = loop[:8]
+    max_disp, control_every = loop[8:10]
     act_phi, act_gam, act_c, act_d = servo
     bump_limit, bump_k = bumps
-    out_ptr = out_rows[0]
-    aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, _ = antialias
+    n_meas = meas_rows[0].size - 1
+    n_out = out_rows[0].size - 1 + N_EXTRA
     y, v, a, carry, loss, rows, peaks, sumsq = state
-    xc, cmd, f_act, delta, xa, queue, applied, xf, raw_prev = carry
-    ideal_force = act_phi.shape[0] == 0 and meas_ptr.size > 1  # steps of force at the samples
+    _, cmd, f_act, delta, xa, _, applied, _, _ = carry
+    ideal_force = act_phi.shape[0] == 0 and n_meas > 0  # steps of force at the samples
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
     q0, u0, colw, cols, elem, node_x, node_dofs, wheel_dofs, x0, speed, phi_coef = moving[:11]
     bending, rail0, rz = moving[11:]
@@ -828,14 +859,12 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
     a5 = dt * (gamma / (2.0 * beta) - 1.0)
     coef = (a0, a1, a2, a3, a4, a5)
     da = np.zeros(n if ideal_force else 0)
-    n_out = out_ptr.size - 1 + N_EXTRA
     yva = np.zeros(n_out)
     extra = np.zeros(N_EXTRA)
     bump = np.zeros(2)
     f_total = np.zeros(2)
     tmp = a0 * y + a2 * v + a3 * a  # the next step's M and C products act on these
     tmp2 = a1 * y + a4 * v + a5 * a
-    n_meas = meas_ptr.size - 1
     meas = np.zeros(n_meas)
     raw = np.zeros(n_meas)
     d = np.zeros(4)
@@ -871,13 +900,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
         col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
         # controller on the measurements of the current step, held for its sample time
         if n_meas > 0 and step % control_every == 0:
-            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
-            if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
-                _antialias_read(aaf_c, aaf_pass, xf, meas)
-            if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
-                for i in range(n_meas):
-                    meas[i] += meas_noise[i, step - k0]
-            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
+            _sample(loop, carry, y, v, a, meas_noise, step - k0, meas)
             if ideal_force and _force_step(m_inv_fa, act_d, applied, f_act, da):
                 for i in range(n):  # the step of force at the sample; M, C vectors follow a
                     a[i] += da[i]
@@ -979,9 +1002,7 @@ def run_newmark(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state, mov
         worst = _diverged(y, max_disp)
         if worst >= 0:
             return 1, step + 1, worst
-        if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
-            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
-            _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
+        _antialias_step(loop, carry, y, v, a, raw)
         _extras(p_ref, force, eta[:, col], f_act, cmd, bump, extra)
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0
@@ -1018,20 +1039,17 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     k_ptr, k_idx, k_val, c_ptr, c_idx, c_val, m_band, m_inv_fa = matrices
     bmat, delta0, p0, k_h, hertz_g, linear, compliance, rail_rows = contact
     rail = (rail_rows, compliance, p0)
-    f_a, ctrl, meas_rows, limit, servo, bumps, out_rows, record_every = loop[:8]
-    max_disp, control_every, antialias = loop[8:]
-    ctrl_a, ctrl_b, ctrl_c, ctrl_d = ctrl
-    meas_ptr, meas_idx, meas_val = meas_rows
+    f_a, _, meas_rows, _, servo, bumps, out_rows, record_every = loop[:8]
+    max_disp, control_every = loop[8:10]
     act_phi, act_gam, act_c, act_d = servo
     bump_limit, bump_k = bumps
-    out_ptr = out_rows[0]
-    aaf_phi, aaf_g0, aaf_g1, aaf_c, aaf_pass, _ = antialias
+    n_meas = meas_rows[0].size - 1
+    n_out = out_rows[0].size - 1 + N_EXTRA
     y, v, a, carry, loss, rows, peaks, sumsq = state
-    xc, cmd, f_act, a_prev, xa, queue, applied, xf, raw_prev = carry
+    _, cmd, f_act, a_prev, xa, _, applied, _, _ = carry
     in_loss, loss_start, intervals, n_intervals, loss_time = loss
     n = y.size
-    ideal_force = act_phi.shape[0] == 0 and meas_ptr.size > 1  # steps of force at the samples
-    n_out = out_ptr.size - 1 + N_EXTRA
+    ideal_force = act_phi.shape[0] == 0 and n_meas > 0  # steps of force at the samples
     yva = np.zeros(n_out)
     extra = np.zeros(N_EXTRA)
     bump = np.zeros(2)
@@ -1042,7 +1060,6 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
     kx = np.zeros(n)
     cv = np.zeros(n)
     rhs = np.zeros(n)
-    n_meas = meas_ptr.size - 1
     meas = np.zeros(n_meas)
     raw = np.zeros(n_meas)
     force = np.zeros(4)
@@ -1056,13 +1073,7 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
         t_next = (step + 1) * dt
         col = step + 1 - k0  # column of step + 1 in this chunk's wheel inputs
         if n_meas > 0 and step % control_every == 0:
-            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, meas)
-            if aaf_phi.shape[0] > 0:  # the converter samples the anti-aliasing filters
-                _antialias_read(aaf_c, aaf_pass, xf, meas)
-            if meas_noise.shape[1] > 0:  # sensor noise of this step's sample
-                for i in range(n_meas):
-                    meas[i] += meas_noise[i, step - k0]
-            _controller_step(ctrl_a, ctrl_b, ctrl_c, ctrl_d, xc, meas, limit, cmd, queue, applied)
+            _sample(loop, carry, y, v, a, meas_noise, step - k0, meas)
             if ideal_force and _force_step(m_inv_fa, act_d, applied, f_act, da):
                 for i in range(n):  # A and A- alike: the trend A - A- stays the smooth part's
                     a[i] += da[i]
@@ -1098,9 +1109,7 @@ def run_zhai(dt, k0, k1, matrices, contact, eta, meas_noise, loop, state):
         band_solve(m_fwd, m_back, m_inv, rhs, m_pad)
         for i in range(n):
             a[i] = m_pad[m_w + i]
-        if aaf_phi.shape[0] > 0:  # the filters over the step, on the signals at its ends
-            _rows_yva(meas_ptr, meas_idx, meas_val, n, y, v, a, raw)
-            _antialias_step(aaf_phi, aaf_g0, aaf_g1, xf, raw_prev, raw)
+        _antialias_step(loop, carry, y, v, a, raw)
         _extras(p0, force, eta[:, col], f_act, cmd, bump, extra)
         _track_loss(extra[:4], t_next, in_loss, loss_start, intervals, n_intervals, loss_time, dt)
         record = (step + 1) % record_every == 0

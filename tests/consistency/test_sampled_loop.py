@@ -277,7 +277,10 @@ def test_monte_carlo_runs_on_the_given_actuator_and_sensors(rigid):
 def test_simulator_filters_the_measurements_as_the_sampled_plant(rigid):
     """A 100 Hz anti-aliasing filter (a 2.3 ms lag) on the sensors of the complementary
     skyhook: the simulator's run is the sampled closed loop's with the same filter, and
-    differs from the loop without it by much more than that agreement."""
+    differs from the loop without it by much more than that agreement. The actuator force
+    agrees to 3e-5 of its peak; the filters driven by the measurements held over each step
+    (a zero-order hold instead of the first-order one the kernel's update is exact for) give
+    8e-4, the car-body acceleration's own agreement is set by the time step (1.2e-4)."""
     import control as ct
 
     from rrvctl.baselines import complementary_skyhook
@@ -307,4 +310,5 @@ def test_simulator_filters_the_measurements_as_the_sampled_plant(rigid):
             for i, n in enumerate(names)
         ]
     assert max(errors["same"]) < 1e-3, errors
+    assert errors["same"][1] < 2e-4, errors  # the force, behind the filters
     assert min(errors["none"]) > 10 * max(errors["same"]), errors

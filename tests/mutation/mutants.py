@@ -509,6 +509,16 @@ MUTANTS: tuple[Mutant, ...] = (
         "tests/consistency/test_integrators.py::test_a_corner_in_the_profile_needs_the_contact_resonance_step",
     ),
     _m(
+        "antialias-zero-order-hold",
+        "rrvctl/simulate/_kernels.py",
+        "xf[:] = aaf_phi @ xf + aaf_g0 @ raw_prev + aaf_g1 @ raw",
+        "xf[:] = aaf_phi @ xf + aaf_g0 @ raw_prev + aaf_g0 @ raw_prev",
+        "the anti-aliasing filters driven by the measurements held over each step (zero-order "
+        "hold), not linear over it",
+        "tests/consistency/test_sampled_loop.py"
+        "::test_simulator_filters_the_measurements_as_the_sampled_plant",
+    ),
+    _m(
         "force-step-averaged",
         "rrvctl/simulate/_kernels.py",
         "                    a[i] += da[i]\n"
