@@ -5,7 +5,9 @@
   on the way out runs (a process pool is terminated, an atomic write removes its temporary
   file, a checkpoint stays the last complete one); ``main`` turns them into one line and the
   exit codes 130 and 143. A second signal while that clean-up runs exits at once
-  (:func:`os._exit`), so nothing can hang on a stuck clean-up.
+  (:func:`os._exit`), so nothing can hang on a stuck clean-up; the same signal again within
+  :data:`REPEAT_WINDOW` of the first is taken for the same one delivered twice (GNU
+  ``timeout`` sends its signal to the command, then to the command's whole process group).
 - Worker processes (:func:`quiet_worker`, a pool initializer): SIGINT ignored (a Ctrl-C in a
   terminal goes to the whole process group; the parent decides), SIGTERM the system's default,
   an immediate exit without a traceback. Not a Python handler: a pool's ``terminate`` holds
@@ -24,6 +26,7 @@ import os
 import signal
 import sys
 import threading
+import time
 from collections.abc import Iterator
 from types import FrameType
 
@@ -43,6 +46,10 @@ EXIT_SIGTERM = 128 + signal.SIGTERM
 """Exit code after SIGTERM (143)."""
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+REPEAT_WINDOW = 0.5
+"""Seconds after a signal within which the same signal again is the same one delivered twice,
+not a second request to stop at once [s]."""
 
 
 class Terminated(BaseException):
@@ -64,12 +71,16 @@ def handling_signals() -> Iterator[None]:
     if not _in_main_thread():
         yield
         return
-    received: list[int] = []
+    received: list[tuple[int, float]] = []
 
     def handler(signum: int, frame: FrameType | None) -> None:
+        now = time.monotonic()
         if received:  # a second signal during the clean-up of the first
+            first, at = received[0]
+            if signum == first and now - at < REPEAT_WINDOW:
+                return  # the first one again (to the process, then to its group)
             os._exit(128 + signum)
-        received.append(signum)
+        received.append((signum, now))
         if signum == signal.SIGINT:
             raise KeyboardInterrupt
         raise Terminated

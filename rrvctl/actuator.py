@@ -31,11 +31,20 @@ __all__ = [
     "ActuatorParameters",
     "actuator_matrices",
     "actuator_system",
+    "order_words",
 ]
 
 IDEAL_ACTUATOR = ActuatorParameters(order=0, computation_delay_samples=0)
 """The paper's assumption: the force equals the command at once, no computation delay (a
 1 kHz controller). Not a part anyone can build: use it only for the paper's formulation."""
+
+
+_ORDER_WORDS = {0: "zero", 1: "first", 2: "second"}
+
+
+def order_words(order: int) -> str:
+    """An actuator's order in words for reports and messages: ``"second-order"``."""
+    return f"{_ORDER_WORDS.get(order, order)}-order"
 
 
 def actuator_matrices(

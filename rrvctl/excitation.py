@@ -76,6 +76,7 @@ __all__ = [
     "VerticalHump",
     "WheelFlat",
     "parse_spec",
+    "spec_of",
     "surface_irregularity",
 ]
 
@@ -1432,3 +1433,44 @@ def parse_spec(spec: str, *, wheel_radius: float = 0.42) -> Excitation:
         "grade": GradeChange,
     }
     return builders[kind](**kwargs)
+
+
+def _spec_value(value: Any) -> str:
+    """A value as a spec writes it: the shortest text that reads back to the same number."""
+    if isinstance(value, float):
+        text = repr(value)
+        return text[:-2] if text.endswith(".0") else text
+    return str(value)
+
+
+def spec_of(excitation: Excitation) -> str:
+    """The :func:`parse_spec` specification of ``excitation``, with every key written out.
+
+    The keys an omitted spec left to the defaults show the values they took (a random
+    profile's seed included), so that ``parse_spec(spec_of(e))`` builds ``e`` again (a wheel
+    flat with the same ``wheel_radius``); a measured profile gives ``file:`` and its source.
+
+    Parameters
+    ----------
+    excitation : Excitation
+        One of the kinds of :data:`EXCITATION_KINDS`.
+
+    Returns
+    -------
+    str
+        E.g. ``"dip:length=1,depth=0.005,start=1"``.
+
+    Raises
+    ------
+    ParameterError
+        An excitation no spec describes.
+    """
+    desc = excitation.describe() if isinstance(excitation, Excitation) else {}
+    kind = desc.get("kind")
+    if kind == "file":
+        return f"file:{desc['source']}"
+    keys = _SPEC_KEYS.get(kind) if isinstance(kind, str) else None
+    if keys is None:
+        raise ParameterError(f"no excitation spec describes {excitation!r}")
+    items = [f"{key}={_spec_value(desc[arg])}" for key, (arg, _) in keys.items() if arg in desc]
+    return f"{kind}:{','.join(items)}"

@@ -52,6 +52,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._validation import entry
 from ._version import __version__
+from .actuator import order_words
 from .analysis import closed_loop_frequency_response
 from .comfort import comfort_metrics, spectral_metrics, spectral_rms, weighted_rms
 from .comfort import weighting as weighting_tf
@@ -593,7 +594,7 @@ def check_closed_loop_stable(
             servo = (
                 "ideal force"
                 if act.order == 0
-                else f"{act.order}-order {act.bandwidth_hz:.3g} Hz servo"
+                else f"{order_words(act.order)} {act.bandwidth_hz:.3g} Hz servo"
             )
             raise ParameterError(
                 f"`controller`{name} gives an unstable sampled closed loop (pole at z = "

@@ -678,6 +678,39 @@ CASES = [
         ["--checkpoint", "too long"],
     ),
     ("reproduce-out-300", ["reproduce", "--out", "d/" + "x" * 300], 2, ["`out` folder", "255"]),
+    # --- options that do nothing with the others given: refused, not ignored
+    ("frame-and-moving", [*SIM, "--moving", "--frame", "fixed"], 2, ["--frame", "--moving"]),
+    ("modes-all-and-fmax", ["modes", "--all", "--fmax", "50"], 2, ["--all", "--fmax"]),
+    ("bode-skyhook-passive", [*BODE, "--skyhook", "1", "5"], 2, ["--skyhook", "--control skyhook"]),
+    (
+        "bode-sample-time-passive",
+        [*BODE, "--sample-time", "0.01"],
+        2,
+        ["--sample-time", "--control pid"],
+    ),
+    (
+        "simulate-sample-time-skyhook",
+        [*SIM, "--control", "skyhook", "--sample-time", "0.002"],
+        2,
+        ["--sample-time", "--control pid"],
+    ),
+    ("comfort-spectral-seeds", [*COMFORT, "--seeds", "50"], 2, ["--seeds", "--method spectral"]),
+    ("comfort-spectral-contact", [*COMFORT, "--contact", "linear"], 2, ["--contact"]),
+    (
+        "rigid-track-sleepers",
+        ["modes", "--track", "rigid", "--sleepers", "50"],
+        2,
+        ["--sleepers", "--track rigid"],
+    ),
+    (
+        "smooth-rail-with-keys",
+        ["simulate", "--irregularity", "none:depth=1", "--speed", "5", "--duration", "0.1"],
+        2,
+        ["smooth rail", "no parameters"],
+    ),
+    # --- a negative number in exponent form reaches its range check
+    ("dt-negative-exponent", [*SIM, "--dt", "-1e-4"], 2, ["--dt", "> 0"]),
+    ("speed-negative-no-upper-reason", [*_simulate("-5", "0.1")], 2, ["--speed", "> 0 [m/s]; got"]),
 ]
 
 

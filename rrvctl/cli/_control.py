@@ -151,11 +151,25 @@ PAPER_GAINS_NOTE = (
 )
 
 
+DEFAULT_SAMPLE_TIME = 1e-3
+"""``--sample-time`` of a PID when not given [s]."""
+
+DEFAULT_SKYHOOK = (3e4, 1e5)
+"""``--skyhook`` gains when not given [N s/m, N s/rad]."""
+
+
 def _controller(args: argparse.Namespace, params: Parameters) -> Any:
     from ..controllers import PAPER_GAINS, PIDSuspension, Skyhook, lqr_suspension
 
     if args.gains and args.control != "pid":
         raise ParameterError("`--gains` goes with `--control pid`")
+    if args.sample_time is not None and args.control != "pid":
+        raise ParameterError(
+            "`--sample-time` goes with `--control pid` (the other controllers run at the "
+            "preset's [actuator] sample_time)"
+        )
+    if args.skyhook is not None and args.control != "skyhook":
+        raise ParameterError("`--skyhook` goes with `--control skyhook`")
     if getattr(args, "ideal_actuator", False) and args.control == "passive":
         raise ParameterError("`--ideal-actuator` goes with `--control pid`, `skyhook` or `lqr`")
     if args.control == "passive":
@@ -170,7 +184,9 @@ def _controller(args: argparse.Namespace, params: Parameters) -> Any:
                         "is an engineering design, a discrete controller on the measured "
                         "signals made for the preset's actuator: drop --ideal-actuator"
                     )
-                if not np.isclose(args.sample_time, gains.dt, rtol=1e-9):
+                if args.sample_time is not None and not np.isclose(
+                    args.sample_time, gains.dt, rtol=1e-9
+                ):
                     raise ParameterError(
                         f"`--sample-time` {args.sample_time:g} s differs from the sample time "
                         f"{gains.dt:g} s of the design in `--gains` file {args.gains!r}, which "
@@ -182,10 +198,13 @@ def _controller(args: argparse.Namespace, params: Parameters) -> Any:
             gains = {k: (v.kp, v.ki, v.kd) for k, v in PAPER_GAINS.items()}
         zero = (0.0, 0.0, 0.0)
         return PIDSuspension.from_gains(
-            gains.get("u1", zero), gains.get("u2", zero), sample_time=args.sample_time
+            gains.get("u1", zero),
+            gains.get("u2", zero),
+            sample_time=DEFAULT_SAMPLE_TIME if args.sample_time is None else args.sample_time,
         )
     if args.control == "skyhook":
-        return Skyhook(c_bounce=args.skyhook[0], c_pitch=args.skyhook[1])
+        c_bounce, c_pitch = DEFAULT_SKYHOOK if args.skyhook is None else args.skyhook
+        return Skyhook(c_bounce=c_bounce, c_pitch=c_pitch)
     from ..linear import linearize
     from ..model import build_model
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -40,8 +41,21 @@ class Command:
     run: Callable[[argparse.Namespace], Result]
 
 
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(?i:inf|infinity|nan)$")
+"""What a command line's negative number looks like (argparse's own misses ``-1e-4``)."""
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse with rrvctl's one-line errors: ``rrvctl <command>: error: ...``, exit 2."""
+    """argparse with rrvctl's one-line errors: ``rrvctl <command>: error: ...``, exit 2.
+
+    A negative number in exponent form (``--dt -1e-4``), or ``-inf``, is read as the option's
+    value, so that its range check explains the refusal: argparse before Python 3.13 takes it
+    for an option and says only "expected one argument".
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> None:
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -83,7 +97,7 @@ def float_range(
     why: str = "",
 ) -> Callable[[str], float]:
     """An argparse type: a finite number in ``(low, high]`` (``[low, high]`` if not ``low_open``)
-    in ``unit``; ``why`` explains the limits."""
+    in ``unit``; ``why`` explains the upper limit (the lower one where there is no upper)."""
 
     def parse(text: str) -> float:
         try:
@@ -95,7 +109,10 @@ def float_range(
         reason = f" ({why})" if why else ""
         if value < low or (low_open and value == low):
             rule = ">" if low_open else ">="
-            raise argparse.ArgumentTypeError(f"must be {rule} {low:g} [{unit}]{reason}; got {text}")
+            low_reason = reason if high is None else ""
+            raise argparse.ArgumentTypeError(
+                f"must be {rule} {low:g} [{unit}]{low_reason}; got {text}"
+            )
         if high is not None and value > high:
             raise argparse.ArgumentTypeError(f"must be <= {high:g} [{unit}]{reason}; got {text}")
         return value
@@ -232,11 +249,12 @@ SMOOTH_SPECS = ("none", "smooth")
 sleeper passing of ``--frame moving`` and ``window``)."""
 
 IRREGULARITY_SPECS = (
-    "none (alias smooth: a smooth rail) | dip:length=1,depth=0.005 | bump:length=,height= | "
-    "joint:length=,depth=[,shape=cosine|"
-    "triangular] | sine:wavelength=W,amplitude=A[,start=0][,ramp_length=2W] | flat:length="
-    "[,wheel=K][,shape=rounded|new] | fra:class=K[,seed=S] | german:low|high[,seed=S] | "
-    "file:PATH.csv (distance [m], height [m])"
+    "none (alias smooth: a smooth rail) | dip:length=1,depth=0.005 | bump:length=1,"
+    "height=0.005 | joint:length=1,depth=0.003[,shape=cosine|triangular] | "
+    "sine:wavelength=W,amplitude=A[,start=0][,ramp_length=2W] | flat:length=0.05[,wheel=1]"
+    "[,shape=rounded|new] | hump:radius=2000,height=0.2 | grade:radius=2000,change=0.025 | "
+    "fra:class=K[,seed=S] | german:low|high[,seed=S] | file:PATH.csv (distance [m], height "
+    "[m]); lengths in m, a key left out takes the value shown (the run prints them all)"
 )
 
 
@@ -387,9 +405,9 @@ def add_control(p: argparse.ArgumentParser) -> None:
         type=float_range(
             0.0, 0.1, unit="s", why="a suspension controller samples at 10 Hz or faster"
         ),
-        default=1e-3,
         metavar="S",
-        help="PID sample time [s], zero-order hold (default 1e-3)",
+        help="for --control pid: its sample time [s], zero-order hold (default 1e-3; with the "
+        "engineering design of --gains, the design's)",
     )
     p.add_argument(
         "--skyhook",
@@ -397,9 +415,8 @@ def add_control(p: argparse.ArgumentParser) -> None:
             0.0, limits.MAX_SKYHOOK_GAIN, unit="N s/m, N s/rad", why="beyond, the loop overflows"
         ),
         nargs=2,
-        default=(3e4, 1e5),
         metavar=("C_BOUNCE", "C_PITCH"),
-        help="skyhook damping gains for --control skyhook [N s/m, N s m/rad] (default 3e4 1e5)",
+        help="for --control skyhook: its damping gains [N s/m, N s/rad] (default 3e4 1e5)",
     )
     p.add_argument(
         "--ideal-actuator",
@@ -418,6 +435,17 @@ def add_control(p: argparse.ArgumentParser) -> None:
 def _params(args: argparse.Namespace, *, dense: str | None = None) -> Parameters:
     """The parameter set of ``--preset``, ``--track-preset``, ``--sleepers``, refused at once if
     its model is too large to build or (``dense``: what the command does) to analyse densely."""
+    if getattr(args, "track", None) == "rigid":
+        given = [
+            f"`--{flag}`"
+            for flag, key in (("sleepers", "sleepers"), ("track-preset", "track_preset"))
+            if getattr(args, key, None) is not None
+        ]
+        if given:
+            raise ParameterError(
+                f"{' and '.join(given)} {'sets' if len(given) == 1 else 'set'} "
+                "the finite-element track; `--track rigid` has none"
+            )
     params = load_preset(args.preset, track=getattr(args, "track_preset", None))
     if getattr(args, "sleepers", None) is not None:
         params = replace_path(params, "track.n_sleepers", args.sleepers)

@@ -77,8 +77,11 @@ def _loop_lines(p: Payload) -> list[str]:
     if act.get("order") == 0:  # the paper formulation's loop
         what = f"the paper's ideal actuator, the PID sampled{at}, no computation delay"
     elif act.get("order") is not None:
+        from ..actuator import order_words
+
         delay = act.get("computation_delay_samples", 0)
-        what = f"{act['order']}-order actuator {act['bandwidth_hz']:g} Hz, {delay} sample delay{at}"
+        servo = f"{order_words(act['order'])} actuator {act['bandwidth_hz']:g} Hz"
+        what = f"{servo}, {delay} sample delay{at}"
     else:
         what = ""
     lines = [
@@ -181,7 +184,7 @@ def _design_lines(p: Payload) -> list[str]:
     lines.extend(_sensor_lines(p))
     lines.append(
         f"limits: stroke {1e3 * p['stroke_limit_m']:.3g} mm, force "
-        f"{1e-3 * p['force_limit_n']:.3g} kN; feasible: {p.get('feasible')}"
+        f"{1e-3 * p['force_limit_n']:.3g} kN; feasible: {'yes' if p.get('feasible') else 'no'}"
     )
     return lines
 
@@ -195,8 +198,8 @@ def _curve_lines(p: Payload) -> list[str]:
     a_v = vc["cases"]["vertical_acceleration_m_per_s2"]
     lines = [
         f"vertical curves (R = V^2 / {a_v:g} m/s^2: curve, gradient change, "
-        f"{vc['cases']['hump_height_m']:g} m hump), peaks, sampled linear loop, worst case | "
-        "nonlinear simulator, hump: stroke [mm], force [kN], car body / passive"
+        f"{vc['cases']['hump_height_m']:g} m hump), peaks: sampled linear loop, worst case | "
+        "nonlinear simulator, hump"
     ]
     nonlinear = {row["speed_m_per_s"]: row for row in (vc.get("nonlinear") or {}).get("speeds", [])}
     for row in vc["speeds"]:
@@ -205,13 +208,13 @@ def _curve_lines(p: Payload) -> list[str]:
         force = max(c["force_n"] for c in cases)
         ratio = max(c["carbody_ratio"] for c in cases)
         cell = (
-            f"  {row['speed_m_per_s']:6.3g} m/s, R {row['radius_m']:.0f} m: {1e3 * stroke:.1f}, "
-            f"{1e-3 * force:.2f}, x{ratio:.2f}"
+            f"  {row['speed_m_per_s']:6.3g} m/s, R {row['radius_m']:.0f} m: stroke "
+            f"{1e3 * stroke:.1f} mm, force {1e-3 * force:.2f} kN, car body x{ratio:.2f} passive"
         )
         if (nl := nonlinear.get(row["speed_m_per_s"])) is not None:
             sat = " (saturated)" if nl["saturated"] else ""
             cell += (
-                f" | {1e3 * nl['stroke_m']:.1f}, {1e-3 * nl['force_n']:.2f}{sat}, "
+                f" | {1e3 * nl['stroke_m']:.1f} mm, {1e-3 * nl['force_n']:.2f} kN{sat}, "
                 f"x{nl['carbody_ratio']:.2f}"
             )
         lines.append(cell)

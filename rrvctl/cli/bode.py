@@ -258,12 +258,14 @@ def _loop_lines(p: Payload) -> list[str]:
         ]
         what = f"ideal actuator sampled at {act['sample_time']:g} s, no delay"
     else:
+        from ..actuator import order_words
+
         lines = [
             f"{control}: the sampled loop that runs, at z = exp(j w dt) "
             "(zero-order-hold equivalent towards the Nyquist frequency)"
         ]
         what = (
-            f"{act['order']}-order servo {act['bandwidth_hz']:g} Hz, "
+            f"{order_words(act['order'])} servo {act['bandwidth_hz']:g} Hz, "
             f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s"
         )
     radius = loop["sampled_spectral_radius"]

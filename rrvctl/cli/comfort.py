@@ -8,7 +8,7 @@ import re
 from typing import Any
 
 from .. import limits
-from ..exceptions import RrvctlError
+from ..exceptions import ParameterError, RrvctlError
 from ..parameters import Parameters
 from ._control import _controller, _paper_gains_context, _run_actuator
 from ._options import (
@@ -30,6 +30,9 @@ from ._output import _note
 _METHODS = ("spectral", "montecarlo")
 """The estimates of ``--method``."""
 
+_DEFAULT_SEEDS = 3
+"""``--seeds`` when not given."""
+
 _SEED_KEY = re.compile(r"[:,]\s*seed\s*=", re.IGNORECASE)
 _BAND_KEY = re.compile(r"[:,]\s*wavelength_min\s*=", re.IGNORECASE)
 
@@ -46,7 +49,6 @@ def configure_comfort(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--seeds",
         type=int_range(1, limits.MAX_SEEDS, why="1000 give the mean to ~3 % of one run's spread"),
-        default=3,
         metavar="N",
         help="number of Monte Carlo runs, seeds S, S+1, ... (default 3)",
     )
@@ -54,7 +56,6 @@ def configure_comfort(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--contact",
         choices=("nonlinear", "linear"),
-        default="nonlinear",
         help="contact law of the Monte Carlo runs (default nonlinear)",
     )
     add_workers(p, default=1, what="running the Monte Carlo seeds")
@@ -65,6 +66,13 @@ def configure_comfort(p: argparse.ArgumentParser) -> None:
 def run_comfort(args: argparse.Namespace) -> Result:
     from ..model import build_model
 
+    if args.method == "spectral":
+        given = [f"`--{k}`" for k in ("seeds", "contact") if getattr(args, k) is not None]
+        if given:
+            raise ParameterError(
+                f"{' and '.join(given)} {'sets' if len(given) == 1 else 'set'} "
+                "the Monte Carlo runs; `--method spectral` has none"
+            )
     active = args.control != "passive"
     params = _params(args, dense="the closed-loop state-space model" if active else None)
     profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
@@ -126,11 +134,11 @@ def _estimates(
             model,
             profile,
             args.speed,
-            seeds=range(first, first + args.seeds),
+            seeds=range(first, first + (_DEFAULT_SEEDS if args.seeds is None else args.seeds)),
             duration=args.duration,
             controller=controller,
             actuator=_run_actuator(args, params, controller),
-            contact=args.contact,
+            contact=args.contact or "nonlinear",
             workers=1 if args.scheduler else args.workers,
             scheduler=args.scheduler,
         )
@@ -163,8 +171,9 @@ def _text(p: Payload) -> str:
         for m in methods:
             value = p[m][key]
             cell = "-" if value is None else f"{value:.4g}"
-            if m == "montecarlo" and value is not None and p[m]["std"][key] is not None:
-                cell += f" +-{p[m]['std'][key]:.2g}"
+            spread = p[m]["std"][key] if m == "montecarlo" and value is not None else None
+            if spread is not None and p[m]["n_seeds"] > 1:  # one run has no spread
+                cell += f" +-{spread:.2g}"
             cells.append(f"{cell:>20}")
         lines.append(f"{label:<26}" + "".join(cells))
     for name in ("secondary1.stroke", "secondary2.stroke"):
@@ -172,10 +181,13 @@ def _text(p: Payload) -> str:
         lines.append(f"{'rms ' + name + ' [mm]':<26}{cells}")
     if "montecarlo" in p:
         mc = p["montecarlo"]
+        runs = f"{mc['n_seeds']} seed{'s' if mc['n_seeds'] > 1 else ''}"
+        kept = mc["duration_s"] - mc["discard_s"]
         lines.append(
-            f"Monte Carlo: {mc['n_seeds']} seeds x {mc['duration_s']:g} s ({mc['contact']} "
-            f"contact, first {mc['discard_s']:.2f} s dropped); contact loss "
+            f"Monte Carlo: {runs} x {mc['duration_s']:g} s ({mc['contact']} contact, first "
+            f"{mc['discard_s']:.2f} s dropped, {kept:.2f} s kept); contact loss "
             f"{mc['contact_loss_total_s'] * 1e3:.2f} ms in all"
+            + ("" if mc["n_seeds"] > 1 else "; one seed: no spread (--seeds N for it)")
         )
     if "spectral" in p:
         lines.append(

@@ -36,6 +36,10 @@ def run_modes(args: argparse.Namespace) -> Result:
     from ..modal import DEFAULT_SPARSE_FMAX, DENSE_SLOW_SECONDS, modal_analysis, modal_cost
     from ..model import build_model
 
+    if args.all and args.fmax is not None:
+        raise ParameterError(
+            "`--all` lists every mode, `--fmax` computes those up to it: give one of them"
+        )
     fmax = None if args.all else args.fmax
     params = _params(args)
     # the estimate before the work: the default leaves a slow or big dense analysis for the

@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from .. import limits
-from ..presets import load_track, preset_name
+from ..presets import is_track_file, load_track, preset_name
 from ._options import (
     Payload,
     Result,
@@ -54,12 +54,13 @@ def run_receptance(args: argparse.Namespace) -> Result:
         artists = plot_receptance(result)
         save_figure(artists[0].figure, args.plot)
     payload = {"preset": preset_name(source), **result.as_dict()}
+    whose = "" if is_track_file(source) else "the track of "
 
     def text(p: Payload) -> str:
         mag = np.asarray(p["magnitude_m_per_n"])
         peak = int(np.argmax(mag))
         return (
-            f"{p['preset']}: track receptance at {p['at']} (x = {p['position_m']:.2f} m)\n"
+            f"{whose}{p['preset']}: receptance at {p['at']} (x = {p['position_m']:.2f} m)\n"
             f"static stiffness {p['static_stiffness_n_per_m'] / 1e6:.2f} MN/m; largest "
             f"receptance {mag[peak]:.3e} m/N at {p['freq_hz'][peak]:.1f} Hz\n"
         )

@@ -48,6 +48,10 @@ SUMMARY_SIGNALS = (
 )
 
 
+_FRAMES = ("fixed", "moving", "window")
+"""The frames of ``--frame``, the default first."""
+
+
 def _law_path(path: str, law: str, both: bool) -> str:
     """``run.npz`` -> ``run.linear.npz`` when both contact laws are written."""
     if not both:
@@ -64,7 +68,7 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
         "--model",
         _LAWS,
         help="wheel-rail contact law: linearised at equilibrium, nonlinear Hertz with loss of "
-        "contact, or both side by side",
+        "contact, or both side by side (--frame moving and window: nonlinear)",
     )
     p.add_argument(
         "--integrator",
@@ -82,20 +86,13 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--frame",
-        choices=("fixed", "moving", "window"),
-        default="fixed",
+        choices=_FRAMES,
         help="fixed: the vehicle stands and the irregularity passes under it (the paper's, "
         "default); moving: the vehicle travels along a track made long enough for the run, "
         "its contact points crossing the sleepers (nonlinear contact, newmark); window: the "
         "same on the track window that follows the vehicle (an endless track, fast)",
     )
-    p.add_argument(
-        "--moving",
-        dest="frame",
-        action="store_const",
-        const="moving",
-        help="the same as --frame moving",
-    )
+    p.add_argument("--moving", action="store_true", help="the same as --frame moving")
     add_output_option(
         p,
         "--out",
@@ -107,10 +104,19 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
     add_control(p)
 
 
+def _frame(args: argparse.Namespace) -> str:
+    """The frame of ``--frame`` and ``--moving`` (its shorthand), refused if they differ."""
+    if args.moving and args.frame not in (None, "moving"):
+        raise ParameterError(f"`--moving` is `--frame moving`; got `--frame {args.frame}` too")
+    return "moving" if args.moving else args.frame or _FRAMES[0]
+
+
 def run_simulate(args: argparse.Namespace) -> Result:
+    from ..excitation import spec_of
     from ..model import build_model
     from ..simulate import moving_parameters
 
+    args.frame = _frame(args)
     laws, outputs = _laws_and_outputs(args)
     params = _params(args)
     if args.track == "elastic" and args.frame != "moving":
@@ -124,14 +130,15 @@ def run_simulate(args: argparse.Namespace) -> Result:
     if controller is not None and not args.ideal_actuator:
         _warn_unstable_loop(args, model, controller)
     results = _simulate(args, params, model, excitation, controller, laws)
+    spec = "none" if excitation is None else spec_of(excitation)  # the defaults it took
     if args.plot:
         from ..plots import plot_time_histories, save_figure
 
         artists = plot_time_histories(results)
         artists[0].figure.suptitle(
-            f"{params.name}, {args.irregularity} at {args.speed:g} m/s ({args.track} track)"
+            f"{params.name}, {spec} at {args.speed:g} m/s ({args.track} track, {args.frame} frame)"
         )
-        save_figure(artists[0].figure, args.plot, literal=(params.name, args.irregularity))
+        save_figure(artists[0].figure, args.plot, literal=(params.name, spec))
     for law, path in outputs.items():
         if args.formats["out"] == "csv":
             results[law].to_csv(path)
@@ -139,12 +146,21 @@ def run_simulate(args: argparse.Namespace) -> Result:
             results[law].to_npz(path)
     payload = {law: r.summary(list(SUMMARY_SIGNALS)) for law, r in results.items()}
     for law, result in results.items():
-        payload[law]["dt_s"] = result.provenance["dt_s"]
-        payload[law]["dt_rule"] = result.provenance["dt_rule"]
-        payload[law]["integrator"] = result.provenance["integrator"]
-        payload[law]["actuator"] = result.provenance["actuator"]
-    title = f"{params.name}, {args.irregularity} at {args.speed:g} m/s, {args.duration:g} s"
+        for key in _RUN_KEYS:
+            payload[law][key] = result.provenance[key]
+        payload[law]["irregularity"] = spec
+    title = (
+        f"{params.name}, {spec} at {args.speed:g} m/s, {args.duration:g} s ({args.track} track, "
+        f"{args.frame} frame)"
+    )
     return payload, functools.partial(_text, title=title)
+
+
+_RUN_KEYS = (
+    "preset", "track", "n_sleepers", "frame", "speed_m_per_s", "duration_s", "dt_s", "dt_rule",
+    "integrator", "actuator",
+)  # fmt: skip
+"""What ``--json`` tells of each run besides its signals (its provenance)."""
 
 
 def _track_for_the_vehicle(args: argparse.Namespace, params: Parameters) -> Parameters:
@@ -200,8 +216,14 @@ def _excitation(args: argparse.Namespace, params: Parameters) -> Any:
     (again in the simulation)."""
     from ..excitation import parse_spec
 
-    if args.irregularity.strip().lower() in SMOOTH_SPECS:  # a smooth rail: no excitation
+    kind = args.irregularity.strip().lower()
+    if kind in SMOOTH_SPECS:  # a smooth rail: no excitation
         return None
+    if kind.partition(":")[0].strip() in SMOOTH_SPECS:
+        raise ParameterError(
+            f"`--irregularity` {args.irregularity!r}: a smooth rail ({' or '.join(SMOOTH_SPECS)}) "
+            "takes no parameters"
+        )
     try:
         excitation = parse_spec(args.irregularity, wheel_radius=params.vehicle.wheel_radius)
     except ParameterError as err:
@@ -250,6 +272,8 @@ def _simulate(
 
 def _text(p: Payload, *, title: str) -> str:
     """The text of ``rrvctl simulate``: the peaks of each contact law, contact loss, actuator."""
+    from ..actuator import order_words
+
     rows = (
         ("carbody.acc_z", "m/s^2", 1.0),
         ("carbody.acc_pitch", "rad/s^2", 1.0),
@@ -270,7 +294,8 @@ def _text(p: Payload, *, title: str) -> str:
     act = next(iter(p.values()))["actuator"]
     if isinstance(act, dict) and "order" in act:
         lines.append(
-            f"actuator: the preset's, {act['order']}-order {act['bandwidth_hz']:g} Hz servo, "
+            f"actuator: the preset's, {act['bandwidth_hz']:g} Hz {order_words(act['order'])} "
+            "servo, "
             f"{act['computation_delay_samples']} sample delay at {act['sample_time']:g} s, "
             f"{act['force_limit'] / 1e3:g} kN, bump stops at +-{act['stroke_limit'] * 1e3:g} mm"
         )

@@ -52,7 +52,8 @@ def run_static(args: argparse.Namespace) -> Result:
         lines.append(f"{'displacement':<16}{'static':>14}  (z positive up, pitch nose-up)")
         for name, value in p["displacements_m"].items():
             unit = "mrad" if name.endswith("pitch") else "mm"
-            lines.append(f"{name:<16}{value * 1e3:>14.4f}  {unit}")
+            shown = value * 1e3 if abs(value * 1e3) >= 5e-5 else 0.0  # no "-0.0000"
+            lines.append(f"{name:<16}{shown:>14.4f}  {unit}")
         return "\n".join(lines) + "\n"
 
     return payload, text

@@ -151,7 +151,8 @@ def _add_design_options(p: argparse.ArgumentParser) -> None:
         p,
         "--channel",
         _CHANNELS,
-        help="PID to tune: u1 (car-body bounce), u2 (pitch), or both, u1 first",
+        help="PID to tune: u1 (car-body bounce), u2 (pitch), or both: the engineering design "
+        "searches both at once, the paper's formulation u1 first, then u2 with u1 in the loop",
     )
 
 

@@ -2629,7 +2629,11 @@ def tune_engineering(
     checkpoint: str | os.PathLike[str] | None = None,
     resume: bool = False,
 ) -> EngineeringResult:
-    """Tune the engineering design with the GA: ``u1`` then ``u2`` with ``u1`` in the loop.
+    """Tune the engineering design with the GA: both channels in one search, or one by one.
+
+    With both ``channels`` and ``settings.strategy = "joint"`` (the default) one GA searches
+    the gains of both channels at once; otherwise ``u1`` then ``u2`` with ``u1`` in the loop,
+    each channel its own GA, and the refinement then tunes both together.
 
     Parameters
     ----------

@@ -181,6 +181,11 @@ def test_simulate_json_both_models(capsys, tmp_path):
             assert data[law]["peak"][key] > 0 and key in data[law]["rms"]
     assert data["nonlinear"]["contact_loss_s"] == [0.0] * 4
     assert data["nonlinear"]["peak"]["contact1.force"] > 30e3  # total force [N]
+    for law in data:  # what ran, the spec with every key
+        assert data[law]["irregularity"] == "dip:length=1,depth=0.005,start=1"
+        assert data[law]["frame"] == "fixed" and data[law]["speed_m_per_s"] == 7.5
+        assert data[law]["duration_s"] == 0.5 and data[law]["preset"]
+        assert data[law]["track"] == "elastic" and data[law]["n_sleepers"] > 0
     assert (tmp_path / "run.linear.npz").exists() and (tmp_path / "run.nonlinear.npz").exists()
     assert png.stat().st_size > 10_000
 
@@ -490,7 +495,7 @@ def test_tune_text_says_an_unstable_loop_has_no_margins(capsys):
     argv += ["--generations", "1", "--actuator-bandwidth", "2", "--duration", "0.5"]
     code, text, err = run(capsys, *argv)
     assert code == 0, err
-    assert "sampled loop (1-order actuator 2 Hz, 0 sample delay at 0.001 s): unstable" in text
+    assert "sampled loop (first-order actuator 2 Hz, 0 sample delay at 0.001 s): unstable" in text
     assert "unstable: these are the crossings of its loop gain, not margins" in text
 
 

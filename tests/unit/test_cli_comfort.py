@@ -107,6 +107,18 @@ def test_comfort_montecarlo_default_seeds(capsys):
     assert data["montecarlo"]["nmv"] is None  # 6 s - 3.64 s dropped: no 5-s block
 
 
+def test_comfort_montecarlo_of_one_seed_shows_no_spread(capsys):
+    """One run has no spread: no "+-0" beside its values, and the text says so; the time kept
+    after the start-up transient is printed."""
+    code, out, _ = run(
+        capsys, "comfort", "--irregularity", "fra:class=6", "--speed", "20", "--track", "rigid",
+        "--method", "montecarlo", "--seeds", "1", "--duration", "6", "--contact", "linear",
+    )  # fmt: skip
+    assert code == 0
+    assert "+-" not in out and "1 seed x 6 s" in out and "one seed: no spread" in out
+    assert "s dropped, 2.36 s kept" in out
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [

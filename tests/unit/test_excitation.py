@@ -27,6 +27,7 @@ from rrvctl.excitation import (
     TrackProfile,
     WheelFlat,
     parse_spec,
+    spec_of,
     surface_irregularity,
 )
 
@@ -769,6 +770,42 @@ def test_parse_spec_round_trip_from_describe():
     rand = RandomProfile.german("high")
     info = rand.describe()
     assert parse_spec(f"german:{info['level']},seed={info['seed']}") == rand
+
+
+@pytest.mark.parametrize(
+    ("spec", "written"),
+    [
+        ("dip", "dip:length=1,depth=0.005,start=1"),
+        ("bump:height=0.002", "bump:length=1,height=0.002,start=1"),
+        ("joint:shape=triangular", "joint:length=1,depth=0.003,start=1,shape=triangular"),
+        ("flat:length=0.06,wheel=2", "flat:length=0.06,start=0.5,wheel=2,shape=rounded"),
+        ("sine:wavelength=0.3,amplitude=1e-4", "sine:wavelength=0.3,amplitude=0.0001,start=0,"
+         "ramp_length=0.6"),
+        ("hump:height=0.15", "hump:radius=2000,height=0.15,start=20"),
+        ("grade:change=0.01", "grade:radius=2000,change=0.01,start=20"),
+        ("fra:class=4,seed=7", "fra:class=4,seed=7,wavelength_min=1.524,wavelength_max=304.8,"
+         "n_components=8192,ramp_length=5"),
+        ("german:high,seed=3", "german:level=high,seed=3,wavelength_min=1.524,"
+         "wavelength_max=304.8,n_components=8192,ramp_length=5"),
+    ],
+)  # fmt: skip
+def test_spec_of_writes_every_key_and_reads_back(spec, written):
+    """The defaults a spec left out are written out, and the written spec is the same
+    excitation again (a random profile's unseeded draw included)."""
+    exc = parse_spec(spec, wheel_radius=0.46)
+    assert spec_of(exc) == written
+    assert parse_spec(written, wheel_radius=0.46) == exc
+    unseeded = parse_spec("fra:class=5")
+    assert parse_spec(spec_of(unseeded)) == unseeded
+    third = spec_of(CosineDip(1.0, 0.01 / 3.0))  # every digit that reads back
+    assert third.startswith("dip:length=1,depth=0.0033333333333333335,")
+
+
+def test_spec_of_a_file_and_of_no_spec(tmp_path):
+    path = _write(tmp_path, "0,0\n1,0.001\n")
+    assert spec_of(parse_spec(f"file:{path}")) == f"file:{path}"
+    with pytest.raises(ParameterError, match="no excitation spec describes"):
+        spec_of(object())
 
 
 def test_parse_spec_file(tmp_path):

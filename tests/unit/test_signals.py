@@ -136,6 +136,39 @@ def test_main_turns_a_signal_into_one_line_and_its_exit_code(monkeypatch, capsys
     assert {s: signal.getsignal(s) for s in before} == before
 
 
+TWICE = textwrap.dedent(
+    """
+    import os, signal, sys, time
+    from rrvctl._signals import Terminated, handling_signals
+    with handling_signals():
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(5)
+        except Terminated:
+            time.sleep(float(sys.argv[1]))  # the clean-up, then the signal again
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.2)
+            print("cleaned up", flush=True)
+    """
+)
+
+
+@pytest.mark.parametrize(("delay", "cleaned"), [(0.0, True), (0.8, False)])
+def test_the_same_signal_twice_at_once_is_one_stop(delay, cleaned):
+    """GNU ``timeout`` signals the command, then its process group: the command receives its
+    SIGTERM twice in a moment. That repeat lets the clean-up finish; the same signal later
+    (beyond the repeat window) is a second request and exits at once, 143."""
+    from rrvctl._signals import REPEAT_WINDOW
+
+    assert REPEAT_WINDOW < 0.8  # the later repeat lies beyond the window
+    run = subprocess.run(
+        [sys.executable, "-c", TWICE, str(delay)],
+        env=_env(), capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert ("cleaned up" in run.stdout) is cleaned, (run.stdout, run.stderr)
+    assert run.returncode == (0 if cleaned else 143), run.stderr
+
+
 DRIVER = textwrap.dedent(
     """
     import sys, time

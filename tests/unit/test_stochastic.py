@@ -213,7 +213,8 @@ def test_corner_gains_behind_a_20ms_lag_are_rejected(model):
     lagged = PIDSuspension.from_gains(**corner, sample_time=1e-3, actuator_time_constant=0.02)
     # ideal loop: passes (marginal at most, the rail's undamped modes on the imaginary axis)
     assert check_closed_loop_stable(model, ideal, ideal=True) < 1e-6
-    with pytest.raises(ParameterError, match=r"\|z\| = 1\.001.*1-order 7\.96 Hz servo, 0 sample"):
+    unstable = r"\|z\| = 1\.001.*first-order 7\.96 Hz servo, 0 sample"
+    with pytest.raises(ParameterError, match=unstable):
         check_closed_loop_stable(model, lagged, label="corner")
     with pytest.raises(ParameterError, match=r"'corner' gives an unstable sampled closed loop"):
         check_closed_loop_stable(model, ideal, label="corner")

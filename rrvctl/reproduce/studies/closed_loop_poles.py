@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ...actuator import order_words
 from ...analysis import sampled_loop_analysis
 from ...controllers import PAPER_GAINS, PIDSuspension, closed_loop
 from ...linear import linearize
@@ -183,7 +184,8 @@ def render(result: PolesResult, context: Context) -> StudyResult:
                 loop["sampled_spectral_radius"],
                 None,
                 f"{format_spectral_radius(loop['sampled_spectral_radius'])}, "
-                f"{loop['stability']}: {act['order']}-order {act['bandwidth_hz']:g} Hz servo, "
+                f"{loop['stability']}: {order_words(act['order'])} {act['bandwidth_hz']:g} Hz "
+                "servo, "
                 f"{act['computation_delay_samples']} sample of delay at {act['sample_time']:g} s"
                 + (
                     f", growing at {loop['growth_rate']:.3g} 1/s near "
