@@ -696,6 +696,7 @@ CASES = [
     ),
     ("comfort-spectral-seeds", [*COMFORT, "--seeds", "50"], 2, ["--seeds", "--method spectral"]),
     ("comfort-spectral-contact", [*COMFORT, "--contact", "linear"], 2, ["--contact"]),
+    ("comfort-spectral-duration", [*COMFORT, "--duration", "5"], 2, ["--duration"]),
     (
         "rigid-track-sleepers",
         ["modes", "--track", "rigid", "--sleepers", "50"],

@@ -33,6 +33,9 @@ _METHODS = ("spectral", "montecarlo")
 _DEFAULT_SEEDS = 3
 """``--seeds`` when not given."""
 
+_DEFAULT_DURATION = 20.0
+"""``--duration`` of each Monte Carlo run when not given [s]."""
+
 _SEED_KEY = re.compile(r"[:,]\s*seed\s*=", re.IGNORECASE)
 _BAND_KEY = re.compile(r"[:,]\s*wavelength_min\s*=", re.IGNORECASE)
 
@@ -52,7 +55,8 @@ def configure_comfort(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help="number of Monte Carlo runs, seeds S, S+1, ... (default 3)",
     )
-    add_duration(p, default=20.0, what="simulated time of each Monte Carlo run")
+    add_duration(p, default=_DEFAULT_DURATION, what="simulated time of each Monte Carlo run")
+    p.set_defaults(duration=None)  # given or not: `--method spectral` refuses it
     p.add_argument(
         "--contact",
         choices=("nonlinear", "linear"),
@@ -67,7 +71,9 @@ def run_comfort(args: argparse.Namespace) -> Result:
     from ..model import build_model
 
     if args.method == "spectral":
-        given = [f"`--{k}`" for k in ("seeds", "contact") if getattr(args, k) is not None]
+        given = [
+            f"`--{k}`" for k in ("seeds", "duration", "contact") if getattr(args, k) is not None
+        ]
         if given:
             raise ParameterError(
                 f"{' and '.join(given)} {'sets' if len(given) == 1 else 'set'} "
@@ -135,7 +141,7 @@ def _estimates(
             profile,
             args.speed,
             seeds=range(first, first + (_DEFAULT_SEEDS if args.seeds is None else args.seeds)),
-            duration=args.duration,
+            duration=_DEFAULT_DURATION if args.duration is None else args.duration,
             controller=controller,
             actuator=_run_actuator(args, params, controller),
             contact=args.contact or "nonlinear",
