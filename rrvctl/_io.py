@@ -461,7 +461,12 @@ def check_output_path(path: str | os.PathLike, *, what: str) -> Path:
     try:
         _create_temporary(path, ".probe", made)
     except OSError as err:
-        reason = "permission denied" if isinstance(err, PermissionError) else err.strerror
+        if isinstance(err, PermissionError):
+            reason = "permission denied"
+        elif isinstance(err, FileNotFoundError):  # the folder is there: /proc, a dead mount
+            reason = "it takes no new files"
+        else:
+            reason = err.strerror
         raise ParameterError(
             f"{where} cannot be written: the folder {str(parent)!r}: {reason or err}"
         ) from None

@@ -1419,6 +1419,20 @@ def parse_spec(spec: str, *, wheel_radius: float = 0.42) -> Excitation:
     for key, argument in _REQUIRED.get(kind, ()):
         if argument not in kwargs:
             raise ParameterError(f"`{kind}` spec needs `{kind}.{key}`; got {spec!r}")
+    try:
+        return _build(kind, kwargs, wheel_radius)
+    except ParameterError as err:
+        # the classes name their fields (fra.track_class), the spec its keys (fra.class)
+        message = str(err)
+        for key, (argument, _) in keys.items():
+            message = message.replace(f"`{kind}.{argument}`", f"`{kind}.{key}`")
+        if message == str(err):
+            raise
+        raise ParameterError(message) from None
+
+
+def _build(kind: str, kwargs: dict[str, Any], wheel_radius: float) -> Excitation:
+    """The excitation of a spec's ``kind`` from its keyword arguments."""
     if kind in ("fra", "german"):
         argument = _REQUIRED[kind][0][1]
         return getattr(RandomProfile, kind)(kwargs.pop(argument), **kwargs)

@@ -6,7 +6,8 @@ from __future__ import annotations
 import argparse
 import os
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -447,10 +448,34 @@ def _params(args: argparse.Namespace, *, dense: str | None = None) -> Parameters
                 "the finite-element track; `--track rigid` has none"
             )
     params = load_preset(args.preset, track=getattr(args, "track_preset", None))
-    if getattr(args, "sleepers", None) is not None:
-        params = replace_path(params, "track.n_sleepers", args.sleepers)
-    limits.check_model_size(params, track=getattr(args, "track", "elastic"), dense=dense)
+    sleepers = getattr(args, "sleepers", None)
+    with named_as_options({"track.n_sleepers": "--sleepers"} if sleepers is not None else {}):
+        if sleepers is not None:
+            params = replace_path(params, "track.n_sleepers", sleepers)
+        limits.check_model_size(params, track=getattr(args, "track", "elastic"), dense=dense)
     return params
+
+
+@contextmanager
+def named_as_options(options: dict[str, str]) -> Iterator[None]:
+    """Refusals inside name the command's options, not the library's parameters.
+
+    Parameters
+    ----------
+    options : dict of str to str
+        Library parameter (as a :class:`~rrvctl.exceptions.ParameterError` names it, e.g.
+        ``"track.n_sleepers"``) to the option that set it (``"--sleepers"``). Give only the
+        options the command line set: a value from a preset file keeps the file's name.
+    """
+    try:
+        yield
+    except ParameterError as err:
+        message = str(err)
+        for name, option in options.items():
+            message = message.replace(f"`{name}`", f"`{option}`")
+        if message == str(err):
+            raise
+        raise ParameterError(message) from None
 
 
 def _check_frequencies(args: argparse.Namespace) -> np.ndarray:

@@ -83,6 +83,7 @@ def run_comfort(args: argparse.Namespace) -> Result:
     params = _params(args, dense="the closed-loop state-space model" if active else None)
     profile = _random_track(args.irregularity, params.vehicle.wheel_radius)
     model = build_model(params, track=args.track)
+    _check_duration(args, model, profile)
     controller = _controller(args, params)
     _note_design_band(args, profile, controller)
     payload: Payload = {
@@ -102,6 +103,23 @@ def run_comfort(args: argparse.Namespace) -> Result:
             err = type(err)(f"`{given}`{str(err)[len('`controller`') :]}")
         raise _paper_gains_context(args, err) from None
     return payload, _text
+
+
+def _check_duration(args: argparse.Namespace, model: Any, profile: Any) -> None:
+    """``--duration`` refused at once when the Monte Carlo runs would keep nothing of it: each
+    run drops its start-up (:func:`rrvctl.stochastic.default_discard`)."""
+    from ..stochastic import default_discard
+
+    if "montecarlo" not in one_or_both(args.method, _METHODS):
+        return
+    duration = _DEFAULT_DURATION if args.duration is None else args.duration
+    start_up = default_discard(model, profile, args.speed)
+    if duration <= start_up:
+        raise ParameterError(
+            f"`--duration` must be > {start_up:.2f} s, the start-up each Monte Carlo run drops "
+            f"(the profile's {profile.ramp_length:g} m ramp and the wheelbase at --speed "
+            f"{args.speed:g} m/s, then settling); got {duration:g}"
+        )
 
 
 def _note_design_band(args: argparse.Namespace, profile: Any, controller: Any) -> None:

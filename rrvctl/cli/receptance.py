@@ -17,6 +17,7 @@ from ._options import (
     add_plot,
     add_preset,
     add_sleepers,
+    named_as_options,
 )
 
 
@@ -44,9 +45,10 @@ def run_receptance(args: argparse.Namespace) -> Result:
     # the track alone: a track file, or the track a vehicle preset names
     source = args.track_preset or args.preset
     track = load_track(source)
-    if args.sleepers is not None:
-        track = dataclasses.replace(track, n_sleepers=args.sleepers)
-    limits.check_model_size(track)
+    with named_as_options({"track.n_sleepers": "--sleepers"} if args.sleepers is not None else {}):
+        if args.sleepers is not None:
+            track = dataclasses.replace(track, n_sleepers=args.sleepers)
+        limits.check_model_size(track)
     result = receptance(track, freq, at=args.at)
     if args.plot:
         from ..plots import plot_receptance, save_figure

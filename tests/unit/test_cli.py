@@ -131,7 +131,7 @@ def test_bode_any_named_pair(capsys, tmp_path):
     ("argv", "message"),
     [
         (["modes", "--preset", "nope"], "`preset` must be one of"),
-        (["modes", "--sleepers", "5"], "`track.n_sleepers` must be >= 16"),
+        (["modes", "--sleepers", "5"], "`--sleepers` must be >= 16"),
         (["modes", "--sleepers", "x"], "argument --sleepers: must be an integer"),
         (["modes", "--track", "soft"], "argument --track: invalid choice"),
         (["bode", "--input", "foo", "--output", "carbody.acc_z"], "unknown input 'foo'"),

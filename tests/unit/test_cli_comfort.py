@@ -134,7 +134,7 @@ def test_comfort_montecarlo_of_one_seed_shows_no_spread(capsys):
         ),
         (
             ["--irregularity", "fra:class=9"],
-            "`--irregularity` 'fra:class=9': `fra.track_class` must be",
+            "`--irregularity` 'fra:class=9': `fra.class` must be",
         ),
         (["--irregularity", "german:medium"], "`--irregularity` 'german:medium': `german.level`"),
         (["--irregularity", "fra:class=6", "--control", "pid"], "gives an unstable sampled"),

@@ -848,7 +848,7 @@ def test_parse_spec_file(tmp_path):
             r"unknown key `sine.phase`; valid keys: amplitude, ramp_length, start, wavelength",
         ),
         ("fra:seed=1", r"`fra` spec needs `fra.class`"),
-        ("fra:class=9", r"`fra.track_class` must be one of 1, 2, 3, 4, 5, 6; got 9"),
+        ("fra:class=9", r"`fra.class` must be one of 1, 2, 3, 4, 5, 6; got 9"),
         ("fra:class=four", r"`fra.class` must be an integer; got 'four'"),
         ("fra:4", r"`fra` spec items must be key=value; got '4'"),
         ("german:seed=1", r"`german` spec needs `german.level`"),

@@ -226,7 +226,7 @@ def test_too_many_sleepers_refused_at_once(capsys):
     start = time.perf_counter()
     code = main(["modes", "--sleepers", "100000", "--fmax", "200", "--json"])
     err = capsys.readouterr().err
-    assert code == 2 and "`track.n_sleepers` = 100000 gives" in err
+    assert code == 2 and "`--sleepers` = 100000 gives" in err
     assert time.perf_counter() - start < 5.0
 
 
