@@ -533,12 +533,22 @@ class PIDSuspension:
         }
 
 
+def _block_diag(m1: NDArray, m2: NDArray) -> NDArray:
+    """``scipy.linalg.block_diag(m1, m2)`` of two matrices (a tenth of its time: GA loops)."""
+    m1, m2 = np.atleast_2d(m1), np.atleast_2d(m2)
+    (r1, c1), (r2, c2) = m1.shape, m2.shape
+    out = np.zeros((r1 + r2, c1 + c2), dtype=np.result_type(m1, m2))
+    out[:r1, :c1] = m1
+    out[r1:, c1:] = m2
+    return out
+
+
 def _mix(a1, b1, c1, d1, a2, b2, c2, d2) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """Two SISO channels on ``e = -y``, then ``(front, rear) = MIXING @ (u1, u2)``."""
-    a = sla.block_diag(a1, a2)
-    b = -sla.block_diag(b1, b2)  # e = 0 - y
-    c = MIXING @ sla.block_diag(c1, c2)
-    d = -MIXING @ sla.block_diag(d1, d2)
+    a = _block_diag(a1, a2)
+    b = -_block_diag(b1, b2)  # e = 0 - y
+    c = MIXING @ _block_diag(c1, c2)
+    d = -MIXING @ _block_diag(d1, d2)
     n = a1.shape[0] + a2.shape[0]
     return a.reshape(n, n), b.reshape(n, 2), c.reshape(2, n), d
 

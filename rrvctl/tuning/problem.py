@@ -173,8 +173,11 @@ def _loop(
     """
     n_steps = eta.shape[0]
     n, n_out, n_c = b_eta.shape[0], c.shape[0], ac.shape[0]
+    b_u_t = np.ascontiguousarray(b_u.T)  # inputs by row: each input's column read in order
+    b_eta_t = np.ascontiguousarray(b_eta.T)
     n_e = n - n_band
-    x = np.zeros(n)
+    x_pad = np.zeros(n + 2)  # x with a zero either side: the band's end terms need no branch
+    x = x_pad[1 : n + 1]
     x_new = np.zeros(n)
     xc = np.zeros(n_c)
     xc_new = np.zeros(n_c)
@@ -209,23 +212,32 @@ def _loop(
                 command[j] = min(max(command[j], -force_limit), force_limit)
         for i in range(n_out):
             out[i, k] = y[i] + d_u[i, 0] * command[0] + d_u[i, 1] * command[1]
+        u0, u1 = command[0], command[1]
+        e0, e1, e2, e3 = eta[k, 0], eta[k, 1], eta[k, 2], eta[k, 3]
         for i in range(n):
-            s = b_u[i, 0] * command[0] + b_u[i, 1] * command[1]
-            for w in range(4):
-                s += b_eta[i, w] * eta[k, w]
-            if n_band > 0:
-                if i < n_band:
-                    s += a_di[i] * x[i]
-                    if i > 0:
-                        s += a_lo[i] * x[i - 1]
-                    if i < n_band - 1:
-                        s += a_up[i] * x[i + 1]
-                for j in range(n_e):
-                    s += a_ext[i, j] * x[n_band + j]
-            else:
+            s = b_u_t[0, i] * u0 + b_u_t[1, i] * u1
+            s += b_eta_t[0, i] * e0
+            s += b_eta_t[1, i] * e1
+            s += b_eta_t[2, i] * e2
+            s += b_eta_t[3, i] * e3
+            x_new[i] = s
+        if n_band > 0:
+            for i in range(n_band):  # a_lo[0] = a_up[n_band - 1] = 0
+                x_new[i] += a_di[i] * x_pad[i + 1]
+                x_new[i] += a_lo[i] * x_pad[i]
+                x_new[i] += a_up[i] * x_pad[i + 2]
+            if n_e > 0:
+                for i in range(n):
+                    s = x_new[i]
+                    for j in range(n_e):
+                        s += a_ext[i, j] * x[n_band + j]
+                    x_new[i] = s
+        else:
+            for i in range(n):
+                s = x_new[i]
                 for j in range(n):
                     s += a[i, j] * x[j]
-            x_new[i] = s
+                x_new[i] = s
         for i in range(n):
             x[i] = x_new[i]
         if not np.isfinite(x[0]) or abs(y[0]) > limit:
@@ -240,6 +252,7 @@ def closed_loop_response(
     *,
     limit: float = 1.0,
     discrete: tuple | None = None,
+    measured_only: bool = False,
 ) -> tuple[NDArray[np.float64], int]:
     """Outputs of the sampled closed loop for wheel inputs ``eta`` (4, n) at ``plant.dt``.
 
@@ -248,7 +261,8 @@ def closed_loop_response(
     ``limit`` [m]). ``controller`` is any :class:`rrvctl.simulate.Controller` measuring
     ``carbody.z`` and ``carbody.pitch``; ``discrete`` its ``discretize(plant.dt)`` when the
     caller has it already. The actuator is the plant's (``plant.actuator``); the command is
-    saturated at the controller's ``force_limit``.
+    saturated at the controller's ``force_limit``. ``measured_only``: the two measured rows
+    alone, ``(2, n)`` (the GA's cost needs no more; the same values, a sixth less work).
     """
     if controller is None:
         ac, bc = np.zeros((0, 0)), np.zeros((0, 2))
@@ -266,8 +280,11 @@ def closed_loop_response(
     a = plant.a
     n = a.shape[0]
     n_band = plant.n_modal
+    rows = 2 if measured_only else plant.c.shape[0]
     lower = np.concatenate([[0.0], np.diag(a, -1)])
     upper = np.concatenate([np.diag(a, 1), [0.0]])
+    if n_band:
+        upper[n_band - 1] = 0.0  # the band's last row: its next column is a_ext's
     return _loop(
         lower,
         np.ascontiguousarray(np.diag(a)),
@@ -277,9 +294,9 @@ def closed_loop_response(
         np.ascontiguousarray(a[:, n_band:]) if n_band else np.zeros((n, 0)),
         plant.b_eta,
         plant.b_u,
-        plant.c,
-        plant.d_eta,
-        plant.d_u,
+        plant.c[:rows],
+        plant.d_eta[:rows],
+        plant.d_u[:rows],
         ac,
         bc,
         cc,
@@ -413,7 +430,9 @@ class TuningProblem:
         discrete = controller.discretize(self.plant.dt)  # once, for both uses
         if self._spectral_radius(discrete) > UNSTABLE_RADIUS:
             return self.penalty
-        out, status = closed_loop_response(self.plant, controller, self.eta, discrete=discrete)
+        out, status = closed_loop_response(
+            self.plant, controller, self.eta, discrete=discrete, measured_only=True
+        )
         if status != 0:
             return self.penalty
         e = -out[0 if self.channel == "u1" else 1]

@@ -44,6 +44,42 @@ def test_reduced_cost_within_one_percent_of_full_order(plants, eta, channel):
         assert reduced < 1.0
 
 
+@pytest.mark.parametrize("plant_kind", ["modal", "modal with servo", "full order"])
+def test_reduced_loop_is_python_controls_sampled_feedback(model, params, plants, eta, plant_kind):
+    """The GA's loop against the same closed loop assembled by hand and run by
+    ``control.forced_response``: the tridiagonal band of the modes (and the dense columns of
+    the servo's states, or the dense full-order matrix), the four wheel inputs, the
+    controller and the outputs. Measured: 4e-14 of each signal's peak or less; with a wrong
+    neighbour in the band the loop diverges, with a wheel input swapped it is off by the
+    signal's own size."""
+    import control as ct
+
+    from rrvctl.tuning.problem import closed_loop_response
+
+    plant = {
+        "modal": plants[100.0],
+        "modal with servo": reduced_plant(model, dt=1e-3, f_max=100.0, actuator=params.actuator),
+        "full order": plants[None],
+    }[plant_kind]
+    controller = TuningProblem(plant=plants[100.0], eta=eta, channel="u1").controller(GAINS[1])
+    assert controller.force_limit is None  # no saturation: the loop is linear
+    ac, bc, cc, dc = (np.atleast_2d(m) for m in controller.discretize(plant.dt))
+    c_m, d_m = plant.c[:2], plant.d_eta[:2]
+    assert not plant.d_u[:2].any()  # the measurements see no command at once
+    a_cl = np.block([[plant.a + plant.b_u @ dc @ c_m, plant.b_u @ cc], [bc @ c_m, ac]])
+    b_cl = np.vstack([plant.b_eta + plant.b_u @ dc @ d_m, bc @ d_m])
+    c_cl = np.hstack([plant.c + plant.d_u @ dc @ c_m, plant.d_u @ cc])
+    d_cl = plant.d_eta + plant.d_u @ dc @ d_m
+    timepts = np.arange(eta.shape[1]) * plant.dt
+    expected = ct.forced_response(ct.ss(a_cl, b_cl, c_cl, d_cl, plant.dt), timepts, eta).outputs
+    out, status = closed_loop_response(plant, controller, eta)
+    assert status == 0 and out.shape == expected.shape == (6, eta.shape[1])
+    scale = np.max(np.abs(expected), axis=1, keepdims=True)
+    assert np.max(np.abs(out - expected) / scale) < 1e-9
+    measured, _ = closed_loop_response(plant, controller, eta, measured_only=True)
+    np.testing.assert_array_equal(measured, out[:2])
+
+
 def test_unstable_gains_get_the_finite_penalty(plants, eta):
     """The paper's Table 2 gains destabilise the bounce loop of the estimated road-rail vehicle
     (a 4.2 Hz pole pair in the right half plane): the GA sees the penalty, never a crash."""
