@@ -494,7 +494,9 @@ def modal_cost(
     Dense: ``t = c_d (2 n)^3`` with ``c_d`` = :data:`DENSE_SECONDS_PER_STATE3` and the memory
     of :func:`rrvctl.limits.dense_bytes`. Sparse: ``t = c_s n N`` with ``N`` the modes below
     ``fmax`` (counted exactly on two short tracks and extrapolated per sleeper) and ``c_s`` =
-    :data:`SPARSE_SECONDS_PER_DOF_MODE`; memory ``b_s n N`` (:data:`SPARSE_BYTES_PER_DOF_MODE`).
+    :data:`SPARSE_SECONDS_PER_DOF_MODE`; memory ``b_s n N`` (:data:`SPARSE_BYTES_PER_DOF_MODE`);
+    plus the dense damped eigenproblem of the ``N`` projected modes, ``c_d (2 N)^3`` and the
+    memory of ``dense_bytes(N)`` and of the complex mode shapes, ``16 n N``.
     Refused (``refusal`` set) beyond :data:`MAX_MODAL_SECONDS`, beyond the memory limit
     (:func:`rrvctl.limits.memory_limit_bytes`) or, sparse, for more than half the spectrum.
     """
@@ -517,8 +519,11 @@ def modal_cost(
         base, per = _modes_per_sleeper(params, float(fmax), track)
         sleepers = params.track.n_sleepers if track == "elastic" else 0
         n_modes = int(min(n_dof, max(0.0, round(base + per * sleepers))))
+        # the Lanczos slices, then the dense damped eigenproblem of the N projected modes
         seconds = SPARSE_SECONDS_PER_DOF_MODE * n_dof * max(n_modes, 1)
+        seconds += DENSE_SECONDS_PER_STATE3 * (2.0 * n_modes) ** 3
         memory = _BASE_BYTES + SPARSE_BYTES_PER_DOF_MODE * n_dof * max(n_modes, 1)
+        memory += dense_bytes(n_modes) + 16 * n_dof * n_modes  # and the complex mode shapes
         over = (
             f"the ~{n_modes} modes below {fmax:g} Hz are more than half of the model's "
             f"{n_dof}: the dense analysis (no `fmax`) is the one for them"
@@ -590,19 +595,24 @@ def _undamped_slices(
 
 
 def _sparse(model: CoupledModel, fmax: float) -> ModalAnalysis:
-    """Modes below ``fmax``: undamped modes by shift-invert Lanczos, modal damping."""
+    """Modes below ``fmax``: the model projected on its undamped modes below ``fmax`` (shift-
+    invert Lanczos), then the damped eigenproblem of the projection, its damping in full."""
     stiffness = sp.csc_array(model.linear_stiffness)
     mass = sp.csc_array(model.mass)
     with threadpool_limits(1):  # BLAS-2 on ARPACK's vectors: threads only contend
-        omega2, phi = _undamped_slices(stiffness, mass, (2 * np.pi * fmax) ** 2)
-    omega = np.sqrt(np.maximum(omega2, 0.0))
-    # modal damping zeta = phi^T C phi / (2 omega phi^T M phi) (M-normalised by ARPACK)
-    modal_c = np.sum(phi * (sp.csr_array(model.damping) @ phi), axis=0)
-    modal_m = np.sum(phi * (sp.csr_array(model.mass) @ phi), axis=0)
-    zeta = modal_c / (2.0 * omega * modal_m)
-    root = np.sqrt((1.0 - zeta * zeta).astype(complex))
-    eigenvalues = omega * (-zeta + np.where(zeta < 1.0, 1j * root, np.real(-1j * root)))
-    return _labelled(model, eigenvalues, _energy_shares(model, phi))
+        _, phi = _undamped_slices(stiffness, mass, (2 * np.pi * fmax) ** 2)
+        # q = phi r: M_r r'' + C_r r' + K_r r = 0, C_r = phi^T C phi with its off-diagonal
+        # terms (the dampers couple the modes: the modal, diagonal C_r is wrong by a third in
+        # the car-body bounce of a coach with heavy secondary damping)
+        n_r = phi.shape[1]
+        m_r = phi.T @ (mass @ phi)
+        a = np.zeros((2 * n_r, 2 * n_r))
+        a[:n_r, n_r:] = np.eye(n_r)
+        a[n_r:, :n_r] = -np.linalg.solve(m_r, phi.T @ (stiffness @ phi))
+        a[n_r:, n_r:] = -np.linalg.solve(m_r, phi.T @ (sp.csr_array(model.damping) @ phi))
+        eigenvalues, vectors = sla.eig(a, overwrite_a=True, check_finite=False)
+    keep = (eigenvalues.imag >= 0.0) & (np.abs(eigenvalues) <= 2 * np.pi * fmax)  # as _modes
+    return _modes(model, eigenvalues[keep], phi @ vectors[:n_r, keep], fmax=fmax)
 
 
 def modal_analysis(
@@ -618,11 +628,13 @@ def modal_analysis(
     method : {"auto", "dense", "sparse"}
         ``"dense"``: every eigenvalue of the ``2 n`` first-order state matrix (LAPACK), exact
         with the damping as it is; up to :data:`MAX_DENSE_DOF` DOFs. ``"sparse"`` (needs
-        ``fmax``): the undamped modes below ``fmax`` by shift-invert Lanczos on the sparse
-        ``K``, ``M``, in slices (:func:`_undamped_slices`), with the modal damping ratio
-        ``zeta = phi^T C phi / (2 omega phi^T M phi)``: memory and time linear in the track
-        length. ``"auto"``: dense up to :data:`SPARSE_ABOVE` DOFs or without ``fmax``, sparse
-        above.
+        ``fmax``): the undamped modes ``phi`` below ``fmax`` by shift-invert Lanczos on the
+        sparse ``K``, ``M``, in slices (:func:`_undamped_slices`), then every eigenvalue of
+        the model projected on them, ``q = phi r``, with the projected damping
+        ``phi^T C phi`` in full (the dampers couple the modes); the slices' memory and time
+        grow with the track length times the number of modes, the projected problem's with
+        the cube of the number of modes. ``"auto"``: dense up to :data:`SPARSE_ABOVE` DOFs or
+        without ``fmax``, sparse above.
 
     Returns
     -------
@@ -639,11 +651,14 @@ def modal_analysis(
 
     Notes
     -----
-    The sparse method's natural frequencies are the undamped ones ``omega`` and its damping
-    ratios the modal (diagonal) approximation of the damping, exact for damping proportional
-    to the mode and first order in the rest. On the 40-sleeper default preset the vehicle
-    modes agree with the dense method to 0.5 % in frequency; track modes with strong damping
-    coupling (``zeta`` above about 0.2) differ by more in their damping ratio.
+    The sparse method leaves out the modes above ``fmax`` (a Ritz approximation: the
+    frequencies near ``fmax`` a little low, by the static flexibility of the modes left
+    out), but not the coupling of the kept modes through the damping: on a 60-sleeper track
+    the vehicle modes of every preset agree with the dense method within 0.5 % in frequency
+    and 0.002 in damping ratio, the overdamped ones included. The modal (diagonal) damping
+    ``zeta = phi^T C phi / (2 omega)`` that it replaced is exact only for damping
+    proportional to the modes: it put the car-body bounce of the Zhai coach, whose secondary
+    dampers couple car body and bogies strongly, at 1.06 Hz against the exact 1.62 Hz.
 
     See Also
     --------

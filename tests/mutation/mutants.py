@@ -509,6 +509,23 @@ MUTANTS: tuple[Mutant, ...] = (
         "tests/consistency/test_integrators.py::test_a_corner_in_the_profile_needs_the_contact_resonance_step",
     ),
     _m(
+        "sparse-modes-modal-damping",
+        "rrvctl/modal.py",
+        "a[n_r:, n_r:] = -np.linalg.solve(m_r, phi.T @ (sp.csr_array(model.damping) @ phi))",
+        "a[n_r:, n_r:] = -np.diag(np.diag(phi.T @ (sp.csr_array(model.damping) @ phi)))",
+        "the sparse modal analysis keeps the modal (diagonal) damping only: the dampers' "
+        "coupling of the modes lost",
+        "tests/unit/test_modal.py::test_sparse_modes_agree_with_the_dense_damped_modes",
+    ),
+    _m(
+        "energy-share-no-conjugate",
+        "rrvctl/modal.py",
+        "energies.append(np.real(np.sum(np.conj(part) * (block @ part), axis=0)))",
+        "energies.append(np.real(np.sum(part * (block @ part), axis=0)))",
+        "kinetic-energy shares of a complex mode shape without the conjugate (phi^T M phi)",
+        "tests/unit/test_modal.py::test_energy_shares_are_fractions_of_the_kinetic_energy",
+    ),
+    _m(
         "ga-loop-band-neighbour",
         "rrvctl/tuning/problem.py",
         "x_new[i] += a_lo[i] * x_pad[i]",

@@ -128,7 +128,7 @@ def no_long_work(monkeypatch):
     ("argv", "message"),
     [
         (("--sleepers", "40000", "--fmax", "200"), r"sparse analysis of the ~\d+ modes below 200 "
-         r"Hz of 240014 DOF: about [\d.]+ h and [\d.]+ GiB; more than the 10 min limit"),
+         r"Hz of 240014 DOF: about [\d.]+ h and [\d.]+ [GT]iB; more than the 10 min limit"),
         (("--sleepers", "1000", "--fmax", "1e9"), r"more than half of the model's 6014"),
         (("--sleepers", "1000", "--all"), r"dense analysis of all 12028 states of 6014 DOF: "
          r"about [\d.]+ min"),
@@ -144,8 +144,8 @@ def test_modes_beyond_the_limits_are_refused_before_the_work(capsys, no_long_wor
     # --force goes past the time estimate, never past the memory limit
     from rrvctl.limits import memory_limit_bytes
 
-    size = re.search(r"and ([\d.e+]+) (MiB|GiB)", err)
-    need = float(size.group(1)) * (2**30 if size.group(2) == "GiB" else 2**20)  # [bytes]
+    size = re.search(r"and ([\d.e+]+) (MiB|GiB|TiB)", err)
+    need = float(size.group(1)) * {"MiB": 2**20, "GiB": 2**30, "TiB": 2**40}[size.group(2)]
     assert ("--force" in err) is (need <= memory_limit_bytes())
 
 

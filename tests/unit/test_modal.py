@@ -204,16 +204,47 @@ def test_sparse_slices_find_every_undamped_mode_below_the_limit(model_60, monkey
     assert np.max(np.abs(residual)) < 1e-6 * np.max(np.abs(k @ phi))
 
 
-def test_sparse_modes_agree_with_the_dense_damped_modes(model_60):
-    """The vehicle modes of the sparse method (undamped frequency, modal damping) against the
-    exact damped eigenvalues: frequencies within 1 %, damping ratios within 0.01."""
-    dense = modal_analysis(model_60, fmax=60.0, method="dense")
-    sparse = modal_analysis(model_60, fmax=60.0, method="sparse")
+@pytest.mark.parametrize("preset", VEHICLE_PRESETS)
+def test_sparse_modes_agree_with_the_dense_damped_modes(preset):
+    """The sparse method (the model projected on its undamped modes below 60 Hz, the damping
+    projected in full) against the exact damped eigenvalues on a 60-sleeper track: the same
+    modes with the same labels, the vehicle's (overdamped ones included) within 0.5 % in
+    frequency and 0.002 in damping ratio (measured: 0.4 % and 0.0014 at most, the wheelsets
+    and bogies). The modal damping it replaced put the Zhai coach's car-body bounce at
+    1.06 Hz with damping 0.73 (exact: 1.62 Hz, 0.59): its secondary dampers couple the modes."""
+    from rrvctl.parameters import replace_path
+
+    model = build_model(replace_path(load_preset(preset), "track.n_sleepers", 60))
+    dense = modal_analysis(model, fmax=60.0, method="dense")
+    sparse = modal_analysis(model, fmax=60.0, method="sparse")
     assert all(m.freq_hz <= 60.0 for m in dense) and all(m.freq_hz <= 60.0 for m in sparse)
-    for label in VEHICLE_MODES:
+    assert [m.label for m in sparse] == [m.label for m in dense]
+    vehicle = [m.label for m in dense if not m.label.startswith("track")]
+    assert set(VEHICLE_MODES) <= {label.removesuffix(".overdamped") for label in vehicle}
+    for label in vehicle:
         a, b = dense.find(label), sparse.find(label)
-        assert b.freq_hz == pytest.approx(a.freq_hz, rel=0.01), label
-        assert b.damping_ratio == pytest.approx(a.damping_ratio, abs=0.01), label
+        assert b.kind == a.kind, label
+        assert b.freq_hz == pytest.approx(a.freq_hz, rel=0.005), label
+        assert b.damping_ratio == pytest.approx(a.damping_ratio, abs=0.002), label
+
+
+@pytest.mark.parametrize("method", ["dense", "sparse"])
+def test_energy_shares_are_fractions_of_the_kinetic_energy(model_60, method):
+    """Each mode's shares lie in [0, 1] and add up to 1, and a complex mode shape's phase does
+    not change them (``phi_g^H M_gg phi_g``: without the conjugate, ``phi^T M phi`` of a
+    damped mode's complex shape turns shares negative)."""
+    from rrvctl import modal
+
+    analysis = modal_analysis(model_60, fmax=60.0, method=method)
+    for mode in analysis:
+        shares = np.array(list(mode.energy_share.values()))
+        assert shares.min() >= -1e-12 and shares.max() <= 1.0 + 1e-12, mode.label
+        assert shares.sum() == pytest.approx(1.0, abs=1e-12), mode.label
+    rng = np.random.default_rng(3)
+    phi = rng.standard_normal((model_60.n_dof, 4)) + 1j * rng.standard_normal((model_60.n_dof, 4))
+    turned = modal._energy_shares(model_60, phi * np.exp(1j * np.pi / 3))
+    for a, b in zip(modal._energy_shares(model_60, phi), turned, strict=True):
+        assert b == pytest.approx(a, abs=1e-12)
 
 
 def test_dense_with_fmax_is_the_subset_of_all_modes(model):
