@@ -386,6 +386,32 @@ def test_nmv_vertical_takes_the_95th_percentile_of_5s_blocks() -> None:
     assert cf.nmv_vertical(t, a) == pytest.approx(expected, rel=1e-2)
 
 
+def test_comfort_metrics_give_nmv_from_exactly_one_5s_block() -> None:
+    """A record of exactly 5 s (500 samples at 10 ms) is one EN 12299 block: N_MV is given;
+    one sample fewer, none."""
+    t = np.arange(500) * 0.01
+    a = np.sin(2.0 * np.pi * t)
+    assert cf.comfort_metrics(0.01, a).nmv == pytest.approx(
+        cf.nmv_vertical(0.01, a, window=5.0), rel=1e-12
+    )
+    assert cf.comfort_metrics(0.01, a[:-1]).nmv is None
+
+
+def test_fft_weighting_filters_from_rest_not_circularly() -> None:
+    """A burst at the end of a quiet record: the weighted signal is the analog filter's
+    response from rest (python-control, the same Wk), quiet before the burst. A circular FFT
+    filter would wrap the burst's ring-down onto the start (measured: 0.445 of the peak there;
+    zero-padded: 1e-6)."""
+    dt = 1e-3
+    t = np.arange(10_000) * dt
+    a = np.where(t >= 9.0, np.sin(2.0 * np.pi * 5.0 * (t - 9.0)), 0.0)
+    y = cf.weight_signal(dt, a, "wk")
+    expected = ct.forced_response(cf.weighting("wk"), t, a).outputs
+    peak = np.max(np.abs(expected))
+    assert np.max(np.abs(y[t < 9.0])) < 1e-4 * peak
+    assert np.max(np.abs(y - expected)) < 2e-3 * peak
+
+
 def test_nmv_vertical_short_record_is_an_error() -> None:
     t = np.arange(0.0, 4.0, 0.01)
     with pytest.raises(ParameterError, match=r"at least `window` = 5 s for N_MV; got 400 samples"):

@@ -438,6 +438,26 @@ def test_discrete_controller_from_its_json_record_is_the_same_controller():
 # the anti-aliasing filters of the measured channels
 
 
+def test_each_sensor_noise_enters_its_own_measurement(rigid):
+    """The noise inputs reach the measurements through ``D`` only, each its own sensor's by
+    name at that sensor's level (accelerometers [m/s^2], stroke sensors [m]), as the simulator
+    adds them: the frequency-domain noise model and the time domain see the same sensors."""
+    from rrvctl.sensors import MEASUREMENTS, NOISE_INPUTS, SensorSet
+    from rrvctl.signals import control_name
+
+    sensors = SensorSet(acceleration_noise=0.01, stroke_noise=1e-4)
+    sys = sampled_plant(rigid, sensors=sensors).system
+    noise = [sys.input_labels.index(control_name(n)) for n in NOISE_INPUTS]
+    measured = [sys.output_labels.index(control_name(m)) for m in MEASUREMENTS]
+    level = {"sensor.acc_front": 0.01, "sensor.acc_rear": 0.01}
+    level |= {"sensor.stroke_front": 1e-4, "sensor.stroke_rear": 1e-4}
+    for i, source in zip(noise, NOISE_INPUTS, strict=True):
+        assert not np.asarray(sys.B)[:, i].any(), source
+        for j, name in zip(measured, MEASUREMENTS, strict=True):
+            same = source.removeprefix("noise.") == name.removeprefix("sensor.")
+            assert np.asarray(sys.D)[j, i] == (level[name] if same else 0.0), (source, name)
+
+
 def test_antialias_filter_is_the_second_order_butterworth():
     """``H = w^2 / (s^2 + sqrt(2) w s + w^2)``: unit DC gain, -3 dB and -90 deg at the cutoff,
     ``1 / sqrt(1 + (f / f_c)^4)`` above it (16 dB down at the 500 Hz Nyquist frequency)."""

@@ -553,6 +553,25 @@ def test_random_profile_validation(build, match):
         build()
 
 
+@pytest.mark.parametrize(
+    "profile",
+    [RandomProfile.fra(4, seed=0), RandomProfile.german("high", seed=0)],
+    ids=["fra4", "german-high"],
+)
+def test_the_components_tile_the_band(profile):
+    """The harmonics ``n dOmega`` run from the band's lower to its upper edge, each carrying the
+    spectrum's integral over its own bin clipped to the band, so their powers ``a_n^2 / 2``
+    add up to the band's whole variance (exactly, by the closed-form integral: a bin left out
+    at either edge is missing from the sum)."""
+    n, amplitude, _ = profile._components
+    step = profile.omega_step
+    assert abs(n[0] * step - profile.omega_min) <= 0.5 * step
+    assert abs(n[-1] * step - profile.omega_max) <= 0.5 * step
+    assert np.all(np.diff(n) == 1)
+    total = profile.spectrum.integral(profile.omega_min, profile.omega_max)
+    assert np.sum(amplitude**2 / 2) == pytest.approx(total, rel=1e-11)
+
+
 def test_few_components_still_match_variance():
     profile = RandomProfile.fra(2, seed=1, n_components=16, wavelength_min=2.0, wavelength_max=50.0)
     z = profile.profile(profile.ramp_length + np.arange(4096) * profile.period / 4096)

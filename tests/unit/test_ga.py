@@ -352,6 +352,57 @@ def test_stall_test_does_not_fire_while_improving():
     assert result.n_generations == 30
 
 
+def _state_after(history: list[float]) -> ga_module._RunState:
+    return ga_module._RunState(
+        generation=len(history), population=np.zeros((4, 3)), costs=np.zeros(4),
+        history=list(history), mean_history=list(history), n_evaluations=0, n_penalised=0,
+        best_x=np.zeros(3), best_cost=min(history), step=1.0,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("history", "tolerance", "stops"),
+    [
+        ([1.1, 1.0, 1.0, 1.0, 1.0, 1.0], 0.01, False),  # (1.1 - 1) / 5 = 0.02 > 0.01
+        ([1.1, 1.0, 1.0, 1.0, 1.0, 1.0], 0.021, True),  # 0.02 <= 0.021
+        ([1.05, 1.0, 1.0, 1.0, 1.0, 1.0], 0.02, True),  # 0.01: the change per generation
+        ([9.0, 1.1, 1.0, 1.0, 1.0, 1.0, 1.0], 0.01, False),  # the window is the last 5 steps
+        ([1.0, 1.0, 1.0, 1.0, 1.0], 1.0, False),  # W + 1 generations needed first
+    ],
+)
+def test_stall_test_is_the_average_relative_change_over_the_window(history, tolerance, stops):
+    """MATLAB's stall test with W = 5: ``|f(g - W) - f(g)| / (W max(1, |f(g)|))`` of the best
+    costs of the last W generations against ``function_tolerance``."""
+    settings = GASettings(generations=100, stall_generations=5, function_tolerance=tolerance)
+    reason = ga_module._stop_reason(_state_after(history), settings)
+    assert bool(reason) is stops, reason
+
+
+def test_gaussian_mutation_shrinks_linearly_to_the_last_generation(monkeypatch):
+    """MATLAB's mutationgaussian: ``sigma = scale (1 - shrink g / G) (upper - lower)`` for the
+    generation ``g = 1 .. G`` being made: 7.5, 5, 2.5 and 0 times the bounds' width 10 of a
+    4-generation run with scale 1 and shrink 1."""
+    seen = []
+    original = ga_module.tools.mutGaussian
+
+    def recording(individual, mu, sigma, indpb):
+        seen.append(tuple(sigma))
+        return original(individual, mu, sigma, indpb)
+
+    monkeypatch.setattr(ga_module.tools, "mutGaussian", recording)
+    settings = GASettings(
+        population_size=8, generations=4, mutation="gaussian", mutation_scale=1.0,
+        mutation_shrink=1.0, stall_generations=100,
+    )  # fmt: skip
+    run_ga(shifted_sphere, LOWER3, UPPER3, settings, seed=1)
+    _, _, n_mutants, _ = generation_counts(settings)
+    assert n_mutants > 0 and len(seen) == 4 * n_mutants
+    for g in range(4):
+        expected = 10.0 * (1.0 - (g + 1) / 4)
+        for sigma in seen[g * n_mutants : (g + 1) * n_mutants]:
+            assert sigma == pytest.approx((expected,) * 3, abs=1e-12), g
+
+
 def test_callback_can_stop_the_run():
     seen = []
 

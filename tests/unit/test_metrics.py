@@ -117,6 +117,14 @@ def test_rms_is_time_weighted_on_uneven_grids():
     assert metrics.rms(None, [3.0, -4.0]) == pytest.approx(math.sqrt(12.5), rel=1e-12)
 
 
+def test_rms_of_a_record_that_starts_late():
+    """The mean is over the record's own length ``t[-1] - t[0]``, not from ``t = 0``."""
+    t = np.linspace(1.0, 2.0, 1001)
+    assert metrics.rms(t, np.full(t.size, 3.0)) == pytest.approx(3.0, rel=1e-12)
+    t = np.linspace(10.0, 12.0, 2001)  # two periods of 1 s, ten seconds in
+    assert metrics.rms(t, 2.0 * np.sin(2.0 * np.pi * t)) == pytest.approx(math.sqrt(2.0), rel=1e-6)
+
+
 def test_iae_ise_itae_of_an_exponential_error():
     # ∫ e^-t = 1, ∫ e^-2t = 1/2, ∫ t e^-t = 1 over [0, inf)
     t = np.linspace(0.0, 40.0, 40001)

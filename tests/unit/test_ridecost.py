@@ -251,6 +251,26 @@ def test_quasi_static_matches_a_time_domain_run(plant, params):
     assert passive.bound("carbody.z")[0] > 0.99
 
 
+def test_quasi_static_terms_of_pure_delays_closed_form():
+    """A one-sample delay of the leading wheel, ``y = eta_1(t - dt)``, and the trailing
+    wheel itself, ``y = eta_4(t) = eta_1(t - tau)`` with ``tau = (x_1 - x_4) / V``: a delay
+    ``T`` has ``F(s) = exp(-s T)``, so ``F(0) = 1``, ``F'(0) = -T``, ``F''(0) = T^2``, and the
+    design geometry gives level ``dh``, gradient ``-T g V`` and curve ``T^2 V^2 / (2 R)``."""
+    dt, v, radius, grad, dh = 0.01, 20.0, 2000.0, 0.025, 1.0
+    x = [9.9, 7.4, -7.4, -9.9]
+    qs = quasi_static(
+        [[0.0]], [[1.0, 0.0, 0.0, 0.0]], [[1.0], [0.0]], [[0.0] * 4, [0.0, 0.0, 0.0, 1.0]],
+        outputs=("lead", "trail"), dt=dt, speeds=[v], wheel_positions=x,
+        geometry=DesignGeometry(vertical_curve_radius=radius, gradient=grad, level_change=dh),
+    )  # fmt: skip
+    for name, delay in (("lead", dt), ("trail", (x[0] - x[3]) / v)):
+        assert qs.level(name)[0] == pytest.approx(dh, rel=1e-9), name
+        assert qs.gradient(name)[0] == pytest.approx(-delay * grad * v, rel=1e-9), name
+        assert qs.curve(name)[0] == pytest.approx(delay**2 * v**2 / (2 * radius), rel=1e-9), name
+        expected = dh + delay * grad * v + delay**2 * v**2 / (2 * radius)
+        assert qs.bound(name)[0] == pytest.approx(expected, rel=1e-9), name
+
+
 def test_band_mean_squares_of_a_one_pole_system_closed_form():
     """``x+ = a x + eta``, ``y = x`` on white input of one-sided PSD g: over a band
     ``[f1, f2)`` the mean square is ``g / (2 pi dt) [F(theta2) - F(theta1)]`` with

@@ -452,3 +452,58 @@ def test_spectral_response_is_the_ride_cost_of_the_same_sampled_loop(rigid_model
     spectral = spectral_response(rigid_model, FRA6, 10.0, controller=design).metrics()
     assert spectral.rms == pytest.approx(ride.rms("carbody.acc_z")[0], rel=1e-4)
     assert spectral.weighted_rms_wb == pytest.approx(ride.rms("carbody.acc_z", "wb")[0], rel=1e-4)
+
+
+def _flat_response(freq_hz: np.ndarray, psd: np.ndarray):
+    from rrvctl.stochastic import SpectralResponse
+
+    return SpectralResponse(
+        freq_hz=freq_hz, input_psd=np.ones_like(freq_hz), outputs=("carbody.acc_z",),
+        response=np.zeros((freq_hz.size, 1), dtype=complex), psd={"carbody.acc_z": psd},
+        speed=10.0,
+    )  # fmt: skip
+
+
+def test_statistical_bandwidth_of_white_noise_through_a_one_pole_low_pass():
+    """White noise on 0-1000 Hz through ``1 / (1 + s / (2 pi f_c))``, ``f_c`` = 1 Hz: the
+    weighted PSD is ``1 / (1 + x^2)``, ``x = f / f_c``, so ``B_e = f_c atan(X)^2 /
+    (atan(X) / 2 + X / (2 (1 + X^2)))`` = 3.13759 Hz with ``X = 1000`` (pi f_c for an
+    unbounded band); the weighting enters squared, ``|W|^2``."""
+    import control as ct
+
+    f = np.linspace(0.0, 1000.0, 400_001)
+    response = _flat_response(f, np.ones_like(f))
+    big_x = 1000.0
+    expected = math.atan(big_x) ** 2 / (0.5 * math.atan(big_x) + 0.5 * big_x / (1 + big_x**2))
+    low_pass = ct.tf([1.0], [1.0 / (2 * np.pi), 1.0])
+    assert response.statistical_bandwidth("carbody.acc_z", low_pass) == pytest.approx(
+        expected, rel=1e-6
+    )
+    assert response.statistical_bandwidth("carbody.acc_z") == pytest.approx(1000.0, rel=1e-9)
+
+
+def test_nmv_percentile_is_the_chi_square_percentile_of_5s_blocks():
+    """N_MV,p95 = 6 a_Wb sqrt(q95(nu) / nu) with ``nu = 2 B_e T`` degrees of freedom (Bendat &
+    Piersol 8.2.1), a_Wb and B_e integrated here from ``G |Wb|^2`` by the trapezoidal rule."""
+    from scipy.stats import chi2
+
+    from rrvctl.comfort import weighting
+
+    f = np.linspace(0.0, 80.0, 160_001)
+    g = 1e-3 / (1.0 + (f / 1.5) ** 4)  # [(m/s^2)^2/Hz], a car-body-like band
+    response = _flat_response(f, g)
+    gw = g * np.abs(weighting("wb")(2j * np.pi * f)) ** 2
+    mean_square = float(np.sum(0.5 * (gw[1:] + gw[:-1]) * np.diff(f)))
+    squares = float(np.sum(0.5 * (gw[1:] ** 2 + gw[:-1] ** 2) * np.diff(f)))
+    nu = 2.0 * (mean_square**2 / squares) * 5.0
+    expected = 6.0 * math.sqrt(mean_square) * math.sqrt(chi2.ppf(0.95, nu) / nu)
+    assert response.nmv_percentile() == pytest.approx(expected, rel=1e-9)
+    assert response.nmv_percentile(percentile=50.0) < response.nmv_percentile()
+
+
+def test_contact_loss_is_counted_after_the_discard_only():
+    """Loss intervals straddling the start of the analysed record count from there on."""
+    from rrvctl.stochastic import _loss_after
+
+    intervals = [[(0.5, 1.5), (2.0, 3.0)], [], [(0.0, 0.2)], [(4.0, 4.5)]]
+    np.testing.assert_allclose(_loss_after(intervals, 1.0), [1.5, 0.0, 0.0, 0.5], atol=1e-15)

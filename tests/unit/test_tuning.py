@@ -80,6 +80,26 @@ def test_reduced_loop_is_python_controls_sampled_feedback(model, params, plants,
     np.testing.assert_array_equal(measured, out[:2])
 
 
+def test_wheel_inputs_at_the_sample_midpoints_converge_at_second_order(model):
+    """The GA's plant holds each wheel input over a sample; taken at the interval's midpoint
+    the held value is the interval's mean to second order, so the 1 ms loop matches the
+    same loop at 0.1 ms: car-body displacements within 6e-6 of their peaks, accelerations
+    1.1e-3 (measured). Taken at the interval's start, the inputs lag by half a sample:
+    3.7e-3 and 1.7e-2."""
+    from rrvctl.tuning.problem import closed_loop_response
+
+    out = {}
+    for dt in (1e-3, 1e-4):
+        plant = reduced_plant(model, dt=dt, f_max=100.0)
+        eta = _wheel_midpoints(model, surface_irregularity(), 7.5, dt, 2.0)
+        out[dt], status = closed_loop_response(plant, None, eta)
+        assert status == 0
+    coarse, fine = out[1e-3][:4], out[1e-4][:4, ::10]  # no actuator force: passive
+    error = np.max(np.abs(coarse - fine), axis=1) / np.max(np.abs(fine), axis=1)
+    assert np.all(error[:2] < 1e-4), error  # carbody.z, carbody.pitch
+    assert np.all(error[2:4] < 5e-3), error  # carbody.acc_z, carbody.acc_pitch
+
+
 def test_unstable_gains_get_the_finite_penalty(plants, eta):
     """The paper's Table 2 gains destabilise the bounce loop of the estimated road-rail vehicle
     (a 4.2 Hz pole pair in the right half plane): the GA sees the penalty, never a crash."""
