@@ -538,3 +538,61 @@ def test_nsga2_penalises_failed_evaluations():
 def test_nsga2_validation(kwargs, match):
     with pytest.raises(ParameterError, match=match):
         run_nsga2(zdt1, [0.0] * 3, [1.0] * 3, **kwargs)
+
+
+def test_every_recorded_cost_is_the_cost_of_its_individual():
+    """After each generation the population's costs are those of its own rows (elites keep
+    theirs without a new evaluation), and the best is the best of them."""
+    seen = []
+
+    def callback(state):
+        seen.append((state.population.copy(), state.costs.copy(), state.cost))
+        return False
+
+    settings = GASettings(population_size=12, generations=6, elite_count=3)
+    run_ga(shifted_sphere, LOWER3, UPPER3, settings, seed=4, callback=callback)
+    assert len(seen) == 6
+    best = math.inf
+    for population, costs, cost in seen:
+        assert costs.tolist() == [shifted_sphere(x) for x in population]
+        best = min(best, costs.min())
+        assert cost == best
+
+
+def test_crossover_children_come_from_two_parents(monkeypatch):
+    """Each crossover child is made of the pair ``parents[2 i], parents[2 i + 1]``: with the
+    selection monkeypatched to give every individual in turn, the pairs are of two individuals
+    but where the shuffle happens to pair one with itself (a child of one parent twice would
+    make every pair so)."""
+    pairs = []
+    original = ga_module._crossover_scattered
+
+    def recording(parent1, parent2):
+        pairs.append((parent1.copy(), parent2.copy()))
+        return original(parent1, parent2)
+
+    def each_once(expectation, n_parents, settings):
+        return [i % expectation.size for i in range(n_parents)]
+
+    monkeypatch.setattr(ga_module, "_crossover_scattered", recording)
+    monkeypatch.setitem(ga_module._SELECTION_FUNCTIONS, "stochastic_uniform", each_once)
+    settings = GASettings(population_size=20, generations=2, selection="stochastic_uniform")
+    run_ga(shifted_sphere, LOWER3, UPPER3, settings, seed=2)
+    _, n_crossover, _, _ = generation_counts(settings)
+    assert n_crossover > 0 and len(pairs) == 2 * n_crossover
+    assert sum(not np.array_equal(p1, p2) for p1, p2 in pairs) >= 0.8 * len(pairs)
+
+
+@pytest.mark.parametrize(
+    ("generation", "history", "expected"),
+    [
+        (1, [], 1.0),  # the first two generations start from the full step
+        (2, [5.0], 1.0),
+        (3, [5.0, 4.0], 1.0),  # improved: min(1, 4 step) with step 0.5
+        (3, [5.0, 5.0], 0.125),  # not improved: step / 4
+    ],
+)
+def test_adaptive_feasible_step_follows_matlabs_rule(generation, history, expected):
+    """mutationadaptfeasible's step: 1 for the first two generations, then four times larger
+    (at most 1) after a generation that improved the best cost, four times smaller else."""
+    assert ga_module._update_step(0.5, generation, history) == expected
