@@ -20,23 +20,22 @@ MILD = PIDSuspension.from_gains((1e6, 1e5, 3e4), (1e6, 1e5, 3e4))
 DT = 1e-3
 
 
-@pytest.mark.parametrize("controller", [MILD, Skyhook(3e4, 1e5)])
-def test_ideal_closed_loop_response_equals_the_interconnected_statespace(model, controller):
-    """The paper's continuous ideal-actuator loop (``ideal=True``)."""
+@pytest.mark.parametrize("controller", [MILD, Skyhook(3e4, 1e5), "lqr"])
+def test_ideal_closed_loop_response_equals_the_interconnected_statespace(
+    model, rigid_model, controller
+):
+    """The paper's continuous ideal-actuator loop (``ideal=True``); the LQR measures stroke
+    rates, which the fast path makes as ``j omega`` times the strokes."""
+    from rrvctl.controllers import LQR_MEASUREMENTS, lqr_suspension
+
+    if controller == "lqr":
+        controller = lqr_suspension(linearize(rigid_model))
     omega = 2 * np.pi * np.array([0.3, 1.0, 3.0, 8.0, 20.0])
     fast = closed_loop_frequency_response(
         model, controller, omega, outputs=["carbody.acc_z"], ideal=True
     )
-    plant = linearize(
-        model,
-        outputs=[
-            "carbody.z",
-            "carbody.pitch",
-            "carbody.vel_z",
-            "carbody.vel_pitch",
-            "carbody.acc_z",
-        ],
-    )
+    measured = [m for m in LQR_MEASUREMENTS if not m.endswith("_rate")]  # rates: closed_loop
+    plant = linearize(model, outputs=[*measured, "carbody.acc_z"])
     loop = closed_loop(plant, controller)
     ref = np.asarray(ct.frequency_response(loop, omega).complex)
     row = list(loop.output_labels).index("carbody_acc_z")

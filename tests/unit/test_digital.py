@@ -126,6 +126,8 @@ def test_second_order_actuator_has_unit_dc_gain_and_its_damping(rigid):
     z = np.exp(2j * np.pi * 10.0 * DT)
     phase = np.angle(plant.system(z)[i, 8] * z, deg=True)
     assert phase == pytest.approx(-90.0 - 0.5 * 360 * 10.0 * DT, abs=0.2)  # ZOH half sample
+    # and its magnitude there is 1 / (2 zeta), the damping's own signature
+    assert abs(plant.system(z)[i, 8]) == pytest.approx(1.0 / (2 * 0.7), rel=2e-3)
 
 
 def _independent_margins(model, actuator, controller, channel):
@@ -436,6 +438,121 @@ def test_discrete_controller_from_its_json_record_is_the_same_controller():
 
 # --------------------------------------------------------------------------------------------
 # the anti-aliasing filters of the measured channels
+
+
+def test_the_ideal_actuator_applies_the_mixed_command_at_once(rigid, params):
+    """The paper's ideal force: ``(front, rear) = (u1 + u2, u1 - u2)`` in the same sample, and
+    u1 = 1 N pushes the car body up by ``2 / m_c`` (both actuators, equal and opposite on the
+    bogies)."""
+    from rrvctl.actuator import IDEAL_ACTUATOR
+
+    sys = sampled_plant(rigid, actuator=IDEAL_ACTUATOR, f_max=None).system
+    cols = [sys.input_labels.index(n) for n in ("actuator_u1", "actuator_u2")]
+    rows = [sys.output_labels.index(n) for n in ("actuator_front", "actuator_rear")]
+    np.testing.assert_array_equal(np.asarray(sys.D)[np.ix_(rows, cols)], [[1, 1], [1, -1]])
+    acc = np.asarray(sys.D)[sys.output_labels.index("carbody_acc_z"), cols[0]]
+    assert acc == pytest.approx(2.0 / params.vehicle.carbody.mass, rel=1e-9)
+
+
+def test_dominant_pole_frequency_is_that_of_the_pole(rigid):
+    """``frequency_hz`` of the sampled loop's dominant pole is ``|arg z| / (2 pi dt)``: for a
+    skyhook on the car body the lightly damped car-body bounce, near its passive 1.12 Hz."""
+    result = sampled_stability(sampled_plant(rigid), Skyhook(3e4, 1e5))
+    z = complex(*result["dominant_pole"])
+    assert abs(z) == pytest.approx(result["spectral_radius"], rel=1e-12)
+    assert result["frequency_hz"] == pytest.approx(abs(np.angle(z)) / (2 * np.pi * DT), rel=1e-12)
+    assert 0.8 < result["frequency_hz"] < 1.3
+    assert result["growth_rate"] == pytest.approx(np.log(abs(z)) / DT, rel=1e-12)
+
+
+def test_a_front_rear_controller_is_kept_as_given_and_written_as_u1_u2():
+    """A controller whose outputs are the front and rear commands drives them as written
+    (``discretize``), and is stored on the channels ``u1 = (front + rear) / 2``,
+    ``u2 = (front - rear) / 2`` (``as_dict``)."""
+    d = np.array([[-1e4, 0.0, 0.0, 0.0], [0.0, -2e4, 0.0, 0.0]])
+    inputs = ["sensor_acc_front", "sensor_acc_rear", "sensor_stroke_front", "sensor_stroke_rear"]
+    sys = ct.ss(
+        np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((2, 0)), d, DT,
+        inputs=inputs, outputs=["actuator_front", "actuator_rear"],
+    )  # fmt: skip
+    controller = DiscreteController(sys)
+    np.testing.assert_array_equal(controller.discretize(DT)[3], d)
+    stored = controller.as_dict()
+    assert stored["outputs"] == ["actuator.u1", "actuator.u2"]
+    np.testing.assert_allclose(stored["D"], [[-5e3, -1e4, 0, 0], [-5e3, 1e4, 0, 0]], rtol=1e-15)
+
+
+@pytest.mark.parametrize("ideal", [True, False], ids=["ideal", "servo"])
+def test_an_accelerometer_bias_through_a_static_gain_is_held_by_the_actuators(rigid, ideal):
+    """``u1 = -K a_front`` with a constant bias ``e`` on the front accelerometer: the car body
+    settles (no acceleration left), so the controller commands ``-K e`` on u1, both actuators
+    hold it, whether the command reaches them at once (the ideal force, the feedthrough path
+    of the steady state) or through the servo and the computation delay."""
+    from rrvctl.actuator import IDEAL_ACTUATOR
+    from rrvctl.digital import measurement_bias_response
+    from rrvctl.sensors import MEASUREMENTS
+
+    plant = sampled_plant(rigid, actuator=IDEAL_ACTUATOR if ideal else None)
+    gain = 2000.0  # [N per m/s^2]
+    static = ct.ss(
+        np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((2, 0)), [[-gain, 0, 0, 0], [0, 0, 0, 0]],
+        plant.dt, inputs=[m.replace(".", "_") for m in MEASUREMENTS],
+        outputs=["actuator_u1", "actuator_u2"],
+    )  # fmt: skip
+    steady = measurement_bias_response(
+        plant, static, ["actuator.front", "actuator.rear", "carbody.acc_z"],
+        measurements=("sensor.acc_front",),
+    )[:, 0]  # fmt: skip
+    np.testing.assert_allclose(steady[:2], [-gain, -gain], rtol=1e-6)
+    assert abs(steady[2]) < 1e-6  # [m/s^2 per m/s^2]
+
+
+class _GivenLoop:
+    """A broken loop given by its frequency response, for the margins' search."""
+
+    grid = None
+    dt = DT
+
+    def __init__(self, response):
+        self.response = response
+
+    def __call__(self, omega):
+        return self.response(np.asarray(omega, dtype=float))
+
+
+def test_a_crossover_on_the_lead_side_needs_the_lag_to_the_next_minus_180():
+    """``L = (w_c / w) e^{+j 120 deg}``: the magnitude crosses 1 at ``w_c`` with the phase
+    60 deg on the lead side of -180 (python-control's PM -60), so a delay must add 300 deg of
+    lag, not 60, to reach -180: delay margin ``(300 pi / 180) / w_c``."""
+    from rrvctl.digital import _margins_of
+
+    w_c = 2 * np.pi * 2.0
+    margins = _margins_of(_GivenLoop(lambda w: (w_c / w) * np.exp(2j * np.pi / 3)))
+    assert margins["phase_margin_deg"] == pytest.approx(60.0, abs=1e-6)
+    assert margins["phase_margin_side"] == "lead"
+    assert margins["gain_crossover_hz"] == pytest.approx(2.0, rel=1e-6)
+    assert margins["delay_margin_s"] == pytest.approx(np.deg2rad(300.0) / w_c, rel=1e-6)
+    assert margins["gain_margin_db"] == np.inf  # the phase never reaches -180 deg
+
+
+def test_a_conditionally_stable_loop_reports_the_gain_margin_nearest_0_db():
+    """The phase passes -180 deg at 1 Hz with ``|L|`` = 10 dB and at 5 Hz with ``|L|`` = -3 dB
+    (a conditionally stable loop; far below and above, more crossings with larger margins):
+    the gain margin is the change of gain nearest 0 dB that destabilises, +3 dB at 5 Hz, not
+    the smallest value, the -10 dB at 1 Hz or the lower ones below it."""
+    from rrvctl.digital import _margins_of
+
+    w1, w2 = 2 * np.pi * 1.0, 2 * np.pi * 5.0
+    m1, m2 = 10 ** (10 / 20), 10 ** (-3 / 20)
+    slope = np.log(m1 / m2) / np.log(w2 / w1)
+
+    def response(w):
+        phase = -np.pi + 0.4 * np.log(w / w1) * np.log(w / w2)
+        return m1 * (w / w1) ** -slope * np.exp(1j * phase)
+
+    margins = _margins_of(_GivenLoop(response))
+    assert margins["gain_margin_db"] == pytest.approx(3.0, abs=1e-6)
+    assert margins["phase_crossover_hz"] == pytest.approx(5.0, rel=1e-6)
 
 
 def test_each_sensor_noise_enters_its_own_measurement(rigid):
