@@ -73,13 +73,15 @@ def _read(path: Path) -> dict[str, Any]:
     return data
 
 
-def _resolve(name: str) -> Path:
+def _resolve(name: str, what: str = "preset") -> Path:
+    """The file of preset ``name`` (a name of the package's presets or a path); ``what`` is the
+    parameter a refusal names."""
     if name.endswith(".toml") or "/" in name or "\\" in name:
         return Path(name)
     path = _preset_dir() / f"{name}.toml"
     if not path.exists():
         valid = ", ".join(info.name for info in list_presets())
-        raise ParameterError(f"`preset` must be one of {valid} or a .toml file; got {name!r}")
+        raise ParameterError(f"`{what}` must be one of {valid} or a .toml file; got {name!r}")
     return path
 
 
@@ -197,7 +199,7 @@ def load_preset(name: str = DEFAULT_PRESET, *, track: str | None = None) -> Para
     if track is not None or "track" not in data:
         if track_name is None:
             raise ParameterError(f"{path.name}: no [track] table and no `preset.track` named")
-        track_path = _resolve(track_name)
+        track_path = _resolve(track_name, "track" if track is not None else "preset.track")
         data["track"] = _track_of(track_path, _read(track_path))
     else:
         track_path = path

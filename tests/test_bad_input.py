@@ -458,6 +458,14 @@ CASES = [
         )
     ],
     ("out-existing-pipe", [*SIM, "--out", "pipe.csv"], 2, ["--out", "not a regular file"]),
+    ("receptance-track-preset", ["receptance", "--track-preset", "nope"], 2, ["`--track-preset`"]),
+    ("dt-one-step", [*SIM[:-2], "--duration", "0.1", "--dt", "0.5"], 2, ["`--duration`", "`--dt`"]),
+    (
+        "pid-sample-time-below-the-filters",
+        [*SIM, "--control", "pid", "--sample-time", "0.1"],
+        2,
+        ["`--sample-time` must be < 0.0025 s", "anti-aliasing"],
+    ),
     *(
         # a folder that is there but takes no file (procfs): not "no such file or directory"
         [("out-in-proc", [*SIM, "--out", "/proc/run.npz"], 2, ["'/proc'", "takes no new files"])]
@@ -694,7 +702,7 @@ CASES = [
         2,
         ["--checkpoint", "too long"],
     ),
-    ("reproduce-out-300", ["reproduce", "--out", "d/" + "x" * 300], 2, ["`out` folder", "255"]),
+    ("reproduce-out-300", ["reproduce", "--out", "d/" + "x" * 300], 2, ["`--out` folder", "255"]),
     # --- options that do nothing with the others given: refused, not ignored
     ("frame-and-moving", [*SIM, "--moving", "--frame", "fixed"], 2, ["--frame", "--moving"]),
     ("modes-all-and-fmax", ["modes", "--all", "--fmax", "50"], 2, ["--all", "--fmax"]),

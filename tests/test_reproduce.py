@@ -385,11 +385,11 @@ def test_api_rejects_bad_input_before_writing(tmp_path, stand_ins):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--preset", "nope"], "`preset` must be one of"),
+        (["--preset", "nope"], "`--preset` must be one of"),
         (["--workers", "0"], "--workers"),
         (["--seed", "-1"], "--seed"),
         (["--seed", "x"], "--seed"),
-        (["--scheduler", "nonsense"], "`scheduler` 'nonsense'"),
+        (["--scheduler", "nonsense"], "`--scheduler` 'nonsense'"),
     ],
 )
 def test_cli_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, argv, message):
@@ -407,7 +407,7 @@ def test_cli_out_must_be_a_writable_folder(tmp_path, capsys):
     target = tmp_path / "file.txt"
     target.write_text("not a folder")
     assert main(["reproduce", "--out", str(target)]) == 2
-    assert "`out` must be a folder" in capsys.readouterr().err
+    assert "`--out` must be a folder" in capsys.readouterr().err
     assert main(["reproduce", "--out", str(target / "sub")]) == 2
     assert "cannot be written" in capsys.readouterr().err
     assert target.read_text() == "not a folder"

@@ -168,6 +168,16 @@ def _controller(args: argparse.Namespace, params: Parameters) -> Any:
             "`--sample-time` goes with `--control pid` (the other controllers run at the "
             "preset's [actuator] sample_time)"
         )
+    if args.sample_time is not None:
+        from ..sensors import SensorSet
+
+        antialias = SensorSet().antialias_hz
+        if antialias is not None and antialias >= 0.5 / args.sample_time:
+            raise ParameterError(
+                f"`--sample-time` must be < {0.5 / antialias:g} s: the sensors' {antialias:g} Hz "
+                f"anti-aliasing filters need a Nyquist frequency above them (this one "
+                f"{0.5 / args.sample_time:g} Hz); got {args.sample_time:g}"
+            )
     if args.skyhook is not None and args.control != "skyhook":
         raise ParameterError("`--skyhook` goes with `--control skyhook`")
     if getattr(args, "ideal_actuator", False) and args.control == "passive":

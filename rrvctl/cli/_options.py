@@ -447,7 +447,8 @@ def _params(args: argparse.Namespace, *, dense: str | None = None) -> Parameters
                 f"{' and '.join(given)} {'sets' if len(given) == 1 else 'set'} "
                 "the finite-element track; `--track rigid` has none"
             )
-    params = load_preset(args.preset, track=getattr(args, "track_preset", None))
+    with named_as_options({"preset": "--preset", "track": "--track-preset"}):
+        params = load_preset(args.preset, track=getattr(args, "track_preset", None))
     sleepers = getattr(args, "sleepers", None)
     with named_as_options({"track.n_sleepers": "--sleepers"} if sleepers is not None else {}):
         if sleepers is not None:

@@ -44,7 +44,8 @@ def run_receptance(args: argparse.Namespace) -> Result:
     freq = _check_frequencies(args)
     # the track alone: a track file, or the track a vehicle preset names
     source = args.track_preset or args.preset
-    track = load_track(source)
+    with named_as_options({"preset": "--track-preset" if args.track_preset else "--preset"}):
+        track = load_track(source)
     with named_as_options({"track.n_sleepers": "--sleepers"} if args.sleepers is not None else {}):
         if args.sleepers is not None:
             track = dataclasses.replace(track, n_sleepers=args.sleepers)

@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from ._options import Payload, Result, add_preset, add_scheduler, add_seed, add_workers
+from ._options import (
+    Payload,
+    Result,
+    add_preset,
+    add_scheduler,
+    add_seed,
+    add_workers,
+    named_as_options,
+)
 
 
 def configure_reproduce(p: argparse.ArgumentParser) -> None:
@@ -35,15 +43,17 @@ def configure_reproduce(p: argparse.ArgumentParser) -> None:
 def run_reproduce(args: argparse.Namespace) -> Result:
     from ..reproduce import reproduce  # checks --out before any study
 
-    report = reproduce(
-        args.out,
-        preset=args.preset,
-        quick=args.quick,
-        seed=args.seed,
-        workers=1 if args.scheduler else args.workers,
-        scheduler=args.scheduler,
-        force=args.force,
-    )
+    options = {"out": "--out", "preset": "--preset", "scheduler": "--scheduler"}
+    with named_as_options(options):
+        report = reproduce(
+            args.out,
+            preset=args.preset,
+            quick=args.quick,
+            seed=args.seed,
+            workers=1 if args.scheduler else args.workers,
+            scheduler=args.scheduler,
+            force=args.force,
+        )
     cached = sum(r.cached for r in report.studies.values())
     payload = {
         "n_studies": len(report.studies),

@@ -25,6 +25,7 @@ from ._options import (
     add_plot,
     add_ride_options,
     float_range,
+    named_as_options,
     one_or_both,
 )
 from ._output import _note
@@ -230,12 +231,13 @@ def _excitation(args: argparse.Namespace, params: Parameters) -> Any:
         raise ParameterError(f"`--irregularity` {args.irregularity!r}: {err}") from None
     if args.dt is not None:
         shortest = float(excitation.shortest_length()) if excitation is not None else np.inf
-        limits.check_time_grid(
-            args.duration,
-            args.dt,
-            feature_time=shortest / args.speed if np.isfinite(shortest) else None,
-            n_dof=limits.model_dofs(params, track=args.track),
-        )
+        with named_as_options({"duration": "--duration", "dt": "--dt"}):
+            limits.check_time_grid(
+                args.duration,
+                args.dt,
+                feature_time=shortest / args.speed if np.isfinite(shortest) else None,
+                n_dof=limits.model_dofs(params, track=args.track),
+            )
     return excitation
 
 

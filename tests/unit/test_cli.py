@@ -130,7 +130,8 @@ def test_bode_any_named_pair(capsys, tmp_path):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["modes", "--preset", "nope"], "`preset` must be one of"),
+        (["modes", "--preset", "nope"], "`--preset` must be one of"),
+        (["modes", "--track-preset", "nope"], "`--track-preset` must be one of"),
         (["modes", "--sleepers", "5"], "`--sleepers` must be >= 16"),
         (["modes", "--sleepers", "x"], "argument --sleepers: must be an integer"),
         (["modes", "--track", "soft"], "argument --track: invalid choice"),
