@@ -159,3 +159,15 @@ def test_actuator_map_gives_the_papers_forces(params, model):
 def test_unknown_track_kind(params):
     with pytest.raises(ParameterError, match=r"`track` must be one of elastic, rigid"):
         build_model(params, track="soft")
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.1, 0.15])
+def test_static_equilibrium_starts_from_the_exact_solution(offset):
+    """The statically determinate wheel loads and their contact compression plus the rail's
+    compliance under each wheel make Newton's start exact, wheels over a sleeper or inside an
+    element: no iteration is needed (``iterations == 0``) and the loads are the hand ones."""
+    params = replace_path(load_preset(), "vehicle_offset", offset)
+    equilibrium = build_model(params).equilibrium
+    assert equilibrium.iterations == 0
+    loads = static_wheel_loads(params.vehicle, params.gravity)
+    np.testing.assert_allclose(equilibrium.wheel_loads, loads, rtol=1e-9)

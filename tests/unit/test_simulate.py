@@ -66,6 +66,27 @@ def test_linear_run_is_the_statespace(model):
     np.testing.assert_allclose(run["secondary1.stroke"], stroke, atol=1e-5 * np.abs(stroke).max())
 
 
+def test_linear_run_from_a_raised_rail_is_the_statespace(rigid_model):
+    """A rail 10 um higher everywhere from t = 0: the wheels start pushed into their springs,
+    the initial acceleration ``M^-1 (-B^T dP)`` throws the wheelsets up, and the run follows
+    python-control's forced response of the same step (measured: 4.6e-4 of the contact
+    force's peak, 2.3e-4 of the car body's; with the initial acceleration's sign flipped,
+    1.3e-2 and 6.5e-3)."""
+    from rrvctl.excitation import MeasuredProfile
+
+    raised = MeasuredProfile(np.array([-40.0, 40.0]), np.array([1e-5, 1e-5]))
+    dt, duration = 1e-5, 0.05
+    sys = linearize(rigid_model, outputs=["carbody.acc_z", "contact1.force"])
+    timepts = np.arange(round(duration / dt) + 1) * dt
+    eta = raised.wheel_inputs(timepts, 7.5, rigid_model.params.vehicle.wheel_positions)
+    ref = ct.forced_response(sys, timepts, np.vstack([eta, np.zeros((2, timepts.size))]))
+    run = simulate(rigid_model, raised, speed=7.5, duration=duration, dt=dt, contact="linear")
+    acc, force = ref.outputs
+    dynamic = run["contact1.force"] - rigid_model.equilibrium.wheel_loads[0]
+    np.testing.assert_allclose(dynamic, force, atol=3e-3 * np.abs(force).max())
+    np.testing.assert_allclose(run["carbody.acc_z"], acc, atol=2e-3 * np.abs(acc).max())
+
+
 def test_controller_in_the_loop_matches_the_closed_loop_statespace(model):
     """Skyhook force on the car body, sign and loop checked against A + B K C; the simulator
     holds the command for one step (zero-order hold), an O(dt) difference."""

@@ -293,3 +293,21 @@ def test_timoshenko_rail_in_the_coupled_model_and_the_simulator(params):
     assert rail_z(tim) < rail_z(base) < 0.0
     result = simulate(tim, CosineDip(length=1.0, depth=0.002), speed=10.0, duration=0.3)
     assert result.success
+
+
+def test_each_layer_damps_across_its_own_spring():
+    """The damping matrix of the ballasted track: the pad's damper between the rail above a
+    sleeper and the sleeper, the ballast's between the sleeper and its ballast block, no
+    damper between rail and ballast (Zhai's three layers, each its own spring-damper)."""
+    track = load_track("zhai2004_ballasted_track")
+    assert track.pad.damping != track.ballast.damping  # (7.5e4 and 5.88e4 N s/m)
+    matrices = track_matrices(track)
+    damping = matrices.damping.toarray()
+    layers = zip(matrices.sleeper_nodes, matrices.sleeper_dofs, matrices.ballast_dofs, strict=True)
+    for node, sleeper, ballast in layers:
+        rail = matrices.node_dofs[node, 0]
+        assert damping[rail, sleeper] == pytest.approx(-track.pad.damping, rel=1e-12)
+        assert damping[sleeper, ballast] == pytest.approx(-track.ballast.damping, rel=1e-12)
+        expected = track.pad.damping + track.ballast.damping
+        assert damping[sleeper, sleeper] == pytest.approx(expected, rel=1e-12)
+        assert damping[rail, ballast] == 0.0
