@@ -262,7 +262,7 @@ def closed_loop_response(
     ``carbody.z`` and ``carbody.pitch``; ``discrete`` its ``discretize(plant.dt)`` when the
     caller has it already. The actuator is the plant's (``plant.actuator``); the command is
     saturated at the controller's ``force_limit``. ``measured_only``: the two measured rows
-    alone, ``(2, n)`` (the GA's cost needs no more; the same values, a sixth less work).
+    alone, ``(2, n)`` (the GA's cost needs no more; the same values, four output rows fewer).
     """
     if controller is None:
         ac, bc = np.zeros((0, 0)), np.zeros((0, 2))
