@@ -381,8 +381,9 @@ def _run_actuator(model: CoupledModel, controller: Any, actuator: Any) -> tuple[
 
     ``"ideal"``: None downstream (the paper's ideal force or the controller's lag). None:
     the preset's actuator for a controller without a lag of its own, else as ``"ideal"``.
-    With an actuator, a controller without a ``sample_time`` is sampled at the actuator's
-    (the loop of :mod:`rrvctl.digital`).
+    With an actuator, a controller without a ``sample_time`` is sampled at the actuator's,
+    and the actuator of a controller with its own takes that sample time (its computation
+    delay counts the controller's samples): the loop of :mod:`rrvctl.digital`.
     """
     if isinstance(actuator, str):
         if actuator != IDEAL_ACTUATOR_RUN:
@@ -407,6 +408,9 @@ def _run_actuator(model: CoupledModel, controller: Any, actuator: Any) -> tuple[
         and "sample_time" in {f.name for f in dataclasses.fields(controller)}
     ):
         controller = dataclasses.replace(controller, sample_time=actuator.sample_time)
+    sample = getattr(controller, "sample_time", None) if controller is not None else None
+    if sample and sample != actuator.sample_time:  # the controller's clock runs the loop
+        actuator = dataclasses.replace(actuator, sample_time=float(sample))
     return actuator, controller
 
 

@@ -889,6 +889,15 @@ MUTANTS: tuple[Mutant, ...] = (
         INSIDE_MOVING,
     ),
     _m(
+        "moving-position-start-of-step",
+        "rrvctl/simulate/_kernels.py",
+        "x_w = x0[w] + speed * t_next",
+        "x_w = x0[w] + speed * step * dt",
+        "the moving frame places each wheel where it stood at the start of the step",
+        "tests/validation/test_moving_vehicle.py"
+        "::test_moving_frame_converges_at_second_order_in_the_time_step",
+    ),
+    _m(
         "moving-contact-load",
         "rrvctl/simulate/_kernels.py",
         "g_sum += g * force[k]",

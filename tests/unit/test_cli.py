@@ -365,6 +365,19 @@ def test_simulate_pid_without_gains_says_the_paper_gains_are_used(capsys):
     assert [line.split(": ")[1] for line in rest] == ["warning"]  # the loop is unstable
 
 
+def test_simulate_sample_time_is_the_actuators_line(capsys):
+    """``--sample-time`` runs the PID and its one-sample computation delay on that clock;
+    the actuator the text and the JSON report is that one."""
+    argv = ["simulate", "--irregularity", "dip", "--speed", "7.5", "--duration", "0.05"]
+    argv += ["--model", "linear", "--control", "pid", "--sample-time", "0.002"]
+    code, out, err = run(capsys, *argv)
+    assert code == 0, err
+    assert "1 sample delay at 0.002 s" in out
+    code, js, err = run(capsys, *argv, "--json")
+    assert code == 0, err
+    assert json.loads(js)["linear"]["actuator"]["sample_time"] == 0.002
+
+
 def test_static_text_gives_units(capsys):
     code, out, _ = run(capsys, "static", "--track", "rigid")
     assert code == 0

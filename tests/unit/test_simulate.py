@@ -1,15 +1,18 @@
 """The time-domain simulator: equilibrium, linear vs StateSpace, controller loop, results."""
 
+import dataclasses
 import json
 
 import control as ct
 import numpy as np
 import pytest
 
+from rrvctl import digital
 from rrvctl.controllers import PAPER_GAINS, PIDSuspension
 from rrvctl.exceptions import ParameterError, SimulationError
 from rrvctl.excitation import CosineDip, WheelFlat
 from rrvctl.linear import linearize
+from rrvctl.parameters import to_dict
 from rrvctl.simulate import INTEGRATORS, SimulationResult, core, simulate, simulate_both
 
 from ..conftest import linear_ideal_run
@@ -314,5 +317,12 @@ def test_actuator_of_a_controlled_run(rigid_model):
     real = simulate(rigid_model, DIP, actuator=rigid_model.params.actuator, **kw)
     assert real.provenance["actuator"]["bandwidth_hz"] == rigid_model.params.actuator.bandwidth_hz
     assert real.provenance["controller"]["sample_time_s"] == rigid_model.params.actuator.sample_time
+    # a controller on a clock of its own: the recorded actuator is on it, as in the analyses
+    slow = dataclasses.replace(sky, sample_time=2e-3)
+    own = simulate(rigid_model, DIP, **{**kw, "controller": slow})
+    assert own.provenance["controller"]["sample_time_s"] == 2e-3
+    assert own.provenance["actuator"]["sample_time"] == 2e-3
+    actuator, _ = digital.loop_actuator(rigid_model, slow)
+    assert own.provenance["actuator"] == to_dict(actuator)
     with pytest.raises(ParameterError, match=r"`actuator` must be ActuatorParameters, 'ideal'"):
         simulate(rigid_model, DIP, actuator="real", **kw)

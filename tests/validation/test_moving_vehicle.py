@@ -115,6 +115,33 @@ def test_sleeper_passing_force_at_v_over_d_and_none_in_the_fixed_frame():
     assert freq[np.argmax(spectrum)] == pytest.approx(speed / d, abs=resolution)
 
 
+def test_moving_frame_converges_at_second_order_in_the_time_step():
+    """Newmark's average acceleration is second order in ``dt``, the moving contact points too.
+
+    Sleeper passing at 20 m/s (33 Hz), run with ``h = 0.2 ms`` and three halvings of it: the
+    wheelset's displacement and the car body's acceleration against the finest run differ by
+    ``C h^2``, so each halving divides the difference by about 4 (4.2 and 4.7 here; with the
+    finest run as reference the last ratio is ``(1/4 - 1/64) / (1/16 - 1/64) = 5`` at exact
+    second order). A wheel placed where it stood at the start of each step lags ``V dt``
+    behind: a first-order error (ratios 2.4 and 3.0). The contact force itself is left out:
+    the moving loads ring the rail's element modes (tens of kHz) at 1 N, 3e-5 of the load,
+    whatever the step.
+    """
+    speed, duration, h = 20.0, 0.3, 2e-4
+    params = moving_parameters(load_preset(), speed=speed, duration=duration, margin=12)
+    model = build_model(params)
+    halvings = (1, 2, 4, 8)
+    runs = {
+        k: simulate(model, None, speed=speed, duration=duration, frame="moving", dt=h / k)
+        for k in halvings
+    }
+    for name in ("wheelset1.z", "carbody.acc_z"):
+        finest = runs[8].signals[name][::8]  # on the coarsest run's time points
+        errors = [np.max(np.abs(runs[k].signals[name][::k] - finest)) for k in halvings[:3]]
+        ratios = [errors[0] / errors[1], errors[1] / errors[2]]
+        assert min(ratios) > 3.5, (name, errors)
+
+
 NAMES = ("contact1.force", "contact4.force", "carbody.acc_z", "wheelset1.acc_z")
 
 
