@@ -29,6 +29,7 @@ from rrvctl.tuning.engineering import (
     UNSTABLE,
     EngineeringProblem,
     EngineeringSettings,
+    _run_seed,
     design_plant,
     engineering_controller,
     infeasible_cost,
@@ -249,6 +250,45 @@ def test_evaluation_agrees_with_the_loop_report(setup, model):
     )
     np.testing.assert_allclose(ev.ratio, ratio, rtol=1e-9)
     assert ev.feasible == report["feasible"]
+
+
+def test_violations_are_the_closed_forms_of_the_evaluation(setup, model):
+    """Each violation is ``required / achieved`` less one on the quantity the evaluation
+    records: the margins against 6 dB / 45 deg plus the GA's guard (0.2 dB / 1 deg, so a
+    design the GA accepts keeps them after rounding), the strokes against the preset's
+    50 mm, the force peak against its 10 kN."""
+    settings, _, _, problem = setup
+    ev = problem.evaluate(U1, U2)
+    assert (settings.margin_guard_db, settings.margin_guard_deg) == (0.2, 1.0)
+    for ch, (gm, pm) in ev.margins.items():
+        assert ev.violations[f"{ch}.gain_margin"] == pytest.approx((6.2 - gm) / 6.2, rel=1e-12)
+        assert ev.violations[f"{ch}.phase_margin"] == pytest.approx((46.0 - pm) / 46.0, rel=1e-12)
+    act = model.params.actuator
+    assert (act.stroke_limit, act.force_limit) == (0.05, 10e3)
+    for name, values, limit in (
+        ("stroke_3sigma", ev.stroke_3sigma, act.stroke_limit),
+        ("stroke_quasi_static", ev.stroke_quasi_static, act.stroke_limit),
+        ("force_peak", ev.force_peak, act.force_limit),
+    ):
+        assert ev.violations[name] == pytest.approx(np.max(values) / limit - 1.0, rel=1e-12)
+
+
+def test_the_passive_reference_is_the_passive_vehicle_with_a_softened_damper(model):
+    """``damper_scale`` softens the design plant's passive dampers (the active part adds to
+    what is left); the comfort the ratio divides by stays that of the passive vehicle."""
+    wheels = model.params.vehicle.wheel_positions
+    refs = []
+    for scale in (1.0, 0.5):
+        settings = EngineeringSettings(alignment=None, disk_margin_db=None, damper_scale=scale)
+        plant, passive = design_plant(model, settings)
+        problem = EngineeringProblem(
+            plant, settings, wheel_positions=wheels, channel="u2", fixed=U1, passive=passive
+        )
+        refs.append(problem.passive_wb)
+    soft = design_plant(model, EngineeringSettings(damper_scale=0.5))[0]
+    assert not np.array_equal(soft.a, design_plant(model, EngineeringSettings())[0].a)
+    for name in refs[0]:
+        np.testing.assert_array_equal(refs[1][name], refs[0][name])
 
 
 def test_cost_sees_the_band_down_to_half_a_metre_with_the_named_wb_set(setup, model):
@@ -674,6 +714,26 @@ def test_margins_are_constrained_at_every_car_body_mass(scaled_setup):
     assert ev_mild.feasible and ev_mild.cost == ev_nominal.cost
 
 
+def test_an_unstable_off_nominal_car_body_costs_by_the_worst_radius(model):
+    """A pitch inertance that the nominal loop carries (spectral radius 0.99911) and a car
+    body of half the mass does not (1.00524): the design is unstable, and its cost
+    ``UNSTABLE + 1e3 (rho_max - 1)`` grows with the worst radius, so that the GA climbs out
+    of instability on the worst plant, not the nominal one (below UNSTABLE, it would pass
+    for a stable design short of margin)."""
+    settings = EngineeringSettings(
+        speeds=(5.0, 15.0), carbody_mass_scales=(0.5, 1.0), alignment=None, disk_margin_db=None
+    )
+    plant, passive = design_plant(model, settings)
+    problem = EngineeringProblem(
+        plant, settings, wheel_positions=model.params.vehicle.wheel_positions, channel="u2",
+        fixed=U1, passive=passive, scaled=scaled_plants(model, settings),
+    )  # fmt: skip
+    ev = problem.evaluate(U1, PIDGains(6.0e5, 5.0e4, 3.0e4))
+    assert ev.spectral_radius < 1.0 < ev.scaled_radius[0.5]
+    assert ev.cost == pytest.approx(UNSTABLE + 1e3 * (ev.scaled_radius[0.5] - 1.0), rel=1e-12)
+    assert ev.violations["stability@0.5"] == pytest.approx(ev.scaled_radius[0.5] - 1.0)
+
+
 def test_loop_report_gives_the_margins_per_car_body_mass(model, scaled_setup):
     settings, plant, passive, scaled, problem, _ = scaled_setup
     ctrl = problem.controller(U1, U2)
@@ -740,6 +800,29 @@ def test_refine_reaches_a_minimum_inside_the_box_within_its_budget():
     assert short.n_evaluations == 10 and short.cost <= short.start_cost
     same = refine(cost, [0.9, 0.9, -0.9], lo, up, max_evaluations=0, start_cost=cost([0.9] * 3))
     assert same.n_evaluations == 0 and same.cost == same.start_cost
+
+
+def test_refine_halves_its_simplex_until_a_hundredth_of_a_decade():
+    """On a flat cost no run improves: each restart halves the simplex, from 1 decade to
+    1/64 (the last above 0.01): seven runs, six restarts."""
+    from rrvctl.tuning.engineering import refine
+
+    r = refine(lambda x: 1.0, [0.0, 0.0], [-1.0, -1.0], [1.0, 1.0], max_evaluations=10**5)
+    assert r.n_restarts == 6 and r.cost == 1.0
+    np.testing.assert_array_equal(r.x, [0.0, 0.0])
+
+
+def test_bound_proximity_is_decades_to_each_bound():
+    from rrvctl.tuning.engineering import bound_proximity
+
+    found = bound_proximity(PIDGains(1e3, 1e3, 1e3), (1e1, 1e1, 1e0), (1e9, 1e10, 1e8))
+    expected = {"kp": (2.0, 6.0), "ki": (2.0, 7.0), "kd": (3.0, 5.0)}
+    for name, (lower, upper) in expected.items():
+        assert found[name]["to_lower"] == pytest.approx(lower, abs=1e-12)
+        assert found[name]["to_upper"] == pytest.approx(upper, abs=1e-12)
+    skyhook = bound_proximity(PIDGains(1e3, 0.0, 0.0), (1e1, 1e1, 1e0), (1e9, 1e10, 1e8),
+                              searched=("kp",))  # fmt: skip
+    assert set(skyhook) == {"kp"}
 
 
 def test_refine_keeps_a_feasible_design_feasible():
@@ -830,6 +913,10 @@ def test_both_channels_are_tuned_together_and_refined(params):
     assert ref["n_evaluations"] <= 120 and ref["cost"] < ref["start_cost"]
     costs = [run["cost"] for run in data["ga_runs"]]
     assert data["channels"]["u1"]["cost"] == data["channels"]["u2"]["cost"] == min(costs)
+    assert ref["cost"] == min(costs) and costs[0] != costs[1]  # the best run's refinement
+    # run 0 keeps the channel's seed, run 1 its own derived from it
+    seeds = [run["seed"] for run in data["ga_runs"]]
+    assert seeds[1] == _run_seed(seeds[0], 1) != seeds[0]
     for run in data["ga_runs"]:
         assert run["cost"] <= run["ga_cost"]
     assert result.channels["u1"].ga.settings.population_size == 6
@@ -1028,6 +1115,71 @@ def test_the_tolerance_grid_is_a_constraint(tolerance_setup, model):
     assert any("--actuator-bandwidth" in line for line in report["advice"])
 
 
+def test_tolerance_margins_are_required_at_the_tolerance_set_s_own_level(tolerance_setup, model):
+    """At each off-nominal point the violation is measured against 4 dB / 30 deg plus the
+    guard (the nominal point's 6 dB / 45 deg would reject designs the set allows): the
+    margins it implies are the exact ones of the loop report, to 0.05 dB and 0.2 deg (the
+    GA's margins are read on a grid, the report's solved for)."""
+    settings, plant, passive, tolerance = tolerance_setup
+    settings = dataclasses.replace(settings, force_limit=11e3)
+    wheels = model.params.vehicle.wheel_positions
+    robust = EngineeringProblem(
+        plant, settings, wheel_positions=wheels, channel="u2", passive=passive,
+        tolerance=tolerance,
+    )  # fmt: skip
+    ev = robust.evaluate(U1_SHARP, U2_SHARP)
+    ctrl = engineering_controller(
+        U1_SHARP, U2_SHARP, sensors=plant.sensors, l1=plant.l1, dt=plant.dt
+    )
+    report = loop_report(
+        plant, ctrl, settings=settings, wheel_positions=wheels, passive=passive,
+        tolerance=tolerance,
+    )  # fmt: skip
+    assert (settings.tolerance_gain_margin_db, settings.tolerance_phase_margin_deg) == (4.0, 30.0)
+    assert set(report["margins_by_tolerance"]) == set(tolerance)
+    for key, by_channel in report["margins_by_tolerance"].items():
+        for ch, exact in by_channel.items():
+            gm = 4.2 * (1.0 - ev.violations[f"{ch}.gain_margin@{key}"])
+            pm = 31.0 * (1.0 - ev.violations[f"{ch}.phase_margin@{key}"])
+            assert gm == pytest.approx(exact["gain_margin_db"], abs=0.05), (key, ch)
+            assert pm == pytest.approx(exact["phase_margin_deg"], abs=0.2), (key, ch)
+
+
+def test_the_tolerance_points_nearest_their_margins_are_checked_for_stability(
+    tolerance_setup, model
+):
+    """Once a design meets everything else, the closed loops of the tolerance points nearest
+    their margins are checked for stability (the margins of a loop do not prove it stable).
+    Here the plant of the nearest point is swapped, after its margins were stored, for one
+    that grows by 1 % a sample: the check finds it and the design fails at that stage."""
+    from rrvctl.tuning.engineering import TOLERANCE_STABILITY_CHECKS
+
+    settings, plant, passive, tolerance = tolerance_setup
+    settings = dataclasses.replace(
+        settings, tolerance_gain_margin_db=3.0, tolerance_phase_margin_deg=20.0
+    )  # the seed-0 design meets these everywhere
+    kw = {"wheel_positions": model.params.vehicle.wheel_positions, "channel": "u2"}
+    robust = EngineeringProblem(plant, settings, passive=passive, tolerance=tolerance, **kw)
+    ev = robust.evaluate(SEED0_U1, SEED0_U2, SEED0_CORNER)
+    assert ev.feasible
+    nearest: dict[str, float] = {}
+    for name, value in ev.violations.items():
+        if "_margin@" in name:
+            key = name.split("@")[1]
+            nearest[key] = max(nearest.get(key, -np.inf), value)
+    order = sorted(nearest, key=nearest.__getitem__, reverse=True)
+    checked = {name.split("@")[1] for name in ev.violations if name.startswith("stability@")}
+    assert checked == set(order[:TOLERANCE_STABILITY_CHECKS]) and TOLERANCE_STABILITY_CHECKS > 0
+    real = tolerance[order[0]]
+    grows = ct.ss(1.01 * real.a, real.b, real.c, real.d, real.dt)
+    growing = dataclasses.replace(real, system=grows)
+    robust.tolerance[order[0]] = growing  # the stored margins stay those of the real point
+    ev = robust.evaluate(SEED0_U1, SEED0_U2, SEED0_CORNER)
+    assert ev.violations[f"stability@{order[0]}"] > 0.0
+    excess = sum(max(v, 0.0) for v in ev.violations.values())
+    assert ev.cost == pytest.approx(infeasible_cost(excess, 2), rel=1e-12)
+
+
 def test_cli_design_keeps_its_margins_behind_a_servo_30_percent_slower(capsys, tmp_path):
     """The design of ``rrvctl tune`` run by ``rrvctl bode --preset <the preset with a 7 Hz
     servo> --gains design.json --force``: >= 4 dB / 30 deg on both loops (a small GA here;
@@ -1164,6 +1316,14 @@ def test_the_vertical_curves_are_a_constraint(setup, model):
     assert hump20["radius_m"] == pytest.approx(2000.0, rel=1e-12)
     assert hump20["cases"]["hump"]["stroke_m"] > 0.05  # beyond the 50 mm limit
     assert hump20["cases"]["hump"]["passive_stroke_m"] < 0.01
+    # the GA's stroke violation: the worst peak over the speeds and curves against 80 % of
+    # the 50 mm stroke (room left for the random track on the curve)
+    assert settings.alignment_stroke_fraction == 0.8
+    worst = max(
+        case["stroke_m"] for speed in report["vertical_curves"]["speeds"]
+        for case in speed["cases"].values()
+    )  # fmt: skip
+    assert flat.violations["curve_stroke"] == pytest.approx(worst / (0.8 * 0.05) - 1.0, rel=1e-6)
 
 
 def test_the_filter_corner_is_the_seventh_gene(setup, model):
@@ -1300,6 +1460,14 @@ def test_the_sensor_noise_is_a_constraint(setup, model):
     assert INFEASIBLE < ev.cost < INFEASIBLE + 1  # failed at the last stage
     report = loop_report(plant, ctrl, settings=settings, **kw)
     assert not report["checks"]["noise_command"] and not report["feasible"]
+    # 25 % over a budget: the screen compares the estimate's three sigma (above half the
+    # budget) and hands over to the exact value, which the violation is
+    over = 3.0 * float(np.max(exact)) / (1.25 * problem.force_limit)
+    problem = EngineeringProblem(
+        plant, EngineeringSettings(**base, noise_fraction=over), channel="u2", **kw
+    )
+    ev = problem.evaluate(SEED0_U1, SEED0_U2, SEED0_CORNER)
+    assert ev.violations["noise_command"] == pytest.approx(0.25, rel=1e-9)
     assert "noise_command" in report["binding_constraints"] or report["advice"]
     off = EngineeringSettings(**base, noise_fraction=None)
     problem = EngineeringProblem(plant, off, channel="u2", **kw)

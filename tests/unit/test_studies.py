@@ -5,6 +5,7 @@ paper's numbers (those need Table 1's 20 x 100 runs).
 """
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -13,7 +14,11 @@ from threadpoolctl import threadpool_limits
 from rrvctl.controllers import PIDGains
 from rrvctl.exceptions import ParameterError
 from rrvctl.tuning import GASettings
+from rrvctl.tuning.ga import run_nsga2
+from rrvctl.tuning.problem import PLANT_OUTPUTS
+from rrvctl.tuning.result import _channel_seeds
 from rrvctl.tuning.studies import (
+    DEFAULT_FRACTIONS,
     ComfortForceObjectives,
     CrossoverStudy,
     ParetoFront,
@@ -23,7 +28,7 @@ from rrvctl.tuning.studies import (
     pareto_front,
     seed_study,
 )
-from rrvctl.tuning.tune import TuneSettings, tune
+from rrvctl.tuning.tune import TuneSettings, _plant_and_inputs, build_problem, tune
 
 TINY = TuneSettings(ga=GASettings(population_size=8, generations=3, mutation="adaptive_feasible"))
 FRACTIONS = (0.4, 0.8)
@@ -43,6 +48,32 @@ def seeds_both(params):
 @pytest.fixture(scope="module")
 def front(params):
     return pareto_front(params, channel="u1", population_size=8, generations=3, settings=TINY)
+
+
+@pytest.fixture(scope="module")
+def u2_problem(params, seeds_both):
+    """The u2 tuning problem with seed 0's u1 gains held, built by hand as tune builds it (one
+    BLAS thread, as the studies)."""
+    from rrvctl.excitation import surface_irregularity
+    from rrvctl.model import build_model
+
+    with threadpool_limits(1):
+        plant, eta = _plant_and_inputs(build_model(params), surface_irregularity(), TINY)
+    return build_problem(plant, eta, "u2", seeds_both.gains("u1")[0], TINY)
+
+
+@pytest.fixture(scope="module")
+def front_u2(params, u2_problem):
+    """A u2 front with the u1 gains of ``u2_problem`` held and seed 1 (not the default 0)."""
+    return pareto_front(
+        params,
+        channel="u2",
+        population_size=8,
+        generations=3,
+        seed=1,
+        settings=TINY,
+        fixed=u2_problem.fixed,
+    )
 
 
 def test_crossover_study_shapes_and_json(crossover_u2):
@@ -77,6 +108,13 @@ def test_crossover_study_shapes_and_json(crossover_u2):
     assert set(data["gains"][0][0]) == {"kp", "ki", "kd"}
     # population 8, 1 elite: crossover children round(f * 7) = 3 and 6, the total is the same
     assert data["n_evaluations"] == [[8 + 3 * 7] * 2] * 2
+    # runs[i][j] is the run at fractions[i] with seeds[j] (u2's GA seed, as tune derives it from
+    # the run's seed), every cell, not only runs[0][0]
+    for i, fraction in enumerate(FRACTIONS):
+        for j, seed in enumerate(SEEDS):
+            ga = study.runs[i][j].ga
+            assert ga.settings.crossover_fraction == fraction, (i, j)
+            assert ga.seed == _channel_seeds(seed)["u2"], (i, j)
 
 
 def test_crossover_study_statistics_match_the_table(crossover_u2):
@@ -105,6 +143,59 @@ def test_studies_repeat_the_runs_of_tune(params, crossover_u2, seeds_both):
     assert crossover_u2.costs[FRACTIONS.index(0.4), 0] == u2.cost
     assert seeds_both.gains("u1")[0] == u1.gains
     assert seeds_both.gains("u2")[0] == u2.gains
+    # the cost too: the gains alone can coincide for a u2 run made without the u1 gains held
+    assert seeds_both.costs("u1")[0] == u1.cost and seeds_both.costs("u2")[0] == u2.cost
+    np.testing.assert_array_equal(seeds_both.channels["u2"][0].ga.history, u2.ga.history)
+
+
+def test_seed_study_tunes_u2_with_the_seeds_own_u1_gains_held(params):
+    """Each seed's u2 run is tune's for that seed, u1 gains held, under a 1 kN force limit.
+
+    Without a limit the bounce and pitch loops of this symmetric vehicle are decoupled, so the
+    held u1 gains change the u2 cost at round-off only; the saturation of each actuator's
+    command couples them (here it triples the u2 cost of these gains), and the u2 run must be
+    the one made with the u1 gains of its own seed (the second seed, not the first)."""
+    settings = replace(TINY, force_limit=1000.0)
+    study = seed_study(params, seeds=SEEDS, settings=settings)
+    with threadpool_limits(1):
+        result = tune(params, settings=settings, seed=SEEDS[1], check=False)
+    for name in ("u1", "u2"):
+        run, ref = study.channels[name][1], result.channels[name]
+        assert run.gains == ref.gains and run.cost == ref.cost, name
+        np.testing.assert_array_equal(run.ga.history, ref.ga.history)
+
+
+def test_crossover_study_accepts_fig10_fractions_zero_included(params):
+    """Fig. 10's fractions, 0 and 1 included, are accepted and run; the run at 0 (mutation
+    children only) is tune's u1 run with its crossover fraction set to 0."""
+    study = crossover_study(
+        params, channel="u1", fractions=DEFAULT_FRACTIONS, seeds=(0,), settings=TINY
+    )
+    assert study.fractions == DEFAULT_FRACTIONS == (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
+    fractions = [row[0].ga.settings.crossover_fraction for row in study.runs]
+    assert fractions == list(DEFAULT_FRACTIONS)
+    at_zero = replace(TINY, crossover_fractions={"u1": 0.0, "u2": 0.4})
+    with threadpool_limits(1):
+        u1 = tune(params, channels=["u1"], settings=at_zero, seed=0, check=False).channels["u1"]
+    assert u1.ga.settings.crossover_fraction == 0.0
+    assert study.runs[0][0].gains == u1.gains and study.costs[0, 0] == u1.cost
+
+
+def test_seed_study_not_sequential_runs_u2_at_its_own_fraction(params):
+    """With ``sequential=False`` the u2 runs (u1 passive) are at u2's crossover fraction (0.4,
+    not u1's 0.8) and are those of tune(..., sequential=False) with the same seed."""
+    settings = replace(TINY, sequential=False)
+    assert settings.crossover_fractions == {"u1": 0.8, "u2": 0.4}
+    study = seed_study(params, seeds=SEEDS, settings=settings)
+    for j, seed in enumerate(SEEDS):
+        with threadpool_limits(1):
+            result = tune(params, settings=settings, seed=seed, check=False)
+        for name, fraction in settings.crossover_fractions.items():
+            run, ref = study.channels[name][j], result.channels[name]
+            assert run.ga.settings.crossover_fraction == fraction, (name, seed)
+            assert ref.ga.settings.crossover_fraction == fraction, (name, seed)
+            assert run.gains == ref.gains and run.cost == ref.cost, (name, seed)
+            np.testing.assert_array_equal(run.ga.history, ref.ga.history)
 
 
 def test_seed_study_spread_and_histories(seeds_both):
@@ -176,6 +267,52 @@ def test_objectives_definition_and_penalty(front, params):
     assert force == pytest.approx(np.max(np.abs(out[4:6])), rel=1e-12)
     # the paper's Table 2 gains destabilise this estimated vehicle's bounce loop
     assert objectives.of(PAPER_GAINS["u1"]) == (problem.penalty, problem.penalty)
+
+
+def test_pareto_front_u2_objectives_are_peak_pitch_and_both_forces(front_u2, u2_problem):
+    """With u1 gains held the two actuator forces differ in size: each point's effort is the peak
+    of both (front and rear) and its comfort the peak pitch acceleration, of the response
+    re-simulated on the hand-built u2 problem."""
+    front = front_u2
+    assert front.channel == "u2" and front.signal == "carbody.acc_pitch"
+    assert front.held == u2_problem.fixed
+    assert front.force.size >= 2
+    pitch = PLANT_OUTPUTS.index("carbody.acc_pitch")
+    forces = [PLANT_OUTPUTS.index("actuator.front"), PLANT_OUTPUTS.index("actuator.rear")]
+    rear_larger = 0
+    for k, gains in enumerate(front.gains):
+        out, status = u2_problem.response(gains)
+        assert status == 0
+        assert front.acceleration[k] == pytest.approx(np.max(np.abs(out[pitch])), rel=1e-12)
+        peaks = np.max(np.abs(out[forces]), axis=1)
+        assert front.force[k] == pytest.approx(np.max(peaks), rel=1e-12), k
+        rear_larger += bool(peaks[1] > peaks[0] * (1 + 1e-9))
+    assert rear_larger  # the rear force sets the effort of some point: it is not left out
+
+
+def test_pareto_front_is_nsga2_with_the_requested_seed(front_u2, u2_problem):
+    """The front for seed 1 records seed 1 and is the non-dominated set of an NSGA-II run made
+    by hand with seed 1 on the same objectives (penalised points dropped, sorted by force)."""
+    front = front_u2
+    assert front.seed == 1
+    lower, upper = TINY.bounds()
+    with threadpool_limits(1):
+        ref = run_nsga2(
+            ComfortForceObjectives(u2_problem),
+            lower,
+            upper,
+            population_size=8,
+            generations=3,
+            seed=1,
+            penalty=TINY.ga.penalty,
+        )
+    assert ref.seed == 1 and front.n_evaluations == ref.n_evaluations
+    acc, force = ref.objectives[:, 0], ref.objectives[:, 1]
+    keep = (acc < TINY.ga.penalty) & (force < TINY.ga.penalty)
+    order = np.lexsort((acc[keep], force[keep]))
+    np.testing.assert_array_equal(front.x, ref.x[keep][order])
+    np.testing.assert_array_equal(front.acceleration, acc[keep][order])
+    np.testing.assert_array_equal(front.force, force[keep][order])
 
 
 def test_serial_equals_parallel(params, front, seeds_both):
