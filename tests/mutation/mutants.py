@@ -1460,6 +1460,14 @@ MUTANTS: tuple[Mutant, ...] = (
         "a gain's distance to its lower bound with the wrong sign",
         "tests/unit/test_engineering.py::test_bound_proximity_is_decades_to_each_bound",
     ),
+    _m(
+        "other-loop-closed-positive",
+        "rrvctl/tuning/engineering.py",
+        "/ (1.0 - g[..., i, i])))",
+        "/ (1.0 + g[..., i, i])))",
+        "engineering GA's margins: the other channel's loop closed in positive feedback",
+        "tests/unit/test_engineering.py::test_fast_margins_of_cross_coupled_channels_are_the_exact_ones",
+    ),
     # ---- the GA studies
     _m(
         "crossover-jobs-transposed",

@@ -129,6 +129,30 @@ def test_fast_margins_match_the_exact_sampled_margins(setup):
         assert fast[ch][1] == pytest.approx(exact[ch]["phase_margin_deg"], abs=0.2)
 
 
+def test_fast_margins_of_cross_coupled_channels_are_the_exact_ones(setup):
+    """Each channel's loop is broken with the other closed: with a controller that couples
+    the channels (each command mixed with 40 % of the other's) the other loop enters, and
+    the GA's margins stay python-control's exact sampled margins (0.05 dB, 0.2 deg). The
+    symmetric vehicle's PID alone is diagonal and cannot show this."""
+    _, plant, _, problem = setup
+    ac, bc, cc, dc = problem.basis.matrices(U1, U2)
+    mix = np.array([[1.0, 0.4], [0.4, 1.0]])
+    ctrl = problem.controller(U1, U2)
+    sys = ctrl.system
+    coupled = dataclasses.replace(
+        ctrl,
+        system=ct.ss(ac, bc, mix @ cc, mix @ dc, sys.dt, inputs=sys.input_labels,
+                     outputs=sys.output_labels),
+    )  # fmt: skip
+    exact = sampled_margins(plant, coupled)
+    fast = problem.fast_margins(ac, bc, mix @ cc, mix @ dc, active=(U1, U2))
+    plain = sampled_margins(plant, ctrl)
+    for ch in ("u1", "u2"):
+        assert abs(exact[ch]["phase_margin_deg"] - plain[ch]["phase_margin_deg"]) > 5.0
+        assert fast[ch][0] == pytest.approx(exact[ch]["gain_margin_db"], abs=0.05)
+        assert fast[ch][1] == pytest.approx(exact[ch]["phase_margin_deg"], abs=0.2)
+
+
 def test_tolerance_plants_share_one_reduction_per_mass_and_are_the_sampled_plants(model):
     """Each point of the tolerance set is :func:`sampled_plant` of its car body, servo and
     delay, to the bit, though the modal reduction is made once per car-body mass."""
