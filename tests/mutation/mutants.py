@@ -1385,7 +1385,7 @@ MUTANTS: tuple[Mutant, ...] = (
         "gm_tol = s.tolerance_gain_margin_db + s.margin_guard_db",
         "gm_tol = s.gain_margin_db + s.margin_guard_db",
         "engineering GA: the tolerance set held to the nominal 6 dB, not its own 4 dB",
-        "tests/unit/test_engineering.py::test_tolerance_margins_are_required_at_the_tolerance_set_s_own_level",
+        "tests/unit/test_engineering.py::test_the_tolerance_grid_is_a_constraint",
     ),
     _m(
         "tolerance-stability-farthest-first",

@@ -1137,28 +1137,9 @@ def test_the_tolerance_grid_is_a_constraint(tolerance_setup, model):
     assert worst["phase_margin_deg"] <= slow["phase_margin_deg"]
     assert "u2.phase_margin@" in report["binding_constraints"][0]
     assert any("--actuator-bandwidth" in line for line in report["advice"])
-
-
-def test_tolerance_margins_are_required_at_the_tolerance_set_s_own_level(tolerance_setup, model):
-    """At each off-nominal point the violation is measured against 4 dB / 30 deg plus the
-    guard (the nominal point's 6 dB / 45 deg would reject designs the set allows): the
-    margins it implies are the exact ones of the loop report, to 0.05 dB and 0.2 deg (the
-    GA's margins are read on a grid, the report's solved for)."""
-    settings, plant, passive, tolerance = tolerance_setup
-    settings = dataclasses.replace(settings, force_limit=11e3)
-    wheels = model.params.vehicle.wheel_positions
-    robust = EngineeringProblem(
-        plant, settings, wheel_positions=wheels, channel="u2", passive=passive,
-        tolerance=tolerance,
-    )  # fmt: skip
-    ev = robust.evaluate(U1_SHARP, U2_SHARP)
-    ctrl = engineering_controller(
-        U1_SHARP, U2_SHARP, sensors=plant.sensors, l1=plant.l1, dt=plant.dt
-    )
-    report = loop_report(
-        plant, ctrl, settings=settings, wheel_positions=wheels, passive=passive,
-        tolerance=tolerance,
-    )  # fmt: skip
+    # each point's violation is against the set's own 4 dB / 30 deg plus the guard (the
+    # nominal 6 dB / 45 deg would reject designs the set allows): the margins it implies are
+    # the report's exact ones, to 0.05 dB and 0.2 deg (the GA's read on a grid)
     assert (settings.tolerance_gain_margin_db, settings.tolerance_phase_margin_deg) == (4.0, 30.0)
     assert set(report["margins_by_tolerance"]) == set(tolerance)
     for key, by_channel in report["margins_by_tolerance"].items():
