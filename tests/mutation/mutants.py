@@ -1528,4 +1528,137 @@ MUTANTS: tuple[Mutant, ...] = (
         "seed study (sequential=False): u2 runs at u1's crossover fraction",
         "tests/unit/test_studies.py::test_seed_study_not_sequential_runs_u2_at_its_own_fraction",
     ),
+    # ---- the report's studies
+    _m(
+        "channel-cost-signed-integral-added",
+        "rrvctl/reproduce/studies/_control.py",
+        "return max_overshoot(y) - float(np.trapezoid(y, result.time))",
+        "return max_overshoot(y) + float(np.trapezoid(y, result.time))",
+        "studies: Eq. (11) signed integral of y instead of the error e = -y",
+        "tests/unit/test_reproduce_control.py"
+        "::test_channel_cost_with_the_signed_integral_counts_the_error_e_minus_y",
+    ),
+    _m(
+        "pole-frequency-over-pi",
+        "rrvctl/reproduce/studies/_control.py",
+        '"freq_hz": float(magnitude / (2 * np.pi)),',
+        '"freq_hz": float(magnitude / np.pi),',
+        "studies: pole frequency converted from rad/s with pi instead of 2 pi",
+        "tests/unit/test_reproduce_control.py"
+        "::test_pole_data_is_the_natural_frequency_in_hz_and_the_damping_ratio",
+    ),
+    _m(
+        "pole-damping-sign",
+        "rrvctl/reproduce/studies/_control.py",
+        "float(-p.real / magnitude) if magnitude > 0",
+        "float(p.real / magnitude) if magnitude > 0",
+        "studies: damping ratio of a pole with the wrong sign",
+        "tests/unit/test_reproduce_control.py"
+        "::test_pole_data_is_the_natural_frequency_in_hz_and_the_damping_ratio",
+    ),
+    _m(
+        "unstable-pole-largest-abs-real",
+        "rrvctl/reproduce/studies/_control.py",
+        "int(np.argmax(upper.real))",
+        "int(np.argmax(np.abs(upper.real)))",
+        "studies: the most damped pole reported as the worst (unstable) one",
+        "tests/unit/test_reproduce_control.py"
+        "::test_the_unstable_pole_is_the_one_of_largest_real_part_not_largest_magnitude",
+    ),
+    _m(
+        "curve-gap-signed-peak",
+        "rrvctl/reproduce/studies/_control.py",
+        "scale = float(np.max(np.abs(lin)))",
+        "scale = float(np.max(lin))",
+        "studies: linear/nonlinear curve gap relative to the signed peak, not its magnitude",
+        "tests/unit/test_reproduce_control.py"
+        "::test_curve_gap_is_relative_to_the_peak_magnitude_of_a_negative_curve",
+    ),
+    _m(
+        "peak-stroke-front-twice",
+        "rrvctl/reproduce/studies/_control.py",
+        'max(result.peak["secondary1.stroke"], result.peak["secondary2.stroke"])',
+        'max(result.peak["secondary1.stroke"], result.peak["secondary1.stroke"])',
+        "studies: peak secondary stroke ignores the rear suspension",
+        "tests/unit/test_reproduce_control.py::test_peak_stroke_and_force_take_the_larger_end",
+    ),
+    _m(
+        "lost-time-on-linear",
+        "rrvctl/reproduce/studies/_control.py",
+        'if result.provenance["contact"] == "nonlinear" else 0.0',
+        'if result.provenance["contact"] == "linear" else 0.0',
+        "studies: contact loss counted on the linear contact instead of the nonlinear one",
+        "tests/unit/test_reproduce_control.py::test_lost_time_counts_the_nonlinear_contact_only",
+    ),
+    _m(
+        "wheelbase-first-axle-pair",
+        "rrvctl/reproduce/studies/_control.py",
+        "return float(x[0] - x[-1])",
+        "return float(x[0] - x[1])",
+        "studies: one bogie's axle spacing used as the leading-to-trailing wheelbase",
+        "tests/unit/test_reproduce_control.py"
+        "::test_the_wheelbase_is_the_length_over_the_outer_wheels",
+    ),
+    _m(
+        "natural-frequency-is-the-damped",
+        "rrvctl/reproduce/studies/closed_loop_poles.py",
+        'abs(p) / (2 * np.pi) if what == "natural frequency" else -p.real / abs(p)',
+        'p.imag / (2 * np.pi) if what == "natural frequency" else -p.real / abs(p)',
+        "closed-loop poles: the damped frequency reported as the natural frequency",
+        "tests/unit/test_reproduce_control.py"
+        "::test_closed_loop_poles_study_judges_the_sampled_loop_too",
+    ),
+    _m(
+        "gap-words-percent-as-fraction",
+        "rrvctl/reproduce/studies/_common.py",
+        'else f"within {100 * gap:.2g} %"',
+        'else f"within {gap:.2g} %"',
+        "studies: a relative curve gap printed as per cent without the factor 100",
+        "tests/unit/test_reproduce_studies.py::test_gap_words_give_the_gap_in_per_cent_of_the_peak",
+    ),
+    _m(
+        "converged-forward-scan",
+        "rrvctl/reproduce/studies/fig3_sleepers.py",
+        "zip(reversed(counts), reversed(deviations), strict=True)",
+        "zip(counts, deviations, strict=True)",
+        "Fig. 3: the converged sleeper count scanned from the smallest N",
+        "tests/unit/test_reproduce_studies.py"
+        "::test_the_sleeper_count_converges_where_every_larger_count_is_within_tolerance",
+    ),
+    _m(
+        "dominant-period-signed-spectrum",
+        "rrvctl/reproduce/studies/fig6_7_wheel_flat.py",
+        "spectrum = np.abs(np.fft.rfft(seg, n_fft))",
+        "spectrum = np.fft.rfft(seg, n_fft).real",
+        "Figs. 6-7: the period from the real part of the spectrum, not its magnitude",
+        "tests/unit/test_reproduce_studies.py"
+        "::test_the_dominant_period_is_that_of_the_largest_spectral_magnitude",
+    ),
+    _m(
+        "others-lost-includes-flat-wheel",
+        "rrvctl/reproduce/studies/fig6_7_wheel_flat.py",
+        '"others_lost": float(sum(run.contact_loss_s[1:])),',
+        '"others_lost": float(sum(run.contact_loss_s)),',
+        "Figs. 6-7: the flat wheel's contact loss counted among the other wheels'",
+        "tests/unit/test_reproduce_studies.py"
+        "::test_wheel_flat_compute_is_newton_and_clark_without_plots",
+    ),
+    _m(
+        "ringing-over-the-whole-band",
+        "rrvctl/reproduce/studies/fig6_7_wheel_flat.py",
+        "1.0 / _dominant_period(force, impact, FLAT_DT, (300.0, 3000.0))",
+        "1.0 / _dominant_period(force, impact, FLAT_DT, (20.0, 3000.0))",
+        "Figs. 6-7: the ringing taken over the period's band (20 Hz up), not the kHz one",
+        "tests/unit/test_reproduce_studies.py"
+        "::test_wheel_flat_compute_is_newton_and_clark_without_plots",
+    ),
+    _m(
+        "ringing-is-the-period",
+        "rrvctl/reproduce/studies/fig6_7_wheel_flat.py",
+        '"ringing": 1.0 / _dominant_period(',
+        '"ringing": _dominant_period(',
+        "Figs. 6-7: the ringing reported as a period [s] instead of a frequency [Hz]",
+        "tests/unit/test_reproduce_studies.py"
+        "::test_wheel_flat_compute_is_newton_and_clark_without_plots",
+    ),
 )

@@ -192,3 +192,20 @@ def test_the_summary_compares_the_baselines_tuned_with_the_pids_effort():
     assert "the LQG 40 % and violates: force" in words
     empty = engineering_design.EngineeringResult({}, {}, {}, {}, 20.0, {})
     assert engineering_design._tuned_words(empty, 30.0) == ""
+
+
+def test_change_words_and_worse_than_are_the_change_against_the_reference():
+    """A quantity better lower: 1.3 against 1.0 is +30 % and worse, 0.8 is -20 % and better
+    (the change relative to the reference, not to the value); ``worse_than`` names only the
+    worse ones, with the same per cent."""
+    from rrvctl.reproduce.studies._common import change_cell, change_words, worse_than
+
+    assert change_words(1.3, 1.0) == "+30 %, worse"
+    assert change_words(0.8, 1.0) == "-20 %, better"
+    assert change_words(1.002, 1.0) == "+0.2 %, the same"
+    assert change_cell(0.0539, 0.0413) == "0.0539 (+31 %, worse)"
+    words = {"a": "peak pitch acceleration", "b": "peak vertical acceleration"}
+    assert worse_than({"a": 0.6, "b": 0.8}, {"a": 0.4, "b": 1.0}, words) == (
+        "peak pitch acceleration +50 %"
+    )
+    assert worse_than({"a": 0.4, "b": 0.8}, {"a": 0.4, "b": 1.0}, words) == "none"

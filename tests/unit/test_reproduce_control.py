@@ -179,4 +179,105 @@ def test_closed_loop_poles_study_judges_the_sampled_loop_too(tmp_path, corner_ga
     assert "the tuned PID's loop is unstable" in rendered.summary
     rows = [c for c in rendered.comparisons if c.quantity.startswith("spectral radius")]
     assert len(rows) == 2 and rows[0].linear > 1.0
+    # each mode's natural frequency and damping ratio rebuild one of its loop's poles,
+    # -zeta w_n + j w_n sqrt(1 - zeta^2) with w_n = 2 pi f (the damped frequency Im p / 2 pi
+    # in place of f would miss it by the factor sqrt(1 - zeta^2))
+    values = {c.quantity: c.linear for c in rendered.comparisons}
+    checked = 0
+    for name, f in values.items():
+        if " natural frequency, " not in name or f is None:
+            continue
+        mode, set_label = name.split(" natural frequency, ")
+        zeta = values[f"{mode} damping ratio, {set_label}"]
+        wn = 2 * np.pi * f
+        pole = complex(-zeta * wn, wn * np.sqrt(1.0 - zeta**2))
+        nearest = min(abs(pole - q) for q, _ in result.sets[set_label])
+        assert nearest < 1e-9 * abs(pole), name
+        checked += 1
+    assert checked >= 6  # car body and bogie bounce and pitch, passive and tuned
     json.dumps(rendered.as_dict())
+
+
+def test_channel_cost_with_the_signed_integral_counts_the_error_e_minus_y():
+    """Eq. (11) with the signed integral: ``max |e| + int e dt``, ``e = -y``; a displacement
+    below zero is a positive error, so the integral adds to the peak, and a whole sine period
+    integrates to zero."""
+    t = np.linspace(0.0, 1.0, 2001)
+    below = _result(t, {"carbody.z": -0.002 * np.sin(np.pi * t)})
+    assert _control.channel_cost(below, "u1", "signed") == pytest.approx(
+        0.002 + 0.002 * 2 / np.pi, rel=1e-5
+    )
+    period = _result(t, {"carbody.z": 0.002 * np.sin(2 * np.pi * t)})
+    assert _control.channel_cost(period, "u1", "signed") == pytest.approx(0.002, rel=1e-5)
+
+
+def test_pole_data_is_the_natural_frequency_in_hz_and_the_damping_ratio():
+    """A pole ``-zeta w_n + j w_n sqrt(1 - zeta^2)`` of a 1.5 Hz, 20 %-damped mode reads back
+    1.5 Hz (not rad/s, not w_n / pi) and +0.2 (a stable pole has a positive ratio)."""
+    wn, zeta = 2 * np.pi * 1.5, 0.2
+    data = _control.pole_data(complex(-zeta * wn, wn * np.sqrt(1 - zeta**2)))
+    assert data["freq_hz"] == pytest.approx(1.5, rel=1e-12)
+    assert data["damping_ratio"] == pytest.approx(0.2, rel=1e-12)
+    assert _control.pole_data(complex(0.3, 4.0))["damping_ratio"] < 0  # unstable: negative
+
+
+def test_the_unstable_pole_is_the_one_of_largest_real_part_not_largest_magnitude():
+    """The worst pole is the rightmost one, not the most damped (largest |Re|) one."""
+    poles = np.array([-5 + 1j, -5 - 1j, 0.1 + 3j, 0.1 - 3j, -0.5 + 10j, -0.5 - 10j])
+    assert _control.unstable_pole(poles) == 0.1 + 3j
+
+
+def test_curve_gap_is_relative_to_the_peak_magnitude_of_a_negative_curve():
+    """A car body pushed down by the dip: the linear curve is never positive; a nonlinear curve
+    1 % larger everywhere is a gap of 1 % of the linear curve's largest magnitude."""
+    t = np.linspace(0.0, 1.0, 1001)
+    lin = -0.003 * np.sin(np.pi * t)
+    gap = _control.curve_gap(
+        _result(t, {"carbody.z": lin}), _result(t, {"carbody.z": 1.01 * lin}), ["carbody.z"]
+    )
+    assert gap == pytest.approx(0.01, rel=1e-9)
+
+
+def test_peak_stroke_and_force_take_the_larger_end():
+    """The largest secondary stroke and actuator force of the run, front or rear, whichever end
+    is the larger (here the rear for the stroke, the front for the force)."""
+    t = np.linspace(0.0, 1.0, 11)
+    run = _result(
+        t,
+        {
+            "secondary1.stroke": 0.01 * np.sin(t),
+            "secondary2.stroke": -0.03 * np.sin(t),
+            "actuator.front": -4e3 * t,
+            "actuator.rear": 1e3 * t,
+        },
+    )
+    assert _control.peak_stroke(run) == pytest.approx(0.03 * np.sin(1.0), rel=1e-12)
+    assert _control.peak_force(run) == pytest.approx(4e3, rel=1e-12)
+
+
+def test_lost_time_counts_the_nonlinear_contact_only():
+    """Time out of contact summed over the four wheels on the nonlinear contact; the linear
+    contact never leaves the rail (its tension is no loss)."""
+    import dataclasses
+
+    t = np.linspace(0.0, 1.0, 11)
+    run = dataclasses.replace(
+        _result(t, {"carbody.z": 0 * t}), contact_loss_s=[0.01, 0.0, 0.02, 0.005]
+    )
+    assert _control.lost_time(run) == 0.0
+    nonlinear = dataclasses.replace(run, provenance={"contact": "nonlinear"})
+    assert _control.lost_time(nonlinear) == pytest.approx(0.035, rel=1e-12)
+
+
+def test_the_wheelbase_is_the_length_over_the_outer_wheels(tmp_path):
+    """The dip takes ``2 (l_1 + l_2) / V`` from the leading to the trailing wheel."""
+    from rrvctl.reproduce._study import Context
+
+    params = load_preset()
+    context = Context(
+        params=params, preset="p", quick=True, seed=0, workers=1, figures_dir=tmp_path
+    )  # fmt: skip
+    v = params.vehicle
+    assert _control.wheelbase(context) == pytest.approx(
+        2 * (v.bogie_semi_spacing + v.wheelset_semi_spacing), rel=1e-12
+    )

@@ -42,6 +42,12 @@ def test_wheel_flat_compute_is_newton_and_clark_without_plots(params, tmp_path, 
     assert non["min_force"] == 0.0 and non["loss"] > 0.0
     assert lin["min_force"] < 0.0  # the linearised contact pulls (its "loss": time in tension)
     assert 2.0 < non["peak_force"] / result.static_load < 5.0
+    # the ringing is the wheelset's kHz band, not the period of the whole force (its inverse);
+    # only wheel 1 carries the flat: the others lose (much) less contact than it does
+    for stats in (lin, non):
+        assert 300.0 < stats["ringing"] < 3000.0
+        assert stats["ringing"] * stats["period"] > 1.0
+    assert non["others_lost"] < 0.5 * non["loss"]
     assert set(result.runs["nonlinear"].signals) == {"contact1.force", "contact1.irregularity"}
     assert not list(tmp_path.iterdir())  # compute draws nothing
     with pytest.raises(ImportError):
@@ -102,3 +108,39 @@ def test_the_controllers_table_does_not_round_a_stable_loop_to_the_unit_circle()
     assert _stable_cell({"classification": "stable", "spectral_radius": 0.95}) == (
         "stable (0.950000)"
     )
+
+
+def test_gap_words_give_the_gap_in_per_cent_of_the_peak():
+    """A 3.1 % gap (0.031 of the peak) reads "within 3.1 %", one below 0.1 % "identical to"."""
+    from rrvctl.reproduce.studies._common import gap_words
+
+    assert gap_words(0.031) == "within 3.1 %"
+    assert gap_words(2e-4) == "identical to 2e-04"
+    assert gap_words(0.0) == "identical"
+
+
+def test_the_sleeper_count_converges_where_every_larger_count_is_within_tolerance():
+    """Fig. 3's verdict: the smallest N from which this and every larger N are within the
+    tolerance of the reference; a small N within it by chance, before one outside it, does
+    not count."""
+    from rrvctl.reproduce.studies.fig3_sleepers import converged
+
+    assert converged([20, 40, 80], [0.05, 0.005, 0.0], 0.01) == 40
+    assert converged([20, 30, 40, 80], [0.005, 0.05, 0.002, 0.0], 0.01) == 40
+    assert converged([20, 40, 80], [0.002, 0.001, 0.0], 0.01) == 20
+    assert converged([20, 40, 80], [0.05, 0.02, 0.0], 0.01) == 80
+
+
+@pytest.mark.parametrize("phase", [0.0, 0.7, np.pi / 2, 2.0])
+def test_the_dominant_period_is_that_of_the_largest_spectral_magnitude(phase):
+    """Figs. 6-7's period and ringing: on a static load with a 100 Hz oscillation and a weaker
+    1 kHz one, whatever their phases, the 20 Hz - 3 kHz band gives 10 ms and the 300 Hz - 3 kHz
+    band 1 ms (the spectrum's magnitude, not its real part, which a phase can cancel)."""
+    from rrvctl.reproduce.studies.fig6_7_wheel_flat import FLAT_DT, _dominant_period
+
+    t = np.arange(round(0.08 / FLAT_DT)) * FLAT_DT
+    force = 82e3 + 20e3 * np.sin(2 * np.pi * 100 * t + phase)
+    force += 8e3 * np.sin(2 * np.pi * 1000 * t + 2 * phase + 0.3)
+    start = 1000  # 10 ms: the impact
+    assert _dominant_period(force, start, FLAT_DT, (20.0, 3000.0)) == pytest.approx(0.01, rel=0.01)
+    assert _dominant_period(force, start, FLAT_DT, (300.0, 3000.0)) == pytest.approx(1e-3, rel=0.01)
