@@ -2,16 +2,16 @@
 names of the project's internal notes (physics.md, control.md, STYLE.md): cite the published
 sources instead.
 
-Every text file shipped in the repository's public parts (the package with its presets, the
-docs, the README, the examples) is scanned; the quick report is scanned in
-tests/test_reproduce.py with :func:`internal_words`.
+Every text file of the repository's public parts (the package with its presets, the docs, the
+README, the examples, the tests but this one, which spells the words out) is scanned; the
+quick report is scanned in tests/test_reproduce.py with :func:`internal_words`.
 """
 
 import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-SHIPPED = ("rrvctl", "docs", "examples", "README.md")
+SHIPPED = ("rrvctl", "docs", "examples", "tests", "README.md")
 SUFFIXES = {".py", ".toml", ".md", ".txt", ".ipynb", ".yml", ".yaml", ".json", ".html", ".cfg"}
 INTERNAL = re.compile(
     r"shared/|\bissues?\s*#?\s*\d+|\b(physics|control|STYLE)\.md\b", re.IGNORECASE
@@ -36,6 +36,7 @@ def _shipped_files() -> list[Path]:
                 if p.is_file()
                 and p.suffix in SUFFIXES
                 and not any(part.startswith(".") or part == "__pycache__" for part in p.parts)
+                and p != Path(__file__).resolve()
             ]
     return files
 

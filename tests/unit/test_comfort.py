@@ -38,7 +38,7 @@ def gain(sys: ct.TransferFunction, freq_hz: np.ndarray | float) -> np.ndarray:
 
 
 def sperling_b(f: np.ndarray | float) -> np.ndarray:
-    """B(f) exactly as physics.md section 7 prints it (f in Hz)."""
+    """Sperling's B(f) in Garg & Dukkipati's (1984) printed form (f in Hz)."""
     f = np.asarray(f, dtype=float)
     return 0.588 * np.sqrt(
         (1.911 * f**2 + (0.25 * f**2) ** 2)
@@ -134,7 +134,7 @@ def test_wk_matches_iso2631_table3_nominal_frequencies() -> None:
     table = [482, 484, 494, 531, 631, 804, 967, 1039, 1054, 1036,
              988, 902, 768, 636, 513, 405, 314, 246, 186, 132]  # fmt: skip
     np.testing.assert_allclose(1000 * gain(cf.iso2631_wk(), nominal), table, rtol=0, atol=1.0)
-    # the rounded figures physics.md section 7 quotes
+    # the same table rounded to two figures at 1, 6.3 and 80 Hz
     np.testing.assert_allclose(gain(cf.iso2631_wk(), [1.0, 6.3, 80.0]), [0.48, 1.05, 0.13],
                                rtol=0, atol=0.005)  # fmt: skip
 

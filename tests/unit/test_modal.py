@@ -14,7 +14,8 @@ from ..conftest import VEHICLE_PRESETS
 
 # Ranges for conventional bogie vehicles: car-body bounce and pitch 0.8-2 Hz (comfort design;
 # Iwnicki, Handbook of Railway Vehicle Dynamics, ch. 9, about 1 Hz); bogie bounce and pitch
-# 4-15 Hz; wheelset on the track (P2) 30-100 Hz (physics.md section 3).
+# 4-15 Hz; wheelset on the track (P2) 30-100 Hz (Knothe & Grassie, Vehicle System Dynamics
+# 22 (1993)).
 RANGES = {
     "carbody.bounce": (0.7, 2.0),
     "carbody.pitch": (0.7, 2.0),

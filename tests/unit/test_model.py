@@ -73,7 +73,7 @@ def test_static_equilibrium_satisfies_the_equations(name):
 
 
 def test_static_contact_compression_matches_hertz(params, model):
-    """physics.md section 2: delta = G P^(2/3); k_H = 1.5 P^(1/3) / G."""
+    """Hertz contact after Zhai: delta = G P^(2/3); k_H = dP/d(delta) = 1.5 P^(1/3) / G."""
     eq = model.equilibrium
     g = params.hertz_constant
     assert eq.compression == pytest.approx(g * eq.wheel_loads ** (2 / 3), rel=1e-9)

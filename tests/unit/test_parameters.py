@@ -47,7 +47,7 @@ def test_vehicle_presets_load_on_the_zhai_track(name):
 
 
 def test_halved_values_of_the_zhai_coach():
-    """physics.md section 4: whole-vehicle 29 600 kg and 2.139e6 kg m^2 are halved."""
+    """Zhai, Wang & Cai (2009) Table 1: whole-vehicle 29 600 kg and 2.139e6 kg m^2 are halved."""
     vehicle = load_preset("zhai2009_double_deck_coach").vehicle
     assert vehicle.carbody.mass == 14800.0
     assert vehicle.carbody.pitch_inertia == pytest.approx(2.139e6 / 2)
@@ -56,7 +56,7 @@ def test_halved_values_of_the_zhai_coach():
 
 
 def test_hertz_constant_formula():
-    """physics.md section 2: R = 0.42 m gives G = 5.20e-8 m/N^(2/3)."""
+    """Zhai's new-tread law G = 4.57e-8 R^-0.149: R = 0.42 m gives G = 5.20e-8 m/N^(2/3)."""
     assert hertz_constant(0.42) == pytest.approx(5.20e-8, rel=2e-3)
     assert hertz_constant(0.42, "worn") == pytest.approx(3.86e-8 * 0.42**-0.115)
     assert Contact(formula=None, hertz_constant=9e-8).constant(0.42) == 9e-8

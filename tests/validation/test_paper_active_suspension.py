@@ -2,8 +2,9 @@
 
 Paper, at V = 27 km/h on the surface irregularity: PID reduces the peak vertical and pitch
 car-body accelerations by 58 % and 73 %; settling into +-0.02 m/s^2 and +-0.002 rad/s^2 takes
-0.053 s / 0.051 s active against 1.3 s / 2.9 s passive; Table 3 (columns corrected, physics.md
-section 1): vertical 65 / 58 / 53 % and pitch 78 / 73 / 71 % at 0.8V / V / 1.2V.
+0.053 s / 0.051 s active against 1.3 s / 2.9 s passive; Table 3 (its two value columns
+swapped, as the text's 58 % vertical and 73 % pitch at V show): vertical 65 / 58 / 53 % and
+pitch 78 / 73 / 71 % at 0.8V / V / 1.2V.
 
 Obtained on the estimated road-rail preset with the paper's GA (Table 1 settings, seed 0),
 linear and nonlinear side by side (they agree to 0.01 %: no loss of contact on this input):

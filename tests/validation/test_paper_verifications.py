@@ -3,8 +3,9 @@
 Fig. 5 - high-stiffness track against the rigid-track 10-DOF model. Every track stiffness x1e3:
 the car-body response must coincide with the rigid-track model's (0.1 % of the peak).
 
-Figs. 6-7 - wheel-flat impact with Newton & Clark's inputs (physics.md section 5): 82 kN static
-wheel load, 500 kg unsprung mass per wheel, 117 km/h, a 50 mm long, 0.3 mm deep haversine flat.
+Figs. 6-7 - wheel-flat impact with Newton & Clark's inputs (J. Mech. Eng. Sci. 21 (1979)):
+82 kN static wheel load, 500 kg unsprung mass per wheel, 117 km/h, a 50 mm long, 0.3 mm deep
+haversine flat.
 Expected from the paper: the contact force falls to zero as the flat arrives, then an impact
 several times the static load, with oscillations of the order of 10 ms. Obtained here (Zhai 2009
 coach with the Newton & Clark wheel load, Zhai 2004 track): ~0.3 ms out of contact, a peak of

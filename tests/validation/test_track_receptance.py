@@ -1,4 +1,5 @@
-"""The track alone: resonances of the receptance (physics.md section 3).
+"""The track alone: resonances of the receptance (Knothe & Grassie, Vehicle System Dynamics
+22 (1993); track of Zhai, Wang & Lin, J. Sound Vib. 270 (2004)).
 
 - Pinned-pinned resonance of an Euler-Bernoulli rail on supports at spacing d:
   f = (pi / (2 d^2)) sqrt(EI / m), 1.44 kHz for the Zhai 2004 track; a peak at midspan and an
