@@ -94,6 +94,20 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
         "same on the track window that follows the vehicle (an endless track, fast)",
     )
     p.add_argument("--moving", action="store_true", help="the same as --frame moving")
+    p.add_argument(
+        "--max-force-factor",
+        type=float_range(1.0, unit="-", why="a multiple of the static wheel load"),
+        metavar="X",
+        help="a wheel-rail force above X times the static wheel load stops the run as "
+        "implausible (default 20: wheel-flat and joint impacts reach a few times it)",
+    )
+    p.add_argument(
+        "--max-lift-time",
+        type=float_range(0.0, unit="s"),
+        metavar="S",
+        help="a wheel off the rail for longer than S in one interval stops the run as "
+        "implausible (default 0.1 s: a wheel lifts for milliseconds at an impact)",
+    )
     add_output_option(
         p,
         "--out",
@@ -159,7 +173,7 @@ def run_simulate(args: argparse.Namespace) -> Result:
 
 _RUN_KEYS = (
     "preset", "track", "n_sleepers", "frame", "speed_m_per_s", "duration_s", "dt_s", "dt_rule",
-    "integrator", "actuator",
+    "integrator", "actuator", "plausibility",
 )  # fmt: skip
 """What ``--json`` tells of each run besides its signals (its provenance)."""
 
@@ -249,9 +263,18 @@ def _simulate(
     controller: Any,
     laws: list[str],
 ) -> dict[str, Any]:
-    """One run per contact law, a divergence reported with the paper's gains where they ran."""
+    """One run per contact law, a divergence reported with the paper's gains where they ran,
+    an implausible run with the options that set its limits."""
     from ..simulate import simulate
 
+    guards = {
+        key: value
+        for key, value in (
+            ("max_force_factor", args.max_force_factor),
+            ("max_lift_time", args.max_lift_time),
+        )
+        if value is not None
+    }
     try:
         return {
             law: simulate(
@@ -265,10 +288,15 @@ def _simulate(
                 controller=controller,
                 actuator=_run_actuator(args, params, controller),
                 frame=args.frame,
+                **guards,
             )
             for law in laws
         }
     except SimulationError as err:
+        if "is implausible: contact" in str(err):
+            err = SimulationError(f"{err}; --max-force-factor sets the limit")
+        elif "is implausible: wheel" in str(err):
+            err = SimulationError(f"{err}; --max-lift-time sets the limit")
         raise _paper_gains_context(args, err) from None
 
 

@@ -1282,6 +1282,11 @@ def simulate(
         "actuator": _describe_actuator(controller, actuator, requested),
         "sensors": to_dict(sensors) if sensors is not None else None,
         "noise_seed": seed if isinstance(seed, int | None) else "generator",
+        "plausibility": {
+            "max_displacement_m": max_displacement,
+            "max_lift_time_s": max_lift_time,
+            "max_force_factor": max_force_factor,
+        },
         "version": __version__,
     }
     success = run.status == 0

@@ -209,6 +209,30 @@ def test_simulate_flat_reports_contact_loss(capsys):
     assert json.loads(out)["nonlinear"]["contact_loss_s"][0] > 0
 
 
+def test_simulate_plausibility_limits_are_options(capsys):
+    """A 0.5 m flat (l^2 / 16 R = 34 mm deep on the 0.4575 m wheel) strikes the rail at over 20
+    times the static wheel load: the run stops as implausible, naming the option that sets the
+    limit; with the limit raised it completes and the JSON records the limits it ran under."""
+    argv = ["simulate", "--irregularity", "flat:length=0.5", "--speed", "20", "--duration"]
+    argv += ["0.06", "--model", "nonlinear", "--preset", "zhai2009_double_deck_coach"]
+    code, _, err = run(capsys, *argv)
+    assert code == 1 and "times the static wheel load" in err
+    assert err.rstrip().endswith("; --max-force-factor sets the limit")
+    code, out, _ = run(capsys, *argv, "--max-force-factor", "100", "--json")
+    assert code == 0
+    data = json.loads(out)["nonlinear"]
+    assert data["plausibility"] == {
+        "max_displacement_m": 0.5,
+        "max_lift_time_s": 0.1,
+        "max_force_factor": 100.0,
+    }
+    static = 9.81 * (14800.0 / 4 + 850.0 / 2 + 950.0)  # wheel load of the halved coach [N]
+    assert data["peak"]["contact1.force"] > 20 * static
+    code, _, err = run(capsys, *argv, "--max-force-factor", "100", "--max-lift-time", "1e-3")
+    assert code == 1 and "wheel 1 off the rail for more than 0.001 s" in err
+    assert err.rstrip().endswith("; --max-lift-time sets the limit")
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
@@ -219,6 +243,8 @@ def test_simulate_flat_reports_contact_loss(capsys):
         (["--irregularity", "dip", "--integrator", "zhai", "--dt", "1e-4"], "stability limit"),
         (["--irregularity", "dip", "--out", "x.txt"], "`--out` must end in .npz, .csv"),
         (["--irregularity", "file:/nonexistent.csv"], "nonexistent.csv"),
+        (["--irregularity", "dip", "--max-force-factor", "1"], "--max-force-factor: must be > 1"),
+        (["--irregularity", "dip", "--max-lift-time", "0"], "--max-lift-time: must be > 0 [s]"),
     ],
 )
 def test_simulate_bad_input(capsys, tmp_path, argv, message):
