@@ -89,5 +89,8 @@ __all__ = [
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name], __name__), name)
+        module = importlib.import_module(_LAZY[name], __name__)
+        if module.__name__ == f"{__name__}.{name}":  # `simulate`: the subpackage, callable
+            return module
+        return getattr(module, name)
     raise AttributeError(f"module 'rrvctl' has no attribute {name!r}")
