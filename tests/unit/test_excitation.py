@@ -21,10 +21,12 @@ from rrvctl.excitation import (
     Excitation,
     FRASpectrum,
     GermanSpectrum,
+    GradeChange,
     HarmonicProfile,
     MeasuredProfile,
     RandomProfile,
     TrackProfile,
+    VerticalHump,
     WheelFlat,
     parse_spec,
     spec_of,
@@ -131,6 +133,23 @@ def test_property_local_profiles_bounded(s, length, depth, start, shape):
 def test_local_profile_validation(build, match):
     with pytest.raises(ParameterError, match=match):
         build()
+
+
+@pytest.mark.parametrize(
+    "build",
+    [
+        lambda a: CosineDip(depth=a),
+        lambda a: CosineBump(height=a),
+        lambda a: DippedJoint(depth=a),
+        lambda a: HarmonicProfile(wavelength=1.0, amplitude=a),
+    ],
+    ids=["dip", "bump", "joint", "sine"],
+)
+def test_irregularity_limit_is_0_1_m_inclusive(build):
+    """A depth, height or amplitude is bounded by three flange heights, 0.1 m, itself allowed."""
+    assert build(0.1) is not None
+    with pytest.raises(ParameterError, match=r"must be <= 0.1 \[m\]; got 0.1001"):
+        build(0.1001)
 
 
 def test_frozen():
@@ -354,6 +373,13 @@ def test_flat_validation(kwargs, match):
         WheelFlat(**kwargs)
 
 
+def test_flat_chord_must_be_shorter_than_the_wheel_diameter():
+    """A flat is a chord of the wheel's circle, 0 < L < 2 R: the diameter itself is rejected."""
+    assert WheelFlat(length=0.8399, wheel_radius=0.42).length == 0.8399
+    with pytest.raises(ParameterError, match=r"`flat.length` must be < 2 .*got 0.84 >= 0.84"):
+        WheelFlat(length=0.84, wheel_radius=0.42)
+
+
 # --------------------------------------------------------------------------------------------
 # spectra
 
@@ -374,6 +400,18 @@ def test_psd_by_hand():
     )
     ratio = FRASpectrum(1).psd([0.1, 2.0]) / FRASpectrum(6).psd([0.1, 2.0])
     np.testing.assert_allclose(ratio, 1.2107 / 0.0339, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize(
+    ("track_class", "roughness"),
+    [(1, 1.2107), (2, 1.0181), (3, 0.6816), (4, 0.5376), (5, 0.2095), (6, 0.0339)],
+)
+def test_fra_spectrum_of_every_class_is_the_published_one(track_class, roughness):
+    """S = k A_v Omega_c^2 / (Omega^2 (Omega^2 + Omega_c^2)) cm^2/(rad/m), k = 0.25, Omega_c =
+    0.8245 rad/m, A_v [cm^2 rad/m] of the class (US FRA track classes, Hamid and Yang)."""
+    omega = np.array([0.05, 0.5, 2.0])
+    expected = 0.25 * roughness * 0.8245**2 / (omega**2 * (omega**2 + 0.8245**2)) * 1e-4
+    np.testing.assert_allclose(FRASpectrum(track_class).psd(omega), expected, rtol=1e-12, atol=0)
 
 
 @pytest.mark.parametrize("spectrum", [FRASpectrum(2), GermanSpectrum("high")], ids=["fra", "ger"])
@@ -578,6 +616,35 @@ def test_few_components_still_match_variance():
     np.testing.assert_allclose(np.var(z), profile.variance(), rtol=1e-4, atol=0)
 
 
+def test_the_first_harmonic_carries_the_band_below_it():
+    """With dOmega > 2 Omega_min the first harmonic (n = 1) takes S from the band's lower edge
+    up, so the mean square over a period is still the band integral of S (Parseval)."""
+    profile = RandomProfile.fra(
+        2, seed=3, n_components=16, wavelength_min=1.0, wavelength_max=100.0
+    )
+    assert profile.omega_min < 0.5 * profile.omega_step  # the band starts below bin n = 1
+    z = profile.profile(profile.ramp_length + np.arange(4096) * profile.period / 4096)
+    np.testing.assert_allclose(np.var(z), profile.variance(), rtol=1e-4, atol=0)
+
+
+def test_n_components_bounds_16_and_65536_are_allowed():
+    """The documented range of the number of cosines, 16..65536, includes both ends."""
+    assert RandomProfile.fra(4, seed=0, n_components=16).n_components == 16
+    assert RandomProfile.fra(4, seed=0, n_components=65536).n_components == 65536
+    for n in (15, 65537):
+        with pytest.raises(ParameterError, match=rf"must be in 16..65536; got {n}"):
+            RandomProfile.fra(4, seed=0, n_components=n)
+
+
+def test_period_is_n_components_over_the_band_in_cycles_per_metre():
+    """dOmega = (2 pi / lambda_min - 2 pi / lambda_max) / N, so the period 2 pi / dOmega is
+    N / (1 / lambda_min - 1 / lambda_max): 12.55 km for N = 8192 over 5-1000 ft."""
+    for n in (16, 8192):
+        period = RandomProfile.fra(4, seed=0, n_components=n).period
+        np.testing.assert_allclose(period, n / (1 / 1.524 - 1 / 304.8), rtol=1e-12, atol=0)
+    np.testing.assert_allclose(RandomProfile.fra(4, seed=0).period, 12547.4, rtol=1e-5, atol=0)
+
+
 # --------------------------------------------------------------------------------------------
 # measured profiles
 
@@ -617,6 +684,30 @@ def test_measured_profile_from_csv(tmp_path):
 def test_measured_profile_whitespace_and_no_header(tmp_path):
     path = _write(tmp_path, "0 0\n1\t0.001\n2   0\n")
     np.testing.assert_allclose(MeasuredProfile.from_csv(str(path)).profile(0.5), 0.0005, rtol=1e-12)
+
+
+def test_measured_profile_is_zero_outside_a_record_that_ends_off_zero():
+    """Beyond either end of the record the profile is 0, not the end height held; inside it is
+    the straight line between the points."""
+    profile = MeasuredProfile([2.0, 3.0, 5.0], [0.004, -0.002, 0.003])
+    np.testing.assert_array_equal(profile.profile([0.0, 1.999, 5.001, 50.0]), 0.0)
+    np.testing.assert_allclose(
+        profile.profile([2.0, 4.0, 5.0]), [0.004, 0.0005, 0.003], rtol=1e-12, atol=0
+    )
+
+
+def test_measured_profile_length_scale_is_four_of_its_smallest_spacings():
+    """A non-uniform record's shortest length is 4 times its smallest sample spacing."""
+    profile = MeasuredProfile([0.0, 1.0, 1.25, 3.0, 7.0], [0.0] * 5)
+    assert profile.shortest_length() == 1.0
+
+
+def test_csv_first_line_with_a_number_is_data_not_a_header(tmp_path):
+    """Only a first line without numbers is a header: one with a number and a bad field is a
+    data error on line 1."""
+    path = _write(tmp_path, "0,abc\n1,0\n2,0\n", name="bad.csv")
+    with pytest.raises(ParameterError, match=r"line 1: height must be a number \[m\]; got 'abc'"):
+        MeasuredProfile.from_csv(path)
 
 
 @pytest.mark.parametrize(
@@ -920,3 +1011,23 @@ def test_vertical_curves_hump_and_grade_geometry():
     np.testing.assert_allclose(y, [0.0, 0.025 * 50.0 / 2.0, 0.625 + 0.025 * 100.0], rtol=1e-12)
     inputs = hump.wheel_inputs(np.array([1.0]), 20.0, (9.0, 6.5, -6.5, -9.0))
     np.testing.assert_allclose(inputs[:, 0], hump.profile(20.0 + np.array([0, -2.5, -15.5, -18])))
+
+
+def test_vertical_curve_length_scales_are_the_sag_and_the_curve():
+    """The hump's shortest length is one sag, L = sqrt(h R) (20 m for 0.2 m at R = 2000 m); the
+    grade change's is its curve, change R (50 m for 0.025 at 2000 m)."""
+    hump = VerticalHump(radius=2000.0, height=0.2)
+    assert hump.shortest_length() == pytest.approx(20.0, rel=1e-12)
+    assert GradeChange(radius=2000.0, change=0.025).shortest_length() == pytest.approx(
+        50.0, rel=1e-12
+    )
+
+
+def test_alignment_limits_are_inclusive():
+    """A hump may rise 0.5 m and a grade change by 0.1 (100 per mille), the limits included."""
+    assert VerticalHump(height=0.5).height == 0.5
+    assert GradeChange(change=0.1).change == 0.1
+    with pytest.raises(ParameterError, match=r"`hump.height` must be <= 0.5 \[m\]"):
+        VerticalHump(height=0.5000001)
+    with pytest.raises(ParameterError, match=r"`grade.change` must be <= 0.1 \[-\]"):
+        GradeChange(change=0.1000001)
