@@ -115,24 +115,32 @@ def test_sleeper_passing_force_at_v_over_d_and_none_in_the_fixed_frame():
     assert freq[np.argmax(spectrum)] == pytest.approx(speed / d, abs=resolution)
 
 
-def test_moving_frame_converges_at_second_order_in_the_time_step():
-    """Newmark's average acceleration is second order in ``dt``, the moving contact points too.
+@pytest.mark.parametrize("frame", ["moving", "window"])
+def test_moving_frame_converges_at_second_order_in_the_time_step(frame):
+    """Newmark's average acceleration is second order in ``dt``, the moving contact points and
+    the track window's shifts too.
 
     Sleeper passing at 20 m/s (33 Hz), run with ``h = 0.2 ms`` and three halvings of it: the
     wheelset's displacement and the car body's acceleration against the finest run differ by
-    ``C h^2``, so each halving divides the difference by about 4 (4.2 and 4.7 here; with the
-    finest run as reference the last ratio is ``(1/4 - 1/64) / (1/16 - 1/64) = 5`` at exact
-    second order). A wheel placed where it stood at the start of each step lags ``V dt``
-    behind: a first-order error (ratios 2.4 and 3.0). The contact force itself is left out:
-    the moving loads ring the rail's element modes (tens of kHz) at 1 N, 3e-5 of the load,
+    ``C h^2``, so each halving divides the difference by about 4 (4.2 and 4.7 here, in either
+    frame; with the finest run as reference the last ratio is
+    ``(1/4 - 1/64) / (1/16 - 1/64) = 5`` at exact second order). A wheel placed where it stood
+    at the start of each step lags ``V dt`` behind: a first-order error (ratios 2.4 and 3.0);
+    so is a window shift that moves the displacements and velocities but leaves the
+    accelerations where they were (2.9 and 2.2: the velocity update takes ``dt/2`` of the
+    wrong acceleration at each of the ten shifts). The contact force itself is left out: the
+    moving loads ring the rail's element modes (tens of kHz) at 1 N, 3e-5 of the load,
     whatever the step.
     """
     speed, duration, h = 20.0, 0.3, 2e-4
-    params = moving_parameters(load_preset(), speed=speed, duration=duration, margin=12)
+    if frame == "moving":
+        params = moving_parameters(load_preset(), speed=speed, duration=duration, margin=12)
+    else:  # the preset's 40 sleepers, the window moved back a bay each 0.6 m travelled
+        params = load_preset()
     model = build_model(params)
     halvings = (1, 2, 4, 8)
     runs = {
-        k: simulate(model, None, speed=speed, duration=duration, frame="moving", dt=h / k)
+        k: simulate(model, None, speed=speed, duration=duration, frame=frame, dt=h / k)
         for k in halvings
     }
     for name in ("wheelset1.z", "carbody.acc_z"):
