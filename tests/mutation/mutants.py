@@ -1839,4 +1839,83 @@ MUTANTS: tuple[Mutant, ...] = (
         "track window: the rail's rotations not moved back with its displacements",
         "tests/validation/test_moving_vehicle.py::test_track_window_is_the_long_track",
     ),
+    # ---- the command line's shared plumbing: option types, option names, gains, logging
+    _m(
+        "int-range-upper-bound-open",
+        "rrvctl/cli/_options.py",
+        'if high is not None and value > high:\n            reason = f" ({why})"',
+        'if high is not None and value >= high:\n            reason = f" ({why})"',
+        "CLI integer options: the upper end of the range refused (--seed 2**63-1, --n 100000)",
+        "tests/unit/test_cli_parser.py::test_integer_options_accept_both_ends_of_their_range",
+    ),
+    _m(
+        "sensor-noise-three-levels",
+        "rrvctl/cli/_options.py",
+        "if len(items) != 2 or not all(items):",
+        "if len(items) < 2 or not all(items):",
+        "CLI --sensor-noise: a third level accepted and silently dropped",
+        "tests/unit/test_cli_parser.py::test_sensor_noise_takes_exactly_two_levels",
+    ),
+    _m(
+        "rigid-track-accepts-track-preset",
+        "rrvctl/cli/_options.py",
+        '(("sleepers", "sleepers"), ("track-preset", "track_preset"))',
+        '(("sleepers", "sleepers"),)',
+        "CLI --track rigid: a --track-preset accepted and ignored",
+        "tests/unit/test_cli_parser.py::test_rigid_track_refuses_the_options_of_the_elastic_track",
+    ),
+    _m(
+        "option-names-replace-bare-words",
+        "rrvctl/cli/_options.py",
+        'message = message.replace(f"`{name}`", f"`{option}`")',
+        "message = message.replace(name, option)",
+        "CLI refusals: a parameter's name replaced by its option anywhere in the message, not "
+        "only where quoted (zhai2004_ballasted_--track-preset)",
+        "tests/unit/test_cli_parser.py"
+        "::test_a_refusal_names_the_option_and_keeps_the_rest_of_the_message",
+    ),
+    _m(
+        "sleepers-named-when-not-given",
+        "rrvctl/cli/_options.py",
+        '{"track.n_sleepers": "--sleepers"} if sleepers is not None else {}',
+        '{"track.n_sleepers": "--sleepers"}',
+        "CLI: a track file's n_sleepers refused as `--sleepers`, an option not given",
+        "tests/unit/test_cli_parser.py"
+        "::test_a_sleeper_count_from_a_track_file_is_named_as_the_files_key",
+    ),
+    _m(
+        "gains-file-ki-kd-swapped",
+        "rrvctl/cli/_control.py",
+        'for k in ("kp", "ki", "kd"))',
+        'for k in ("kp", "kd", "ki"))',
+        "CLI --gains: a channel's ki and kd read into each other's place",
+        "tests/unit/test_cli_package.py"
+        "::test_a_gains_file_sets_kp_ki_kd_of_its_channels_and_zero_of_a_missing_one",
+    ),
+    _m(
+        "gains-file-u2-from-u1",
+        "rrvctl/cli/_control.py",
+        'gains.get("u2", zero),',
+        'gains.get("u1", zero),',
+        "CLI --gains: the pitch PID given the u1 (bounce) gains",
+        "tests/unit/test_cli_package.py"
+        "::test_a_gains_file_sets_kp_ki_kd_of_its_channels_and_zero_of_a_missing_one",
+    ),
+    _m(
+        "progress-log-level-left",
+        "rrvctl/cli/_output.py",
+        "            logger.setLevel(level)\n",
+        "            pass\n",
+        "CLI progress log: rrvctl's logger left at INFO after the command",
+        "tests/unit/test_cli_package.py::test_a_run_leaves_the_loggers_as_it_found_them",
+    ),
+    _m(
+        "gains-provenance-warning-dropped",
+        "rrvctl/cli/_control.py",
+        '    if warning:\n        _note(args, warning, kind="warning")',
+        "    pass",
+        "CLI --gains --force: gains for another preset applied without the warning",
+        "tests/unit/test_cli_package.py"
+        "::test_gains_for_another_preset_are_refused_and_with_force_warned_on_stderr",
+    ),
 )

@@ -214,3 +214,68 @@ def test_tune_sensor_noise_reaches_the_design_and_bad_values_are_refused(capsys)
         out, err = capsys.readouterr()
         assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
         assert bad[0] in err
+
+
+def test_integer_options_accept_both_ends_of_their_range():
+    """An integer option's range is closed: ``--seed`` takes 0 and 2**63 - 1, ``--n`` 1 and
+    the largest count."""
+    from rrvctl.limits import MAX_FREQUENCIES
+
+    parser = build_parser()
+    for seed in (0, 2**63 - 1):
+        assert parser.parse_args(["tune", "--seed", str(seed)]).seed == seed
+    for n in (1, MAX_FREQUENCIES):
+        assert parser.parse_args(["receptance", "--n", str(n)]).n == n
+
+
+@pytest.mark.parametrize("bad", ["0.01,5e-5,0", "0.01,5e-5,", "0.01"])
+def test_sensor_noise_takes_exactly_two_levels(capsys, bad):
+    """``--sensor-noise`` with other than two levels is refused naming the option, exit 2."""
+    with pytest.raises(SystemExit) as exit_:
+        build_parser().parse_args(["tune", "--sensor-noise", bad])
+    assert exit_.value.code == 2
+    assert "--sensor-noise" in capsys.readouterr().err
+
+
+def test_rigid_track_refuses_the_options_of_the_elastic_track(capsys):
+    """``--track rigid`` with ``--sleepers`` or ``--track-preset`` is refused in one line naming
+    each option given, exit 2."""
+    for extra, named in (
+        (["--sleepers", "30"], ["`--sleepers`"]),
+        (["--track-preset", "zhai2004_ballasted_track"], ["`--track-preset`"]),
+        (
+            ["--sleepers", "30", "--track-preset", "zhai2004_ballasted_track"],
+            ["`--sleepers`", "`--track-preset`"],
+        ),
+    ):
+        code = main(["modes", "--track", "rigid", *extra])
+        out, err = capsys.readouterr()
+        assert code == 2 and out == "" and len(err.splitlines()) == 1, err
+        assert "`--track rigid`" in err and all(name in err for name in named), err
+
+
+def test_a_refusal_names_the_option_and_keeps_the_rest_of_the_message(capsys):
+    """A preset refusal names the option, ``--track-preset``, and lists the preset names
+    unchanged: ``track`` inside ``zhai2004_ballasted_track`` is no option name."""
+    code = main(["modes", "--track-preset", "nope"])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == ""
+    assert err.startswith("rrvctl modes: error: `--track-preset` must be one of ")
+    assert "zhai2004_ballasted_track or a .toml file; got 'nope'" in err
+
+
+def test_a_sleeper_count_from_a_track_file_is_named_as_the_files_key(capsys, tmp_path):
+    """A track file's ``n_sleepers`` too large to build is refused naming ``track.n_sleepers``,
+    not ``--sleepers``, which the command line did not set."""
+    from pathlib import Path
+
+    import rrvctl
+
+    text = (Path(rrvctl.__file__).parent / "presets" / "zhai2004_ballasted_track.toml").read_text()
+    assert "n_sleepers = 40 " in text
+    track = tmp_path / "long.toml"
+    track.write_text(text.replace("n_sleepers = 40 ", "n_sleepers = 100000 ", 1))
+    code = main(["modes", "--track-preset", str(track)])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and len(err.splitlines()) == 1, err
+    assert "`track.n_sleepers` = 100000" in err and "--sleepers" not in err, err
