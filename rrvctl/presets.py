@@ -36,6 +36,7 @@ __all__ = [
     "load_track",
     "newton_clark",
     "preset_name",
+    "track_file",
 ]
 
 DEFAULT_PRESET = "talebitooti2017_road_rail"
@@ -155,6 +156,34 @@ def preset_name(name: str) -> str:
     return str(_read(path).get("preset", {}).get("name", path.stem))
 
 
+def track_file(name: str = DEFAULT_PRESET, *, track: str | None = None) -> Path:
+    """The file that holds the track of a vehicle preset.
+
+    Parameters
+    ----------
+    name : str
+        A vehicle preset name (see :func:`list_presets`) or a path to a ``.toml`` file.
+    track : str, optional
+        A track preset name or file overriding the track the vehicle preset names.
+
+    Returns
+    -------
+    pathlib.Path
+        ``track``'s file where given; else the track preset ``name`` names
+        (``[preset] track``), or ``name``'s own file where it carries a ``[track]`` table.
+    """
+    if track is not None:
+        return _resolve(track, "track")
+    path = _resolve(name)
+    data = _read(path)
+    if "track" in data:
+        return path
+    named = data.get("preset", {}).get("track")
+    if named is None:
+        raise ParameterError(f"{path.name}: no [track] table and no `preset.track` named")
+    return _resolve(named, "preset.track")
+
+
 def is_track_file(name: str) -> bool:
     """True if ``name`` is a track preset or a TOML file with a ``[track]`` table and no
     ``[vehicle]`` table."""
@@ -195,15 +224,8 @@ def load_preset(name: str = DEFAULT_PRESET, *, track: str | None = None) -> Para
             f"`preset` {name!r} is a track preset; name a vehicle preset and pass this one as "
             "the track (or load it alone with load_track)"
         )
-    track_name = track or meta.get("track")
-    if track is not None or "track" not in data:
-        if track_name is None:
-            raise ParameterError(f"{path.name}: no [track] table and no `preset.track` named")
-        track_path = _resolve(track_name, "track" if track is not None else "preset.track")
-        data["track"] = _track_of(track_path, _read(track_path))
-    else:
-        track_path = path
-        data["track"] = _track_of(path, data)
+    track_path = track_file(name, track=track)
+    data["track"] = _track_of(track_path, data if track_path == path else _read(track_path))
     data["name"] = meta.get("name", path.stem)
     data["citation"] = " ".join(meta.get("citation", "").split())
     data["notes"] = meta.get("notes", "").strip()

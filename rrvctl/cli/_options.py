@@ -16,7 +16,7 @@ import numpy as np
 from .. import limits
 from ..exceptions import ParameterError
 from ..parameters import Parameters, replace_path
-from ..presets import DEFAULT_PRESET, load_preset
+from ..presets import DEFAULT_PRESET, load_preset, track_file
 from ._output import EXIT_USAGE, _note
 
 INTEGRATOR_CHOICES = ("newmark", "zhai", "solve_ivp")
@@ -453,7 +453,13 @@ def _params(args: argparse.Namespace, *, dense: str | None = None) -> Parameters
     with named_as_options({"track.n_sleepers": "--sleepers"} if sleepers is not None else {}):
         if sleepers is not None:
             params = replace_path(params, "track.n_sleepers", sleepers)
-        limits.check_model_size(params, track=getattr(args, "track", "elastic"), dense=dense)
+        try:
+            limits.check_model_size(params, track=getattr(args, "track", "elastic"), dense=dense)
+        except ParameterError as err:  # a count from a file: name the file, as its checks do
+            if sleepers is not None or not str(err).startswith("`track.n_sleepers`"):
+                raise
+            source = track_file(args.preset, track=getattr(args, "track_preset", None))
+            raise ParameterError(f"{source.name}: {err}") from None
     return params
 
 

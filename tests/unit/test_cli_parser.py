@@ -265,8 +265,8 @@ def test_a_refusal_names_the_option_and_keeps_the_rest_of_the_message(capsys):
 
 
 def test_a_sleeper_count_from_a_track_file_is_named_as_the_files_key(capsys, tmp_path):
-    """A track file's ``n_sleepers`` too large to build is refused naming ``track.n_sleepers``,
-    not ``--sleepers``, which the command line did not set."""
+    """A track file's ``n_sleepers`` too large to build is refused naming the file and
+    ``track.n_sleepers``, not ``--sleepers``, which the command line did not set."""
     from pathlib import Path
 
     import rrvctl
@@ -279,3 +279,4 @@ def test_a_sleeper_count_from_a_track_file_is_named_as_the_files_key(capsys, tmp
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.splitlines()) == 1, err
     assert "`track.n_sleepers` = 100000" in err and "--sleepers" not in err, err
+    assert err.startswith("rrvctl modes: error: long.toml: `track.n_sleepers`"), err

@@ -23,7 +23,7 @@ from rrvctl.parameters import (
     scale_track_stiffness,
     to_dict,
 )
-from rrvctl.presets import DEFAULT_PRESET, list_presets, load_preset, newton_clark
+from rrvctl.presets import DEFAULT_PRESET, list_presets, load_preset, newton_clark, track_file
 
 from ..conftest import VEHICLE_PRESETS
 
@@ -44,6 +44,31 @@ def test_vehicle_presets_load_on_the_zhai_track(name):
     assert params.name == name
     assert params.track.n_sleepers == 40
     assert params.track.rail.bending_stiffness == pytest.approx(2.059e11 * 3.217e-5)
+
+
+def test_track_file_is_the_file_load_preset_reads_the_track_from(tmp_path):
+    """The track preset a vehicle names, the override where given, or the vehicle's own file
+    where it carries a ``[track]`` table; a vehicle with neither is refused."""
+    shipped = Path(str(resources.files("rrvctl") / "presets"))
+    assert track_file() == shipped / "zhai2004_ballasted_track.toml"
+    vehicle = (shipped / f"{DEFAULT_PRESET}.toml").read_text(encoding="utf-8")
+    track = (shipped / "zhai2004_ballasted_track.toml").read_text(encoding="utf-8")
+    assert 'track = "zhai2004_ballasted_track"\n' in vehicle and "\n[track]\n" in track
+    own_track = tmp_path / "own.toml"
+    own_track.write_text(
+        vehicle.replace('track = "zhai2004_ballasted_track"\n', "")
+        + "\n[track]\n"
+        + track.split("\n[track]\n", 1)[1],
+        encoding="utf-8",
+    )
+    assert track_file(str(own_track)) == own_track
+    assert load_preset(str(own_track)).track == load_preset().track
+    override = tmp_path / "t.toml"
+    assert track_file(track=str(override)) == override
+    bare = tmp_path / "bare.toml"
+    bare.write_text("[vehicle]\n", encoding="utf-8")
+    with pytest.raises(ParameterError, match=r"bare.toml: no \[track\] table"):
+        track_file(str(bare))
 
 
 def test_halved_values_of_the_zhai_coach():
