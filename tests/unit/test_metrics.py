@@ -195,3 +195,34 @@ def test_percent_reduction_validation(passive, active, match):
 def test_input_validation(call, match):
     with pytest.raises(ParameterError, match=match):
         call()
+
+
+def test_settling_time_crossing_when_the_next_sample_is_across_zero():
+    """Last outside sample 0.3, next -0.1, band 0.2: the segment crosses +0.2 a quarter way."""
+    t = np.array([0.0, 1.0, 2.0, 3.0])
+    y = np.array([0.0, 0.3, -0.1, 0.0])
+    # e(s) = 0.3 - 0.4 s on [1, 2] equals +0.2 at s = 1/4
+    assert metrics.settling_time(t, y, 0.2) == pytest.approx(1.25, rel=1e-12)
+    assert metrics.settling_time(t, -y, 0.2) == pytest.approx(1.25, rel=1e-12)
+    assert metrics.settling_time(t, 1.0 + y, 0.2, final_value=1.0) == pytest.approx(1.25, rel=1e-12)
+
+
+def test_itae_of_a_constant_magnitude_error_is_half_t_squared():
+    """|e| = c on [t0, t0 + T]: ITAE = c T^2 / 2 (the trapezoid is exact on a linear integrand),
+    whereas IAE = c T."""
+    t = np.array([0.0, 0.5, 2.0, 3.0])  # uneven
+    e = np.array([2.0, -2.0, 2.0, -2.0])  # |e| = 2, sign changes at the samples only
+    assert metrics.itae(t, e) == pytest.approx(2.0 * 3.0**2 / 2.0, rel=1e-12)
+    assert metrics.itae(t + 7.0, e) == pytest.approx(9.0, rel=1e-12)
+    assert metrics.iae(t, e) == pytest.approx(6.0, rel=1e-12)
+
+
+def test_numbers_refuse_booleans():
+    """A bool is not a magnitude, a band or a reference, though Python counts it as an int."""
+    t = np.linspace(0.0, 1.0, 5)
+    with pytest.raises(ParameterError, match=r"`passive` must be a number; got True"):
+        metrics.percent_reduction(True, 0.5)
+    with pytest.raises(ParameterError, match=r"`band` must be a number; got True"):
+        metrics.settling_time(t, t, True)
+    with pytest.raises(ParameterError, match=r"`reference` must be a number; got False"):
+        metrics.max_overshoot(t, reference=False)

@@ -214,3 +214,168 @@ def test_both_formulations_check_the_gain_bounds_alike(lower, upper):
     for settings in (TuneSettings, EngineeringSettings):
         with pytest.raises(ParameterError, match=re.escape(message) + "$"):
             settings(lower=lower, upper=upper)
+
+
+class _Run:
+    """A simulation result reduced to what PassiveActive reads."""
+
+    def __init__(self, time, signals, peak, contact="linear", contact_loss_s=None):
+        self.time, self.signals, self.peak = np.asarray(time), signals, peak
+        self.provenance, self.contact_loss_s = {"contact": contact}, contact_loss_s
+
+    def __getitem__(self, name):
+        return self.signals[name]
+
+
+def _hand_runs(contact):
+    """Straight ramps to zero over 1 s: ``a (1 - t)`` leaves the band ``b`` at ``1 - b / a``."""
+    t = [0.0, 1.0]
+    passive = _Run(
+        t,
+        {"carbody.acc_z": np.array([0.1, 0.0]), "carbody.acc_pitch": np.array([0.01, 0.0])},
+        {"carbody.acc_z": 0.1, "carbody.acc_pitch": 0.01},
+        contact,
+        [0.0, 0.02, 0.0, 0.0],
+    )
+    active = _Run(
+        t,
+        {"carbody.acc_z": np.array([-0.05, 0.0]), "carbody.acc_pitch": np.array([0.004, 0.0])},
+        {
+            "carbody.acc_z": 0.05,
+            "carbody.acc_pitch": 0.004,
+            "actuator.front": 900.0,
+            "actuator.rear": 400.0,
+        },
+        contact,
+        [0.0, 0.0, 0.01, 0.0],
+    )
+    return passive, active
+
+
+def test_passive_active_measures_of_hand_made_runs():
+    """Peaks as given, reductions 100 (P - A) / P, last exits from the paper's bands (0.02 m/s^2
+    and 0.002 rad/s^2) of straight ramps, the active run's force peaks and contact losses."""
+    from rrvctl.tuning.tune import PassiveActive
+
+    compared = PassiveActive(*_hand_runs("nonlinear"))
+    assert compared.peaks() == {
+        "passive": {"carbody.acc_z": 0.1, "carbody.acc_pitch": 0.01},
+        "active": {"carbody.acc_z": 0.05, "carbody.acc_pitch": 0.004},
+    }
+    reduction = compared.reduction_pct()
+    assert reduction["carbody.acc_z"] == pytest.approx(50.0, rel=1e-12)
+    assert reduction["carbody.acc_pitch"] == pytest.approx(60.0, rel=1e-12)
+    settling = compared.settling_time_s()
+    assert settling["passive"]["carbody.acc_z"] == pytest.approx(1 - 0.02 / 0.1, rel=1e-12)
+    assert settling["passive"]["carbody.acc_pitch"] == pytest.approx(1 - 0.002 / 0.01, rel=1e-12)
+    assert settling["active"]["carbody.acc_z"] == pytest.approx(1 - 0.02 / 0.05, rel=1e-12)
+    assert settling["active"]["carbody.acc_pitch"] == pytest.approx(1 - 0.002 / 0.004, rel=1e-12)
+    data = compared.as_dict()
+    assert data["actuator_peak_n"] == {"front": 900.0, "rear": 400.0}
+    assert data["contact_loss_s"] == [0.0, 0.0, 0.01, 0.0]  # the active run's
+    assert PassiveActive(*_hand_runs("linear")).as_dict()["contact_loss_s"] is None
+
+
+def test_pole_table_is_in_hertz_with_the_damping_ratio():
+    """A pole ``-3 + 4j`` rad/s: ``|p| / 2 pi`` = 0.796 Hz, damping ``-Re p / |p|`` = 0.6; an
+    undamped one at 1.5 Hz: damping 0."""
+    from rrvctl.tuning.tune import TuneResult
+
+    poles = (complex(-3.0, 4.0), complex(0.0, 2 * np.pi * 1.5))
+    result = TuneResult(
+        channels={},
+        controller=None,
+        closed_loop_max_pole_real=0.0,
+        closed_loop_poles=poles,
+        evaluation={},
+        settings=TuneSettings(),
+        seed=0,
+        preset="hand",
+    )
+    table = result.as_dict()["closed_loop_poles"]
+    assert [p["real"] for p in table] == [-3.0, 0.0]
+    np.testing.assert_allclose([p["freq_hz"] for p in table], [5 / (2 * np.pi), 1.5], rtol=1e-14)
+    np.testing.assert_allclose([p["damping_ratio"] for p in table], [0.6, 0.0], atol=1e-15)
+
+
+def test_build_problem_carries_the_settings(model):
+    """The problem the GA sees has the settings' integral form, filter, lag, saturation,
+    search space and penalty, the channel and the held gains."""
+    from rrvctl.tuning.tune import _plant_and_inputs, build_problem
+
+    settings = TuneSettings(
+        duration=0.1,
+        integral="signed",
+        derivative_time_constant=2e-3,
+        actuator_time_constant=5e-3,
+        force_limit=1500.0,
+        log_space=False,
+        ga=GASettings(penalty=123.0),
+    )
+    plant, eta = _plant_and_inputs(model, surface_irregularity(), settings)
+    assert plant.actuator.order == 1 and plant.actuator.time_constant == pytest.approx(5e-3)
+    problem = build_problem(plant, eta, "u2", GAINS[1], settings)
+    assert (problem.channel, problem.fixed, problem.integral) == ("u2", GAINS[1], "signed")
+    assert problem.derivative_time_constant == 2e-3 and problem.actuator_time_constant == 5e-3
+    assert problem.force_limit == 1500.0 and problem.log_space is False
+    assert problem.penalty == 123.0
+    controller = problem.controller(GAINS[0])  # u2 tuned: the held gains on bounce
+    assert (controller.bounce.gains, controller.pitch.gains) == (GAINS[1], GAINS[0])
+    assert controller.pitch.derivative_time_constant == 2e-3 and controller.force_limit == 1500.0
+
+
+@pytest.fixture
+def no_full_model_checks(monkeypatch):
+    """Skip tune's closing analyses on the full model (poles, stability, loop report)."""
+    from types import SimpleNamespace
+
+    import rrvctl.tuning.tune as module
+
+    monkeypatch.setattr(module, "_closed_loop_poles", lambda model, controller: np.zeros(0))
+    monkeypatch.setattr(
+        module, "_closed_loop_stability", lambda model, controller: SimpleNamespace(figure=0.0)
+    )
+    monkeypatch.setattr(module, "_paper_report", lambda *args: ({}, None))
+
+
+def test_the_tuned_controller_holds_the_fixed_gains_not_sequential(
+    params, model, no_full_model_checks
+):
+    """``u2`` tuned alone with ``sequential=False`` and ``u1`` fixed: the search holds the fixed
+    ``u1`` gains (under a force limit the cost depends on them), and the tuned controller has
+    the fixed gains on bounce, the tuned ones on pitch and the settings' filter and limit."""
+    from rrvctl.tuning.tune import _plant_and_inputs, build_problem
+
+    settings = replace(
+        TuneSettings(ga=GASettings(population_size=4, generations=1, mutation="adaptive_feasible")),
+        sequential=False,
+        force_limit=1000.0,
+        derivative_time_constant=2e-3,
+    )
+    fixed = GAINS[3]
+    result = tune(params, channels=["u2"], settings=settings, fixed={"u1": fixed}, check=False)
+    tuned = result.channels["u2"]
+    controller = result.controller
+    assert controller.bounce.gains == fixed and controller.pitch.gains == tuned.gains
+    assert controller.force_limit == 1000.0
+    assert controller.bounce.derivative_time_constant == 2e-3
+    assert controller.pitch.derivative_time_constant == 2e-3
+    plant, eta = _plant_and_inputs(model, surface_irregularity(), settings)
+    held = build_problem(plant, eta, "u2", fixed, settings).cost_of(tuned.gains)
+    free = build_problem(plant, eta, "u2", None, settings).cost_of(tuned.gains)
+    assert tuned.cost == pytest.approx(held, rel=1e-9)
+    assert abs(free - held) > 1e-3 * held  # the force limit couples the channels
+
+
+def test_resume_runs_a_channel_whose_checkpoint_is_missing(params, tmp_path, no_full_model_checks):
+    """Resuming needs the first channel's checkpoint only: a later channel without one (the
+    interrupted run had not reached it) is run afresh."""
+    settings = TuneSettings(
+        ga=GASettings(population_size=4, generations=1, mutation="adaptive_feasible")
+    )
+    base = tmp_path / "run"
+    first = tune(params, channels=["u1"], settings=settings, seed=2, checkpoint=base, check=False)
+    assert not (tmp_path / "run.u2.json").exists()
+    resumed = tune(params, settings=settings, seed=2, checkpoint=base, resume=True, check=False)
+    assert resumed.channels["u1"].gains == first.channels["u1"].gains
+    assert (tmp_path / "run.u2.json").exists() and set(resumed.channels) == {"u1", "u2"}
