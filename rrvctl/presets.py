@@ -161,10 +161,8 @@ def track_file(name: str = DEFAULT_PRESET, *, track: str | None = None) -> Path:
 
     Parameters
     ----------
-    name : str
-        A vehicle preset name (see :func:`list_presets`) or a path to a ``.toml`` file.
-    track : str, optional
-        A track preset name or file overriding the track the vehicle preset names.
+    name, track : str
+        The vehicle preset and the track overriding its own, as :func:`load_preset` takes them.
 
     Returns
     -------
