@@ -1474,7 +1474,7 @@ MUTANTS: tuple[Mutant, ...] = (
         "rrvctl/tuning/studies.py",
         "setup.problem(channel, held), [(f, s) for f in fraction_list for s in seed_list]",
         "setup.problem(channel, held), [(f, s) for s in seed_list for f in fraction_list]",
-        "crossover study: runs[i][j] labelled with the wrong fraction and seed (jobs transposed)",
+        "crossover study: `runs[i][j]` labelled with the wrong fraction and seed (jobs transposed)",
         "tests/unit/test_studies.py::test_crossover_study_shapes_and_json",
     ),
     _m(
