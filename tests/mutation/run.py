@@ -138,6 +138,11 @@ def baseline(workdir: Path, mutants: list[Mutant], timeout: float) -> None:
         )
 
 
+def _cell(text: str) -> str:
+    """``text`` in a table cell: a ``|`` (an absolute value) must not end the cell."""
+    return text.replace("|", "\\|")
+
+
 def table(outcomes: list[Outcome]) -> str:
     """Markdown table: mutant, file, error, result, killed by."""
     lines = [
@@ -147,9 +152,9 @@ def table(outcomes: list[Outcome]) -> str:
     for i, o in enumerate(outcomes, 1):
         who = f"`{o.killed_by}`" if o.killed_by else "-"
         if o.status == "equivalent":
-            who = f"survives as it must: {o.mutant.equivalent}"
+            who = f"survives as it must: {_cell(o.mutant.equivalent)}"
         lines.append(
-            f"| {i} | `{o.mutant.name}` | `{o.mutant.file}` | {o.mutant.description} | "
+            f"| {i} | `{o.mutant.name}` | `{o.mutant.file}` | {_cell(o.mutant.description)} | "
             f"{o.status} | {who} |"
         )
     return "\n".join(lines)

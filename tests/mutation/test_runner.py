@@ -1,6 +1,7 @@
 """The mutation runner's bookkeeping (fast, in the default run): a missing or ambiguous snippet
 makes a mutant broken, never skipped; equivalent survivors are not counted; the 95 % rule."""
 
+import re
 from pathlib import Path
 
 from .mutants import Mutant
@@ -35,3 +36,10 @@ def test_summary_counts_equivalent_apart_and_fails_below_95_percent():
     assert not summary([*killed[:18], outcome("survived"), outcome("survived")])[1]
     assert not summary([*killed, outcome("broken")])[1]
     assert "survives as it must: why" in table([outcome("equivalent", equivalent="why")])
+
+
+def test_an_absolute_value_in_a_description_stays_in_its_table_cell():
+    mutant = Mutant("m", "pkg/mod.py", "x", "y", "weighted by |W|, not |W|^2", ("t.py",))
+    row = table([Outcome(mutant, "killed", "t.py", 1.0)]).splitlines()[-1]
+    cells = re.split(r"(?<!\\)\|", row)[1:-1]
+    assert len(cells) == 6 and cells[3].strip() == r"weighted by \|W\|, not \|W\|^2"
