@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from .. import limits
-from ..exceptions import ParameterError
+from ..exceptions import ParameterError, RrvctlError
 from ..parameters import Parameters, replace_path
 from ..presets import DEFAULT_PRESET, load_preset, track_file
 from ._output import EXIT_USAGE, _note
@@ -465,24 +465,25 @@ def _params(args: argparse.Namespace, *, dense: str | None = None) -> Parameters
 
 @contextmanager
 def named_as_options(options: dict[str, str]) -> Iterator[None]:
-    """Refusals inside name the command's options, not the library's parameters.
+    """Refusals inside, and runs stopped at a limit, name the command's options, not the
+    library's parameters.
 
     Parameters
     ----------
     options : dict of str to str
-        Library parameter (as a :class:`~rrvctl.exceptions.ParameterError` names it, e.g.
-        ``"track.n_sleepers"``) to the option that set it (``"--sleepers"``). Give only the
-        options the command line set: a value from a preset file keeps the file's name.
+        Library parameter (as a :class:`~rrvctl.exceptions.RrvctlError` names it, e.g.
+        ``"track.n_sleepers"``) to the option that sets it (``"--sleepers"``). Give only the
+        options the command line sets: a value from a preset file keeps the file's name.
     """
     try:
         yield
-    except ParameterError as err:
+    except RrvctlError as err:  # a refusal, or a run stopped at a limit the options set
         message = str(err)
         for name, option in options.items():
             message = message.replace(f"`{name}`", f"`{option}`")
         if message == str(err):
             raise
-        raise ParameterError(message) from None
+        raise type(err)(message) from None
 
 
 def _check_frequencies(args: argparse.Namespace) -> np.ndarray:

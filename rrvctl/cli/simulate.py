@@ -264,7 +264,7 @@ def _simulate(
     laws: list[str],
 ) -> dict[str, Any]:
     """One run per contact law, a divergence reported with the paper's gains where they ran,
-    an implausible run with the options that set its limits."""
+    an implausible run naming the option that sets its limit."""
     from ..simulate import simulate
 
     guards = {
@@ -275,28 +275,26 @@ def _simulate(
         )
         if value is not None
     }
+    limits = {"max_force_factor": "--max-force-factor", "max_lift_time": "--max-lift-time"}
     try:
-        return {
-            law: simulate(
-                model,
-                excitation,
-                speed=args.speed,
-                duration=args.duration,
-                contact=law,
-                integrator=args.integrator,
-                dt=args.dt,
-                controller=controller,
-                actuator=_run_actuator(args, params, controller),
-                frame=args.frame,
-                **guards,
-            )
-            for law in laws
-        }
+        with named_as_options(limits):
+            return {
+                law: simulate(
+                    model,
+                    excitation,
+                    speed=args.speed,
+                    duration=args.duration,
+                    contact=law,
+                    integrator=args.integrator,
+                    dt=args.dt,
+                    controller=controller,
+                    actuator=_run_actuator(args, params, controller),
+                    frame=args.frame,
+                    **guards,
+                )
+                for law in laws
+            }
     except SimulationError as err:
-        if "is implausible: contact" in str(err):
-            err = SimulationError(f"{err}; --max-force-factor sets the limit")
-        elif "is implausible: wheel" in str(err):
-            err = SimulationError(f"{err}; --max-lift-time sets the limit")
         raise _paper_gains_context(args, err) from None
 
 

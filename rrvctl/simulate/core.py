@@ -1338,7 +1338,8 @@ def _implausible(run, prepared, dt, record_every, max_lift_time, max_force_facto
                     first = (
                         t,
                         f"is implausible: wheel {w + 1} off the rail for more than "
-                        f"{max_lift_time:g} s at t = {t:.6g} s (contact{w + 1}.force = 0 from "
+                        f"`max_lift_time` = {max_lift_time:g} s at t = {t:.6g} s "
+                        f"(contact{w + 1}.force = 0 from "
                         f"t = {start:.6g} s)",
                     )
                 break
@@ -1353,7 +1354,8 @@ def _implausible(run, prepared, dt, record_every, max_lift_time, max_force_facto
                 first = (
                     t,
                     f"is implausible: contact{w + 1}.force reached {peak:.4g} N, more than "
-                    f"{max_force_factor:g} times the static wheel load {prepared.p0[w]:.4g} N, "
+                    f"`max_force_factor` = {max_force_factor:g} times the static wheel load "
+                    f"{prepared.p0[w]:.4g} N, "
                     f"at t = {t:.6g} s",
                 )
     return None if first is None else first[1]

@@ -137,7 +137,8 @@ def test_bump_stop_engages_beyond_the_stroke_limit(rigid):
 def test_implausible_runs_fail_with_time_and_signal(rigid):
     """A wheel off the rail too long, or a wheel-rail force too large, is not "completed"."""
     drop = _Lift(-0.1, 0.02)  # the front rail drops away faster than the wheels can follow
-    with pytest.raises(SimulationError, match=r"implausible: wheel 1 off the rail .* at t ="):
+    named = r"implausible: wheel 1 off the rail for more than `max_lift_time` = 0.01 s at t ="
+    with pytest.raises(SimulationError, match=named):
         simulate(rigid, drop, speed=7.5, duration=0.5, dt=1e-4, max_lift_time=0.01)
     res = simulate(
         rigid,
@@ -151,6 +152,7 @@ def test_implausible_runs_fail_with_time_and_signal(rigid):
     assert not res.success
     assert "contact" in res.message and "static wheel load" in res.message and "t =" in res.message
     assert "reached" in res.message  # the landing impact
+    assert "more than `max_force_factor` = 1.2 times the static wheel load" in res.message
     ok = _run(rigid, 0.5)
     assert ok.success and ok.message == "completed"
 

@@ -216,8 +216,7 @@ def test_simulate_plausibility_limits_are_options(capsys):
     argv = ["simulate", "--irregularity", "flat:length=0.5", "--speed", "20", "--duration"]
     argv += ["0.06", "--model", "nonlinear", "--preset", "zhai2009_double_deck_coach"]
     code, _, err = run(capsys, *argv)
-    assert code == 1 and "times the static wheel load" in err
-    assert err.rstrip().endswith("; --max-force-factor sets the limit")
+    assert code == 1 and "more than `--max-force-factor` = 20 times the static wheel" in err
     code, out, _ = run(capsys, *argv, "--max-force-factor", "100", "--json")
     assert code == 0
     data = json.loads(out)["nonlinear"]
@@ -229,8 +228,7 @@ def test_simulate_plausibility_limits_are_options(capsys):
     static = 9.81 * (14800.0 / 4 + 850.0 / 2 + 950.0)  # wheel load of the halved coach [N]
     assert data["peak"]["contact1.force"] > 20 * static
     code, _, err = run(capsys, *argv, "--max-force-factor", "100", "--max-lift-time", "1e-3")
-    assert code == 1 and "wheel 1 off the rail for more than 0.001 s" in err
-    assert err.rstrip().endswith("; --max-lift-time sets the limit")
+    assert code == 1 and "wheel 1 off the rail for more than `--max-lift-time` = 0.001 s" in err
 
 
 @pytest.mark.parametrize(
