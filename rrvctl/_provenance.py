@@ -15,9 +15,16 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
-__all__ = ["canonical", "content_hash", "first_difference", "json_ready", "parameters_hash"]
+__all__ = [
+    "canonical",
+    "content_hash",
+    "first_difference",
+    "json_ready",
+    "parameters_hash",
+    "track_preset",
+]
 
-_DESCRIPTIVE_FIELDS = ("name", "citation", "notes")
+_DESCRIPTIVE_FIELDS = ("name", "citation", "notes", "track_name")
 """Fields of :class:`~rrvctl.parameters.Parameters` that describe a set, not its physics."""
 
 
@@ -67,12 +74,30 @@ def content_hash(value: Any) -> str:
 
 def parameters_hash(params: Any) -> str:
     """SHA-256 of the physics of a :class:`~rrvctl.parameters.Parameters`: every value but
-    the descriptive ``name``, ``citation`` and ``notes`` (a renamed copy of a preset hashes
-    like the preset)."""
+    the descriptive ``name``, ``citation``, ``notes`` and ``track_name`` (a renamed copy of a
+    preset hashes like the preset)."""
     data = canonical(params)
     for name in _DESCRIPTIVE_FIELDS:
         data.pop(name, None)
     return content_hash(data)
+
+
+def track_preset(params: Any, track: str = "elastic") -> str | None:
+    """The ``track_preset`` a result records: the name of the track preset its track came from.
+
+    Parameters
+    ----------
+    params : Parameters
+    track : {"elastic", "rigid"}
+        The track model that ran.
+
+    Returns
+    -------
+    str or None
+        ``params.track_name``; None on rigid rails (no track ran) or for a parameter set built
+        in code (it has no track preset).
+    """
+    return (params.track_name or None) if track == "elastic" else None
 
 
 def first_difference(saved: Any, now: Any, prefix: str = "") -> tuple[str, Any, Any] | None:

@@ -648,6 +648,9 @@ class Parameters:
         Shift of the car-body centre from the track centre [m] (0: the paper's setup).
     gravity : float
         Acceleration of gravity [m/s^2].
+    track_name : str
+        Name of the track preset the track comes from (provenance of results, like ``name``
+        for the vehicle); empty for a set built in code.
     """
 
     vehicle: Vehicle
@@ -659,6 +662,7 @@ class Parameters:
     notes: str = ""
     vehicle_offset: float = 0.0
     gravity: float = STANDARD_GRAVITY
+    track_name: str = ""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "vehicle_offset", _number("vehicle_offset", self.vehicle_offset))

@@ -223,8 +223,12 @@ def load_preset(name: str = DEFAULT_PRESET, *, track: str | None = None) -> Para
             "the track (or load it alone with load_track)"
         )
     track_path = track_file(name, track=track)
-    data["track"] = _track_of(track_path, data if track_path == path else _read(track_path))
+    own_track = track_path == path
+    track_data = data if own_track else _read(track_path)
+    data["track"] = _track_of(track_path, track_data)
     data["name"] = meta.get("name", path.stem)
+    track_meta = meta if own_track else track_data.get("preset", {})
+    data["track_name"] = str(track_meta.get("name", track_path.stem))
     data["citation"] = " ".join(meta.get("citation", "").split())
     data["notes"] = meta.get("notes", "").strip()
     try:

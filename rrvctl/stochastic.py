@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._provenance import track_preset
 from ._validation import entry
 from ._version import __version__
 from .actuator import order_words
@@ -713,6 +714,7 @@ def spectral_response(
         "method": "spectral",
         "preset": model.params.name,
         "track": model.track_kind,
+        "track_preset": track_preset(model.params, model.track_kind),
         "profile": {k: val for k, val in profile.describe().items() if k != "seed"},
         "controller": _describe(controller),
         "loop": _loop_description(model, controller, actuator, ideal),
@@ -1044,6 +1046,7 @@ class _MonteCarloPlan:
             "method": "montecarlo",
             "preset": model.params.name,
             "track": model.track_kind,
+            "track_preset": track_preset(model.params, model.track_kind),
             "profile": {k: val for k, val in self.profiles[0].describe().items() if k != "seed"},
             "controller": _describe(controller),
             "integrator": integrator,
@@ -1280,6 +1283,7 @@ def speed_sweep(
     provenance = {
         "preset": model.params.name,
         "track": model.track_kind,
+        "track_preset": track_preset(model.params, model.track_kind),
         "profile": {k: val for k, val in probe.describe().items() if k != "seed"},
         "controllers": {
             label: _describe(c) for label, c in zip(labels, controllers.values(), strict=True)

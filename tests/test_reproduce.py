@@ -54,6 +54,7 @@ def _numbers(results):
 def test_results_json_header(quick_run):
     _, results, _ = quick_run
     assert results["preset"] == "talebitooti2017_road_rail"
+    assert results["track_preset"] == "zhai2004_ballasted_track"
     assert results["seed"] == 0 and results["quick"] is True
     assert results["workers"] == 2 and results["scheduler"] is None
     assert results["run_time_s"] > 0

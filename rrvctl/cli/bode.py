@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from .._provenance import track_preset
 from ..exceptions import ParameterError
 from ..parameters import Parameters
 from ..stability import format_spectral_radius
@@ -100,6 +101,7 @@ def run_bode(args: argparse.Namespace) -> Result:
     payload = {
         "preset": params.name,
         "track": args.track,
+        "track_preset": track_preset(params, args.track),
         "input": args.input,
         "output": args.output,
         "unit": unit,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from .._provenance import track_preset
 from ._options import Payload, Result, _params, add_json, add_model_options, float_range
 from ._output import _note
 
@@ -72,6 +73,7 @@ def run_modes(args: argparse.Namespace) -> Result:
     payload = {
         "preset": params.name,
         "track": args.track,
+        "track_preset": track_preset(params, args.track),
         "n_sleepers": params.track.n_sleepers if args.track == "elastic" else 0,
         "n_dof": model.n_dof,
         "fmax_hz": fmax,

@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from .. import limits
-from ..presets import is_track_file, load_track, preset_name
+from ..presets import is_track_file, load_track, preset_name, track_file
 from ._options import (
     Payload,
     Result,
@@ -56,7 +56,11 @@ def run_receptance(args: argparse.Namespace) -> Result:
 
         artists = plot_receptance(result)
         save_figure(artists[0].figure, args.plot)
-    payload = {"preset": preset_name(source), **result.as_dict()}
+    payload = {
+        "preset": preset_name(source),
+        "track_preset": preset_name(str(track_file(source))),
+        **result.as_dict(),
+    }
     whose = "" if is_track_file(source) else "the track of "
 
     def text(p: Payload) -> str:

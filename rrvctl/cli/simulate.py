@@ -172,8 +172,8 @@ def run_simulate(args: argparse.Namespace) -> Result:
 
 
 _RUN_KEYS = (
-    "preset", "track", "n_sleepers", "frame", "speed_m_per_s", "duration_s", "dt_s", "dt_rule",
-    "integrator", "actuator", "plausibility",
+    "preset", "track", "track_preset", "n_sleepers", "frame", "speed_m_per_s", "duration_s",
+    "dt_s", "dt_rule", "integrator", "actuator", "plausibility",
 )  # fmt: skip
 """What ``--json`` tells of each run besides its signals (its provenance)."""
 

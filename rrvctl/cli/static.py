@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from .._provenance import track_preset
 from ._options import Payload, Result, _params, add_json, add_model_options
 
 
@@ -21,6 +22,7 @@ def run_static(args: argparse.Namespace) -> Result:
     payload = {
         "preset": params.name,
         "track": args.track,
+        "track_preset": track_preset(params, args.track),
         "wheel_loads_n": eq.wheel_loads.tolist(),
         "total_weight_n": float(-model.weight.sum()),
         "contact_compression_m": eq.compression.tolist(),

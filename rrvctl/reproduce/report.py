@@ -82,6 +82,8 @@ class Report:
         The preset name or file given.
     params_name : str
         Name of the parameter set it loaded.
+    track_preset : str or None
+        Name of the track preset of that set (None for a set built in code).
     seed : int
     quick : bool
     workers : int
@@ -110,6 +112,7 @@ class Report:
     platform: str
     studies: dict[str, StudyRecord] = field(default_factory=dict)
     scheduler: str | None = None
+    track_preset: str | None = None
 
     @property
     def report_md(self) -> Path:
@@ -133,6 +136,7 @@ class Report:
             "rrvctl": __version__,
             "preset": self.preset,
             "params_name": self.params_name,
+            "track_preset": self.track_preset,
             "seed": self.seed,
             "quick": self.quick,
             "workers": self.workers,
@@ -201,6 +205,7 @@ def _header_rows(report: Report) -> list[tuple[str, str]]:
             if report.preset == report.params_name
             else f"{report.preset} ({report.params_name})",
         ),
+        ("track", report.track_preset or "built in code"),
         ("seed", str(report.seed)),
         ("mode", "quick (fewer generations, coarser sweeps)" if report.quick else "full"),
         (

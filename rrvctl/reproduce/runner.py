@@ -33,7 +33,7 @@ from types import ModuleType
 from typing import Any
 
 from .._io import probe_folder, write_text_atomic
-from .._provenance import content_hash, json_ready
+from .._provenance import content_hash, json_ready, track_preset
 from .._version import __version__
 from ..exceptions import ParameterError
 from ..parameters import Parameters, to_dict
@@ -559,6 +559,7 @@ def _run(
         out_dir=out,
         preset=preset_label,
         params_name=params.name,
+        track_preset=track_preset(params),
         seed=seed,
         quick=quick,
         workers=workers,

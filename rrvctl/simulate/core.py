@@ -24,6 +24,7 @@ import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
+from .._provenance import track_preset
 from .._version import __version__
 from ..actuator import actuator_matrices
 from ..exceptions import ParameterError, SimulationError
@@ -1267,6 +1268,7 @@ def simulate(
     provenance = {
         "preset": model.params.name,
         "track": model.track_kind,
+        "track_preset": track_preset(model.params, model.track_kind),
         "n_sleepers": model.params.track.n_sleepers if model.track is not None else 0,
         "excitation": excitation.describe() if excitation is not None else None,
         "seed": (excitation.describe().get("seed") if excitation is not None else None),

@@ -2305,6 +2305,8 @@ class EngineeringResult:
     settings : EngineeringSettings
     seed : int
     preset : str
+    track_preset : str or None
+        Name of the track preset of the parameters (None for a set built in code).
     parameters_sha256 : str
     refinement : Refinement or None
         The local refinement of the best GA run's best (None: none ran).
@@ -2322,6 +2324,7 @@ class EngineeringResult:
     parameters_sha256: str = ""
     refinement: Refinement | None = None
     runs: list[dict[str, Any]] = field(default_factory=list)
+    track_preset: str | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON of ``rrvctl tune --formulation engineering`` (keys are an interface).
@@ -2665,7 +2668,7 @@ def tune_engineering(
     """
     from threadpoolctl import threadpool_limits
 
-    from .._provenance import parameters_hash
+    from .._provenance import parameters_hash, track_preset
     from ..executors import resolve_executor
     from .ga import run_ga
 
@@ -2778,6 +2781,7 @@ def tune_engineering(
         settings=settings,
         seed=seed,
         preset=params.name,
+        track_preset=track_preset(params),
         parameters_sha256=parameters_hash(params),
         refinement=refinement,
         runs=runs,

@@ -203,6 +203,8 @@ class LQGResult:
     settings : EngineeringSettings
     seed : int
     preset : str
+    track_preset : str or None
+        Name of the track preset of the parameters (None for a set built in code).
     parameters_sha256 : str
     ga : GAResult
         The GA run the design came from.
@@ -228,6 +230,7 @@ class LQGResult:
     refinement: Refinement | None = None
     runs: list[dict[str, Any]] = field(default_factory=list)
     design_states: int = 0
+    track_preset: str | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON of ``rrvctl tune --structure lqg`` (keys are an interface): the loop's keys
@@ -288,7 +291,7 @@ def tune_lqg(
     """
     from threadpoolctl import threadpool_limits
 
-    from .._provenance import parameters_hash
+    from .._provenance import parameters_hash, track_preset
     from ..executors import resolve_executor
     from ..model import build_model
     from .engineering import _softened
@@ -325,6 +328,7 @@ def tune_lqg(
         settings=settings,
         seed=seed,
         preset=params.name,
+        track_preset=track_preset(params),
         parameters_sha256=parameters_hash(params),
         ga=ga,
         cost=min(run["cost"] for run in runs),

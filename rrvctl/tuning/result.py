@@ -86,12 +86,14 @@ def finite_json(value: Any) -> Any:
 
 def run_header(formulation: str, result: Any) -> dict[str, Any]:
     """The keys that open every tuning's JSON: what was tuned, on what, with which seed and
-    which version of rrvctl (``result`` has ``preset``, ``parameters_sha256`` and ``seed``)."""
+    which version of rrvctl (``result`` has ``preset``, ``track_preset``, ``parameters_sha256``
+    and ``seed``)."""
     from .._version import __version__
 
     return {
         "formulation": formulation,
         "preset": result.preset,
+        "track_preset": result.track_preset,
         "parameters_sha256": result.parameters_sha256,
         "seed": result.seed,
         "version": __version__,

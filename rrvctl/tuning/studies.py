@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
+from .._provenance import track_preset
 from .._version import __version__
 from ..controllers import PIDGains
 from ..exceptions import ParameterError
@@ -322,6 +323,8 @@ class CrossoverStudy:
     settings : TuneSettings
     preset : str
         Name of the parameter set.
+    track_preset : str or None
+        Name of the track preset of the parameters (None for a set built in code).
     version : str
         rrvctl version that ran it.
     """
@@ -333,6 +336,7 @@ class CrossoverStudy:
     held: PIDGains | None
     settings: TuneSettings
     preset: str
+    track_preset: str | None = None
     version: str = __version__
 
     @property
@@ -385,6 +389,7 @@ class CrossoverStudy:
             "held": _held_dict(self.held),
             "settings": _settings_dict(self.settings),
             "preset": self.preset,
+            "track_preset": self.track_preset,
             "version": self.version,
         }
 
@@ -401,6 +406,8 @@ class SeedStudy:
         that run's ``u1`` gains held when ``settings.sequential``).
     settings : TuneSettings
     preset : str
+    track_preset : str or None
+        Name of the track preset of the parameters (None for a set built in code).
     version : str
     """
 
@@ -408,6 +415,7 @@ class SeedStudy:
     channels: dict[str, tuple[ChannelResult, ...]]
     settings: TuneSettings
     preset: str
+    track_preset: str | None = None
     version: str = __version__
 
     def costs(self, channel: str) -> NDArray[np.float64]:
@@ -439,6 +447,7 @@ class SeedStudy:
             },
             "settings": _settings_dict(self.settings),
             "preset": self.preset,
+            "track_preset": self.track_preset,
             "version": self.version,
         }
 
@@ -469,6 +478,8 @@ class ParetoFront:
         Gains of the other channel during the search (None: passive).
     settings : TuneSettings
     preset : str
+    track_preset : str or None
+        Name of the track preset of the parameters (None for a set built in code).
     version : str
     """
 
@@ -486,6 +497,7 @@ class ParetoFront:
     held: PIDGains | None
     settings: TuneSettings
     preset: str
+    track_preset: str | None = None
     version: str = __version__
 
     def as_dict(self) -> dict[str, Any]:
@@ -506,6 +518,7 @@ class ParetoFront:
             "held": _held_dict(self.held),
             "settings": _settings_dict(self.settings),
             "preset": self.preset,
+            "track_preset": self.track_preset,
             "version": self.version,
         }
 
@@ -644,6 +657,7 @@ def crossover_study(
         held=held,
         settings=settings,
         preset=params.name,
+        track_preset=track_preset(params),
     )
 
 
@@ -704,6 +718,7 @@ def seed_study(
         channels={"u1": tuple(u1), "u2": tuple(u2)},
         settings=settings,
         preset=params.name,
+        track_preset=track_preset(params),
     )
 
 
@@ -814,4 +829,5 @@ def pareto_front(
         held=held,
         settings=settings,
         preset=params.name,
+        track_preset=track_preset(params),
     )

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .._provenance import content_hash, parameters_hash
+from .._provenance import content_hash, parameters_hash, track_preset
 from ..controllers import PID, PIDGains, PIDSuspension
 from ..exceptions import ParameterError
 from ..excitation import Excitation, surface_irregularity
@@ -225,6 +225,8 @@ class TuneResult:
     settings : TuneSettings
     seed : int
     preset : str
+    track_preset : str or None
+        Name of the track preset of the parameters (None for a set built in code).
     parameters_sha256 : str
         Content hash of the tuned parameters (:func:`check_gains_provenance` compares it).
     report : dict, optional
@@ -244,6 +246,7 @@ class TuneResult:
     seed: int
     preset: str
     stability: Stability | None = None
+    track_preset: str | None = None
     parameters_sha256: str = ""
     report: dict[str, Any] | None = None
     controller_ss: dict[str, dict[str, Any]] | None = None
@@ -551,6 +554,7 @@ def tune(
         settings=settings,
         seed=seed,
         preset=params.name,
+        track_preset=track_preset(params),
         stability=stability,
         parameters_sha256=made_for["parameters_sha256"],
         report=report,

@@ -2129,4 +2129,20 @@ MUTANTS: tuple[Mutant, ...] = (
         "resume refuses a later channel whose checkpoint the interrupted run had not written",
         "tests/unit/test_tuning.py::test_resume_runs_a_channel_whose_checkpoint_is_missing",
     ),
+    _m(
+        "track-name-always-the-stem",
+        "rrvctl/presets.py",
+        'data["track_name"] = str(track_meta.get("name", track_path.stem))',
+        'data["track_name"] = track_path.stem',
+        "the track preset a result names is its file's stem, not its [preset] name",
+        "tests/unit/test_parameters.py::test_track_name_is_the_name_of_the_file_the_track_came_from",
+    ),
+    _m(
+        "track-preset-named-on-rigid-rails",
+        "rrvctl/_provenance.py",
+        'return (params.track_name or None) if track == "elastic" else None',
+        "return params.track_name or None",
+        "a run on rigid rails names the track preset it did not use",
+        "tests/unit/test_cli_track.py::test_every_command_names_the_track_preset_that_ran",
+    ),
 )

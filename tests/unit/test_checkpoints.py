@@ -78,9 +78,8 @@ def test_content_hash_is_exact_and_canonical():
 
 
 def test_parameters_hash_ignores_the_name_only(params):
-    assert parameters_hash(dataclasses.replace(params, name="copy", notes="x")) == parameters_hash(
-        params
-    )
+    renamed = dataclasses.replace(params, name="copy", notes="x", track_name="my_track")
+    assert parameters_hash(renamed) == parameters_hash(params)
     heavier = dataclasses.replace(params, gravity=params.gravity * (1 + 1e-9))
     assert parameters_hash(heavier) != parameters_hash(params)
     assert parameters_hash(load_preset("zhai2009_double_deck_coach")) != parameters_hash(params)

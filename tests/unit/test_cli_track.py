@@ -274,3 +274,35 @@ def test_manchester_window_agrees_with_the_moving_vehicle(capsys):
     code, out, err = run(capsys, *argv, *smooth, "--sleepers", "100")
     long = json.loads(out)["nonlinear"]["peak"]["contact1.force"]
     assert sized == pytest.approx(long, rel=0.01)
+
+
+def test_every_command_names_the_track_preset_that_ran(capsys, tmp_path):
+    """``track_preset`` in each command's JSON: the vehicle preset's track, the
+    ``--track-preset`` file's ``[preset] name`` in its place, null on rigid rails."""
+    from rrvctl.presets import _resolve
+
+    text = _resolve("zhai2004_ballasted_track").read_text(encoding="utf-8")
+    mine = tmp_path / "mine.toml"
+    mine.write_text(text.replace('name = "zhai2004_ballasted_track"', 'name = "my_track"'), "utf-8")
+    short = ("--speed", "20", "--duration", "0.05", "--model", "linear")
+    commands = {
+        "static": ("static",),
+        "modes": ("modes", "--fmax", "3"),
+        "bode": ("bode", "--n", "3", "--input", "track.profile", "--output", "carbody.acc_z"),
+        "simulate": ("simulate", "--irregularity", "dip", *short),
+    }
+    for name, argv in commands.items():
+        for extra, expected in (
+            ((), "zhai2004_ballasted_track"),
+            (("--track-preset", str(mine)), "my_track"),
+            (("--track", "rigid"), None),
+        ):
+            code, out, err = run(capsys, *argv, *extra, "--json")
+            assert code == 0, (name, extra, err)
+            data = json.loads(out)
+            run_data = data["linear"] if name == "simulate" else data
+            assert run_data["track_preset"] == expected, (name, extra)
+    for argv, expected in ((("--preset", str(mine)), "my_track"), ((), "zhai2004_ballasted_track")):
+        code, out, err = run(capsys, "receptance", "--n", "3", "--sleepers", "20", *argv, "--json")
+        assert code == 0, err
+        assert json.loads(out)["track_preset"] == expected

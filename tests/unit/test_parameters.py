@@ -46,13 +46,13 @@ def test_vehicle_presets_load_on_the_zhai_track(name):
     assert params.track.rail.bending_stiffness == pytest.approx(2.059e11 * 3.217e-5)
 
 
-def test_track_file_is_the_file_load_preset_reads_the_track_from(tmp_path):
-    """The track preset a vehicle names, the override where given, or the vehicle's own file
-    where it carries a ``[track]`` table; a vehicle with neither is refused."""
-    shipped = Path(str(resources.files("rrvctl") / "presets"))
-    assert track_file() == shipped / "zhai2004_ballasted_track.toml"
-    vehicle = (shipped / f"{DEFAULT_PRESET}.toml").read_text(encoding="utf-8")
-    track = (shipped / "zhai2004_ballasted_track.toml").read_text(encoding="utf-8")
+SHIPPED = Path(str(resources.files("rrvctl") / "presets"))
+
+
+def _vehicle_with_its_own_track(tmp_path):
+    """The default vehicle's file with the default track's ``[track]`` table in it."""
+    vehicle = (SHIPPED / f"{DEFAULT_PRESET}.toml").read_text(encoding="utf-8")
+    track = (SHIPPED / "zhai2004_ballasted_track.toml").read_text(encoding="utf-8")
     assert 'track = "zhai2004_ballasted_track"\n' in vehicle and "\n[track]\n" in track
     own_track = tmp_path / "own.toml"
     own_track.write_text(
@@ -61,6 +61,14 @@ def test_track_file_is_the_file_load_preset_reads_the_track_from(tmp_path):
         + track.split("\n[track]\n", 1)[1],
         encoding="utf-8",
     )
+    return own_track
+
+
+def test_track_file_is_the_file_load_preset_reads_the_track_from(tmp_path):
+    """The track preset a vehicle names, the override where given, or the vehicle's own file
+    where it carries a ``[track]`` table; a vehicle with neither is refused."""
+    assert track_file() == SHIPPED / "zhai2004_ballasted_track.toml"
+    own_track = _vehicle_with_its_own_track(tmp_path)
     assert track_file(str(own_track)) == own_track
     assert load_preset(str(own_track)).track == load_preset().track
     override = tmp_path / "t.toml"
@@ -69,6 +77,23 @@ def test_track_file_is_the_file_load_preset_reads_the_track_from(tmp_path):
     bare.write_text("[vehicle]\n", encoding="utf-8")
     with pytest.raises(ParameterError, match=r"bare.toml: no \[track\] table"):
         track_file(str(bare))
+
+
+def test_track_name_is_the_name_of_the_file_the_track_came_from(tmp_path):
+    """``Parameters.track_name``: the named track preset's ``[preset] name``, a track file's
+    stem where it has none, the vehicle's own name where its file carries the track."""
+    assert load_preset().track_name == "zhai2004_ballasted_track"
+    track = (SHIPPED / "zhai2004_ballasted_track.toml").read_text(encoding="utf-8")
+    assert 'name = "zhai2004_ballasted_track"' in track
+    renamed = tmp_path / "renamed.toml"
+    renamed.write_text(track.replace('name = "zhai2004_ballasted_track"', 'name = "my_track"'))
+    assert load_preset(track=str(renamed)).track_name == "my_track"
+    unnamed = tmp_path / "ballast_2026.toml"
+    unnamed.write_text("[track]\n" + track.split("\n[track]\n", 1)[1], encoding="utf-8")
+    params = load_preset(track=str(unnamed))
+    assert params.track_name == "ballast_2026" and params.track == load_preset().track
+    own_track = _vehicle_with_its_own_track(tmp_path)
+    assert load_preset(str(own_track)).track_name == DEFAULT_PRESET  # the vehicle's [preset] name
 
 
 def test_halved_values_of_the_zhai_coach():

@@ -85,6 +85,8 @@ def test_crossover_study_shapes_and_json(crossover_u2):
     assert study.best_fraction in FRACTIONS
     assert isinstance(study.held, PIDGains)  # u2 is tuned with u1 held
     data = json.loads(json.dumps(study.as_dict()))
+    assert data["preset"] == "talebitooti2017_road_rail"
+    assert data["track_preset"] == "zhai2004_ballasted_track"
     assert {
         "channel",
         "fractions",
@@ -214,6 +216,7 @@ def test_seed_study_spread_and_histories(seeds_both):
         assert not np.array_equal(first, second)
     data = json.loads(json.dumps(study.as_dict()))
     assert data["seeds"] == list(SEEDS)
+    assert data["track_preset"] == "zhai2004_ballasted_track"
     for channel in data["channels"].values():
         assert {"cost", "spread", "gains", "n_evaluations", "history"} <= set(channel)
         assert {"median", "min", "max", "q1", "q3", "iqr"} == set(channel["spread"])
@@ -239,6 +242,7 @@ def test_pareto_front_is_non_dominated_and_sorted(front):
     assert len(data["points"]) == n
     assert set(data["points"][0]) == {"kp", "ki", "kd", "peak_acc", "peak_force_n"}
     assert {"channel", "signal", "n_evaluations", "seed", "held", "settings"} <= set(data)
+    assert data["track_preset"] == "zhai2004_ballasted_track"
 
 
 def test_objectives_definition_and_penalty(front, params):

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ..._provenance import track_preset
 from ...model import build_model
 from ...presets import newton_clark
 from ...simulate import simulate
@@ -266,6 +267,7 @@ def render(result: WheelFlatResult, context: Context) -> StudyResult:
         data={
             "case": {
                 "preset": case.params.name,
+                "track_preset": track_preset(case.params),
                 "static_load_n": case.static_load,
                 "speed_m_per_s": case.speed,
                 "flat": case.flat.describe(),
