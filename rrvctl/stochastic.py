@@ -880,6 +880,13 @@ class _MonteCarloRun:
     names: tuple[str, ...]
     actuator: Any = None
     sensors: Any = None
+    max_lift_time: float = 0.1
+    max_force_factor: float = 20.0
+
+    @property
+    def plausibility(self) -> dict[str, float]:
+        """The plausibility limits of every run, as a result's provenance records them."""
+        return {"max_lift_time_s": self.max_lift_time, "max_force_factor": self.max_force_factor}
 
     def __call__(self, job: tuple[int, float, float, RandomProfile]):
         from .simulate import simulate
@@ -898,6 +905,8 @@ class _MonteCarloRun:
             actuator=self.actuator,  # None: simulate's default, the preset's for a controller
             sensors=self.sensors,
             seed=int(getattr(profile, "seed", 0) or 0),
+            max_lift_time=self.max_lift_time,
+            max_force_factor=self.max_force_factor,
         )
         start = int(np.searchsorted(result.time, t_cut - 1e-12))
         if result.time.size - start < 2:
@@ -926,6 +935,8 @@ def montecarlo(
     workers: int = 1,
     executor: Executor | str | None = None,
     scheduler: Any = None,
+    max_lift_time: float = 0.1,
+    max_force_factor: float = 20.0,
 ) -> MonteCarloResult:
     """Ride metrics from time-domain runs over several realisations of a random track.
 
@@ -966,6 +977,10 @@ def montecarlo(
         Where the runs go (:func:`rrvctl.executors.resolve_executor`).
     scheduler : str or distributed.Client, optional
         A Dask scheduler address ``"tcp://host:port"`` (or client).
+    max_lift_time, max_force_factor : float
+        The plausibility limits of every run (:func:`rrvctl.simulate.simulate`): a wheel off
+        the rail for longer than ``max_lift_time`` [s] in one interval, or a wheel-rail force
+        above ``max_force_factor`` times the static wheel load [-], stops the set.
 
     Returns
     -------
@@ -1000,10 +1015,20 @@ def montecarlo(
         plan.names,
         actuator=actuator,
         sensors=sensors,
+        **_plausibility(max_lift_time, max_force_factor),
     )
     with resolve_executor(executor, workers=workers, scheduler=scheduler) as pool:
         done = pool.map(run, plan.jobs(0))
-    return plan.result(model, done, controller, contact, integrator)
+    return plan.result(model, done, controller, run)
+
+
+def _plausibility(max_lift_time: Any, max_force_factor: Any) -> dict[str, float]:
+    """The plausibility limits checked before any run starts (the workers would each refuse
+    them)."""
+    return {
+        "max_lift_time": _positive("max_lift_time", max_lift_time, "s"),
+        "max_force_factor": _positive("max_force_factor", max_force_factor, "-"),
+    }
 
 
 @dataclass(frozen=True, eq=False)
@@ -1040,7 +1065,7 @@ class _MonteCarloPlan:
         """The :class:`_MonteCarloRun` items, for controller ``index``."""
         return [(index, self.speed, self.discard, prof) for prof in self.profiles]
 
-    def result(self, model, done, controller, contact, integrator) -> MonteCarloResult:
+    def result(self, model, done, controller, run: _MonteCarloRun) -> MonteCarloResult:
         per_seed = [metrics for metrics, _ in done]
         provenance = {
             "method": "montecarlo",
@@ -1049,7 +1074,8 @@ class _MonteCarloPlan:
             "track_preset": track_preset(model.params, model.track_kind),
             "profile": {k: val for k, val in self.profiles[0].describe().items() if k != "seed"},
             "controller": _describe(controller),
-            "integrator": integrator,
+            "integrator": run.integrator,
+            "plausibility": run.plausibility,
             "version": __version__,
         }
         return MonteCarloResult(
@@ -1061,7 +1087,7 @@ class _MonteCarloPlan:
             speed=self.speed,
             duration=self.duration,
             discard=self.discard,
-            contact=contact,
+            contact=run.contact,
             provenance=provenance,
         )
 
@@ -1188,6 +1214,8 @@ def speed_sweep(
     actuator: Any = None,
     sensors: Any = None,
     ideal: bool = False,
+    max_lift_time: float = 0.1,
+    max_force_factor: float = 20.0,
 ) -> SpeedSweep:
     """Ride metrics against speed for several controllers.
 
@@ -1206,7 +1234,7 @@ def speed_sweep(
         :func:`montecarlo` (``seeds`` runs of ``duration`` each, per speed and controller).
     outputs : sequence of str
         As in :func:`spectral_response`.
-    seeds, duration, contact
+    seeds, duration, contact, max_lift_time, max_force_factor
         Monte Carlo only (see :func:`montecarlo`).
     workers, executor, scheduler
         Where the Monte Carlo records run (see :func:`montecarlo`): all controllers, speeds
@@ -1268,14 +1296,14 @@ def speed_sweep(
             first.names,
             actuator="ideal" if ideal else actuator,
             sensors=sensors,
+            **_plausibility(max_lift_time, max_force_factor),
         )
         jobs = [job for i in range(len(ctrls)) for plan in plans for job in plan.jobs(i)]
         with resolve_executor(executor, workers=workers, scheduler=scheduler) as pool:
             done = iter(pool.map(run, jobs))
         for label, ctrl in zip(labels, ctrls, strict=True):
             runs = [
-                plan.result(model, [next(done) for _ in plan.seeds], ctrl, contact, "newmark")
-                for plan in plans
+                plan.result(model, [next(done) for _ in plan.seeds], ctrl, run) for plan in plans
             ]
             metrics[label] = tuple(r.mean for r in runs)
             spread[label] = tuple(r.std for r in runs)
@@ -1292,6 +1320,11 @@ def speed_sweep(
     }
     if method == "montecarlo":
         provenance.update(
-            {"seeds": list(_seeds(seeds)), "duration_s": duration, "contact": contact}
+            {
+                "seeds": list(_seeds(seeds)),
+                "duration_s": duration,
+                "contact": contact,
+                "plausibility": run.plausibility,
+            }
         )
     return SpeedSweep(v, labels, metrics, spread, method, provenance)

@@ -309,6 +309,25 @@ def add_duration(p: argparse.ArgumentParser, *, default: float | None = None, wh
     )
 
 
+def add_plausibility(p: argparse.ArgumentParser) -> None:
+    """``--max-force-factor`` and ``--max-lift-time``: the limits past which the simulator
+    stops a run as implausible (:data:`PLAUSIBILITY_OPTIONS`, :func:`plausibility_limits`)."""
+    p.add_argument(
+        "--max-force-factor",
+        type=float_range(1.0, unit="-", why="a multiple of the static wheel load"),
+        metavar="X",
+        help="a wheel-rail force above X times the static wheel load stops the run as "
+        "implausible (default 20: wheel-flat and joint impacts reach a few times it)",
+    )
+    p.add_argument(
+        "--max-lift-time",
+        type=float_range(0.0, unit="s"),
+        metavar="S",
+        help="a wheel off the rail for longer than S in one interval stops the run as "
+        "implausible (default 0.1 s: a wheel lifts for milliseconds at an impact)",
+    )
+
+
 def add_frequencies(p: argparse.ArgumentParser, *, fmin: float, fmax: float, n: int) -> None:
     """``--fmin`` and ``--fmax`` [Hz], ``--n``: log-spaced frequencies, see `_check_frequencies`."""
     for flag, which, default in (("--fmin", "lowest", fmin), ("--fmax", "highest", fmax)):
@@ -484,6 +503,23 @@ def named_as_options(options: dict[str, str]) -> Iterator[None]:
         if message == str(err):
             raise
         raise type(err)(message) from None
+
+
+PLAUSIBILITY_OPTIONS = {
+    "max_force_factor": "--max-force-factor",
+    "max_lift_time": "--max-lift-time",
+}
+"""The simulator's plausibility limits (arguments of :func:`rrvctl.simulate.simulate`) and the
+options of :func:`add_plausibility` that set them: give it to :func:`named_as_options`."""
+
+
+def plausibility_limits(args: argparse.Namespace) -> dict[str, float]:
+    """The limits of :func:`add_plausibility` that were given, as the simulator's keywords."""
+    return {
+        name: getattr(args, name)
+        for name in PLAUSIBILITY_OPTIONS
+        if getattr(args, name) is not None
+    }
 
 
 def _check_frequencies(args: argparse.Namespace) -> np.ndarray:

@@ -8,10 +8,12 @@ import re
 from typing import Any
 
 from .. import limits
+from .._provenance import track_preset
 from ..exceptions import ParameterError, RrvctlError
 from ..parameters import Parameters
 from ._control import _controller, _paper_gains_context, _run_actuator
 from ._options import (
+    PLAUSIBILITY_OPTIONS,
     Payload,
     Result,
     _params,
@@ -19,11 +21,14 @@ from ._options import (
     add_control,
     add_duration,
     add_one_or_both,
+    add_plausibility,
     add_ride_options,
     add_scheduler,
     add_workers,
     int_range,
+    named_as_options,
     one_or_both,
+    plausibility_limits,
 )
 from ._output import _note
 
@@ -62,6 +67,7 @@ def configure_comfort(p: argparse.ArgumentParser) -> None:
         choices=("nonlinear", "linear"),
         help="contact law of the Monte Carlo runs (default nonlinear)",
     )
+    add_plausibility(p)
     add_workers(p, default=1, what="running the Monte Carlo seeds")
     add_scheduler(p)
     add_control(p)
@@ -71,8 +77,9 @@ def run_comfort(args: argparse.Namespace) -> Result:
     from ..model import build_model
 
     if args.method == "spectral":
+        monte_carlo_only = ("seeds", "duration", "contact", *PLAUSIBILITY_OPTIONS)
         given = [
-            f"`--{k}`" for k in ("seeds", "duration", "contact") if getattr(args, k) is not None
+            f"`--{k.replace('_', '-')}`" for k in monte_carlo_only if getattr(args, k) is not None
         ]
         if given:
             raise ParameterError(
@@ -90,12 +97,14 @@ def run_comfort(args: argparse.Namespace) -> Result:
         "preset": params.name,
         "irregularity": args.irregularity,
         "track": args.track,
+        "track_preset": track_preset(params, args.track),
         "speed_m_per_s": args.speed,
         "control": args.control,
         "loop": "passive" if controller is None else "ideal" if args.ideal_actuator else "sampled",
     }
     try:
-        payload.update(_estimates(args, params, model, profile, controller))
+        with named_as_options(PLAUSIBILITY_OPTIONS):  # a run stopped at a limit names its option
+            payload.update(_estimates(args, params, model, profile, controller))
     except RrvctlError as err:
         if str(err).startswith("`controller` ") and controller is not None:
             # the Python parameter is the command's --control (and --gains)
@@ -165,6 +174,7 @@ def _estimates(
             contact=args.contact or "nonlinear",
             workers=1 if args.scheduler else args.workers,
             scheduler=args.scheduler,
+            **plausibility_limits(args),
         )
         out["montecarlo"] = runs.as_dict()
     return out

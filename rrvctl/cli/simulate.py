@@ -14,6 +14,7 @@ from ..parameters import Parameters
 from ._control import _controller, _paper_gains_context, _run_actuator, _warn_unstable_loop
 from ._options import (
     INTEGRATOR_CHOICES,
+    PLAUSIBILITY_OPTIONS,
     SMOOTH_SPECS,
     Payload,
     Result,
@@ -22,11 +23,13 @@ from ._options import (
     add_duration,
     add_one_or_both,
     add_output_option,
+    add_plausibility,
     add_plot,
     add_ride_options,
     float_range,
     named_as_options,
     one_or_both,
+    plausibility_limits,
 )
 from ._output import _note
 
@@ -94,20 +97,7 @@ def configure_simulate(p: argparse.ArgumentParser) -> None:
         "same on the track window that follows the vehicle (an endless track, fast)",
     )
     p.add_argument("--moving", action="store_true", help="the same as --frame moving")
-    p.add_argument(
-        "--max-force-factor",
-        type=float_range(1.0, unit="-", why="a multiple of the static wheel load"),
-        metavar="X",
-        help="a wheel-rail force above X times the static wheel load stops the run as "
-        "implausible (default 20: wheel-flat and joint impacts reach a few times it)",
-    )
-    p.add_argument(
-        "--max-lift-time",
-        type=float_range(0.0, unit="s"),
-        metavar="S",
-        help="a wheel off the rail for longer than S in one interval stops the run as "
-        "implausible (default 0.1 s: a wheel lifts for milliseconds at an impact)",
-    )
+    add_plausibility(p)
     add_output_option(
         p,
         "--out",
@@ -267,17 +257,8 @@ def _simulate(
     an implausible run naming the option that sets its limit."""
     from ..simulate import simulate
 
-    guards = {
-        key: value
-        for key, value in (
-            ("max_force_factor", args.max_force_factor),
-            ("max_lift_time", args.max_lift_time),
-        )
-        if value is not None
-    }
-    limits = {"max_force_factor": "--max-force-factor", "max_lift_time": "--max-lift-time"}
     try:
-        with named_as_options(limits):
+        with named_as_options(PLAUSIBILITY_OPTIONS):
             return {
                 law: simulate(
                     model,
@@ -290,7 +271,7 @@ def _simulate(
                     controller=controller,
                     actuator=_run_actuator(args, params, controller),
                     frame=args.frame,
-                    **guards,
+                    **plausibility_limits(args),
                 )
                 for law in laws
             }

@@ -1331,19 +1331,19 @@ def _implausible(run, prepared, dt, record_every, max_lift_time, max_force_facto
     A wheel off the rail for longer than ``max_lift_time`` in one interval, or a wheel-rail
     force above ``max_force_factor`` times the static wheel load.
     """
-    first = None  # (time, message)
+    found = []  # (time, message) of each limit crossed; the earliest is reported
     for w, intervals in enumerate(run.intervals):
         for start, end in intervals:
             if end - start > max_lift_time:
                 t = start + max_lift_time
-                if first is None or t < first[0]:
-                    first = (
+                found.append(
+                    (
                         t,
                         f"is implausible: wheel {w + 1} off the rail for more than "
                         f"`max_lift_time` = {max_lift_time:g} s at t = {t:.6g} s "
-                        f"(contact{w + 1}.force = 0 from "
-                        f"t = {start:.6g} s)",
+                        f"(contact{w + 1}.force = 0 from t = {start:.6g} s)",
                     )
+                )
                 break
     n_lin = prepared.rows.shape[0]
     for w in range(4):
@@ -1352,15 +1352,15 @@ def _implausible(run, prepared, dt, record_every, max_lift_time, max_force_facto
         if peak > limit:
             above = np.flatnonzero(run.rows[n_lin + w] > limit)
             t = float(run.time[above[0]]) if above.size else float(run.time[-1])
-            if first is None or t < first[0]:
-                first = (
+            found.append(
+                (
                     t,
                     f"is implausible: contact{w + 1}.force reached {peak:.4g} N, more than "
                     f"`max_force_factor` = {max_force_factor:g} times the static wheel load "
-                    f"{prepared.p0[w]:.4g} N, "
-                    f"at t = {t:.6g} s",
+                    f"{prepared.p0[w]:.4g} N, at t = {t:.6g} s",
                 )
-    return None if first is None else first[1]
+            )
+    return min(found, key=lambda item: item[0])[1] if found else None
 
 
 FRAMES = ("fixed", "moving", "window")

@@ -2145,4 +2145,21 @@ MUTANTS: tuple[Mutant, ...] = (
         "a run on rigid rails names the track preset it did not use",
         "tests/unit/test_cli_track.py::test_every_command_names_the_track_preset_that_ran",
     ),
+    _m(
+        "montecarlo-runs-drop-the-force-limit",
+        "rrvctl/stochastic.py",
+        "            max_force_factor=self.max_force_factor,\n        )",
+        "        )",
+        "the Monte Carlo runs ignore the force limit given and keep the simulator's 20",
+        "tests/unit/test_stochastic.py::test_montecarlo_runs_stop_at_the_plausibility_limits_given",
+    ),
+    _m(
+        "comfort-cli-drops-the-plausibility-options",
+        "rrvctl/cli/comfort.py",
+        "            **plausibility_limits(args),\n",
+        "",
+        "rrvctl comfort: --max-force-factor and --max-lift-time accepted and not applied",
+        "tests/unit/test_cli_comfort.py"
+        "::test_comfort_plausibility_limits_are_options_of_the_monte_carlo_runs",
+    ),
 )

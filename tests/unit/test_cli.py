@@ -38,6 +38,7 @@ def test_modes_json_keys_and_order(capsys):
     assert set(data) == {
         "preset",
         "track",
+        "track_preset",
         "n_sleepers",
         "n_dof",
         "fmax_hz",

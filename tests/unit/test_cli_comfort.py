@@ -164,3 +164,27 @@ def test_comfort_bad_usage_exits_2(capsys, argv, message):
     code = main(["comfort", *argv])
     _, err = capsys.readouterr()
     assert code == 2 and message in err and len(err.splitlines()) == 1
+
+
+def test_comfort_plausibility_limits_are_options_of_the_monte_carlo_runs(capsys):
+    """``--max-force-factor`` and ``--max-lift-time`` set the limits of the Monte Carlo runs: a
+    run stopped at one names the option; the spectral method has no runs and refuses them."""
+    argv = (
+        "comfort", "--irregularity", "fra:class=6", "--speed", "10", "--track", "rigid",
+        "--seeds", "1", "--duration", "5",
+    )  # fmt: skip
+    code, _, err = run(capsys, *argv, "--method", "montecarlo", "--max-force-factor", "1.001")
+    assert code == 1
+    assert "more than `--max-force-factor` = 1.001 times the static wheel load" in err
+    code, out, err = run(
+        capsys, *argv, "--method", "montecarlo", "--max-lift-time", "0.05", "--json"
+    )
+    assert code == 0, err
+    limits = json.loads(out)["montecarlo"]["provenance"]["plausibility"]
+    assert limits == {"max_lift_time_s": 0.05, "max_force_factor": 20.0}
+    code, _, err = run(
+        capsys, "comfort", "--irregularity", "fra:class=6", "--speed", "10", "--method",
+        "spectral", "--max-force-factor", "30",
+    )  # fmt: skip
+    assert code == 2
+    assert "`--max-force-factor` sets the Monte Carlo runs; `--method spectral` has none" in err

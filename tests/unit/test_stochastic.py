@@ -19,7 +19,7 @@ import pytest
 from scipy.integrate import quad
 
 from rrvctl.controllers import PAPER_GAINS, PIDSuspension, Skyhook, lqr_suspension
-from rrvctl.exceptions import ParameterError
+from rrvctl.exceptions import ParameterError, SimulationError
 from rrvctl.excitation import RandomProfile
 from rrvctl.linear import linearize
 from rrvctl.stochastic import (
@@ -327,6 +327,29 @@ def test_nonlinear_montecarlo_on_a_good_track(rigid_model):
         assert nonlinear.per_seed[0][metric] == pytest.approx(linear.mean[metric], rel=1e-6)
     resp = spectral_response(rigid_model, FRA6, 10.0)
     _assert_agree(resp.metrics(), nonlinear, [*WEIGHTING, *resp.outputs[1:]], resp)
+
+
+def test_montecarlo_runs_stop_at_the_plausibility_limits_given(rigid_model):
+    """The limits reach every run: FRA class 6 at 10 m/s moves each wheel load by a few per
+    cent, so a force limit of 1.001 times the static load stops a set (Monte Carlo or speed
+    sweep) naming the argument; the limits a set ran with are in its provenance."""
+    short = {"seeds": 1, "duration": 5.0}
+    with pytest.raises(SimulationError, match=r"more than `max_force_factor` = 1.001 times"):
+        montecarlo(rigid_model, FRA6, 10.0, max_force_factor=1.001, **short)
+    with pytest.raises(SimulationError, match=r"more than `max_force_factor` = 1.001 times"):
+        speed_sweep(
+            rigid_model, FRA6, [10.0], {"passive": None}, method="montecarlo",
+            max_force_factor=1.001, **short,
+        )  # fmt: skip
+    with pytest.raises(ParameterError, match=r"`max_lift_time` must be finite and > 0 \[s\]"):
+        montecarlo(rigid_model, FRA6, 10.0, max_lift_time=0.0, **short)
+    runs = montecarlo(rigid_model, FRA6, 10.0, max_lift_time=0.05, **short)
+    assert runs.provenance["plausibility"] == {"max_lift_time_s": 0.05, "max_force_factor": 20.0}
+    sweep = speed_sweep(
+        rigid_model, FRA6, [10.0], {"passive": None}, method="montecarlo", max_force_factor=30.0,
+        **short,
+    )  # fmt: skip
+    assert sweep.provenance["plausibility"] == {"max_lift_time_s": 0.1, "max_force_factor": 30.0}
 
 
 def test_nonlinear_montecarlo_on_the_elastic_track(model):
