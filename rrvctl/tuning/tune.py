@@ -644,9 +644,15 @@ def check_gains_provenance(
     if saved:
         if saved == now:
             return ""
+        track = payload.get("track_preset")  # files written before it was recorded have none
+
+        def named(vehicle: Any, track_name: Any) -> str:
+            return f"{vehicle!r}" + (f" on track {track_name!r}" if track else "")
+
         what = (
-            f"tuned for the parameters of preset {preset!r} (sha256 {str(saved)[:12]}...), not "
-            f"these of {params.name!r} (sha256 {now[:12]}...)"
+            f"tuned for the parameters of preset {named(preset, track)} (sha256 "
+            f"{str(saved)[:12]}...), not these of {named(params.name, params.track_name)} "
+            f"(sha256 {now[:12]}...)"
         )
     elif preset == params.name:
         return ""

@@ -17,6 +17,7 @@ from rrvctl._provenance import (
 )
 from rrvctl.cli import main
 from rrvctl.exceptions import ParameterError
+from rrvctl.parameters import replace_path
 from rrvctl.presets import load_preset
 from rrvctl.tuning import GASettings, run_ga
 from rrvctl.tuning.tune import TuneSettings, check_gains_provenance, tune
@@ -283,6 +284,17 @@ def test_check_gains_provenance(params):
     assert check_gains_provenance(old, params) == ""
     with pytest.raises(ParameterError, match=r"tuned for preset 'talebitooti"):
         check_gains_provenance(old, other)
+    # a file that names its track: both tracks in the message (here the physics differ
+    # by the sleeper count alone, the track preset's name being the same)
+    named = {**mine, "track_preset": params.track_name}
+    fewer = replace_path(params, "track.n_sleepers", params.track.n_sleepers - 2)
+    with pytest.raises(
+        ParameterError,
+        match=r"preset 'talebitooti2017_road_rail' on track 'zhai2004_ballasted_track' "
+        r"\(sha256 \w{12}\.\.\.\), not these of 'talebitooti2017_road_rail' on track "
+        r"'zhai2004_ballasted_track' \(sha256",
+    ):
+        check_gains_provenance(named, fewer)
 
 
 def _simulate(capsys, gains, *extra):
