@@ -402,11 +402,10 @@ class Track:
             },
         )
         for name, low in (("n_sleepers", 2), ("elements_per_span", 1)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ParameterError(f"`track.{name}` must be an integer; got {value!r}")
+            value = _integer(f"track.{name}", getattr(self, name))  # numpy integers too
             if value < low:
                 raise ParameterError(f"`track.{name}` must be >= {low}; got {value}")
+            object.__setattr__(self, name, value)
         if self.elements_per_span > 8:
             raise ParameterError(
                 f"`track.elements_per_span` must be <= 8; got {self.elements_per_span}"

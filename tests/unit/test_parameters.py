@@ -1,16 +1,20 @@
 """Parameters, presets and their validation rules."""
 
 import dataclasses
+import json
 import math
+import re
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rrvctl.exceptions import ParameterError
 from rrvctl.parameters import (
+    ActuatorParameters,
     Contact,
     Parameters,
     Rail,
@@ -20,10 +24,18 @@ from rrvctl.parameters import (
     hertz_constant,
     minimum_sleepers,
     replace_path,
+    scale_carbody_mass,
     scale_track_stiffness,
     to_dict,
 )
-from rrvctl.presets import DEFAULT_PRESET, list_presets, load_preset, newton_clark, track_file
+from rrvctl.presets import (
+    DEFAULT_PRESET,
+    is_track_file,
+    list_presets,
+    load_preset,
+    newton_clark,
+    track_file,
+)
 
 from ..conftest import VEHICLE_PRESETS
 
@@ -274,6 +286,9 @@ def test_newton_clark_case_gives_the_82_kn_wheel_load():
     assert p0 == pytest.approx(82e3, rel=1e-12) and v.wheelset_mass == 500.0
     assert case.flat.depth == pytest.approx(3e-4) and case.flat.length == 0.05
     assert case.speed == pytest.approx(117 / 3.6)
+    # on the leading wheel; G of Zhai's new-tread law for a 0.46 m wheel, 4.57e-8 R^-0.149
+    assert case.flat.wheel == 1
+    assert case.params.hertz_constant == pytest.approx(4.57e-8 * 0.46**-0.149, rel=1e-12)
 
 
 @pytest.mark.parametrize("name", VEHICLE_PRESETS)
@@ -287,3 +302,195 @@ def test_carbody_length_of_each_preset_overhangs_the_bogies(name):
     bare = dataclasses.replace(vehicle, carbody_length=None)
     assert bare.carbody_half_length == vehicle.bogie_semi_spacing
     assert dataclasses.replace(vehicle, carbody_length=2 * vehicle.bogie_semi_spacing)
+
+
+@pytest.mark.parametrize(
+    ("build", "low", "high"),
+    [
+        (lambda v: RigidBody(v, 450.0), 1.0, 1e6),  # [kg]
+        (lambda v: RigidBody(800.0, v), 0.1, 1e8),  # [kg m^2]
+        (lambda v: Rail(2e11, 3e-5, v), 1.0, 1e4),  # [kg/m]
+        (lambda v: SpringDamper(v, 0.0), None, 1e14),  # [N/m]: any value > 0 up to 1e14
+        (lambda v: SpringDamper(1e6, v), None, 1e12),  # [N s/m]
+    ],
+)
+def test_physical_ranges_hold_exactly_at_both_bounds(build, low, high):
+    """The documented ranges of PHYSICAL_RANGES: each bound is allowed, a value 1e-9 beyond
+    it is refused with a message that states the range."""
+    message = re.escape(f"must be within [{low or 0:g}, {high:g}]")
+    build(high)
+    with pytest.raises(ParameterError, match=message):
+        build(high * (1 + 1e-9))
+    if low is None:
+        build(1e-300)  # no lower bound but > 0
+        return
+    build(low)
+    with pytest.raises(ParameterError, match=message):
+        build(low * (1 - 1e-9))
+
+
+def test_validated_numbers_are_stored_as_python_floats(params):
+    """``number`` turns ints and numpy scalars into ``float``: a TOML ``800`` or a
+    ``numpy.float32`` is the same stored value as ``800.0``."""
+    body = RigidBody(np.float32(800.0), 450)
+    assert type(body.mass) is float and type(body.pitch_inertia) is float
+    shifted = replace_path(params, "vehicle_offset", 1)
+    assert type(shifted.vehicle_offset) is float
+
+
+def test_vehicle_offset_must_be_a_finite_number(params):
+    with pytest.raises(ParameterError, match=r"`vehicle_offset` must be finite; got nan"):
+        replace_path(params, "vehicle_offset", math.nan)
+    with pytest.raises(ParameterError, match=r"`vehicle_offset` must be a number; got '1'"):
+        replace_path(params, "vehicle_offset", "1")
+
+
+def test_wheelset_spacing_equal_to_the_bogie_spacing_is_refused(params):
+    """l2 = l1 puts the two inner wheelsets on one point (the bogies overlap)."""
+    with pytest.raises(ParameterError, match=r"`vehicle.wheelset_semi_spacing` must be <.*3 >= 3"):
+        replace_path(params, "vehicle.wheelset_semi_spacing", 3.0)
+    assert replace_path(params, "vehicle.wheelset_semi_spacing", 2.999).vehicle
+
+
+def test_carbody_length_bounds_are_two_and_six_bogie_semi_spacings(params):
+    """``L`` in ``[2 l_1, 6 l_1]``: with l1 = 3 m, 6 m and 18 m are allowed, just beyond not."""
+    for length in (6.0, 18.0):
+        assert replace_path(params, "vehicle.carbody_length", length).vehicle.carbody_length == (
+            length
+        )
+    with pytest.raises(ParameterError, match=r"must be >= the bogie spacing"):
+        replace_path(params, "vehicle.carbody_length", 6.0 * (1 - 1e-9))
+    with pytest.raises(ParameterError, match=r"must be <= 3 times the bogie spacing = 18 \[m\]"):
+        replace_path(params, "vehicle.carbody_length", 18.0 * (1 + 1e-9))
+
+
+@pytest.mark.parametrize(
+    ("name", "value", "match"),
+    [
+        ("n_sleepers", 1, r"`track.n_sleepers` must be >= 2; got 1"),
+        ("elements_per_span", 0, r"`track.elements_per_span` must be >= 1; got 0"),
+        ("elements_per_span", 9, r"`track.elements_per_span` must be <= 8; got 9"),
+        ("elements_per_span", True, r"`track.elements_per_span` must be an integer; got True"),
+        ("n_sleepers", 40.0, r"`track.n_sleepers` must be an integer; got 40.0"),
+    ],
+)
+def test_track_integer_rules_refuse_just_beyond_their_bounds(params, name, value, match):
+    with pytest.raises(ParameterError, match=match):
+        dataclasses.replace(params.track, **{name: value})
+
+
+def test_track_integer_rules_accept_their_bounds_and_numpy_integers(params):
+    """2 sleepers and 1 to 8 elements per span are allowed (the track alone: the vehicle's
+    sleeper count is a rule of the whole set); a numpy integer (a sweep over ``np.arange``)
+    is taken and stored as ``int``."""
+    track = params.track
+    assert dataclasses.replace(track, n_sleepers=2).n_sleepers == 2
+    for n in (1, 8):
+        assert dataclasses.replace(track, elements_per_span=n).elements_per_span == n
+    swept = replace_path(params, "track.n_sleepers", np.int64(30))
+    assert swept.track.n_sleepers == 30 and type(swept.track.n_sleepers) is int
+    json.dumps(to_dict(swept))
+
+
+def test_contact_formula_is_checked_when_the_contact_is_built():
+    with pytest.raises(ParameterError, match=r"`contact.formula` must be one of new, worn; got"):
+        Contact(formula="old")
+
+
+def test_zero_bump_stop_stiffness_is_no_bump_stop():
+    """``bump_stop_stiffness`` >= 0, 0 meaning no bump stop."""
+    assert ActuatorParameters(bump_stop_stiffness=0.0).bump_stop_stiffness == 0.0
+    with pytest.raises(ParameterError, match=r"`actuator.bump_stop_stiffness` must be >= 0"):
+        ActuatorParameters(bump_stop_stiffness=-1.0)
+
+
+def test_default_gravity_is_the_9_81_of_zhais_papers(params):
+    assert params.gravity == 9.81
+    assert Parameters(vehicle=params.vehicle, track=params.track).gravity == 9.81
+
+
+@pytest.mark.parametrize(
+    ("offset", "needed"),
+    # smallest N with (N - 1) d / 2 >= 3.9 + |offset| + d, d = 0.6 m
+    [(0.1, 17), (0.3, 17), (-0.3, 17), (1.2, 20), (-1.2, 20)],
+)
+def test_minimum_sleepers_with_an_offset_by_hand(params, offset, needed):
+    """A shift either way moves one outer wheel towards a rail end; a reach that falls exactly
+    on a sleeper (0.3 m: 2 reach / d is 14 + 2e-15 in floating point) needs no extra one."""
+    assert minimum_sleepers(params.vehicle, 0.6, offset) == needed
+    shifted = replace_path(params, "vehicle_offset", offset)
+    replace_path(shifted, "track.n_sleepers", needed)  # accepted
+    with pytest.raises(ParameterError, match=rf"`track.n_sleepers` must be >= {needed} to carry"):
+        replace_path(shifted, "track.n_sleepers", needed - 1)
+
+
+def test_to_dict_drops_none_and_holds_plain_values(params):
+    """Nested dicts of str, int and float only (JSON- and TOML-friendly), ``None`` dropped."""
+    data = to_dict(params)
+    assert "hertz_constant" not in data["contact"] and "shear_modulus" in data["track"]["rail"]
+    bare = to_dict(dataclasses.replace(params.vehicle, carbody_length=None))
+    assert "carbody_length" not in bare
+
+    def leaves(node):
+        for value in node.values():
+            yield from leaves(value) if isinstance(value, dict) else [value]
+
+    assert all(type(v) in (str, int, float) for v in leaves(data))
+    assert from_dict(json.loads(json.dumps(data))) == params
+
+
+def test_scale_carbody_mass_keeps_the_radius_of_gyration(params):
+    """Payload x 1.5 on the default vehicle: 10 000 -> 15 000 kg, 8.4e4 -> 1.26e5 kg m^2."""
+    heavy = scale_carbody_mass(params, 1.5)
+    assert heavy.vehicle.carbody.mass == pytest.approx(15000.0, rel=1e-15)
+    assert heavy.vehicle.carbody.pitch_inertia == pytest.approx(1.26e5, rel=1e-15)
+    assert heavy.vehicle.bogie == params.vehicle.bogie and heavy.track == params.track
+    with pytest.raises(ParameterError, match="`factor` must be > 0"):
+        scale_carbody_mass(params, -1.0)
+
+
+def test_presets_are_listed_vehicles_first_each_alphabetically():
+    assert [(info.kind, info.name) for info in list_presets()] == [
+        ("vehicle", "iwnicki1998_manchester_benchmark"),
+        ("vehicle", "talebitooti2017_road_rail"),
+        ("vehicle", "zhai2009_double_deck_coach"),
+        ("track", "zhai2004_ballasted_track"),
+    ]
+
+
+def test_a_loaded_file_carries_its_preset_name_citation_and_notes(tmp_path):
+    """``Parameters.name`` is the file's ``[preset] name`` (its stem where it has none); the
+    citation and the notes are the ones ``list_presets`` shows."""
+    source = (SHIPPED / f"{DEFAULT_PRESET}.toml").read_text(encoding="utf-8")
+    copy = tmp_path / "my_vehicle.toml"
+    copy.write_text(source, encoding="utf-8")
+    params = load_preset(str(copy))
+    info = {i.name: i for i in list_presets()}[DEFAULT_PRESET]
+    assert params.name == DEFAULT_PRESET
+    assert params.citation == info.citation and params.citation.startswith("ESTIMATE for")
+    assert params.notes == info.notes and params.notes.startswith("ESTIMATE. The paper")
+    copy.write_text(source.replace(f'name = "{DEFAULT_PRESET}"\n', ""), encoding="utf-8")
+    assert load_preset(str(copy)).name == "my_vehicle"
+
+
+def test_a_track_given_overrides_the_vehicle_files_own_track(tmp_path):
+    own = _vehicle_with_its_own_track(tmp_path)
+    track = (SHIPPED / "zhai2004_ballasted_track.toml").read_text(encoding="utf-8")
+    short = tmp_path / "short.toml"
+    short.write_text(track.replace("n_sleepers = 40", "n_sleepers = 30"), encoding="utf-8")
+    assert track_file(str(own), track=str(short)) == short
+    assert load_preset(str(own), track=str(short)).track.n_sleepers == 30
+    assert load_preset(str(own)).track.n_sleepers == 40
+
+
+def test_is_track_file_tells_a_track_from_a_vehicle_carrying_its_own(tmp_path):
+    assert is_track_file("zhai2004_ballasted_track") and not is_track_file(DEFAULT_PRESET)
+    # no `[preset] kind`: the tables decide
+    own = _vehicle_with_its_own_track(tmp_path)
+    text = own.read_text(encoding="utf-8")
+    assert 'kind = "vehicle"\n' in text
+    own.write_text(text.replace('kind = "vehicle"\n', ""), encoding="utf-8")
+    assert not is_track_file(str(own))
+    bare = tmp_path / "bare_track.toml"
+    bare.write_text("[track]\n" + own.read_text().split("\n[track]\n", 1)[1], encoding="utf-8")
+    assert is_track_file(str(bare))
