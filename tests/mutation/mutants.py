@@ -79,6 +79,15 @@ INSIDE_MOVING = (
     "::test_sleeper_passing_at_low_speed_is_the_quasi_static_moving_load"
 )
 
+PARAMETERS = "rrvctl/parameters.py"
+PRESETS = "rrvctl/presets.py"
+TP = "tests/unit/test_parameters.py"
+RANGES = f"{TP}::test_physical_ranges_hold_exactly_at_both_bounds"
+TRACK_INTEGERS = f"{TP}::test_track_integer_rules_accept_their_bounds_and_numpy_integers"
+TRACK_INTEGERS_REFUSED = f"{TP}::test_track_integer_rules_refuse_just_beyond_their_bounds"
+SLEEPERS_BY_HAND = f"{TP}::test_minimum_sleepers_with_an_offset_by_hand"
+PRESET_TEXT = f"{TP}::test_a_loaded_file_carries_its_preset_name_citation_and_notes"
+
 
 @dataclass(frozen=True)
 class Mutant:
@@ -2161,5 +2170,243 @@ MUTANTS: tuple[Mutant, ...] = (
         "rrvctl comfort: --max-force-factor and --max-lift-time accepted and not applied",
         "tests/unit/test_cli_comfort.py"
         "::test_comfort_plausibility_limits_are_options_of_the_monte_carlo_runs",
+    ),
+    # ---- parameter sets: validation bounds, dictionaries, presets
+    _m(
+        "params-inertia-low-bound",
+        PARAMETERS,
+        "        1e-1,\n        1e8,",
+        "        1e-2,\n        1e8,",
+        "lowest pitch inertia 1e-2 instead of 1e-1 kg m^2",
+        RANGES,
+    ),
+    _m(
+        "params-inertia-high-bound",
+        PARAMETERS,
+        "        1e-1,\n        1e8,",
+        "        1e-1,\n        1e9,",
+        "highest pitch inertia 1e9 instead of 1e8 kg m^2",
+        RANGES,
+    ),
+    _m(
+        "params-rail-mass-low-bound",
+        PARAMETERS,
+        '"kg/m": (1.0, 1e4,',
+        '"kg/m": (0.1, 1e4,',
+        "lowest rail mass per length 0.1 instead of 1 kg/m",
+        RANGES,
+    ),
+    _m(
+        "params-values-not-stored-as-float",
+        PARAMETERS,
+        "        object.__setattr__(obj, name, value)\n",
+        "",
+        "validated values kept as given (an int or a numpy scalar), not as float",
+        f"{TP}::test_validated_numbers_are_stored_as_python_floats",
+    ),
+    _m(
+        "params-offset-unchecked",
+        PARAMETERS,
+        '_number("vehicle_offset", self.vehicle_offset)',
+        "self.vehicle_offset",
+        "`vehicle_offset` not checked: NaN or a string accepted",
+        f"{TP}::test_vehicle_offset_must_be_a_finite_number",
+    ),
+    _m(
+        "params-wheelset-spacing-equal-allowed",
+        PARAMETERS,
+        "if self.wheelset_semi_spacing >= self.bogie_semi_spacing:",
+        "if self.wheelset_semi_spacing > self.bogie_semi_spacing:",
+        "l2 = l1 accepted (the inner wheelsets of both bogies at one point)",
+        f"{TP}::test_wheelset_spacing_equal_to_the_bogie_spacing_is_refused",
+    ),
+    _m(
+        "params-carbody-length-max-exclusive",
+        PARAMETERS,
+        "if length > 3.0 * spacing:",
+        "if length >= 3.0 * spacing:",
+        "car-body length of exactly 3 bogie spacings refused",
+        f"{TP}::test_carbody_length_bounds_are_two_and_six_bogie_semi_spacings",
+    ),
+    _m(
+        "params-carbody-length-max-4x",
+        PARAMETERS,
+        "if length > 3.0 * spacing:",
+        "if length > 4.0 * spacing:",
+        "car-body length up to 4 bogie spacings accepted (3 documented)",
+        f"{TP}::test_carbody_length_bounds_are_two_and_six_bogie_semi_spacings",
+    ),
+    _m(
+        "params-n-sleepers-min-3",
+        PARAMETERS,
+        '(("n_sleepers", 2), ("elements_per_span", 1))',
+        '(("n_sleepers", 3), ("elements_per_span", 1))',
+        "a track of 2 sleepers refused (at least 3)",
+        TRACK_INTEGERS,
+    ),
+    _m(
+        "params-elements-per-span-max-exclusive",
+        PARAMETERS,
+        "if self.elements_per_span > 8:",
+        "if self.elements_per_span >= 8:",
+        "8 elements per span refused",
+        TRACK_INTEGERS,
+    ),
+    _m(
+        "params-elements-per-span-max-9",
+        PARAMETERS,
+        "if self.elements_per_span > 8:",
+        "if self.elements_per_span > 9:",
+        "9 elements per span accepted",
+        TRACK_INTEGERS_REFUSED,
+    ),
+    _m(
+        "params-track-integers-not-stored",
+        PARAMETERS,
+        "            object.__setattr__(self, name, value)\n",
+        "",
+        "a numpy integer sleeper count kept as numpy (not JSON-friendly)",
+        TRACK_INTEGERS,
+    ),
+    _m(
+        "params-contact-formula-unchecked",
+        PARAMETERS,
+        "if self.formula is not None and self.formula not in HERTZ_FORMULAS:",
+        "if False:",
+        "an unknown contact formula accepted until the Hertz constant is first asked for",
+        f"{TP}::test_contact_formula_is_checked_when_the_contact_is_built",
+    ),
+    _m(
+        "params-bump-stop-positive",
+        PARAMETERS,
+        '"bump_stop_stiffness": ("non_negative", "N/m"),',
+        '"bump_stop_stiffness": ("positive", "N/m"),',
+        "bump-stop stiffness 0 (no bump stop) refused",
+        f"{TP}::test_zero_bump_stop_stiffness_is_no_bump_stop",
+    ),
+    _m(
+        "params-gravity-not-9-81",
+        PARAMETERS,
+        "STANDARD_GRAVITY = 9.81\n",
+        "STANDARD_GRAVITY = 9.80665\n",
+        "standard gravity 9.80665 instead of the 9.81 of Zhai's papers",
+        f"{TP}::test_default_gravity_is_the_9_81_of_zhais_papers",
+    ),
+    _m(
+        "params-min-sleepers-signed-offset",
+        PARAMETERS,
+        "reach = vehicle.length_over_wheels / 2.0 + abs(offset)",
+        "reach = vehicle.length_over_wheels / 2.0 + offset",
+        "minimum sleeper count with the signed offset (a rearward shift needs fewer)",
+        SLEEPERS_BY_HAND,
+    ),
+    _m(
+        "params-min-sleepers-no-round-off-guard",
+        PARAMETERS,
+        "math.ceil(2.0 * reach / sleeper_spacing - 1e-9)",
+        "math.ceil(2.0 * reach / sleeper_spacing)",
+        "minimum sleeper count one too many when the reach falls on a sleeper (round-off)",
+        SLEEPERS_BY_HAND,
+    ),
+    _m(
+        "params-min-sleepers-floor",
+        PARAMETERS,
+        "math.ceil(2.0 * reach / sleeper_spacing - 1e-9)",
+        "math.floor(2.0 * reach / sleeper_spacing)",
+        "minimum sleeper count rounded down",
+        SLEEPERS_BY_HAND,
+    ),
+    _m(
+        "params-to-dict-keeps-none",
+        PARAMETERS,
+        "        elif value is not None:\n            out[f.name] = value",
+        "        else:\n            out[f.name] = value",
+        "to_dict keeps the None fields (not TOML-friendly)",
+        f"{TP}::test_to_dict_drops_none_and_holds_plain_values",
+    ),
+    _m(
+        "params-scale-carbody-inertia-kept",
+        PARAMETERS,
+        "pitch_inertia=body.pitch_inertia * factor",
+        "pitch_inertia=body.pitch_inertia",
+        "payload scaling leaves the car-body pitch inertia unchanged",
+        f"{TP}::test_scale_carbody_mass_keeps_the_radius_of_gyration",
+    ),
+    _m(
+        "presets-tracks-listed-first",
+        PRESETS,
+        'key=lambda info: (info.kind != "vehicle", info.name)',
+        'key=lambda info: (info.kind == "vehicle", info.name)',
+        "presets listed tracks first",
+        f"{TP}::test_presets_are_listed_vehicles_first_each_alphabetically",
+    ),
+    _m(
+        "presets-name-from-file-stem",
+        PRESETS,
+        'data["name"] = meta.get("name", path.stem)',
+        'data["name"] = path.stem',
+        "a loaded file named by its stem, not its `[preset] name`",
+        PRESET_TEXT,
+    ),
+    _m(
+        "presets-notes-dropped",
+        PRESETS,
+        '    data["notes"] = meta.get("notes", "").strip()\n',
+        "",
+        "a loaded preset loses its notes",
+        PRESET_TEXT,
+    ),
+    _m(
+        "presets-citation-dropped",
+        PRESETS,
+        '    data["citation"] = " ".join(meta.get("citation", "").split())\n',
+        "",
+        "a loaded preset loses its citation",
+        PRESET_TEXT,
+    ),
+    _m(
+        "presets-own-track-beats-override",
+        PRESETS,
+        '    if track is not None:\n        return _resolve(track, "track")\n'
+        '    path = _resolve(name)\n    data = _read(path)\n    if "track" in data:\n'
+        "        return path\n",
+        '    path = _resolve(name)\n    data = _read(path)\n    if "track" in data:\n'
+        '        return path\n    if track is not None:\n        return _resolve(track, "track")\n',
+        "a vehicle file's own [track] table wins over the track given to override it",
+        f"{TP}::test_a_track_given_overrides_the_vehicle_files_own_track",
+    ),
+    _m(
+        "presets-is-track-file-ignores-vehicle",
+        PRESETS,
+        'and "track" in data and "vehicle" not in data)',
+        'and "track" in data)',
+        "a vehicle file carrying its own track (no kind) taken for a track file",
+        f"{TP}::test_is_track_file_tells_a_track_from_a_vehicle_carrying_its_own",
+    ),
+    _m(
+        "presets-newton-clark-hertz-radius",
+        PRESETS,
+        "hertz_constant=hertz_constant(0.46)",
+        "hertz_constant=hertz_constant(0.4575)",
+        "Newton & Clark case: Hertz constant of the coach's 0.4575 m wheel, not 0.46 m",
+        f"{TP}::test_newton_clark_case_gives_the_82_kn_wheel_load",
+    ),
+    _m(
+        "presets-newton-clark-flat-wheel",
+        PRESETS,
+        "length=length, wheel=1, shape=",
+        "length=length, wheel=2, shape=",
+        "Newton & Clark case: the flat on the second wheelset, not the leading one",
+        f"{TP}::test_newton_clark_case_gives_the_82_kn_wheel_load",
+    ),
+    _m(
+        "presets-own-track-read-twice",
+        PRESETS,
+        "track_data = data if own_track else _read(track_path)",
+        "track_data = _read(track_path)",
+        "a vehicle file's own track read again from the file",
+        f"{TP}::test_track_file_is_the_file_load_preset_reads_the_track_from",
+        equivalent="the file read again holds the same [track] table; only the preset table "
+        "was popped from the first read",
     ),
 )
