@@ -497,6 +497,7 @@ def test_cli_tune_engineering_json_contract(capsys):
     assert code in (0, 3), err  # a 6 x 2 GA need not meet every constraint: the JSON all the same
     data = json.loads(out, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}"))
     assert data["formulation"] == "engineering"
+    assert data["track_preset"] == "zhai2004_ballasted_track"
     for key in (
         "bounds", "margins", "sampled_spectral_radius", "comfort", "stroke_3sigma_m",
         "gradient_stroke_m", "force_rms_n", "force_peak_n", "stroke_limit_m", "force_limit_n",

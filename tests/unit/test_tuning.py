@@ -154,6 +154,7 @@ def test_tune_result_json_keys(params):
     result = tune(params, settings=SMALL, seed=1)
     data = json.loads(json.dumps(result.as_dict()))
     assert set(data["channels"]) == {"u1", "u2"}
+    assert (data["preset"], data["track_preset"]) == (params.name, "zhai2004_ballasted_track")
     for channel in data["channels"].values():
         assert {"kp", "ki", "kd", "cost", "n_evaluations", "history"} <= set(channel)
         assert len(channel["history"]) == 4
