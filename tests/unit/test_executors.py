@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 import warnings
 
 import numpy as np
 import pytest
+from threadpoolctl import threadpool_info, threadpool_limits
 
 from rrvctl import build_model, load_preset
 from rrvctl.exceptions import ParameterError
 from rrvctl.excitation import RandomProfile
 from rrvctl.executors import (
+    Executor,
     MapExecutor,
     ProcessExecutor,
     SerialExecutor,
@@ -23,6 +27,14 @@ from rrvctl.tuning.tune import TuneSettings, tune
 
 def _square(x: float) -> float:
     return x * x
+
+
+def _pid(_: object) -> int:
+    return os.getpid()
+
+
+def _blas_threads(_: object) -> list[int]:
+    return sorted({p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"})
 
 
 @pytest.fixture(scope="module")
@@ -80,6 +92,69 @@ def test_resolve_executor_rejects_bad_input():
         resolve_executor("dask")
     with pytest.raises(ParameterError, match=r"give one of `executor`, `scheduler`, `map`"):
         resolve_executor("serial", map=map)
+
+
+@pytest.mark.parametrize("workers", [True, False, 1.0, "2", -1])
+def test_workers_must_be_a_true_integer(workers):
+    with pytest.raises(ParameterError, match=r"`workers` must be an integer >= 1"):
+        resolve_executor(workers=workers)
+
+
+def test_workers_as_a_numpy_integer_or_none():
+    assert isinstance(resolve_executor(workers=np.int64(1)), SerialExecutor)
+    assert resolve_executor(workers=np.int64(2)).workers == 2
+    assert resolve_executor(workers=None).workers == (os.cpu_count() or 1)  # all cores
+    assert resolve_executor("processes", workers=None).workers == (os.cpu_count() or 1)
+
+
+def test_workers_with_another_choice_is_refused():
+    with pytest.raises(ParameterError, match=r"give `workers` or `executor`, not both"):
+        resolve_executor("serial", workers=2)
+    with pytest.raises(ParameterError, match=r"give `workers` or `executor`, not both"):
+        resolve_executor(SerialExecutor(), workers=2)
+    with pytest.raises(ParameterError, match=r"give one of `executor`, `scheduler`, `map`"):
+        resolve_executor(SerialExecutor(), map=map)
+    with pytest.raises(ParameterError, match=r"`executor` must be an Executor or one of"):
+        resolve_executor(3)
+    with pytest.raises(ParameterError, match=r"`start_method` must be one of"):
+        ProcessExecutor(2, start_method="threads")
+    with pytest.raises(ParameterError, match=r"`map` must be a map-like callable"):
+        resolve_executor(map=3)
+
+
+def test_a_callers_executor_is_used_and_left_open():
+    class Recording(SerialExecutor):
+        closed = False
+
+        def close(self) -> None:
+            self.closed = True
+
+    mine = Recording()
+    with resolve_executor(mine) as chosen:
+        assert chosen.map(_square, [2, 3]) == [4, 9]
+        assert chosen.describe() == mine.describe()
+    assert not mine.closed
+    with resolve_executor("serial") as owned:
+        assert isinstance(owned, Executor)
+
+
+def test_one_process_runs_in_the_caller_and_a_pool_is_gone_after_its_job():
+    assert ProcessExecutor(1).map(_pid, range(3)) == [os.getpid()] * 3
+    with ProcessExecutor(2) as pool:
+        pids = pool.map(_pid, range(4))
+    assert os.getpid() not in pids
+    alive = [p for p in multiprocessing.active_children() if p.pid in pids]
+    assert alive == []  # the workers were stopped and reaped
+
+
+def test_serial_evaluations_run_blas_single_threaded():
+    if not _blas_threads(None):
+        pytest.skip("no BLAS library that threadpoolctl controls")
+    with threadpool_limits(2, user_api="blas"):
+        assert _blas_threads(None) == [2]
+        assert SerialExecutor().map(_blas_threads, [0]) == [[1]]
+        assert MapExecutor(map).map(_blas_threads, [0]) == [[1]]
+        assert _blas_threads(None) == [2]  # the caller's setting is back after the job
 
 
 def test_unreachable_scheduler_is_a_parameter_error():

@@ -6,7 +6,18 @@ import stat
 import numpy as np
 import pytest
 
-from rrvctl._io import atomic_path, write_text_atomic
+import rrvctl._io as io_module
+from rrvctl._io import (
+    atomic_path,
+    check_output_path,
+    is_temporary_name,
+    probe_folder,
+    read_json,
+    read_text,
+    remove_stale_temporaries,
+    write_text_atomic,
+)
+from rrvctl.exceptions import ParameterError
 from rrvctl.plots import new_figure, save_figure
 from rrvctl.simulate import SimulationResult
 
@@ -196,3 +207,122 @@ def test_results_and_figures_read_back(tmp_path):
     assert (tmp_path / "figure").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # no suffix: PNG
     save_figure(new_figure()[0], tmp_path / "figure.svg")
     assert b"<svg" in (tmp_path / "figure.svg").read_bytes()[:500]
+
+
+# --------------------------------------------------------------------------------------------
+# temporaries of killed writes: which names are removed
+
+STAMP = "0123456789abcdef"  # the 16 hex digits of a temporary's name
+
+
+def test_only_the_names_atomic_path_gives_are_temporaries():
+    assert is_temporary_name(f".rrvctl-tmp-run.json-{STAMP}.partial")
+    assert is_temporary_name(f".rrvctl-tmp-a.png-{STAMP}.partial.png", "a.png")
+    assert not is_temporary_name(f".rrvctl-tmp-a.png-{STAMP}.partial.png", "b.png")
+    for name in (
+        f".rrvctl-tmp-run.json-{STAMP}.partial.json~",  # an editor's backup of one
+        f".rrvctl-tmp-run.json-{STAMP}.partial-notes",
+        ".rrvctl-tmp-run.json-0123abcd.partial",  # 8 hex digits
+        f".rrvctl-tmp-run.json-{STAMP}0.partial",  # 17 hex digits
+        f"rrvctl-tmp-run.json-{STAMP}.partial",  # not hidden
+    ):
+        assert not is_temporary_name(name), name
+
+
+@pytest.mark.skipif(not hasattr(os, "symlink"), reason="symbolic links")
+def test_stale_removal_takes_only_regular_temporaries_not_links_or_a_users_files(tmp_path):
+    stale = tmp_path / f".rrvctl-tmp-run.json-{STAMP}.partial"
+    stale.write_bytes(b"")
+    mine = tmp_path / "mine.json"
+    mine.write_text("mine")
+    link = tmp_path / f".rrvctl-tmp-run.json-{'f' * 16}.partial"
+    link.symlink_to(mine)
+    folder = tmp_path / f".rrvctl-tmp-run.json-{'e' * 16}.partial"
+    folder.mkdir()
+    users = [f".rrvctl-tmp-run.json-{STAMP}.partial.json~", ".notes.20241231.txt"]
+    for name in users:
+        (tmp_path / name).write_text("mine")
+    assert remove_stale_temporaries(tmp_path) == [stale]
+    assert link.is_symlink() and mine.read_text() == "mine" and folder.is_dir()
+    assert all((tmp_path / name).read_text() == "mine" for name in users)
+    assert remove_stale_temporaries(tmp_path / "missing") == []
+
+
+def test_stale_temporaries_of_a_long_named_target_are_found(tmp_path):
+    name = "y" * 236 + ".npz"  # its temporary's name keeps only the start of it
+    with atomic_path(tmp_path / name, suffix=".npz") as tmp:
+        leftover = tmp_path / tmp.name
+    leftover.write_bytes(b"")  # as a killed write leaves it
+    assert is_temporary_name(leftover.name, name)
+    assert remove_stale_temporaries(tmp_path, target="z" * 236 + ".npz") == []
+    assert remove_stale_temporaries(tmp_path, target=name) == [leftover]
+    assert [p.name for p in tmp_path.iterdir()] == [name]
+
+
+# --------------------------------------------------------------------------------------------
+# input files: size limit, bad bytes
+
+
+def test_input_of_exactly_the_size_limit_is_read_and_one_byte_more_refused(tmp_path, monkeypatch):
+    monkeypatch.setattr(io_module, "INPUT_LIMIT_BYTES", 8)
+    at = tmp_path / "at.json"
+    at.write_bytes(b'"123456"')  # 8 bytes
+    assert read_json(at, what="gains file") == "123456"
+    over = tmp_path / "over.json"
+    over.write_bytes(b'"1234567"')  # 9 bytes
+    with pytest.raises(ParameterError, match=r"gains file '.*over\.json' is larger than"):
+        read_json(over, what="gains file")
+
+
+def test_a_non_utf8_byte_is_named_with_its_line_counted_from_one(tmp_path):
+    path = tmp_path / "profile.csv"
+    path.write_bytes("x,z\n0,0\n1,caf\u00e9\n".encode("latin-1"))
+    with pytest.raises(ParameterError, match=r"is not UTF-8 text \(byte 0xe9 on line 3\)"):
+        read_text(path, what="profile file")
+    path.write_bytes(b"\xff")
+    with pytest.raises(ParameterError, match=r"\(byte 0xff on line 1\)"):
+        read_text(path, what="profile file")
+
+
+# --------------------------------------------------------------------------------------------
+# output paths and the CSV of a result
+
+
+@pytest.mark.skipif(not hasattr(os, "pathconf"), reason="POSIX pathconf")
+def test_output_name_of_exactly_the_folders_limit_is_accepted_and_leaves_no_probe(tmp_path):
+    name_max = os.pathconf(tmp_path, "PC_NAME_MAX")
+    fits = tmp_path / ("r" * (name_max - 4) + ".csv")
+    assert check_output_path(fits, what="`--out`") == fits
+    assert list(tmp_path.iterdir()) == []  # the probe file is removed, nothing is created
+    over = tmp_path / ("r" * (name_max - 3) + ".csv")
+    with pytest.raises(ParameterError, match=r"`--out` '.*\.csv' cannot be written: "):
+        check_output_path(over, what="`--out`")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_probing_a_folder_leaves_nothing_and_a_missing_one_raises(tmp_path):
+    probe_folder(tmp_path)
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(FileNotFoundError):
+        probe_folder(tmp_path / "missing")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_csv_has_time_then_each_signal_under_its_own_header(tmp_path):
+    result = SimulationResult(
+        time=np.array([0.0, 0.5]),
+        signals={"carbody.z": np.array([1.0, 2.0]), "carbody.acc_z": np.array([-3.0, 4.5])},
+        peak={},
+        rms={},
+        contact_loss=[[]],
+        contact_loss_s=[0.0],
+        success=True,
+        message="ok",
+        provenance={"preset": "test"},
+    )
+    path = result.to_csv(tmp_path / "run.csv")
+    assert path.read_bytes() == (
+        b'# rrvctl simulation; provenance: {"preset": "test"}\n'
+        b"time,carbody.z,carbody.acc_z\r\n0.0,1.0,-3.0\r\n0.5,2.0,4.5\r\n"
+    )
+    assert [p.name for p in tmp_path.iterdir()] == ["run.csv"]

@@ -380,3 +380,11 @@ def test_resume_runs_a_channel_whose_checkpoint_is_missing(params, tmp_path, no_
     resumed = tune(params, settings=settings, seed=2, checkpoint=base, resume=True, check=False)
     assert resumed.channels["u1"].gains == first.channels["u1"].gains
     assert (tmp_path / "run.u2.json").exists() and set(resumed.channels) == {"u1", "u2"}
+
+
+def test_finite_json_writes_every_non_finite_float_as_null():
+    from rrvctl.tuning.result import finite_json
+
+    value = {"gm": float("inf"), "pm": [1.5, np.nan, (-np.inf, np.float64(2.0))], "n": 3}
+    assert finite_json(value) == {"gm": None, "pm": [1.5, None, [None, 2.0]], "n": 3}
+    assert json.dumps(finite_json(value), allow_nan=False)  # strict JSON
