@@ -249,6 +249,20 @@ def test_weight_signal_none_returns_the_record() -> None:
     assert out is not a
 
 
+def test_weighting_with_gain_at_0hz_keeps_the_mean() -> None:
+    """Only a weighting with zero gain at 0 Hz may drop the record's mean: a first-order low
+    pass (5 Hz, tau = 1 / (2 pi 5) s, gain 1 at 0 Hz) started from rest on a constant 2 m/s^2
+    gives the step response 2 (1 - exp(-t / tau)) (to 5e-6 measured, 1e-4 allowed, after the
+    first 0.5 s); dropping the mean would give 0."""
+    tau = 1.0 / (TWO_PI * 5.0)
+    low_pass = ct.tf([1.0], [tau, 1.0])
+    dt = 1e-3
+    t = np.arange(0.0, 2.0, dt)
+    y = cf.weight_signal(dt, np.full(t.size, 2.0), low_pass)
+    late = (t > 0.5) & (t < 1.5)
+    np.testing.assert_allclose(y[late], 2.0 * (1.0 - np.exp(-t[late] / tau)), rtol=0, atol=1e-4)
+
+
 def test_gravity_offset_does_not_change_weighted_metrics() -> None:
     t = np.arange(0.0, 30.0, 2e-3)
     a = 0.3 * np.sin(TWO_PI * 3.0 * t) + 0.1 * np.sin(TWO_PI * 11.0 * t)
@@ -412,6 +426,34 @@ def test_fft_weighting_filters_from_rest_not_circularly() -> None:
     assert np.max(np.abs(y - expected)) < 2e-3 * peak
 
 
+def test_nmv_vertical_interpolates_the_95th_percentile_linearly() -> None:
+    """20 blocks of 5 s at 4 Hz, amplitudes 0.05 ... 0.95 m/s^2 and a last block of 3 m/s^2:
+    the 95th percentile of the 20 block r.m.s. values sits at rank 0.95 * 19 = 18.05, so
+    N_MV = 6 |Wb(4)| / sqrt(2) (0.95 * 0.95 + 0.05 * 3) = 6 |Wb(4)| / sqrt(2) * 1.0525. The
+    nearest rank would give 0.95 (-10 %), the percentile of the mean squares
+    sqrt(0.95 * 0.95^2 + 0.05 * 3^2) = 1.143 (+9 %); the jump rings the weighting by < 1 %."""
+    dt = 2e-3
+    t = np.arange(0.0, 100.0, dt)
+    amps = np.append(0.05 * np.arange(1, 20), 3.0)
+    a = amps[np.minimum((t // 5.0).astype(int), 19)] * np.sin(TWO_PI * 4.0 * t)
+    expected = 6.0 * gain(cf.en12299_wb(), 4.0)[0] / math.sqrt(2.0) * 1.0525
+    assert cf.nmv_vertical(dt, a) == pytest.approx(expected, rel=1e-2)
+
+
+def test_nmv_window_is_rounded_to_whole_samples_not_truncated() -> None:
+    """At 99 samples/s, 5 s is 495 samples, but 5 / (1/99) = 494.99999999999994 in floating
+    point: the block length is rounded to 495, so a 494-sample record is one sample short of
+    a block (refused, as comfort_metrics gives no N_MV for it) and a 495-sample record is one
+    block, N_MV = 6 times its Wb-weighted r.m.s."""
+    dt = 1.0 / 99.0
+    assert 5.0 / dt < 495.0
+    a = 0.3 * np.sin(TWO_PI * 2.0 * np.arange(495) * dt)
+    with pytest.raises(ParameterError, match=r"got 494 samples"):
+        cf.nmv_vertical(dt, a[:-1])
+    assert cf.comfort_metrics(dt, a[:-1]).nmv is None
+    assert cf.nmv_vertical(dt, a) == pytest.approx(6.0 * cf.weighted_rms(dt, a, "wb"), rel=1e-12)
+
+
 def test_nmv_vertical_short_record_is_an_error() -> None:
     t = np.arange(0.0, 4.0, 0.01)
     with pytest.raises(ParameterError, match=r"at least `window` = 5 s for N_MV; got 400 samples"):
@@ -510,6 +552,14 @@ def test_spectral_rms_of_a_flat_band() -> None:
     g = np.where((f >= 1.0) & (f <= 20.0), 0.02, 0.0)
     # trapezoid: each band edge becomes a ramp over one 0.01 Hz step, adding half a step each
     assert cf.spectral_rms(f, g) == pytest.approx(math.sqrt(0.02 * 19.01), rel=1e-12)
+
+
+def test_spectral_rms_is_the_trapezoidal_rule_on_an_uneven_grid() -> None:
+    """G(f) = 1 + 2 f on 0, 1, 3, 7, 15 Hz: the trapezoidal rule is exact for a linear PSD,
+    integral = 15 + 15^2 = 240 (a left-point sum would give 155, a sum with the first step as
+    df 20.5)."""
+    f = np.array([0.0, 1.0, 3.0, 7.0, 15.0])
+    assert cf.spectral_rms(f, 1.0 + 2.0 * f) == pytest.approx(math.sqrt(240.0), rel=1e-12)
 
 
 def test_spectral_sperling_of_a_narrow_band_is_the_sine_value() -> None:

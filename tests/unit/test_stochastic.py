@@ -113,6 +113,28 @@ def test_frequency_grid_covers_the_band_at_the_speed(model):
         frequency_grid(model, FRA6, 5.0, points_per_decade=2)
 
 
+def test_profile_grid_steps_never_exceed_the_log_ratio_or_the_ripple_cap():
+    """Each step of the grid is at most min((10^(1/ppd) - 1) f, V / (L ppr)): logarithmic at
+    ``points_per_decade`` below f* = step_max / ratio, linear at the ripple cap above, both
+    ends on the band. At 20 m/s on FRA class 6 (1.524-304.8 m) with L = 7.8 m, ppd = 4 and
+    ppr = 8, the log part runs 0.0656-0.412 Hz and needs ceil(4 * 0.798) + 1 = 5 points."""
+    from rrvctl.stochastic import profile_grid
+
+    for speed, ppd, ppr in ((20.0, 4, 8), (20.0, 50, 4), (3.0, 200, 8), (60.0, 7, 5)):
+        f = profile_grid(FRA6, speed, wheelbase=7.8, points_per_decade=ppd, points_per_ripple=ppr)
+        ratio = 10.0 ** (1.0 / ppd) - 1.0
+        step_max = speed / (7.8 * ppr)
+        allowed = np.minimum(ratio * f[:-1], step_max)
+        assert np.all(np.diff(f) <= allowed * (1.0 + 1e-9)), (speed, ppd, ppr)
+        assert f[0] == pytest.approx(max(speed / 304.8, 0.01), rel=1e-12)
+        assert f[-1] == pytest.approx(min(speed / 1.524, 100.0), rel=1e-12)
+    f = profile_grid(FRA6, 20.0, wheelbase=7.8, points_per_decade=4, points_per_ripple=8)
+    f_star = 20.0 / (7.8 * 8) / (10.0**0.25 - 1.0)
+    assert f_star == pytest.approx(0.412, abs=5e-4)
+    assert np.count_nonzero(f < f_star * (1 - 1e-9)) == 4
+    assert f[4] == pytest.approx(f_star, rel=1e-12)
+
+
 @pytest.mark.parametrize("control", ["passive", "skyhook"])
 def test_frequency_grid_converges(model, control):
     """The trapezoidal integrals converge as the square of the spacing: the default grid is
@@ -503,6 +525,29 @@ def test_statistical_bandwidth_of_white_noise_through_a_one_pole_low_pass():
         expected, rel=1e-6
     )
     assert response.statistical_bandwidth("carbody.acc_z") == pytest.approx(1000.0, rel=1e-9)
+
+
+def test_rms_relative_std_of_band_limited_white_noise():
+    """A flat PSD on 0-10 Hz has B_e = 10 Hz, so the r.m.s. of a 100-s record scatters by
+    1 / (2 sqrt(B_e T)) = 0.5 / sqrt(1000) = 0.0158. Checked against 400 records of 2000
+    independent Gaussian samples (white noise sampled at 20 Hz, Nyquist 10 Hz): their
+    r.m.s. values scatter by that, within the 5 % sampling error of a 400-record estimate
+    (four of them allowed). With the one-pole 1 Hz low pass, B_e = 3.13759 Hz."""
+    import control as ct
+
+    f = np.linspace(0.0, 10.0, 1001)
+    response = _flat_response(f, np.full(f.size, 0.1))
+    expected = 0.5 / math.sqrt(10.0 * 100.0)
+    assert response.rms_relative_std("carbody.acc_z", 100.0) == pytest.approx(expected, rel=1e-12)
+    rng = np.random.default_rng(7)
+    rms = np.sqrt(np.mean(rng.standard_normal((400, 2000)) ** 2, axis=1))
+    assert np.std(rms, ddof=1) / np.mean(rms) == pytest.approx(expected, rel=0.2)
+    f = np.linspace(0.0, 1000.0, 400_001)
+    response = _flat_response(f, np.ones_like(f))
+    low_pass = ct.tf([1.0], [1.0 / (2 * np.pi), 1.0])
+    assert response.rms_relative_std("carbody.acc_z", 20.0, low_pass) == pytest.approx(
+        0.5 / math.sqrt(3.13759 * 20.0), rel=1e-5
+    )
 
 
 def test_nmv_percentile_is_the_chi_square_percentile_of_5s_blocks():
