@@ -186,6 +186,120 @@ def test_defective_a_falls_back_to_direct_solves():
     assert resp.mean_square[0, 0, 0] == pytest.approx(np.sum(weights * np.abs(h) ** 2), rel=1e-10)
 
 
+def test_nearly_defective_a_falls_back_to_direct_solves():
+    """Eigenvalues 1e-6 apart in a chain: the modal form is off by ~1e-5 (far above 1e-7), so
+    the direct solves are used and the mean square is theirs to rounding."""
+    delta, dt = 1e-6, 0.01
+    a = np.array([[0.5, 1.0, 0.0], [0.0, 0.5 + delta, 1.0], [0.0, 0.0, 0.5 + 2 * delta]])
+    b = np.ones((3, 4))
+    c = np.array([[1.0, 0.0, 0.0]])
+    d = np.zeros((1, 4))
+    f = np.linspace(0.0, 50.0, 2001)
+    grid = SpectralGrid.from_spectra(
+        [f], [np.ones_like(f)], [np.zeros(4)], speeds=[1.0], dt=dt,
+        weightings={"rms": np.ones_like}, rule="trapezoid",
+    )  # fmt: skip
+    resp = RideCost(grid, ("y",)).evaluate(a, b, c, d)
+    assert resp.method == "direct"
+    z = np.exp(2j * np.pi * f * dt)
+    h = np.array([(c @ np.linalg.solve(zk * np.eye(3) - a, b.sum(axis=1)))[0] for zk in z])
+    weights = np.full(f.size, f[1] - f[0])
+    weights[[0, -1]] *= 0.5
+    assert resp.mean_square[0, 0, 0] == pytest.approx(np.sum(weights * np.abs(h) ** 2), rel=1e-9)
+
+
+def test_trailing_wheel_sees_the_leading_profile_delayed(params, profile):
+    """``y = eta_4``, the irregularity under the last wheel, is the leading wheel's profile
+    ``tau = (x_1 - x_4) / V`` later: its response to the leading profile is
+    ``exp(-j 2 pi f tau)``, a lag (a phase falling with frequency)."""
+    x = np.asarray(params.vehicle.wheel_positions)
+    v = 20.0
+    grid = SpectralGrid.from_profile(profile, [v], wheel_positions=x, dt=DT, kinds=("rms",))
+    d = np.array([[0.0, 0.0, 0.0, 1.0]])
+    h = RideCost(grid, ("trail",)).frequency_response([[0.0]], np.zeros((1, 4)), [[0.0]], d)
+    tau = (x[0] - x[-1]) / v
+    np.testing.assert_allclose(h[:, 0], np.exp(-2j * np.pi * grid.freq_hz * tau), atol=1e-12)
+
+
+def test_grid_resolves_the_ripple_of_the_whole_wheelbase(params, profile):
+    """The response to the four wheels ripples in f with period V / L, L the leading to
+    trailing wheel distance (not a bogie's wheelbase): with 32 points per ripple the grid step
+    never exceeds V / (32 L)."""
+    x = np.asarray(params.vehicle.wheel_positions)
+    wheelbase = x[0] - x[-1]
+    for v in (10.0, 40.0):
+        grid = SpectralGrid.from_profile(
+            profile, [v], wheel_positions=x, dt=DT, kinds=("rms",), points_per_ripple=32
+        )
+        assert np.max(np.diff(grid.freq_hz)) <= v / (32 * wheelbase) * (1 + 1e-9)
+
+
+@pytest.mark.parametrize(
+    ("low", "high", "match"), [(0.0, 75.0, "Nyquist"), (-1.0, 40.0, "strictly increasing, >= 0")]
+)
+def test_grid_frequencies_outside_zero_to_nyquist_are_refused(low, high, match):
+    """At dt = 0.01 s the sampled response is defined on 0 ... 50 Hz."""
+    f = np.linspace(low, high, 101)
+    with pytest.raises(ParameterError, match=match):
+        SpectralGrid.from_spectra(
+            [f], [np.ones_like(f)], [np.zeros(4)], speeds=[1.0], dt=0.01,
+            weightings={"rms": np.ones_like},
+        )  # fmt: skip
+
+
+def test_quasi_static_of_an_unstable_loop_is_refused():
+    with pytest.raises(ParameterError, match="spectral radius"):
+        quasi_static(
+            [[1.5]], [[1.0, 0.0, 0.0, 0.0]], [[1.0]], [[0.0] * 4], outputs=("y",), dt=0.01,
+            speeds=[20.0], wheel_positions=[9.9, 7.4, -7.4, -9.9],
+        )  # fmt: skip
+
+
+def test_a_band_below_the_top_of_the_grid_holds_only_its_own_points():
+    """On a grid up to 50 Hz the band [0, 10) Hz holds the points below 10 Hz, no more."""
+    f = np.linspace(0.0, 50.0, 501)
+    grid = SpectralGrid.from_spectra(
+        [f], [np.ones_like(f)], [np.zeros(4)], speeds=[1.0], dt=0.01,
+        weightings={"rms": np.ones_like}, rule="trapezoid",
+    )  # fmt: skip
+    system = ([[0.9]], [[1.0, 0.0, 0.0, 0.0]], [[1.0]], [[0.0] * 4])
+    band = RideCost(grid, ("y",)).band_mean_square(*system, [0.0, 10.0 - 1e-9])
+    z = np.exp(2j * np.pi * f * 0.01)
+    below = f < 10.0
+    weights = np.full(f.size, f[1] - f[0])
+    weights[[0, -1]] *= 0.5
+    expect = np.sum((weights / np.abs(z - 0.9) ** 2)[below])
+    assert band[0, 0, 0] == pytest.approx(expect, rel=1e-12)
+
+
+def test_system_of_another_sample_time_is_refused():
+    import control as ct
+
+    f = np.linspace(0.0, 40.0, 101)
+    grid = SpectralGrid.from_spectra(
+        [f], [np.ones_like(f)], [np.zeros(4)], speeds=[1.0], dt=0.01,
+        weightings={"rms": np.ones_like},
+    )  # fmt: skip
+    cost = RideCost(grid, ("y",))
+    sys = ct.ss([[0.5]], [[1.0, 0.0, 0.0, 0.0]], [[1.0]], [[0.0] * 4], 0.02)
+    with pytest.raises(ParameterError, match="differs"):
+        cost.evaluate_system(sys)
+    same = ct.ss([[0.5]], [[1.0, 0.0, 0.0, 0.0]], [[1.0]], [[0.0] * 4], 0.01)
+    assert cost.evaluate_system(same).mean_square[0, 0, 0] > 0.0
+
+
+def test_a_pole_on_the_unit_circle_is_refused():
+    """``x+ = -x`` (spectral radius exactly 1) has no stationary response, though its
+    frequency response is finite below the Nyquist frequency."""
+    f = np.linspace(0.0, 40.0, 101)
+    grid = SpectralGrid.from_spectra(
+        [f], [np.ones_like(f)], [np.zeros(4)], speeds=[1.0], dt=0.01,
+        weightings={"rms": np.ones_like},
+    )  # fmt: skip
+    with pytest.raises(ParameterError, match="spectral radius"):
+        RideCost(grid, ("y",)).evaluate([[-1.0]], [[1.0, 0.0, 0.0, 0.0]], [[1.0]], [[0.0] * 4])
+
+
 def test_unstable_loop_is_refused(plant, params, profile):
     a, b, c, d = _passive(plant)
     grid = SpectralGrid.from_profile(
@@ -256,7 +370,7 @@ def test_quasi_static_terms_of_pure_delays_closed_form():
     wheel itself, ``y = eta_4(t) = eta_1(t - tau)`` with ``tau = (x_1 - x_4) / V``: a delay
     ``T`` has ``F(s) = exp(-s T)``, so ``F(0) = 1``, ``F'(0) = -T``, ``F''(0) = T^2``, and the
     design geometry gives level ``dh``, gradient ``-T g V`` and curve ``T^2 V^2 / (2 R)``."""
-    dt, v, radius, grad, dh = 0.01, 20.0, 2000.0, 0.025, 1.0
+    dt, v, radius, grad, dh = 0.01, 20.0, 2000.0, 0.025, 0.4
     x = [9.9, 7.4, -7.4, -9.9]
     qs = quasi_static(
         [[0.0]], [[1.0, 0.0, 0.0, 0.0]], [[1.0], [0.0]], [[0.0] * 4, [0.0, 0.0, 0.0, 1.0]],
@@ -338,5 +452,7 @@ def test_bad_inputs(params, profile):
         )
     with pytest.raises(ParameterError, match="wheel_positions"):
         SpectralGrid.from_profile(profile, [10.0], wheel_positions=[0.0, 1.0], dt=DT)
+    with pytest.raises(ParameterError, match="wheel_positions"):
+        SpectralGrid.from_profile(profile, [10.0], wheel_positions=[1.0, 1.0], dt=DT)
     with pytest.raises(ParameterError, match="vertical_curve_radius"):
         DesignGeometry(vertical_curve_radius=-1.0)

@@ -63,6 +63,69 @@ def test_discrete():
     assert s.kind == "unstable" and s.dt == 1e-3
 
 
+def test_pole_exactly_on_the_boundary_is_marginal_with_zero_tolerance():
+    """With ``rtol = atol = 0`` only an exact boundary pole is marginal: ``s = +-3j``, and
+    ``z = +-j`` (``|z| = 1`` exactly)."""
+    s = classify_stability([*_pair(0.0, 3.0), -1.0], rtol=0.0, atol=0.0)
+    assert s.kind == "marginal" and s.rtol == 0.0 and s.atol == 0.0
+    assert classify_stability([1e-300 + 3j, 1e-300 - 3j], rtol=0.0, atol=0.0).kind == "unstable"
+    assert classify_stability([1j, -1j, 0.5], dt=1e-3, rtol=0.0, atol=0.0).kind == "marginal"
+
+
+def test_one_unstable_pole_makes_a_system_with_marginal_modes_unstable():
+    for poles, dt in (
+        ([*_pair(1e-15, 6e3), *_pair(6e-3, 10.0), -1.0], None),
+        ([1j, -1j, 1.01, 0.5], 1e-3),
+    ):
+        s = classify_stability(poles, dt=dt)
+        assert s.kind == "unstable" and len(s.marginal) == 1 and len(s.unstable) == 1
+
+
+def test_damped_figure_is_the_slowest_decay_of_the_damped_modes():
+    """Damped pairs at Re s = -1 and -5 and an undamped one: the damped figure is -1 [1/s]
+    (continuous) and ``exp(-1 dt)`` (discrete), not the undamped mode's 0 or 1."""
+    poles = np.array([*_pair(-5.0, 3.0), *_pair(-1.0, 10.0), *_pair(0.0, 600.0)])
+    s = classify_stability(poles)
+    assert s.kind == "marginal" and s.damped_figure == pytest.approx(-1.0, rel=1e-12)
+    dt = 1e-3
+    s = classify_stability(np.exp(poles * dt), dt=dt)
+    assert s.kind == "marginal" and s.figure == pytest.approx(1.0, abs=1e-15)
+    assert s.damped_figure == pytest.approx(np.exp(-dt), rel=1e-12)
+    d = s.as_dict()
+    assert d["domain"] == "discrete" and d["dt"] == dt and d["figure_name"] == "spectral_radius"
+    assert s.summary().startswith("marginal (spectral radius = 1;")
+
+
+def test_discrete_tolerances_are_the_given_ones():
+    """``||z| - 1| <= rtol + atol``: 5e-4 outside is unstable by default, marginal with
+    ``rtol = 1e-3`` or ``atol = 1e-3``."""
+    poles = [1.0005, 0.5]
+    assert classify_stability(poles, dt=1e-3).kind == "unstable"
+    assert classify_stability(poles, dt=1e-3, rtol=1e-3).kind == "marginal"
+    s = classify_stability(poles, dt=1e-3, atol=1e-3)
+    assert s.kind == "marginal" and s.atol == 1e-3
+    assert list(pole_classes(poles, dt=1e-3, rtol=1e-3)) == ["marginal", "stable"]
+
+
+def test_continuous_state_space_is_classified_as_continuous():
+    """A continuous StateSpace has ``dt = 0``: its poles are ``s``, not ``z``."""
+    s = classify_stability(ct.ss([[0.0, 1.0], [-100.0, -2.0]], [[0.0], [1.0]], [[1.0, 0.0]], 0.0))
+    assert s.kind == "stable" and s.dt is None and s.figure == pytest.approx(-1.0, rel=1e-12)
+
+
+def test_discrete_state_space_of_unspecified_sample_time_is_refused():
+    sys = ct.ss([[0.5]], [[1.0]], [[1.0]], [[0.0]], True)
+    with pytest.raises(ParameterError, match="dt=True"):
+        classify_stability(sys)
+    assert classify_stability(sys, dt=1e-3).kind == "stable"
+
+
+def test_marginal_modes_are_listed_by_frequency():
+    s = classify_stability([*_pair(0.0, 6e3), *_pair(0.0, 10.0), *_pair(0.0, 600.0), -1.0])
+    freqs = [p.freq_hz for p in s.marginal]
+    assert freqs == pytest.approx(np.array([10.0, 600.0, 6e3]) / (2 * np.pi), rel=1e-12)
+
+
 def test_state_matrix_and_labels():
     a = np.array([[0.0, 1.0], [-100.0, 0.0]])  # undamped oscillator, 10 rad/s
     s = classify_stability(a, labels=["x", "x"])
