@@ -151,10 +151,12 @@ def test_serial_evaluations_run_blas_single_threaded():
     if not _blas_threads(None):
         pytest.skip("no BLAS library that threadpoolctl controls")
     with threadpool_limits(2, user_api="blas"):
-        assert _blas_threads(None) == [2]
+        caller = _blas_threads(None)  # a BLAS built for one core may keep 1
+        if caller == [1]:
+            pytest.skip("BLAS runs one thread here: a limit to one cannot be told apart")
         assert SerialExecutor().map(_blas_threads, [0]) == [[1]]
         assert MapExecutor(map).map(_blas_threads, [0]) == [[1]]
-        assert _blas_threads(None) == [2]  # the caller's setting is back after the job
+        assert _blas_threads(None) == caller  # the caller's setting is back after the job
 
 
 def test_unreachable_scheduler_is_a_parameter_error():
